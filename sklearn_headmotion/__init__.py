@@ -1,0 +1,29 @@
+"""Speech-driven head motion synthesis as scikit-learn estimators.
+
+Sequence collections are lists with one array per utterance; see the user guide for
+the data model. The public API is re-exported here from private modules.
+"""
+
+from ._version import __version__
+from .features import DeltaStacker, FrameWise, Resampler
+from .metrics import (
+    canonical_correlation,
+    cca_scorer,
+    cross_val_predict,
+    mse_scorer,
+    recognition_rate,
+    sequence_mse,
+)
+
+__all__ = [
+    "DeltaStacker",
+    "FrameWise",
+    "Resampler",
+    "__version__",
+    "canonical_correlation",
+    "cca_scorer",
+    "cross_val_predict",
+    "mse_scorer",
+    "recognition_rate",
+    "sequence_mse",
+]

@@ -1,0 +1,470 @@
+"""Validation and bookkeeping of sequence collections.
+
+A collection holds one sequence per utterance. It is a list (or tuple, or 1-D object
+array) of arrays, or a 3-D array of equal-length sequences. Every estimator of the
+package validates its input here, so that every error names the utterance that caused it.
+"""
+
+import numpy as np
+from sklearn.utils.validation import check_array
+
+__all__ = [
+    "MAX_LENGTH_MISMATCH",
+    "align_lengths",
+    "check_label_sequences",
+    "check_sequences",
+    "concat_sequences",
+    "is_sequence_collection",
+    "split_sequences",
+    "validate_sequences",
+]
+
+#: Largest difference in frame counts between ``X[i]`` and ``y[i]`` that is trimmed away
+#: silently; it comes from framing edge effects (a window that does or does not fit at
+#: the end of the signal). Anything larger is an error.
+MAX_LENGTH_MISMATCH = 2
+
+
+def is_sequence_collection(X):
+    """Tell whether ``X`` is a collection of sequences rather than one frame matrix.
+
+    Parameters
+    ----------
+    X : object
+        Candidate input.
+
+    Returns
+    -------
+    bool
+        True for a list, tuple or 1-D object array whose elements are arrays of at least
+        one dimension, and for a 3-D array; False for a 2-D array or a list of scalars or
+        of flat lists of numbers (the rows of one frame matrix).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> is_sequence_collection([np.zeros((5, 2)), np.zeros((3, 2))])
+    True
+    >>> is_sequence_collection(np.zeros((5, 2)))
+    False
+    """
+    if isinstance(X, np.ndarray):
+        if X.dtype == object:
+            return X.ndim == 1
+        return X.ndim == 3
+    if isinstance(X, (list, tuple)):
+        # A list of lists of numbers is the rows of a frame matrix, as in sklearn.
+        return len(X) == 0 or any(
+            isinstance(x, np.ndarray) or (hasattr(x, "__array__") and np.ndim(x) >= 1)
+            for x in X
+        )
+    return False
+
+
+def as_collection(X, input_name):
+    """Return the elements of a collection as a list, or raise a TypeError or ValueError."""
+    if isinstance(X, np.ndarray):
+        if X.dtype == object and X.ndim == 1:
+            return list(X)
+        if X.ndim == 3:
+            return list(X)
+        raise ValueError(
+            f"{input_name} must be a collection of sequences (a list of arrays, one per "
+            f"utterance, or a 3-D array), got an array of shape {X.shape}. For a single "
+            f"utterance pass [{input_name}]."
+        )
+    if isinstance(X, (list, tuple)):
+        return list(X)
+    if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
+        raise TypeError(
+            f"{input_name} must be a list of arrays, one per utterance, "
+            f"got {type(X).__name__}."
+        )
+    return list(X)
+
+
+def _check_one(x, *, where, ndim, min_frames, dtype, ensure_all_finite, copy):
+    """Validate one sequence, prefixing every error with its position ``where``."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{where} is a {type(x).__name__}, expected a numeric array.")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{where} cannot be read as an array: {err}") from err
+    if arr.dtype == object:
+        try:
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError) as err:
+            raise TypeError(f"{where} holds non-numeric values ({err}).") from err
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{where} has dtype {arr.dtype}, expected real numbers.")
+    if arr.ndim != ndim:
+        shape_doc = "(n_frames, n_features)" if ndim == 2 else "(n_frames,)"
+        raise ValueError(
+            f"{where} has {arr.ndim} dimension(s) (shape {arr.shape}); expected a "
+            f"{ndim}-D array of shape {shape_doc}."
+        )
+    n_frames = arr.shape[0]
+    if n_frames < min_frames:
+        raise ValueError(f"{where} has {n_frames} frame(s); at least {min_frames} required.")
+    if ndim == 2 and arr.shape[1] == 0:
+        raise ValueError(f"{where} has 0 features; at least 1 required.")
+    if ensure_all_finite and arr.dtype.kind == "f":
+        bad = np.argwhere(~np.isfinite(arr))
+        if len(bad):
+            position = ", column ".join(str(int(v)) for v in bad[0])
+            kind = "NaN" if np.isnan(arr[tuple(bad[0])]) else "an infinite value"
+            raise ValueError(
+                f"{where} contains {kind} at frame {position} "
+                f"({len(bad)} non-finite value(s) in all)."
+            )
+    try:
+        return check_array(
+            arr,
+            dtype=dtype,
+            ensure_2d=ndim == 2,
+            ensure_min_samples=0,  # counted above, with the sequence's name
+            ensure_all_finite=ensure_all_finite,
+            copy=copy,
+            input_name=where,
+        )
+    except ValueError as err:
+        message = str(err)
+        if where not in message:
+            message = f"{where}: {message}"
+        raise ValueError(message) from err
+
+
+def check_sequences(
+    X,
+    *,
+    input_name="X",
+    min_frames=1,
+    n_features=None,
+    reference="the model",
+    dtype=np.float64,
+    ensure_all_finite=True,
+    copy=False,
+):
+    """Validate a collection of 2-D sequences.
+
+    Parameters
+    ----------
+    X : list of array-like of shape (n_frames_i, n_features) or ndarray of shape \
+            (n_sequences, n_frames, n_features)
+        One sequence per utterance.
+    input_name : str, default="X"
+        Name used in error messages, e.g. ``"X[3] contains NaN"``.
+    min_frames : int, default=1
+        Minimum number of frames of every sequence.
+    n_features : int, default=None
+        Required number of columns; by default every sequence must have as many as the
+        first one.
+    reference : str, default="the model"
+        What ``n_features`` comes from, for error messages.
+    dtype : dtype, default=np.float64
+        Dtype of the returned arrays.
+    ensure_all_finite : bool, default=True
+        Reject NaN and infinite values.
+    copy : bool, default=False
+        Return copies even where the input needs no conversion.
+
+    Returns
+    -------
+    sequences : list of ndarray of shape (n_frames_i, n_features)
+        The validated sequences.
+
+    Raises
+    ------
+    TypeError
+        If ``X`` is not a collection, or a sequence is not numeric.
+    ValueError
+        If the collection is empty, or a sequence has the wrong number of dimensions or
+        columns, too few frames, or non-finite values. The message names the sequence.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> seqs = check_sequences([np.zeros((4, 2)), np.ones((3, 2))])
+    >>> [s.shape for s in seqs]
+    [(4, 2), (3, 2)]
+    >>> check_sequences([np.zeros((4, 2)), np.ones((3, 5))])
+    Traceback (most recent call last):
+    ...
+    ValueError: X[1] has 5 features but X[0] has 2; every sequence needs the same columns.
+    """
+    return _check_collection(
+        X,
+        input_name=input_name,
+        ndim=2,
+        min_frames=min_frames,
+        n_features=n_features,
+        reference=reference,
+        dtype=dtype,
+        ensure_all_finite=ensure_all_finite,
+        copy=copy,
+    )
+
+
+def _check_collection(
+    X, *, input_name, ndim, min_frames, n_features, dtype, reference="the model", **kwargs
+):
+    elements = as_collection(X, input_name)
+    if len(elements) == 0:
+        raise ValueError(f"{input_name} is an empty collection; at least one sequence needed.")
+    sequences = []
+    for i, x in enumerate(elements):
+        seq = _check_one(
+            x, where=f"{input_name}[{i}]", ndim=ndim, min_frames=min_frames, dtype=dtype, **kwargs
+        )
+        if ndim == 2:
+            if n_features is None:
+                n_features, reference = seq.shape[1], f"{input_name}[0]"
+            elif seq.shape[1] != n_features:
+                raise ValueError(
+                    f"{input_name}[{i}] has {seq.shape[1]} features but {reference} has "
+                    f"{n_features}; every sequence needs the same columns."
+                )
+        sequences.append(seq)
+    return sequences
+
+
+def check_label_sequences(labels, *, input_name="labels", lengths=None):
+    """Validate a collection of per-frame integer label sequences.
+
+    Parameters
+    ----------
+    labels : list of array-like of shape (n_frames_i,)
+        One label sequence per utterance; values must be whole numbers.
+    input_name : str, default="labels"
+        Name used in error messages.
+    lengths : sequence of int, default=None
+        Expected number of frames of each sequence (see :func:`align_lengths` for the
+        tolerance); also fixes the number of sequences.
+
+    Returns
+    -------
+    labels : list of ndarray of shape (n_frames_i,) and dtype int64
+        The validated labels.
+
+    Examples
+    --------
+    >>> check_label_sequences([[0, 0, 1], [2, 2]])
+    [array([0, 0, 1]), array([2, 2])]
+    """
+    sequences = _check_collection(
+        labels,
+        input_name=input_name,
+        ndim=1,
+        min_frames=1,
+        n_features=None,
+        dtype=None,
+        ensure_all_finite=True,
+        copy=False,
+    )
+    out = []
+    for i, seq in enumerate(sequences):
+        if seq.dtype.kind == "f":
+            if not np.all(seq == np.round(seq)):
+                raise ValueError(f"{input_name}[{i}] holds non-integer labels.")
+        out.append(seq.astype(np.int64, copy=False))
+    if lengths is not None:
+        if len(lengths) != len(out):
+            raise ValueError(
+                f"{input_name} has {len(out)} sequences but {len(lengths)} were expected."
+            )
+        for i, (seq, n) in enumerate(zip(out, lengths)):
+            if abs(len(seq) - n) > MAX_LENGTH_MISMATCH:
+                raise ValueError(
+                    f"{input_name}[{i}] has {len(seq)} frames but the matching sequence "
+                    f"has {n}."
+                )
+    return out
+
+
+def validate_sequences(estimator, X, *, reset, input_name="X", min_frames=1, **kwargs):
+    """Validate ``X`` for ``estimator`` and set or check ``n_features_in_``.
+
+    The sequence counterpart of :func:`sklearn.utils.validation.validate_data`.
+
+    Parameters
+    ----------
+    estimator : estimator instance
+        The estimator being fitted or applied.
+    X : collection of sequences
+        Input to validate with :func:`check_sequences`.
+    reset : bool
+        True in ``fit`` (store ``n_features_in_``), False afterwards (check it).
+    input_name : str, default="X"
+        Name used in error messages.
+    min_frames : int, default=1
+        Minimum number of frames of every sequence.
+    **kwargs : dict
+        Passed to :func:`check_sequences`.
+
+    Returns
+    -------
+    sequences : list of ndarray
+        The validated sequences.
+    """
+    if reset:
+        sequences = check_sequences(X, input_name=input_name, min_frames=min_frames, **kwargs)
+        estimator.n_features_in_ = sequences[0].shape[1]
+        return sequences
+    return check_sequences(
+        X,
+        input_name=input_name,
+        min_frames=min_frames,
+        n_features=getattr(estimator, "n_features_in_", None),
+        reference=f"the data {type(estimator).__name__} was fitted on",
+        **kwargs,
+    )
+
+
+def align_lengths(X, y, *, x_name="X", y_name="y", max_mismatch=MAX_LENGTH_MISMATCH):
+    """Trim paired sequences to common lengths, tolerating framing edge effects.
+
+    Parameters
+    ----------
+    X, y : list of ndarray
+        Validated collections with one sequence per utterance each.
+    x_name, y_name : str
+        Names used in error messages.
+    max_mismatch : int, default=2
+        Largest difference in frame counts that is trimmed; the longer sequence loses its
+        last frames.
+
+    Returns
+    -------
+    X_aligned, y_aligned : list of ndarray
+        Sequences of equal lengths (views of the inputs).
+
+    Raises
+    ------
+    ValueError
+        If the collections differ in length, or a pair differs by more than
+        ``max_mismatch`` frames (the message names the utterance and both lengths).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Xa, ya = align_lengths([np.zeros((10, 2))], [np.zeros((9, 3))])
+    >>> Xa[0].shape, ya[0].shape
+    ((9, 2), (9, 3))
+    """
+    if len(X) != len(y):
+        raise ValueError(
+            f"{x_name} has {len(X)} sequences but {y_name} has {len(y)}; one per "
+            "utterance is needed in both."
+        )
+    X_out, y_out = [], []
+    for i, (xi, yi) in enumerate(zip(X, y)):
+        nx, ny = len(xi), len(yi)
+        if abs(nx - ny) > max_mismatch:
+            raise ValueError(
+                f"Utterance {i}: {x_name}[{i}] has {nx} frames but {y_name}[{i}] has {ny}. "
+                f"Differences of up to {max_mismatch} frames are trimmed; a larger one "
+                "usually means different frame rates: bring both to the same rate with "
+                "sklearn_headmotion.Resampler."
+            )
+        n = min(nx, ny)
+        X_out.append(xi[:n])
+        y_out.append(yi[:n])
+    return X_out, y_out
+
+
+def concat_sequences(sequences):
+    """Stack sequences into one frame matrix and remember their lengths.
+
+    Parameters
+    ----------
+    sequences : list of ndarray of shape (n_frames_i, ...)
+        Validated sequences.
+
+    Returns
+    -------
+    frames : ndarray of shape (sum(n_frames_i), ...)
+        All frames, utterance after utterance.
+    lengths : ndarray of shape (n_sequences,)
+        Number of frames of each sequence.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> frames, lengths = concat_sequences([np.zeros((2, 3)), np.ones((4, 3))])
+    >>> frames.shape, lengths.tolist()
+    ((6, 3), [2, 4])
+    """
+    lengths = np.array([len(s) for s in sequences], dtype=np.int64)
+    return np.concatenate(sequences, axis=0), lengths
+
+
+def split_sequences(frames, lengths):
+    """Split a frame matrix back into sequences; the inverse of :func:`concat_sequences`.
+
+    Parameters
+    ----------
+    frames : ndarray of shape (sum(lengths), ...)
+        Stacked frames.
+    lengths : array-like of int
+        Number of frames of each sequence.
+
+    Returns
+    -------
+    sequences : list of ndarray
+        Views into ``frames``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [s.shape for s in split_sequences(np.zeros((6, 3)), [2, 4])]
+    [(2, 3), (4, 3)]
+    """
+    lengths = np.asarray(lengths, dtype=np.int64)
+    if lengths.sum() != len(frames):
+        raise ValueError(
+            f"The lengths add up to {lengths.sum()} frames but {len(frames)} were given."
+        )
+    return np.split(frames, np.cumsum(lengths)[:-1])
+
+
+class SequenceEstimatorMixin:
+    """Mixin for estimators whose samples are whole sequences (utterances).
+
+    Sets the tags that tell scikit-learn not to feed the estimator plain 2-D arrays in its
+    data checks; :mod:`sklearn_headmotion.utils.estimator_checks` runs sequence versions
+    of those checks instead.
+    """
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        tags.input_tags.three_d_array = True
+        return tags
+
+
+def feature_names_out(estimator, input_features):
+    """Return the input feature names of ``estimator`` (``x0``, ``x1``, ... by default).
+
+    Parameters
+    ----------
+    estimator : fitted estimator with ``n_features_in_``
+        The transformer asked for its names.
+    input_features : array-like of str or None
+        Names given by the caller.
+
+    Returns
+    -------
+    ndarray of str
+        ``n_features_in_`` names.
+    """
+    n = estimator.n_features_in_
+    if input_features is None:
+        return np.array([f"x{i}" for i in range(n)], dtype=object)
+    input_features = np.asarray(input_features, dtype=object)
+    if input_features.ndim != 1 or len(input_features) != n:
+        raise ValueError(
+            f"input_features has {input_features.size} names but "
+            f"{type(estimator).__name__} was fitted on {n} features."
+        )
+    return input_features
