@@ -6,6 +6,8 @@ package validates its input here, so that every error names the utterance that c
 """
 
 import numpy as np
+from sklearn.base import RegressorMixin
+from sklearn.metrics import r2_score
 from sklearn.utils.validation import check_array
 
 __all__ = [
@@ -55,8 +57,7 @@ def is_sequence_collection(X):
     if isinstance(X, (list, tuple)):
         # A list of lists of numbers is the rows of a frame matrix, as in sklearn.
         return len(X) == 0 or any(
-            isinstance(x, np.ndarray) or (hasattr(x, "__array__") and np.ndim(x) >= 1)
-            for x in X
+            isinstance(x, np.ndarray) or (hasattr(x, "__array__") and np.ndim(x) >= 1) for x in X
         )
     return False
 
@@ -77,8 +78,7 @@ def as_collection(X, input_name):
         return list(X)
     if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
         raise TypeError(
-            f"{input_name} must be a list of arrays, one per utterance, "
-            f"got {type(X).__name__}."
+            f"{input_name} must be a list of arrays, one per utterance, got {type(X).__name__}."
         )
     return list(X)
 
@@ -264,9 +264,8 @@ def check_label_sequences(labels, *, input_name="labels", lengths=None):
     )
     out = []
     for i, seq in enumerate(sequences):
-        if seq.dtype.kind == "f":
-            if not np.all(seq == np.round(seq)):
-                raise ValueError(f"{input_name}[{i}] holds non-integer labels.")
+        if seq.dtype.kind == "f" and not np.all(seq == np.round(seq)):
+            raise ValueError(f"{input_name}[{i}] holds non-integer labels.")
         out.append(seq.astype(np.int64, copy=False))
     if lengths is not None:
         if len(lengths) != len(out):
@@ -276,8 +275,7 @@ def check_label_sequences(labels, *, input_name="labels", lengths=None):
         for i, (seq, n) in enumerate(zip(out, lengths)):
             if abs(len(seq) - n) > MAX_LENGTH_MISMATCH:
                 raise ValueError(
-                    f"{input_name}[{i}] has {len(seq)} frames but the matching sequence "
-                    f"has {n}."
+                    f"{input_name}[{i}] has {len(seq)} frames but the matching sequence has {n}."
                 )
     return out
 
@@ -468,3 +466,42 @@ def feature_names_out(estimator, input_features):
             f"{type(estimator).__name__} was fitted on {n} features."
         )
     return input_features
+
+
+class SequenceRegressorMixin(RegressorMixin):
+    """Regressor mixin whose ``score`` works on ragged sequence collections.
+
+    :meth:`sklearn.base.RegressorMixin.score` cannot stack ragged predictions; this
+    ``score`` pools the frames of all utterances instead.
+    """
+
+    def score(self, X, y, sample_weight=None):
+        """Coefficient of determination R² over the frames of all utterances.
+
+        Parameters
+        ----------
+        X : list of array-like
+            Input sequences (or waveforms), one per utterance.
+        y : list of array-like of shape (n_frames_i, n_outputs)
+            True target sequences.
+        sample_weight : None
+            Not supported; must be None.
+
+        Returns
+        -------
+        float
+            R² of the pooled frames, averaged uniformly over outputs. For the metrics
+            of the paper use :func:`~sklearn_headmotion.canonical_correlation` or
+            :func:`~sklearn_headmotion.sequence_mse`.
+        """
+        if sample_weight is not None:
+            raise ValueError("sample_weight is not supported for sequence scores.")
+        y_true = check_sequences(y, input_name="y")
+        y_pred = check_sequences(
+            self.predict(X),
+            input_name="y_pred",
+            n_features=y_true[0].shape[1],
+            reference="y",
+        )
+        y_true, y_pred = align_lengths(y_true, y_pred, x_name="y", y_name="y_pred")
+        return r2_score(concat_sequences(y_true)[0], concat_sequences(y_pred)[0])

@@ -21,9 +21,7 @@ def build_parser():
             "roll) from speech with trajectory HMMs or a neural network."
         ),
     )
-    parser.add_argument(
-        "--version", action="version", version=f"%(prog)s {__version__}"
-    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_subparsers(dest="command", metavar="COMMAND")
     return parser
 

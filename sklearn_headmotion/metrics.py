@@ -240,7 +240,15 @@ def _fit_and_predict(estimator, X, y, train, test, params, method):
 
 
 def cross_val_predict(
-    estimator, X, y=None, *, groups=None, cv=None, n_jobs=None, verbose=0, params=None,
+    estimator,
+    X,
+    y=None,
+    *,
+    groups=None,
+    cv=None,
+    n_jobs=None,
+    verbose=0,
+    params=None,
     method="predict",
 ):
     """Out-of-fold predictions for every utterance of a sequence collection.

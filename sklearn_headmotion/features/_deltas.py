@@ -11,7 +11,9 @@ from .._sequences import SequenceEstimatorMixin, feature_names_out, validate_seq
 from ._windows import apply_window, check_windows
 
 
-class DeltaStacker(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None):
+class DeltaStacker(
+    SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None
+):
     """Append delta and delta-delta features to every sequence.
 
     For static features ``x`` of shape (n_frames, n_features) the output is
@@ -104,9 +106,7 @@ class DeltaStacker(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto
         """
         check_is_fitted(self)
         sequences = validate_sequences(self, X, reset=False)
-        return [
-            np.hstack([x] + [apply_window(x, w) for w in self.windows_]) for x in sequences
-        ]
+        return [np.hstack([x] + [apply_window(x, w) for w in self.windows_]) for x in sequences]
 
     def get_feature_names_out(self, input_features=None):
         """Names of the output columns: ``name``, ``name_d1``, ``name_d2``, ...

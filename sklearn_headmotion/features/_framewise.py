@@ -22,7 +22,9 @@ def _estimator_has(attr):
     return check
 
 
-class FrameWise(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None):
+class FrameWise(
+    SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None
+):
     """Apply a frame-level transformer to every sequence of a collection.
 
     The wrapped transformer is fitted once on all frames of all sequences (each frame is
@@ -134,4 +136,3 @@ class FrameWise(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wr
         """
         check_is_fitted(self)
         return self.estimator_.get_feature_names_out(input_features)
-

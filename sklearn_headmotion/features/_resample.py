@@ -5,7 +5,7 @@ from numbers import Real
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-from scipy.signal import resample_poly
+from scipy.signal import firwin, resample_poly
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
@@ -48,7 +48,24 @@ def resampled_length(n_frames, source_rate, target_rate):
     return int(np.floor((n_frames - 1) * target_rate / source_rate + 1e-9)) + 1
 
 
-class Resampler(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None):
+def _dc_exact_filter(up, down):
+    """scipy's default anti-aliasing filter for ``resample_poly``, with unit DC gain per phase.
+
+    Each output sample is computed by one polyphase branch (the taps ``h[r::up]``); the
+    ripple of the windowed sinc leaves their sums slightly different from one, which
+    would turn a constant pose into a rippled one. Normalising each branch keeps
+    constants exact.
+    """
+    max_rate = max(up, down)
+    h = firwin(2 * 10 * max_rate + 1, 1.0 / max_rate, window=("kaiser", 5.0))
+    for r in range(up):
+        h[r::up] /= h[r::up].sum() * up  # resample_poly multiplies the filter by up
+    return h
+
+
+class Resampler(
+    SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None
+):
     """Change the frame rate of every sequence of a collection.
 
     Frame ``i`` of a sequence at rate ``r`` lies at time ``t = i / r``. Output frame ``j``
@@ -194,7 +211,11 @@ class Resampler(SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wr
         if self.kind == "cubic":
             return CubicSpline(np.arange(len(x)), x, axis=0)(position)
         up, down = factors
-        return resample_poly(x, up, down, axis=0, padtype="line")[:n_out]
+        if up == down:
+            return x.copy()
+        return resample_poly(
+            x, up, down, window=_dc_exact_filter(up, down), axis=0, padtype="line"
+        )[:n_out]
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

@@ -28,8 +28,8 @@ import numpy as np
 from sklearn.base import BaseEstimator, clone, is_regressor
 from sklearn.exceptions import NotFittedError
 from sklearn.preprocessing import StandardScaler
-from sklearn.utils import get_tags
 from sklearn.utils import estimator_checks as sk_checks
+from sklearn.utils import get_tags
 from sklearn.utils.validation import check_is_fitted
 
 __all__ = [
@@ -357,7 +357,16 @@ def parametrize_with_sequence_checks(estimators):
     Returns
     -------
     decorator
-        ``pytest.mark.parametrize("estimator, check", ...)``.
+        ``pytest.mark.parametrize("estimator, check", ...)``. The same instance is shared
+        by all checks of an estimator: call ``check(name, clone(estimator))``.
+
+    Examples
+    --------
+    >>> from sklearn.base import clone
+    >>> from sklearn_headmotion import DeltaStacker
+    >>> @parametrize_with_sequence_checks([DeltaStacker()])
+    ... def test_common(estimator, check):
+    ...     check(type(estimator).__name__, clone(estimator))
     """
     import pytest
 
