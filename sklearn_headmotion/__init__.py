@@ -5,7 +5,7 @@ the data model. The public API is re-exported here from private modules.
 """
 
 from ._version import __version__
-from .features import DeltaStacker, FrameWise, Resampler
+from .features import AudioFeatures, DeltaStacker, FrameWise, Resampler
 from .metrics import (
     canonical_correlation,
     cca_scorer,
@@ -16,6 +16,7 @@ from .metrics import (
 )
 
 __all__ = [
+    "AudioFeatures",
     "DeltaStacker",
     "FrameWise",
     "Resampler",

@@ -1,5 +1,6 @@
-"""Sequence feature transformers: dynamic features, frame-rate conversion, frame-wise wrappers."""
+"""Sequence feature transformers: the speech front end, dynamic features, frame-rate conversion, frame-wise wrappers."""
 
+from ._audio import AudioFeatures, n_feature_frames, read_audio
 from ._deltas import DeltaStacker
 from ._framewise import FrameWise
 from ._resample import Resampler, resampled_length
@@ -7,11 +8,14 @@ from ._windows import HTS_WINDOWS, apply_window, check_windows, window_matrix
 
 __all__ = [
     "HTS_WINDOWS",
+    "AudioFeatures",
     "DeltaStacker",
     "FrameWise",
     "Resampler",
     "apply_window",
     "check_windows",
+    "n_feature_frames",
+    "read_audio",
     "resampled_length",
     "window_matrix",
 ]

@@ -1,0 +1,523 @@
+"""The speech front end: smoothed MFCC, log energy and log F0 per frame."""
+
+import os
+from numbers import Integral, Real
+
+import librosa
+import numpy as np
+import scipy.fft
+import soundfile
+from joblib import Parallel, delayed
+from scipy.ndimage import median_filter, uniform_filter1d
+from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.utils._param_validation import Interval, StrOptions
+
+# Frames analysed at once by the F0 tracker; bounds its memory on long recordings.
+_F0_BLOCK_FRAMES = 4096
+# Floor of the frame energy before the logarithm (an all-zero frame stays finite).
+_ENERGY_FLOOR = 1e-10
+# Frames quieter than this (dBFS) are never voiced, whatever their periodicity.
+_ABSOLUTE_SILENCE_DB = -80.0
+
+
+def n_feature_frames(n_samples, sr, frame_rate=100.0):
+    """Number of feature frames :class:`AudioFeatures` returns for a waveform.
+
+    Frame ``i`` is centred on sample ``i * hop`` with ``hop = sr / frame_rate``, i.e. at
+    ``t = i / frame_rate``; frames run while their centre is inside the signal:
+    ``1 + n_samples // hop``.
+
+    Parameters
+    ----------
+    n_samples : int
+        Length of the waveform at ``sr``.
+    sr : int
+        Sampling rate of the analysis.
+    frame_rate : float, default=100.0
+        Feature frames per second.
+
+    Returns
+    -------
+    int
+        Number of frames.
+
+    Examples
+    --------
+    >>> n_feature_frames(16000, sr=16000)  # one second
+    101
+    """
+    return 1 + int(n_samples) // _hop_length(sr, frame_rate)
+
+
+def _hop_length(sr, frame_rate):
+    hop = sr / frame_rate
+    if abs(hop - round(hop)) > 1e-9:
+        raise ValueError(
+            f"sr / frame_rate must be a whole number of samples so that frame i lies at "
+            f"i / frame_rate exactly; sr={sr} and frame_rate={frame_rate} give {hop}."
+        )
+    return int(round(hop))
+
+
+def read_audio(path, sr):
+    """Read an audio file as a mono float waveform at ``sr``.
+
+    Multi-channel files are averaged to mono, as :func:`librosa.load` does; integer PCM is
+    scaled to [-1, 1) by soundfile; a file at another rate is resampled with
+    :func:`librosa.resample`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        WAV, FLAC, OGG or any other format soundfile reads.
+    sr : int
+        Target sampling rate.
+
+    Returns
+    -------
+    ndarray of shape (n_samples,) and dtype float32
+        The waveform.
+    """
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
+    try:
+        data, file_sr = soundfile.read(path, dtype="float32", always_2d=True)
+    except (RuntimeError, soundfile.LibsndfileError) as err:
+        raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
+    y = data.mean(axis=1)
+    if file_sr != sr:
+        y = librosa.resample(y, orig_sr=file_sr, target_sr=sr)
+    return y
+
+
+def _pcm_to_float(x):
+    """Scale integer PCM by its dtype's range; pass floats through."""
+    if x.dtype.kind == "i":
+        return x.astype(np.float32) / np.float32(2 ** (8 * x.dtype.itemsize - 1))
+    if x.dtype.kind == "u":
+        half = 2 ** (8 * x.dtype.itemsize - 1)
+        return (x.astype(np.float32) - half) / np.float32(half)
+    return x
+
+
+def _check_waveform(x, *, where, sr, min_samples):
+    """Return one validated mono waveform, read from disk if ``x`` is a path."""
+    if isinstance(x, (str, os.PathLike)):
+        y = read_audio(x, sr)
+        where = f"{where} ({os.fspath(x)!r})"
+    else:
+        if isinstance(x, bytes):
+            raise TypeError(f"{where} is bytes; pass a waveform array or a file path.")
+        y = np.asarray(x)
+        if y.dtype == object or y.dtype.kind not in "biuf":
+            raise TypeError(f"{where} has dtype {y.dtype}; expected a numeric waveform.")
+        if y.ndim != 1:
+            raise ValueError(
+                f"{where} has shape {y.shape}; expected a 1-D mono waveform (average "
+                "the channels first, e.g. x.mean(axis=0) for librosa's channel-first "
+                "layout)."
+            )
+        y = _pcm_to_float(y)
+    if len(y) < min_samples:
+        raise ValueError(
+            f"{where} has {len(y)} samples; at least one analysis window "
+            f"({min_samples} samples at sr={sr}) is needed."
+        )
+    if not np.all(np.isfinite(y)):
+        bad = int(np.flatnonzero(~np.isfinite(y))[0])
+        raise ValueError(f"{where} contains NaN or infinite samples (first at sample {bad}).")
+    return np.asarray(y, dtype=np.float32)
+
+
+def _audio_collection(X):
+    """The elements of an audio collection: a list of waveforms/paths or a 2-D array."""
+    if isinstance(X, (str, os.PathLike)):
+        raise TypeError("X must be a list of waveforms or file paths; for one file pass [X].")
+    if isinstance(X, np.ndarray):
+        if X.ndim == 2 and X.dtype != object:
+            return list(X)
+        if X.ndim == 1 and X.dtype == object:
+            return list(X)
+        if X.ndim == 1:
+            raise ValueError(
+                "X is a single 1-D waveform; AudioFeatures takes a collection: pass [X]."
+            )
+        raise ValueError(f"X must be a list of waveforms, got an array of shape {X.shape}.")
+    if not isinstance(X, (list, tuple)):
+        raise TypeError(f"X must be a list of waveforms or file paths, got {type(X).__name__}.")
+    if len(X) == 0:
+        raise ValueError("X is an empty collection; at least one waveform needed.")
+    if all(isinstance(v, Real) for v in X[:10]):
+        raise ValueError(
+            "X looks like a single waveform (a list of numbers); AudioFeatures takes a "
+            "collection of waveforms: pass [X]."
+        )
+    return list(X)
+
+
+def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
+    """YIN F0 and aperiodicity of framed audio (de Cheveigné & Kawahara 2002).
+
+    Parameters
+    ----------
+    frames : ndarray of shape (n_frames, frame_length)
+        Framed audio, one frame per row.
+    sr, fmin, fmax : float
+        Sampling rate and F0 search range.
+    trough_threshold : float
+        The absolute threshold of step 4 of YIN: the first dip of the cumulative mean
+        normalised difference below it is taken as the period, else the global minimum.
+
+    Returns
+    -------
+    f0 : ndarray of shape (n_frames,)
+        Estimated F0 in Hz.
+    aperiodicity : ndarray of shape (n_frames,)
+        The normalised difference at the chosen period: near 0 for a periodic frame,
+        near 1 for noise.
+    """
+    frame_length = frames.shape[1]
+    min_period = max(int(np.floor(sr / fmax)), 2)
+    max_period = min(int(np.ceil(sr / fmin)), frame_length - 2)
+    # Lags up to max_period only: a transform of frame_length + max_period points avoids
+    # circular wrap-around without padding to twice the frame.
+    n_fft = scipy.fft.next_fast_len(frame_length + max_period, real=True)
+    spectrum = scipy.fft.rfft(frames, n=n_fft, axis=1)
+    power = spectrum.real**2 + spectrum.imag**2
+    acf = scipy.fft.irfft(power, n=n_fft, axis=1)[:, 1 : max_period + 1].astype(np.float64)
+    # Difference function over the overlap of the frame and its lagged copy (YIN eq. 6):
+    # d(k) = sum_{m < N-k} (x[m] - x[m+k])^2 = E(x[0 .. N-k-1]) + E(x[k .. N-1]) - 2 acf(k).
+    energy = np.cumsum(np.square(frames, dtype=np.float64), axis=1)
+    lags = np.arange(1, max_period + 1)
+    head = energy[:, frame_length - 1 - lags]
+    tail = energy[:, -1:] - energy[:, lags - 1]
+    diff = np.maximum(head + tail - 2.0 * acf, 0.0)
+    # Cumulative mean normalised difference (YIN eq. 8), lags min_period .. max_period.
+    cumulative = np.cumsum(diff, axis=1)
+    cmndf = (diff * lags / np.maximum(cumulative, np.finfo(float).tiny))[:, min_period - 1 :]
+
+    is_trough = np.zeros(cmndf.shape, dtype=bool)
+    is_trough[:, 1:-1] = (cmndf[:, 1:-1] < cmndf[:, :-2]) & (cmndf[:, 1:-1] <= cmndf[:, 2:])
+    below = is_trough & (cmndf < trough_threshold)
+    index = np.where(below.any(axis=1), below.argmax(axis=1), cmndf.argmin(axis=1))
+
+    rows = np.arange(len(cmndf))
+    aperiodicity = cmndf[rows, index]
+    # Parabolic interpolation of the dip refines the period below one sample.
+    last = cmndf.shape[1] - 1
+    left = cmndf[rows, np.maximum(index - 1, 0)]
+    right = cmndf[rows, np.minimum(index + 1, last)]
+    curvature = left - 2.0 * aperiodicity + right
+    inner = (index > 0) & (index < last) & (curvature > 0)
+    shift = np.where(inner, 0.5 * (left - right) / np.where(inner, curvature, 1.0), 0.0)
+    period = min_period + index + np.clip(shift, -1.0, 1.0)
+    return sr / period, np.clip(aperiodicity, 0.0, 1.0)
+
+
+class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None):
+    """Per-frame acoustic features of speech: smoothed MFCC, log energy and log F0.
+
+    For every utterance the output is an array of shape (n_frames, 14) (15 with
+    ``include_voicing``) with columns ``mfcc1 .. mfcc12, log_energy, log_f0``
+    (``n_mfcc`` cepstra; c0 is left out since log energy carries the level). Followed by
+    :class:`DeltaStacker(order=2) <sklearn_headmotion.DeltaStacker>` this gives the 42
+    dimensions of the paper.
+
+    Framing: frame ``i`` is centred on sample ``i * hop``, ``hop = sr / frame_rate``, so
+    it lies at ``t = i / frame_rate``; a waveform of ``n`` samples gives
+    ``1 + n // hop`` frames (:func:`n_feature_frames`). The signal is zero-padded by half
+    a window at both ends.
+
+    - MFCC: a Hann window of ``window`` seconds (FFT size the next power of two),
+      ``n_mels`` mel bands from 0 Hz to ``sr / 2``, log mel power (floored at 1e-10),
+      orthonormal DCT-II; cepstra 1 .. ``n_mfcc``. "Smoothed MFCC": each cepstral
+      trajectory is averaged over ``smoothing`` centred frames (edges repeated).
+    - Log energy: natural logarithm of the windowed frame energy, floored at 1e-10.
+    - F0: ``"yin"`` runs YIN on frames of ``2 * sr / fmin`` samples (two periods of the
+      lowest F0); a frame is voiced when its aperiodicity is below
+      ``voicing_threshold`` and its energy is within ``silence_db`` of the utterance's
+      loudest frame (and above -80 dBFS). ``"pyin"`` uses :func:`librosa.pyin` and its
+      voicing decision (slower; HMM-smoothed). Voiced log F0 is median-filtered over 3
+      frames; unvoiced frames get log F0 interpolated linearly from the neighbouring
+      voiced frames, held flat before the first and after the last voiced frame. An
+      utterance without any voiced frame gets the constant ``log(sqrt(fmin * fmax))``.
+      Never NaN or -inf.
+    - ``voicing`` (optional last column): the voicing probability, ``1 - aperiodicity``
+      for YIN, pYIN's voiced probability for pyin.
+
+    Input: a list of 1-D waveforms sampled at ``sr`` (float in [-1, 1], or integer PCM,
+    which is scaled by its dtype's range), a list of paths to audio files (read with
+    soundfile; other rates are resampled to ``sr``; channels are averaged to mono, as
+    :func:`librosa.load` does), a mix of both, or a 2-D array of equal-length waveforms.
+
+    Parameters
+    ----------
+    sr : int, default=16000
+        Sampling rate of the analysis, and of waveforms given as arrays.
+    frame_rate : float, default=100.0
+        Frames per second; ``sr / frame_rate`` must be a whole number.
+    window : float, default=0.025
+        Analysis window of the MFCC and energy, in seconds.
+    n_mfcc : int, default=12
+        Number of cepstral coefficients (c1 .. c_n_mfcc).
+    n_mels : int, default=40
+        Number of mel bands.
+    smoothing : int, default=5
+        Length in frames of the centred moving average applied to the MFCC trajectories;
+        must be odd; 0 or 1 turns smoothing off.
+    f0_method : {"yin", "pyin"}, default="yin"
+        F0 tracker.
+    fmin, fmax : float, default=60.0, 400.0
+        F0 search range in Hz.
+    voicing_threshold : float, default=0.3
+        YIN aperiodicity below which a frame may be voiced.
+    silence_db : float, default=50.0
+        Frames more than this many dB below the utterance's loudest frame are unvoiced.
+    include_voicing : bool, default=False
+        Append the voicing probability column.
+    n_jobs : int, default=None
+        Utterances processed in parallel (joblib); None is one.
+    verbose : int, default=0
+        Progress messages of joblib for long corpora.
+
+    Attributes
+    ----------
+    n_features_out_ : int
+        Number of feature columns.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import AudioFeatures
+    >>> sr = 16000
+    >>> t = np.arange(sr) / sr
+    >>> vowel = 0.3 * np.sin(2 * np.pi * 120 * t) + 0.1 * np.sin(2 * np.pi * 240 * t)
+    >>> feats = AudioFeatures(sr=sr).fit_transform([vowel])[0]
+    >>> feats.shape
+    (101, 14)
+    >>> round(float(np.exp(np.median(feats[:, -1]))))
+    120
+    """
+
+    _parameter_constraints = {
+        "sr": [Interval(Integral, 1000, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        "window": [Interval(Real, 0, None, closed="neither")],
+        "n_mfcc": [Interval(Integral, 1, None, closed="left")],
+        "n_mels": [Interval(Integral, 2, None, closed="left")],
+        "smoothing": [Interval(Integral, 0, None, closed="left")],
+        "f0_method": [StrOptions({"yin", "pyin"})],
+        "fmin": [Interval(Real, 0, None, closed="neither")],
+        "fmax": [Interval(Real, 0, None, closed="neither")],
+        "voicing_threshold": [Interval(Real, 0, 1, closed="both")],
+        "silence_db": [Interval(Real, 0, None, closed="left")],
+        "include_voicing": ["boolean"],
+        "n_jobs": [Integral, None],
+        "verbose": ["verbose"],
+    }
+
+    # The common checks feed this estimator waveforms instead of frame sequences.
+    _check_data_kind = "waveform"
+
+    def __init__(
+        self,
+        sr=16000,
+        frame_rate=100.0,
+        window=0.025,
+        n_mfcc=12,
+        n_mels=40,
+        smoothing=5,
+        f0_method="yin",
+        fmin=60.0,
+        fmax=400.0,
+        voicing_threshold=0.3,
+        silence_db=50.0,
+        include_voicing=False,
+        n_jobs=None,
+        verbose=0,
+    ):
+        self.sr = sr
+        self.frame_rate = frame_rate
+        self.window = window
+        self.n_mfcc = n_mfcc
+        self.n_mels = n_mels
+        self.smoothing = smoothing
+        self.f0_method = f0_method
+        self.fmin = fmin
+        self.fmax = fmax
+        self.voicing_threshold = voicing_threshold
+        self.silence_db = silence_db
+        self.include_voicing = include_voicing
+        self.n_jobs = n_jobs
+        self.verbose = verbose
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X=None, y=None):
+        """Check the parameters; nothing is learned from the data.
+
+        Parameters
+        ----------
+        X : list of waveforms or paths, default=None
+            Ignored apart from validation.
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        self : AudioFeatures
+            The transformer.
+        """
+        self._analysis_settings()
+        if X is not None:
+            _audio_collection(X)
+        self.n_features_out_ = len(self.get_feature_names_out())
+        return self
+
+    def transform(self, X):
+        """Compute the features of every utterance.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_samples_i,) or of paths
+            Waveforms at ``sr`` or audio files.
+
+        Returns
+        -------
+        list of ndarray of shape (n_frames_i, n_features_out)
+            Features; ``n_frames_i = 1 + n_samples_i // (sr / frame_rate)``.
+        """
+        self._validate_params()
+        settings = self._analysis_settings()
+        elements = _audio_collection(X)
+        jobs = (
+            delayed(self._features_one)(x, f"X[{i}]", settings) for i, x in enumerate(elements)
+        )
+        return Parallel(n_jobs=self.n_jobs, verbose=self.verbose)(jobs)
+
+    def _analysis_settings(self):
+        if self.fmin >= self.fmax:
+            raise ValueError(f"fmin={self.fmin} must be below fmax={self.fmax}.")
+        if self.fmax >= self.sr / 2:
+            raise ValueError(f"fmax={self.fmax} must be below the Nyquist rate {self.sr / 2}.")
+        if self.smoothing > 1 and self.smoothing % 2 == 0:
+            raise ValueError(
+                f"smoothing={self.smoothing} must be odd so the average stays centred on "
+                "the frame (0 or 1 turns it off)."
+            )
+        hop = _hop_length(self.sr, self.frame_rate)
+        win_length = int(round(self.window * self.sr))
+        if win_length < hop:
+            raise ValueError(
+                f"window={self.window} s is shorter than the hop of {hop} samples; frames "
+                "would skip samples."
+            )
+        n_fft = 1 << int(np.ceil(np.log2(win_length)))
+        f0_frame_length = 2 * int(np.ceil(self.sr / self.fmin)) + 2
+        return {
+            "hop": hop,
+            "win_length": win_length,
+            "n_fft": n_fft,
+            "f0_frame_length": f0_frame_length + f0_frame_length % 2,
+            "mel_basis": librosa.filters.mel(sr=self.sr, n_fft=n_fft, n_mels=self.n_mels),
+        }
+
+    def _features_one(self, x, where, settings):
+        y = _check_waveform(x, where=where, sr=self.sr, min_samples=settings["win_length"])
+        hop, n_fft = settings["hop"], settings["n_fft"]
+        n_frames = 1 + len(y) // hop
+        stft = librosa.stft(
+            y,
+            n_fft=n_fft,
+            hop_length=hop,
+            win_length=settings["win_length"],
+            window="hann",
+            center=True,
+            pad_mode="constant",
+        )[:, :n_frames]
+        power = stft.real**2 + stft.imag**2
+        # Parseval over the one-sided spectrum: the energy of the windowed frame.
+        energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
+        log_energy = np.log(energy + _ENERGY_FLOOR)
+
+        log_mel = np.log(np.maximum(settings["mel_basis"] @ power, 1e-10))
+        mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
+        if self.smoothing > 1:
+            mfcc = uniform_filter1d(mfcc, size=self.smoothing, axis=0, mode="nearest")
+
+        log_f0, voicing = self._log_f0(y, log_energy, settings, n_frames)
+        columns = [mfcc, log_energy[:, None], log_f0[:, None]]
+        if self.include_voicing:
+            columns.append(voicing[:, None])
+        return np.hstack(columns).astype(np.float64)
+
+    def _log_f0(self, y, log_energy, settings, n_frames):
+        hop, frame_length = settings["hop"], settings["f0_frame_length"]
+        if self.f0_method == "pyin":
+            f0, voiced, probability = librosa.pyin(
+                y,
+                fmin=self.fmin,
+                fmax=self.fmax,
+                sr=self.sr,
+                frame_length=frame_length,
+                hop_length=hop,
+                center=True,
+                pad_mode="constant",
+            )
+            f0, voiced, probability = f0[:n_frames], voiced[:n_frames], probability[:n_frames]
+        else:
+            padded = np.pad(y, frame_length // 2)
+            # Rows are frames (each row contiguous in memory): fast FFTs along axis 1.
+            frames = librosa.util.frame(padded, frame_length=frame_length, hop_length=hop).T
+            f0 = np.empty(len(frames))
+            aperiodicity = np.empty(len(frames))
+            for start in range(0, len(frames), _F0_BLOCK_FRAMES):
+                block = slice(start, start + _F0_BLOCK_FRAMES)
+                f0[block], aperiodicity[block] = _yin(frames[block], self.sr, self.fmin, self.fmax)
+            f0, aperiodicity = f0[:n_frames], aperiodicity[:n_frames]
+            level_db = 10.0 * np.log10(np.exp(log_energy) / settings["win_length"] + 1e-20)
+            loud = (level_db > level_db.max() - self.silence_db) & (
+                level_db > _ABSOLUTE_SILENCE_DB
+            )
+            voiced = (aperiodicity < self.voicing_threshold) & loud
+            probability = np.where(loud, 1.0 - aperiodicity, 0.0)
+        return _interpolate_log_f0(f0, voiced, self.fmin, self.fmax), probability
+
+    def get_feature_names_out(self, input_features=None):
+        """Names of the feature columns.
+
+        Parameters
+        ----------
+        input_features : None
+            Ignored; audio has no input feature names.
+
+        Returns
+        -------
+        ndarray of str
+            ``mfcc1 .. mfccN, log_energy, log_f0`` and ``voicing`` if included.
+        """
+        names = [f"mfcc{k}" for k in range(1, self.n_mfcc + 1)] + ["log_energy", "log_f0"]
+        if self.include_voicing:
+            names.append("voicing")
+        return np.array(names, dtype=object)
+
+    def __sklearn_is_fitted__(self):
+        return True  # stateless: transform needs nothing from fit
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        tags.input_tags.one_d_array = True
+        tags.requires_fit = False
+        return tags
+
+
+def _interpolate_log_f0(f0, voiced, fmin, fmax):
+    """Log F0 with unvoiced frames filled from their voiced neighbours."""
+    log_f0 = np.full(len(f0), np.log(np.sqrt(fmin * fmax)))
+    voiced = voiced & np.isfinite(f0) & (f0 > 0)
+    index = np.flatnonzero(voiced)
+    if len(index) == 0:
+        return log_f0
+    # Median over 3 voiced frames removes isolated octave jumps of the tracker.
+    voiced_log = median_filter(np.log(f0[index]), size=3, mode="nearest")
+    return np.interp(np.arange(len(f0)), index, voiced_log)
