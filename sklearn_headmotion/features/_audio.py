@@ -16,6 +16,8 @@ from sklearn.utils._param_validation import Interval, StrOptions
 _F0_BLOCK_FRAMES = 4096
 # Floor of the frame energy before the logarithm (an all-zero frame stays finite).
 _ENERGY_FLOOR = 1e-10
+# Dynamic range kept in the mel spectrum: 80 dB.
+_MEL_DYNAMIC_RANGE = 1e-8
 # Frames quieter than this (dBFS) are never voiced, whatever their periodicity.
 _ABSOLUTE_SILENCE_DB = -80.0
 
@@ -229,7 +231,8 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     a window at both ends.
 
     - MFCC: a Hann window of ``window`` seconds (FFT size the next power of two),
-      ``n_mels`` mel bands from 0 Hz to ``sr / 2``, log mel power (floored at 1e-10),
+      ``n_mels`` mel bands from 0 Hz to ``sr / 2``, log mel power (floored 80 dB below
+      the utterance's strongest band, as :func:`librosa.power_to_db`),
       orthonormal DCT-II; cepstra 1 .. ``n_mfcc``. "Smoothed MFCC": each cepstral
       trajectory is averaged over ``smoothing`` centred frames (edges repeated).
     - Log energy: natural logarithm of the windowed frame energy, floored at 1e-10.
@@ -358,7 +361,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         Parameters
         ----------
         X : list of waveforms or paths, default=None
-            Ignored apart from validation.
+            Validated (waveforms fully, files for existence); nothing is learned.
         y : None
             Ignored.
 
@@ -367,9 +370,17 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         self : AudioFeatures
             The transformer.
         """
-        self._analysis_settings()
+        settings = self._analysis_settings()
         if X is not None:
-            _audio_collection(X)
+            # Validate arrays now; files are only checked for existence (read in transform).
+            for i, x in enumerate(_audio_collection(X)):
+                if isinstance(x, (str, os.PathLike)):
+                    if not os.path.isfile(x):
+                        raise FileNotFoundError(f"X[{i}]: audio file not found: {x!r}.")
+                else:
+                    _check_waveform(
+                        x, where=f"X[{i}]", sr=self.sr, min_samples=settings["win_length"]
+                    )
         self.n_features_out_ = len(self.get_feature_names_out())
         return self
 
@@ -439,7 +450,11 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
         log_energy = np.log(energy + _ENERGY_FLOOR)
 
-        log_mel = np.log(np.maximum(settings["mel_basis"] @ power, 1e-10))
+        mel = settings["mel_basis"] @ power
+        # Bands more than 80 dB below the utterance's strongest are floored there (as
+        # librosa.power_to_db's top_db): near-empty bands would otherwise make the
+        # cepstra follow quantisation noise.
+        log_mel = np.log(np.maximum(mel, max(mel.max() * _MEL_DYNAMIC_RANGE, 1e-10)))
         mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
         if self.smoothing > 1:
             mfcc = uniform_filter1d(mfcc, size=self.smoothing, axis=0, mode="nearest")
