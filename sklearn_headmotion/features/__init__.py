@@ -1,4 +1,4 @@
-"""Sequence feature transformers: the speech front end, dynamic features, frame-rate conversion, frame-wise wrappers."""
+"""Sequence feature transformers: speech front end, deltas, frame rates, frame-wise wrappers."""
 
 from ._audio import AudioFeatures, n_feature_frames, read_audio
 from ._deltas import DeltaStacker
