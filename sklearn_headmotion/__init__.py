@@ -14,11 +14,14 @@ from .metrics import (
     recognition_rate,
     sequence_mse,
 )
+from .models import MLPHeadRegressor, RandomHeadRegressor
 
 __all__ = [
     "AudioFeatures",
     "DeltaStacker",
     "FrameWise",
+    "MLPHeadRegressor",
+    "RandomHeadRegressor",
     "Resampler",
     "__version__",
     "canonical_correlation",

@@ -11,8 +11,9 @@ estimator found in :mod:`sklearn_headmotion`:
   trip, clone of a fitted estimator, subset and order invariance over utterances, no
   mutation of the input, ``n_features_in_`` and its check, unfitted errors, and errors
   for a NaN in one utterance that name the utterance;
-- and, for estimators that also take plain 2-D arrays, scikit-learn's full
-  ``check_estimator``.
+- and, for estimators that also take plain 2-D arrays (frame mode), scikit-learn's full
+  ``check_estimator``, with the failures an estimator expects listed in its
+  ``_expected_failed_checks`` dict (check name -> reason).
 
 Estimators are discovered from the package's ``__all__``, so a new public estimator is
 covered without editing any list. Those that need constructor arguments get them from
@@ -316,9 +317,11 @@ def sequence_checks(estimator):
         Check functions taking ``(name, estimator)``.
     """
     yield from _DATA_FREE_CHECKS
-    if get_tags(estimator).input_tags.two_d_array:
+    input_tags = get_tags(estimator).input_tags
+    if input_tags.two_d_array:
         yield _check_with_sklearn
-    else:
+    # Sequence estimators, and frame-level ones that also take collections (3-D tag).
+    if input_tags.three_d_array or not input_tags.two_d_array:
         yield from _SEQUENCE_CHECKS
 
 

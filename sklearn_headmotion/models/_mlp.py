@@ -1,0 +1,487 @@
+"""The paper's BP network: audio features -> tanh hidden layer -> linear head angles."""
+
+import warnings
+from numbers import Integral, Real
+
+import numpy as np
+import scipy.optimize
+from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.preprocessing import MinMaxScaler, StandardScaler
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from .._sequences import (
+    SequenceRegressorMixin,
+    align_lengths,
+    check_sequences,
+    concat_sequences,
+    is_sequence_collection,
+    split_sequences,
+    validate_sequences,
+)
+from ._scg import scg_minimize
+
+
+def _tanh_derivative(h):
+    return 1.0 - h * h
+
+
+def _logistic(z):
+    return 0.5 * (1.0 + np.tanh(0.5 * z))
+
+
+def _logistic_derivative(h):
+    return h * (1.0 - h)
+
+
+def _relu(z):
+    return np.maximum(z, 0.0)
+
+
+def _relu_derivative(h):
+    return (h > 0).astype(h.dtype)
+
+
+# Activation and its derivative expressed through the activation's output.
+_ACTIVATIONS = {
+    "tanh": (np.tanh, _tanh_derivative),
+    "logistic": (_logistic, _logistic_derivative),
+    "relu": (_relu, _relu_derivative),
+}
+
+
+class _Network:
+    """One-hidden-layer perceptron with a flat parameter vector.
+
+    The objective is ``0.5 * mean((out - Y) ** 2) + 0.5 * alpha * |W|^2 / n_frames``
+    (the mean over frames and outputs, as scikit-learn's MLPRegressor), with weights, not
+    biases, regularised. Arithmetic runs in the dtype of ``X`` (the regressor trains in
+    float32, which halves the cost; the objective is accumulated in float64).
+    """
+
+    def __init__(self, n_in, n_hidden, n_out, activation, alpha):
+        self.shapes = [(n_in, n_hidden), (n_hidden,), (n_hidden, n_out), (n_out,)]
+        self.sizes = [int(np.prod(s)) for s in self.shapes]
+        self.n_params = sum(self.sizes)
+        self.activation, self.derivative = _ACTIVATIONS[activation]  # module-level: picklable
+        self.alpha = alpha
+
+    def unpack(self, theta, dtype=np.float32):
+        parts = np.split(np.asarray(theta), np.cumsum(self.sizes)[:-1])
+        return [p.reshape(s).astype(dtype, copy=False) for p, s in zip(parts, self.shapes)]
+
+    def pack(self, arrays):
+        return np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in arrays])
+
+    def init_params(self, random_state):
+        """Glorot-uniform weights and biases, as scikit-learn's MLP."""
+        n_in, n_hidden = self.shapes[0]
+        n_out = self.shapes[3][0]
+        arrays = []
+        for fan_in, fan_out in [(n_in, n_hidden), (n_hidden, n_out)]:
+            bound = np.sqrt(6.0 / (fan_in + fan_out))
+            arrays.append(random_state.uniform(-bound, bound, (fan_in, fan_out)))
+            arrays.append(random_state.uniform(-bound, bound, fan_out))
+        return self.pack(arrays)
+
+    def forward(self, theta, X):
+        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
+        hidden = self.activation(X @ W1 + b1)
+        return hidden, hidden @ W2 + b2
+
+    def loss(self, theta, X, Y):
+        _, out = self.forward(theta, X)
+        return self._objective(theta, out - Y, len(X))
+
+    def loss_and_grad(self, theta, X, Y):
+        W1, _, W2, _ = self.unpack(theta, dtype=X.dtype)
+        hidden, out = self.forward(theta, X)
+        error = out - Y
+        n = len(X)
+        d_out = error / X.dtype.type(n * error.shape[1])
+        d_hidden = (d_out @ W2.T) * self.derivative(hidden)
+        grads = [
+            X.T @ d_hidden + (self.alpha / n) * W1,
+            d_hidden.sum(axis=0, dtype=np.float64),
+            hidden.T @ d_out + (self.alpha / n) * W2,
+            d_out.sum(axis=0, dtype=np.float64),
+        ]
+        return self._objective(theta, error, n), self.pack(grads)
+
+    def grad(self, theta, X, Y):
+        return self.loss_and_grad(theta, X, Y)[1]
+
+    def _objective(self, theta, error, n):
+        data = 0.5 * float(np.mean(np.square(error, dtype=np.float64)))
+        if self.alpha == 0:
+            return data
+        W1, _, W2, _ = self.unpack(theta, dtype=np.float64)
+        return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n
+
+
+class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
+    """The paper's BP network: speech features to head angles, frame by frame.
+
+    A three-layer perceptron (``n_features`` inputs, ``hidden_layer_size`` tanh units,
+    one linear output per angle) trained on all frames with scaled conjugate gradient
+    (:func:`~sklearn_headmotion.models.scg_minimize`, Møller 1993), as MATLAB's
+    ``trainscg`` with its defaults: inputs and outputs scaled to [-1, 1], up to 3000
+    epochs, early stopping after 6 consecutive epochs without a better loss on a 15%
+    validation split, and the best validation weights restored. One epoch is one SCG
+    iteration over the whole training set (full batch).
+
+    Two input modes:
+
+    - sequence mode: ``X`` a list of (n_frames_i, n_features) arrays and ``y`` a list of
+      (n_frames_i, n_outputs) arrays; the validation split takes whole utterances, never
+      frames; ``predict`` returns a list.
+    - frame mode: ``X`` a 2-D array whose rows are independent frames; ``y`` 1-D or 2-D;
+      the validation split takes random rows.
+
+    Parameters
+    ----------
+    hidden_layer_size : int, default=80
+        Number of hidden units.
+    activation : {"tanh", "logistic", "relu"}, default="tanh"
+        Hidden activation.
+    solver : {"scg", "lbfgs"}, default="scg"
+        ``"scg"``: scaled conjugate gradient; ``"lbfgs"``: scipy's L-BFGS-B.
+    max_iter : int, default=3000
+        Maximum number of epochs (iterations).
+    tol : float, default=1e-6
+        Stop when the gradient norm falls below ``tol`` (``trainscg``'s ``min_grad``).
+    alpha : float, default=0.0
+        L2 penalty on the weights.
+    scaling : {"minmax", "standard"} or None, default="minmax"
+        Scaling of inputs and outputs learned on the training frames: ``"minmax"`` maps
+        each column to [-1, 1] (MATLAB's ``mapminmax``), ``"standard"`` to zero mean
+        and unit variance; predictions are mapped back.
+    early_stopping : bool, default=True
+        Hold out ``validation_fraction`` of the data and stop when its loss has not
+        improved for ``n_iter_no_change`` epochs.
+    validation_fraction : float, default=0.15
+        Fraction of utterances (sequence mode) or frames (frame mode) held out.
+    n_iter_no_change : int, default=6
+        Consecutive validation failures allowed (``trainscg``'s ``max_fail``).
+    scg_sigma : float, default=5e-5
+        SCG's finite-difference step (``trainscg``'s ``sigma``).
+    scg_lambda : float, default=5e-7
+        SCG's initial scale parameter (``trainscg``'s ``lambda``).
+    random_state : int, RandomState instance or None, default=None
+        Seeds the weight initialisation and the validation split.
+    verbose : int, default=0
+        Print the losses every ``max(1, 100 // verbose)`` epochs.
+
+    Attributes
+    ----------
+    coefs_ : list of ndarray
+        Weight matrices, shapes (n_features, hidden_layer_size) and
+        (hidden_layer_size, n_outputs), in the scaled space.
+    intercepts_ : list of ndarray
+        Bias vectors.
+    loss_curve_ : list of float
+        Training objective after every epoch.
+    validation_scores_ : list of float or None
+        R² on the validation data after every epoch (None without early stopping).
+    best_validation_score_ : float or None
+        The best of ``validation_scores_``; its weights are the ones kept.
+    n_iter_ : int
+        Epochs run.
+    stop_reason_ : str
+        Why training stopped.
+    n_features_in_ : int
+        Number of input features.
+    n_outputs_ : int
+        Number of outputs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import MLPHeadRegressor
+    >>> rng = np.random.default_rng(0)
+    >>> X = [rng.normal(size=(200, 4)) for _ in range(10)]
+    >>> y = [np.tanh(x[:, :3]) * 10 for x in X]
+    >>> model = MLPHeadRegressor(hidden_layer_size=10, max_iter=200, random_state=0)
+    >>> pred = model.fit(X, y).predict(X[:2])
+    >>> [p.shape for p in pred]
+    [(200, 3), (200, 3)]
+    """
+
+    _parameter_constraints = {
+        "hidden_layer_size": [Interval(Integral, 1, None, closed="left")],
+        "activation": [StrOptions(set(_ACTIVATIONS))],
+        "solver": [StrOptions({"scg", "lbfgs"})],
+        "max_iter": [Interval(Integral, 1, None, closed="left")],
+        "tol": [Interval(Real, 0, None, closed="left")],
+        "alpha": [Interval(Real, 0, None, closed="left")],
+        "scaling": [StrOptions({"minmax", "standard"}), None],
+        "early_stopping": ["boolean"],
+        "validation_fraction": [Interval(Real, 0, 1, closed="neither")],
+        "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
+        "scg_sigma": [Interval(Real, 0, None, closed="neither")],
+        "scg_lambda": [Interval(Real, 0, None, closed="neither")],
+        "random_state": ["random_state"],
+        "verbose": ["verbose"],
+    }
+
+    # Small settings for the common checks.
+    _check_params = {"hidden_layer_size": 5, "max_iter": 30}
+
+    def __init__(
+        self,
+        hidden_layer_size=80,
+        activation="tanh",
+        solver="scg",
+        max_iter=3000,
+        tol=1e-6,
+        alpha=0.0,
+        scaling="minmax",
+        early_stopping=True,
+        validation_fraction=0.15,
+        n_iter_no_change=6,
+        scg_sigma=5e-5,
+        scg_lambda=5e-7,
+        random_state=None,
+        verbose=0,
+    ):
+        self.hidden_layer_size = hidden_layer_size
+        self.activation = activation
+        self.solver = solver
+        self.max_iter = max_iter
+        self.tol = tol
+        self.alpha = alpha
+        self.scaling = scaling
+        self.early_stopping = early_stopping
+        self.validation_fraction = validation_fraction
+        self.n_iter_no_change = n_iter_no_change
+        self.scg_sigma = scg_sigma
+        self.scg_lambda = scg_lambda
+        self.random_state = random_state
+        self.verbose = verbose
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y):
+        """Train the network.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features) or array-like of shape \
+                (n_frames, n_features)
+            Audio features per utterance (sequence mode) or per frame (frame mode).
+        y : list of array-like of shape (n_frames_i, n_outputs) or array-like of shape \
+                (n_frames,) or (n_frames, n_outputs)
+            Head angles, matching ``X``.
+
+        Returns
+        -------
+        self : MLPHeadRegressor
+            The fitted network.
+        """
+        rng = check_random_state(self.random_state)
+        self._sequence_mode = is_sequence_collection(X)
+        if self._sequence_mode:
+            X_seq = validate_sequences(self, X, reset=True)
+            y_seq = check_sequences(y, input_name="y")
+            X_seq, y_seq = align_lengths(X_seq, y_seq)
+            train, valid = self._split(len(X_seq), rng, unit="utterances")
+            X_train, _ = concat_sequences([X_seq[i] for i in train])
+            y_train, _ = concat_sequences([y_seq[i] for i in train])
+            if valid is not None:
+                X_valid, _ = concat_sequences([X_seq[i] for i in valid])
+                y_valid, _ = concat_sequences([y_seq[i] for i in valid])
+            self._y_1d = False
+        else:
+            X_arr, y_arr = validate_data(self, X, y, multi_output=True, y_numeric=True)
+            self._y_1d = y_arr.ndim == 1
+            y_arr = y_arr.reshape(len(y_arr), -1).astype(np.float64)
+            train, valid = self._split(len(X_arr), rng, unit="frames")
+            X_train, y_train = X_arr[train], y_arr[train]
+            if valid is not None:
+                X_valid, y_valid = X_arr[valid], y_arr[valid]
+        self.n_outputs_ = y_train.shape[1]
+
+        self._x_scaler = self._make_scaler().fit(X_train)
+        self._y_scaler = self._make_scaler().fit(y_train)
+        Xs = self._x_scaler.transform(X_train).astype(np.float32)
+        ys = self._y_scaler.transform(y_train).astype(np.float32)
+        validation = None
+        if valid is not None:
+            validation = (
+                self._x_scaler.transform(X_valid).astype(np.float32),
+                self._y_scaler.transform(y_valid).astype(np.float32),
+            )
+        network = _Network(
+            Xs.shape[1], self.hidden_layer_size, ys.shape[1], self.activation, self.alpha
+        )
+        theta = self._train(network, network.init_params(rng), Xs, ys, validation)
+        W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
+        self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
+        self._network = network
+        return self
+
+    def _make_scaler(self):
+        if self.scaling == "minmax":
+            return MinMaxScaler(feature_range=(-1, 1), clip=False)
+        if self.scaling == "standard":
+            return StandardScaler()
+        return StandardScaler(with_mean=False, with_std=False)
+
+    def _split(self, n, rng, unit):
+        if not self.early_stopping:
+            return np.arange(n), None
+        n_valid = int(round(self.validation_fraction * n))
+        if n_valid < 1 or n - n_valid < 1:
+            side = "validation" if n_valid < 1 else "training"
+            raise ValueError(
+                f"early_stopping holds out validation_fraction={self.validation_fraction} "
+                f"of the {unit}, but with {n} {unit} (n_samples = {n}) no {side} "
+                f"{unit[:-1]} is left; give more {unit}, change validation_fraction, or "
+                "set early_stopping=False."
+            )
+        order = rng.permutation(n)
+        return np.sort(order[n_valid:]), np.sort(order[:n_valid])
+
+    def _train(self, network, theta0, X, Y, validation):
+        self.loss_curve_ = []
+        self.validation_scores_ = [] if validation is not None else None
+        best = {"score": -np.inf, "theta": theta0, "fails": 0}
+        if validation is not None:
+            X_valid, y_valid = validation
+            valid_ss = float(np.sum(np.square(y_valid - y_valid.mean(axis=0), dtype=np.float64)))
+        every = max(1, 100 // self.verbose) if self.verbose else 0
+
+        def after_epoch(theta, iteration, loss):
+            self.loss_curve_.append(loss)
+            message = f"epoch {iteration}: loss {loss:.6g}"
+            stop = False
+            if validation is not None:
+                _, out = network.forward(theta, X_valid)
+                residual = float(np.sum(np.square(out - y_valid, dtype=np.float64)))
+                score = 1.0 - residual / valid_ss if valid_ss > 0 else -residual
+                self.validation_scores_.append(score)
+                message += f", validation R2 {score:.4f}"
+                if score > best["score"]:
+                    best.update(score=score, theta=np.array(theta, copy=True), fails=0)
+                else:
+                    best["fails"] += 1
+                    stop = best["fails"] >= self.n_iter_no_change
+            if every and iteration % every == 0:
+                print(message)
+            return stop
+
+        if self.solver == "scg":
+            result = scg_minimize(
+                lambda t: network.loss_and_grad(t, X, Y),
+                theta0,
+                grad=lambda t: network.grad(t, X, Y),
+                max_iter=self.max_iter,
+                min_grad=self.tol,
+                sigma=self.scg_sigma,
+                lambda_init=self.scg_lambda,
+                callback=after_epoch,
+            )
+            theta, self.n_iter_, self.stop_reason_ = result.x, result.n_iter, result.message
+        else:
+            theta, self.n_iter_, self.stop_reason_ = self._lbfgs(
+                network, theta0, X, Y, after_epoch
+            )
+        if validation is not None and best["score"] > -np.inf:
+            theta = best["theta"]
+            self.best_validation_score_ = best["score"]
+        else:
+            self.best_validation_score_ = None
+        if self.stop_reason_.startswith("maximum"):
+            warnings.warn(
+                f"MLPHeadRegressor stopped after max_iter={self.max_iter} epochs without "
+                "meeting a stopping rule.",
+                ConvergenceWarning,
+                stacklevel=3,
+            )
+        return theta
+
+    def _lbfgs(self, network, theta0, X, Y, after_epoch):
+        state = {"iteration": 0, "theta": theta0, "stopped": False}
+
+        def callback(intermediate_result):
+            state["iteration"] += 1
+            state["theta"] = intermediate_result.x
+            if after_epoch(intermediate_result.x, state["iteration"], intermediate_result.fun):
+                state["stopped"] = True
+                raise StopIteration
+
+        result = scipy.optimize.minimize(
+            lambda t: network.loss_and_grad(t, X, Y),
+            theta0,
+            jac=True,
+            method="L-BFGS-B",
+            callback=callback,
+            options={"maxiter": self.max_iter, "gtol": self.tol, "maxfun": 2 * self.max_iter},
+        )
+        if state["stopped"]:
+            return state["theta"], state["iteration"], "stopped by callback"
+        if result.nit >= self.max_iter:
+            message = f"maximum number of iterations ({self.max_iter}) reached"
+        else:
+            message = str(result.message)
+        return result.x, result.nit, message
+
+    def predict(self, X):
+        """Predict head angles frame by frame.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features) or array-like of shape \
+                (n_frames, n_features)
+            Audio features, in the mode used for ``fit`` or the other one.
+
+        Returns
+        -------
+        list of ndarray of shape (n_frames_i, n_outputs) or ndarray
+            Predictions: a list in sequence mode, an array in frame mode (1-D if ``y``
+            was 1-D in ``fit``).
+        """
+        check_is_fitted(self)
+        if is_sequence_collection(X):
+            frames, lengths = concat_sequences(validate_sequences(self, X, reset=False))
+            return split_sequences(self._predict_frames(frames), lengths)
+        frames = validate_data(self, X, reset=False)
+        out = self._predict_frames(frames)
+        return out[:, 0] if self._y_1d else out
+
+    def _predict_frames(self, frames):
+        # float64 here: predictions must not depend on how frames are batched.
+        Xs = self._x_scaler.transform(frames).astype(np.float64)
+        theta = self._network.pack(
+            [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
+        )
+        _, out = self._network.forward(theta, Xs)
+        return self._y_scaler.inverse_transform(out)
+
+    def score(self, X, y, sample_weight=None):
+        """R² of the predictions: pooled over frames in sequence mode.
+
+        Parameters
+        ----------
+        X : list of array-like or array-like of shape (n_frames, n_features)
+            Audio features.
+        y : list of array-like or array-like
+            True head angles.
+        sample_weight : array-like of shape (n_frames,), default=None
+            Frame weights (frame mode only).
+
+        Returns
+        -------
+        float
+            Coefficient of determination.
+        """
+        if is_sequence_collection(X):
+            return SequenceRegressorMixin.score(self, X, y, sample_weight)
+        return RegressorMixin.score(self, X, y, sample_weight=sample_weight)
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.three_d_array = True  # sequence collections too
+        tags.target_tags.multi_output = True
+        return tags
