@@ -24,32 +24,50 @@ from .._sequences import (
 from ._scg import scg_minimize
 
 
-def _tanh_derivative(h):
-    return 1.0 - h * h
+# Activations and their derivatives expressed through the activation's output ``h``;
+# all work in place when given ``out``.
+def _tanh(z, out=None):
+    return np.tanh(z, out=out)
 
 
-def _logistic(z):
-    return 0.5 * (1.0 + np.tanh(0.5 * z))
+def _tanh_derivative(h, out=None):
+    out = np.multiply(h, h, out=out)
+    return np.subtract(1.0, out, out=out)
 
 
-def _logistic_derivative(h):
-    return h * (1.0 - h)
+def _logistic(z, out=None):
+    out = np.multiply(z, 0.5, out=out)
+    np.tanh(out, out=out)
+    out += 1.0
+    out *= 0.5
+    return out
 
 
-def _relu(z):
-    return np.maximum(z, 0.0)
+def _logistic_derivative(h, out=None):
+    return np.multiply(h, np.subtract(1.0, h), out=out)
 
 
-def _relu_derivative(h):
-    return (h > 0).astype(h.dtype)
+def _relu(z, out=None):
+    return np.maximum(z, 0.0, out=out)
 
 
-# Activation and its derivative expressed through the activation's output.
+def _relu_derivative(h, out=None):
+    mask = h > 0
+    if out is None:
+        return mask.astype(h.dtype)
+    out[...] = mask
+    return out
+
+
 _ACTIVATIONS = {
-    "tanh": (np.tanh, _tanh_derivative),
+    "tanh": (_tanh, _tanh_derivative),
     "logistic": (_logistic, _logistic_derivative),
     "relu": (_relu, _relu_derivative),
 }
+
+
+# Frames per block in the gradient computation: a block's activations fit in cache.
+_BLOCK_FRAMES = 4096
 
 
 class _Network:
@@ -93,32 +111,50 @@ class _Network:
 
     def loss(self, theta, X, Y):
         _, out = self.forward(theta, X)
-        return self._objective(theta, out - Y, len(X))
+        return self._objective(theta, float(np.sum(np.square(out - Y, dtype=np.float64))), Y.size)
 
     def loss_and_grad(self, theta, X, Y):
-        W1, _, W2, _ = self.unpack(theta, dtype=X.dtype)
-        hidden, out = self.forward(theta, X)
-        error = out - Y
+        """Objective and gradient, computed in blocks of frames that stay in cache.
+
+        A block's hidden activations (``_BLOCK_FRAMES x n_hidden``) are reused in place
+        for the derivative, so memory beyond the data is one block, and each
+        element-wise pass runs on cached data instead of streaming the whole set.
+        """
+        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
+        scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
+        grads = [np.zeros(shape) for shape in self.shapes]
+        sse = 0.0
+        for start in range(0, len(X), _BLOCK_FRAMES):
+            xb, yb = X[start : start + _BLOCK_FRAMES], Y[start : start + _BLOCK_FRAMES]
+            hidden = xb @ W1
+            hidden += b1
+            hidden = self.activation(hidden, out=hidden)
+            error = hidden @ W2
+            error += b2
+            error -= yb
+            sse += float(np.vdot(error, error))
+            error *= scale  # now d_out
+            grads[2] += hidden.T @ error
+            grads[3] += error.sum(axis=0)
+            d_hidden = error @ W2.T
+            d_hidden *= self.derivative(hidden, out=hidden)
+            grads[0] += xb.T @ d_hidden
+            grads[1] += d_hidden.sum(axis=0)
         n = len(X)
-        d_out = error / X.dtype.type(n * error.shape[1])
-        d_hidden = (d_out @ W2.T) * self.derivative(hidden)
-        grads = [
-            X.T @ d_hidden + (self.alpha / n) * W1,
-            d_hidden.sum(axis=0, dtype=np.float64),
-            hidden.T @ d_out + (self.alpha / n) * W2,
-            d_out.sum(axis=0, dtype=np.float64),
-        ]
-        return self._objective(theta, error, n), self.pack(grads)
+        grads[0] += (self.alpha / n) * W1
+        grads[2] += (self.alpha / n) * W2
+        return self._objective(theta, sse, Y.size), self.pack(grads)
 
     def grad(self, theta, X, Y):
         return self.loss_and_grad(theta, X, Y)[1]
 
-    def _objective(self, theta, error, n):
-        data = 0.5 * float(np.mean(np.square(error, dtype=np.float64)))
+    def _objective(self, theta, sse, size):
+        data = 0.5 * sse / size
         if self.alpha == 0:
             return data
         W1, _, W2, _ = self.unpack(theta, dtype=np.float64)
-        return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n
+        n_frames = size // self.shapes[3][0]
+        return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n_frames
 
 
 class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):

@@ -102,3 +102,15 @@ def test_small_mlp_reaches_the_same_loss_as_lbfgs():
         options={"maxiter": 20000, "gtol": 1e-9, "ftol": 0},
     )
     assert scg.fun == pytest.approx(lbfgs.fun, rel=1e-6)
+
+
+@pytest.mark.parametrize("activation", ["tanh", "logistic", "relu"])
+def test_blocked_gradient_matches_finite_differences_for_every_activation(activation):
+    rng = np.random.default_rng(1)
+    X, Y = rng.normal(size=(9000, 5)), rng.normal(size=(9000, 2))  # spans three blocks
+    network = _Network(5, 7, 2, activation, alpha=0.1)
+    theta = network.init_params(np.random.RandomState(0))
+    loss, analytic = network.loss_and_grad(theta, X, Y)
+    assert loss == pytest.approx(network.loss(theta, X, Y), rel=1e-12)
+    numeric = scipy.optimize.approx_fprime(theta, lambda t: network.loss(t, X, Y), 1e-7)
+    np.testing.assert_allclose(analytic, numeric, rtol=1e-4, atol=1e-6 * np.abs(numeric).max())

@@ -1,0 +1,153 @@
+"""Training speed of MLPHeadRegressor (SCG) against scikit-learn's MLPRegressor (L-BFGS).
+
+On about 160,000 frames x 42 inputs (the paper's training-set size: 133 sentences of
+10-15 s at 100 frames/s), measured in the same run:
+
+1. the time scikit-learn's ``MLPRegressor(hidden_layer_sizes=(80,), activation="tanh",
+   solver="lbfgs", max_iter=200)`` takes, and the training loss (half mean squared error,
+   the objective both minimise) it reaches;
+2. the time our SCG trainer (the code MLPHeadRegressor runs, from the same kind of
+   Glorot start) takes to reach that loss;
+3. the time per epoch of ``MLPHeadRegressor`` itself and the projected time of a full
+   3000-epoch run (``--full`` runs it instead of projecting);
+4. peak memory of a fit on half and on all of the frames (it should double, not more).
+
+Targets: SCG reaches the loss in at most half of scikit-learn's time; 3000 epochs take
+under 10 minutes on 2 cores.
+
+The data are synthetic: 42 correlated, smoothly varying features (like stacked audio
+features) and 3 targets that depend on them nonlinearly, plus noise.
+
+Run: python benchmarks/bench_mlp.py [--frames 160000] [--full]
+"""
+
+import argparse
+import time
+import tracemalloc
+import warnings
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.neural_network import MLPRegressor
+from sklearn.preprocessing import StandardScaler
+
+from sklearn_headmotion import MLPHeadRegressor
+from sklearn_headmotion.models import scg_minimize
+from sklearn_headmotion.models._mlp import _Network
+
+
+def make_data(n_frames, seed=0):
+    rng = np.random.default_rng(seed)
+    latent = uniform_filter1d(rng.normal(size=(n_frames, 12)), size=9, axis=0)
+    X = latent @ rng.normal(size=(12, 42)) + 0.3 * rng.normal(size=(n_frames, 42))
+    W1, W2 = rng.normal(size=(12, 20)), rng.normal(size=(20, 3))
+    y = np.tanh(latent @ W1) @ W2 + 0.5 * rng.normal(size=(n_frames, 3))
+    return StandardScaler().fit_transform(X), StandardScaler().fit_transform(y)
+
+
+def sklearn_baseline(X, y):
+    model = MLPRegressor(
+        hidden_layer_sizes=(80,),
+        activation="tanh",
+        solver="lbfgs",
+        max_iter=200,
+        random_state=0,
+    )
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model.fit(X, y)
+    elapsed = time.perf_counter() - start
+    data_loss = 0.5 * np.mean((model.predict(X) - y) ** 2)
+    return elapsed, data_loss, model.n_iter_
+
+
+def scg_time_to_loss(X, y, target, max_iter=3000):
+    network = _Network(X.shape[1], 80, y.shape[1], "tanh", alpha=0.0)
+    X32, y32 = X.astype(np.float32), y.astype(np.float32)
+    theta0 = network.init_params(np.random.RandomState(0))
+    reached = {}
+    start = time.perf_counter()
+
+    def callback(theta, iteration, loss):
+        if loss <= target:
+            reached.update(time=time.perf_counter() - start, epochs=iteration, loss=loss)
+            return True
+        return False
+
+    result = scg_minimize(
+        lambda t: network.loss_and_grad(t, X32, y32),
+        theta0,
+        grad=lambda t: network.grad(t, X32, y32),
+        max_iter=max_iter,
+        min_grad=0.0,
+        callback=callback,
+    )
+    if not reached:
+        reached.update(time=time.perf_counter() - start, epochs=result.n_iter, loss=result.fun)
+        reached["failed"] = True
+    return reached
+
+
+def epoch_time(X, y, epochs):
+    model = MLPHeadRegressor(max_iter=epochs, early_stopping=False, tol=0.0, random_state=0)
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model.fit(X, y)
+    return (time.perf_counter() - start) / model.n_iter_, model
+
+
+def peak_memory(X, y):
+    tracemalloc.start()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        MLPHeadRegressor(max_iter=3, early_stopping=False, random_state=0).fit(X, y)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=160_000)
+    parser.add_argument("--epochs", type=int, default=30, help="epochs timed for the projection")
+    parser.add_argument("--full", action="store_true", help="run all 3000 epochs")
+    args = parser.parse_args()
+    X, y = make_data(args.frames)
+    print(f"data: {args.frames} frames x {X.shape[1]} inputs -> {y.shape[1]} outputs")
+
+    sk_time, sk_loss, sk_iter = sklearn_baseline(X, y)
+    print(
+        f"sklearn MLPRegressor lbfgs ({sk_iter} iterations): {sk_time:.1f} s, "
+        f"training loss {sk_loss:.5f}"
+    )
+    ours = scg_time_to_loss(X, y, sk_loss)
+    status = "NOT reached" if ours.get("failed") else "reached"
+    print(f"SCG {status} loss {ours['loss']:.5f} in {ours['epochs']} epochs, {ours['time']:.1f} s")
+    ratio = ours["time"] / sk_time
+    print(
+        f"time ratio SCG / sklearn: {ratio:.2f} (target <= 0.5: "
+        f"{'met' if ratio <= 0.5 and not ours.get('failed') else 'NOT met'})"
+    )
+
+    epochs = 3000 if args.full else args.epochs
+    per_epoch, model = epoch_time(X, y, epochs)
+    total = per_epoch * 3000
+    label = "measured" if args.full else f"projected from {epochs} epochs"
+    print(
+        f"MLPHeadRegressor: {per_epoch * 1000:.0f} ms per epoch; 3000 epochs: "
+        f"{total / 60:.1f} min ({label}; target < 10 min: "
+        f"{'met' if total < 600 else 'NOT met'})"
+    )
+
+    half, full = peak_memory(X[: len(X) // 2], y[: len(y) // 2]), peak_memory(X, y)
+    print(
+        f"peak memory of fit: {half / 2**20:.0f} MiB on half the frames, "
+        f"{full / 2**20:.0f} MiB on all (ratio {full / half:.2f}; linear would be 2)"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+from sklearn.exceptions import ConvergenceWarning
+
+from sklearn_headmotion import MLPHeadRegressor
+
+
+def _data(n_utts=20, n_frames=150, n_features=6, seed=0):
+    rng = np.random.default_rng(seed)
+    W = rng.normal(size=(n_features, 3))
+    X = [
+        rng.normal(size=(int(n_frames + rng.integers(-20, 20)), n_features)) for _ in range(n_utts)
+    ]
+    y = [10 * np.tanh(x @ W / 2) + 0.3 * rng.normal(size=(len(x), 3)) for x in X]
+    return X, y
+
+
+def test_learns_a_nonlinear_mapping_and_restores_best_weights():
+    X, y = _data()
+    model = MLPHeadRegressor(hidden_layer_size=20, max_iter=500, random_state=0).fit(X, y)
+    assert model.score(X, y) > 0.95
+    assert [c.shape for c in model.coefs_] == [(6, 20), (20, 3)]
+    assert [b.shape for b in model.intercepts_] == [(20,), (3,)]
+    assert len(model.loss_curve_) == model.n_iter_ == len(model.validation_scores_)
+    assert model.best_validation_score_ == max(model.validation_scores_)
+    if model.stop_reason_ == "stopped by callback":
+        # Six failures in a row after the best epoch, whose weights are the ones kept.
+        best_epoch = int(np.argmax(model.validation_scores_))
+        assert model.n_iter_ - 1 - best_epoch == 6
+
+
+def test_validation_split_is_by_utterance():
+    X, y = _data(n_utts=20)
+    # 15% of 20 utterances are held out whole: frames of one utterance never straddle.
+    model = MLPHeadRegressor(hidden_layer_size=5, max_iter=50, random_state=1)
+    train, valid = model._split(len(X), np.random.RandomState(1), unit="utterances")
+    assert len(valid) == 3 and len(train) == 17
+    assert set(train).isdisjoint(valid) and set(train) | set(valid) == set(range(20))
+
+
+def test_reproducible_with_random_state():
+    X, y = _data(n_utts=10)
+    a = MLPHeadRegressor(hidden_layer_size=8, max_iter=60, random_state=3).fit(X, y)
+    b = clone(a).fit(X, y)
+    c = MLPHeadRegressor(hidden_layer_size=8, max_iter=60, random_state=4).fit(X, y)
+    np.testing.assert_array_equal(a.coefs_[0], b.coefs_[0])
+    assert not np.allclose(a.coefs_[0], c.coefs_[0])
+
+
+def test_frame_mode_accepts_2d_arrays_and_1d_targets():
+    X, y = _data(n_utts=8)
+    frames, targets = np.concatenate(X), np.concatenate(y)
+    model = MLPHeadRegressor(hidden_layer_size=10, max_iter=200, random_state=0)
+    pred = model.fit(frames, targets[:, 0]).predict(frames[:10])
+    assert pred.shape == (10,)
+    # Trained on frames, it still predicts sequence collections.
+    seq_pred = model.predict(X[:2])
+    assert [p.shape for p in seq_pred] == [(len(X[0]), 1), (len(X[1]), 1)]
+
+
+@pytest.mark.parametrize("solver", ["scg", "lbfgs"])
+@pytest.mark.parametrize("scaling", ["minmax", "standard", None])
+def test_solvers_and_scalings_fit(solver, scaling):
+    X, y = _data(n_utts=10)
+    model = MLPHeadRegressor(
+        hidden_layer_size=10, solver=solver, scaling=scaling, max_iter=300, random_state=0
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model.fit(X, y)
+    assert model.score(X, y) > 0.8
+
+
+def test_max_iter_without_early_stopping_warns():
+    X, y = _data(n_utts=5)
+    model = MLPHeadRegressor(hidden_layer_size=4, max_iter=5, early_stopping=False)
+    with pytest.warns(ConvergenceWarning, match="max_iter=5"):
+        model.fit(X, y)
+    assert model.n_iter_ == 5 and model.validation_scores_ is None
+
+
+def test_bad_input_gets_clear_errors():
+    X, y = _data(n_utts=10)
+    bad_X = [x.copy() for x in X]
+    bad_X[2][5, 1] = np.nan
+    with pytest.raises(ValueError, match=r"X\[2\] contains NaN at frame 5"):
+        MLPHeadRegressor().fit(bad_X, y)
+    bad_y = [v.copy() for v in y]
+    bad_y[4][0, 0] = np.inf
+    with pytest.raises(ValueError, match=r"y\[4\] contains an infinite"):
+        MLPHeadRegressor().fit(X, bad_y)
+    long_y = list(y)
+    long_y[1] = np.vstack([y[1], np.zeros((5, 3))])
+    with pytest.raises(ValueError, match=r"Utterance 1: X\[1\] has \d+ frames but y\[1\]"):
+        MLPHeadRegressor().fit(X, long_y)
+    with pytest.raises(ValueError, match="with 3 utterances .* no validation utterance"):
+        MLPHeadRegressor().fit(X[:3], y[:3])
+    model = MLPHeadRegressor(hidden_layer_size=3, max_iter=5, random_state=0).fit(X, y)
+    with pytest.raises(ValueError, match=r"X\[0\] has 5 features but the data MLPHeadRegressor"):
+        model.predict([x[:, :5] for x in X])
+    with pytest.raises(ValueError, match="X has 5 features"):
+        model.predict(np.zeros((4, 5)))
