@@ -5,6 +5,7 @@ the data model. The public API is re-exported here from private modules.
 """
 
 from ._version import __version__
+from .datasets import load_corpus, make_talking_head_corpus
 from .features import AudioFeatures, DeltaStacker, FrameWise, Resampler
 from .metrics import (
     canonical_correlation,
@@ -25,6 +26,8 @@ __all__ = [
     "Resampler",
     "__version__",
     "canonical_correlation",
+    "load_corpus",
+    "make_talking_head_corpus",
     "cca_scorer",
     "cross_val_predict",
     "mse_scorer",

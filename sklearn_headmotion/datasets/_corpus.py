@@ -1,0 +1,206 @@
+"""Loading a folder of recordings: audio files paired with head-motion files."""
+
+import csv
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+from sklearn.utils import Bunch
+
+from ..features._audio import read_audio
+from ._io import read_bvh, read_head_csv, read_openface_csv
+
+__all__ = ["load_corpus"]
+
+_AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
+_POSE_SUFFIXES = (".csv", ".bvh")
+
+
+def _pose_reader(path, pose_format, joint, min_confidence, max_gap):
+    """Read one pose file; returns angles, frame rate and interpolated gaps."""
+    fmt = pose_format
+    if fmt == "auto":
+        if path.suffix.lower() == ".bvh":
+            fmt = "bvh"
+        else:
+            with open(path) as handle:
+                header = [name.strip() for name in handle.readline().split(",")]
+            fmt = "openface" if "pose_Rx" in header else "csv"
+    if fmt == "bvh":
+        angles, fps = read_bvh(path, joint=joint)
+        return angles, fps, []
+    if fmt == "openface":
+        return read_openface_csv(path, min_confidence=min_confidence, max_gap=max_gap)
+    angles, fps = read_head_csv(path)
+    return angles, fps, []
+
+
+def _read_speakers(folder, ids):
+    path = folder / "speakers.csv"
+    if not path.exists():
+        return np.array(["speaker0"] * len(ids))
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    if rows and not {"utterance_id", "speaker"} <= set(rows[0]):
+        raise ValueError(f"{os.fspath(path)!r} needs the columns utterance_id and speaker.")
+    mapping = {row["utterance_id"].strip(): row["speaker"].strip() for row in rows}
+    missing = [i for i in ids if i not in mapping]
+    if missing:
+        raise ValueError(
+            f"{os.fspath(path)!r} has no speaker for {len(missing)} utterance(s): {missing[:10]}."
+        )
+    return np.array([mapping[i] for i in ids])
+
+
+def load_corpus(
+    path,
+    *,
+    sr=16000,
+    fps=None,
+    pose_format="auto",
+    joint="Head",
+    center=None,
+    min_confidence=0.8,
+    max_gap=0.2,
+    duration_tolerance=0.2,
+    on_unpaired="raise",
+):
+    """Load a folder of speech recordings with the speaker's head motion.
+
+    The folder holds pairs ``<id>.wav`` (or ``.flac``, ``.ogg``) and ``<id>.csv`` (or
+    ``<id>.bvh``), and optionally ``speakers.csv`` with columns ``utterance_id,
+    speaker``. Pose files are our CSV (``time_s, pitch_deg, yaw_deg, roll_deg``),
+    OpenFace 2.x CSV (recognised by its ``pose_Rx`` column) or BVH; see
+    :func:`read_head_csv`, :func:`read_openface_csv` and :func:`read_bvh` for their
+    conversions into the package's convention (degrees, [pitch, yaw, roll], pitch > 0
+    nose down, yaw > 0 nose to the subject's left, roll > 0 top of the head to the
+    subject's right).
+
+    Alignment: frame ``i`` of a pose file lies at ``i / fps`` from the start of its
+    audio. When the audio lasts longer or shorter than the pose track
+    (``(n_frames - 1) / fps``) by at most ``duration_tolerance`` seconds, the longer of
+    the two is cut to the shorter (the audio to ``(n_frames - 1) * sr / fps`` samples,
+    or the pose to the frames inside the audio), so features at 100 frames/s and head
+    motion resampled to 100 frames/s have equal lengths. A larger difference is an error.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The folder.
+    sr : int, default=16000
+        Sampling rate the audio is resampled to.
+    fps : float, default=None
+        Frame rate of the pose files. None takes it from the files (CSV timestamps, BVH
+        ``Frame Time``), which must agree with each other within 0.1%; given, every file
+        must agree with it within 0.1% (timestamps rounded to milliseconds shift the
+        measured rate slightly) and it is used as the exact rate.
+    pose_format : {"auto", "csv", "openface", "bvh"}, default="auto"
+        Format of the pose files; ``"auto"`` decides per file.
+    joint : str, default="Head"
+        BVH joint carrying the head rotation.
+    center : {None, "utterance"}, default=None
+        ``"utterance"`` subtracts each utterance's mean pose (a camera or posture offset
+        that speech cannot predict); the offsets are returned in ``offsets``.
+    min_confidence : float, default=0.8
+        OpenFace frames below this confidence are gaps.
+    max_gap : float or None, default=0.2
+        Longest OpenFace gap (seconds) that is interpolated.
+    duration_tolerance : float, default=0.2
+        Largest difference (seconds) between the audio's and the pose track's durations.
+    on_unpaired : {"raise", "warn"}, default="raise"
+        An audio file without a pose file or the reverse: an error listing them all, or
+        a warning listing them and skipping them.
+
+    Returns
+    -------
+    corpus : sklearn.utils.Bunch
+        ``audio`` (list of float32 waveforms at ``sr``), ``sr``, ``head`` (list of
+        (n_frames_i, 3) arrays), ``fps``, ``speakers``, ``utterance_ids``, ``offsets``
+        ((n_utterances, 3) array of subtracted mean poses, or None), ``gaps`` (per
+        utterance, the interpolated tracking gaps as (start_s, end_s)), ``files`` (the
+        (audio, pose) paths) and ``DESCR``.
+    """
+    folder = Path(path)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"Corpus folder not found: {os.fspath(path)!r}.")
+    if pose_format not in ("auto", "csv", "openface", "bvh"):
+        raise ValueError(f"pose_format must be auto, csv, openface or bvh, got {pose_format!r}.")
+    if center not in (None, "utterance"):
+        raise ValueError(f"center must be None or 'utterance', got {center!r}.")
+    if on_unpaired not in ("raise", "warn"):
+        raise ValueError(f"on_unpaired must be 'raise' or 'warn', got {on_unpaired!r}.")
+
+    audio_files = {p.stem: p for p in folder.iterdir() if p.suffix.lower() in _AUDIO_SUFFIXES}
+    pose_files = {
+        p.stem: p
+        for p in folder.iterdir()
+        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv"
+    }
+    no_pose = sorted(set(audio_files) - set(pose_files))
+    no_audio = sorted(set(pose_files) - set(audio_files))
+    if no_pose or no_audio:
+        message = (
+            f"Unpaired files in {os.fspath(folder)!r}: audio without pose "
+            f"{[audio_files[s].name for s in no_pose]}, pose without audio "
+            f"{[pose_files[s].name for s in no_audio]}."
+        )
+        if on_unpaired == "raise":
+            raise ValueError(message + " Pass on_unpaired='warn' to skip them.")
+        warnings.warn(message + " They are skipped.", UserWarning, stacklevel=2)
+    ids = sorted(set(audio_files) & set(pose_files))
+    if not ids:
+        raise ValueError(f"{os.fspath(folder)!r} holds no paired audio and pose files.")
+
+    audio, head, gaps, rates = [], [], [], {}
+    for uid in ids:
+        angles, file_fps, file_gaps = _pose_reader(
+            pose_files[uid], pose_format, joint, min_confidence, max_gap
+        )
+        if fps is not None and abs(file_fps - fps) > 1e-3 * fps:
+            raise ValueError(
+                f"{pose_files[uid].name}: its frames come at {file_fps:.4f} per second, "
+                f"not at fps={fps}."
+            )
+        rate = file_fps if fps is None else float(fps)
+        wave = read_audio(audio_files[uid], sr)
+        audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
+        if abs(audio_seconds - pose_seconds) > duration_tolerance:
+            raise ValueError(
+                f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
+                f"{pose_seconds:.3f} s ({pose_files[uid].name}); more than "
+                f"duration_tolerance={duration_tolerance} s apart."
+            )
+        n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
+        angles = angles[:n_frames]
+        wave = wave[: int(round((n_frames - 1) * sr / rate))]
+        rates[uid] = rate
+        audio.append(wave)
+        head.append(angles)
+        gaps.append(file_gaps)
+
+    fps_values = np.array(list(rates.values()))
+    if np.ptp(fps_values) > 1e-3 * fps_values.max():
+        by_rate = {
+            f"{r:.3f}": [u for u in ids if abs(rates[u] - r) < 1e-6] for r in set(rates.values())
+        }
+        raise ValueError(
+            f"The pose files have different frame rates: {by_rate}. Resample them to one "
+            "rate first."
+        )
+    offsets = None
+    if center == "utterance":
+        offsets = np.array([h.mean(axis=0) for h in head])
+        head = [h - o for h, o in zip(head, offsets)]
+    return Bunch(
+        audio=audio,
+        sr=sr,
+        head=head,
+        fps=float(fps) if fps is not None else float(np.round(fps_values.mean(), 6)),
+        speakers=_read_speakers(folder, ids),
+        utterance_ids=np.array(ids),
+        offsets=offsets,
+        gaps=gaps,
+        files=[(audio_files[u], pose_files[u]) for u in ids],
+        DESCR=f"Corpus loaded from {os.fspath(folder)!r}: {len(ids)} utterances.",
+    )

@@ -1,0 +1,397 @@
+"""Readers and writers of head-motion files: our CSV, OpenFace 2.x CSV, BVH.
+
+Every reader returns angles in the package's convention: degrees, columns
+``[pitch, yaw, roll]``, pitch > 0 nose down, yaw > 0 nose to the subject's left, roll > 0
+top of the head to the subject's right. The Euler angles are the intrinsic sequence
+yaw (about the vertical axis), then pitch (about the left-right axis), then roll (about
+the nose axis).
+"""
+
+import csv
+import os
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+__all__ = ["read_bvh", "read_head_csv", "read_openface_csv", "write_bvh", "write_head_csv"]
+
+HEAD_CSV_COLUMNS = ("time_s", "pitch_deg", "yaw_deg", "roll_deg")
+# Frame intervals may deviate from the median by 1% or 1.5 ms (timestamps rounded to
+# milliseconds, as OpenFace writes them); more means dropped or irregular frames.
+_UNIFORM_RTOL, _UNIFORM_ATOL = 0.01, 1.5e-3
+
+
+def _read_table(path):
+    """Header and rows of a CSV file (OpenFace pads names with spaces: stripped)."""
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"Pose file not found: {os.fspath(path)!r}.")
+    with open(path, newline="") as handle:
+        rows = list(csv.reader(handle))
+    if not rows:
+        raise ValueError(f"{os.fspath(path)!r} is empty.")
+    header = [name.strip() for name in rows[0]]
+    return header, [r for r in rows[1:] if any(cell.strip() for cell in r)]
+
+
+def _columns(path, header, rows, names):
+    """Float columns by name, with errors naming the file, the column and the row."""
+    missing = [n for n in names if n not in header]
+    if missing:
+        raise ValueError(f"{os.fspath(path)!r} lacks the column(s) {missing}; it has {header}.")
+    if not rows:
+        raise ValueError(f"{os.fspath(path)!r} has a header but no data rows.")
+    index = [header.index(n) for n in names]
+    out = np.empty((len(rows), len(names)))
+    for r, row in enumerate(rows):
+        for c, i in enumerate(index):
+            try:
+                out[r, c] = float(row[i])
+            except (ValueError, IndexError):
+                value = row[i] if i < len(row) else "<missing>"
+                raise ValueError(
+                    f"{os.fspath(path)!r}, data row {r + 1}: column {names[c]!r} is "
+                    f"{value!r}, not a number."
+                ) from None
+    return out
+
+
+def frame_rate_from_times(times, path):
+    """Frame rate of uniformly spaced, increasing timestamps (seconds).
+
+    Parameters
+    ----------
+    times : ndarray of shape (n_frames,)
+        Timestamps.
+    path : str
+        File name for error messages.
+
+    Returns
+    -------
+    float
+        Frames per second over the whole span, rounded to 6 decimals.
+    """
+    if len(times) < 2:
+        raise ValueError(f"{os.fspath(path)!r} has {len(times)} frame(s); at least 2 needed.")
+    steps = np.diff(times)
+    bad = np.flatnonzero(steps <= 0)
+    if len(bad):
+        raise ValueError(
+            f"{os.fspath(path)!r}: timestamps are not increasing at data row {bad[0] + 2} "
+            f"({times[bad[0]]} s then {times[bad[0] + 1]} s)."
+        )
+    step = np.median(steps)
+    uneven = np.flatnonzero(np.abs(steps - step) > max(_UNIFORM_RTOL * step, _UNIFORM_ATOL))
+    if len(uneven):
+        raise ValueError(
+            f"{os.fspath(path)!r}: frames are not evenly spaced ({len(uneven)} interval(s) "
+            f"differ from {step:.6g} s by more than 1% or 1.5 ms, first after "
+            f"{times[uneven[0]]} s). "
+            "Resample the recording to a constant frame rate first."
+        )
+    # Over the whole span (more precise than one interval), rounded to micro-frames.
+    return float(np.round((len(times) - 1) / (times[-1] - times[0]), 6))
+
+
+def _check_finite(angles, path, first_row=1):
+    bad = np.flatnonzero(~np.all(np.isfinite(angles), axis=1))
+    if len(bad):
+        raise ValueError(
+            f"{os.fspath(path)!r}: {len(bad)} row(s) with NaN or infinite angles, first at "
+            f"data row {bad[0] + first_row}."
+        )
+
+
+def read_head_csv(path):
+    """Read a head-motion CSV with columns ``time_s, pitch_deg, yaw_deg, roll_deg``.
+
+    The angles are already in the package's convention (degrees, see the module
+    docstring); timestamps must increase evenly.
+
+    Parameters
+    ----------
+    path : str or path-like
+        CSV file.
+
+    Returns
+    -------
+    angles : ndarray of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    fps : float
+        Frame rate from the timestamps.
+    """
+    header, rows = _read_table(path)
+    table = _columns(path, header, rows, HEAD_CSV_COLUMNS)
+    fps = frame_rate_from_times(table[:, 0], path)
+    _check_finite(table[:, 1:], path)
+    return table[:, 1:], fps
+
+
+def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
+    """Read head rotation from an OpenFace 2.x CSV (FeatureExtraction output).
+
+    Conversion: OpenFace gives ``pose_Rx, pose_Ry, pose_Rz`` in radians in the camera
+    frame (x to the image's right, y down, z away from the camera, the subject facing
+    the camera). A positive ``pose_Rx`` turns the nose down, a positive ``pose_Ry``
+    turns it to the subject's right, a positive ``pose_Rz`` tilts the top of the head to
+    the subject's left. So ``pitch = +Rx``, ``yaw = -Ry``, ``roll = -Rz``, in degrees.
+    Check the signs once on your own data with a known gesture: a camera that is not
+    level adds a constant offset (see ``center`` in :func:`load_corpus`).
+
+    Frames with ``success == 0`` or ``confidence < min_confidence`` are gaps. Gaps up to
+    ``max_gap`` seconds are filled by linear interpolation (gaps at the ends hold the
+    nearest good frame); a longer gap is an error, listing the gaps.
+
+    Parameters
+    ----------
+    path : str or path-like
+        OpenFace CSV file.
+    min_confidence : float, default=0.8
+        Frames below this tracking confidence are gaps.
+    max_gap : float or None, default=0.2
+        Longest gap (seconds) that is interpolated; None interpolates every gap.
+
+    Returns
+    -------
+    angles : ndarray of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    fps : float
+        Frame rate from the timestamps.
+    gaps : list of (float, float)
+        Start and end times (seconds) of the interpolated gaps.
+    """
+    header, rows = _read_table(path)
+    table = _columns(
+        path, header, rows, ["timestamp", "confidence", "success", "pose_Rx", "pose_Ry", "pose_Rz"]
+    )
+    times, confidence, success = table[:, 0], table[:, 1], table[:, 2]
+    fps = frame_rate_from_times(times, path)
+    angles = np.degrees(table[:, 3:]) * np.array([1.0, -1.0, -1.0])
+    good = (success > 0) & (confidence >= min_confidence) & np.all(np.isfinite(angles), axis=1)
+    if not good.any():
+        raise ValueError(
+            f"{os.fspath(path)!r}: no frame is tracked with confidence >= {min_confidence}."
+        )
+    gaps = _runs(~good)
+    long_gaps = [
+        (times[a], times[b - 1])
+        for a, b in gaps
+        if max_gap is not None and (b - a) / fps > max_gap
+    ]
+    if long_gaps:
+        shown = ", ".join(f"{s:.2f}-{e:.2f} s" for s, e in long_gaps[:5])
+        raise ValueError(
+            f"{os.fspath(path)!r}: {len(long_gaps)} tracking gap(s) longer than "
+            f"max_gap={max_gap} s ({shown}). Raise max_gap to interpolate them, or cut "
+            "the recording."
+        )
+    index = np.flatnonzero(good)
+    filled = np.column_stack(
+        [np.interp(np.arange(len(times)), index, angles[index, d]) for d in range(3)]
+    )
+    return filled, fps, [(float(times[a]), float(times[b - 1])) for a, b in gaps]
+
+
+def _runs(mask):
+    """(start, end) index pairs of the runs of True in a boolean array."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+
+
+def _parse_bvh(path):
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"BVH file not found: {os.fspath(path)!r}.")
+    with open(path) as handle:
+        tokens_by_line = [line.split() for line in handle]
+    joints, stack, channel_count = {}, [], 0
+    line_no = 0
+    for line_no, tokens in enumerate(tokens_by_line):
+        if not tokens:
+            continue
+        key = tokens[0].upper()
+        if key in ("ROOT", "JOINT"):
+            stack.append(" ".join(tokens[1:]))
+        elif key == "END":
+            stack.append(None)
+        elif key == "}":
+            if not stack:
+                raise ValueError(f"{os.fspath(path)!r}, line {line_no + 1}: unbalanced '}}'.")
+            stack.pop()
+        elif key == "CHANNELS":
+            n = int(tokens[1])
+            joints[stack[-1]] = (channel_count, tokens[2 : 2 + n])
+            channel_count += n
+        elif key == "MOTION":
+            break
+    else:
+        raise ValueError(f"{os.fspath(path)!r} has no MOTION section.")
+    header = {}
+    rows = []
+    for tokens in tokens_by_line[line_no + 1 :]:
+        if not tokens:
+            continue
+        if tokens[0].lower().startswith("frames"):
+            header["frames"] = int(tokens[-1])
+        elif tokens[0].lower() == "frame" and tokens[1].lower().startswith("time"):
+            header["frame_time"] = float(tokens[-1])
+        else:
+            rows.append(tokens)
+    if "frame_time" not in header:
+        raise ValueError(f"{os.fspath(path)!r} has no 'Frame Time' line.")
+    try:
+        motion = np.array(rows, dtype=float)
+    except ValueError as err:
+        raise ValueError(f"{os.fspath(path)!r}: the MOTION rows are not all numbers.") from err
+    if motion.ndim != 2 or motion.shape[1] != channel_count:
+        raise ValueError(
+            f"{os.fspath(path)!r}: MOTION rows have {motion.shape[-1]} values but the "
+            f"hierarchy declares {channel_count} channels."
+        )
+    if header.get("frames", len(motion)) != len(motion):
+        raise ValueError(
+            f"{os.fspath(path)!r} declares {header['frames']} frames but has {len(motion)}."
+        )
+    return joints, motion, header["frame_time"]
+
+
+def read_bvh(path, *, joint="Head"):
+    """Read the rotation of one joint of a BVH file.
+
+    Conversion: BVH is Y-up and right-handed with the character facing +Z, so its left
+    is +X. A positive X rotation turns the nose down (pitch), a positive Y rotation
+    turns it to the character's left (yaw) and a positive Z rotation tilts the top of the
+    head to its right (roll): the angles map one to one. The file's Euler channels are
+    composed in the order they are listed (BVH's intrinsic convention) and re-expressed
+    as intrinsic yaw-pitch-roll. The joint's rotation is relative to its parent, as
+    stored in the file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        BVH file.
+    joint : str, default="Head"
+        Name of the joint (case-insensitive).
+
+    Returns
+    -------
+    angles : ndarray of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    fps : float
+        ``1 / Frame Time``.
+    """
+    joints, motion, frame_time = _parse_bvh(path)
+    matches = [name for name in joints if name and name.lower() == joint.lower()]
+    if not matches:
+        raise ValueError(
+            f"{os.fspath(path)!r} has no joint {joint!r}; its joints are "
+            f"{[n for n in joints if n]}."
+        )
+    start, channels = joints[matches[0]]
+    rotation = [
+        (i, c[0].upper()) for i, c in enumerate(channels) if c.lower().endswith("rotation")
+    ]
+    if len(rotation) != 3:
+        raise ValueError(
+            f"{os.fspath(path)!r}: joint {matches[0]!r} has channels {channels}; three "
+            "rotation channels are needed."
+        )
+    order = "".join(axis for _, axis in rotation)
+    values = motion[:, [start + i for i, _ in rotation]]
+    _check_finite(values, path)
+    yaw, pitch, roll = (
+        Rotation.from_euler(order, values, degrees=True).as_euler("YXZ", degrees=True).T
+    )
+    return np.column_stack([pitch, yaw, roll]), float(np.round(1.0 / frame_time, 6))
+
+
+def _check_angles(head, what):
+    head = np.asarray(head, dtype=float)
+    if head.ndim != 2 or head.shape[1] != 3:
+        raise ValueError(f"{what}: head motion must have shape (n_frames, 3), got {head.shape}.")
+    if not np.all(np.isfinite(head)):
+        raise ValueError(f"{what}: head motion contains NaN or infinite angles.")
+    return head
+
+
+def write_head_csv(path, head, fps, *, start_time=0.0):
+    """Write head motion as CSV: ``time_s, pitch_deg, yaw_deg, roll_deg``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file (overwritten).
+    head : array-like of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    fps : float
+        Frame rate; frame ``i`` is written at ``start_time + i / fps``.
+    start_time : float, default=0.0
+        Time of the first frame.
+    """
+    head = _check_angles(head, os.fspath(path))
+    times = start_time + np.arange(len(head)) / fps
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(HEAD_CSV_COLUMNS)
+        for t, row in zip(times, head):
+            writer.writerow([f"{t:.6f}"] + [f"{v:.6f}" for v in row])
+
+
+# A minimal upright skeleton (centimetres): hips, spine, neck, head.
+_SKELETON = (
+    ("Hips", (0.0, 100.0, 0.0)),
+    ("Spine", (0.0, 20.0, 0.0)),
+    ("Neck", (0.0, 30.0, 0.0)),
+    ("Head", (0.0, 10.0, 0.0)),
+)
+
+
+def write_bvh(path, head, fps):
+    """Write head motion as a BVH animation of a small skeleton.
+
+    The skeleton (Hips, Spine, Neck, Head, and an end site at the top of the head) stands
+    still; the Head joint carries the rotation, as ``Zrotation Xrotation Yrotation``
+    channels (the common BVH order), converted from the package's convention as
+    :func:`read_bvh` describes. The file reads back with :func:`read_bvh` and opens in
+    common BVH importers (Blender, MotionBuilder).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file (overwritten).
+    head : array-like of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    fps : float
+        Frame rate.
+    """
+    head = _check_angles(head, os.fspath(path))
+    pitch, yaw, roll = head.T
+    zxy = Rotation.from_euler("YXZ", np.column_stack([yaw, pitch, roll]), degrees=True).as_euler(
+        "ZXY", degrees=True
+    )
+    lines = ["HIERARCHY"]
+    indent = ""
+    for depth, (name, offset) in enumerate(_SKELETON):
+        lines.append(f"{indent}{'ROOT' if depth == 0 else 'JOINT'} {name}")
+        lines.append(f"{indent}{{")
+        inner = indent + "  "
+        lines.append(f"{inner}OFFSET {offset[0]:.2f} {offset[1]:.2f} {offset[2]:.2f}")
+        channels = "Zrotation Xrotation Yrotation"
+        if depth == 0:
+            lines.append(f"{inner}CHANNELS 6 Xposition Yposition Zposition {channels}")
+        else:
+            lines.append(f"{inner}CHANNELS 3 {channels}")
+        indent = inner
+    lines += [
+        f"{indent}End Site",
+        f"{indent}{{",
+        f"{indent}  OFFSET 0.00 15.00 0.00",
+        f"{indent}}}",
+    ]
+    for depth in range(len(_SKELETON) - 1, -1, -1):
+        lines.append("  " * depth + "}")
+    lines += ["MOTION", f"Frames: {len(head)}", f"Frame Time: {1.0 / fps:.8f}"]
+    root = "0.000000 100.000000 0.000000 0.000000 0.000000 0.000000"
+    still = " ".join(["0.000000"] * 3 * (len(_SKELETON) - 2))
+    for z, x, y in zxy:
+        lines.append(f"{root} {still} {z:.6f} {x:.6f} {y:.6f}")
+    with open(path, "w") as handle:
+        handle.write("\n".join(lines) + "\n")

@@ -1,0 +1,206 @@
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile
+from scipy.spatial.transform import Rotation
+
+from sklearn_headmotion.datasets import (
+    load_corpus,
+    read_bvh,
+    read_head_csv,
+    read_openface_csv,
+    write_bvh,
+    write_head_csv,
+)
+
+ARCTIC = Path(__file__).parents[2] / "features/tests/data/arctic_a0009.wav"
+
+
+def _head(n=100, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.cumsum(rng.normal(scale=[1.0, 1.5, 0.5], size=(n, 3)), axis=0)
+
+
+def _write_openface(path, head_deg, fps=30.0, confidence=None, success=None):
+    n = len(head_deg)
+    confidence = np.full(n, 0.95) if confidence is None else confidence
+    success = np.ones(n, dtype=int) if success is None else success
+    rad = np.radians(head_deg) * [1, -1, -1]  # our convention -> OpenFace's
+    with open(path, "w") as handle:
+        handle.write(
+            "frame, face_id, timestamp, confidence, success, pose_Tx, pose_Rx, pose_Ry, pose_Rz\n"
+        )
+        for i in range(n):
+            handle.write(
+                f"{i + 1}, 0, {i / fps:.3f}, {confidence[i]:.2f}, {success[i]}, 1.0, "
+                f"{rad[i, 0]:.6f}, {rad[i, 1]:.6f}, {rad[i, 2]:.6f}\n"
+            )
+
+
+def test_csv_round_trip(tmp_path):
+    head = _head()
+    write_head_csv(tmp_path / "a.csv", head, fps=25)
+    angles, fps = read_head_csv(tmp_path / "a.csv")
+    assert fps == 25.0
+    np.testing.assert_allclose(angles, head, atol=1e-6)
+
+
+def test_bvh_round_trip_and_structure(tmp_path):
+    head = _head() * 3
+    write_bvh(tmp_path / "a.bvh", head, fps=25)
+    angles, fps = read_bvh(tmp_path / "a.bvh")
+    assert fps == 25.0
+    np.testing.assert_allclose(angles, head, atol=1e-4)
+    text = (tmp_path / "a.bvh").read_text()
+    assert text.startswith("HIERARCHY\nROOT Hips") and "JOINT Head" in text
+    assert "Frames: 100" in text and "Frame Time: 0.04" in text
+
+
+def test_bvh_channel_order_from_the_file(tmp_path):
+    # A file whose head joint uses XYZ order: a pure rotation about X is a pitch.
+    bvh = tmp_path / "xyz.bvh"
+    bvh.write_text(
+        "HIERARCHY\nROOT Head\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xrotation Yrotation Zrotation\n"
+        "  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.02\n"
+        "10 0 0\n10 20 5\n"
+    )
+    angles, fps = read_bvh(bvh, joint="head")
+    assert fps == 50.0
+    np.testing.assert_allclose(angles[0], [10, 0, 0], atol=1e-9)
+    expected = Rotation.from_euler("XYZ", [10, 20, 5], degrees=True).as_euler("YXZ", degrees=True)
+    np.testing.assert_allclose(angles[1], [expected[1], expected[0], expected[2]], atol=1e-9)
+    with pytest.raises(ValueError, match=r"no joint 'Neck'; its joints are \['Head'\]"):
+        read_bvh(bvh, joint="Neck")
+
+
+def test_openface_conversion_and_gaps(tmp_path):
+    head = _head(n=90)
+    confidence = np.full(90, 0.95)
+    confidence[10:13] = 0.3  # 0.1 s gap: interpolated
+    _write_openface(tmp_path / "of.csv", head, confidence=confidence)
+    angles, fps, gaps = read_openface_csv(tmp_path / "of.csv")
+    assert fps == pytest.approx(30.0, rel=1e-3)  # timestamps rounded to ms
+    np.testing.assert_allclose(angles[:10], head[:10], atol=1e-3)
+    expected_gap = np.interp(np.arange(10, 13), [9, 13], [0, 1])  # linear between 9 and 13
+    np.testing.assert_allclose(
+        angles[10:13, 0], head[9, 0] + expected_gap * (head[13, 0] - head[9, 0]), atol=1e-3
+    )
+    assert gaps == [(pytest.approx(10 / 30, abs=1e-3), pytest.approx(12 / 30, abs=1e-3))]
+    success = np.ones(90, dtype=int)
+    success[30:50] = 0  # 0.67 s gap: too long
+    _write_openface(tmp_path / "long.csv", head, success=success)
+    with pytest.raises(ValueError, match=r"1 tracking gap\(s\) longer than max_gap=0.2 s"):
+        read_openface_csv(tmp_path / "long.csv")
+    angles, _, gaps = read_openface_csv(tmp_path / "long.csv", max_gap=None)
+    assert np.all(np.isfinite(angles)) and len(gaps) == 1
+
+
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        ("time_s,pitch_deg,yaw_deg\n0,1,2\n", "lacks the column(s) ['roll_deg']"),
+        (
+            "time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.04,1,2,x\n",
+            "data row 2: column 'roll_deg' is 'x'",
+        ),
+        (
+            "time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.04,1,nan,3\n0.08,1,2,3\n",
+            "NaN or infinite angles, first at data row 2",
+        ),
+        (
+            "time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.08,1,2,3\n0.04,1,2,3\n",
+            "not increasing at data row 3",
+        ),
+        (
+            "time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.04,1,2,3\n0.2,1,2,3\n",
+            "not evenly spaced",
+        ),
+        ("time_s,pitch_deg,yaw_deg,roll_deg\n", "no data rows"),
+        ("", "is empty"),
+    ],
+)
+def test_bad_csv_files_name_the_problem(tmp_path, content, fragment):
+    path = tmp_path / "bad.csv"
+    path.write_text(content)
+    with pytest.raises(ValueError) as info:
+        read_head_csv(path)
+    assert fragment in str(info.value) and "bad.csv" in str(info.value)
+
+
+def _corpus_folder(tmp_path, n=3, fps=25, sr=16000, seconds=1.0):
+    rng = np.random.default_rng(0)
+    for i in range(n):
+        soundfile.write(tmp_path / f"u{i}.wav", 0.1 * rng.standard_normal(int(seconds * sr)), sr)
+        write_head_csv(tmp_path / f"u{i}.csv", _head(int(seconds * fps) + 1, seed=i) + 10, fps)
+    return tmp_path
+
+
+def test_load_corpus_pairs_files_and_aligns(tmp_path):
+    folder = _corpus_folder(tmp_path)
+    (folder / "speakers.csv").write_text("utterance_id,speaker\nu0,anna\nu1,bo\nu2,anna\n")
+    corpus = load_corpus(folder)
+    assert list(corpus.utterance_ids) == ["u0", "u1", "u2"]
+    assert list(corpus.speakers) == ["anna", "bo", "anna"]
+    assert corpus.fps == 25.0 and corpus.sr == 16000 and corpus.offsets is None
+    for wave, head in zip(corpus.audio, corpus.head):
+        assert len(wave) == (len(head) - 1) * 16000 // 25
+    centred = load_corpus(folder, center="utterance")
+    np.testing.assert_allclose(np.mean(centred.head[1], axis=0), 0, atol=1e-9)
+    np.testing.assert_allclose(centred.offsets[1], corpus.head[1].mean(axis=0))
+
+
+def test_load_corpus_reads_real_audio_and_bvh(tmp_path):
+    seconds = soundfile.info(ARCTIC).duration
+    soundfile.write(tmp_path / "a.wav", soundfile.read(ARCTIC)[0], 16000)
+    write_bvh(tmp_path / "a.bvh", _head(int(seconds * 25) + 1), 25)
+    corpus = load_corpus(tmp_path, sr=8000)
+    assert corpus.sr == 8000 and len(corpus.audio[0]) == (len(corpus.head[0]) - 1) * 320
+
+
+def test_load_corpus_errors(tmp_path):
+    folder = _corpus_folder(tmp_path)
+    (folder / "u1.csv").unlink()
+    write_head_csv(folder / "lonely.csv", _head(26), 25)
+    with pytest.raises(
+        ValueError, match=r"audio without pose \['u1.wav'\], pose without audio \['lonely.csv'\]"
+    ):
+        load_corpus(folder)
+    with pytest.warns(UserWarning, match="skipped"):
+        corpus = load_corpus(folder, on_unpaired="warn")
+    assert list(corpus.utterance_ids) == ["u0", "u2"]
+    write_head_csv(folder / "u1.csv", _head(60), 25)  # 2.36 s of pose for 1 s of audio
+    (folder / "lonely.csv").unlink()
+    with pytest.raises(
+        ValueError, match=r"u1: the audio lasts 1.000 s but the pose track 2.360 s"
+    ):
+        load_corpus(folder)
+    with pytest.raises(FileNotFoundError, match="Corpus folder not found"):
+        load_corpus(tmp_path / "nowhere")
+
+
+def test_load_corpus_rejects_mixed_frame_rates(tmp_path):
+    folder = _corpus_folder(tmp_path, n=2)
+    write_head_csv(folder / "u1.csv", _head(31), 30)
+    with pytest.raises(ValueError, match="different frame rates"):
+        load_corpus(folder)
+    with pytest.raises(ValueError, match="u1.csv: its frames come at 30.0000 per second"):
+        load_corpus(folder, fps=25)
+
+
+def test_load_corpus_openface_with_explicit_rate(tmp_path):
+    soundfile.write(tmp_path / "a.wav", np.zeros(16000), 16000)
+    _write_openface(tmp_path / "a.csv", _head(31), fps=30.0)
+    corpus = load_corpus(tmp_path, fps=30)
+    assert corpus.fps == 30.0 and len(corpus.head[0]) == 31
+
+
+def test_writers_reject_bad_motion(tmp_path):
+    with pytest.raises(ValueError, match=r"shape \(n_frames, 3\), got \(5, 2\)"):
+        write_head_csv(tmp_path / "x.csv", np.zeros((5, 2)), 25)
+    with pytest.raises(ValueError, match="NaN"):
+        write_bvh(tmp_path / "x.bvh", np.full((5, 3), np.nan), 25)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        write_bvh(tmp_path / "ok.bvh", np.zeros((1, 3)), 25)
