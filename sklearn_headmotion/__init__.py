@@ -15,12 +15,14 @@ from .metrics import (
     recognition_rate,
     sequence_mse,
 )
+from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor
 
 __all__ = [
     "AudioFeatures",
     "DeltaStacker",
     "FrameWise",
+    "HeadMotionLabeller",
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "Resampler",
