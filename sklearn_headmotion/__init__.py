@@ -7,6 +7,7 @@ the data model. The public API is re-exported here from private modules.
 from ._version import __version__
 from .datasets import load_corpus, make_talking_head_corpus
 from .features import AudioFeatures, DeltaStacker, FrameWise, Resampler
+from .labelling import HeadMotionLabeller
 from .metrics import (
     canonical_correlation,
     cca_scorer,
@@ -15,7 +16,6 @@ from .metrics import (
     recognition_rate,
     sequence_mse,
 )
-from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor
 
 __all__ = [

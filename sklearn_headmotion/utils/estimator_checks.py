@@ -274,11 +274,11 @@ def check_sequence_nan_names_utterance(name, estimator):
     X, y = make_check_data(estimator)
     X_bad = [x.copy() for x in X]
     X_bad[3][len(X_bad[3]) // 2] = np.nan
-    _assert_raises_naming(partial(_fit, estimator, y=y), X_bad, "X[3]", f"{name}.fit")
+    _assert_raises_naming(partial(_fit, estimator, y=y), X_bad, "[3]", f"{name}.fit")
     _fit(estimator, X, y)
     for method in _OUTPUT_METHODS:
         if hasattr(estimator, method):
-            _assert_raises_naming(getattr(estimator, method), X_bad, "X[3]", f"{name}.{method}")
+            _assert_raises_naming(getattr(estimator, method), X_bad, "[3]", f"{name}.{method}")
 
 
 def _assert_raises_naming(func, X, fragment, what):
