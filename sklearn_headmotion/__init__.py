@@ -16,7 +16,7 @@ from .metrics import (
     recognition_rate,
     sequence_mse,
 )
-from .models import MLPHeadRegressor, RandomHeadRegressor
+from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor, mlpg
 
 __all__ = [
     "AudioFeatures",
@@ -26,10 +26,12 @@ __all__ = [
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "Resampler",
+    "TrajectoryHMMRegressor",
     "__version__",
     "canonical_correlation",
     "load_corpus",
     "make_talking_head_corpus",
+    "mlpg",
     "cca_scorer",
     "cross_val_predict",
     "mse_scorer",

@@ -1,7 +1,16 @@
-"""Head-motion regressors: the BP network and the baselines."""
+"""Head-motion regressors: trajectory HMMs, the BP network and the baselines."""
 
+from ._hmm import TrajectoryHMMRegressor
 from ._mlp import MLPHeadRegressor
+from ._mlpg import mlpg
 from ._random import RandomHeadRegressor
 from ._scg import SCGResult, scg_minimize
 
-__all__ = ["MLPHeadRegressor", "RandomHeadRegressor", "SCGResult", "scg_minimize"]
+__all__ = [
+    "MLPHeadRegressor",
+    "RandomHeadRegressor",
+    "SCGResult",
+    "TrajectoryHMMRegressor",
+    "mlpg",
+    "scg_minimize",
+]

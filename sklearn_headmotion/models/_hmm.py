@@ -1,0 +1,591 @@
+"""Trajectory HMMs: per-class joint audio+head HMMs, audio-only recognition, MLPG synthesis."""
+
+import warnings
+from numbers import Integral, Real
+
+import numpy as np
+from hmmlearn import hmm
+from joblib import Parallel, delayed
+from scipy.special import logsumexp
+from sklearn.base import BaseEstimator, _fit_context, clone
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import HasMethods, Interval
+from sklearn.utils.validation import check_is_fitted
+
+from .._sequences import (
+    SequenceEstimatorMixin,
+    SequenceRegressorMixin,
+    align_lengths,
+    check_label_sequences,
+    check_sequences,
+    concat_sequences,
+    validate_sequences,
+)
+from ..features._windows import HTS_WINDOWS, apply_window
+from ..labelling import HeadMotionLabeller, runs
+from ._mlpg import mlpg
+
+__all__ = ["TrajectoryHMMRegressor"]
+
+# Probability floor of the class bigram, so that no class sequence is impossible.
+_BIGRAM_PSEUDOCOUNT = 0.5
+
+
+def _head_observations(y):
+    """Head angles with their delta and delta-delta (9 columns for 3 angles)."""
+    return np.hstack([y] + [apply_window(y, w) for w in HTS_WINDOWS])
+
+
+def _flat_start(segments, n_states):
+    """Per-state frames of a flat start: each segment cut into n_states equal chunks."""
+    chunks = [[] for _ in range(n_states)]
+    for seg in segments:
+        edges = np.linspace(0, len(seg), n_states + 1).round().astype(int)
+        for s in range(n_states):
+            chunks[s].append(seg[edges[s] : edges[s + 1]])
+    return [np.concatenate(c) for c in chunks]
+
+
+def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
+    """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start."""
+    chunks = _flat_start(segments, n_states)
+    means = np.array([c.mean(axis=0) for c in chunks])
+    variances = np.array([c.var(axis=0) for c in chunks]) + min_covar
+    # Left-to-right: stay or advance; the expected stay from the flat start's chunk length.
+    mean_length = np.mean([len(s) for s in segments]) / n_states
+    stay = 1.0 - 1.0 / max(mean_length, 1.0 + 1e-6)
+    transmat = np.diag(np.full(n_states, stay)) + np.diag(np.full(n_states - 1, 1 - stay), 1)
+    transmat[-1, -1] = 1.0
+    startprob = np.zeros(n_states)
+    startprob[0] = 1.0
+    common = {
+        "n_components": n_states,
+        "covariance_type": "diag",
+        "min_covar": min_covar,
+        "n_iter": n_iter,
+        "tol": tol,
+        "init_params": "",
+        "random_state": seed,
+    }
+    if n_mix == 1:
+        model = hmm.GaussianHMM(params="tmc", **common)
+        model.means_, model.covars_ = means, variances
+    else:
+        rng = np.random.RandomState(seed)
+        model = hmm.GMMHMM(n_mix=n_mix, params="tmcw", **common)
+        # Mixture components start around the state mean, spread along its deviation.
+        offsets = rng.uniform(-0.5, 0.5, size=(n_states, n_mix, means.shape[1]))
+        model.means_ = means[:, None, :] + offsets * np.sqrt(variances)[:, None, :]
+        model.covars_ = np.repeat(variances[:, None, :], n_mix, axis=1)
+        model.weights_ = np.full((n_states, n_mix), 1.0 / n_mix)
+    model.startprob_, model.transmat_ = startprob, transmat
+    data = np.concatenate(segments)
+    lengths = [len(s) for s in segments]
+    model.fit(data, lengths)
+    return model
+
+
+def _state_gaussians(model):
+    """Per-state mean and variance (a GMM state is moment-matched to one Gaussian)."""
+    if isinstance(model, hmm.GMMHMM):
+        w = model.weights_[:, :, None]
+        means = np.sum(w * model.means_, axis=1)
+        second = np.sum(w * (model.covars_ + model.means_**2), axis=1)
+        return means, second - means**2
+    return model.means_, np.array([np.diag(c) for c in model.covars_])
+
+
+def _marginal_log_likelihood(model, X, n_audio):
+    """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
+    if isinstance(model, hmm.GMMHMM):
+        means = model.means_[:, :, :n_audio]
+        var = model.covars_[:, :, :n_audio]
+        diff = X[:, None, None, :] - means[None]
+        per_mix = -0.5 * np.sum(diff**2 / var + np.log(2 * np.pi * var), axis=-1)
+        return logsumexp(per_mix + np.log(model.weights_)[None], axis=-1)
+    means, var = _state_gaussians(model)
+    means, var = means[:, :n_audio], var[:, :n_audio]
+    return -0.5 * (
+        ((X**2) @ (1 / var).T)
+        - 2 * X @ (means / var).T
+        + np.sum(means**2 / var, axis=1)
+        + np.sum(np.log(2 * np.pi * var), axis=1)
+    )
+
+
+def _diag_log_density(X, means, variances):
+    """log N(x; mean_s, diag(var_s)) for every frame and state, with matrix products."""
+    precision = 1.0 / variances
+    return -0.5 * (
+        (X**2) @ precision.T
+        - 2.0 * X @ (means * precision).T
+        + np.sum(means**2 * precision + np.log(2 * np.pi * variances), axis=1)
+    )
+
+
+class _WeightedGaussianHMM(hmm.GaussianHMM):
+    """GaussianHMM whose frame log-likelihoods are scaled by ``audio_weight``.
+
+    The densities are computed with matrix products (``state_variances`` holds the
+    diagonal covariances), several times faster than hmmlearn's generic routine.
+    """
+
+    audio_weight = 1.0
+
+    def _compute_log_likelihood(self, X):
+        return self.audio_weight * _diag_log_density(X, self.means_, self.state_variances)
+
+
+class _WeightedGMMHMM(hmm.GMMHMM):
+    """GMMHMM whose frame log-likelihoods are scaled by ``audio_weight``."""
+
+    audio_weight = 1.0
+
+    def _compute_log_likelihood(self, X):
+        return self.audio_weight * super()._compute_log_likelihood(X)
+
+
+def _left_to_right_viterbi(log_likelihood, log_transmat):
+    """Best state path from the first to the last state of a left-to-right HMM."""
+    n_frames, n_states = log_likelihood.shape
+    delta = np.full(n_states, -np.inf)
+    delta[0] = log_likelihood[0, 0]
+    back = np.zeros((n_frames, n_states), dtype=np.int64)
+    stay, advance = np.diag(log_transmat), np.diag(log_transmat, 1)
+    for t in range(1, n_frames):
+        from_stay = delta + stay
+        from_prev = np.concatenate([[-np.inf], delta[:-1] + advance])
+        back[t] = np.where(from_prev > from_stay, np.arange(n_states) - 1, np.arange(n_states))
+        delta = np.maximum(from_stay, from_prev) + log_likelihood[t]
+    path = np.empty(n_frames, dtype=np.int64)
+    path[-1] = n_states - 1
+    for t in range(n_frames - 1, 0, -1):
+        path[t - 1] = back[t, path[t]]
+    return path
+
+
+class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator):
+    """Head motion from speech with per-class trajectory HMMs and parameter generation.
+
+    Training: the head motion ``y`` is labelled into classes (by a clone of
+    ``labeller``, unless ``labels`` are given). The head observation is the angles with
+    their delta and delta-delta (HTS windows, 9 dimensions for 3 angles); joined with the
+    audio features ``X`` it forms the joint observation of one left-to-right HMM per
+    class (``n_states`` states, diagonal covariances, ``n_mix`` Gaussians per state),
+    trained with EM (hmmlearn) on that class's segments from a flat start: every segment
+    cut into ``n_states`` equal chunks. Observations are standardised internally (per
+    dimension, over the training frames), so ``min_covar`` is a floor relative to each
+    dimension's spread. The class bigram comes from the order of the training segments
+    (with a pseudo-count of 0.5), and each class's exit probability from the mean time
+    its training segments spend in their last state.
+
+    Recognition: the audio parts of the class HMMs (head dimensions dropped: the
+    marginal of a diagonal Gaussian) are joined into one composite HMM, each class's
+    last state leading to the first states of the others by the bigram; Viterbi decoding
+    of the audio gives the class and state of every frame.
+
+    Synthesis: the head means and variances (static, delta, delta-delta) of the decoded
+    states drive :func:`~sklearn_headmotion.models.mlpg`, which returns the smooth
+    trajectory of maximum likelihood. With ``labels`` (the paper's oracle condition)
+    each labelled segment is instead aligned to its own class's states. A GMM state is
+    moment-matched to one Gaussian for synthesis. ``global_variance=True`` rescales each
+    generated angle so that its variance within the utterance matches the mean
+    within-utterance variance of the training motion (variance scaling, a simple form of
+    global-variance compensation).
+
+    Parameters
+    ----------
+    labeller : estimator, default=None
+        Head-motion labeller with ``fit``/``transform`` and ``classes_``; None means
+        ``HeadMotionLabeller(scheme="graf4")``. It is cloned in ``fit``; its
+        ``frame_rate`` must match the data.
+    n_states : int, default=7
+        States per class HMM.
+    n_mix : int, default=1
+        Gaussians per state; above 1, hmmlearn's GMMHMM.
+    n_iter : int, default=10
+        EM iterations per class.
+    tol : float, default=1e-2
+        EM convergence threshold on the log-likelihood gain.
+    min_covar : float, default=1e-3
+        Variance floor in standardised units.
+    audio_weight : float, default=1.0
+        Scale of the audio log-likelihoods against the class transition probabilities
+        in recognition (as the grammar scale of speech recognisers). Below 1 the class
+        bigram and the durations count more, so classes switch less often.
+    global_variance : bool, default=False
+        Rescale generated trajectories to the training motion's variance.
+    drop_empty_classes : bool, default=False
+        A class without any segment of at least ``n_states`` frames is an error; True
+        drops it with a warning instead (it can then never be recognised).
+    n_jobs : int, default=None
+        Classes trained in parallel (joblib).
+    random_state : int, RandomState instance or None, default=None
+        Seeds the mixture initialisation and hmmlearn.
+
+    Attributes
+    ----------
+    labeller_ : estimator or None
+        The fitted labeller (None when labels were given to ``fit``).
+    classes_ : ndarray
+        Class names (from the labeller) or the label values given to ``fit``.
+    class_models_ : dict
+        Fitted hmmlearn model per class index, in standardised units.
+    class_log_prior_ : ndarray of shape (n_classes,)
+        Log-probability of each class starting an utterance.
+    class_log_transitions_ : ndarray of shape (n_classes, n_classes)
+        Log bigram of consecutive segments' classes.
+    exit_probability_ : ndarray of shape (n_classes,)
+        Probability of leaving a class's last state per frame.
+    recognizer_ : hmmlearn model
+        The audio-only composite HMM used by ``recognize`` (standardised units).
+    n_features_in_ : int
+        Number of audio features.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import (TrajectoryHMMRegressor, AudioFeatures,
+    ...     DeltaStacker, Resampler, make_talking_head_corpus)
+    >>> corpus = make_talking_head_corpus(n_utterances=8, duration=(4, 5), random_state=0)
+    >>> X = DeltaStacker().fit_transform(AudioFeatures().fit_transform(corpus.audio))
+    >>> y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+    >>> model = TrajectoryHMMRegressor(n_states=3, random_state=0).fit(X, y)
+    >>> model.predict(X[:1])[0].shape == y[0].shape
+    True
+    """
+
+    _parameter_constraints = {
+        "labeller": [HasMethods(["fit", "transform"]), None],
+        "n_states": [Interval(Integral, 1, None, closed="left")],
+        "n_mix": [Interval(Integral, 1, None, closed="left")],
+        "n_iter": [Interval(Integral, 1, None, closed="left")],
+        "tol": [Interval(Real, 0, None, closed="left")],
+        "min_covar": [Interval(Real, 0, None, closed="neither")],
+        "audio_weight": [Interval(Real, 0, None, closed="neither")],
+        "global_variance": ["boolean"],
+        "drop_empty_classes": ["boolean"],
+        "n_jobs": [Integral, None],
+        "random_state": ["random_state"],
+    }
+
+    # Small settings for the common checks.
+    _check_params = {"n_states": 3, "n_iter": 3}
+
+    def __init__(
+        self,
+        labeller=None,
+        n_states=7,
+        n_mix=1,
+        n_iter=10,
+        tol=1e-2,
+        min_covar=1e-3,
+        audio_weight=1.0,
+        global_variance=False,
+        drop_empty_classes=False,
+        n_jobs=None,
+        random_state=None,
+    ):
+        self.labeller = labeller
+        self.n_states = n_states
+        self.n_mix = n_mix
+        self.n_iter = n_iter
+        self.tol = tol
+        self.min_covar = min_covar
+        self.audio_weight = audio_weight
+        self.global_variance = global_variance
+        self.drop_empty_classes = drop_empty_classes
+        self.n_jobs = n_jobs
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ training
+    @_fit_context(prefer_skip_nested_validation=False)
+    def fit(self, X, y, labels=None):
+        """Label the head motion and train one joint HMM per class.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features per utterance.
+        y : list of array-like of shape (n_frames_i, n_angles)
+            Head motion at the frame rate of ``X``.
+        labels : list of array-like of shape (n_frames_i,), default=None
+            Per-frame class labels; None labels ``y`` with ``labeller``.
+
+        Returns
+        -------
+        self : TrajectoryHMMRegressor
+            The fitted model.
+        """
+        X = validate_sequences(self, X, reset=True)
+        y = check_sequences(y, input_name="y")
+        X, y = align_lengths(X, y)
+        if labels is None:
+            labeller = (
+                HeadMotionLabeller(scheme="graf4") if self.labeller is None else self.labeller
+            )
+            self.labeller_ = clone(labeller).fit(y)
+            labels = self.labeller_.transform(y)
+            self.classes_ = np.asarray(self.labeller_.classes_)
+            n_classes = len(self.classes_)
+        else:
+            self.labeller_ = None
+            labels = check_label_sequences(labels, lengths=[len(x) for x in X])
+            labels = [lab[: len(x)] for lab, x in zip(labels, X)]
+            if min(lab.min() for lab in labels) < 0:
+                raise ValueError("labels must be non-negative class indices.")
+            n_classes = int(max(lab.max() for lab in labels)) + 1
+            self.classes_ = np.arange(n_classes)
+        self.n_outputs_ = y[0].shape[1]
+        self._n_audio = X[0].shape[1]
+
+        joint = [np.hstack([x, _head_observations(y_)]) for x, y_ in zip(X, y)]
+        frames, _ = concat_sequences(joint)
+        self._offset = frames.mean(axis=0)
+        self._scale = np.where(frames.std(axis=0) > 0, frames.std(axis=0), 1.0)
+        joint = [(j - self._offset) / self._scale for j in joint]
+        self._train_variance = np.mean([y_.var(axis=0) for y_ in y], axis=0)
+
+        segments = {k: [] for k in range(n_classes)}
+        too_short = {k: 0 for k in range(n_classes)}
+        sequences_of_classes = []
+        for j, lab in zip(joint, labels):
+            table = runs(lab)
+            sequences_of_classes.append(table[:, 2])
+            for start, end, k in table:
+                if end - start >= self.n_states:
+                    segments[k].append(j[start:end])
+                else:
+                    too_short[k] += 1
+        self._select_classes(segments, too_short)
+
+        seeds = check_random_state(self.random_state).randint(2**31 - 1, size=n_classes)
+        trained = Parallel(n_jobs=self.n_jobs)(
+            delayed(_train_class)(
+                segments[k],
+                self.n_states,
+                self.n_mix,
+                self.n_iter,
+                self.tol,
+                self.min_covar,
+                int(seeds[k]),
+            )
+            for k in self._trained_classes
+        )
+        self.class_models_ = dict(zip(self._trained_classes, trained))
+        for k, model in self.class_models_.items():
+            if not all(np.all(np.isfinite(a)) for a in _state_gaussians(model)):
+                raise ValueError(
+                    f"The HMM of class {self.classes_[k]!r} has non-finite parameters after "
+                    "training; raise min_covar or give that class more data."
+                )
+        self._estimate_exits(segments)
+        self._estimate_bigram(sequences_of_classes, n_classes)
+        self.recognizer_ = self._composite()
+        return self
+
+    def _select_classes(self, segments, too_short):
+        empty = [k for k, segs in segments.items() if not segs]
+        if empty:
+            names = [str(self.classes_[k]) for k in empty]
+            message = (
+                f"Class(es) {names} have no segment of at least n_states={self.n_states} "
+                "frames to train an HMM on."
+            )
+            if not self.drop_empty_classes:
+                raise ValueError(
+                    message + " Give more data, lower n_states, or set drop_empty_classes=True."
+                )
+            warnings.warn(message + " They are dropped.", UserWarning, stacklevel=3)
+        skipped = {str(self.classes_[k]): n for k, n in too_short.items() if n and segments[k]}
+        if skipped:
+            warnings.warn(
+                f"Segments shorter than n_states={self.n_states} frames were left out of "
+                f"training: {skipped} (class: count).",
+                UserWarning,
+                stacklevel=3,
+            )
+        self._trained_classes = [k for k, segs in segments.items() if segs]
+
+    def _estimate_exits(self, segments):
+        n_classes = len(self.classes_)
+        self.exit_probability_ = np.zeros(n_classes)
+        for k, model in self.class_models_.items():
+            data = np.concatenate(segments[k])
+            _, states = model.decode(data, [len(s) for s in segments[k]])
+            ends = np.cumsum([len(s) for s in segments[k]])
+            last = np.split(states == self.n_states - 1, ends[:-1])
+            frames_in_last = np.mean([max(int(m.sum()), 1) for m in last])
+            self.exit_probability_[k] = 1.0 / frames_in_last
+
+    def _estimate_bigram(self, sequences_of_classes, n_classes):
+        usable = np.zeros(n_classes, dtype=bool)
+        usable[self._trained_classes] = True
+        prior = np.zeros(n_classes)
+        counts = np.zeros((n_classes, n_classes))
+        for seq in sequences_of_classes:
+            seq = seq[usable[seq]]
+            if len(seq):
+                prior[seq[0]] += 1
+            for a, b in zip(seq[:-1], seq[1:]):
+                if a != b:
+                    counts[a, b] += 1
+        prior = (prior + _BIGRAM_PSEUDOCOUNT) * usable
+        counts = (counts + _BIGRAM_PSEUDOCOUNT) * np.outer(usable, usable)
+        np.fill_diagonal(counts, 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.class_log_prior_ = np.log(prior / prior.sum())
+            rows = counts.sum(axis=1, keepdims=True)
+            self.class_log_transitions_ = np.log(np.where(rows > 0, counts / rows, 0.0))
+
+    # ----------------------------------------------------------- recognition
+    def _composite(self):
+        """Audio-only composite HMM over all trained classes (standardised units)."""
+        n_audio, S = self._n_audio, self.n_states
+        classes = self._trained_classes
+        n = len(classes) * S
+        startprob = np.zeros(n)
+        transmat = np.zeros((n, n))
+        bigram = np.exp(self.class_log_transitions_)
+        for ci, k in enumerate(classes):
+            block = slice(ci * S, (ci + 1) * S)
+            startprob[ci * S] = np.exp(self.class_log_prior_[k])
+            transmat[block, block] = self.class_models_[k].transmat_
+            last = ci * S + S - 1
+            exit_p = self.exit_probability_[k] if len(classes) > 1 else 0.0
+            transmat[last, last] = 1.0 - exit_p
+            for cj, k2 in enumerate(classes):
+                if k2 != k:
+                    transmat[last, cj * S] = exit_p * bigram[k, k2]
+        transmat /= transmat.sum(axis=1, keepdims=True)
+        models = [self.class_models_[k] for k in classes]
+        common = {"n_components": n, "covariance_type": "diag", "init_params": "", "params": ""}
+        if self.n_mix == 1:
+            composite = _WeightedGaussianHMM(**common)
+            variances = np.concatenate([_state_gaussians(m)[1][:, :n_audio] for m in models])
+            composite.means_, composite.covars_ = (
+                np.concatenate([m.means_[:, :n_audio] for m in models]),
+                variances,
+            )
+            composite.state_variances = variances
+        else:
+            composite = _WeightedGMMHMM(n_mix=self.n_mix, **common)
+            composite.means_ = np.concatenate([m.means_[:, :, :n_audio] for m in models])
+            composite.covars_ = np.concatenate([m.covars_[:, :, :n_audio] for m in models])
+            composite.weights_ = np.concatenate([m.weights_ for m in models])
+        composite.startprob_, composite.transmat_ = startprob, transmat
+        composite.n_features = n_audio
+        composite.audio_weight = self.audio_weight
+        return composite
+
+    def _validated_audio(self, X):
+        X = validate_sequences(self, X, reset=False, min_frames=1)
+        for i, x in enumerate(X):
+            if len(x) < self.n_states:
+                raise ValueError(
+                    f"X[{i}] has {len(x)} frames; the model needs at least "
+                    f"n_states={self.n_states} to align a class's states."
+                )
+        return [(x - self._offset[: self._n_audio]) / self._scale[: self._n_audio] for x in X]
+
+    def _decode(self, X_std):
+        """Class and global state index of every frame, by Viterbi on the composite HMM."""
+        out = []
+        for x in X_std:
+            _, states = self.recognizer_.decode(x)
+            class_pos, state = np.divmod(states, self.n_states)
+            out.append((np.asarray(self._trained_classes)[class_pos], state))
+        return out
+
+    def recognize(self, X, return_states=False):
+        """Recognise the head-motion class of every frame from the audio alone.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features.
+        return_states : bool, default=False
+            Also return the state within the class of every frame.
+
+        Returns
+        -------
+        labels : list of ndarray of shape (n_frames_i,)
+            Class indices into ``classes_``.
+        states : list of ndarray of shape (n_frames_i,)
+            Only with ``return_states``: the state (0 .. n_states - 1) of every frame.
+        """
+        check_is_fitted(self)
+        decoded = self._decode(self._validated_audio(X))
+        labels = [lab for lab, _ in decoded]
+        return (labels, [s for _, s in decoded]) if return_states else labels
+
+    def _align(self, x_std, labels, i):
+        """States of every frame given the class labels (forced alignment per segment)."""
+        states = np.empty(len(x_std), dtype=np.int64)
+        for start, end, k in runs(labels):
+            if k not in self.class_models_:
+                raise ValueError(
+                    f"labels[{i}] uses class {k}, which the model has no HMM for "
+                    f"(trained: {sorted(self.class_models_)})."
+                )
+            if end - start < self.n_states:
+                raise ValueError(
+                    f"labels[{i}]: the segment of class {self.classes_[k]!r} at frames "
+                    f"{start}-{end} has {end - start} frames, fewer than n_states="
+                    f"{self.n_states}; it cannot be aligned to the class's states."
+                )
+            model = self.class_models_[k]
+            log_likelihood = _marginal_log_likelihood(model, x_std[start:end], self._n_audio)
+            with np.errstate(divide="ignore"):
+                log_transmat = np.log(model.transmat_)
+            states[start:end] = _left_to_right_viterbi(log_likelihood, log_transmat)
+        return states
+
+    # ------------------------------------------------------------- synthesis
+    def predict(self, X, labels=None):
+        """Generate head motion for every utterance.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features.
+        labels : list of array-like of shape (n_frames_i,), default=None
+            True class labels (oracle condition): each segment is aligned to its class's
+            states instead of recognising the classes.
+
+        Returns
+        -------
+        list of ndarray of shape (n_frames_i, n_outputs)
+            Head motion, in the units of ``y``.
+        """
+        check_is_fitted(self)
+        X_std = self._validated_audio(X)
+        if labels is None:
+            decoded = self._decode(X_std)
+        else:
+            labels = check_label_sequences(labels, lengths=[len(x) for x in X_std])
+            decoded = [
+                (lab[: len(x)], self._align(x, lab[: len(x)], i))
+                for i, (x, lab) in enumerate(zip(X_std, labels))
+            ]
+        return [self._generate(classes, states) for classes, states in decoded]
+
+    def _generate(self, classes, states):
+        n_audio, n_out = self._n_audio, self.n_outputs_
+        head = slice(n_audio, n_audio + 3 * n_out)
+        means = np.empty((len(classes), 3 * n_out))
+        variances = np.empty_like(means)
+        for k in np.unique(classes):
+            mu, var = _state_gaussians(self.class_models_[k])
+            rows = classes == k
+            means[rows] = mu[states[rows], head]
+            variances[rows] = var[states[rows], head]
+        scale = self._scale[head]
+        means = means * scale + self._offset[head]
+        variances = variances * scale**2
+        trajectory = mlpg(means, variances)
+        if self.global_variance:
+            centre = trajectory.mean(axis=0)
+            spread = trajectory.var(axis=0)
+            gain = np.sqrt(self._train_variance / np.where(spread > 0, spread, 1.0))
+            trajectory = centre + (trajectory - centre) * np.where(spread > 0, gain, 1.0)
+        return trajectory

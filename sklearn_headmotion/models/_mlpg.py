@@ -1,0 +1,147 @@
+"""Maximum-likelihood parameter generation (Tokuda et al. 2000) with a banded solver.
+
+Given, for every frame ``t`` and window ``k`` (static, delta, delta-delta, ...), a mean
+``mu_k[t]`` and a variance ``var_k[t]`` of the dynamic feature ``(W_k c)[t]``, the most
+likely static trajectory ``c`` maximises
+
+    sum_k sum_t log N((W_k c)[t]; mu_k[t], var_k[t]),
+
+i.e. solves the normal equations ``(sum_k W_k' P_k W_k) c = sum_k W_k' P_k mu_k`` with
+``P_k = diag(1 / var_k)``. ``W_0`` is the identity and ``W_k`` the window matrices of
+:func:`sklearn_headmotion.features.window_matrix` (edge frames repeated, as
+:class:`~sklearn_headmotion.DeltaStacker` computes the features). The matrix is
+symmetric positive definite and banded (half-bandwidth ``2 L`` for windows of half-width
+``L``), so a banded Cholesky solve takes O(T) time and memory.
+"""
+
+import numpy as np
+from scipy.linalg import solveh_banded
+
+from ..features._windows import check_windows
+
+__all__ = ["mlpg"]
+
+
+def _rows_near_edges(n_frames, half):
+    return sorted(set(range(min(half, n_frames))) | set(range(max(n_frames - half, 0), n_frames)))
+
+
+def _add_window(bands, rhs, precision, weighted_mean, window):
+    """Add ``W' P W`` (upper bands) and ``W' P mu`` of one window, for all dimensions.
+
+    Interior frames (whose window lies inside the sequence) are added with slice
+    operations; the few frames near the edges, where taps are clipped to the first or
+    last frame, with an explicit loop.
+    """
+    n_frames = precision.shape[0]
+    half = len(window) // 2
+    upper = bands.shape[0] - 1
+    taps = [(a, w) for a, w in enumerate(window) if w != 0.0]
+    n_interior = max(n_frames - 2 * half, 0)
+    if n_interior:
+        p = precision[half : n_frames - half]
+        pm = weighted_mean[half : n_frames - half]
+        scratch = np.empty(n_interior)
+        for a, wa in taps:
+            target = rhs[a : a + n_interior]
+            target += np.multiply(pm, wa, out=scratch)
+            for b, wb in taps:
+                if b < a:
+                    continue
+                # Row t adds p[t] w_a w_b to A[t + a - L, t + b - L], stored in
+                # bands[upper - (b - a), t + b - L] (scipy's upper banded layout).
+                target = bands[upper - (b - a), b : b + n_interior]
+                target += np.multiply(p, wa * wb, out=scratch)
+    for t in _rows_near_edges(n_frames, half):
+        row = {}
+        for a, wa in taps:
+            column = min(max(t + a - half, 0), n_frames - 1)
+            row[column] = row.get(column, 0.0) + wa
+        for i, vi in row.items():
+            rhs[i] += vi * weighted_mean[t]
+            for j, vj in row.items():
+                if j >= i:
+                    bands[upper - (j - i), j] += vi * vj * precision[t]
+
+
+def mlpg(means, variances, windows=None, *, variance_floor=1e-8):
+    """Most likely smooth trajectory given per-frame statistics of its dynamic features.
+
+    Parameters
+    ----------
+    means : array-like of shape (n_frames, (n_windows + 1) * n_dims)
+        Means of the static features followed by those of each dynamic window, in the
+        column layout of :class:`~sklearn_headmotion.DeltaStacker` (all static
+        dimensions, then all first-order deltas, ...).
+    variances : array-like of the shape of ``means``
+        Variances; values below ``variance_floor`` are raised to it.
+    windows : sequence of array-like, default=None
+        Dynamic windows; None uses the HTS delta and delta-delta windows. Their number
+        is deduced from the number of columns.
+    variance_floor : float, default=1e-8
+        Smallest variance used (keeps the precisions finite).
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_dims)
+        The static trajectory.
+
+    Notes
+    -----
+    Edge frames: the windows repeat the first and last frames, exactly as the dynamic
+    features were computed, so the solution at the ends is the maximum-likelihood one
+    under that model (no zero padding pulling the trajectory towards 0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> means = np.zeros((5, 3))
+    >>> means[:, 0] = 2.0  # static mean 2, deltas 0
+    >>> mlpg(means, np.ones((5, 3))).ravel()
+    array([2., 2., 2., 2., 2.])
+    """
+    means = np.asarray(means, dtype=np.float64)
+    variances = np.asarray(variances, dtype=np.float64)
+    if means.ndim != 2 or means.shape != variances.shape:
+        raise ValueError(
+            f"means and variances must be 2-D arrays of one shape, got {means.shape} and "
+            f"{variances.shape}."
+        )
+    if not (np.all(np.isfinite(means)) and np.all(np.isfinite(variances))):
+        raise ValueError("means and variances must be finite.")
+    if np.any(variances < 0):
+        raise ValueError("variances must be non-negative.")
+    n_frames, n_columns = means.shape
+    if windows is None:
+        if n_columns % 3:
+            raise ValueError(
+                f"With the default static, delta and delta-delta windows the number of "
+                f"columns must be a multiple of 3, got {n_columns}."
+            )
+        dynamic = check_windows(None, 2)
+    else:
+        dynamic = check_windows(windows, len(windows))
+    n_windows = len(dynamic) + 1
+    if n_columns % n_windows:
+        raise ValueError(
+            f"{n_columns} columns do not split into {n_windows} blocks (static and "
+            f"{len(dynamic)} dynamic windows)."
+        )
+    n_dims = n_columns // n_windows
+    all_windows = (np.array([1.0]),) + dynamic
+    upper = 2 * max(len(w) // 2 for w in all_windows)
+    # One contiguous row per column: the loops below stream through memory.
+    precision = np.ascontiguousarray((1.0 / np.maximum(variances, variance_floor)).T)
+    weighted_mean = precision * means.T
+
+    out = np.empty((n_dims, n_frames))
+    for d in range(n_dims):
+        bands = np.zeros((upper + 1, n_frames))
+        rhs = np.zeros(n_frames)
+        for k, window in enumerate(all_windows):
+            column = k * n_dims + d
+            _add_window(bands, rhs, precision[column], weighted_mean[column], window)
+        out[d] = solveh_banded(
+            bands, rhs, lower=False, overwrite_ab=True, overwrite_b=True, check_finite=False
+        )
+    return out.T
