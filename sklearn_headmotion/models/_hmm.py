@@ -79,10 +79,38 @@ def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
         model.covars_ = np.repeat(variances[:, None, :], n_mix, axis=1)
         model.weights_ = np.full((n_states, n_mix), 1.0 / n_mix)
     model.startprob_, model.transmat_ = startprob, transmat
+    start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[n_mix > 1]}
     data = np.concatenate(segments)
     lengths = [len(s) for s in segments]
     model.fit(data, lengths)
+    _restore_unvisited_states(model, start, transmat)
     return model
+
+
+# Per-state parameters of the two model types, as hmmlearn names them.
+_STATE_PARAMS = {False: ("means_", "_covars_"), True: ("means_", "covars_", "weights_")}
+
+
+def _restore_unvisited_states(model, start, transmat):
+    """Give states that EM left without data (zero rows, NaN means) their start values.
+
+    With well-separated data a state can end up with no frames assigned; hmmlearn then
+    divides zero by zero. Such a state keeps its flat-start parameters instead.
+    """
+    unvisited = ~np.isclose(model.transmat_.sum(axis=1), 1.0)
+    for name in start:
+        values = getattr(model, name)
+        axes = tuple(range(1, values.ndim))
+        unvisited |= ~np.all(np.isfinite(values), axis=axes)
+    if not unvisited.any():
+        return
+    repaired = model.transmat_.copy()
+    repaired[unvisited] = transmat[unvisited]
+    model.transmat_ = repaired
+    for name, initial in start.items():
+        values = np.array(getattr(model, name), copy=True)
+        values[unvisited] = initial[unvisited]
+        setattr(model, name, values)
 
 
 def _state_gaussians(model):
@@ -268,8 +296,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "random_state": ["random_state"],
     }
 
-    # Small settings for the common checks.
-    _check_params = {"n_states": 3, "n_iter": 3}
+    # Small settings for the common checks, whose random-walk data has no graf4 events.
+    _check_params = {
+        "n_states": 3,
+        "n_iter": 3,
+        "labeller": HeadMotionLabeller(scheme="kmeans", n_clusters=3, random_state=0),
+    }
 
     def __init__(
         self,

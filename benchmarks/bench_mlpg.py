@@ -1,0 +1,85 @@
+"""Speed of maximum-likelihood parameter generation: banded solver against a dense solve.
+
+Prints, for 3 dimensions (pitch, yaw, roll) with static, delta and delta-delta
+statistics, the time of ``sklearn_headmotion.mlpg`` (banded Cholesky) and of a dense
+solve of the same normal equations (scipy.linalg.solve, positive definite) at T = 1e3 and
+1e4 frames, then the banded solver alone at 1e5 and 1e6 frames. The banded time should
+grow linearly with T. Target: at least 5 million frame-dimensions per second.
+
+Run: python benchmarks/bench_mlpg.py
+"""
+
+import time
+
+import numpy as np
+import scipy.linalg
+from scipy import sparse
+
+from sklearn_headmotion import mlpg
+from sklearn_headmotion.features import HTS_WINDOWS, window_matrix
+
+N_DIMS = 3
+
+
+def random_statistics(n_frames, seed=0):
+    rng = np.random.default_rng(seed)
+    means = rng.normal(size=(n_frames, 3 * N_DIMS))
+    variances = rng.uniform(0.1, 2.0, size=(n_frames, 3 * N_DIMS))
+    return means, variances
+
+
+def dense_mlpg(means, variances):
+    """The same normal equations, assembled sparsely and solved as a dense matrix."""
+    n_frames = len(means)
+    matrices = [sparse.identity(n_frames, format="csr")] + [
+        window_matrix(n_frames, w) for w in HTS_WINDOWS
+    ]
+    out = np.empty((n_frames, N_DIMS))
+    for d in range(N_DIMS):
+        A = sparse.csr_matrix((n_frames, n_frames))
+        b = np.zeros(n_frames)
+        for k, W in enumerate(matrices):
+            p = 1.0 / variances[:, k * N_DIMS + d]
+            A = A + W.T @ sparse.diags(p) @ W
+            b += W.T @ (p * means[:, k * N_DIMS + d])
+        out[:, d] = scipy.linalg.solve(A.toarray(), b, assume_a="pos")
+    return out
+
+
+def best_time(func, repeats):
+    func()  # warm-up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main():
+    print(
+        f"{'frames':>9s}{'banded s':>12s}{'dense s':>12s}{'dense/banded':>14s}"
+        f"{'M frame-dims/s':>16s}"
+    )
+    rates = []
+    for n_frames in (1_000, 10_000, 100_000, 1_000_000):
+        means, variances = random_statistics(n_frames)
+        banded = best_time(lambda: mlpg(means, variances), 5 if n_frames < 1e6 else 3)
+        rate = n_frames * N_DIMS / banded / 1e6
+        rates.append(rate)
+        if n_frames <= 10_000:
+            start = time.perf_counter()
+            reference = dense_mlpg(means, variances)
+            dense = time.perf_counter() - start
+            np.testing.assert_allclose(mlpg(means, variances), reference, atol=1e-8)
+            print(f"{n_frames:9d}{banded:12.4f}{dense:12.4f}{dense / banded:14.0f}{rate:16.1f}")
+        else:
+            print(f"{n_frames:9d}{banded:12.4f}{'-':>12s}{'-':>14s}{rate:16.1f}")
+    print(
+        f"throughput at 1e6 frames: {rates[-1]:.1f} M frame-dims/s "
+        f"(target >= 5: {'met' if rates[-1] >= 5 else 'NOT met'})"
+    )
+
+
+if __name__ == "__main__":
+    main()

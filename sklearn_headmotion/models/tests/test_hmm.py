@@ -1,0 +1,143 @@
+import warnings
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion import (
+    AudioFeatures,
+    DeltaStacker,
+    HeadMotionLabeller,
+    Resampler,
+    TrajectoryHMMRegressor,
+    make_talking_head_corpus,
+    recognition_rate,
+)
+from sklearn_headmotion.labelling import runs
+
+
+@pytest.fixture(scope="module")
+def data():
+    corpus = make_talking_head_corpus(n_utterances=16, duration=(5, 7), random_state=2)
+    X = DeltaStacker().fit_transform(AudioFeatures().fit_transform(corpus.audio))
+    y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+    return X[:12], y[:12], X[12:], y[12:]
+
+
+@pytest.fixture(scope="module")
+def fitted(data):
+    X, y, _, _ = data
+    return TrajectoryHMMRegressor(n_states=5, random_state=0).fit(X, y)
+
+
+def test_fit_predict_recognize(data, fitted):
+    _, _, X_test, y_test = data
+    pred = fitted.predict(X_test)
+    assert [p.shape for p in pred] == [t.shape for t in y_test]
+    assert all(np.all(np.isfinite(p)) for p in pred)
+    labels = fitted.recognize(X_test)
+    assert all(set(np.unique(lab)) <= set(range(len(fitted.classes_))) for lab in labels)
+    labels2, states = fitted.recognize(X_test, return_states=True)
+    assert all(s.max() < 5 for s in states)
+    assert list(fitted.classes_) == ["V", "S", "/", "P"]
+    # Trajectories are smooth: far smaller frame-to-frame steps than their spread.
+    steps = np.concatenate([np.abs(np.diff(p, axis=0)) for p in pred])
+    assert np.median(steps) < 0.05 * np.concatenate(pred).std()
+
+
+def test_oracle_labels_align_each_segment_to_its_class(data, fitted):
+    _, _, X_test, y_test = data
+    true_labels = fitted.labeller_.transform(y_test)
+    oracle = fitted.predict(X_test, labels=true_labels)
+    assert all(np.all(np.isfinite(p)) for p in oracle)
+    # Inside every labelled segment the states run 0, ..., n_states - 1 in order.
+    x_std = fitted._validated_audio(X_test[:1])[0]
+    states = fitted._align(x_std, true_labels[0], 0)
+    for start, end, _ in runs(true_labels[0]):
+        seg = states[start:end]
+        assert seg[0] == 0 and seg[-1] == fitted.n_states - 1
+        assert np.all(np.diff(seg) >= 0) and np.all(np.diff(seg) <= 1)
+    assert 0.0 <= recognition_rate(true_labels, fitted.recognize(X_test)) <= 1.0
+
+
+def test_reproducible_and_parallel_training_matches(data):
+    X, y, X_test, _ = data
+    a = TrajectoryHMMRegressor(n_states=4, n_iter=4, random_state=1).fit(X, y).predict(X_test)
+    b = TrajectoryHMMRegressor(n_states=4, n_iter=4, random_state=1, n_jobs=2).fit(X, y)
+    for p, q in zip(a, b.predict(X_test)):
+        np.testing.assert_allclose(p, q)
+
+
+def test_gmm_states_and_global_variance(data):
+    X, y, X_test, _ = data
+    model = TrajectoryHMMRegressor(n_states=4, n_mix=2, n_iter=3, random_state=0).fit(X, y)
+    plain = model.predict(X_test)
+    assert all(np.all(np.isfinite(p)) for p in plain)
+    model.set_params(global_variance=True)
+    boosted = model.predict(X_test)
+    target = model._train_variance
+    for p, q in zip(plain, boosted):
+        np.testing.assert_allclose(q.var(axis=0), target, rtol=1e-6)
+        np.testing.assert_allclose(q.mean(axis=0), p.mean(axis=0))
+
+
+def test_kmeans_and_given_labels(data):
+    X, y, X_test, _ = data
+    labeller = HeadMotionLabeller(scheme="kmeans", n_clusters=3, random_state=0).fit(y)
+    labels = labeller.transform(y)
+    model = TrajectoryHMMRegressor(n_states=4, random_state=0).fit(X, y, labels=labels)
+    assert model.labeller_ is None and list(model.classes_) == [0, 1, 2]
+    assert len(model.predict(X_test)) == len(X_test)
+
+
+def test_well_separated_data_gives_finite_parameters():
+    # Piecewise-constant, far-apart clusters: hmmlearn's k-means start with a
+    # left-to-right topology can leave empty states and NaN; the flat start does not.
+    rng = np.random.default_rng(0)
+    X, y, labels = [], [], []
+    for _ in range(6):
+        levels = np.repeat([0.0, 100.0, -100.0, 50.0], 20)
+        x = np.column_stack([levels, -levels]) + 1e-9 * rng.normal(size=(80, 2))
+        X.append(x)
+        y.append(np.column_stack([levels / 10, levels / 20, np.zeros(80)]))
+        labels.append(np.repeat([0, 1, 0, 1], 20))
+    model = TrajectoryHMMRegressor(n_states=3, random_state=0).fit(X, y, labels=labels)
+    for m in model.class_models_.values():
+        assert np.all(np.isfinite(m.means_)) and np.all(np.isfinite(m.transmat_))
+    assert all(np.all(np.isfinite(p)) for p in model.predict(X))
+
+
+def test_empty_class_is_an_error_or_dropped(data):
+    X, y, X_test, _ = data
+    labels = [np.zeros(len(x), dtype=int) for x in X]
+    labels[0][:3] = 2  # class 2 only ever appears in a 3-frame run; class 1 never
+    with pytest.raises(ValueError, match=r"Class\(es\) \['1', '2'\] have no segment"):
+        TrajectoryHMMRegressor(n_states=5).fit(X, y, labels=labels)
+    with pytest.warns(UserWarning, match="dropped"):
+        model = TrajectoryHMMRegressor(n_states=5, drop_empty_classes=True).fit(
+            X, y, labels=labels
+        )
+    assert sorted(model.class_models_) == [0]
+    assert all(np.all(lab == 0) for lab in model.recognize(X_test))
+    with pytest.raises(ValueError, match="uses class 2, which the model has no HMM for"):
+        model.predict(X_test[:1], labels=[np.full(len(X_test[0]), 2)])
+
+
+def test_bad_input(data, fitted):
+    X, y, X_test, _ = data
+    with pytest.raises(ValueError, match=r"X\[0\] has 3 frames; the model needs at least"):
+        fitted.predict([X_test[0][:3]])
+    short = np.zeros(len(X_test[0]), dtype=int)
+    short[10:12] = 1
+    with pytest.raises(ValueError, match=r"labels\[0\]: the segment of class 'S' at frames 10-12"):
+        fitted.predict(X_test[:1], labels=[short])
+    bad = [x.copy() for x in X]
+    bad[4][3, 0] = np.nan
+    with pytest.raises(ValueError, match=r"X\[4\] contains NaN"):
+        TrajectoryHMMRegressor().fit(bad, y)
+    with pytest.raises(ValueError, match=r"X\[0\] has 5 features"):
+        fitted.predict([x[:, :5] for x in X_test])
+    with pytest.raises(ValueError, match="Utterance 1"):
+        TrajectoryHMMRegressor().fit(X[:2], [y[0], y[1][:-50]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fitted.predict(X_test)
