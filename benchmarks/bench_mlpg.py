@@ -10,6 +10,7 @@ Run: python benchmarks/bench_mlpg.py
 """
 
 import time
+from functools import partial
 
 import numpy as np
 import scipy.linalg
@@ -64,7 +65,7 @@ def main():
     rates = []
     for n_frames in (1_000, 10_000, 100_000, 1_000_000):
         means, variances = random_statistics(n_frames)
-        banded = best_time(lambda: mlpg(means, variances), 5 if n_frames < 1e6 else 3)
+        banded = best_time(partial(mlpg, means, variances), 5 if n_frames < 1e6 else 3)
         rate = n_frames * N_DIMS / banded / 1e6
         rates.append(rate)
         if n_frames <= 10_000:
