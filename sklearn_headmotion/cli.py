@@ -1,9 +1,124 @@
-"""The ``headmotion`` command."""
+"""The ``headmotion`` command: compare the systems, train a model, predict head motion."""
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 from ._version import __version__
+
+MODEL_FORMAT = "sklearn_headmotion.model/1"
+MODELS = ("mlp", "hmm-graf4", "hmm-fine6", "hmm-kmeans")
+
+
+class CommandError(Exception):
+    """An error to report to the user without a traceback."""
+
+
+def _compare(args):
+    from .comparison import format_table, run_comparison, write_report
+
+    corpus = _load(args.corpus) if args.corpus else None
+    result = run_comparison(
+        corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
+    )
+    print(format_table(result))
+    print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
+    for path in write_report(result, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+def _load(folder):
+    from .datasets import load_corpus
+
+    if not Path(folder).is_dir():
+        raise CommandError(f"corpus folder not found: {folder}")
+    return load_corpus(folder)
+
+
+def _build_pipeline(name, sr, n_jobs, random_state):
+    from sklearn.pipeline import make_pipeline
+
+    from .features import AudioFeatures, DeltaStacker
+    from .labelling import HeadMotionLabeller
+    from .models import MLPHeadRegressor, TrajectoryHMMRegressor
+
+    if name == "mlp":
+        model = MLPHeadRegressor(random_state=random_state)
+    else:
+        scheme = name.split("-", 1)[1]
+        labeller = HeadMotionLabeller(scheme=scheme, random_state=random_state)
+        model = TrajectoryHMMRegressor(labeller=labeller, n_jobs=n_jobs, random_state=random_state)
+    return make_pipeline(AudioFeatures(sr=sr, n_jobs=n_jobs), DeltaStacker(order=2), model)
+
+
+def _train(args):
+    import joblib
+
+    from .comparison import FRAME_RATE
+    from .datasets import make_talking_head_corpus
+    from .features import Resampler
+
+    corpus = _load(args.corpus) if args.corpus else make_talking_head_corpus(random_state=0)
+    pipeline = _build_pipeline(args.model, corpus.sr, args.n_jobs, args.random_state)
+    y = Resampler(corpus.fps, FRAME_RATE).fit_transform(corpus.head)
+    print(f"training {args.model} on {len(y)} utterances ...", file=sys.stderr)
+    pipeline.fit(corpus.audio, y)
+    bundle = {
+        "format": MODEL_FORMAT,
+        "version": __version__,
+        "model": args.model,
+        "pipeline": pipeline,
+        "sr": corpus.sr,
+        "frame_rate": FRAME_RATE,
+    }
+    joblib.dump(bundle, args.output)
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _read_model(path):
+    import joblib
+
+    if not os.path.isfile(path):
+        raise CommandError(f"model file not found: {path}")
+    try:
+        bundle = joblib.load(path)
+    except Exception as err:  # any unpickling failure means: not one of our files
+        raise CommandError(f"{path} is not a sklearn_headmotion model file ({err})") from err
+    if not isinstance(bundle, dict) or bundle.get("format") != MODEL_FORMAT:
+        raise CommandError(
+            f"{path} is not a sklearn_headmotion model file (write one with 'headmotion train')"
+        )
+    return bundle
+
+
+def _predict(args):
+    from .datasets import write_bvh, write_head_csv
+    from .features import Resampler
+
+    bundle = _read_model(args.model)
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    os.makedirs(args.output, exist_ok=True)
+    to_output_rate = Resampler(bundle["frame_rate"], args.fps)
+    for path in args.audio:
+        try:
+            head = bundle["pipeline"].predict([path])
+        except ValueError as err:
+            raise CommandError(str(err)) from err
+        head = to_output_rate.fit_transform(head)[0]
+        stem = Path(path).stem
+        if args.format == "csv":
+            out = os.path.join(args.output, f"{stem}.csv")
+            write_head_csv(out, head, args.fps)
+        else:
+            out = os.path.join(args.output, f"{stem}.bvh")
+            write_bvh(out, head, args.fps)
+        print(f"wrote {out}")
+    return 0
 
 
 def build_parser():
@@ -22,7 +137,68 @@ def build_parser():
         ),
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    compare = commands.add_parser(
+        "compare",
+        help="reproduce the paper's comparison of systems",
+        description=(
+            "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognised and true "
+            "classes), the BP network and the baselines on one train/test split; write "
+            "report.md, results.csv, results.json and figures."
+        ),
+    )
+    compare.add_argument(
+        "--corpus",
+        metavar="DIR",
+        help="corpus folder (see load_corpus); default: the synthetic corpus",
+    )
+    compare.add_argument(
+        "--quick", action="store_true", help="small corpus and few iterations (about a minute)"
+    )
+    compare.add_argument(
+        "--out",
+        metavar="DIR",
+        default="headmotion_results",
+        help="output folder (default: %(default)s)",
+    )
+    compare.add_argument(
+        "--n-jobs", type=int, default=1, metavar="N", help="parallel jobs (default: %(default)s)"
+    )
+    compare.add_argument(
+        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
+    )
+    compare.set_defaults(func=_compare)
+
+    train = commands.add_parser("train", help="train a model and save it")
+    train.add_argument(
+        "--corpus", metavar="DIR", help="corpus folder; default: the synthetic corpus"
+    )
+    train.add_argument("--model", choices=MODELS, required=True)
+    train.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="FILE",
+        help="model file to write (e.g. model.joblib)",
+    )
+    train.add_argument("--n-jobs", type=int, default=1, metavar="N")
+    train.add_argument("--random-state", type=int, default=0, metavar="N")
+    train.set_defaults(func=_train)
+
+    predict = commands.add_parser(
+        "predict",
+        help="predict head motion for speech files",
+        description="Predict head motion for each audio file; load only model files you trust.",
+    )
+    predict.add_argument("model", help="model file written by 'headmotion train'")
+    predict.add_argument("audio", nargs="+", help="speech files (WAV, FLAC, OGG)")
+    predict.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
+    predict.add_argument("--format", choices=("csv", "bvh"), default="csv")
+    predict.add_argument(
+        "--fps", type=float, default=25.0, help="frame rate of the output (default: %(default)s)"
+    )
+    predict.set_defaults(func=_predict)
     return parser
 
 
@@ -37,14 +213,18 @@ def main(argv=None):
     Returns
     -------
     int
-        Exit status.
+        Exit status: 0 on success, 1 on an error reported to the user.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
-    return args.func(args)
+    try:
+        return args.func(args)
+    except (CommandError, FileNotFoundError) as err:
+        print(f"headmotion: error: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -1,10 +1,30 @@
+import json
 import subprocess
 import sys
 
+import joblib
+import numpy as np
 import pytest
+import soundfile
 
 from sklearn_headmotion import __version__
 from sklearn_headmotion.cli import main
+from sklearn_headmotion.datasets import (
+    make_talking_head_corpus,
+    read_bvh,
+    read_head_csv,
+    write_head_csv,
+)
+
+
+@pytest.fixture(scope="module")
+def corpus_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("corpus")
+    corpus = make_talking_head_corpus(n_utterances=10, duration=(4, 5), random_state=4)
+    for uid, audio, head in zip(corpus.utterance_ids, corpus.audio, corpus.head):
+        soundfile.write(folder / f"{uid}.wav", audio, corpus.sr)
+        write_head_csv(folder / f"{uid}.csv", head, corpus.fps)
+    return folder
 
 
 def test_version(capsys):
@@ -16,13 +36,66 @@ def test_version(capsys):
 
 def test_help_without_a_command(capsys):
     assert main([]) == 0
-    assert "usage: headmotion" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "usage: headmotion" in out and "compare" in out and "predict" in out
 
 
 def test_unknown_command_fails():
     with pytest.raises(SystemExit) as info:
         main(["nonsense"])
     assert info.value.code == 2
+
+
+def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
+    out = tmp_path / "results"
+    assert main(["compare", "--corpus", str(corpus_dir), "--quick", "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "| graf4 (true labels) |" in table and "| mean pose |" in table
+    for name in ("report.md", "results.csv", "results.json", "pitch_curves.png", "scores.png"):
+        assert (out / name).stat().st_size > 0
+    results = json.loads((out / "results.json").read_text())
+    systems = [row["system"] for row in results["results"]]
+    assert len(systems) == 10 and systems[0] == "graf4"
+    assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
+    assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
+
+
+def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
+    model = tmp_path / "model.joblib"
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "hmm-graf4", "-o", str(model)]) == 0
+    )
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    out = tmp_path / "pred"
+    assert main(["predict", str(model), str(wav), "-o", str(out), "--fps", "25"]) == 0
+    angles, fps = read_head_csv(out / f"{wav.stem}.csv")
+    seconds = soundfile.info(wav).duration
+    assert fps == 25.0 and abs((len(angles) - 1) / 25 - seconds) < 0.05
+    assert main(["predict", str(model), str(wav), "-o", str(out), "--format", "bvh"]) == 0
+    bvh_angles, _ = read_bvh(out / f"{wav.stem}.bvh")
+    np.testing.assert_allclose(bvh_angles, angles, atol=1e-3)
+
+
+def test_predict_errors(corpus_dir, tmp_path, capsys):
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    assert main(["predict", str(tmp_path / "none.joblib"), wav, "-o", str(tmp_path)]) == 1
+    assert "model file not found" in capsys.readouterr().err
+    joblib.dump({"something": "else"}, tmp_path / "other.joblib")
+    assert main(["predict", str(tmp_path / "other.joblib"), wav, "-o", str(tmp_path)]) == 1
+    assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
+    (tmp_path / "garbage.joblib").write_bytes(b"not a pickle")
+    assert main(["predict", str(tmp_path / "garbage.joblib"), wav, "-o", str(tmp_path)]) == 1
+    assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
+    model = tmp_path / "mlp.joblib"
+    assert main(["train", "--corpus", str(corpus_dir), "--model", "mlp", "-o", str(model)]) == 0
+    assert main(["predict", str(model), "missing.wav", "-o", str(tmp_path)]) == 1
+    assert "audio file(s) not found: missing.wav" in capsys.readouterr().err
+    broken = tmp_path / "broken.wav"
+    broken.write_bytes(b"RIFF but not really")
+    assert main(["predict", str(model), str(broken), "-o", str(tmp_path)]) == 1
+    assert "Cannot read audio file" in capsys.readouterr().err
+    assert main(["compare", "--corpus", str(tmp_path / "nowhere")]) == 1
+    assert "corpus folder not found" in capsys.readouterr().err
 
 
 def test_module_entry_point_runs():
