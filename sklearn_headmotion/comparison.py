@@ -10,6 +10,7 @@ import os
 import platform
 import sys
 import time
+import warnings
 from datetime import datetime, timezone
 
 import numpy as np
@@ -157,7 +158,8 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
     result : Bunch
         ``rows`` (one dict of scores per system), ``predictions`` (system name -> list
         of test trajectories at 100 frames/s), ``y_test``, ``test_ids``,
-        ``cca_chance``, ``settings`` and ``timings``.
+        ``cca_chance``, ``notes`` (e.g. classes dropped for lack of training segments),
+        ``settings`` and ``timings``.
     """
     n_steps = 10
     bar = _Progress(n_steps, enabled=progress)
@@ -190,7 +192,7 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
         if quick
         else {"hidden_layer_size": 80, "max_iter": 3000}
     )
-    rows, predictions = [], {}
+    rows, predictions, notes = [], {}, []
 
     def record(name, pred, recognition=None, seconds=None):
         row = {"system": name, **_scores(y_test, pred, scale), "recognition_rate": recognition}
@@ -210,16 +212,32 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
     ]:
         start = time.perf_counter()
         model = TrajectoryHMMRegressor(
-            labeller=labeller, n_jobs=n_jobs, random_state=random_state, **hmm_settings
-        ).fit(X_train, y_train)
+            labeller=labeller,
+            n_jobs=n_jobs,
+            random_state=random_state,
+            drop_empty_classes=True,
+            **hmm_settings,
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            model.fit(X_train, y_train)
+        notes += [f"{scheme}: {w.message}" for w in caught if issubclass(w.category, UserWarning)]
         true_labels = model.labeller_.transform(y_test)
         recognised = model.recognize(X_test)
         pred = model.predict(X_test)
-        oracle = model.predict(X_test, labels=true_labels)
+        untrained = sorted(set(np.unique(np.concatenate(true_labels))) - set(model.class_models_))
+        oracle = None if untrained else model.predict(X_test, labels=true_labels)
         seconds = time.perf_counter() - start
         timings[scheme] = seconds
         record(scheme, pred, recognition_rate(true_labels, recognised), seconds)
-        record(f"{scheme} (true labels)", oracle)
+        if oracle is None:
+            names = [str(model.classes_[k]) for k in untrained]
+            notes.append(
+                f"{scheme} (true labels): not run, the test motion has classes "
+                f"{names} that no training segment had."
+            )
+        else:
+            record(f"{scheme} (true labels)", oracle)
         bar.step(f"trajectory HMMs, {scheme}")
 
     start = time.perf_counter()
@@ -244,6 +262,7 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
         y_test=y_test,
         test_ids=[str(corpus.utterance_ids[i]) for i in test],
         cca_chance=_cca_chance_level(y_test),
+        notes=notes,
         settings={
             "corpus": source,
             "n_utterances": len(X),
@@ -391,6 +410,8 @@ def _report_text(result, figures):
         "is comparable.",
         "",
     ]
+    if result.notes:
+        text += ["Notes from training:", ""] + [f"- {note}" for note in result.notes] + [""]
     for fig in figures:
         text.append(f"![{os.path.basename(fig)}]({os.path.basename(fig)})")
     return "\n".join(text) + "\n"

@@ -25,10 +25,12 @@ The generative process, utterance by utterance:
      a turn. The amplitude grows with ``s`` (2-10 degrees times the speaker's gain and a
      log-normal factor) and the movement peaks near the accent, with a speaker-specific
      lead or lag;
+   - continuous prosodic coupling: the pitch (and, with a speaker-specific side, the
+     yaw) follows every F0 accent, by 2-4 degrees at full strength;
    - not predictable from the speech: spontaneous movements (0.08 per second of
      speech), a slow random drift of the posture (damped in pauses, where the head is
-     still), the decay of postures back to neutral, a per-utterance offset (the
-     camera), and white tracker noise of 0.15 degrees.
+     still), the decay of new postures back to neutral (time constant 2.5 s), a
+     per-utterance offset (the camera), and white tracker noise of 0.15 degrees.
 
 Every frame's true pattern is recorded for the graf4 and fine6 schemes. The mapping
 from speech to motion is many-to-many: the audio shows when accents happen and how
@@ -71,6 +73,11 @@ def _speaker_style(rng, index):
         # Probabilities of nod, backward tilt, turn/tilt, nod with turn.
         "axes": rng.dirichlet(60.0 * np.array([0.38, 0.14, 0.28, 0.20])),
         "lag": rng.normal(-0.05, 0.04),  # seconds; negative: the head leads
+        # Degrees of pitch and yaw per unit accent strength that follow the F0 accents
+        # continuously (the yaw side is the speaker's habit).
+        "coupling": np.array(
+            [rng.uniform(2.0, 4.0), rng.choice([-1, 1]) * rng.uniform(0.5, 1.5), 0.0]
+        ),
         "drift_std": np.array([1.2, 2.0, 0.8]) * rng.uniform(0.7, 1.3),
         "neutral": rng.normal(0.0, [2.0, 3.0, 1.5]),
     }
@@ -233,16 +240,25 @@ def _head(rng, style, phrases, syllables, n_frames, fps):
         u = (t[inside] - start) / duration
         target = from_speech if driven else other
         if pattern == "/":
-            # The new posture is held, then relaxes back to neutral (time constant 4 s).
+            # The new posture is held, then relaxes back to neutral (time constant 2.5 s).
             level = np.where(t >= start, 1.0, 0.0)
             level[inside] = _event_shape("/", u)
             settled = start + duration
-            level *= np.where(t > settled, np.exp(-(t - settled) / 4.0), 1.0)
+            level *= np.where(t > settled, np.exp(-(t - settled) / 2.5), 1.0)
             target += level[:, None] * amplitude
         else:
             target[inside] += _event_shape(pattern, u)[:, None] * amplitude
         graf4[inside] = _GRAF4[pattern]
         fine6[inside] = _FINE6[_fine6_label(axes, amplitude)]
+
+    # Continuous prosodic coupling: the head follows each F0 accent bump a little.
+    for syl in syllables:
+        if syl["accent"] > 0:
+            centre = syl["start"] + 0.6 * syl["duration"] + style["lag"]
+            width = 0.2 + 0.1 * syl["accent"]
+            near = np.abs(t - centre) < width
+            bump = 0.5 * (1 + np.cos(np.pi * (t[near] - centre) / width))
+            from_speech[near] += syl["accent"] * bump[:, None] * style["coupling"]
 
     # Slow drift, damped in pauses (the head is still while the speaker is silent).
     tau = 3.0

@@ -1,0 +1,28 @@
+"""
+Pitch curves of every system (the paper's Figure 4)
+===================================================
+
+The nodding angle of one test sentence: the true curve and the prediction of each
+system. HMM systems generate smooth curves from their state statistics (maximum
+likelihood parameter generation); the network follows the speech frame by frame.
+"""
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from sklearn_headmotion.comparison import FRAME_RATE, run_comparison
+
+result = run_comparison(quick=True, random_state=1, progress=False)
+systems = ["graf4", "fine6", "kmeans8", "kmeans8 (true labels)", "MLP", "random (smooth)"]
+true = result.y_test[0][:, 0]
+t = np.arange(len(true)) / FRAME_RATE
+fig, axes = plt.subplots(len(systems), 1, sharex=True, sharey=True, figsize=(8, 9))
+for ax, name in zip(axes, systems):
+    ax.plot(t, true, color="0.3", label="true")
+    ax.plot(t, result.predictions[name][0][:, 0], color="C3", label=name)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_ylabel("pitch (deg)", fontsize=8)
+axes[-1].set_xlabel("time (s)")
+fig.tight_layout()
+plt.show()
