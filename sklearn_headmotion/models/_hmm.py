@@ -1,5 +1,7 @@
 """Trajectory HMMs: per-class joint audio+head HMMs, audio-only recognition, MLPG synthesis."""
 
+import contextlib
+import logging
 import warnings
 from numbers import Integral, Real
 
@@ -82,9 +84,22 @@ def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
     start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[n_mix > 1]}
     data = np.concatenate(segments)
     lengths = [len(s) for s in segments]
-    model.fit(data, lengths)
+    with _quiet_hmmlearn():
+        model.fit(data, lengths)
     _restore_unvisited_states(model, start, transmat)
     return model
+
+
+@contextlib.contextmanager
+def _quiet_hmmlearn():
+    """Silence hmmlearn's log line for EM steps that lose ~1e-7 to rounding."""
+    logger = logging.getLogger("hmmlearn.base")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 # Per-state parameters of the two model types, as hmmlearn names them.
