@@ -13,11 +13,9 @@ import time
 from functools import partial
 
 import numpy as np
-import scipy.linalg
-from scipy import sparse
 
 from sklearn_headmotion import mlpg
-from sklearn_headmotion.features import HTS_WINDOWS, window_matrix
+from sklearn_headmotion.models._mlpg import _dense_mlpg
 
 N_DIMS = 3
 
@@ -27,24 +25,6 @@ def random_statistics(n_frames, seed=0):
     means = rng.normal(size=(n_frames, 3 * N_DIMS))
     variances = rng.uniform(0.1, 2.0, size=(n_frames, 3 * N_DIMS))
     return means, variances
-
-
-def dense_mlpg(means, variances):
-    """The same normal equations, assembled sparsely and solved as a dense matrix."""
-    n_frames = len(means)
-    matrices = [sparse.identity(n_frames, format="csr")] + [
-        window_matrix(n_frames, w) for w in HTS_WINDOWS
-    ]
-    out = np.empty((n_frames, N_DIMS))
-    for d in range(N_DIMS):
-        A = sparse.csr_matrix((n_frames, n_frames))
-        b = np.zeros(n_frames)
-        for k, W in enumerate(matrices):
-            p = 1.0 / variances[:, k * N_DIMS + d]
-            A = A + W.T @ sparse.diags(p) @ W
-            b += W.T @ (p * means[:, k * N_DIMS + d])
-        out[:, d] = scipy.linalg.solve(A.toarray(), b, assume_a="pos")
-    return out
 
 
 def best_time(func, repeats):
@@ -70,7 +50,7 @@ def main():
         rates.append(rate)
         if n_frames <= 10_000:
             start = time.perf_counter()
-            reference = dense_mlpg(means, variances)
+            reference = _dense_mlpg(means, variances)
             dense = time.perf_counter() - start
             np.testing.assert_allclose(mlpg(means, variances), reference, atol=1e-8)
             print(f"{n_frames:9d}{banded:12.4f}{dense:12.4f}{dense / banded:14.0f}{rate:16.1f}")

@@ -4,23 +4,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sklearn_headmotion import DeltaStacker, mlpg
-from sklearn_headmotion.features import HTS_WINDOWS, window_matrix
-
-
-def _dense_mlpg(means, variances, windows):
-    n_frames = len(means)
-    n_dims = means.shape[1] // (len(windows) + 1)
-    matrices = [np.eye(n_frames)] + [window_matrix(n_frames, w).toarray() for w in windows]
-    out = np.empty((n_frames, n_dims))
-    for d in range(n_dims):
-        A = np.zeros((n_frames, n_frames))
-        b = np.zeros(n_frames)
-        for k, W in enumerate(matrices):
-            p = 1.0 / variances[:, k * n_dims + d]
-            A += W.T @ (p[:, None] * W)
-            b += W.T @ (p * means[:, k * n_dims + d])
-        out[:, d] = np.linalg.solve(A, b)
-    return out
+from sklearn_headmotion.features import HTS_WINDOWS
+from sklearn_headmotion.models._mlpg import _dense_mlpg
 
 
 @settings(deadline=None, max_examples=40)
