@@ -226,6 +226,17 @@ def check_sequence_subset_invariance(name, estimator):
     _assert_outputs_equal(expected, partial_out, f"{name}: subset of utterances")
 
 
+def check_sequence_order_invariance(name, estimator):
+    """Permuting the utterances permutes the outputs and changes nothing else."""
+    X, y = make_check_data(estimator)
+    _fit(estimator, X, y)
+    full = _outputs(estimator, X)
+    order = [3, 0, 7, 5, 1, 6, 2, 4]
+    permuted = _outputs(estimator, [X[i] for i in order])
+    expected = {m: [out[i] for i in order] for m, out in full.items()}
+    _assert_outputs_equal(expected, permuted, f"{name}: permuted utterances")
+
+
 def check_sequence_input_not_mutated(name, estimator):
     """Neither ``fit`` nor the output methods change the input arrays."""
     X, y = make_check_data(estimator)
@@ -296,6 +307,7 @@ _SEQUENCE_CHECKS = (
     check_sequence_pickle,
     check_sequence_clone,
     check_sequence_subset_invariance,
+    check_sequence_order_invariance,
     check_sequence_input_not_mutated,
     check_sequence_n_features_in,
     check_sequence_unfitted,

@@ -2,6 +2,7 @@ import warnings
 
 import numpy as np
 import pytest
+from sklearn.model_selection import GridSearchCV, KFold
 
 from sklearn_headmotion import (
     AudioFeatures,
@@ -9,7 +10,9 @@ from sklearn_headmotion import (
     HeadMotionLabeller,
     Resampler,
     TrajectoryHMMRegressor,
+    cca_scorer,
     make_talking_head_corpus,
+    mse_scorer,
     recognition_rate,
 )
 from sklearn_headmotion.labelling import runs
@@ -141,3 +144,20 @@ def test_bad_input(data, fitted):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fitted.predict(X_test)
+
+
+def test_labels_route_through_grid_search(data):
+    X, y, _, _ = data
+    labeller = HeadMotionLabeller(scheme="kmeans", n_clusters=3, random_state=0).fit(y)
+    labels = labeller.transform(y)
+    search = GridSearchCV(
+        TrajectoryHMMRegressor(n_iter=2, random_state=0),
+        {"n_states": [3, 4]},
+        scoring={"cca": cca_scorer, "mse": mse_scorer},
+        refit="mse",
+        cv=KFold(3),
+        error_score="raise",
+    )
+    search.fit(X, y, labels=labels)  # the per-utterance labels are split with X and y
+    assert search.best_estimator_.labeller_ is None
+    assert np.all(np.isfinite(search.cv_results_["mean_test_mse"]))
