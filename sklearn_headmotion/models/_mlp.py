@@ -316,8 +316,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             The fitted network.
         """
         rng = check_random_state(self.random_state)
-        self._sequence_mode = is_sequence_collection(X)
-        if self._sequence_mode:
+        if is_sequence_collection(X):
             X_seq = validate_sequences(self, X, reset=True)
             y_seq = check_sequences(y, input_name="y")
             X_seq, y_seq = align_lengths(X_seq, y_seq)

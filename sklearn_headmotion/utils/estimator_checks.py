@@ -17,7 +17,10 @@ estimator found in :mod:`sklearn_headmotion`:
 
 Estimators are discovered from the package's ``__all__``, so a new public estimator is
 covered without editing any list. Those that need constructor arguments get them from
-:data:`CHECK_PARAMS_BY_NAME`, matched by parameter name.
+:data:`CHECK_PARAMS_BY_NAME`, matched by parameter name. Two optional class attributes
+adapt the checks to an estimator: ``_check_params`` (a dict of parameters set for the
+checks, e.g. fewer iterations) and ``_check_data_kind`` (``"waveform"`` for estimators
+that take audio instead of frame sequences).
 """
 
 import copy
