@@ -84,10 +84,66 @@ def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
     start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[n_mix > 1]}
     data = np.concatenate(segments)
     lengths = [len(s) for s in segments]
-    with _quiet_hmmlearn():
+    # Divisions by zero for states or mixture components without data are repaired below.
+    with _quiet_hmmlearn(), np.errstate(divide="ignore", invalid="ignore"):
         model.fit(data, lengths)
     _restore_unvisited_states(model, start, transmat)
     return model
+
+
+@contextlib.contextmanager
+def _quiet_hmmlearn():
+    """Silence hmmlearn's log line for EM steps that lose ~1e-7 to rounding."""
+    logger = logging.getLogger("hmmlearn.base")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
+# Per-state parameters of the two model types, as hmmlearn names them.
+_STATE_PARAMS = {False: ("means_", "_covars_"), True: ("means_", "covars_", "weights_")}
+
+
+def _restore_unvisited_states(model, start, transmat):
+    """Repair what EM left without data, instead of letting NaN spread.
+
+    With well-separated data a state, or one Gaussian of a state's mixture, can end up
+    with no frames assigned; hmmlearn then divides zero by zero. A mixture component
+    without data gets weight 0 (and its start parameters, so it stays finite); a state
+    without data keeps its flat-start parameters and transitions.
+    """
+    if "weights_" in start:
+        means, covars = np.array(model.means_), np.array(model.covars_)
+        weights = np.array(model.weights_)
+        empty = ~(np.all(np.isfinite(means), axis=-1) & np.all(np.isfinite(covars), axis=-1))
+        empty |= ~np.isfinite(weights)
+        if empty.any():
+            means[empty], covars[empty], weights[empty] = (
+                start["means_"][empty],
+                start["covars_"][empty],
+                0.0,
+            )
+            totals = weights.sum(axis=1, keepdims=True)
+            weights = np.where(totals > 0, weights / np.where(totals > 0, totals, 1.0), weights)
+            model.means_, model.covars_, model.weights_ = means, covars, weights
+    unvisited = ~np.isclose(model.transmat_.sum(axis=1), 1.0)
+    for name in start:
+        values = getattr(model, name)
+        unvisited |= ~np.all(np.isfinite(values), axis=tuple(range(1, values.ndim)))
+    if "weights_" in start:
+        unvisited |= ~np.isclose(model.weights_.sum(axis=1), 1.0)
+    if not unvisited.any():
+        return
+    repaired = model.transmat_.copy()
+    repaired[unvisited] = transmat[unvisited]
+    model.transmat_ = repaired
+    for name, initial in start.items():
+        values = np.array(getattr(model, name), copy=True)
+        values[unvisited] = initial[unvisited]
+        setattr(model, name, values)
 
 
 @contextlib.contextmanager

@@ -92,7 +92,8 @@ def test_kmeans_and_given_labels(data):
     assert len(model.predict(X_test)) == len(X_test)
 
 
-def test_well_separated_data_gives_finite_parameters():
+@pytest.mark.parametrize("n_mix", [1, 3])
+def test_well_separated_data_gives_finite_parameters(n_mix):
     # Piecewise-constant, far-apart clusters: hmmlearn's k-means start with a
     # left-to-right topology can leave empty states and NaN; the flat start does not.
     rng = np.random.default_rng(0)
@@ -103,9 +104,16 @@ def test_well_separated_data_gives_finite_parameters():
         X.append(x)
         y.append(np.column_stack([levels / 10, levels / 20, np.zeros(80)]))
         labels.append(np.repeat([0, 1, 0, 1], 20))
-    model = TrajectoryHMMRegressor(n_states=3, random_state=0).fit(X, y, labels=labels)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no division warnings escape
+        model = TrajectoryHMMRegressor(n_states=3, n_mix=n_mix, random_state=0).fit(
+            X, y, labels=labels
+        )
     for m in model.class_models_.values():
         assert np.all(np.isfinite(m.means_)) and np.all(np.isfinite(m.transmat_))
+        assert np.allclose(m.transmat_.sum(axis=1), 1.0)
+        if n_mix > 1:
+            assert np.all(np.isfinite(m.covars_)) and np.allclose(m.weights_.sum(axis=1), 1)
     assert all(np.all(np.isfinite(p)) for p in model.predict(X))
 
 
