@@ -103,7 +103,11 @@ def _quiet_hmmlearn():
         logger.setLevel(level)
 
 
-# Per-state parameters of the two model types, as hmmlearn names them.
+# Weight of a mixture component that EM left without data: out of use, log still finite.
+_EMPTY_COMPONENT_WEIGHT = 1e-10
+
+# Per-state parameters of the two model types, as hmmlearn stores them (a diagonal
+# GaussianHMM keeps its variances in `_covars_`; `covars_` expands them to matrices).
 _STATE_PARAMS = {False: ("means_", "_covars_"), True: ("means_", "covars_", "weights_")}
 
 
@@ -112,7 +116,8 @@ def _restore_unvisited_states(model, start, transmat):
 
     With well-separated data a state, or one Gaussian of a state's mixture, can end up
     with no frames assigned; hmmlearn then divides zero by zero. A mixture component
-    without data gets weight 0 (and its start parameters, so it stays finite); a state
+    without data gets a negligible weight (1e-10, not 0, whose logarithm hmmlearn would
+    warn about) and its start parameters, so it stays finite; a state
     without data keeps its flat-start parameters and transitions.
     """
     if "weights_" in start:
@@ -124,7 +129,7 @@ def _restore_unvisited_states(model, start, transmat):
             means[empty], covars[empty], weights[empty] = (
                 start["means_"][empty],
                 start["covars_"][empty],
-                0.0,
+                _EMPTY_COMPONENT_WEIGHT,
             )
             totals = weights.sum(axis=1, keepdims=True)
             weights = np.where(totals > 0, weights / np.where(totals > 0, totals, 1.0), weights)
@@ -135,44 +140,6 @@ def _restore_unvisited_states(model, start, transmat):
         unvisited |= ~np.all(np.isfinite(values), axis=tuple(range(1, values.ndim)))
     if "weights_" in start:
         unvisited |= ~np.isclose(model.weights_.sum(axis=1), 1.0)
-    if not unvisited.any():
-        return
-    repaired = model.transmat_.copy()
-    repaired[unvisited] = transmat[unvisited]
-    model.transmat_ = repaired
-    for name, initial in start.items():
-        values = np.array(getattr(model, name), copy=True)
-        values[unvisited] = initial[unvisited]
-        setattr(model, name, values)
-
-
-@contextlib.contextmanager
-def _quiet_hmmlearn():
-    """Silence hmmlearn's log line for EM steps that lose ~1e-7 to rounding."""
-    logger = logging.getLogger("hmmlearn.base")
-    level = logger.level
-    logger.setLevel(logging.ERROR)
-    try:
-        yield
-    finally:
-        logger.setLevel(level)
-
-
-# Per-state parameters of the two model types, as hmmlearn names them.
-_STATE_PARAMS = {False: ("means_", "_covars_"), True: ("means_", "covars_", "weights_")}
-
-
-def _restore_unvisited_states(model, start, transmat):
-    """Give states that EM left without data (zero rows, NaN means) their start values.
-
-    With well-separated data a state can end up with no frames assigned; hmmlearn then
-    divides zero by zero. Such a state keeps its flat-start parameters instead.
-    """
-    unvisited = ~np.isclose(model.transmat_.sum(axis=1), 1.0)
-    for name in start:
-        values = getattr(model, name)
-        axes = tuple(range(1, values.ndim))
-        unvisited |= ~np.all(np.isfinite(values), axis=axes)
     if not unvisited.any():
         return
     repaired = model.transmat_.copy()
