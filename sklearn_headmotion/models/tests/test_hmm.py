@@ -169,3 +169,26 @@ def test_labels_route_through_grid_search(data):
     search.fit(X, y, labels=labels)  # the per-utterance labels are split with X and y
     assert search.best_estimator_.labeller_ is None
     assert np.all(np.isfinite(search.cv_results_["mean_test_mse"]))
+
+
+def test_a_mixture_component_without_data_is_disabled_not_nan():
+    from hmmlearn import hmm
+
+    from sklearn_headmotion.models._hmm import _restore_unvisited_states
+
+    model = hmm.GMMHMM(n_components=2, n_mix=2, covariance_type="diag", init_params="")
+    start = {
+        "means_": np.zeros((2, 2, 3)),
+        "covars_": np.ones((2, 2, 3)),
+        "weights_": np.full((2, 2), 0.5),
+    }
+    transmat = np.array([[0.9, 0.1], [0.0, 1.0]])
+    model.means_, model.covars_ = start["means_"] + 1.0, start["covars_"] * 2.0
+    model.weights_, model.transmat_ = start["weights_"].copy(), transmat.copy()
+    model.means_[1, 0] = np.nan  # what 0/0 in EM leaves behind
+    model.weights_[1] = [np.nan, 1.0]
+    _restore_unvisited_states(model, start, transmat)
+    assert np.all(np.isfinite(model.means_)) and np.all(np.isfinite(model.covars_))
+    assert model.weights_[1, 0] < 1e-9 and np.allclose(model.weights_.sum(axis=1), 1.0)
+    np.testing.assert_array_equal(model.means_[1, 1], np.ones(3))  # trained part kept
+    np.testing.assert_array_equal(model.means_[0], np.ones((2, 3)))
