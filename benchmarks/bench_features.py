@@ -20,7 +20,7 @@ from sklearn_headmotion import AudioFeatures
 from sklearn_headmotion.features import read_audio
 
 SR = 16000
-RECORDINGS = Path(__file__).parents[1] / "sklearn_headmotion/features/tests/data"
+RECORDINGS = Path(__file__).parents[1] / "tests/data"
 
 
 def speech_signal(seconds):

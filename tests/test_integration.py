@@ -7,7 +7,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from sklearn_headmotion import DeltaStacker, FrameWise, cca_scorer, mse_scorer
-from sklearn_headmotion.tests.toy_estimators import FrameRidgeRegressor
+from tests.toy_estimators import FrameRidgeRegressor
 
 
 def _speaker_corpus(n_speakers=4, per_speaker=5, seed=0):

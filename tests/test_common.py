@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from sklearn_headmotion.tests.toy_estimators import FrameRidgeRegressor
+from tests.toy_estimators import FrameRidgeRegressor
 from sklearn_headmotion.utils.estimator_checks import (
     all_estimators,
     check_sequence_estimator,

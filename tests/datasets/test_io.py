@@ -15,7 +15,7 @@ from sklearn_headmotion.datasets import (
     write_head_csv,
 )
 
-ARCTIC = Path(__file__).parents[2] / "features/tests/data/arctic_a0009.wav"
+ARCTIC = Path(__file__).parents[1] / "data/arctic_a0009.wav"
 
 
 def _head(n=100, seed=0):

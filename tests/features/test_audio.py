@@ -7,7 +7,7 @@ import soundfile
 from sklearn_headmotion import AudioFeatures, DeltaStacker
 from sklearn_headmotion.features import n_feature_frames
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 ARCTIC = [DATA / "arctic_a0007.wav", DATA / "arctic_a0009.wav"]
 SR = 16000
 

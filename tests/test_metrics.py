@@ -17,7 +17,7 @@ from sklearn_headmotion import (
     sequence_mse,
 )
 from sklearn_headmotion.metrics import _first_canonical_correlation
-from sklearn_headmotion.tests.toy_estimators import FrameRidgeRegressor
+from tests.toy_estimators import FrameRidgeRegressor
 
 seeds = st.integers(0, 2**32 - 1)
 

@@ -8,7 +8,7 @@ from sklearn.linear_model import Ridge
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
-from .._sequences import (
+from sklearn_headmotion._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
     align_lengths,
