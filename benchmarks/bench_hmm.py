@@ -32,7 +32,7 @@ def main():
         AudioFeatures(sr=corpus.sr, n_jobs=2).fit_transform(corpus.audio)
     )
     print(f"features: {time.perf_counter() - start:.1f} s for {len(X)} utterances")
-    y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
     X_train, y_train, X_test = X[:133], y[:133], X[133:]
     test_seconds = sum(len(a) for a in corpus.audio[133:]) / corpus.sr
     n_frames = sum(len(x) for x in X_train)

@@ -21,8 +21,10 @@ TARGETS = {"graf4": 0.70, "fine6": 0.60}
 
 
 def evaluate(corpus, scheme):
-    head = Resampler(corpus.fps, 100).fit_transform(corpus.head)
-    true = Resampler(corpus.fps, 100, kind="nearest").fit_transform(corpus.patterns[scheme].labels)
+    head = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+    true = Resampler(source_rate=corpus.frame_rate, target_rate=100, kind="nearest").fit_transform(
+        corpus.patterns[scheme].labels
+    )
     labeller = HeadMotionLabeller(scheme=scheme, frame_rate=100).fit(head)
     pred = labeller.transform(head)
     t, p = np.concatenate(true), np.concatenate(pred)

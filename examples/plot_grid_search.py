@@ -28,7 +28,7 @@ from sklearn_headmotion import (
 corpus = make_talking_head_corpus(n_utterances=30, n_speakers=3, duration=(4, 6), random_state=0)
 # Features are computed once; the searches then run on them.
 X = DeltaStacker(order=2).fit_transform(AudioFeatures(sr=corpus.sr).fit_transform(corpus.audio))
-y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
 scoring = {"cca": cca_scorer, "mse": mse_scorer}
 
 # %%

@@ -17,8 +17,10 @@ from sklearn_headmotion import HeadMotionLabeller, Resampler, make_talking_head_
 from sklearn_headmotion.labelling import runs
 
 corpus = make_talking_head_corpus(n_utterances=20, random_state=1)
-head = Resampler(corpus.fps, 100).fit_transform(corpus.head)
-true = Resampler(corpus.fps, 100, kind="nearest").fit_transform(corpus.patterns.graf4.labels)
+head = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+true = Resampler(source_rate=corpus.frame_rate, target_rate=100, kind="nearest").fit_transform(
+    corpus.patterns.graf4.labels
+)
 labeller = HeadMotionLabeller(scheme="graf4").fit(head)
 print("speed thresholds (deg/s):", np.round(labeller.speed_thresholds_, 1))
 labels = labeller.transform(head)

@@ -32,7 +32,7 @@ folder = Path(tempfile.mkdtemp())
 synthetic = make_talking_head_corpus(n_utterances=13, duration=(5, 7), random_state=3)
 for uid, audio, head in zip(synthetic.utterance_ids, synthetic.audio, synthetic.head):
     soundfile.write(folder / f"{uid}.wav", audio, synthetic.sr)
-    write_head_csv(folder / f"{uid}.csv", head, synthetic.fps)
+    write_head_csv(folder / f"{uid}.csv", head, synthetic.frame_rate)
 
 # %%
 # Load the folder. ``center="utterance"`` removes each recording's mean pose (a camera
@@ -41,11 +41,11 @@ corpus = load_corpus(folder, center="utterance")
 print(
     len(corpus.audio),
     "utterances at",
-    corpus.fps,
-    "fps; first offsets:",
+    corpus.frame_rate,
+    "frame_rate; first offsets:",
     np.round(corpus.offsets[0], 2),
 )
-y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
 model = make_pipeline(
     AudioFeatures(sr=corpus.sr), DeltaStacker(), TrajectoryHMMRegressor(n_states=5, random_state=0)
 )
@@ -55,14 +55,14 @@ model.fit(corpus.audio[:12], y[:12])
 # Predict the held-out WAV file and write it as BVH at 25 fps.
 wav = corpus.files[12][0]
 head_100 = model.predict([str(wav)])
-head_25 = Resampler(100, 25).fit_transform(head_100)[0]
+head_25 = Resampler(source_rate=100, target_rate=25).fit_transform(head_100)[0]
 bvh = folder / "prediction.bvh"
-write_bvh(bvh, head_25, fps=25)
-angles, fps = read_bvh(bvh)
-print(bvh.name, "frames:", len(angles), "at", fps, "fps")
+write_bvh(bvh, head_25, frame_rate=25)
+angles, frame_rate = read_bvh(bvh)
+print(bvh.name, "frames:", len(angles), "at", frame_rate, "frame_rate")
 print(bvh.read_text().splitlines()[:6])
 
-t = np.arange(len(angles)) / fps
+t = np.arange(len(angles)) / frame_rate
 fig, ax = plt.subplots(figsize=(7, 3))
 ax.plot(t, angles)
 ax.legend(["pitch", "yaw", "roll"], fontsize=8)

@@ -29,7 +29,7 @@ print(len(corpus.audio), "utterances;", corpus.head[0].shape, "head frames in th
 
 # %%
 # Head motion comes at 25 fps; the features at 100 frames/s. Resample the targets.
-y = Resampler(source_rate=corpus.fps, target_rate=100).fit_transform(corpus.head)
+y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
 model = make_pipeline(
     AudioFeatures(sr=corpus.sr),
     DeltaStacker(order=2),

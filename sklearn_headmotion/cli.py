@@ -62,7 +62,7 @@ def _train(args):
 
     corpus = _load(args.corpus) if args.corpus else make_talking_head_corpus(random_state=0)
     pipeline = _build_pipeline(args.model, corpus.sr, args.n_jobs, args.random_state)
-    y = Resampler(corpus.fps, FRAME_RATE).fit_transform(corpus.head)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     print(f"training {args.model} on {len(y)} utterances ...", file=sys.stderr)
     pipeline.fit(corpus.audio, y)
     bundle = {
@@ -103,7 +103,7 @@ def _predict(args):
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
     os.makedirs(args.output, exist_ok=True)
-    to_output_rate = Resampler(bundle["frame_rate"], args.fps)
+    to_output_rate = Resampler(source_rate=bundle["frame_rate"], target_rate=args.frame_rate)
     for path in args.audio:
         try:
             head = bundle["pipeline"].predict([path])
@@ -113,10 +113,10 @@ def _predict(args):
         stem = Path(path).stem
         if args.format == "csv":
             out = os.path.join(args.output, f"{stem}.csv")
-            write_head_csv(out, head, args.fps)
+            write_head_csv(out, head, args.frame_rate)
         else:
             out = os.path.join(args.output, f"{stem}.bvh")
-            write_bvh(out, head, args.fps)
+            write_bvh(out, head, args.frame_rate)
         print(f"wrote {out}")
     return 0
 
@@ -196,7 +196,10 @@ def build_parser():
     predict.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     predict.add_argument("--format", choices=("csv", "bvh"), default="csv")
     predict.add_argument(
-        "--fps", type=float, default=25.0, help="frame rate of the output (default: %(default)s)"
+        "--frame-rate",
+        type=float,
+        default=25.0,
+        help="frame rate of the output (default: %(default)s)",
     )
     predict.set_defaults(func=_predict)
     return parser

@@ -139,7 +139,7 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
     Parameters
     ----------
     corpus : Bunch, default=None
-        ``audio``, ``sr``, ``head``, ``fps``, ``speakers``, ``utterance_ids`` (as from
+        ``audio``, ``sr``, ``head``, ``frame_rate``, ``speakers``, ``utterance_ids`` (as from
         :func:`~sklearn_headmotion.datasets.load_corpus`); None generates the default
         synthetic corpus (``make_talking_head_corpus(random_state=random_state)``), or a
         small one with ``quick``.
@@ -179,7 +179,7 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
     start = time.perf_counter()
     features = AudioFeatures(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
     X = DeltaStacker(order=2).fit_transform(features)
-    y = Resampler(corpus.fps, FRAME_RATE).fit_transform(corpus.head)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     timings["features"] = time.perf_counter() - start
     bar.step(f"audio features of {len(X)} utterances")
     X_train, y_train = [X[i] for i in train], [y[i] for i in train]

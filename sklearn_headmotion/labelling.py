@@ -222,6 +222,7 @@ class HeadMotionLabeller(
 
     def __init__(
         self,
+        *,
         scheme="graf4",
         n_clusters=8,
         frame_rate=100.0,

@@ -23,7 +23,7 @@ def corpus_dir(tmp_path_factory):
     corpus = make_talking_head_corpus(n_utterances=10, duration=(4, 5), random_state=4)
     for uid, audio, head in zip(corpus.utterance_ids, corpus.audio, corpus.head):
         soundfile.write(folder / f"{uid}.wav", audio, corpus.sr)
-        write_head_csv(folder / f"{uid}.csv", head, corpus.fps)
+        write_head_csv(folder / f"{uid}.csv", head, corpus.frame_rate)
     return folder
 
 
@@ -67,10 +67,10 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     )
     wav = sorted(corpus_dir.glob("*.wav"))[0]
     out = tmp_path / "pred"
-    assert main(["predict", str(model), str(wav), "-o", str(out), "--fps", "25"]) == 0
-    angles, fps = read_head_csv(out / f"{wav.stem}.csv")
+    assert main(["predict", str(model), str(wav), "-o", str(out), "--frame-rate", "25"]) == 0
+    angles, frame_rate = read_head_csv(out / f"{wav.stem}.csv")
     seconds = soundfile.info(wav).duration
-    assert fps == 25.0 and abs((len(angles) - 1) / 25 - seconds) < 0.05
+    assert frame_rate == 25.0 and abs((len(angles) - 1) / 25 - seconds) < 0.05
     assert main(["predict", str(model), str(wav), "-o", str(out), "--format", "bvh"]) == 0
     bvh_angles, _ = read_bvh(out / f"{wav.stem}.bvh")
     np.testing.assert_allclose(bvh_angles, angles, atol=1e-3)

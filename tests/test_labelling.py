@@ -35,7 +35,7 @@ def _step(u):
 @pytest.fixture(scope="module")
 def training():
     corpus = make_talking_head_corpus(n_utterances=10, duration=(8, 10), random_state=3)
-    return Resampler(corpus.fps, RATE).fit_transform(corpus.head)
+    return Resampler(source_rate=corpus.frame_rate, target_rate=RATE).fit_transform(corpus.head)
 
 
 @pytest.mark.parametrize(
@@ -108,11 +108,11 @@ def test_kmeans_clusters_postures(training, features):
 
 def test_agreement_with_the_synthetic_patterns():
     corpus = make_talking_head_corpus(n_utterances=20, random_state=11)
-    head = Resampler(corpus.fps, RATE).fit_transform(corpus.head)
+    head = Resampler(source_rate=corpus.frame_rate, target_rate=RATE).fit_transform(corpus.head)
     for scheme, target in [("graf4", 0.7), ("fine6", 0.6)]:
-        true = Resampler(corpus.fps, RATE, kind="nearest").fit_transform(
-            corpus.patterns[scheme].labels
-        )
+        true = Resampler(
+            source_rate=corpus.frame_rate, target_rate=RATE, kind="nearest"
+        ).fit_transform(corpus.patterns[scheme].labels)
         pred = HeadMotionLabeller(scheme=scheme).fit(head).transform(head)
         assert np.mean(np.concatenate(true) == np.concatenate(pred)) > target
 

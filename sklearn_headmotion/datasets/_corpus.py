@@ -28,12 +28,12 @@ def _pose_reader(path, pose_format, joint, min_confidence, max_gap):
                 header = [name.strip() for name in handle.readline().split(",")]
             fmt = "openface" if "pose_Rx" in header else "csv"
     if fmt == "bvh":
-        angles, fps = read_bvh(path, joint=joint)
-        return angles, fps, []
+        angles, frame_rate = read_bvh(path, joint=joint)
+        return angles, frame_rate, []
     if fmt == "openface":
         return read_openface_csv(path, min_confidence=min_confidence, max_gap=max_gap)
-    angles, fps = read_head_csv(path)
-    return angles, fps, []
+    angles, frame_rate = read_head_csv(path)
+    return angles, frame_rate, []
 
 
 def _read_speakers(folder, ids):
@@ -57,7 +57,7 @@ def load_corpus(
     path,
     *,
     sr=16000,
-    fps=None,
+    frame_rate=None,
     pose_format="auto",
     joint="Head",
     center=None,
@@ -77,10 +77,10 @@ def load_corpus(
     nose down, yaw > 0 nose to the subject's left, roll > 0 top of the head to the
     subject's right).
 
-    Alignment: frame ``i`` of a pose file lies at ``i / fps`` from the start of its
+    Alignment: frame ``i`` of a pose file lies at ``i / frame_rate`` from the start of its
     audio. When the audio lasts longer or shorter than the pose track
-    (``(n_frames - 1) / fps``) by at most ``duration_tolerance`` seconds, the longer of
-    the two is cut to the shorter (the audio to ``(n_frames - 1) * sr / fps`` samples,
+    (``(n_frames - 1) / frame_rate``) by at most ``duration_tolerance`` seconds, the longer of
+    the two is cut to the shorter (the audio to ``(n_frames - 1) * sr / frame_rate`` samples,
     or the pose to the frames inside the audio), so features at 100 frames/s and head
     motion resampled to 100 frames/s have equal lengths. A larger difference is an error.
 
@@ -90,7 +90,7 @@ def load_corpus(
         The folder.
     sr : int, default=16000
         Sampling rate the audio is resampled to.
-    fps : float, default=None
+    frame_rate : float, default=None
         Frame rate of the pose files. None takes it from the files (CSV timestamps, BVH
         ``Frame Time``), which must agree with each other within 0.1%; given, every file
         must agree with it within 0.1% (timestamps rounded to milliseconds shift the
@@ -116,7 +116,7 @@ def load_corpus(
     -------
     corpus : sklearn.utils.Bunch
         ``audio`` (list of float32 waveforms at ``sr``), ``sr``, ``head`` (list of
-        (n_frames_i, 3) arrays), ``fps``, ``speakers``, ``utterance_ids``, ``offsets``
+        (n_frames_i, 3) arrays), ``frame_rate``, ``speakers``, ``utterance_ids``, ``offsets``
         ((n_utterances, 3) array of subtracted mean poses, or None), ``gaps`` (per
         utterance, the interpolated tracking gaps as (start_s, end_s)), ``files`` (the
         (audio, pose) paths) and ``DESCR``.
@@ -157,12 +157,12 @@ def load_corpus(
         angles, file_fps, file_gaps = _pose_reader(
             pose_files[uid], pose_format, joint, min_confidence, max_gap
         )
-        if fps is not None and abs(file_fps - fps) > 1e-3 * fps:
+        if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
             raise ValueError(
                 f"{pose_files[uid].name}: its frames come at {file_fps:.4f} per second, "
-                f"not at fps={fps}."
+                f"not at frame_rate={frame_rate}."
             )
-        rate = file_fps if fps is None else float(fps)
+        rate = file_fps if frame_rate is None else float(frame_rate)
         wave = read_audio(audio_files[uid], sr)
         audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
         if abs(audio_seconds - pose_seconds) > duration_tolerance:
@@ -196,7 +196,9 @@ def load_corpus(
         audio=audio,
         sr=sr,
         head=head,
-        fps=float(fps) if fps is not None else float(np.round(fps_values.mean(), 6)),
+        frame_rate=float(frame_rate)
+        if frame_rate is not None
+        else float(np.round(fps_values.mean(), 6)),
         speakers=_read_speakers(folder, ids),
         utterance_ids=np.array(ids),
         offsets=offsets,

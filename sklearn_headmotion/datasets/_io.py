@@ -116,14 +116,14 @@ def read_head_csv(path):
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
-    fps : float
+    frame_rate : float
         Frame rate from the timestamps.
     """
     header, rows = _read_table(path)
     table = _columns(path, header, rows, HEAD_CSV_COLUMNS)
-    fps = frame_rate_from_times(table[:, 0], path)
+    frame_rate = frame_rate_from_times(table[:, 0], path)
     _check_finite(table[:, 1:], path)
-    return table[:, 1:], fps
+    return table[:, 1:], frame_rate
 
 
 def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
@@ -154,7 +154,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
-    fps : float
+    frame_rate : float
         Frame rate from the timestamps.
     gaps : list of (float, float)
         Start and end times (seconds) of the interpolated gaps.
@@ -164,7 +164,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
         path, header, rows, ["timestamp", "confidence", "success", "pose_Rx", "pose_Ry", "pose_Rz"]
     )
     times, confidence, success = table[:, 0], table[:, 1], table[:, 2]
-    fps = frame_rate_from_times(times, path)
+    frame_rate = frame_rate_from_times(times, path)
     angles = np.degrees(table[:, 3:]) * np.array([1.0, -1.0, -1.0])
     good = (success > 0) & (confidence >= min_confidence) & np.all(np.isfinite(angles), axis=1)
     if not good.any():
@@ -175,7 +175,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
     long_gaps = [
         (times[a], times[b - 1])
         for a, b in gaps
-        if max_gap is not None and (b - a) / fps > max_gap
+        if max_gap is not None and (b - a) / frame_rate > max_gap
     ]
     if long_gaps:
         shown = ", ".join(f"{s:.2f}-{e:.2f} s" for s, e in long_gaps[:5])
@@ -188,7 +188,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
     filled = np.column_stack(
         [np.interp(np.arange(len(times)), index, angles[index, d]) for d in range(3)]
     )
-    return filled, fps, [(float(times[a]), float(times[b - 1])) for a, b in gaps]
+    return filled, frame_rate, [(float(times[a]), float(times[b - 1])) for a, b in gaps]
 
 
 def _runs(mask):
@@ -275,7 +275,7 @@ def read_bvh(path, *, joint="Head"):
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
-    fps : float
+    frame_rate : float
         ``1 / Frame Time``.
     """
     joints, motion, frame_time = _parse_bvh(path)
@@ -312,7 +312,7 @@ def _check_angles(head, what):
     return head
 
 
-def write_head_csv(path, head, fps, *, start_time=0.0):
+def write_head_csv(path, head, frame_rate, *, start_time=0.0):
     """Write head motion as CSV: ``time_s, pitch_deg, yaw_deg, roll_deg``.
 
     Parameters
@@ -321,13 +321,13 @@ def write_head_csv(path, head, fps, *, start_time=0.0):
         Output file (overwritten).
     head : array-like of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
-    fps : float
-        Frame rate; frame ``i`` is written at ``start_time + i / fps``.
+    frame_rate : float
+        Frame rate; frame ``i`` is written at ``start_time + i / frame_rate``.
     start_time : float, default=0.0
         Time of the first frame.
     """
     head = _check_angles(head, os.fspath(path))
-    times = start_time + np.arange(len(head)) / fps
+    times = start_time + np.arange(len(head)) / frame_rate
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(HEAD_CSV_COLUMNS)
@@ -344,7 +344,7 @@ _SKELETON = (
 )
 
 
-def write_bvh(path, head, fps):
+def write_bvh(path, head, frame_rate):
     """Write head motion as a BVH animation of a small skeleton.
 
     The skeleton (Hips, Spine, Neck, Head, and an end site at the top of the head) stands
@@ -359,7 +359,7 @@ def write_bvh(path, head, fps):
         Output file (overwritten).
     head : array-like of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
-    fps : float
+    frame_rate : float
         Frame rate.
     """
     head = _check_angles(head, os.fspath(path))
@@ -388,7 +388,7 @@ def write_bvh(path, head, fps):
     ]
     for depth in range(len(_SKELETON) - 1, -1, -1):
         lines.append("  " * depth + "}")
-    lines += ["MOTION", f"Frames: {len(head)}", f"Frame Time: {1.0 / fps:.8f}"]
+    lines += ["MOTION", f"Frames: {len(head)}", f"Frame Time: {1.0 / frame_rate:.8f}"]
     root = "0.000000 100.000000 0.000000 0.000000 0.000000 0.000000"
     still = " ".join(["0.000000"] * 3 * (len(_SKELETON) - 2))
     for z, x, y in zxy:

@@ -14,7 +14,7 @@ The generative process, utterance by utterance:
    (scaled per speaker). Onsets are noise through a high-frequency resonance. The
    amplitude rises and falls within each syllable, is up to 6 dB higher on accents and
    declines over the phrase. A faint noise floor fills the pauses.
-3. Head motion at ``fps``, in degrees ([pitch, yaw, roll]; pitch > 0 nose down, yaw > 0
+3. Head motion at ``frame_rate``, in degrees ([pitch, yaw, roll]; pitch > 0 nose down, yaw > 0
    nose to the subject's left, roll > 0 top of the head to the subject's right):
 
    - speech-driven events: an accent triggers a head movement with probability
@@ -204,9 +204,9 @@ def _fine6_label(axes, amplitude):
     return "UU" if np.linalg.norm(amplitude) >= _LARGE_DEG else "PA"
 
 
-def _head(rng, style, phrases, syllables, n_frames, fps):
+def _head(rng, style, phrases, syllables, n_frames, frame_rate):
     """Head motion, its speech-driven part and the true patterns of one utterance."""
-    t = np.arange(n_frames) / fps
+    t = np.arange(n_frames) / frame_rate
     speaking = np.zeros(n_frames, dtype=bool)
     for start, end in phrases:
         speaking |= (t >= start) & (t < end)
@@ -262,7 +262,7 @@ def _head(rng, style, phrases, syllables, n_frames, fps):
 
     # Slow drift, damped in pauses (the head is still while the speaker is silent).
     tau = 3.0
-    a = np.exp(-1.0 / (tau * fps))
+    a = np.exp(-1.0 / (tau * frame_rate))
     shocks = rng.normal(size=(n_frames, 3)) * style["drift_std"] * np.sqrt(1 - a * a)
     shocks[~speaking] *= 0.3
     drift = lfilter([1.0], [1.0, -a], shocks, axis=0)
@@ -278,7 +278,12 @@ def _head(rng, style, phrases, syllables, n_frames, fps):
 
 
 def make_talking_head_corpus(
-    n_utterances=163, n_speakers=1, duration=(10.0, 15.0), sr=16000, fps=25, random_state=None
+    n_utterances=163,
+    n_speakers=1,
+    duration=(10.0, 15.0),
+    sr=16000,
+    frame_rate=25,
+    random_state=None,
 ):
     """Generate a synthetic corpus of speech and the speaker's head motion.
 
@@ -298,8 +303,8 @@ def make_talking_head_corpus(
     duration : (float, float), default=(10.0, 15.0)
         Range of utterance durations in seconds (uniform).
     sr : int, default=16000
-        Audio sampling rate; must be a multiple of ``fps``.
-    fps : int, default=25
+        Audio sampling rate; must be a multiple of ``frame_rate``.
+    frame_rate : int, default=25
         Head-motion frame rate.
     random_state : int, RandomState instance or None, default=None
         Seed; the corpus is a deterministic function of it.
@@ -308,15 +313,15 @@ def make_talking_head_corpus(
     -------
     corpus : sklearn.utils.Bunch
         - ``audio``: list of float32 waveforms at ``sr``; utterance ``i`` lasts exactly
-          ``(len(head[i]) - 1) / fps`` seconds, so its features at 100 frames/s and its
+          ``(len(head[i]) - 1) / frame_rate`` seconds, so its features at 100 frames/s and its
           head motion resampled to 100 frames/s have the same number of frames.
-        - ``sr``, ``fps``: the rates.
+        - ``sr``, ``frame_rate``: the rates.
         - ``head``: list of (n_frames_i, 3) arrays, degrees, [pitch, yaw, roll].
         - ``head_from_speech``: the speech-driven part of ``head`` (same shapes).
         - ``speakers``: array of speaker ids, one per utterance.
         - ``utterance_ids``: array of ids ``"utt000"``, ...
         - ``patterns``: Bunch with ``graf4`` and ``fine6``, each a Bunch of ``labels``
-          (per-frame integer labels at ``fps``) and ``classes`` (their names).
+          (per-frame integer labels at ``frame_rate``) and ``classes`` (their names).
         - ``DESCR``: a description.
 
     Examples
@@ -336,8 +341,8 @@ def make_talking_head_corpus(
     low, high = duration
     if not 2.0 <= low <= high:
         raise ValueError(f"duration must be (low, high) with 2 <= low <= high, got {duration}.")
-    if sr % fps:
-        raise ValueError(f"sr={sr} must be a multiple of fps={fps}.")
+    if sr % frame_rate:
+        raise ValueError(f"sr={sr} must be a multiple of frame_rate={frame_rate}.")
     rng = check_random_state(random_state)
     gen = np.random.default_rng(rng.randint(2**31 - 1))
     styles = [_speaker_style(gen, k) for k in range(n_speakers)]
@@ -345,11 +350,13 @@ def make_talking_head_corpus(
     audio, head, from_speech, speakers, graf4, fine6 = [], [], [], [], [], []
     for i in range(n_utterances):
         style = styles[i % n_speakers]
-        n_frames = int(round(gen.uniform(low, high) * fps)) + 1
-        seconds = (n_frames - 1) / fps
+        n_frames = int(round(gen.uniform(low, high) * frame_rate)) + 1
+        seconds = (n_frames - 1) / frame_rate
         phrases, syllables = _prosody(gen, style, seconds)
-        audio.append(_audio(gen, style, phrases, syllables, (n_frames - 1) * (sr // fps), sr))
-        h, hs, g4, f6 = _head(gen, style, phrases, syllables, n_frames, fps)
+        audio.append(
+            _audio(gen, style, phrases, syllables, (n_frames - 1) * (sr // frame_rate), sr)
+        )
+        h, hs, g4, f6 = _head(gen, style, phrases, syllables, n_frames, frame_rate)
         head.append(h)
         from_speech.append(hs)
         graf4.append(g4)
@@ -361,7 +368,7 @@ def make_talking_head_corpus(
         sr=sr,
         head=head,
         head_from_speech=from_speech,
-        fps=fps,
+        frame_rate=frame_rate,
         speakers=np.array(speakers),
         utterance_ids=np.array([f"utt{i:03d}" for i in range(n_utterances)]),
         patterns=Bunch(

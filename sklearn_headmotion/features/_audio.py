@@ -324,6 +324,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
 
     def __init__(
         self,
+        *,
         sr=16000,
         frame_rate=100.0,
         window=0.025,

@@ -67,7 +67,7 @@ class DeltaStacker(
         "windows": ["array-like", list, tuple, None],
     }
 
-    def __init__(self, order=2, windows=None):
+    def __init__(self, *, order=2, windows=None):
         self.order = order
         self.windows = windows
 

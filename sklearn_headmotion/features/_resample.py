@@ -108,7 +108,7 @@ class Resampler(
     >>> Resampler(source_rate=25, target_rate=100).fit_transform(head_25fps)[0].ravel()
     array([0., 1., 2., 3., 4., 5., 6., 7., 8.])
     >>> labels = [np.array([0, 1, 1])]
-    >>> Resampler(25, 100, kind="nearest").fit_transform(labels)[0]
+    >>> Resampler(source_rate=25, target_rate=100, kind="nearest").fit_transform(labels)[0]
     array([0, 0, 1, 1, 1, 1, 1, 1, 1])
     """
 
@@ -118,7 +118,7 @@ class Resampler(
         "kind": [StrOptions({"linear", "cubic", "nearest", "polyphase"})],
     }
 
-    def __init__(self, source_rate, target_rate, kind="linear"):
+    def __init__(self, *, source_rate, target_rate, kind="linear"):
         self.source_rate = source_rate
         self.target_rate = target_rate
         self.kind = kind

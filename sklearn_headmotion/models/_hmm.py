@@ -314,7 +314,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     ...     DeltaStacker, Resampler, make_talking_head_corpus)
     >>> corpus = make_talking_head_corpus(n_utterances=8, duration=(4, 5), random_state=0)
     >>> X = DeltaStacker().fit_transform(AudioFeatures().fit_transform(corpus.audio))
-    >>> y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+    >>> y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
     >>> model = TrajectoryHMMRegressor(n_states=3, random_state=0).fit(X, y)
     >>> model.predict(X[:1])[0].shape == y[0].shape
     True
@@ -343,6 +343,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
 
     def __init__(
         self,
+        *,
         labeller=None,
         n_states=7,
         n_mix=1,

@@ -267,6 +267,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
 
     def __init__(
         self,
+        *,
         hidden_layer_size=80,
         activation="tanh",
         solver="scg",

@@ -72,7 +72,7 @@ class RandomHeadRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEs
         "random_state": ["random_state"],
     }
 
-    def __init__(self, strategy="smooth", random_state=None):
+    def __init__(self, *, strategy="smooth", random_state=None):
         self.strategy = strategy
         self.random_state = random_state
 

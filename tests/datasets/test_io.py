@@ -23,7 +23,7 @@ def _head(n=100, seed=0):
     return np.cumsum(rng.normal(scale=[1.0, 1.5, 0.5], size=(n, 3)), axis=0)
 
 
-def _write_openface(path, head_deg, fps=30.0, confidence=None, success=None):
+def _write_openface(path, head_deg, frame_rate=30.0, confidence=None, success=None):
     n = len(head_deg)
     confidence = np.full(n, 0.95) if confidence is None else confidence
     success = np.ones(n, dtype=int) if success is None else success
@@ -34,24 +34,24 @@ def _write_openface(path, head_deg, fps=30.0, confidence=None, success=None):
         )
         for i in range(n):
             handle.write(
-                f"{i + 1}, 0, {i / fps:.3f}, {confidence[i]:.2f}, {success[i]}, 1.0, "
+                f"{i + 1}, 0, {i / frame_rate:.3f}, {confidence[i]:.2f}, {success[i]}, 1.0, "
                 f"{rad[i, 0]:.6f}, {rad[i, 1]:.6f}, {rad[i, 2]:.6f}\n"
             )
 
 
 def test_csv_round_trip(tmp_path):
     head = _head()
-    write_head_csv(tmp_path / "a.csv", head, fps=25)
-    angles, fps = read_head_csv(tmp_path / "a.csv")
-    assert fps == 25.0
+    write_head_csv(tmp_path / "a.csv", head, frame_rate=25)
+    angles, frame_rate = read_head_csv(tmp_path / "a.csv")
+    assert frame_rate == 25.0
     np.testing.assert_allclose(angles, head, atol=1e-6)
 
 
 def test_bvh_round_trip_and_structure(tmp_path):
     head = _head() * 3
-    write_bvh(tmp_path / "a.bvh", head, fps=25)
-    angles, fps = read_bvh(tmp_path / "a.bvh")
-    assert fps == 25.0
+    write_bvh(tmp_path / "a.bvh", head, frame_rate=25)
+    angles, frame_rate = read_bvh(tmp_path / "a.bvh")
+    assert frame_rate == 25.0
     np.testing.assert_allclose(angles, head, atol=1e-4)
     text = (tmp_path / "a.bvh").read_text()
     assert text.startswith("HIERARCHY\nROOT Hips") and "JOINT Head" in text
@@ -66,8 +66,8 @@ def test_bvh_channel_order_from_the_file(tmp_path):
         "  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.02\n"
         "10 0 0\n10 20 5\n"
     )
-    angles, fps = read_bvh(bvh, joint="head")
-    assert fps == 50.0
+    angles, frame_rate = read_bvh(bvh, joint="head")
+    assert frame_rate == 50.0
     np.testing.assert_allclose(angles[0], [10, 0, 0], atol=1e-9)
     expected = Rotation.from_euler("XYZ", [10, 20, 5], degrees=True).as_euler("YXZ", degrees=True)
     np.testing.assert_allclose(angles[1], [expected[1], expected[0], expected[2]], atol=1e-9)
@@ -80,8 +80,8 @@ def test_openface_conversion_and_gaps(tmp_path):
     confidence = np.full(90, 0.95)
     confidence[10:13] = 0.3  # 0.1 s gap: interpolated
     _write_openface(tmp_path / "of.csv", head, confidence=confidence)
-    angles, fps, gaps = read_openface_csv(tmp_path / "of.csv")
-    assert fps == pytest.approx(30.0, rel=1e-3)  # timestamps rounded to ms
+    angles, frame_rate, gaps = read_openface_csv(tmp_path / "of.csv")
+    assert frame_rate == pytest.approx(30.0, rel=1e-3)  # timestamps rounded to ms
     np.testing.assert_allclose(angles[:10], head[:10], atol=1e-3)
     expected_gap = np.interp(np.arange(10, 13), [9, 13], [0, 1])  # linear between 9 and 13
     np.testing.assert_allclose(
@@ -129,11 +129,13 @@ def test_bad_csv_files_name_the_problem(tmp_path, content, fragment):
     assert fragment in str(info.value) and "bad.csv" in str(info.value)
 
 
-def _corpus_folder(tmp_path, n=3, fps=25, sr=16000, seconds=1.0):
+def _corpus_folder(tmp_path, n=3, frame_rate=25, sr=16000, seconds=1.0):
     rng = np.random.default_rng(0)
     for i in range(n):
         soundfile.write(tmp_path / f"u{i}.wav", 0.1 * rng.standard_normal(int(seconds * sr)), sr)
-        write_head_csv(tmp_path / f"u{i}.csv", _head(int(seconds * fps) + 1, seed=i) + 10, fps)
+        write_head_csv(
+            tmp_path / f"u{i}.csv", _head(int(seconds * frame_rate) + 1, seed=i) + 10, frame_rate
+        )
     return tmp_path
 
 
@@ -143,7 +145,7 @@ def test_load_corpus_pairs_files_and_aligns(tmp_path):
     corpus = load_corpus(folder)
     assert list(corpus.utterance_ids) == ["u0", "u1", "u2"]
     assert list(corpus.speakers) == ["anna", "bo", "anna"]
-    assert corpus.fps == 25.0 and corpus.sr == 16000 and corpus.offsets is None
+    assert corpus.frame_rate == 25.0 and corpus.sr == 16000 and corpus.offsets is None
     for wave, head in zip(corpus.audio, corpus.head):
         assert len(wave) == (len(head) - 1) * 16000 // 25
     centred = load_corpus(folder, center="utterance")
@@ -186,14 +188,14 @@ def test_load_corpus_rejects_mixed_frame_rates(tmp_path):
     with pytest.raises(ValueError, match="different frame rates"):
         load_corpus(folder)
     with pytest.raises(ValueError, match="u1.csv: its frames come at 30.0000 per second"):
-        load_corpus(folder, fps=25)
+        load_corpus(folder, frame_rate=25)
 
 
 def test_load_corpus_openface_with_explicit_rate(tmp_path):
     soundfile.write(tmp_path / "a.wav", np.zeros(16000), 16000)
-    _write_openface(tmp_path / "a.csv", _head(31), fps=30.0)
-    corpus = load_corpus(tmp_path, fps=30)
-    assert corpus.fps == 30.0 and len(corpus.head[0]) == 31
+    _write_openface(tmp_path / "a.csv", _head(31), frame_rate=30.0)
+    corpus = load_corpus(tmp_path, frame_rate=30)
+    assert corpus.frame_rate == 30.0 and len(corpus.head[0]) == 31
 
 
 def test_writers_reject_bad_motion(tmp_path):

@@ -18,15 +18,15 @@ def corpus():
 
 def test_fields_shapes_and_alignment(corpus):
     assert len(corpus.audio) == len(corpus.head) == len(corpus.speakers) == 12
-    assert corpus.sr == 16000 and corpus.fps == 25
+    assert corpus.sr == 16000 and corpus.frame_rate == 25
     for wave, head, g4, f6 in zip(
         corpus.audio, corpus.head, corpus.patterns.graf4.labels, corpus.patterns.fine6.labels
     ):
         assert wave.dtype == np.float32 and np.all(np.isfinite(wave))
         assert head.shape[1] == 3 and np.all(np.isfinite(head))
-        assert len(wave) == (len(head) - 1) * corpus.sr // corpus.fps
+        assert len(wave) == (len(head) - 1) * corpus.sr // corpus.frame_rate
         assert len(g4) == len(f6) == len(head)
-        assert 6 <= (len(head) - 1) / corpus.fps <= 8
+        assert 6 <= (len(head) - 1) / corpus.frame_rate <= 8
     assert corpus.patterns.graf4.classes == ("V", "S", "/", "P")
     assert corpus.patterns.fine6.classes == ("ZZ", "UZ", "ZU", "DZ", "UU", "PA")
     assert list(corpus.utterance_ids[:2]) == ["utt000", "utt001"]
@@ -34,7 +34,7 @@ def test_fields_shapes_and_alignment(corpus):
 
 def test_audio_features_align_with_resampled_head(corpus):
     features = AudioFeatures(sr=corpus.sr).fit_transform(corpus.audio[:2])
-    head = Resampler(corpus.fps, 100).fit_transform(corpus.head[:2])
+    head = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head[:2])
     assert [len(f) for f in features] == [len(h) for h in head]
 
 
@@ -99,7 +99,7 @@ def test_several_speakers_differ():
         ({"n_utterances": 0}, "n_utterances"),
         ({"n_speakers": 5, "n_utterances": 3}, "n_speakers"),
         ({"duration": (1, 2)}, "duration"),
-        ({"sr": 16000, "fps": 30}, "multiple of fps"),
+        ({"sr": 16000, "frame_rate": 30}, "multiple of frame_rate"),
     ],
 )
 def test_bad_parameters(kwargs, fragment):

@@ -22,7 +22,7 @@ from sklearn_headmotion.labelling import runs
 def data():
     corpus = make_talking_head_corpus(n_utterances=16, duration=(5, 7), random_state=2)
     X = DeltaStacker().fit_transform(AudioFeatures().fit_transform(corpus.audio))
-    y = Resampler(corpus.fps, 100).fit_transform(corpus.head)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
     return X[:12], y[:12], X[12:], y[12:]
 
 
