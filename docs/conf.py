@@ -22,6 +22,8 @@ autosummary_generate = True
 numpydoc_show_class_members = False
 exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py"]
 html_theme = "pydata_sphinx_theme"
+# A short title keeps the navigation bar readable at narrow widths.
+html_title = "sklearn-headmotion"
 
 intersphinx_mapping = {
     "python": ("https://docs.python.org/3", None),

@@ -34,7 +34,7 @@ scoring = {"cca": cca_scorer, "mse": mse_scorer}
 # %%
 # The class scheme of the trajectory HMM.
 hmm_search = GridSearchCV(
-    TrajectoryHMMRegressor(n_states=5, n_iter=3, random_state=0),
+    TrajectoryHMMRegressor(n_states=5, max_iter=3, random_state=0),
     {
         "labeller": [
             HeadMotionLabeller(scheme="graf4"),

@@ -14,7 +14,7 @@ import numpy as np
 from sklearn_headmotion.comparison import FRAME_RATE, run_comparison
 
 result = run_comparison(quick=True, random_state=1, progress=False)
-systems = ["graf4", "fine6", "kmeans8", "kmeans8 (true labels)", "MLP", "random (smooth)"]
+systems = ["graf4", "fine6", "kmeans8", "kmeans8 (true labels)", "MLP (paper)", "random (smooth)"]
 true = result.y_test[0][:, 0]
 t = np.arange(len(true)) / FRAME_RATE
 fig, axes = plt.subplots(len(systems), 1, sharex=True, sharey=True, figsize=(8, 9))

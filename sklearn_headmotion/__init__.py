@@ -17,6 +17,7 @@ from .metrics import (
     sequence_mse,
 )
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor, mlpg
+from .systems import SYSTEMS, make_features, make_system
 
 __all__ = [
     "AudioFeatures",
@@ -25,11 +26,14 @@ __all__ = [
     "HeadMotionLabeller",
     "MLPHeadRegressor",
     "RandomHeadRegressor",
+    "SYSTEMS",
     "Resampler",
     "TrajectoryHMMRegressor",
     "__version__",
     "canonical_correlation",
     "load_corpus",
+    "make_features",
+    "make_system",
     "make_talking_head_corpus",
     "mlpg",
     "cca_scorer",

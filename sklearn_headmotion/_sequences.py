@@ -17,7 +17,9 @@ __all__ = [
     "check_sequences",
     "concat_sequences",
     "is_sequence_collection",
+    "runs",
     "split_sequences",
+    "validate_fit_sequences",
     "validate_sequences",
 ]
 
@@ -369,6 +371,62 @@ def align_lengths(X, y, *, x_name="X", y_name="y", max_mismatch=MAX_LENGTH_MISMA
         X_out.append(xi[:n])
         y_out.append(yi[:n])
     return X_out, y_out
+
+
+def validate_fit_sequences(estimator, X, y):
+    """The opening of every sequence estimator's ``fit``: check ``X`` and ``y``, pair them.
+
+    Validates ``X`` (setting ``n_features_in_``) and ``y`` utterance by utterance and
+    trims each pair to a common length with :func:`align_lengths`.
+
+    Parameters
+    ----------
+    estimator : estimator instance
+        The estimator being fitted.
+    X : collection of sequences
+        Input sequences, one per utterance.
+    y : collection of sequences
+        Target sequences, one per utterance.
+
+    Returns
+    -------
+    X, y : list of ndarray
+        Validated sequences of equal lengths, pair by pair.
+    """
+    if y is None:
+        raise ValueError(
+            f"{type(estimator).__name__} needs targets: y is None, but one target sequence "
+            "per utterance is required."
+        )
+    X = validate_sequences(estimator, X, reset=True)
+    y = check_sequences(y, input_name="y")
+    return align_lengths(X, y)
+
+
+def runs(labels):
+    """Runs of equal labels as ``(start, end, label)`` rows, ``end`` exclusive.
+
+    Parameters
+    ----------
+    labels : ndarray of shape (n_frames,)
+        Integer labels.
+
+    Returns
+    -------
+    ndarray of shape (n_runs, 3)
+        Start, end and label of every run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> runs(np.array([0, 0, 1, 1, 1, 0])).tolist()
+    [[0, 2, 0], [2, 5, 1], [5, 6, 0]]
+    """
+    labels = np.asarray(labels)
+    change = np.flatnonzero(np.diff(labels)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(labels)]])
+    return np.column_stack([starts, ends, labels[starts]]).astype(np.int64)
 
 
 def concat_sequences(sequences):

@@ -6,9 +6,9 @@ import sys
 from pathlib import Path
 
 from ._version import __version__
+from .systems import SYSTEMS, describe_systems
 
 MODEL_FORMAT = "sklearn_headmotion.model/1"
-MODELS = ("mlp", "hmm-graf4", "hmm-fine6", "hmm-kmeans")
 
 
 class CommandError(Exception):
@@ -38,27 +38,21 @@ def _load(folder):
 
 
 def _build_pipeline(name, sr, n_jobs, random_state):
-    from sklearn.pipeline import make_pipeline
+    from sklearn.pipeline import Pipeline
 
-    from .features import AudioFeatures, DeltaStacker
-    from .labelling import HeadMotionLabeller
-    from .models import MLPHeadRegressor, TrajectoryHMMRegressor
+    from .systems import make_features, make_system
 
-    if name == "mlp":
-        model = MLPHeadRegressor(random_state=random_state)
-    else:
-        scheme = name.split("-", 1)[1]
-        labeller = HeadMotionLabeller(scheme=scheme, random_state=random_state)
-        model = TrajectoryHMMRegressor(labeller=labeller, n_jobs=n_jobs, random_state=random_state)
-    return make_pipeline(AudioFeatures(sr=sr, n_jobs=n_jobs), DeltaStacker(order=2), model)
+    features = make_features(sr=sr, n_jobs=n_jobs)
+    model = make_system(name, random_state=random_state, n_jobs=n_jobs)
+    return Pipeline([*features.steps, ("model", model)])
 
 
 def _train(args):
     import joblib
 
-    from .comparison import FRAME_RATE
     from .datasets import make_talking_head_corpus
     from .features import Resampler
+    from .systems import FRAME_RATE
 
     corpus = _load(args.corpus) if args.corpus else make_talking_head_corpus(random_state=0)
     pipeline = _build_pipeline(args.model, corpus.sr, args.n_jobs, args.random_state)
@@ -163,7 +157,7 @@ def build_parser():
         help="output folder (default: %(default)s)",
     )
     compare.add_argument(
-        "--n-jobs", type=int, default=1, metavar="N", help="parallel jobs (default: %(default)s)"
+        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
     )
     compare.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
@@ -174,7 +168,12 @@ def build_parser():
     train.add_argument(
         "--corpus", metavar="DIR", help="corpus folder; default: the synthetic corpus"
     )
-    train.add_argument("--model", choices=MODELS, required=True)
+    train.add_argument(
+        "--model",
+        choices=list(SYSTEMS),
+        required=True,
+        help="named system: " + "; ".join(describe_systems()),
+    )
     train.add_argument(
         "-o",
         "--output",
@@ -182,7 +181,9 @@ def build_parser():
         metavar="FILE",
         help="model file to write (e.g. model.joblib)",
     )
-    train.add_argument("--n-jobs", type=int, default=1, metavar="N")
+    train.add_argument(
+        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
+    )
     train.add_argument("--random-state", type=int, default=0, metavar="N")
     train.set_defaults(func=_train)
 

@@ -10,7 +10,6 @@ import os
 import platform
 import sys
 import time
-import warnings
 from datetime import datetime, timezone
 
 import numpy as np
@@ -19,12 +18,12 @@ from sklearn.utils import Bunch
 
 from ._version import __version__
 from .datasets import make_talking_head_corpus
-from .features import AudioFeatures, DeltaStacker, Resampler
-from .labelling import HeadMotionLabeller
+from .features import Resampler
 from .metrics import canonical_correlation, recognition_rate, sequence_mse
-from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
+from .models import TrajectoryHMMRegressor
+from .systems import FRAME_RATE, SYSTEMS, make_features, make_system
 
-__all__ = ["PAPER_TABLE", "run_comparison", "split_corpus", "write_report"]
+__all__ = ["COMPARED_SYSTEMS", "PAPER_TABLE", "run_comparison", "split_corpus", "write_report"]
 
 #: Table 1 of the paper (MSE, CCA) and its recognition rates, for reference.
 PAPER_TABLE = {
@@ -34,12 +33,20 @@ PAPER_TABLE = {
     "fine6 (true labels)": (0.2339, 0.6849, None),
     "kmeans8": (0.3198, 0.6550, 0.4709),
     "kmeans8 (true labels)": (0.3047, 0.8684, None),
-    "MLP": (0.2794, 0.7471, None),
+    "MLP (paper)": (0.2794, 0.7471, None),
     "random (uniform)": (0.3729, 0.3616, None),
 }
 
-#: Head frames per second of all modelling (the audio feature rate).
-FRAME_RATE = 100.0
+#: The systems compared, in the order of the report (names of :func:`make_system`).
+COMPARED_SYSTEMS = (
+    "hmm-graf4",
+    "hmm-fine6",
+    "hmm-kmeans8",
+    "mlp-paper",
+    "random-uniform",
+    "random-smooth",
+    "mean-pose",
+)
 # Test share of the paper's split: 30 of 163 sentences.
 _TEST_SHARE = 30 / 163
 
@@ -125,29 +132,59 @@ def _cca_chance_level(y_test):
     return float(np.nanmean(values))
 
 
-def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progress=True):
+def _fit_hmm_system(name, model, X_train, y_train, X_test, y_test):
+    """Fit one HMM system; its recognised and oracle predictions, rate and notes."""
+    model.fit(X_train, y_train)
+    notes = []
+    if model.dropped_classes_:
+        notes.append(f"{name}: classes {model.dropped_classes_} had no training segment.")
+    if model.skipped_segments_:
+        notes.append(
+            f"{name}: segments shorter than n_states left out of training: "
+            f"{model.skipped_segments_} (class: count)."
+        )
+    true_labels = model.motion_labels(y_test)
+    rate = recognition_rate(true_labels, model.recognize(X_test))
+    try:
+        oracle = model.predict(X_test, labels=true_labels)
+    except ValueError as err:
+        oracle = None
+        notes.append(f"{name} (true labels): not run: {err}")
+    return model.predict(X_test), oracle, rate, notes
+
+
+def _make_corpus(quick, random_state):
+    if quick:
+        return make_talking_head_corpus(
+            n_utterances=40, duration=(4.0, 6.0), random_state=random_state
+        )
+    return make_talking_head_corpus(random_state=random_state)
+
+
+def run_comparison(corpus=None, *, quick=False, n_jobs=None, random_state=0, progress=True):
     """Train and score the paper's systems on one train/test split.
 
-    Systems: trajectory HMMs over graf4, fine6 and K-means (8 clusters) classes, each
-    with recognised classes and with the true classes of the test sentences (labelled
-    by the same labeller from their true motion: the oracle condition); the BP network;
-    random head motion (uniform within the training range, the paper's baseline, and
-    smooth random motion with the training statistics); the constant mean pose.
-    Features: the paper's 42 audio dimensions at 100 frames/s; head motion resampled to
-    100 frames/s.
+    Systems (built by :func:`~sklearn_headmotion.make_system`): trajectory HMMs over
+    graf4, fine6 and K-means (8 clusters) classes, each with recognised classes and
+    with the true classes of the test sentences (labelled by the same labeller from
+    their true motion: the oracle condition); the BP network; random head motion
+    (uniform within the training range, the paper's baseline, and smooth random motion
+    with the training statistics); the constant mean pose. Features: the paper's 42
+    audio dimensions at 100 frames/s; head motion resampled to 100 frames/s.
 
     Parameters
     ----------
     corpus : Bunch, default=None
-        ``audio``, ``sr``, ``head``, ``frame_rate``, ``speakers``, ``utterance_ids`` (as from
-        :func:`~sklearn_headmotion.datasets.load_corpus`); None generates the default
-        synthetic corpus (``make_talking_head_corpus(random_state=random_state)``), or a
-        small one with ``quick``.
+        ``audio``, ``sr``, ``head``, ``frame_rate``, ``speakers``, ``utterance_ids``
+        (as from :func:`~sklearn_headmotion.datasets.load_corpus`); None generates the
+        default synthetic corpus (``make_talking_head_corpus(random_state=random_state)``),
+        or a small one with ``quick``.
     quick : bool, default=False
         Small settings for a fast check: with no corpus given, 40 utterances of 4-6 s;
-        3 EM iterations, 5 HMM states, an MLP of 20 units for at most 100 epochs.
-    n_jobs : int, default=1
-        Parallel jobs for features and HMM training.
+        the systems' ``quick`` settings (see :func:`~sklearn_headmotion.make_system`).
+    n_jobs : int, default=None
+        Parallel jobs for features and HMM training (None: one, unless in a joblib
+        backend context).
     random_state : int, default=0
         Seed of the corpus, the models and the speaker split.
     progress : bool, default=True
@@ -161,24 +198,15 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
         ``cca_chance``, ``notes`` (e.g. classes dropped for lack of training segments),
         ``settings`` and ``timings``.
     """
-    n_steps = 10
-    bar = _Progress(n_steps, enabled=progress)
+    bar = _Progress(len(COMPARED_SYSTEMS) + 2, enabled=progress)
+    source = "folder" if corpus is not None else "synthetic"
     if corpus is None:
-        if quick:
-            corpus = make_talking_head_corpus(
-                n_utterances=40, duration=(4.0, 6.0), random_state=random_state
-            )
-        else:
-            corpus = make_talking_head_corpus(random_state=random_state)
-        source = "synthetic"
-    else:
-        source = "folder"
+        corpus = _make_corpus(quick, random_state)
     train, test = split_corpus(corpus, random_state=random_state)
     timings = {}
 
     start = time.perf_counter()
-    features = AudioFeatures(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
-    X = DeltaStacker(order=2).fit_transform(features)
+    X = make_features(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     timings["features"] = time.perf_counter() - start
     bar.step(f"audio features of {len(X)} utterances")
@@ -186,76 +214,35 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
     X_test, y_test = [X[i] for i in test], [y[i] for i in test]
     scale = np.concatenate(y_train).std(axis=0)
 
-    hmm_settings = {"n_states": 5, "n_iter": 3} if quick else {"n_states": 7, "n_iter": 10}
-    mlp_settings = (
-        {"hidden_layer_size": 20, "max_iter": 100}
-        if quick
-        else {"hidden_layer_size": 80, "max_iter": 3000}
-    )
-    rows, predictions, notes = [], {}, []
+    rows, predictions, notes, fitted = [], {}, [], {}
 
-    def record(name, pred, recognition=None, seconds=None):
-        row = {"system": name, **_scores(y_test, pred, scale), "recognition_rate": recognition}
+    def record(label, pred, recognition=None, seconds=None):
+        row = {"system": label, **_scores(y_test, pred, scale), "recognition_rate": recognition}
         row["seconds"] = seconds
         rows.append(row)
-        predictions[name] = pred
+        predictions[label] = pred
 
-    for scheme, labeller in [
-        ("graf4", HeadMotionLabeller(scheme="graf4", frame_rate=FRAME_RATE)),
-        ("fine6", HeadMotionLabeller(scheme="fine6", frame_rate=FRAME_RATE)),
-        (
-            "kmeans8",
-            HeadMotionLabeller(
-                scheme="kmeans", n_clusters=8, frame_rate=FRAME_RATE, random_state=random_state
-            ),
-        ),
-    ]:
+    for name in COMPARED_SYSTEMS:
+        label = SYSTEMS[name]
+        model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
         start = time.perf_counter()
-        model = TrajectoryHMMRegressor(
-            labeller=labeller,
-            n_jobs=n_jobs,
-            random_state=random_state,
-            drop_empty_classes=True,
-            **hmm_settings,
-        )
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", UserWarning)
-            model.fit(X_train, y_train)
-        notes += [f"{scheme}: {w.message}" for w in caught if issubclass(w.category, UserWarning)]
-        true_labels = model.labeller_.transform(y_test)
-        recognised = model.recognize(X_test)
-        pred = model.predict(X_test)
-        untrained = sorted(set(np.unique(np.concatenate(true_labels))) - set(model.class_models_))
-        oracle = None if untrained else model.predict(X_test, labels=true_labels)
-        seconds = time.perf_counter() - start
-        timings[scheme] = seconds
-        record(scheme, pred, recognition_rate(true_labels, recognised), seconds)
-        if oracle is None:
-            names = [str(model.classes_[k]) for k in untrained]
-            notes.append(
-                f"{scheme} (true labels): not run, the test motion has classes "
-                f"{names} that no training segment had."
+        if isinstance(model, TrajectoryHMMRegressor):
+            pred, oracle, rate, hmm_notes = _fit_hmm_system(
+                label, model, X_train, y_train, X_test, y_test
             )
+            notes += hmm_notes
+            timings[label] = time.perf_counter() - start
+            record(label, pred, rate, timings[label])
+            if oracle is not None:
+                record(f"{label} (true labels)", oracle)
         else:
-            record(f"{scheme} (true labels)", oracle)
-        bar.step(f"trajectory HMMs, {scheme}")
-
-    start = time.perf_counter()
-    mlp = MLPHeadRegressor(random_state=random_state, **mlp_settings).fit(X_train, y_train)
-    timings["MLP"] = time.perf_counter() - start
-    record("MLP", mlp.predict(X_test), seconds=timings["MLP"])
-    bar.step(f"BP network ({mlp.n_iter_} epochs, {mlp.stop_reason_})")
-
-    for name, strategy in [
-        ("random (uniform)", "uniform"),
-        ("random (smooth)", "smooth"),
-        ("mean pose", "mean"),
-    ]:
-        baseline = RandomHeadRegressor(strategy=strategy, random_state=random_state)
-        record(name, baseline.fit(X_train, y_train).predict(X_test))
-        bar.step(f"baseline: {name}")
-    bar.step("scores")
+            pred = model.fit(X_train, y_train).predict(X_test)
+            timings[label] = time.perf_counter() - start
+            record(label, pred, seconds=timings[label])
+        fitted[name] = model
+        bar.step(label)
     bar.step("done")
+    mlp = fitted["mlp-paper"]
     return Bunch(
         rows=rows,
         predictions=predictions,
@@ -272,8 +259,15 @@ def run_comparison(corpus=None, *, quick=False, n_jobs=1, random_state=0, progre
             "quick": quick,
             "random_state": random_state,
             "frame_rate": FRAME_RATE,
-            "hmm": hmm_settings,
-            "mlp": {**mlp_settings, "epochs_run": int(mlp.n_iter_)},
+            "hmm": {
+                key: fitted["hmm-graf4"].get_params()[key] for key in ("n_states", "max_iter")
+            },
+            "mlp": {
+                "hidden_layer_size": mlp.hidden_layer_size,
+                "max_iter": mlp.max_iter,
+                "epochs_run": int(mlp.n_iter_),
+                "stop_reason": mlp.stop_reason_,
+            },
             "version": __version__,
             "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, "
@@ -388,7 +382,7 @@ def _report_text(result, figures):
         f"{s['n_train']} for training, {s['n_test']} for testing"
         f"{' (quick settings)' if s['quick'] else ''}. Head motion and features at "
         f"{s['frame_rate']:.0f} frames/s.",
-        f"HMMs: {s['hmm']['n_states']} states, {s['hmm']['n_iter']} EM iterations. BP network: "
+        f"HMMs: {s['hmm']['n_states']} states, {s['hmm']['max_iter']} EM iterations. BP network: "
         f"{s['mlp']['hidden_layer_size']} tanh units, {s['mlp']['epochs_run']} epochs of SCG.",
         "",
         format_table(result),

@@ -51,7 +51,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from ._schemes import FINE6_CLASSES, GRAF4_CLASSES
-from ._sequences import SequenceEstimatorMixin, concat_sequences, validate_sequences
+from ._sequences import SequenceEstimatorMixin, concat_sequences, runs, validate_sequences
 from .features._windows import HTS_WINDOWS, apply_window
 
 __all__ = ["HeadMotionLabeller", "merge_short_runs", "runs"]
@@ -62,32 +62,6 @@ _MERGE_GAP = 0.08
 _MIN_EVENT = 0.15
 # Share of the amplitude from which a nod and a turn count as "together" (fine6).
 _TOGETHER = 0.4
-
-
-def runs(labels):
-    """Runs of equal labels as ``(start, end, label)`` rows, ``end`` exclusive.
-
-    Parameters
-    ----------
-    labels : ndarray of shape (n_frames,)
-        Integer labels.
-
-    Returns
-    -------
-    ndarray of shape (n_runs, 3)
-        Start, end and label of every run.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> runs(np.array([0, 0, 1, 1, 1, 0])).tolist()
-    [[0, 2, 0], [2, 5, 1], [5, 6, 0]]
-    """
-    labels = np.asarray(labels)
-    change = np.flatnonzero(np.diff(labels)) + 1
-    starts = np.concatenate([[0], change])
-    ends = np.concatenate([change, [len(labels)]])
-    return np.column_stack([starts, ends, labels[starts]]).astype(np.int64)
 
 
 def merge_short_runs(labels, min_length):
@@ -254,22 +228,22 @@ class HeadMotionLabeller(
             return self.min_segment_frames
         return max(7, int(round(0.1 * self.frame_rate)))
 
-    def _validate(self, Y, reset):
-        Y = validate_sequences(self, Y, reset=reset, input_name="Y", min_frames=self._min_frames())
-        if self.scheme != "kmeans" and Y[0].shape[1] != 3:
+    def _validate(self, X, reset):
+        X = validate_sequences(self, X, reset=reset, input_name="X", min_frames=self._min_frames())
+        if self.scheme != "kmeans" and X[0].shape[1] != 3:
             raise ValueError(
-                f"The {self.scheme} rules need [pitch, yaw, roll] per frame; Y[0] has "
-                f"{Y[0].shape[1]} columns."
+                f"The {self.scheme} rules need [pitch, yaw, roll] per frame; X[0] has "
+                f"{X[0].shape[1]} columns."
             )
-        return Y
+        return X
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, Y, y=None):
+    def fit(self, X, y=None):
         """Learn the thresholds (rule schemes) or the clusters (``"kmeans"``).
 
         Parameters
         ----------
-        Y : list of array-like of shape (n_frames_i, 3)
+        X : list of array-like of shape (n_frames_i, 3)
             Training head motion in degrees, [pitch, yaw, roll].
         y : None
             Ignored.
@@ -279,14 +253,14 @@ class HeadMotionLabeller(
         self : HeadMotionLabeller
             The fitted labeller.
         """
-        Y = self._validate(Y, reset=True)
+        X = self._validate(X, reset=True)
         self.min_segment_frames_ = self._min_frames()
-        frames, _ = concat_sequences(Y)
+        frames, _ = concat_sequences(X)
         self.neutral_pose_ = np.median(frames, axis=0)
         if self.scheme == "kmeans":
-            self._fit_kmeans(Y)
+            self._fit_kmeans(X)
         else:
-            speeds = np.concatenate([self._speed(y_) for y_ in Y])
+            speeds = np.concatenate([self._speed(x) for x in X])
             high = float(np.quantile(speeds, self.speed_quantile))
             self.speed_thresholds_ = (high / 2.0, high)
             self.classes_ = np.array(
@@ -294,23 +268,23 @@ class HeadMotionLabeller(
             )
         return self
 
-    def _kmeans_input(self, Y, fit=False):
-        frames = concat_sequences(Y)[0]
+    def _kmeans_input(self, X, fit=False):
+        frames = concat_sequences(X)[0]
         if self.kmeans_features == "pose":
             return frames
-        deltas = concat_sequences([apply_window(y_, HTS_WINDOWS[0]) for y_ in Y])[0]
+        deltas = concat_sequences([apply_window(x, HTS_WINDOWS[0]) for x in X])[0]
         if fit:
             # Deltas scaled to the spread of the angles, so that both count alike.
             spread = max(deltas.std(axis=0).mean(), 1e-12)
             self.delta_scale_ = frames.std(axis=0).mean() / spread
         return np.hstack([frames, deltas * self.delta_scale_])
 
-    def _fit_kmeans(self, Y):
-        data = self._kmeans_input(Y, fit=True)
+    def _fit_kmeans(self, X):
+        data = self._kmeans_input(X, fit=True)
         if len(data) < self.n_clusters:
             raise ValueError(
                 f"K-means with n_clusters={self.n_clusters} needs at least as many frames; "
-                f"Y has {len(data)}."
+                f"X has {len(data)}."
             )
         kmeans = KMeans(n_clusters=self.n_clusters, n_init=10, random_state=self.random_state)
         kmeans.fit(data)
@@ -320,12 +294,12 @@ class HeadMotionLabeller(
         self.cluster_centers_ = kmeans.cluster_centers_[order]
         self.classes_ = np.array([f"K{k}" for k in range(self.n_clusters)], dtype=object)
 
-    def transform(self, Y):
+    def transform(self, X):
         """Label every frame.
 
         Parameters
         ----------
-        Y : list of array-like of shape (n_frames_i, 3)
+        X : list of array-like of shape (n_frames_i, 3)
             Head motion in degrees.
 
         Returns
@@ -334,19 +308,19 @@ class HeadMotionLabeller(
             Per-frame labels, indices into ``classes_``.
         """
         check_is_fitted(self)
-        Y = self._validate(Y, reset=False)
+        X = self._validate(X, reset=False)
         if self.scheme == "kmeans":
-            raw = [self.relabel_[self.kmeans_.predict(self._kmeans_input([y_]))] for y_ in Y]
+            raw = [self.relabel_[self.kmeans_.predict(self._kmeans_input([x]))] for x in X]
         else:
-            raw = [self._rule_labels(y_) for y_ in Y]
+            raw = [self._rule_labels(x) for x in X]
         return [merge_short_runs(r, self.min_segment_frames_).astype(np.int64) for r in raw]
 
-    def segments(self, Y):
+    def segments(self, X):
         """Labelled segments of every utterance.
 
         Parameters
         ----------
-        Y : list of array-like of shape (n_frames_i, 3)
+        X : list of array-like of shape (n_frames_i, 3)
             Head motion in degrees.
 
         Returns
@@ -354,7 +328,7 @@ class HeadMotionLabeller(
         list of ndarray of shape (n_segments_i, 3)
             ``(start, end, label)`` rows per utterance, ``end`` exclusive.
         """
-        return [runs(labels) for labels in self.transform(Y)]
+        return [runs(labels) for labels in self.transform(X)]
 
     def _speed(self, y):
         # Derivative of a Gaussian: smoothing and differentiation in one step, so that

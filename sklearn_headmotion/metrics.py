@@ -7,7 +7,7 @@ lengths differ by at most two frames are trimmed to the shorter one (see
 """
 
 import warnings
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -16,6 +16,7 @@ from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.metrics import make_scorer
 from sklearn.model_selection import check_cv
 from sklearn.utils import _safe_indexing
+from sklearn.utils._param_validation import HasMethods, Interval, StrOptions, validate_params
 from sklearn.utils.validation import _num_samples
 
 from ._sequences import align_lengths, check_label_sequences, check_sequences
@@ -63,6 +64,15 @@ def _first_canonical_correlation(a, b):
     return float(min(np.linalg.svd(qa.T @ qb, compute_uv=False)[0], 1.0))
 
 
+@validate_params(
+    {
+        "y_true": ["array-like"],
+        "y_pred": ["array-like"],
+        "average": ["boolean"],
+        "zero_variance": [StrOptions({"warn"}), Interval(Real, 0, 1, closed="both"), "nan"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn"):
     """First canonical correlation between true and predicted trajectories.
 
@@ -79,7 +89,7 @@ def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn")
         True and predicted trajectories, one per utterance.
     average : bool, default=True
         Return the mean over utterances; False returns one value per utterance.
-    zero_variance : "warn" or float, default="warn"
+    zero_variance : "warn", float in [0, 1] or nan, default="warn"
         Value for an utterance where either trajectory is constant (or has fewer than two
         frames), where the correlation is undefined: ``"warn"`` uses 0.0 and emits an
         :class:`~sklearn.exceptions.UndefinedMetricWarning` naming the utterances; a
@@ -101,8 +111,11 @@ def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn")
     >>> round(canonical_correlation(y, [y[0] @ A + 5.0]), 6)
     1.0
     """
-    if not (zero_variance == "warn" or isinstance(zero_variance, Real)):
-        raise ValueError(f"zero_variance must be 'warn' or a number, got {zero_variance!r}.")
+    if isinstance(zero_variance, bool):
+        raise ValueError(
+            f"zero_variance must be 'warn', a number in [0, 1] or nan, got {zero_variance!r}; "
+            "a boolean would score undefined utterances as 0 or 1 by accident."
+        )
     y_true, y_pred = _paired_sequences(y_true, y_pred)
     scores = np.empty(len(y_true))
     undefined = []
@@ -124,6 +137,16 @@ def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn")
     return float(scores.mean()) if average else scores
 
 
+@validate_params(
+    {
+        "y_true": ["array-like"],
+        "y_pred": ["array-like"],
+        "scale": ["array-like", None],
+        "multioutput": [StrOptions({"uniform_average", "raw_values"})],
+        "average": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", average=True):
     """Mean squared error per utterance, averaged over utterances.
 
@@ -158,10 +181,6 @@ def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", a
     >>> sequence_mse([np.zeros((2, 1))], [np.full((2, 1), 2.0)], scale=[2.0])
     1.0
     """
-    if multioutput not in ("uniform_average", "raw_values"):
-        raise ValueError(
-            f"multioutput must be 'uniform_average' or 'raw_values', got {multioutput!r}."
-        )
     y_true, y_pred = _paired_sequences(y_true, y_pred)
     n_dims = y_true[0].shape[1]
     if scale is None:
@@ -183,6 +202,10 @@ def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", a
     return float(result) if np.ndim(result) == 0 else result
 
 
+@validate_params(
+    {"labels_true": ["array-like"], "labels_pred": ["array-like"]},
+    prefer_skip_nested_validation=True,
+)
 def recognition_rate(labels_true, labels_pred):
     """Fraction of frames whose class is recognised correctly, over all utterances.
 
@@ -239,6 +262,20 @@ def _fit_and_predict(estimator, X, y, train, test, params, method):
     return list(getattr(estimator, method)(_safe_indexing(X, test)))
 
 
+@validate_params(
+    {
+        "estimator": [HasMethods(["fit"])],
+        "X": ["array-like"],
+        "y": ["array-like", None],
+        "groups": ["array-like", None],
+        "cv": ["cv_object"],
+        "n_jobs": [Integral, None],
+        "verbose": ["verbose"],
+        "params": [dict, None],
+        "method": [str],
+    },
+    prefer_skip_nested_validation=True,
+)
 def cross_val_predict(
     estimator,
     X,

@@ -87,7 +87,9 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert main(["predict", str(tmp_path / "garbage.joblib"), wav, "-o", str(tmp_path)]) == 1
     assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
     model = tmp_path / "mlp.joblib"
-    assert main(["train", "--corpus", str(corpus_dir), "--model", "mlp", "-o", str(model)]) == 0
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "mlp-paper", "-o", str(model)]) == 0
+    )
     assert main(["predict", str(model), "missing.wav", "-o", str(tmp_path)]) == 1
     assert "audio file(s) not found: missing.wav" in capsys.readouterr().err
     broken = tmp_path / "broken.wav"

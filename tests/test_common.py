@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from tests.toy_estimators import FrameRidgeRegressor
 from sklearn_headmotion.utils.estimator_checks import (
     all_estimators,
     check_sequence_estimator,
-    construct_instance,
     parametrize_with_sequence_checks,
 )
+from tests.instance_generator import check_instances, expected_failed_checks
+from tests.toy_estimators import FrameRidgeRegressor
 
-ESTIMATORS = [construct_instance(cls) for _, cls in all_estimators()] + [FrameRidgeRegressor()]
+ESTIMATORS = check_instances() + [FrameRidgeRegressor()]
 
 
 def test_discovery_finds_the_public_estimators():
@@ -20,7 +20,7 @@ def test_discovery_finds_the_public_estimators():
     assert {"DeltaStacker", "FrameWise", "Resampler"} <= names
 
 
-@parametrize_with_sequence_checks(ESTIMATORS)
+@parametrize_with_sequence_checks(ESTIMATORS, expected_failed_checks=expected_failed_checks)
 def test_common_checks(estimator, check):
     check(type(estimator).__name__, clone(estimator))
 

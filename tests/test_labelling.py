@@ -125,16 +125,16 @@ def test_runs_and_merging():
 
 
 def test_bad_input(training):
-    with pytest.raises(ValueError, match=r"Y\[1\] has 5 frame\(s\); at least 10"):
+    with pytest.raises(ValueError, match=r"X\[1\] has 5 frame\(s\); at least 10"):
         HeadMotionLabeller().fit([training[0], training[0][:5]])
     bad = [training[0].copy()]
     bad[0][7, 2] = np.nan
-    with pytest.raises(ValueError, match=r"Y\[0\] contains NaN at frame 7, column 2"):
+    with pytest.raises(ValueError, match=r"X\[0\] contains NaN at frame 7, column 2"):
         HeadMotionLabeller().fit(bad)
-    with pytest.raises(ValueError, match=r"need \[pitch, yaw, roll\] per frame; Y\[0\] has 2"):
+    with pytest.raises(ValueError, match=r"need \[pitch, yaw, roll\] per frame; X\[0\] has 2"):
         HeadMotionLabeller(scheme="fine6").fit([y[:, :2] for y in training])
     fitted = HeadMotionLabeller().fit(training)
-    with pytest.raises(ValueError, match=r"Y\[0\] has 2 features"):
+    with pytest.raises(ValueError, match=r"X\[0\] has 2 features"):
         fitted.transform([training[0][:, :2]])
     with pytest.raises(ValueError, match="n_clusters=8 needs at least as many frames"):
         HeadMotionLabeller(scheme="kmeans", min_segment_frames=2).fit([np.zeros((5, 3))])

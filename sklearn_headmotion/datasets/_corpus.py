@@ -3,10 +3,12 @@
 import csv
 import os
 import warnings
+from numbers import Integral, Real
 from pathlib import Path
 
 import numpy as np
 from sklearn.utils import Bunch
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from ..features._audio import read_audio
 from ._io import read_bvh, read_head_csv, read_openface_csv
@@ -53,6 +55,21 @@ def _read_speakers(folder, ids):
     return np.array([mapping[i] for i in ids])
 
 
+@validate_params(
+    {
+        "path": [str, os.PathLike],
+        "sr": [Interval(Integral, 1, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
+        "pose_format": [StrOptions({"auto", "csv", "openface", "bvh"})],
+        "joint": [str],
+        "center": [StrOptions({"utterance"}), None],
+        "min_confidence": [Interval(Real, 0, 1, closed="both")],
+        "max_gap": [Interval(Real, 0, None, closed="left"), None],
+        "duration_tolerance": [Interval(Real, 0, None, closed="left")],
+        "on_unpaired": [StrOptions({"raise", "warn"})],
+    },
+    prefer_skip_nested_validation=True,
+)
 def load_corpus(
     path,
     *,

@@ -9,9 +9,13 @@ the nose axis).
 
 import csv
 import os
+from numbers import Real
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from sklearn.utils._param_validation import Interval, validate_params
+
+from .._sequences import runs
 
 __all__ = ["read_bvh", "read_head_csv", "read_openface_csv", "write_bvh", "write_head_csv"]
 
@@ -101,6 +105,10 @@ def _check_finite(angles, path, first_row=1):
         )
 
 
+@validate_params(
+    {"path": [str, os.PathLike]},
+    prefer_skip_nested_validation=True,
+)
 def read_head_csv(path):
     """Read a head-motion CSV with columns ``time_s, pitch_deg, yaw_deg, roll_deg``.
 
@@ -126,6 +134,14 @@ def read_head_csv(path):
     return table[:, 1:], frame_rate
 
 
+@validate_params(
+    {
+        "path": [str, os.PathLike],
+        "min_confidence": [Interval(Real, 0, 1, closed="both")],
+        "max_gap": [Interval(Real, 0, None, closed="left"), None],
+    },
+    prefer_skip_nested_validation=True,
+)
 def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
     """Read head rotation from an OpenFace 2.x CSV (FeatureExtraction output).
 
@@ -171,7 +187,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
         raise ValueError(
             f"{os.fspath(path)!r}: no frame is tracked with confidence >= {min_confidence}."
         )
-    gaps = _runs(~good)
+    gaps = [(a, b) for a, b, bad in runs(~good) if bad]
     long_gaps = [
         (times[a], times[b - 1])
         for a, b in gaps
@@ -189,12 +205,6 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
         [np.interp(np.arange(len(times)), index, angles[index, d]) for d in range(3)]
     )
     return filled, frame_rate, [(float(times[a]), float(times[b - 1])) for a, b in gaps]
-
-
-def _runs(mask):
-    """(start, end) index pairs of the runs of True in a boolean array."""
-    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
 
 
 def _parse_bvh(path):
@@ -253,6 +263,10 @@ def _parse_bvh(path):
     return joints, motion, header["frame_time"]
 
 
+@validate_params(
+    {"path": [str, os.PathLike], "joint": [str]},
+    prefer_skip_nested_validation=True,
+)
 def read_bvh(path, *, joint="Head"):
     """Read the rotation of one joint of a BVH file.
 
@@ -312,6 +326,15 @@ def _check_angles(head, what):
     return head
 
 
+@validate_params(
+    {
+        "path": [str, os.PathLike],
+        "head": ["array-like"],
+        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
+        "start_time": [Interval(Real, None, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def write_head_csv(path, head, frame_rate, *, start_time=0.0):
     """Write head motion as CSV: ``time_s, pitch_deg, yaw_deg, roll_deg``.
 
@@ -344,6 +367,14 @@ _SKELETON = (
 )
 
 
+@validate_params(
+    {
+        "path": [str, os.PathLike],
+        "head": ["array-like"],
+        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def write_bvh(path, head, frame_rate):
     """Write head motion as a BVH animation of a small skeleton.
 

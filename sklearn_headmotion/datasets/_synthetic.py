@@ -40,9 +40,12 @@ predicted them exactly would reach the scores of predicting ``head`` with that c
 (see the user guide), which is an upper bound no model reaches.
 """
 
+from numbers import Integral
+
 import numpy as np
 from scipy.signal import lfilter
 from sklearn.utils import Bunch, check_random_state
+from sklearn.utils._param_validation import Interval, validate_params
 
 from .._schemes import FINE6_CLASSES, GRAF4_CLASSES
 
@@ -277,6 +280,17 @@ def _head(rng, style, phrases, syllables, n_frames, frame_rate):
     return head, from_speech, graf4, fine6
 
 
+@validate_params(
+    {
+        "n_utterances": [Interval(Integral, 1, None, closed="left")],
+        "n_speakers": [Interval(Integral, 1, None, closed="left")],
+        "duration": [tuple, list],
+        "sr": [Interval(Integral, 1000, None, closed="left")],
+        "frame_rate": [Interval(Integral, 1, None, closed="left")],
+        "random_state": ["random_state"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def make_talking_head_corpus(
     n_utterances=163,
     n_speakers=1,

@@ -10,7 +10,7 @@ import soundfile
 from joblib import Parallel, delayed
 from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 # Frames analysed at once by the F0 tracker; bounds its memory on long recordings.
 _F0_BLOCK_FRAMES = 4096
@@ -22,6 +22,14 @@ _MEL_DYNAMIC_RANGE = 1e-8
 _ABSOLUTE_SILENCE_DB = -80.0
 
 
+@validate_params(
+    {
+        "n_samples": [Interval(Integral, 0, None, closed="left")],
+        "sr": [Interval(Integral, 1, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def n_feature_frames(n_samples, sr, frame_rate=100.0):
     """Number of feature frames :class:`AudioFeatures` returns for a waveform.
 
@@ -61,6 +69,10 @@ def _hop_length(sr, frame_rate):
     return int(round(hop))
 
 
+@validate_params(
+    {"path": [str, os.PathLike], "sr": [Interval(Integral, 1, None, closed="left")]},
+    prefer_skip_nested_validation=True,
+)
 def read_audio(path, sr):
     """Read an audio file as a mono float waveform at ``sr``.
 
@@ -320,8 +332,6 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     }
 
     # The common checks feed this estimator waveforms instead of frame sequences.
-    _check_data_kind = "waveform"
-
     def __init__(
         self,
         *,
@@ -356,12 +366,12 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         self.verbose = verbose
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X=None, y=None):
-        """Check the parameters; nothing is learned from the data.
+    def fit(self, X, y=None):
+        """Check the parameters and the input; nothing is learned from the data.
 
         Parameters
         ----------
-        X : list of waveforms or paths, default=None
+        X : list of waveforms or paths
             Validated (waveforms fully, files for existence); nothing is learned.
         y : None
             Ignored.
@@ -372,16 +382,13 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             The transformer.
         """
         settings = self._analysis_settings()
-        if X is not None:
-            # Validate arrays now; files are only checked for existence (read in transform).
-            for i, x in enumerate(_audio_collection(X)):
-                if isinstance(x, (str, os.PathLike)):
-                    if not os.path.isfile(x):
-                        raise FileNotFoundError(f"X[{i}]: audio file not found: {x!r}.")
-                else:
-                    _check_waveform(
-                        x, where=f"X[{i}]", sr=self.sr, min_samples=settings["win_length"]
-                    )
+        # Validate arrays now; files are only checked for existence (read in transform).
+        for i, x in enumerate(_audio_collection(X)):
+            if isinstance(x, (str, os.PathLike)):
+                if not os.path.isfile(x):
+                    raise FileNotFoundError(f"X[{i}]: audio file not found: {x!r}.")
+            else:
+                _check_waveform(x, where=f"X[{i}]", sr=self.sr, min_samples=settings["win_length"])
         self.n_features_out_ = len(self.get_feature_names_out())
         return self
 
@@ -415,6 +422,11 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             raise ValueError(
                 f"smoothing={self.smoothing} must be odd so the average stays centred on "
                 "the frame (0 or 1 turns it off)."
+            )
+        if self.n_mfcc >= self.n_mels:
+            raise ValueError(
+                f"n_mfcc={self.n_mfcc} needs at least n_mfcc + 1 = {self.n_mfcc + 1} mel bands "
+                f"(MFCC 0 is dropped), but n_mels={self.n_mels}; raise n_mels or lower n_mfcc."
             )
         hop = _hop_length(self.sr, self.frame_rate)
         win_length = int(round(self.window * self.sr))

@@ -1,13 +1,13 @@
 """Frame-rate conversion of sequence collections."""
 
 from fractions import Fraction
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import firwin, resample_poly
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._sequences import (
     SequenceEstimatorMixin,
@@ -20,6 +20,14 @@ from .._sequences import (
 _MAX_POLYPHASE_DENOMINATOR = 1000
 
 
+@validate_params(
+    {
+        "n_frames": [Interval(Integral, 0, None, closed="left")],
+        "source_rate": [Interval(Real, 0, None, closed="neither")],
+        "target_rate": [Interval(Real, 0, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def resampled_length(n_frames, source_rate, target_rate):
     """Number of frames after resampling ``n_frames`` frames.
 

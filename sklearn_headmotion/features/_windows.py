@@ -10,8 +10,11 @@ with ``delta = W @ x`` that parameter generation inverts, so features computed f
 training and the trajectory generated from them agree at the edges too.
 """
 
+from numbers import Integral
+
 import numpy as np
 from scipy import sparse
+from sklearn.utils._param_validation import Interval, validate_params
 
 __all__ = ["HTS_WINDOWS", "apply_window", "check_windows", "window_matrix"]
 
@@ -23,6 +26,10 @@ HTS_WINDOWS = (
 )
 
 
+@validate_params(
+    {"windows": [list, tuple, None], "order": [Interval(Integral, 0, None, closed="left")]},
+    prefer_skip_nested_validation=True,
+)
 def check_windows(windows, order):
     """Validate dynamic windows and return the first ``order`` of them.
 
@@ -62,6 +69,10 @@ def check_windows(windows, order):
     return tuple(checked)
 
 
+@validate_params(
+    {"x": ["array-like"], "window": ["array-like"]},
+    prefer_skip_nested_validation=True,
+)
 def apply_window(x, window):
     """Apply one window along the first axis of ``x``, repeating edge frames.
 
@@ -94,6 +105,10 @@ def apply_window(x, window):
     return out
 
 
+@validate_params(
+    {"n_frames": [Interval(Integral, 1, None, closed="left")], "window": ["array-like"]},
+    prefer_skip_nested_validation=True,
+)
 def window_matrix(n_frames, window):
     """Sparse matrix ``W`` of shape (n_frames, n_frames) with ``W @ x == apply_window(x)``.
 

@@ -17,14 +17,14 @@ from sklearn.utils.validation import check_is_fitted
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
-    align_lengths,
     check_label_sequences,
-    check_sequences,
     concat_sequences,
+    runs,
+    validate_fit_sequences,
     validate_sequences,
 )
 from ..features._windows import HTS_WINDOWS, apply_window
-from ..labelling import HeadMotionLabeller, runs
+from ..labelling import HeadMotionLabeller
 from ._mlpg import mlpg
 
 __all__ = ["TrajectoryHMMRegressor"]
@@ -48,7 +48,7 @@ def _flat_start(segments, n_states):
     return [np.concatenate(c) for c in chunks]
 
 
-def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
+def _train_class(segments, n_states, n_mix, max_iter, tol, min_covar, seed, verbose):
     """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start."""
     chunks = _flat_start(segments, n_states)
     means = np.array([c.mean(axis=0) for c in chunks])
@@ -64,8 +64,9 @@ def _train_class(segments, n_states, n_mix, n_iter, tol, min_covar, seed):
         "n_components": n_states,
         "covariance_type": "diag",
         "min_covar": min_covar,
-        "n_iter": n_iter,
+        "n_iter": max_iter,
         "tol": tol,
+        "verbose": bool(verbose),
         "init_params": "",
         "random_state": seed,
     }
@@ -269,10 +270,11 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         States per class HMM.
     n_mix : int, default=1
         Gaussians per state; above 1, hmmlearn's GMMHMM.
-    n_iter : int, default=10
-        EM iterations per class.
+    max_iter : int, default=10
+        Maximum number of EM iterations per class.
     tol : float, default=1e-2
-        EM convergence threshold on the log-likelihood gain.
+        EM stops for a class when an iteration raises the training log-likelihood by
+        less than ``tol`` (hmmlearn's convergence threshold).
     min_covar : float, default=1e-3
         Variance floor in standardised units.
     audio_weight : float, default=1.0
@@ -285,9 +287,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         A class without any segment of at least ``n_states`` frames is an error; True
         drops it with a warning instead (it can then never be recognised).
     n_jobs : int, default=None
-        Classes trained in parallel (joblib).
+        Classes trained in parallel (joblib). None means 1 unless in a
+        :func:`joblib.parallel_backend` context.
     random_state : int, RandomState instance or None, default=None
         Seeds the mixture initialisation and hmmlearn.
+    verbose : int, default=0
+        Above 0, hmmlearn reports every EM iteration's log-likelihood on stderr.
 
     Attributes
     ----------
@@ -305,6 +310,17 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         Probability of leaving a class's last state per frame.
     recognizer_ : hmmlearn model
         The audio-only composite HMM used by ``recognize`` (standardised units).
+    n_iter_ : ndarray of shape (n_classes,)
+        EM iterations run for each class (0 for a dropped class).
+    converged_ : ndarray of shape (n_classes,)
+        Whether EM met ``tol`` for each class before ``max_iter`` (False for a dropped
+        class).
+    dropped_classes_ : list of str
+        Names of the classes dropped for lack of training segments
+        (``drop_empty_classes=True``).
+    skipped_segments_ : dict
+        Class name -> number of training segments left out for being shorter than
+        ``n_states`` frames.
     n_features_in_ : int
         Number of audio features.
 
@@ -324,7 +340,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "labeller": [HasMethods(["fit", "transform"]), None],
         "n_states": [Interval(Integral, 1, None, closed="left")],
         "n_mix": [Interval(Integral, 1, None, closed="left")],
-        "n_iter": [Interval(Integral, 1, None, closed="left")],
+        "max_iter": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
         "min_covar": [Interval(Real, 0, None, closed="neither")],
         "audio_weight": [Interval(Real, 0, None, closed="neither")],
@@ -332,13 +348,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "drop_empty_classes": ["boolean"],
         "n_jobs": [Integral, None],
         "random_state": ["random_state"],
-    }
-
-    # Small settings for the common checks, whose random-walk data has no graf4 events.
-    _check_params = {
-        "n_states": 3,
-        "n_iter": 3,
-        "labeller": HeadMotionLabeller(scheme="kmeans", n_clusters=3, random_state=0),
+        "verbose": ["verbose"],
     }
 
     def __init__(
@@ -347,7 +357,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         labeller=None,
         n_states=7,
         n_mix=1,
-        n_iter=10,
+        max_iter=10,
         tol=1e-2,
         min_covar=1e-3,
         audio_weight=1.0,
@@ -355,11 +365,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         drop_empty_classes=False,
         n_jobs=None,
         random_state=None,
+        verbose=0,
     ):
         self.labeller = labeller
         self.n_states = n_states
         self.n_mix = n_mix
-        self.n_iter = n_iter
+        self.max_iter = max_iter
         self.tol = tol
         self.min_covar = min_covar
         self.audio_weight = audio_weight
@@ -367,6 +378,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self.drop_empty_classes = drop_empty_classes
         self.n_jobs = n_jobs
         self.random_state = random_state
+        self.verbose = verbose
 
     # ------------------------------------------------------------------ training
     @_fit_context(prefer_skip_nested_validation=False)
@@ -387,9 +399,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self : TrajectoryHMMRegressor
             The fitted model.
         """
-        X = validate_sequences(self, X, reset=True)
-        y = check_sequences(y, input_name="y")
-        X, y = align_lengths(X, y)
+        X, y = validate_fit_sequences(self, X, y)
         if labels is None:
             labeller = (
                 HeadMotionLabeller(scheme="graf4") if self.labeller is None else self.labeller
@@ -435,14 +445,22 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                 segments[k],
                 self.n_states,
                 self.n_mix,
-                self.n_iter,
+                self.max_iter,
                 self.tol,
                 self.min_covar,
                 int(seeds[k]),
+                self.verbose,
             )
             for k in self._trained_classes
         )
         self.class_models_ = dict(zip(self._trained_classes, trained))
+        self.n_iter_ = np.zeros(n_classes, dtype=np.int64)
+        self.converged_ = np.zeros(n_classes, dtype=bool)
+        for k, model in self.class_models_.items():
+            history = list(model.monitor_.history)
+            self.n_iter_[k] = model.monitor_.iter
+            # hmmlearn's own `converged` is also True when max_iter is reached.
+            self.converged_[k] = len(history) >= 2 and history[-1] - history[-2] < self.tol
         for k, model in self.class_models_.items():
             if not all(np.all(np.isfinite(a)) for a in _state_gaussians(model)):
                 raise ValueError(
@@ -456,8 +474,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
 
     def _select_classes(self, segments, too_short):
         empty = [k for k, segs in segments.items() if not segs]
+        self.dropped_classes_ = [str(self.classes_[k]) for k in empty]
+        self.skipped_segments_ = {
+            str(self.classes_[k]): n for k, n in too_short.items() if n and segments[k]
+        }
         if empty:
-            names = [str(self.classes_[k]) for k in empty]
+            names = self.dropped_classes_
             message = (
                 f"Class(es) {names} have no segment of at least n_states={self.n_states} "
                 "frames to train an HMM on."
@@ -467,7 +489,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                     message + " Give more data, lower n_states, or set drop_empty_classes=True."
                 )
             warnings.warn(message + " They are dropped.", UserWarning, stacklevel=3)
-        skipped = {str(self.classes_[k]): n for k, n in too_short.items() if n and segments[k]}
+        skipped = self.skipped_segments_
         if skipped:
             warnings.warn(
                 f"Segments shorter than n_states={self.n_states} frames were left out of "
@@ -507,6 +529,28 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             self.class_log_prior_ = np.log(prior / prior.sum())
             rows = counts.sum(axis=1, keepdims=True)
             self.class_log_transitions_ = np.log(np.where(rows > 0, counts / rows, 0.0))
+
+    def motion_labels(self, y):
+        """Classes of head motion by the fitted labeller: the oracle's labels.
+
+        Parameters
+        ----------
+        y : list of array-like of shape (n_frames_i, n_angles)
+            Head motion at the frame rate of the features.
+
+        Returns
+        -------
+        list of ndarray of shape (n_frames_i,)
+            Class indices into ``classes_``, for ``predict(X, labels=...)`` and
+            :func:`~sklearn_headmotion.recognition_rate`.
+        """
+        check_is_fitted(self)
+        if self.labeller_ is None:
+            raise ValueError(
+                "This model was fitted with explicit labels, so it has no labeller to "
+                "label head motion with; label it the way the training labels were made."
+            )
+        return self.labeller_.transform(y)
 
     # ----------------------------------------------------------- recognition
     def _composite(self):

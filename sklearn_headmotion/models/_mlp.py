@@ -14,11 +14,10 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .._sequences import (
     SequenceRegressorMixin,
-    align_lengths,
-    check_sequences,
     concat_sequences,
     is_sequence_collection,
     split_sequences,
+    validate_fit_sequences,
     validate_sequences,
 )
 from ._scg import scg_minimize
@@ -262,9 +261,6 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "verbose": ["verbose"],
     }
 
-    # Small settings for the common checks.
-    _check_params = {"hidden_layer_size": 5, "max_iter": 30}
-
     def __init__(
         self,
         *,
@@ -318,9 +314,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         """
         rng = check_random_state(self.random_state)
         if is_sequence_collection(X):
-            X_seq = validate_sequences(self, X, reset=True)
-            y_seq = check_sequences(y, input_name="y")
-            X_seq, y_seq = align_lengths(X_seq, y_seq)
+            X_seq, y_seq = validate_fit_sequences(self, X, y)
             train, valid = self._split(len(X_seq), rng, unit="utterances")
             X_train, _ = concat_sequences([X_seq[i] for i in train])
             y_train, _ = concat_sequences([y_seq[i] for i in train])

@@ -14,10 +14,13 @@ symmetric positive definite and banded (half-bandwidth ``2 L`` for windows of ha
 ``L``), so a banded Cholesky solve takes O(T) time and memory.
 """
 
+from numbers import Real
+
 import numpy as np
 import scipy.linalg
 from scipy import sparse
 from scipy.linalg import solveh_banded
+from sklearn.utils._param_validation import Interval, validate_params
 
 from ..features._windows import check_windows, window_matrix
 
@@ -66,6 +69,15 @@ def _add_window(bands, rhs, precision, weighted_mean, window):
                     bands[upper - (j - i), j] += vi * vj * precision[t]
 
 
+@validate_params(
+    {
+        "means": ["array-like"],
+        "variances": ["array-like"],
+        "windows": [list, tuple, None],
+        "variance_floor": [Interval(Real, 0, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def mlpg(means, variances, windows=None, *, variance_floor=1e-8):
     """Most likely smooth trajectory given per-frame statistics of its dynamic features.
 

@@ -12,9 +12,8 @@ from sklearn.utils.validation import check_is_fitted
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
-    align_lengths,
-    check_sequences,
     concat_sequences,
+    validate_fit_sequences,
     validate_sequences,
 )
 
@@ -92,9 +91,7 @@ class RandomHeadRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEs
         self : RandomHeadRegressor
             The fitted baseline.
         """
-        X = validate_sequences(self, X, reset=True)
-        y = check_sequences(y, input_name="y")
-        _, y = align_lengths(X, y)
+        _, y = validate_fit_sequences(self, X, y)
         frames, _ = concat_sequences(y)
         self.n_outputs_ = frames.shape[1]
         self.mean_ = frames.mean(axis=0)

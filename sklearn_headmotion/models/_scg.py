@@ -13,8 +13,10 @@ the comparison parameter ``Delta = 2 delta (f(w) - f(w + alpha p)) / mu^2``.
 """
 
 from dataclasses import dataclass, field
+from numbers import Integral, Real
 
 import numpy as np
+from sklearn.utils._param_validation import Interval, validate_params
 
 __all__ = ["SCGResult", "scg_minimize"]
 
@@ -53,6 +55,20 @@ class SCGResult:
     fun_history: list = field(default_factory=list)
 
 
+@validate_params(
+    {
+        "fun_and_grad": [callable],
+        "x0": ["array-like"],
+        "grad": [callable, None],
+        "max_iter": [Interval(Integral, 0, None, closed="left")],
+        "min_grad": [Interval(Real, 0, None, closed="left")],
+        "goal": [Real],
+        "sigma": [Interval(Real, 0, None, closed="neither")],
+        "lambda_init": [Interval(Real, 0, None, closed="neither")],
+        "callback": [callable, None],
+    },
+    prefer_skip_nested_validation=True,
+)
 def scg_minimize(
     fun_and_grad,
     x0,

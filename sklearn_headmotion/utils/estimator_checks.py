@@ -12,15 +12,16 @@ estimator found in :mod:`sklearn_headmotion`:
   mutation of the input, ``n_features_in_`` and its check, unfitted errors, and errors
   for a NaN in one utterance that name the utterance;
 - and, for estimators that also take plain 2-D arrays (frame mode), scikit-learn's full
-  ``check_estimator``, with the failures an estimator expects listed in its
-  ``_expected_failed_checks`` dict (check name -> reason).
+  ``check_estimator``, with the failures an estimator is expected to have given by the
+  caller (``expected_failed_checks``, as in scikit-learn).
 
 Estimators are discovered from the package's ``__all__``, so a new public estimator is
 covered without editing any list. Those that need constructor arguments get them from
-:data:`CHECK_PARAMS_BY_NAME`, matched by parameter name. Two optional class attributes
-adapt the checks to an estimator: ``_check_params`` (a dict of parameters set for the
-checks, e.g. fewer iterations) and ``_check_data_kind`` (``"waveform"`` for estimators
-that take audio instead of frame sequences).
+:data:`CHECK_PARAMS_BY_NAME`, matched by parameter name. The input of the data checks
+follows the estimator's tags: an estimator that takes 1-D sequences
+(``input_tags.one_d_array``, such as AudioFeatures' waveforms) gets waveforms, the
+others get frame sequences. Settings that only make the checks faster (fewer iterations)
+belong to the caller's test layer, not to the estimators.
 """
 
 import copy
@@ -115,11 +116,7 @@ def construct_instance(estimator_class):
             params[name] = clone(CHECK_PARAMS_BY_NAME[name], safe=False)
     if "random_state" in inspect.signature(estimator_class.__init__).parameters:
         params["random_state"] = 0
-    estimator = estimator_class(**params)
-    # Estimators may shrink their settings for quick checks (fewer iterations, ...).
-    for key, value in getattr(estimator, "_check_params", {}).items():
-        estimator.set_params(**{key: value})
-    return estimator
+    return estimator_class(**params)
 
 
 def make_check_data(estimator, random_state=0):
@@ -128,8 +125,9 @@ def make_check_data(estimator, random_state=0):
     Parameters
     ----------
     estimator : estimator instance
-        Its ``_check_data_kind`` attribute chooses the input: ``"frames"`` (default)
-        gives smooth 3-column feature sequences, ``"waveform"`` gives 1-D waveforms.
+        Its tags choose the input: 1-D waveforms for an estimator whose input is 1-D
+        sequences (``input_tags.one_d_array``), smooth 3-column feature sequences
+        otherwise.
     random_state : int, default=0
         Seed.
 
@@ -141,9 +139,8 @@ def make_check_data(estimator, random_state=0):
         Matching head-motion-like targets (frame-aligned with ``X`` for frame input).
     """
     rng = np.random.default_rng(random_state)
-    kind = getattr(estimator, "_check_data_kind", "frames")
     lengths = rng.integers(60, 120, size=8)
-    if kind == "waveform":
+    if _takes_waveforms(estimator):
         sr = getattr(estimator, "sr", 16000)
         X = [0.1 * rng.standard_normal(int(n * sr / 100)).astype(np.float32) for n in lengths]
         y = [np.cumsum(rng.normal(size=(n, 3)), axis=0) for n in lengths]
@@ -152,6 +149,11 @@ def make_check_data(estimator, random_state=0):
     mixing = np.array([[1.0, 0.5, 0.0], [0.0, 1.0, -0.5], [0.3, 0.0, 1.0]])
     y = [x @ mixing + 0.1 * rng.normal(size=x.shape) for x in X]
     return X, y
+
+
+def _takes_waveforms(estimator):
+    tags = get_tags(estimator).input_tags
+    return tags.one_d_array and not tags.two_d_array
 
 
 def _fit(estimator, X, y):
@@ -255,7 +257,7 @@ def check_sequence_input_not_mutated(name, estimator):
 def check_sequence_n_features_in(name, estimator):
     """``n_features_in_`` is set in ``fit`` and a wrong column count is rejected."""
     X, y = make_check_data(estimator)
-    if getattr(estimator, "_check_data_kind", "frames") != "frames":
+    if _takes_waveforms(estimator):
         return
     _fit(estimator, X, y)
     assert estimator.n_features_in_ == X[0].shape[1], f"{name}: n_features_in_"
@@ -318,13 +320,17 @@ _SEQUENCE_CHECKS = (
 )
 
 
-def sequence_checks(estimator):
+def sequence_checks(estimator, expected_failed_checks=None):
     """Yield the checks that apply to ``estimator``.
 
     Parameters
     ----------
     estimator : estimator instance
         Estimator to check.
+    expected_failed_checks : dict, default=None
+        scikit-learn check name -> reason, for the checks of
+        :func:`sklearn.utils.estimator_checks.check_estimator` the estimator is known to
+        fail (frame-mode estimators only).
 
     Yields
     ------
@@ -334,25 +340,30 @@ def sequence_checks(estimator):
     yield from _DATA_FREE_CHECKS
     input_tags = get_tags(estimator).input_tags
     if input_tags.two_d_array:
-        yield _check_with_sklearn
+        yield partial(_check_with_sklearn, expected_failed_checks=expected_failed_checks or {})
     # Sequence estimators, and frame-level ones that also take collections (3-D tag).
     if input_tags.three_d_array or not input_tags.two_d_array:
         yield from _SEQUENCE_CHECKS
 
 
-def _check_with_sklearn(name, estimator):
+def _check_with_sklearn(name, estimator, *, expected_failed_checks):
     """scikit-learn's full check suite, for estimators that take plain 2-D arrays."""
-    expected_failed = getattr(estimator, "_expected_failed_checks", {})
-    sk_checks.check_estimator(estimator, expected_failed_checks=expected_failed)
+    sk_checks.check_estimator(estimator, expected_failed_checks=expected_failed_checks)
 
 
-def check_sequence_estimator(estimator):
+def _check_name(check):
+    return (check.func if isinstance(check, partial) else check).__name__
+
+
+def check_sequence_estimator(estimator, *, expected_failed_checks=None):
     """Run every applicable check on ``estimator``; raise on the first failure.
 
     Parameters
     ----------
     estimator : estimator instance
         Estimator to check; it is cloned before every check.
+    expected_failed_checks : dict, default=None
+        See :func:`sequence_checks`.
 
     Examples
     --------
@@ -360,17 +371,21 @@ def check_sequence_estimator(estimator):
     >>> check_sequence_estimator(DeltaStacker())
     """
     name = type(estimator).__name__
-    for check in sequence_checks(estimator):
+    for check in sequence_checks(estimator, expected_failed_checks):
         check(name, clone(estimator))
 
 
-def parametrize_with_sequence_checks(estimators):
+def parametrize_with_sequence_checks(estimators, *, expected_failed_checks=None):
     """Pytest decorator that runs every check of every estimator as its own test.
 
     Parameters
     ----------
     estimators : list of estimator instances
         Estimators to check.
+    expected_failed_checks : callable, default=None
+        Called with each estimator, returns its dict of expected scikit-learn check
+        failures (see :func:`sequence_checks`), as in scikit-learn's
+        ``parametrize_with_checks``.
 
     Returns
     -------
@@ -388,6 +403,12 @@ def parametrize_with_sequence_checks(estimators):
     """
     import pytest
 
-    cases = [(est, check) for est in estimators for check in sequence_checks(est)]
-    ids = [f"{type(est).__name__}-{check.__name__}" for est, check in cases]
+    cases = [
+        (est, check)
+        for est in estimators
+        for check in sequence_checks(
+            est, expected_failed_checks(est) if expected_failed_checks else None
+        )
+    ]
+    ids = [f"{type(est).__name__}-{_check_name(check)}" for est, check in cases]
     return pytest.mark.parametrize("estimator, check", cases, ids=ids)

@@ -65,7 +65,7 @@ def test_energy_is_higher_in_speech_than_in_the_leading_silence(arctic_features)
 
 def test_feature_names_and_paper_dimensions():
     model = AudioFeatures()
-    names = model.fit().get_feature_names_out().tolist()
+    names = model.fit([np.zeros(16000)]).get_feature_names_out().tolist()
     assert names[0] == "mfcc1" and names[11] == "mfcc12" and names[12:] == ["log_energy", "log_f0"]
     stacked = DeltaStacker(order=2).fit_transform(model.transform([_tone()]))
     assert stacked[0].shape[1] == 42
@@ -170,8 +170,17 @@ def test_unreadable_file(tmp_path):
         ({"smoothing": 4}, "must be odd"),
         ({"window": 0.005}, "shorter than the hop"),
         ({"f0_method": "crepe"}, "f0_method"),
+        ({"n_mfcc": 50, "n_mels": 40}, "needs at least n_mfcc"),
     ],
 )
 def test_bad_parameters(params, fragment):
     with pytest.raises(ValueError, match=fragment):
-        AudioFeatures(**params).fit()
+        AudioFeatures(**params).fit([np.zeros(16000)])
+
+
+@pytest.mark.parametrize("n_mfcc, n_mels", [(12, 40), (20, 21), (1, 8)])
+def test_feature_count_matches_transform(n_mfcc, n_mels):
+    rng = np.random.default_rng(0)
+    model = AudioFeatures(n_mfcc=n_mfcc, n_mels=n_mels)
+    out = model.fit_transform([0.1 * rng.standard_normal(8000)])[0]
+    assert out.shape[1] == model.n_features_out_ == len(model.get_feature_names_out())

@@ -64,15 +64,15 @@ def test_oracle_labels_align_each_segment_to_its_class(data, fitted):
 
 def test_reproducible_and_parallel_training_matches(data):
     X, y, X_test, _ = data
-    a = TrajectoryHMMRegressor(n_states=4, n_iter=4, random_state=1).fit(X, y).predict(X_test)
-    b = TrajectoryHMMRegressor(n_states=4, n_iter=4, random_state=1, n_jobs=2).fit(X, y)
+    a = TrajectoryHMMRegressor(n_states=4, max_iter=4, random_state=1).fit(X, y).predict(X_test)
+    b = TrajectoryHMMRegressor(n_states=4, max_iter=4, random_state=1, n_jobs=2).fit(X, y)
     for p, q in zip(a, b.predict(X_test)):
         np.testing.assert_allclose(p, q)
 
 
 def test_gmm_states_and_global_variance(data):
     X, y, X_test, _ = data
-    model = TrajectoryHMMRegressor(n_states=4, n_mix=2, n_iter=3, random_state=0).fit(X, y)
+    model = TrajectoryHMMRegressor(n_states=4, n_mix=2, max_iter=3, random_state=0).fit(X, y)
     plain = model.predict(X_test)
     assert all(np.all(np.isfinite(p)) for p in plain)
     model.set_params(global_variance=True)
@@ -159,7 +159,7 @@ def test_labels_route_through_grid_search(data):
     labeller = HeadMotionLabeller(scheme="kmeans", n_clusters=3, random_state=0).fit(y)
     labels = labeller.transform(y)
     search = GridSearchCV(
-        TrajectoryHMMRegressor(n_iter=2, random_state=0),
+        TrajectoryHMMRegressor(max_iter=2, random_state=0),
         {"n_states": [3, 4]},
         scoring={"cca": cca_scorer, "mse": mse_scorer},
         refit="mse",

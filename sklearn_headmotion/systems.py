@@ -1,0 +1,158 @@
+"""Named systems: the configurations that ``headmotion compare`` scores, built by name.
+
+Every system is an unfitted estimator (or pipeline) that takes the paper's 42 audio
+dimensions at 100 frames/s as ``X`` (:func:`make_features`: AudioFeatures followed by
+DeltaStacker(order=2)) and head angles at 100 frames/s as ``y``. The comparison, the
+command line and the benchmarks all build their systems here, so a name means one
+configuration everywhere.
+"""
+
+from numbers import Integral
+
+from sklearn.pipeline import make_pipeline
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
+
+from .features import AudioFeatures, DeltaStacker
+from .labelling import HeadMotionLabeller
+from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
+
+__all__ = ["FRAME_RATE", "SYSTEMS", "make_features", "make_system"]
+
+#: Frames per second of the features and of the head motion every system models.
+FRAME_RATE = 100.0
+
+
+def _hmm(scheme, n_clusters=None):
+    def build(random_state, n_jobs, quick):
+        labeller = HeadMotionLabeller(
+            scheme="kmeans" if n_clusters else scheme,
+            n_clusters=n_clusters or 8,
+            frame_rate=FRAME_RATE,
+            random_state=random_state,
+        )
+        settings = {"n_states": 5, "max_iter": 3} if quick else {"n_states": 7, "max_iter": 10}
+        return TrajectoryHMMRegressor(
+            labeller=labeller,
+            drop_empty_classes=True,
+            n_jobs=n_jobs,
+            random_state=random_state,
+            **settings,
+        )
+
+    return build
+
+
+def _mlp_paper(random_state, n_jobs, quick):
+    settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
+    return MLPHeadRegressor(random_state=random_state, **settings)
+
+
+def _baseline(strategy):
+    def build(random_state, n_jobs, quick):
+        return RandomHeadRegressor(strategy=strategy, random_state=random_state)
+
+    return build
+
+
+#: Name -> (label in reports, one-line description, builder) of every named system.
+_REGISTRY = {
+    "hmm-graf4": ("graf4", "trajectory HMMs over Graf et al.'s classes (paper)", _hmm("graf4")),
+    "hmm-fine6": ("fine6", "trajectory HMMs over the finer hand-label classes", _hmm("fine6")),
+    "hmm-kmeans8": ("kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
+    "mlp-paper": ("MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper),
+    "random-uniform": (
+        "random (uniform)",
+        "uniform within the training range",
+        _baseline("uniform"),
+    ),
+    "random-smooth": (
+        "random (smooth)",
+        "AR(1) motion with the training statistics",
+        _baseline("smooth"),
+    ),
+    "mean-pose": ("mean pose", "the constant mean pose of the training frames", _baseline("mean")),
+}
+
+#: Names accepted by :func:`make_system`, mapped to their labels in reports.
+SYSTEMS = {name: label for name, (label, _, _) in _REGISTRY.items()}
+
+
+@validate_params(
+    {
+        "name": [StrOptions(set(_REGISTRY))],
+        "random_state": ["random_state"],
+        "n_jobs": [Integral, None],
+        "quick": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def make_system(name, *, random_state=None, n_jobs=None, quick=False):
+    """Build one of the named systems as an unfitted estimator.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SYSTEMS`: ``"hmm-graf4"``, ``"hmm-fine6"``, ``"hmm-kmeans8"``
+        (the paper's trajectory HMMs), ``"mlp-paper"`` (the paper's network),
+        ``"random-uniform"``, ``"random-smooth"``, ``"mean-pose"`` (baselines).
+    random_state : int, RandomState instance or None, default=None
+        Seed of every random choice of the system.
+    n_jobs : int, default=None
+        Parallel jobs where the system has them.
+    quick : bool, default=False
+        Small settings for a fast check (fewer states, iterations and units).
+
+    Returns
+    -------
+    estimator
+        Unfitted; ``fit(X, y)`` takes :func:`make_features` output and head angles at
+        100 frames/s.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_system
+    >>> make_system("mean-pose")
+    RandomHeadRegressor(strategy='mean')
+    """
+    return _REGISTRY[name][2](random_state, n_jobs, quick)
+
+
+@validate_params(
+    {"sr": [Interval(Integral, 1, None, closed="left")], "n_jobs": [Integral, None]},
+    prefer_skip_nested_validation=True,
+)
+def make_features(*, sr=16000, n_jobs=None):
+    """The paper's audio front end: 42 dimensions at 100 frames/s.
+
+    Parameters
+    ----------
+    sr : int, default=16000
+        Sampling rate of the waveforms.
+    n_jobs : int, default=None
+        Utterances processed in parallel.
+
+    Returns
+    -------
+    Pipeline
+        ``AudioFeatures(sr=sr)`` followed by ``DeltaStacker(order=2)``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_features
+    >>> [name for name, _ in make_features().steps]
+    ['audiofeatures', 'deltastacker']
+    """
+    return make_pipeline(
+        AudioFeatures(sr=sr, frame_rate=FRAME_RATE, n_jobs=n_jobs), DeltaStacker(order=2)
+    )
+
+
+def describe_systems():
+    """One line per named system: name, report label and description.
+
+    Returns
+    -------
+    list of str
+        For ``--help`` texts and the documentation.
+    """
+    return [f"{name}: {label} ({text})" for name, (label, text, _) in _REGISTRY.items()]
