@@ -105,9 +105,7 @@ def test_estimator_constrains_every_parameter(name, cls):
 
 @pytest.mark.parametrize("name, cls", all_estimators(), ids=[n for n, _ in all_estimators()])
 def test_estimator_init_is_keyword_only(name, cls):
-    kinds = {
-        p.name: p.kind for p in inspect.signature(cls.__init__).parameters.values()
-    }
+    kinds = {p.name: p.kind for p in inspect.signature(cls.__init__).parameters.values()}
     kinds.pop("self")
     # As scikit-learn's meta-estimators, a wrapped estimator may come first positionally.
     kinds.pop("estimator", None)

@@ -165,19 +165,13 @@ def _state_gaussians(model):
 def _marginal_log_likelihood(model, X, n_audio):
     """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
     if isinstance(model, hmm.GMMHMM):
-        means = model.means_[:, :, :n_audio]
-        var = model.covars_[:, :, :n_audio]
-        diff = X[:, None, None, :] - means[None]
-        per_mix = -0.5 * np.sum(diff**2 / var + np.log(2 * np.pi * var), axis=-1)
+        n_states, n_mix = model.weights_.shape
+        means = model.means_[:, :, :n_audio].reshape(n_states * n_mix, n_audio)
+        var = model.covars_[:, :, :n_audio].reshape(n_states * n_mix, n_audio)
+        per_mix = _diag_log_density(X, means, var).reshape(len(X), n_states, n_mix)
         return logsumexp(per_mix + np.log(model.weights_)[None], axis=-1)
     means, var = _state_gaussians(model)
-    means, var = means[:, :n_audio], var[:, :n_audio]
-    return -0.5 * (
-        ((X**2) @ (1 / var).T)
-        - 2 * X @ (means / var).T
-        + np.sum(means**2 / var, axis=1)
-        + np.sum(np.log(2 * np.pi * var), axis=1)
-    )
+    return _diag_log_density(X, means[:, :n_audio], var[:, :n_audio])
 
 
 def _diag_log_density(X, means, variances):

@@ -16,7 +16,7 @@ from sklearn_headmotion import (
     recognition_rate,
     sequence_mse,
 )
-from sklearn_headmotion.metrics import _first_canonical_correlation
+from sklearn_headmotion.metrics._sequence_metrics import _first_canonical_correlation
 from tests.toy_estimators import FrameRidgeRegressor
 
 seeds = st.integers(0, 2**32 - 1)

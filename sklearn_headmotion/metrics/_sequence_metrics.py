@@ -19,7 +19,7 @@ from sklearn.utils import _safe_indexing
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions, validate_params
 from sklearn.utils.validation import _num_samples
 
-from ._sequences import align_lengths, check_label_sequences, check_sequences
+from .._sequences import align_lengths, check_label_sequences, check_sequences
 
 __all__ = [
     "canonical_correlation",

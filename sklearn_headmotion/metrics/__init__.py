@@ -1,0 +1,91 @@
+"""Evaluation of predicted head motion.
+
+Three questions, each with metrics that take collections (one sequence per utterance)
+and a scorer for ``scoring=``:
+
+- does the motion follow this speech more than chance: :func:`synchrony_above_chance`,
+  :func:`global_canonical_correlation`, :func:`angle_correlation` (and the paper's
+  per-utterance :func:`canonical_correlation`, with :func:`cca_chance_level`);
+- does it move like a person: :func:`amplitude_ratio`,
+  :func:`speed_histogram_distance`, :func:`acceleration_histogram_distance`,
+  :func:`jerk_ratio`;
+- is a difference real: :func:`bootstrap_interval`.
+
+The paper's MSE is :func:`sequence_mse`; class recognition :func:`recognition_rate`.
+Pairs whose lengths differ by at most two frames are trimmed to the shorter one.
+"""
+
+import numpy as np
+from sklearn.metrics import make_scorer
+
+from ._bootstrap import bootstrap_interval
+from ._naturalness import (
+    acceleration_histogram_distance,
+    amplitude_ratio,
+    jerk_ratio,
+    speed_histogram_distance,
+)
+from ._sequence_metrics import (
+    canonical_correlation,
+    cca_scorer,
+    cross_val_predict,
+    mse_scorer,
+    recognition_rate,
+    sequence_mse,
+)
+from ._synchrony import (
+    angle_correlation,
+    cca_chance_level,
+    global_canonical_correlation,
+    synchrony_above_chance,
+)
+
+
+def _log_ratio_error(ratio_metric):
+    """|log ratio|: 0 at the truth's value, as large for half as for twice."""
+
+    def error(y_true, y_pred):
+        return float(abs(np.log(max(ratio_metric(y_true, y_pred), 1e-12))))
+
+    error.__name__ = f"{ratio_metric.__name__}_log_error"
+    return error
+
+
+#: Scorer: mean chance-corrected canonical correlation (greater is better).
+synchrony_scorer = make_scorer(synchrony_above_chance)
+#: Scorer: global CCA over pooled frames (greater is better).
+global_cca_scorer = make_scorer(global_canonical_correlation)
+#: Scorer: negated ``|log amplitude_ratio|`` (0 is the truth's amplitude).
+amplitude_scorer = make_scorer(_log_ratio_error(amplitude_ratio), greater_is_better=False)
+#: Scorer: negated speed-histogram distance (0 is the truth's distribution).
+speed_distance_scorer = make_scorer(speed_histogram_distance, greater_is_better=False)
+#: Scorer: negated acceleration-histogram distance.
+acceleration_distance_scorer = make_scorer(
+    acceleration_histogram_distance, greater_is_better=False
+)
+#: Scorer: negated ``|log jerk_ratio|``.
+jerk_scorer = make_scorer(_log_ratio_error(jerk_ratio), greater_is_better=False)
+
+__all__ = [
+    "acceleration_distance_scorer",
+    "acceleration_histogram_distance",
+    "amplitude_ratio",
+    "amplitude_scorer",
+    "angle_correlation",
+    "bootstrap_interval",
+    "canonical_correlation",
+    "cca_chance_level",
+    "cca_scorer",
+    "cross_val_predict",
+    "global_canonical_correlation",
+    "global_cca_scorer",
+    "jerk_ratio",
+    "jerk_scorer",
+    "mse_scorer",
+    "recognition_rate",
+    "sequence_mse",
+    "speed_distance_scorer",
+    "speed_histogram_distance",
+    "synchrony_above_chance",
+    "synchrony_scorer",
+]

@@ -1,0 +1,133 @@
+"""Is a difference real? Paired bootstrap intervals over test utterances."""
+
+import inspect
+from numbers import Integral, Real
+
+import numpy as np
+from sklearn.utils import Bunch, check_random_state
+from sklearn.utils._param_validation import Interval, validate_params
+
+from .._sequences import check_sequences
+
+__all__ = ["bootstrap_interval"]
+
+
+def _per_utterance(metric):
+    """True if ``metric(y_true, y_pred, average=False)`` gives per-utterance values."""
+    try:
+        return "average" in inspect.signature(metric).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _resampled_values(metric, y_true, predictions, indices):
+    """Metric of every prediction on every resample (rows: resamples)."""
+    if _per_utterance(metric):
+        # The mean of per-utterance values: compute them once, resample the means.
+        per_utt = np.array(
+            [np.asarray(metric(y_true, p, average=False), dtype=float) for p in predictions]
+        )
+        return per_utt.mean(axis=1), per_utt[:, indices].mean(axis=2).T
+    full = np.array([metric(y_true, p) for p in predictions], dtype=float)
+    rows = [
+        [metric([y_true[i] for i in idx], [p[i] for i in idx]) for p in predictions]
+        for idx in indices
+    ]
+    return full, np.array(rows, dtype=float)
+
+
+@validate_params(
+    {
+        "metric": [callable],
+        "y_true": ["array-like"],
+        "y_pred": ["array-like"],
+        "y_pred_reference": ["array-like", None],
+        "n_resamples": [Interval(Integral, 1, None, closed="left")],
+        "confidence_level": [Interval(Real, 0, 1, closed="neither")],
+        "random_state": ["random_state"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def bootstrap_interval(
+    metric,
+    y_true,
+    y_pred,
+    *,
+    y_pred_reference=None,
+    n_resamples=1000,
+    confidence_level=0.95,
+    random_state=None,
+):
+    """Percentile bootstrap interval of a metric over test utterances, paired.
+
+    Each resample draws as many utterances as there are, with replacement, and
+    recomputes the metric on them. With ``y_pred_reference`` (another system's
+    predictions of the same utterances) the same resamples give the interval of the
+    difference ``metric(y_pred) - metric(y_pred_reference)``: the pairing removes the
+    variation that comes from which utterances happen to be in the test set, so a
+    difference whose interval excludes 0 is beyond that noise.
+
+    A metric with an ``average`` parameter (such as
+    :func:`~sklearn_headmotion.canonical_correlation`) is computed once per utterance
+    and its resampled means are taken; any other metric (pooled ones such as
+    :func:`~sklearn_headmotion.speed_histogram_distance`) is recomputed on every
+    resample.
+
+    Parameters
+    ----------
+    metric : callable
+        ``metric(y_true, y_pred) -> float``.
+    y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
+        True and predicted trajectories; at least two utterances.
+    y_pred_reference : list of array-like, default=None
+        Predictions of a second system for the same utterances.
+    n_resamples : int, default=1000
+        Number of bootstrap resamples.
+    confidence_level : float, default=0.95
+        Coverage of the intervals.
+    random_state : int, RandomState instance or None, default=None
+        Seeds the resampling.
+
+    Returns
+    -------
+    result : Bunch
+        ``estimate``, ``low``, ``high`` (the metric on all utterances and its interval);
+        with a reference also ``difference``, ``difference_low``, ``difference_high``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import sequence_mse
+    >>> rng = np.random.default_rng(0)
+    >>> y = [rng.normal(size=(50, 3)) for _ in range(20)]
+    >>> noisy = [t + rng.normal(size=t.shape) for t in y]
+    >>> r = bootstrap_interval(sequence_mse, y, noisy, y_pred_reference=y, random_state=0)
+    >>> bool(r.low < r.estimate < r.high), bool(r.difference_low > 0)
+    (True, True)
+    """
+    y_true = check_sequences(y_true, input_name="y_true")
+    if len(y_true) < 2:
+        raise ValueError(
+            f"A bootstrap over utterances needs at least two utterances, got {len(y_true)}."
+        )
+    predictions = [check_sequences(y_pred, input_name="y_pred")]
+    if y_pred_reference is not None:
+        predictions.append(check_sequences(y_pred_reference, input_name="y_pred_reference"))
+    for name, p in zip(("y_pred", "y_pred_reference"), predictions):
+        if len(p) != len(y_true):
+            raise ValueError(f"{name} has {len(p)} utterances but y_true has {len(y_true)}.")
+    rng = check_random_state(random_state)
+    indices = rng.randint(0, len(y_true), size=(n_resamples, len(y_true)))
+    full, resampled = _resampled_values(metric, y_true, predictions, indices)
+    tail = 100 * (1 - confidence_level) / 2
+    low, high = np.percentile(resampled[:, 0], [tail, 100 - tail])
+    result = Bunch(estimate=float(full[0]), low=float(low), high=float(high))
+    if y_pred_reference is not None:
+        diff = resampled[:, 0] - resampled[:, 1]
+        d_low, d_high = np.percentile(diff, [tail, 100 - tail])
+        result.update(
+            difference=float(full[0] - full[1]),
+            difference_low=float(d_low),
+            difference_high=float(d_high),
+        )
+    return result

@@ -1,0 +1,251 @@
+"""Does the motion follow this speech? Chance-corrected and pooled correlations.
+
+The per-utterance first canonical correlation (CCA) of two smooth trajectories is large
+even when they are unrelated: a few slow movements in each leave few effective degrees
+of freedom. :func:`synchrony_above_chance` subtracts what the same prediction reaches
+against a null trajectory with the statistics of the truth but no link to the speech.
+"""
+
+import warnings
+from numbers import Integral
+
+import numpy as np
+from sklearn.exceptions import UndefinedMetricWarning
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
+
+from .._sequences import check_sequences, concat_sequences
+from ._sequence_metrics import _first_canonical_correlation, _paired_sequences
+
+__all__ = [
+    "angle_correlation",
+    "cca_chance_level",
+    "global_canonical_correlation",
+    "synchrony_above_chance",
+]
+
+
+def _warn_undefined(undefined, what):
+    if undefined:
+        shown = ", ".join(map(str, undefined[:10])) + (", ..." if len(undefined) > 10 else "")
+        warnings.warn(
+            f"{what} is undefined for {len(undefined)} utterance(s) with a constant true "
+            f"or predicted trajectory (utterances {shown}); 0.0 was used.",
+            UndefinedMetricWarning,
+            stacklevel=3,
+        )
+
+
+def _cca_or_zero(a, b):
+    rho = _first_canonical_correlation(a, b) if len(a) >= 2 else None
+    return (0.0, True) if rho is None else (rho, False)
+
+
+@validate_params(
+    {
+        "y_true": ["array-like"],
+        "y_pred": ["array-like"],
+        "shifts": ["array-like"],
+        "average": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def synchrony_above_chance(y_true, y_pred, *, shifts=(0.25, 0.5, 0.75), average=True):
+    """Canonical correlation with the speech's own motion, minus its chance level.
+
+    For utterance ``i`` with ``T`` frames::
+
+        CCA(y_pred[i], y_true[i]) - mean_k CCA(y_pred[i], roll(y_true[i], s_k T))
+
+    where ``roll`` shifts the true trajectory circularly in time by a fraction ``s_k``
+    of its length. The shifted truth is a null of the same length, amplitude, smoothness
+    and spectrum as the truth, taken from the same utterance (so the same speaker and
+    recording), but out of step with the speech. Any prediction whose link to the
+    speech is no better than to a shifted copy of it (random motion, smooth or not, a
+    time-reversed or another utterance's trajectory) scores zero in expectation; a
+    prediction that moves when the true head moves scores above zero. The first term
+    alone is :func:`~sklearn_headmotion.canonical_correlation`.
+
+    Parameters
+    ----------
+    y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
+        True and predicted trajectories, one per utterance.
+    shifts : array-like of float in (0, 1), default=(0.25, 0.5, 0.75)
+        Fractions of each utterance's length by which the null is shifted. Shifts far
+        from 0 and 1 keep the null out of step with the speech (a head-motion
+        trajectory stays correlated with itself for about a second).
+    average : bool, default=True
+        Return the mean over utterances; False returns one value per utterance.
+
+    Returns
+    -------
+    float or ndarray of shape (n_utterances,)
+        Chance-corrected correlation, in ``[-1, 1]``; 0 for an utterance where either
+        trajectory is constant (with an :class:`~sklearn.exceptions.UndefinedMetricWarning`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> y = [rng.normal(size=(400, 3))]
+    >>> synchrony_above_chance(y, y) > 0.5
+    True
+    >>> abs(synchrony_above_chance(y, [rng.normal(size=(400, 3))])) < 0.1
+    True
+    """
+    shifts = np.asarray(shifts, dtype=np.float64).ravel()
+    if shifts.size == 0 or np.any((shifts <= 0) | (shifts >= 1)):
+        raise ValueError(f"shifts must be fractions strictly between 0 and 1, got {shifts}.")
+    y_true, y_pred = _paired_sequences(y_true, y_pred)
+    scores = np.empty(len(y_true))
+    undefined = []
+    for i, (a, b) in enumerate(zip(y_true, y_pred)):
+        own, missing = _cca_or_zero(a, b)
+        null = [_cca_or_zero(np.roll(a, int(round(s * len(a))), axis=0), b)[0] for s in shifts]
+        if missing:
+            undefined.append(i)
+            scores[i] = 0.0
+        else:
+            scores[i] = own - float(np.mean(null))
+    _warn_undefined(undefined, "Synchrony above chance")
+    return float(scores.mean()) if average else scores
+
+
+@validate_params(
+    {"y_true": ["array-like"], "average": ["boolean"]}, prefer_skip_nested_validation=True
+)
+def cca_chance_level(y_true, *, average=True):
+    """Mean CCA between each utterance's true motion and that of the next utterance.
+
+    The level that per-utterance CCA reaches between unrelated trajectories of a corpus
+    (utterance ``i`` against utterance ``i + 1``, cyclically, both cut to the shorter
+    length): what :func:`~sklearn_headmotion.canonical_correlation` gives without any
+    link to the speech. :func:`synchrony_above_chance` corrects each utterance for its
+    own chance level instead.
+
+    Parameters
+    ----------
+    y_true : list of array-like of shape (n_frames_i, n_dims)
+        True trajectories; at least two utterances.
+    average : bool, default=True
+        Return the mean over pairs; False returns one value per pair.
+
+    Returns
+    -------
+    float or ndarray of shape (n_utterances,)
+        CCA of the mismatched pairs (pairs with a constant trajectory are left out of
+        the mean, with a warning).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> y = [np.cumsum(rng.normal(size=(300, 3)), axis=0) for _ in range(10)]
+    >>> 0.2 < cca_chance_level(y) < 0.9
+    True
+    """
+    y_true = check_sequences(y_true, input_name="y_true")
+    if len(y_true) < 2:
+        raise ValueError(
+            f"cca_chance_level needs at least two utterances to pair, got {len(y_true)}."
+        )
+    values, undefined = np.empty(len(y_true)), []
+    for i, a in enumerate(y_true):
+        b = y_true[(i + 1) % len(y_true)]
+        n = min(len(a), len(b))
+        rho = _first_canonical_correlation(a[:n], b[:n]) if n >= 2 else None
+        values[i] = np.nan if rho is None else rho
+        if rho is None:
+            undefined.append(i)
+    _warn_undefined(undefined, "The chance-level CCA")
+    if not average:
+        return values
+    if len(undefined) == len(values):
+        return 0.0
+    return float(np.nanmean(values))
+
+
+@validate_params(
+    {"y_true": ["array-like"], "y_pred": ["array-like"]}, prefer_skip_nested_validation=True
+)
+def global_canonical_correlation(y_true, y_pred):
+    """First canonical correlation of the frames of all utterances pooled together.
+
+    Unlike the per-utterance mean (:func:`~sklearn_headmotion.canonical_correlation`),
+    one linear combination of the angles must fit every utterance, and the slow
+    within-utterance trends that make unrelated sentences correlate count for much
+    less against the pooled variance, so the chance level is near zero.
+
+    Parameters
+    ----------
+    y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
+        True and predicted trajectories, one per utterance.
+
+    Returns
+    -------
+    float
+        In ``[0, 1]``; 0.0 with a warning if either side is constant overall.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = [np.arange(10.0).reshape(5, 2), np.ones((4, 2))]
+    >>> global_canonical_correlation(y, y)
+    1.0
+    """
+    y_true, y_pred = _paired_sequences(y_true, y_pred)
+    rho, missing = _cca_or_zero(concat_sequences(y_true)[0], concat_sequences(y_pred)[0])
+    _warn_undefined([0] if missing else [], "The global CCA")
+    return float(rho)
+
+
+@validate_params(
+    {
+        "y_true": ["array-like"],
+        "y_pred": ["array-like"],
+        "multioutput": [StrOptions({"raw_values", "uniform_average"})],
+        "min_frames": [Interval(Integral, 2, None, closed="left")],
+    },
+    prefer_skip_nested_validation=True,
+)
+def angle_correlation(y_true, y_pred, *, multioutput="raw_values", min_frames=2):
+    """Pearson correlation of each angle within utterances, averaged over utterances.
+
+    Parameters
+    ----------
+    y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
+        True and predicted trajectories, one per utterance.
+    multioutput : {"raw_values", "uniform_average"}, default="raw_values"
+        One value per angle ([pitch, yaw, roll]) or their mean.
+    min_frames : int, default=2
+        Utterances shorter than this are left out.
+
+    Returns
+    -------
+    ndarray of shape (n_dims,) or float
+        Mean correlation per angle; an utterance where an angle is constant on either
+        side counts as 0 for that angle (with a warning).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = [np.column_stack([np.arange(5.0), np.arange(5.0) ** 2])]
+    >>> angle_correlation(y, [-y[0]]).tolist()
+    [-1.0, -1.0]
+    """
+    y_true, y_pred = _paired_sequences(y_true, y_pred)
+    rows, undefined = [], []
+    for i, (a, b) in enumerate(zip(y_true, y_pred)):
+        if len(a) < min_frames:
+            continue
+        ac, bc = a - a.mean(axis=0), b - b.mean(axis=0)
+        denominator = np.sqrt(np.sum(ac**2, axis=0) * np.sum(bc**2, axis=0))
+        defined = denominator > np.finfo(float).tiny
+        if not defined.all():
+            undefined.append(i)
+        safe = np.where(defined, denominator, 1.0)
+        rows.append(np.where(defined, np.sum(ac * bc, axis=0) / safe, 0.0))
+    if not rows:
+        raise ValueError(f"No utterance has at least min_frames={min_frames} frames.")
+    _warn_undefined(undefined, "The per-angle correlation")
+    result = np.clip(np.mean(rows, axis=0), -1.0, 1.0)
+    return float(result.mean()) if multioutput == "uniform_average" else result
