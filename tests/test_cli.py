@@ -58,6 +58,16 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
     assert len(systems) == 10 and systems[0] == "graf4"
     assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
     assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
+    rows = {row["system"]: row for row in results["results"]}
+    for row in rows.values():
+        for figure in ("synchrony", "amplitude", "speed_distance", "mse_standardised"):
+            low, high = row[f"{figure}_ci"]
+            assert low <= row[figure] <= high
+    assert rows["mean pose"]["amplitude"] == 0.0 and rows["mean pose"]["cca"] is None
+    assert set(rows["graf4"]["differences"]) == {"mean pose", "random (smooth)"}
+    assert rows["graf4"]["recognition"]["commonest_class_accuracy"] > 0
+    header = (out / "results.csv").read_text().splitlines()[0].split(",")
+    assert {"synchrony_low", "speed_distance_high", "recognition_kappa"} <= set(header)
 
 
 def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):

@@ -1,5 +1,6 @@
 """Is a difference real? Paired bootstrap intervals over test utterances."""
 
+import functools
 import inspect
 from numbers import Integral, Real
 
@@ -8,26 +9,49 @@ from sklearn.utils import Bunch, check_random_state
 from sklearn.utils._param_validation import Interval, validate_params
 
 from .._sequences import check_sequences
+from ._sequence_metrics import _paired_sequences
 
 __all__ = ["bootstrap_interval"]
 
 
+def _unwrap(metric):
+    """The function and keyword arguments of a metric, through ``functools.partial``."""
+    if isinstance(metric, functools.partial) and not metric.args:
+        return metric.func, dict(metric.keywords)
+    return metric, {}
+
+
 def _per_utterance(metric):
     """True if ``metric(y_true, y_pred, average=False)`` gives per-utterance values."""
+    func, _ = _unwrap(metric)
     try:
-        return "average" in inspect.signature(metric).parameters
+        return "average" in inspect.signature(func).parameters
     except (TypeError, ValueError):
         return False
 
 
 def _resampled_values(metric, y_true, predictions, indices):
-    """Metric of every prediction on every resample (rows: resamples)."""
+    """Metric of every prediction on all utterances and on every resample (rows)."""
+    n = len(y_true)
+    # weights[r, i]: how often resample r draws utterance i.
+    weights = np.stack([np.bincount(idx, minlength=n) for idx in indices]).astype(float)
+    func, keywords = _unwrap(metric)
     if _per_utterance(metric):
         # The mean of per-utterance values: compute them once, resample the means.
         per_utt = np.array(
             [np.asarray(metric(y_true, p, average=False), dtype=float) for p in predictions]
         )
-        return per_utt.mean(axis=1), per_utt[:, indices].mean(axis=2).T
+        return per_utt.mean(axis=1), (weights @ per_utt.T) / n
+    pooled = getattr(func, "_pooled", None)
+    if pooled is not None:
+        # A pooled metric of the package: per-utterance sums, resampled by weights.
+        spec = pooled(**keywords)
+        full, rows = [], []
+        for p in predictions:
+            stats, context = spec.per_utterance(*_paired_sequences(y_true, p))
+            full.append(spec.combine(stats.sum(axis=0), context))
+            rows.append([spec.combine(total, context) for total in weights @ stats])
+        return np.array(full, dtype=float), np.array(rows, dtype=float).T
     full = np.array([metric(y_true, p) for p in predictions], dtype=float)
     rows = [
         [metric([y_true[i] for i in idx], [p[i] for i in idx]) for p in predictions]
@@ -69,8 +93,10 @@ def bootstrap_interval(
 
     A metric with an ``average`` parameter (such as
     :func:`~sklearn_headmotion.canonical_correlation`) is computed once per utterance
-    and its resampled means are taken; any other metric (pooled ones such as
-    :func:`~sklearn_headmotion.speed_histogram_distance`) is recomputed on every
+    and its resampled means are taken. The package's pooled metrics (such as
+    :func:`~sklearn_headmotion.speed_histogram_distance`) are computed from per-utterance
+    sums (histogram counts with the bins of all test utterances, squared deviations,
+    moments), so a resample costs one addition; any other metric is recomputed on every
     resample.
 
     Parameters

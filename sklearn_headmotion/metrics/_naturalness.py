@@ -22,9 +22,50 @@ __all__ = [
 ]
 
 
-def _within_utterance_power(sequences):
-    """Sum over utterances of the squared deviations from each utterance's mean."""
-    return sum(np.sum((s - s.mean(axis=0)) ** 2, axis=0) for s in sequences)
+class _Pooled:
+    """A metric computed from per-utterance statistics that add up over utterances.
+
+    ``prepare(y_true)`` fixes what depends on the whole truth (histogram bins);
+    ``statistics(a, b, context)`` gives one utterance's vector of additive statistics;
+    ``combine(total, context)`` the metric from their sum. The metric on any subset of
+    utterances is then a sum and a ``combine``, which is what makes the bootstrap of a
+    pooled metric cheap (see :func:`~sklearn_headmotion.bootstrap_interval`).
+    """
+
+    def __init__(self, statistics, combine, prepare=None):
+        self.statistics, self.combine = statistics, combine
+        self.prepare = prepare or (lambda y_true: None)
+
+    def per_utterance(self, y_true, y_pred):
+        context = self.prepare(y_true)
+        rows = np.array([self.statistics(a, b, context) for a, b in zip(y_true, y_pred)])
+        return rows, context
+
+    def __call__(self, y_true, y_pred):
+        rows, context = self.per_utterance(y_true, y_pred)
+        return self.combine(rows.sum(axis=0), context)
+
+
+def _power_statistics(a, b, context):
+    """Squared deviations from the utterance's mean, per angle: prediction, truth."""
+    return np.concatenate(
+        [np.sum((b - b.mean(axis=0)) ** 2, axis=0), np.sum((a - a.mean(axis=0)) ** 2, axis=0)]
+    )
+
+
+def _amplitude(multioutput):
+    def combine(total, context):
+        pred, truth = np.split(total, 2)
+        if np.any(truth <= 0):
+            dims = np.flatnonzero(truth <= 0).tolist()
+            raise ValueError(
+                f"The true motion is constant within every utterance in dimension(s) "
+                f"{dims}: the amplitude ratio is undefined."
+            )
+        ratio = np.sqrt(pred / truth)
+        return float(ratio.mean()) if multioutput == "uniform_average" else ratio
+
+    return _Pooled(_power_statistics, combine)
 
 
 @validate_params(
@@ -64,39 +105,50 @@ def amplitude_ratio(y_true, y_pred, *, multioutput="uniform_average"):
     0.5
     """
     y_true, y_pred = _paired_sequences(y_true, y_pred)
-    truth = _within_utterance_power(y_true)
-    if np.any(truth <= 0):
-        dims = np.flatnonzero(truth <= 0).tolist()
-        raise ValueError(
-            f"The true motion is constant within every utterance in dimension(s) {dims}: "
-            "the amplitude ratio is undefined."
-        )
-    ratio = np.sqrt(_within_utterance_power(y_pred) / truth)
-    return float(ratio.mean()) if multioutput == "uniform_average" else ratio
+    return _amplitude(multioutput)(y_true, y_pred)
 
 
-def _difference_magnitudes(sequences, order):
-    """Norm over angles of the ``order``-th frame difference, pooled over utterances."""
-    pieces = [np.linalg.norm(np.diff(s, n=order, axis=0), axis=1) for s in sequences]
-    pieces = [p for p in pieces if len(p)]
-    if not pieces:
+def _magnitudes(x, order):
+    """Norm over the angles of the ``order``-th frame difference of one utterance."""
+    return np.linalg.norm(np.diff(x, n=order, axis=0), axis=1)
+
+
+def _pooled_magnitudes(sequences, order):
+    pieces = [_magnitudes(s, order) for s in sequences]
+    values = np.concatenate(pieces)
+    if not len(values):
         raise ValueError(f"No utterance has more than {order} frames.")
-    return np.concatenate(pieces)
+    return values
 
 
-def _hellinger(true_values, pred_values, n_bins):
-    """Hellinger distance of two histograms with bins set from the true values.
+def _histogram(order, n_bins):
+    """Hellinger distance of histograms of difference magnitudes, bins from the truth.
 
     ``n_bins`` equal bins span 0 to the true values' 99th percentile; one more bin
     takes everything above, so a prediction faster than anything true is not lost.
     """
-    top = np.percentile(true_values, 99)
-    if top <= 0:
-        top = max(float(true_values.max()), np.finfo(float).tiny)
-    edges = np.append(np.linspace(0.0, top, n_bins + 1), np.inf)
-    p = np.histogram(true_values, bins=edges)[0] / len(true_values)
-    q = np.histogram(pred_values, bins=edges)[0] / len(pred_values)
-    return float(np.sqrt(max(0.0, 1.0 - np.sum(np.sqrt(p * q)))))
+
+    def prepare(y_true):
+        values = _pooled_magnitudes(y_true, order)
+        top = np.percentile(values, 99)
+        if top <= 0:
+            top = max(float(values.max()), np.finfo(float).tiny)
+        return np.append(np.linspace(0.0, top, n_bins + 1), np.inf)
+
+    def statistics(a, b, edges):
+        return np.concatenate(
+            [
+                np.histogram(_magnitudes(a, order), edges)[0],
+                np.histogram(_magnitudes(b, order), edges)[0],
+            ]
+        )
+
+    def combine(total, edges):
+        p, q = np.split(total.astype(float), 2)
+        p, q = p / p.sum(), q / q.sum()
+        return float(np.sqrt(max(0.0, 1.0 - np.sum(np.sqrt(p * q)))))
+
+    return _Pooled(statistics, combine, prepare)
 
 
 _HISTOGRAM_CONSTRAINTS = {
@@ -139,7 +191,7 @@ def speed_histogram_distance(y_true, y_pred, *, n_bins=30):
     True
     """
     y_true, y_pred = _paired_sequences(y_true, y_pred)
-    return _hellinger(_difference_magnitudes(y_true, 1), _difference_magnitudes(y_pred, 1), n_bins)
+    return _histogram(1, n_bins)(y_true, y_pred)
 
 
 @validate_params(_HISTOGRAM_CONSTRAINTS, prefer_skip_nested_validation=True)
@@ -170,7 +222,7 @@ def acceleration_histogram_distance(y_true, y_pred, *, n_bins=30):
     0.0
     """
     y_true, y_pred = _paired_sequences(y_true, y_pred)
-    return _hellinger(_difference_magnitudes(y_true, 2), _difference_magnitudes(y_pred, 2), n_bins)
+    return _histogram(2, n_bins)(y_true, y_pred)
 
 
 @validate_params(
@@ -202,7 +254,26 @@ def jerk_ratio(y_true, y_pred):
     2.0
     """
     y_true, y_pred = _paired_sequences(y_true, y_pred)
-    truth = _difference_magnitudes(y_true, 3).mean()
+    return _JERK(y_true, y_pred)
+
+
+def _jerk_statistics(a, b, context):
+    return np.array([_magnitudes(b, 3).sum(), _magnitudes(a, 3).sum(), max(len(a) - 3, 0)])
+
+
+def _jerk_combine(total, context):
+    pred, truth, count = total
+    if count == 0:
+        raise ValueError("No utterance has more than 3 frames.")
     if truth <= 0:
         raise ValueError("The true motion has no jerk (it is constant or linear): undefined.")
-    return float(_difference_magnitudes(y_pred, 3).mean() / truth)
+    return float(pred / truth)
+
+
+_JERK = _Pooled(_jerk_statistics, _jerk_combine)
+
+# How the bootstrap evaluates these metrics from per-utterance sums (keyword -> _Pooled).
+amplitude_ratio._pooled = lambda multioutput="uniform_average": _amplitude(multioutput)
+speed_histogram_distance._pooled = lambda n_bins=30: _histogram(1, n_bins)
+acceleration_histogram_distance._pooled = lambda n_bins=30: _histogram(2, n_bins)
+jerk_ratio._pooled = lambda: _JERK

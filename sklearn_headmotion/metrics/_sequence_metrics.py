@@ -13,7 +13,7 @@ import numpy as np
 from joblib import Parallel, delayed
 from sklearn.base import clone
 from sklearn.exceptions import UndefinedMetricWarning
-from sklearn.metrics import make_scorer
+from sklearn.metrics import balanced_accuracy_score, cohen_kappa_score, make_scorer
 from sklearn.model_selection import check_cv
 from sklearn.utils import _safe_indexing
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions, validate_params
@@ -203,37 +203,60 @@ def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", a
 
 
 @validate_params(
-    {"labels_true": ["array-like"], "labels_pred": ["array-like"]},
+    {
+        "labels_true": ["array-like"],
+        "labels_pred": ["array-like"],
+        "score": [StrOptions({"accuracy", "kappa", "balanced_accuracy"})],
+    },
     prefer_skip_nested_validation=True,
 )
-def recognition_rate(labels_true, labels_pred):
-    """Fraction of frames whose class is recognised correctly, over all utterances.
+def recognition_rate(labels_true, labels_pred, *, score="accuracy"):
+    """How well per-frame classes are recognised, over the frames of all utterances.
 
-    Frames are pooled, so a long utterance weighs more than a short one, as in a frame
-    accuracy.
+    Frames are pooled, so a long utterance weighs more than a short one. Frame accuracy
+    alone flatters a recogniser when one class dominates (always answering the commonest
+    class scores its share); Cohen's kappa (0 for chance agreement given both sides'
+    class frequencies, 1 for perfect) and balanced accuracy (the mean recall over the
+    true classes; ``1 / n_classes`` for a constant answer) do not.
 
     Parameters
     ----------
     labels_true, labels_pred : list of array-like of shape (n_frames_i,)
         True and recognised per-frame class labels, one sequence per utterance.
+    score : {"accuracy", "kappa", "balanced_accuracy"}, default="accuracy"
+        Frame accuracy, Cohen's kappa
+        (:func:`sklearn.metrics.cohen_kappa_score`) or balanced accuracy
+        (:func:`sklearn.metrics.balanced_accuracy_score`).
 
     Returns
     -------
     float
-        Frame accuracy in ``[0, 1]``.
+        Accuracy and balanced accuracy in ``[0, 1]``; kappa in ``[-1, 1]`` (0.0 where
+        both sides use one and the same class only).
 
     Examples
     --------
     >>> recognition_rate([[0, 0, 1, 1]], [[0, 1, 1, 1]])
     0.75
+    >>> recognition_rate([[0, 0, 0, 1]], [[0, 0, 0, 0]], score="balanced_accuracy")
+    0.5
     """
     labels_true = check_label_sequences(labels_true, input_name="labels_true")
     labels_pred = check_label_sequences(labels_pred, input_name="labels_pred")
     labels_true, labels_pred = align_lengths(
         labels_true, labels_pred, x_name="labels_true", y_name="labels_pred"
     )
-    correct = sum(int(np.sum(a == b)) for a, b in zip(labels_true, labels_pred))
-    return correct / sum(len(a) for a in labels_true)
+    true, pred = np.concatenate(labels_true), np.concatenate(labels_pred)
+    if score == "accuracy":
+        return float(np.mean(true == pred))
+    if score == "balanced_accuracy":
+        with warnings.catch_warnings():
+            # Recognised classes absent from the truth carry no recall: not a problem.
+            warnings.simplefilter("ignore", UserWarning)
+            return float(balanced_accuracy_score(true, pred))
+    if np.unique(np.concatenate([true, pred])).size < 2:
+        return 0.0
+    return float(cohen_kappa_score(true, pred))
 
 
 #: Scorer for ``scoring=``: mean first canonical correlation (greater is better).

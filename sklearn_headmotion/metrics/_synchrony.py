@@ -14,6 +14,7 @@ from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._sequences import check_sequences, concat_sequences
+from ._naturalness import _Pooled
 from ._sequence_metrics import _first_canonical_correlation, _paired_sequences
 
 __all__ = [
@@ -196,6 +197,41 @@ def global_canonical_correlation(y_true, y_pred):
     rho, missing = _cca_or_zero(concat_sequences(y_true)[0], concat_sequences(y_pred)[0])
     _warn_undefined([0] if missing else [], "The global CCA")
     return float(rho)
+
+
+def _moment_statistics(a, b, context):
+    """Frame count, sums and cross-products of one utterance: additive over utterances."""
+    return np.concatenate(
+        [[len(a)], a.sum(0), b.sum(0), (a.T @ a).ravel(), (b.T @ b).ravel(), (a.T @ b).ravel()]
+    )
+
+
+def _whitener(cov):
+    """``cov^(-1/2)`` on the directions of non-negligible variance."""
+    values, vectors = np.linalg.eigh(cov)
+    keep = values > max(values.max(), 0.0) * 1e-10
+    return vectors[:, keep] / np.sqrt(values[keep])
+
+
+def _cca_from_moments(total, context):
+    """First canonical correlation of pooled frames from their moments (0 if undefined)."""
+    d = context
+    n, rest = total[0], total[1:]
+    sum_a, sum_b, rest = rest[:d], rest[d : 2 * d], rest[2 * d :]
+    aa, bb, ab = (m.reshape(d, d) for m in np.split(rest, 3))
+    cov_aa = aa / n - np.outer(sum_a, sum_a) / n**2
+    cov_bb = bb / n - np.outer(sum_b, sum_b) / n**2
+    cov_ab = ab / n - np.outer(sum_a, sum_b) / n**2
+    wa, wb = _whitener(cov_aa), _whitener(cov_bb)
+    if wa.shape[1] == 0 or wb.shape[1] == 0:
+        return 0.0
+    return float(min(np.linalg.svd(wa.T @ cov_ab @ wb, compute_uv=False)[0], 1.0))
+
+
+# How the bootstrap evaluates the global CCA from per-utterance moments.
+global_canonical_correlation._pooled = lambda: _Pooled(
+    _moment_statistics, _cca_from_moments, lambda y_true: y_true[0].shape[1]
+)
 
 
 @validate_params(

@@ -2,8 +2,12 @@ import numpy as np
 import pytest
 
 from sklearn_headmotion import (
+    acceleration_histogram_distance,
+    amplitude_ratio,
     bootstrap_interval,
     canonical_correlation,
+    global_canonical_correlation,
+    jerk_ratio,
     sequence_mse,
     speed_histogram_distance,
 )
@@ -60,3 +64,26 @@ def test_bad_input(data):
         bootstrap_interval(sequence_mse, y[:1], good[:1])
     with pytest.raises(ValueError, match="y_pred_reference has 24 utterances"):
         bootstrap_interval(sequence_mse, y, good, y_pred_reference=good[:-1])
+
+
+@pytest.mark.parametrize(
+    "metric",
+    [
+        speed_histogram_distance,
+        acceleration_histogram_distance,
+        amplitude_ratio,
+        jerk_ratio,
+        global_canonical_correlation,
+    ],
+)
+def test_pooled_shortcut_equals_recomputation(data, metric):
+    y, good, _ = data
+    # The shortcut keeps the bins of all utterances; without bins (or with the same
+    # truth in every resample) it must give exactly what recomputing gives.
+    fast = bootstrap_interval(metric, y, good, n_resamples=50, random_state=0)
+    slow = bootstrap_interval(lambda a, b: metric(a, b), y, good, n_resamples=50, random_state=0)
+    assert fast.estimate == pytest.approx(slow.estimate, abs=1e-9)
+    if metric in (amplitude_ratio, jerk_ratio, global_canonical_correlation):
+        assert (fast.low, fast.high) == pytest.approx((slow.low, slow.high), abs=1e-9)
+    else:
+        assert abs(fast.low - slow.low) < 0.05 and abs(fast.high - slow.high) < 0.05

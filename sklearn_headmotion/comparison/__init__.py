@@ -1,0 +1,18 @@
+"""The paper's comparison: trajectory HMMs over three class schemes, the BP network, baselines.
+
+:func:`run_comparison` trains and scores every system on one train/test split of a
+corpus; :func:`write_report` writes the tables (Markdown, CSV, JSON) and the figures.
+The ``headmotion compare`` command runs both.
+"""
+
+from ._report import PAPER_TABLE, format_table, write_report
+from ._run import COMPARED_SYSTEMS, run_comparison, split_corpus
+
+__all__ = [
+    "COMPARED_SYSTEMS",
+    "PAPER_TABLE",
+    "format_table",
+    "run_comparison",
+    "split_corpus",
+    "write_report",
+]

@@ -1,0 +1,325 @@
+"""The comparison's report: tables, CSV, JSON and figures."""
+
+import json
+import os
+import sys
+
+import numpy as np
+
+from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
+
+__all__ = ["PAPER_TABLE", "format_table", "write_report"]
+
+#: Table 1 of the paper (MSE, CCA) and its recognition rates, for reference.
+PAPER_TABLE = {
+    "graf4": (0.2987, 0.6210, 0.5551),
+    "graf4 (true labels)": (0.2335, 0.6403, None),
+    "fine6": (0.2902, 0.6812, 0.5062),
+    "fine6 (true labels)": (0.2339, 0.6849, None),
+    "kmeans8": (0.3198, 0.6550, 0.4709),
+    "kmeans8 (true labels)": (0.3047, 0.8684, None),
+    "MLP (paper)": (0.2794, 0.7471, None),
+    "random (uniform)": (0.3729, 0.3616, None),
+}
+
+#: Figures with an interval, in the order of results.csv.
+FIGURES = (
+    "mse_deg2",
+    "mse_standardised",
+    "cca",
+    "synchrony",
+    "global_cca",
+    "amplitude",
+    "speed_distance",
+    "acceleration_distance",
+    "jerk",
+)
+
+
+def _fmt(value, digits=3):
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _with_ci(row, name, digits=3):
+    if row.get(name) is None:
+        return "undefined" if name == "cca" else "-"
+    low, high = row[f"{name}_ci"]
+    return f"{row[name]:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _marks(row):
+    """Short marks for differences beyond noise from the two references."""
+    marks = []
+    if beyond_noise(row, "mean pose", "mse_standardised") > 0:
+        marks.append("MSE below mean pose")
+    if beyond_noise(row, "random (smooth)", "synchrony") > 0:
+        marks.append("synchrony above smooth random")
+    return ", ".join(marks) or "-"
+
+
+def _recognition(row):
+    rates = row.get("recognition")
+    if not rates:
+        return "-"
+    return (
+        f"{rates['accuracy']:.1%} (κ {rates['kappa']:.2f}; "
+        f"always {rates['commonest_class']}: {rates['commonest_class_accuracy']:.1%})"
+    )
+
+
+def format_table(result):
+    """The main results as a Markdown table: synchrony, naturalness, the paper's scores.
+
+    Parameters
+    ----------
+    result : Bunch
+        From :func:`run_comparison`.
+
+    Returns
+    -------
+    str
+        Markdown table with 95% bootstrap intervals and the paper's figures alongside.
+    """
+    lines = [
+        "| system | synchrony above chance | amplitude | speed distance | MSE (standardised) "
+        "| CCA | beyond noise | recognition | paper MSE / CCA |",
+        "|---|---:|---:|---:|---:|---:|---|---|---:|",
+    ]
+    for row in result.rows:
+        paper = PAPER_TABLE.get(row["system"])
+        paper_text = f"{paper[0]:.4f} / {paper[1]:.4f}" if paper else "-"
+        lines.append(
+            f"| {row['system']} | {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
+            f"| {_with_ci(row, 'speed_distance', 2)} | {_with_ci(row, 'mse_standardised')} "
+            f"| {_with_ci(row, 'cca')} | {_marks(row)} | {_recognition(row)} | {paper_text} |"
+        )
+    return "\n".join(lines)
+
+
+def _details_table(result):
+    lines = [
+        "| system | MSE (deg²) | global CCA | pitch r | yaw r | roll r "
+        "| acceleration distance | jerk ratio | seconds |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for row in result.rows:
+        lines.append(
+            f"| {row['system']} | {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
+            f"| {_fmt(row['pitch_r'])} | {_fmt(row['yaw_r'])} | {_fmt(row['roll_r'])} "
+            f"| {_with_ci(row, 'acceleration_distance', 2)} | {_with_ci(row, 'jerk', 2)} "
+            f"| {_fmt(row['seconds'], 1)} |"
+        )
+    return "\n".join(lines)
+
+
+def _csv_row(row):
+    values = {"system": row["system"]}
+    for name in FIGURES:
+        ci = row.get(f"{name}_ci") or [None, None]
+        values.update({name: row.get(name), f"{name}_low": ci[0], f"{name}_high": ci[1]})
+    values.update({k: row[k] for k in ("pitch_r", "yaw_r", "roll_r")})
+    rates = row.get("recognition") or {}
+    for key in ("accuracy", "kappa", "balanced_accuracy", "commonest_class_accuracy"):
+        values[f"recognition_{key}"] = rates.get(key)
+    for ref in REFERENCES:
+        for figure in COMPARED_FIGURES:
+            key = f"{figure}_vs_{ref.replace(' ', '_').replace('(', '').replace(')', '')}"
+            values[key] = beyond_noise(row, ref, figure) if ref != row["system"] else None
+    values["cca_undefined_utterances"] = row["cca_undefined_utterances"]
+    values["seconds"] = row["seconds"]
+    return values
+
+
+def _write_atomically(path, text):
+    """Write a whole file or nothing: a half-written report is never left behind."""
+    partial = f"{path}.partial"
+    with open(partial, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    os.replace(partial, path)
+
+
+def write_report(result, out_dir):
+    """Write ``report.md``, ``results.csv``, ``results.json`` and the figures.
+
+    Figures (with matplotlib): ``pitch_curves.png``, the pitch of one test sentence, true
+    and predicted by every system (the paper's Figure 4), and ``scores.png``, synchrony
+    above chance against two figures of naturalness (speed-histogram distance and
+    amplitude ratio) with their intervals, so that the systems that both follow the
+    speech and move like a person stand out.
+
+    Parameters
+    ----------
+    result : Bunch
+        From :func:`run_comparison`.
+    out_dir : str or path-like
+        Output folder (created if needed; files in it are overwritten).
+
+    Returns
+    -------
+    list of str
+        Paths written.
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    csv_rows = [_csv_row(row) for row in result.rows]
+    columns = list(csv_rows[0])
+    lines = [",".join(columns)] + [
+        ",".join("" if r[c] is None else str(r[c]) for c in columns) for r in csv_rows
+    ]
+    written = [os.path.join(out_dir, "results.csv"), os.path.join(out_dir, "results.json")]
+    _write_atomically(written[0], "\n".join(lines) + "\n")
+    document = {
+        "settings": result.settings,
+        "cca_chance": result.cca_chance,
+        "timings": result.timings,
+        "notes": result.notes,
+        "results": result.rows,
+    }
+    _write_atomically(written[1], json.dumps(document, indent=2) + "\n")
+    figures = _figures(result, out_dir)
+    written += figures
+    written.append(os.path.join(out_dir, "report.md"))
+    _write_atomically(written[-1], _report_text(result, figures))
+    return written
+
+
+_HOW_TO_READ = """\
+How to read it. Synchrony above chance is the per-sentence CCA between the prediction and
+the true motion minus the CCA of the same prediction against the true motion shifted in
+time by 1/4, 1/2 and 3/4 of the sentence: zero for motion unrelated to the speech, however
+smooth. Amplitude is the within-sentence standard deviation of the prediction over the
+truth's (0 for a still head, 1 for the truth's); speed distance is the Hellinger distance
+between the histograms of frame-to-frame speed (0 for the truth's). MSE and CCA are the
+paper's scores; a still head wins MSE, and smooth curves reach a high CCA without any link
+to the speech (unrelated test sentences: {chance}). Intervals are 95% bootstrap intervals
+over the test sentences; "beyond noise" marks differences from the mean pose (MSE) and
+from smooth random motion (synchrony) whose paired interval excludes zero. Recognition is
+the frame accuracy of the recognised classes against the labeller's, with Cohen's kappa
+and the accuracy of always answering the commonest training class.
+"""
+
+
+def _report_text(result, figures):
+    s = result.settings
+    text = [
+        "# Speech-driven head motion: comparison of systems",
+        "",
+        f"Run {s['date']} on {s['machine']}, sklearn_headmotion {s['version']}.",
+        f"Corpus: {s['corpus']}, {s['n_utterances']} utterances, {s['n_speakers']} speaker(s); "
+        f"{s['n_train']} for training, {s['n_test']} for testing"
+        f"{' (quick settings)' if s['quick'] else ''}. Head motion and features at "
+        f"{s['frame_rate']:.0f} frames/s; intervals from {s['n_resamples']} resamples.",
+        f"HMMs: {s['hmm']['n_states']} states, at most {s['hmm']['max_iter']} EM iterations. "
+        f"BP network: {s['mlp']['hidden_layer_size']} tanh units, {s['mlp']['epochs_run']} "
+        "epochs of SCG.",
+        "",
+        format_table(result),
+        "",
+        _HOW_TO_READ.format(chance=_fmt(result.cca_chance)),
+        "More figures (global CCA over pooled frames, per-angle correlation, acceleration "
+        "histogram distance, jerk ratio against the truth's):",
+        "",
+        _details_table(result),
+        "",
+        "The paper's figures come from 163 news sentences of a real anchor and hand "
+        "labels; these come from the data above, so only the shape of the comparison "
+        "is comparable.",
+        "",
+    ]
+    if result.notes:
+        text += ["Notes from training:", ""] + [f"- {note}" for note in result.notes] + [""]
+    for fig in figures:
+        text.append(f"![{os.path.basename(fig)}]({os.path.basename(fig)})")
+    return "\n".join(text) + "\n"
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        sys.stderr.write(
+            "matplotlib is not installed: no figures (pip install 'sklearn-headmotion[plot]').\n"
+        )
+        return None
+    return plt
+
+
+def _figures(result, out_dir):
+    plt = _pyplot()
+    if plt is None:
+        return []
+    return [_pitch_figure(plt, result, out_dir), _scores_figure(plt, result, out_dir)]
+
+
+def _save(plt, fig, path):
+    partial = f"{path}.partial.png"
+    fig.savefig(partial, dpi=90)
+    plt.close(fig)
+    os.replace(partial, path)
+    return path
+
+
+def _pitch_figure(plt, result, out_dir):
+    from ..systems import FRAME_RATE
+
+    names = [row["system"] for row in result.rows]
+    true = result.y_test[0]
+    t = np.arange(len(true)) / FRAME_RATE
+    n_rows = int(np.ceil(len(names) / 2))
+    fig, axes = plt.subplots(n_rows, 2, figsize=(11, 1.9 * n_rows), sharex=True, sharey=True)
+    for ax, name in zip(axes.ravel(), names):
+        ax.plot(t, true[:, 0], color="0.3", lw=1.2, label="true")
+        ax.plot(t, result.predictions[name][0][:, 0], color="C3", lw=1.2, label="predicted")
+        ax.set_title(name, fontsize=9)
+        ax.set_ylabel("pitch (deg)", fontsize=8)
+    for ax in axes.ravel()[len(names) :]:
+        ax.axis("off")
+    axes.ravel()[0].legend(fontsize=8, loc="upper right")
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"Pitch of test sentence {result.test_ids[0]}: true and predicted", fontsize=11)
+    fig.tight_layout()
+    return _save(plt, fig, os.path.join(out_dir, "pitch_curves.png"))
+
+
+def _scores_figure(plt, result, out_dir):
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), sharey=True)
+    for ax, (figure, label, ideal) in zip(
+        axes,
+        [
+            ("speed_distance", "speed-histogram distance from the truth (0 is natural)", 0.0),
+            ("amplitude", "amplitude ratio (1 is natural; log scale, 0 shown at 0.03)", 1.0),
+        ],
+    ):
+        # Amplitude on a log axis (half and twice are as far from 1); a still head at 0.03.
+        floor = 0.03 if figure == "amplitude" else -np.inf
+        for k, row in enumerate(result.rows):
+            x, y = max(row[figure], floor), row["synchrony"]
+            (xl, xh), (yl, yh) = np.maximum(row[f"{figure}_ci"], floor), row["synchrony_ci"]
+            ax.errorbar(
+                x,
+                y,
+                xerr=[[x - xl], [xh - x]],
+                yerr=[[y - yl], [yh - y]],
+                fmt="o",
+                color=f"C{k % 10}",
+                ms=5,
+                capsize=2,
+            )
+            ax.annotate(
+                row["system"], (x, y), fontsize=7, xytext=(4, 3), textcoords="offset points"
+            )
+        if figure == "amplitude":
+            ax.set_xscale("log")
+        ax.axhline(0.0, color="k", lw=0.8, ls="--")
+        ax.axvline(ideal, color="0.5", lw=0.8, ls=":")
+        ax.set_xlabel(label)
+    axes[0].set_ylabel("synchrony above chance (chance-corrected CCA)")
+    fig.suptitle(
+        "Follows the speech (up) and moves like a person (towards the dotted line); 95% intervals",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    return _save(plt, fig, os.path.join(out_dir, "scores.png"))

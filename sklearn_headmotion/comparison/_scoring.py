@@ -1,0 +1,119 @@
+"""Every figure of the comparison for one system, with its bootstrap interval."""
+
+import functools
+import warnings
+
+import numpy as np
+from sklearn.exceptions import UndefinedMetricWarning
+
+from ..metrics import (
+    acceleration_histogram_distance,
+    amplitude_ratio,
+    angle_correlation,
+    bootstrap_interval,
+    canonical_correlation,
+    global_canonical_correlation,
+    jerk_ratio,
+    sequence_mse,
+    speed_histogram_distance,
+    synchrony_above_chance,
+)
+
+#: Systems every other one is compared with, paired, utterance by utterance.
+REFERENCES = ("mean pose", "random (smooth)")
+
+#: Figures compared with the references, and whether greater is better.
+COMPARED_FIGURES = {"synchrony": True, "mse_standardised": False, "speed_distance": False}
+
+
+def _metrics(scale):
+    """Figure name -> metric(y_true, y_pred): the figures reported for every system."""
+    return {
+        "mse_deg2": sequence_mse,
+        "mse_standardised": functools.partial(sequence_mse, scale=scale),
+        "cca": functools.partial(canonical_correlation, zero_variance=0.0),
+        "synchrony": synchrony_above_chance,
+        "global_cca": global_canonical_correlation,
+        "amplitude": amplitude_ratio,
+        "speed_distance": speed_histogram_distance,
+        "acceleration_distance": acceleration_histogram_distance,
+        "jerk": jerk_ratio,
+    }
+
+
+def _constant_utterances(pred):
+    return sum(bool(np.all(np.ptp(p, axis=0) == 0)) for p in pred)
+
+
+def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
+    """All figures of one system, each with its interval and its paired differences.
+
+    Parameters
+    ----------
+    y_test : list of ndarray
+        True test trajectories.
+    pred : list of ndarray
+        The system's predictions of them.
+    scale : ndarray of shape (n_angles,)
+        Training standard deviation per angle (for the standardised MSE).
+    references : dict
+        Reference name -> its predictions, for the paired differences.
+    n_resamples : int
+        Bootstrap resamples.
+    random_state : int
+        Seed of the resampling; the same for every system, so that all intervals and
+        differences use the same resamples of the test utterances.
+
+    Returns
+    -------
+    dict
+        ``<figure>`` (estimate), ``<figure>_ci`` ([low, high]), ``pitch_r``, ``yaw_r``,
+        ``roll_r``, ``cca_undefined_utterances`` and ``differences`` (reference ->
+        figure -> [difference, low, high]).
+    """
+    row = {}
+    with warnings.catch_warnings():
+        # Constant predictions (the mean pose) are counted and reported, not warned.
+        warnings.simplefilter("ignore", UndefinedMetricWarning)
+        for name, metric in _metrics(scale).items():
+            result = bootstrap_interval(
+                metric, y_test, pred, n_resamples=n_resamples, random_state=random_state
+            )
+            row[name], row[f"{name}_ci"] = result.estimate, [result.low, result.high]
+        for angle, r in zip(("pitch_r", "yaw_r", "roll_r"), angle_correlation(y_test, pred)):
+            row[angle] = float(r)
+        row["differences"] = {}
+        for ref_name, ref_pred in references.items():
+            row["differences"][ref_name] = {}
+            for name in COMPARED_FIGURES:
+                result = bootstrap_interval(
+                    _metrics(scale)[name],
+                    y_test,
+                    pred,
+                    y_pred_reference=ref_pred,
+                    n_resamples=n_resamples,
+                    random_state=random_state,
+                )
+                row["differences"][ref_name][name] = [
+                    result.difference,
+                    result.difference_low,
+                    result.difference_high,
+                ]
+    row["cca_undefined_utterances"] = _constant_utterances(pred)
+    if row["cca_undefined_utterances"] == len(pred):
+        row["cca"], row["cca_ci"] = None, None
+    return row
+
+
+def beyond_noise(row, reference, figure):
+    """+1 (better than the reference beyond noise), -1 (worse) or 0 (within noise)."""
+    difference = row["differences"].get(reference, {}).get(figure)
+    if difference is None:
+        return 0
+    _, low, high = difference
+    sign = 1 if COMPARED_FIGURES[figure] else -1
+    if low > 0:
+        return sign
+    if high < 0:
+        return -sign
+    return 0
