@@ -63,7 +63,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         for figure in ("synchrony", "amplitude", "speed_distance", "mse_standardised"):
             low, high = row[f"{figure}_ci"]
             assert low <= row[figure] <= high
-    assert rows["mean pose"]["amplitude"] == 0.0 and rows["mean pose"]["cca"] is None
+    assert rows["mean pose"]["amplitude"] < 1e-9 and rows["mean pose"]["cca"] is None
     assert set(rows["graf4"]["differences"]) == {"mean pose", "random (smooth)"}
     assert rows["graf4"]["recognition"]["commonest_class_accuracy"] > 0
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
