@@ -14,7 +14,7 @@ symmetric positive definite and banded (half-bandwidth ``2 L`` for windows of ha
 ``L``), so a banded Cholesky solve takes O(T) time and memory.
 """
 
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 import scipy.linalg
@@ -69,51 +69,8 @@ def _add_window(bands, rhs, precision, weighted_mean, window):
                     bands[upper - (j - i), j] += vi * vj * precision[t]
 
 
-@validate_params(
-    {
-        "means": ["array-like"],
-        "variances": ["array-like"],
-        "windows": [list, tuple, None],
-        "variance_floor": [Interval(Real, 0, None, closed="neither")],
-    },
-    prefer_skip_nested_validation=True,
-)
-def mlpg(means, variances, windows=None, *, variance_floor=1e-8):
-    """Most likely smooth trajectory given per-frame statistics of its dynamic features.
-
-    Parameters
-    ----------
-    means : array-like of shape (n_frames, (n_windows + 1) * n_dims)
-        Means of the static features followed by those of each dynamic window, in the
-        column layout of :class:`~sklearn_headmotion.DeltaStacker` (all static
-        dimensions, then all first-order deltas, ...).
-    variances : array-like of the shape of ``means``
-        Variances; values below ``variance_floor`` are raised to it.
-    windows : sequence of array-like, default=None
-        Dynamic windows; None uses the HTS delta and delta-delta windows. Their number
-        is deduced from the number of columns.
-    variance_floor : float, default=1e-8
-        Smallest variance used (keeps the precisions finite).
-
-    Returns
-    -------
-    ndarray of shape (n_frames, n_dims)
-        The static trajectory.
-
-    Notes
-    -----
-    Edge frames: the windows repeat the first and last frames, exactly as the dynamic
-    features were computed, so the solution at the ends is the maximum-likelihood one
-    under that model (no zero padding pulling the trajectory towards 0).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> means = np.zeros((5, 3))
-    >>> means[:, 0] = 2.0  # static mean 2, deltas 0
-    >>> mlpg(means, np.ones((5, 3))).ravel()
-    array([2., 2., 2., 2., 2.])
-    """
+def _normal_equations(means, variances, windows, variance_floor):
+    """Banded ``W' P W`` (scipy's upper layout) and ``W' P mu`` of every dimension."""
     means = np.asarray(means, dtype=np.float64)
     variances = np.asarray(variances, dtype=np.float64)
     if means.ndim != 2 or means.shape != variances.shape:
@@ -147,18 +104,199 @@ def mlpg(means, variances, windows=None, *, variance_floor=1e-8):
     # One contiguous row per column: the loops below stream through memory.
     precision = np.ascontiguousarray((1.0 / np.maximum(variances, variance_floor)).T)
     weighted_mean = precision * means.T
-
-    out = np.empty((n_dims, n_frames))
+    bands = np.zeros((n_dims, upper + 1, n_frames))
+    rhs = np.zeros((n_dims, n_frames))
     for d in range(n_dims):
-        bands = np.zeros((upper + 1, n_frames))
-        rhs = np.zeros(n_frames)
         for k, window in enumerate(all_windows):
             column = k * n_dims + d
-            _add_window(bands, rhs, precision[column], weighted_mean[column], window)
-        out[d] = solveh_banded(
-            bands, rhs, lower=False, overwrite_ab=True, overwrite_b=True, check_finite=False
+            _add_window(bands[d], rhs[d], precision[column], weighted_mean[column], window)
+    return bands, rhs, n_windows
+
+
+def _banded_product(bands, x):
+    """``A x`` for a symmetric matrix in scipy's upper banded layout."""
+    upper = bands.shape[0] - 1
+    out = bands[upper] * x
+    for offset in range(1, upper + 1):
+        row = bands[upper - offset, offset:]  # A[i, i + offset] for i < n - offset
+        out[:-offset] += row * x[offset:]
+        out[offset:] += row * x[:-offset]
+    return out
+
+
+def _solve(bands, rhs):
+    return solveh_banded(bands, rhs, lower=False, check_finite=False)
+
+
+@validate_params(
+    {
+        "means": ["array-like"],
+        "variances": ["array-like"],
+        "windows": [list, tuple, None],
+        "variance_floor": [Interval(Real, 0, None, closed="neither")],
+        "gv_mean": ["array-like", None],
+        "gv_variance": ["array-like", None],
+        "gv_weight": [Interval(Real, 0, None, closed="left")],
+        "max_iter": [Interval(Integral, 0, None, closed="left")],
+        "tol": [Interval(Real, 0, None, closed="left")],
+    },
+    prefer_skip_nested_validation=True,
+)
+def mlpg(
+    means,
+    variances,
+    windows=None,
+    *,
+    variance_floor=1e-8,
+    gv_mean=None,
+    gv_variance=None,
+    gv_weight=1.0,
+    max_iter=100,
+    tol=1e-6,
+):
+    """Most likely smooth trajectory given per-frame statistics of its dynamic features.
+
+    Without ``gv_mean`` this is plain maximum-likelihood parameter generation: the
+    trajectory ``c`` that maximises ``sum_k log N(W_k c; mu_k, var_k)`` (see the module
+    docstring), one banded solve. Its variance within the utterance is too small, since
+    the means average over everything the statistics could not tell apart.
+
+    With ``gv_mean`` (and ``gv_variance``), parameter generation considering the global
+    variance (Toda & Tokuda 2007), as HTS does: for every dimension it maximises::
+
+        w * sum_k log N(W_k c; mu_k, var_k) + gv_weight * log N(v(c); gv_mean, gv_variance)
+
+    where ``v(c) = mean_t (c_t - mean(c))^2`` is the variance of the trajectory within
+    the utterance, ``gv_mean`` and ``gv_variance`` are the mean and variance of that
+    within-utterance variance over the training utterances, and ``w = 1 / (n_windows *
+    n_frames)`` (HTS's normalisation, which makes the two terms comparable whatever the
+    length). The search starts from the plain MLPG solution and takes ascent steps
+    preconditioned by the banded trajectory precision ``W' P W`` (one O(T) solve each)
+    with a backtracking line search, until the objective gains less than ``tol``
+    (relative) or ``max_iter`` steps. A trajectory that MLPG returns constant stays
+    constant (the GV term has no direction to push it in).
+
+    Parameters
+    ----------
+    means : array-like of shape (n_frames, (n_windows + 1) * n_dims)
+        Means of the static features followed by those of each dynamic window, in the
+        column layout of :class:`~sklearn_headmotion.DeltaStacker` (all static
+        dimensions, then all first-order deltas, ...).
+    variances : array-like of the shape of ``means``
+        Variances; values below ``variance_floor`` are raised to it.
+    windows : sequence of array-like, default=None
+        Dynamic windows; None uses the HTS delta and delta-delta windows. Their number
+        is deduced from the number of columns.
+    variance_floor : float, default=1e-8
+        Smallest variance used (keeps the precisions finite); also floors
+        ``gv_variance``.
+    gv_mean : array-like of shape (n_dims,), default=None
+        Mean within-utterance variance of each static dimension; None generates without
+        global variance.
+    gv_variance : array-like of shape (n_dims,), default=None
+        Variance of the within-utterance variance; None uses ``gv_mean ** 2`` (a
+        coefficient of variation of 1).
+    gv_weight : float, default=1.0
+        Weight of the global-variance log-likelihood; 0 gives plain MLPG.
+    max_iter : int, default=100
+        Largest number of ascent steps.
+    tol : float, default=1e-6
+        Stop when a step raises the objective by less than ``tol`` times its magnitude.
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_dims)
+        The static trajectory.
+
+    Notes
+    -----
+    Edge frames: the windows repeat the first and last frames, exactly as the dynamic
+    features were computed, so the solution at the ends is the maximum-likelihood one
+    under that model (no zero padding pulling the trajectory towards 0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> means = np.zeros((5, 3))
+    >>> means[:, 0] = 2.0  # static mean 2, deltas 0
+    >>> mlpg(means, np.ones((5, 3))).ravel()
+    array([2., 2., 2., 2., 2.])
+    >>> rng = np.random.default_rng(0)
+    >>> means = np.column_stack([rng.normal(size=200), np.zeros(200), np.zeros(200)])
+    >>> plain = mlpg(means, np.ones((200, 3)))
+    >>> gv = mlpg(means, np.ones((200, 3)), gv_mean=[2.0], gv_weight=100.0)
+    >>> bool(plain.var() < 1.0), round(float(gv.var()), 1)
+    (True, 2.0)
+    """
+    bands, rhs, n_windows = _normal_equations(means, variances, windows, variance_floor)
+    n_dims, _, n_frames = bands.shape
+    out = np.empty((n_dims, n_frames))
+    for d in range(n_dims):
+        out[d] = _solve(bands[d], rhs[d])
+    if gv_mean is None or gv_weight == 0 or n_frames < 2:
+        return out.T
+    gv_mean = np.broadcast_to(np.asarray(gv_mean, dtype=np.float64), (n_dims,))
+    if gv_variance is None:
+        gv_variance = gv_mean**2
+    gv_variance = np.broadcast_to(np.asarray(gv_variance, dtype=np.float64), (n_dims,))
+    if not (np.all(np.isfinite(gv_mean)) and np.all(np.isfinite(gv_variance))):
+        raise ValueError("gv_mean and gv_variance must be finite.")
+    if np.any(gv_mean < 0) or np.any(gv_variance < 0):
+        raise ValueError("gv_mean and gv_variance must be non-negative.")
+    weight = 1.0 / (n_windows * n_frames)
+    for d in range(n_dims):
+        out[d] = _generate_with_gv(
+            out[d],
+            bands[d] * weight,
+            rhs[d] * weight,
+            float(gv_mean[d]),
+            max(float(gv_variance[d]), variance_floor),
+            float(gv_weight),
+            max_iter,
+            tol,
         )
     return out.T
+
+
+def _generate_with_gv(c, A, b, gv_mean, gv_variance, gv_weight, max_iter, tol):
+    """Maximise ``-c'Ac/2 + b'c - gv_weight (v(c) - gv_mean)^2 / (2 gv_variance)``."""
+    n = len(c)
+    if np.std(c) <= 1e-10 * max(1.0, np.abs(c).max()):
+        return c  # constant up to rounding: no direction to grow the variance in
+
+    def objective(x):
+        v = np.var(x)
+        return (
+            -0.5 * x @ _banded_product(A, x)
+            + b @ x
+            - gv_weight * (v - gv_mean) ** 2 / (2 * gv_variance)
+        )
+
+    value = objective(c)
+    for _ in range(max_iter):
+        centred = c - c.mean()
+        v = centred @ centred / n
+        gradient = (
+            b
+            - _banded_product(A, c)
+            - gv_weight * (v - gv_mean) / gv_variance * (2.0 / n) * centred
+        )
+        direction = _solve(A, gradient)
+        step, improved = 1.0, False
+        for _ in range(30):
+            candidate = c + step * direction
+            new_value = objective(candidate)
+            if np.isfinite(new_value) and new_value > value:
+                improved = True
+                break
+            step *= 0.5
+        if not improved:
+            break
+        gain = new_value - value
+        c, value = candidate, new_value
+        if gain <= tol * max(abs(value), 1e-12):
+            break
+    return c
 
 
 def _dense_mlpg(means, variances, windows=None):

@@ -66,3 +66,49 @@ def test_bad_input():
         mlpg(np.zeros((5, 3)), -np.ones((5, 3)))
     # Zero variances are floored: finite output.
     assert np.all(np.isfinite(mlpg(np.zeros((5, 3)), np.zeros((5, 3)))))
+
+
+def _noisy_statistics(n_frames=300, n_dims=3, seed=0):
+    rng = np.random.default_rng(seed)
+    static = np.cumsum(rng.normal(size=(n_frames, n_dims)), axis=0) * 0.2
+    means = np.hstack([static, np.zeros((n_frames, n_dims)), np.zeros((n_frames, n_dims))])
+    variances = np.hstack(
+        [np.full((n_frames, n_dims), 4.0), np.full((n_frames, 2 * n_dims), 0.01)]
+    )
+    return means, variances
+
+
+def test_gv_matches_the_target_variance_when_it_dominates():
+    means, variances = _noisy_statistics()
+    plain = mlpg(means, variances)
+    target = 3.0 * plain.var(axis=0)
+    gv = mlpg(means, variances, gv_mean=target, gv_variance=0.01 * target**2, gv_weight=1e4)
+    np.testing.assert_allclose(gv.var(axis=0), target, rtol=0.05)
+    # Still smooth: the delta statistics keep counting.
+    assert np.abs(np.diff(gv, axis=0)).max() < 5 * np.abs(np.diff(plain, axis=0)).max()
+
+
+def test_gv_weight_zero_is_plain_mlpg_and_the_weight_moves_towards_the_target():
+    means, variances = _noisy_statistics(seed=1)
+    plain = mlpg(means, variances)
+    target = 4.0 * plain.var(axis=0)
+    np.testing.assert_array_equal(mlpg(means, variances, gv_mean=target, gv_weight=0.0), plain)
+    spreads = [
+        mlpg(means, variances, gv_mean=target, gv_weight=w).var(axis=0).mean()
+        for w in (0.01, 1.0, 100.0)
+    ]
+    assert plain.var(axis=0).mean() < spreads[0] < spreads[1] < spreads[2]
+
+
+def test_gv_never_returns_nan():
+    n = 50
+    constant = np.zeros((n, 3))
+    constant[:, 0] = 5.0
+    for gv_mean, gv_variance in [(1.0, 1.0), (0.0, 0.0), (1.0, 0.0)]:
+        out = mlpg(constant, np.ones((n, 3)), gv_mean=[gv_mean], gv_variance=[gv_variance])
+        assert np.all(np.isfinite(out))
+        np.testing.assert_allclose(out, 5.0)
+    means, variances = _noisy_statistics(n_frames=2)
+    assert np.all(np.isfinite(mlpg(means, variances, gv_mean=[1.0, 1.0, 1.0])))
+    with pytest.raises(ValueError, match="non-negative"):
+        mlpg(means, variances, gv_mean=[-1.0, 1.0, 1.0])
