@@ -6,7 +6,7 @@ the data model. The public API is re-exported here from private modules.
 
 from ._version import __version__
 from .datasets import load_corpus, make_talking_head_corpus
-from .features import AudioFeatures, DeltaStacker, FrameWise, Resampler
+from .features import AudioFeatures, ContextWindow, DeltaStacker, FrameWise, Resampler
 from .labelling import HeadMotionLabeller
 from .metrics import (
     acceleration_distance_scorer,
@@ -36,6 +36,7 @@ from .systems import SYSTEMS, make_features, make_system
 
 __all__ = [
     "AudioFeatures",
+    "ContextWindow",
     "DeltaStacker",
     "FrameWise",
     "HeadMotionLabeller",

@@ -1,6 +1,7 @@
-"""Sequence feature transformers: speech front end, deltas, frame rates, frame-wise wrappers."""
+"""Sequence feature transformers: speech front end, deltas, context, frame rates, wrappers."""
 
 from ._audio import AudioFeatures, n_feature_frames, read_audio
+from ._context import ContextWindow
 from ._deltas import DeltaStacker
 from ._framewise import FrameWise
 from ._resample import Resampler, resampled_length
@@ -9,6 +10,7 @@ from ._windows import HTS_WINDOWS, apply_window, check_windows, window_matrix
 __all__ = [
     "HTS_WINDOWS",
     "AudioFeatures",
+    "ContextWindow",
     "DeltaStacker",
     "FrameWise",
     "Resampler",

@@ -25,7 +25,7 @@ from .._sequences import (
 )
 from ..features._windows import HTS_WINDOWS, apply_window
 from ..labelling import HeadMotionLabeller
-from ._mlpg import mlpg
+from ._mlpg import global_variance_statistics, mlpg
 
 __all__ = ["TrajectoryHMMRegressor"]
 
@@ -249,10 +249,11 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     states drive :func:`~sklearn_headmotion.models.mlpg`, which returns the smooth
     trajectory of maximum likelihood. With ``labels`` (the paper's oracle condition)
     each labelled segment is instead aligned to its own class's states. A GMM state is
-    moment-matched to one Gaussian for synthesis. ``global_variance=True`` rescales each
-    generated angle so that its variance within the utterance matches the mean
-    within-utterance variance of the training motion (variance scaling, a simple form of
-    global-variance compensation).
+    moment-matched to one Gaussian for synthesis. ``global_variance=True`` generates
+    with the global variance (Toda & Tokuda 2007, as HTS): MLPG's objective gains the
+    log-likelihood of the utterance's within-utterance variance under a Gaussian fitted
+    to the training utterances' variances (per angle), which restores the amplitude that
+    the states' averaged means take away.
 
     Parameters
     ----------
@@ -276,7 +277,9 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         in recognition (as the grammar scale of speech recognisers). Below 1 the class
         bigram and the durations count more, so classes switch less often.
     global_variance : bool, default=False
-        Rescale generated trajectories to the training motion's variance.
+        Generate with the global variance of the training utterances (see above).
+    gv_weight : float, default=1.0
+        Weight of the global-variance term in parameter generation.
     drop_empty_classes : bool, default=False
         A class without any segment of at least ``n_states`` frames is an error; True
         drops it with a warning instead (it can then never be recognised).
@@ -312,6 +315,9 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     dropped_classes_ : list of str
         Names of the classes dropped for lack of training segments
         (``drop_empty_classes=True``).
+    gv_mean_, gv_variance_ : ndarray of shape (n_outputs,)
+        Mean and variance over the training utterances of each angle's
+        within-utterance variance: the global-variance model.
     skipped_segments_ : dict
         Class name -> number of training segments left out for being shorter than
         ``n_states`` frames.
@@ -339,6 +345,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "min_covar": [Interval(Real, 0, None, closed="neither")],
         "audio_weight": [Interval(Real, 0, None, closed="neither")],
         "global_variance": ["boolean"],
+        "gv_weight": [Interval(Real, 0, None, closed="left")],
         "drop_empty_classes": ["boolean"],
         "n_jobs": [Integral, None],
         "random_state": ["random_state"],
@@ -356,6 +363,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         min_covar=1e-3,
         audio_weight=1.0,
         global_variance=False,
+        gv_weight=1.0,
         drop_empty_classes=False,
         n_jobs=None,
         random_state=None,
@@ -369,6 +377,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self.min_covar = min_covar
         self.audio_weight = audio_weight
         self.global_variance = global_variance
+        self.gv_weight = gv_weight
         self.drop_empty_classes = drop_empty_classes
         self.n_jobs = n_jobs
         self.random_state = random_state
@@ -418,7 +427,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self._offset = frames.mean(axis=0)
         self._scale = np.where(frames.std(axis=0) > 0, frames.std(axis=0), 1.0)
         joint = [(j - self._offset) / self._scale for j in joint]
-        self._train_variance = np.mean([y_.var(axis=0) for y_ in y], axis=0)
+        self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
 
         segments = {k: [] for k in range(n_classes)}
         too_short = {k: 0 for k in range(n_classes)}
@@ -691,10 +700,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         scale = self._scale[head]
         means = means * scale + self._offset[head]
         variances = variances * scale**2
-        trajectory = mlpg(means, variances)
-        if self.global_variance:
-            centre = trajectory.mean(axis=0)
-            spread = trajectory.var(axis=0)
-            gain = np.sqrt(self._train_variance / np.where(spread > 0, spread, 1.0))
-            trajectory = centre + (trajectory - centre) * np.where(spread > 0, gain, 1.0)
-        return trajectory
+        if not self.global_variance:
+            return mlpg(means, variances)
+        return mlpg(
+            means,
+            variances,
+            gv_mean=self.gv_mean_,
+            gv_variance=self.gv_variance_,
+            gv_weight=self.gv_weight,
+        )

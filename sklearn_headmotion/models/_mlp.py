@@ -20,6 +20,8 @@ from .._sequences import (
     validate_fit_sequences,
     validate_sequences,
 )
+from ..features import DeltaStacker
+from ._mlpg import global_variance_statistics, mlpg
 from ._scg import scg_minimize
 
 
@@ -208,6 +210,19 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         Seeds the weight initialisation and the validation split.
     verbose : int, default=0
         Print the losses every ``max(1, 100 // verbose)`` epochs.
+    output : {"angles", "trajectory"}, default="angles"
+        ``"angles"``: the network predicts the angles of every frame (the paper).
+        ``"trajectory"``: it predicts the angles with their delta and delta-delta (the
+        windows of :class:`~sklearn_headmotion.DeltaStacker`), and the trajectory is
+        generated from them by :func:`~sklearn_headmotion.mlpg`, with per-column
+        variances estimated from the training residuals: smooth output by construction,
+        as in DNN speech synthesis. Sequence mode only.
+    global_variance : bool, default=False
+        With ``output="trajectory"``, generate with the global variance of the training
+        utterances (:func:`~sklearn_headmotion.mlpg`'s ``gv_mean``), which restores
+        the amplitude that averaging takes away.
+    gv_weight : float, default=1.0
+        Weight of the global-variance term in parameter generation.
 
     Attributes
     ----------
@@ -229,7 +244,14 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     n_features_in_ : int
         Number of input features.
     n_outputs_ : int
-        Number of outputs.
+        Number of outputs (angles).
+    residual_variance_ : ndarray of shape (3 * n_outputs_,) or None
+        With ``output="trajectory"``: variance of the training residuals of every
+        network output (angles, deltas, delta-deltas), the variances of parameter
+        generation.
+    gv_mean_, gv_variance_ : ndarray of shape (n_outputs_,) or None
+        Global-variance statistics of the training utterances (with
+        ``global_variance``).
 
     Examples
     --------
@@ -259,6 +281,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "scg_lambda": [Interval(Real, 0, None, closed="neither")],
         "random_state": ["random_state"],
         "verbose": ["verbose"],
+        "output": [StrOptions({"angles", "trajectory"})],
+        "global_variance": ["boolean"],
+        "gv_weight": [Interval(Real, 0, None, closed="left")],
     }
 
     def __init__(
@@ -278,6 +303,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         scg_lambda=5e-7,
         random_state=None,
         verbose=0,
+        output="angles",
+        global_variance=False,
+        gv_weight=1.0,
     ):
         self.hidden_layer_size = hidden_layer_size
         self.activation = activation
@@ -293,6 +321,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.scg_lambda = scg_lambda
         self.random_state = random_state
         self.verbose = verbose
+        self.output = output
+        self.global_variance = global_variance
+        self.gv_weight = gv_weight
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -312,9 +343,21 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self : MLPHeadRegressor
             The fitted network.
         """
+        if self.global_variance and self.output != "trajectory":
+            raise ValueError(
+                'global_variance=True needs output="trajectory": the global variance is '
+                "a term of parameter generation, which frame-wise angles skip."
+            )
         rng = check_random_state(self.random_state)
+        trajectory = self.output == "trajectory"
+        self.residual_variance_ = self.gv_mean_ = self.gv_variance_ = None
         if is_sequence_collection(X):
             X_seq, y_seq = validate_fit_sequences(self, X, y)
+            self.n_outputs_ = y_seq[0].shape[1]
+            if self.global_variance:
+                self.gv_mean_, self.gv_variance_ = global_variance_statistics(y_seq)
+            if trajectory:
+                y_seq = DeltaStacker(order=2).fit_transform(y_seq)
             train, valid = self._split(len(X_seq), rng, unit="utterances")
             X_train, _ = concat_sequences([X_seq[i] for i in train])
             y_train, _ = concat_sequences([y_seq[i] for i in train])
@@ -323,6 +366,11 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 y_valid, _ = concat_sequences([y_seq[i] for i in valid])
             self._y_1d = False
         else:
+            if trajectory:
+                raise ValueError(
+                    'output="trajectory" generates whole utterances: give X and y as '
+                    "lists of sequences, one per utterance, not a frame matrix."
+                )
             X_arr, y_arr = validate_data(self, X, y, multi_output=True, y_numeric=True)
             self._y_1d = y_arr.ndim == 1
             y_arr = y_arr.reshape(len(y_arr), -1).astype(np.float64)
@@ -330,7 +378,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             X_train, y_train = X_arr[train], y_arr[train]
             if valid is not None:
                 X_valid, y_valid = X_arr[valid], y_arr[valid]
-        self.n_outputs_ = y_train.shape[1]
+            self.n_outputs_ = y_train.shape[1]
 
         self._x_scaler = self._make_scaler().fit(X_train)
         self._y_scaler = self._make_scaler().fit(y_train)
@@ -349,6 +397,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self._network = network
+        if trajectory:
+            residual = self._predict_frames(X_train) - y_train
+            self.residual_variance_ = np.maximum(residual.var(axis=0), 1e-12)
         return self
 
     def _make_scaler(self):
@@ -469,16 +520,36 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         Returns
         -------
         list of ndarray of shape (n_frames_i, n_outputs) or ndarray
-            Predictions: a list in sequence mode, an array in frame mode (1-D if ``y``
-            was 1-D in ``fit``).
+            Predictions: a list in sequence mode (generated trajectories with
+            ``output="trajectory"``), an array in frame mode (1-D if ``y`` was 1-D in
+            ``fit``).
         """
         check_is_fitted(self)
         if is_sequence_collection(X):
             frames, lengths = concat_sequences(validate_sequences(self, X, reset=False))
-            return split_sequences(self._predict_frames(frames), lengths)
+            outputs = split_sequences(self._predict_frames(frames), lengths)
+            if self.output == "angles":
+                return outputs
+            return [self._generate(out) for out in outputs]
+        if self.output == "trajectory":
+            raise ValueError(
+                'output="trajectory" generates whole utterances: give X as a list of '
+                "sequences, one per utterance."
+            )
         frames = validate_data(self, X, reset=False)
         out = self._predict_frames(frames)
         return out[:, 0] if self._y_1d else out
+
+    def _generate(self, out):
+        """The smooth trajectory of one utterance from the predicted dynamic features."""
+        variances = np.broadcast_to(self.residual_variance_, out.shape)
+        return mlpg(
+            out,
+            variances,
+            gv_mean=self.gv_mean_,
+            gv_variance=self.gv_variance_,
+            gv_weight=self.gv_weight,
+        )
 
     def _predict_frames(self, frames):
         # float64 here: predictions must not depend on how frames are batched.

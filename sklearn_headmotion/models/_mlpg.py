@@ -299,6 +299,30 @@ def _generate_with_gv(c, A, b, gv_mean, gv_variance, gv_weight, max_iter, tol):
     return c
 
 
+def global_variance_statistics(sequences):
+    """Mean and variance over utterances of each dimension's within-utterance variance.
+
+    The Gaussian model of the global variance that :func:`mlpg` uses: ``gv_mean`` and
+    ``gv_variance`` from the training trajectories.
+
+    Parameters
+    ----------
+    sequences : list of ndarray of shape (n_frames_i, n_dims)
+        Training trajectories (utterances of fewer than two frames are left out).
+
+    Returns
+    -------
+    gv_mean, gv_variance : ndarray of shape (n_dims,)
+        With a single usable utterance the variance is ``gv_mean ** 2``.
+    """
+    variances = np.array([s.var(axis=0) for s in sequences if len(s) >= 2])
+    if len(variances) == 0:
+        raise ValueError("Global-variance statistics need an utterance of at least 2 frames.")
+    gv_mean = variances.mean(axis=0)
+    gv_variance = variances.var(axis=0) if len(variances) > 1 else gv_mean**2
+    return gv_mean, gv_variance
+
+
 def _dense_mlpg(means, variances, windows=None):
     """The same normal equations solved as a dense matrix: the reference for tests and
     benchmarks (O(T^3); assembled sparsely, then ``scipy.linalg.solve``)."""

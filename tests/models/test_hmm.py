@@ -77,10 +77,15 @@ def test_gmm_states_and_global_variance(data):
     assert all(np.all(np.isfinite(p)) for p in plain)
     model.set_params(global_variance=True)
     boosted = model.predict(X_test)
-    target = model._train_variance
-    for p, q in zip(plain, boosted):
-        np.testing.assert_allclose(q.var(axis=0), target, rtol=1e-6)
-        np.testing.assert_allclose(q.mean(axis=0), p.mean(axis=0))
+    model.set_params(gv_weight=1e4)
+    dominated = model.predict(X_test)
+    target = model.gv_mean_
+    for p, q, r in zip(plain, boosted, dominated):
+        assert np.all(np.isfinite(q))
+        # GV moves the variance from MLPG's towards the training utterances' mean.
+        assert np.all(p.var(axis=0) < q.var(axis=0))
+        assert np.all(np.abs(r.var(axis=0) - target) <= np.abs(q.var(axis=0) - target))
+        np.testing.assert_allclose(r.var(axis=0), target, rtol=0.05)
 
 
 def test_kmeans_and_given_labels(data):
