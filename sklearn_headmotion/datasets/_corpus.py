@@ -11,6 +11,7 @@ from sklearn.utils import Bunch
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from ..features._audio import read_audio
+from ..features._resample import Resampler
 from ._io import read_bvh, read_head_csv, read_openface_csv
 
 __all__ = ["load_corpus"]
@@ -108,10 +109,12 @@ def load_corpus(
     sr : int, default=16000
         Sampling rate the audio is resampled to.
     frame_rate : float, default=None
-        Frame rate of the pose files. None takes it from the files (CSV timestamps, BVH
-        ``Frame Time``), which must agree with each other within 0.1%; given, every file
-        must agree with it within 0.1% (timestamps rounded to milliseconds shift the
-        measured rate slightly) and it is used as the exact rate.
+        Frame rate of the returned head motion. None takes it from the files (CSV
+        timestamps, BVH ``Frame Time``, snapped to a nominal rate within 0.1%), which
+        must then agree with each other within 0.1% (the error lists every file and its
+        rate). Given, every pose file whose own rate differs from it by more than 0.1% is
+        resampled to it (:class:`~sklearn_headmotion.Resampler`, linear), so folders of
+        clips from different cameras (25 and 30 frames/s) load together.
     pose_format : {"auto", "csv", "openface", "bvh"}, default="auto"
         Format of the pose files; ``"auto"`` decides per file.
     joint : str, default="Head"
@@ -175,10 +178,9 @@ def load_corpus(
             pose_files[uid], pose_format, joint, min_confidence, max_gap
         )
         if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
-            raise ValueError(
-                f"{pose_files[uid].name}: its frames come at {file_fps:.4f} per second, "
-                f"not at frame_rate={frame_rate}."
-            )
+            angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform(
+                [angles]
+            )[0]
         rate = file_fps if frame_rate is None else float(frame_rate)
         wave = read_audio(audio_files[uid], sr)
         audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
@@ -198,12 +200,10 @@ def load_corpus(
 
     fps_values = np.array(list(rates.values()))
     if np.ptp(fps_values) > 1e-3 * fps_values.max():
-        by_rate = {
-            f"{r:.3f}": [u for u in ids if abs(rates[u] - r) < 1e-6] for r in set(rates.values())
-        }
+        listing = ", ".join(f"{pose_files[u].name}: {rates[u]:g}" for u in ids)
         raise ValueError(
-            f"The pose files have different frame rates: {by_rate}. Resample them to one "
-            "rate first."
+            f"The pose files have different frame rates ({listing}). Pass "
+            "frame_rate=R to resample every file to R frames per second."
         )
     offsets = None
     if center == "utterance":

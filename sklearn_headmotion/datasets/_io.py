@@ -59,6 +59,60 @@ def _columns(path, header, rows, names):
     return out
 
 
+#: Nominal frame rates of cameras, motion capture and this package; a measured rate within
+#: 0.1% of one of them is taken to be it (timestamps rounded to microseconds or a Frame
+#: Time of 0.0416667 s otherwise give 23.999981 frames/s).
+COMMON_FRAME_RATES = (
+    23.976,
+    24.0,
+    25.0,
+    29.97,
+    30.0,
+    48.0,
+    50.0,
+    59.94,
+    60.0,
+    90.0,
+    100.0,
+    119.88,
+    120.0,
+    144.0,
+    200.0,
+    240.0,
+    250.0,
+    300.0,
+    480.0,
+    500.0,
+    1000.0,
+)
+_SNAP_RTOL = 1e-3
+
+
+def snap_frame_rate(rate):
+    """The nominal frame rate within 0.1% of a measured one, or the measured one.
+
+    Parameters
+    ----------
+    rate : float
+        Measured frames per second.
+
+    Returns
+    -------
+    float
+        The nearest of :data:`COMMON_FRAME_RATES` when within 0.1% of ``rate``, else
+        ``rate`` rounded to 6 decimals.
+
+    Examples
+    --------
+    >>> snap_frame_rate(1 / 0.0416667), snap_frame_rate(30.0003), snap_frame_rate(27.5)
+    (24.0, 30.0, 27.5)
+    """
+    nearest = min(COMMON_FRAME_RATES, key=lambda r: abs(r - rate))
+    if abs(nearest - rate) <= _SNAP_RTOL * nearest:
+        return float(nearest)
+    return float(np.round(rate, 6))
+
+
 def frame_rate_from_times(times, path):
     """Frame rate of uniformly spaced, increasing timestamps (seconds).
 
@@ -72,7 +126,8 @@ def frame_rate_from_times(times, path):
     Returns
     -------
     float
-        Frames per second over the whole span, rounded to 6 decimals.
+        Frames per second over the whole span, snapped to a nominal rate within 0.1%
+        (:func:`snap_frame_rate`).
     """
     if len(times) < 2:
         raise ValueError(f"{os.fspath(path)!r} has {len(times)} frame(s); at least 2 needed.")
@@ -92,8 +147,8 @@ def frame_rate_from_times(times, path):
             f"{times[uneven[0]]} s). "
             "Resample the recording to a constant frame rate first."
         )
-    # Over the whole span (more precise than one interval), rounded to micro-frames.
-    return float(np.round((len(times) - 1) / (times[-1] - times[0]), 6))
+    # Over the whole span (more precise than one interval).
+    return snap_frame_rate((len(times) - 1) / (times[-1] - times[0]))
 
 
 def _check_finite(angles, path, first_row=1):
@@ -247,6 +302,11 @@ def _parse_bvh(path):
             rows.append(tokens)
     if "frame_time" not in header:
         raise ValueError(f"{os.fspath(path)!r} has no 'Frame Time' line.")
+    if not (np.isfinite(header["frame_time"]) and header["frame_time"] > 0):
+        raise ValueError(
+            f"{os.fspath(path)!r}: Frame Time is {header['frame_time']}; it must be a "
+            "positive number of seconds per frame."
+        )
     try:
         motion = np.array(rows, dtype=float)
     except ValueError as err:
@@ -314,7 +374,7 @@ def read_bvh(path, *, joint="Head"):
     yaw, pitch, roll = (
         Rotation.from_euler(order, values, degrees=True).as_euler("YXZ", degrees=True).T
     )
-    return np.column_stack([pitch, yaw, roll]), float(np.round(1.0 / frame_time, 6))
+    return np.column_stack([pitch, yaw, roll]), snap_frame_rate(1.0 / frame_time)
 
 
 def _check_angles(head, what):

@@ -182,13 +182,39 @@ def test_load_corpus_errors(tmp_path):
         load_corpus(tmp_path / "nowhere")
 
 
-def test_load_corpus_rejects_mixed_frame_rates(tmp_path):
-    folder = _corpus_folder(tmp_path, n=2)
+def test_load_corpus_mixed_frame_rates_resampled_when_asked(tmp_path):
+    folder = _corpus_folder(tmp_path, n=3)
     write_head_csv(folder / "u1.csv", _head(31), 30)
-    with pytest.raises(ValueError, match="different frame rates"):
+    with pytest.raises(ValueError, match=r"u0.csv: 25, u1.csv: 30, u2.csv: 25\)"):
         load_corpus(folder)
-    with pytest.raises(ValueError, match="u1.csv: its frames come at 30.0000 per second"):
-        load_corpus(folder, frame_rate=25)
+    corpus = load_corpus(folder, frame_rate=25)
+    assert corpus.frame_rate == 25.0 and len(corpus.head[1]) == 26  # 1 s at 25 frames/s
+    np.testing.assert_allclose(corpus.head[1][[0, -1]], _head(31)[[0, -1]], atol=1e-6)
+
+
+def test_frame_rates_snap_to_nominal_ones(tmp_path):
+    times = np.round(np.arange(97) / 24.0, 6)
+    head = np.zeros((97, 3))
+    table = np.column_stack([times, head])
+    np.savetxt(
+        tmp_path / "a.csv",
+        table,
+        delimiter=",",
+        fmt="%.6f",
+        header="time_s,pitch_deg,yaw_deg,roll_deg",
+        comments="",
+    )
+    assert read_head_csv(tmp_path / "a.csv")[1] == 24.0
+    write_bvh(tmp_path / "b.bvh", np.zeros((10, 3)), 30.0)
+    text = (
+        (tmp_path / "b.bvh").read_text().replace("Frame Time: 0.03333333", "Frame Time: 0.033333")
+    )
+    (tmp_path / "b.bvh").write_text(text)
+    assert read_bvh(tmp_path / "b.bvh")[1] == 30.0
+    for bad in ("0", "-0.04"):
+        (tmp_path / "c.bvh").write_text(text.replace("Frame Time: 0.033333", f"Frame Time: {bad}"))
+        with pytest.raises(ValueError, match="c.bvh'?: Frame Time is"):
+            read_bvh(tmp_path / "c.bvh")
 
 
 def test_load_corpus_openface_with_explicit_rate(tmp_path):
