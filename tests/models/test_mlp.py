@@ -103,3 +103,45 @@ def test_bad_input_gets_clear_errors():
         model.predict([x[:, :5] for x in X])
     with pytest.raises(ValueError, match="X has 5 features"):
         model.predict(np.zeros((4, 5)))
+
+
+def _smooth_data(n=12, seed=0):
+    rng = np.random.default_rng(seed)
+    X, y = [], []
+    for _ in range(n):
+        x = np.cumsum(rng.normal(size=(150, 4)), axis=0) * 0.2
+        X.append(x + rng.normal(scale=0.5, size=x.shape))
+        y.append(np.tanh(x[:, :3]) * 5)
+    return X, y
+
+
+def test_trajectory_output_is_smooth_and_gv_restores_the_variance():
+    X, y = _smooth_data()
+    params = dict(hidden_layer_size=10, max_iter=200, random_state=0, early_stopping=False)
+    angles = MLPHeadRegressor(**params).fit(X, y)
+    traj = MLPHeadRegressor(output="trajectory", **params).fit(X, y)
+    gv = MLPHeadRegressor(output="trajectory", global_variance=True, gv_weight=100.0, **params)
+    gv.fit(X, y)
+    assert traj.residual_variance_.shape == (9,) and traj.n_outputs_ == 3
+    a, b, c = angles.predict(X[:3]), traj.predict(X[:3]), gv.predict(X[:3])
+    for pa, pb, pc in zip(a, b, c):
+        assert pb.shape == pa.shape == pc.shape
+        # Generated from predicted deltas: less frame-to-frame jitter than frame-wise output.
+        assert np.abs(np.diff(pb, 2, axis=0)).mean() < np.abs(np.diff(pa, 2, axis=0)).mean()
+        # GV pulls each utterance's variance towards the training utterances' mean.
+        target = gv.gv_mean_
+        assert np.all(np.abs(pc.var(axis=0) - target) <= np.abs(pb.var(axis=0) - target))
+    np.testing.assert_allclose(
+        np.mean([p.var(axis=0) for p in gv.predict(X)], axis=0), gv.gv_mean_, rtol=0.1
+    )
+
+
+def test_trajectory_output_needs_sequences_and_gv_needs_trajectory():
+    X, y = _smooth_data(n=4)
+    with pytest.raises(ValueError, match="lists of sequences"):
+        MLPHeadRegressor(output="trajectory").fit(np.concatenate(X), np.concatenate(y))
+    with pytest.raises(ValueError, match='needs output="trajectory"'):
+        MLPHeadRegressor(global_variance=True).fit(X, y)
+    model = MLPHeadRegressor(output="trajectory", hidden_layer_size=4, max_iter=5).fit(X, y)
+    with pytest.raises(ValueError, match="list of sequences"):
+        model.predict(np.concatenate(X))
