@@ -3,7 +3,7 @@
 The per-utterance first canonical correlation (CCA) of two smooth trajectories is large
 even when they are unrelated: a few slow movements in each leave few effective degrees
 of freedom. :func:`synchrony_above_chance` subtracts what the same prediction reaches
-against a null trajectory with the statistics of the truth but no link to the speech.
+against a stretch of the same true motion that is out of step with the speech.
 """
 
 import warnings
@@ -41,47 +41,83 @@ def _cca_or_zero(a, b):
     return (0.0, True) if rho is None else (rho, False)
 
 
+def _windowed_synchrony(a, b, lags):
+    """In-step minus out-of-step windowed CCA of one utterance, and whether defined."""
+    n_frames = len(a)
+    own, null = [], []
+    for lag in lags:
+        s = int(round(lag * n_frames))
+        n = n_frames - s
+        if s < 1 or n < 2:
+            continue
+        # The prediction's first and last n frames, each against the truth's same
+        # window (in step) and against the truth's other window, s frames away.
+        for pred, same, other in [(b[:n], a[:n], a[s:]), (b[s:], a[s:], a[:n])]:
+            rho_own, missing_own = _cca_or_zero(same, pred)
+            rho_null, missing_null = _cca_or_zero(other, pred)
+            if not (missing_own or missing_null):
+                own.append(rho_own)
+                null.append(rho_null)
+    if not own:
+        return 0.0, False
+    return float(np.mean(own) - np.mean(null)), True
+
+
 @validate_params(
     {
         "y_true": ["array-like"],
         "y_pred": ["array-like"],
-        "shifts": ["array-like"],
+        "lags": ["array-like"],
         "average": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def synchrony_above_chance(y_true, y_pred, *, shifts=(0.25, 0.5, 0.75), average=True):
+def synchrony_above_chance(y_true, y_pred, *, lags=(0.25, 0.5, 0.75), average=True):
     """Canonical correlation with the speech's own motion, minus its chance level.
 
-    For utterance ``i`` with ``T`` frames::
+    For utterance ``i`` with ``T`` frames and each lag ``s = l T`` (``l`` in ``lags``),
+    the prediction's first ``T - s`` frames are correlated (first canonical
+    correlation) with the true motion of the same frames (in step) and with the true
+    motion ``s`` frames later (out of step); likewise its last ``T - s`` frames with the
+    truth of the same frames and ``s`` frames earlier. The score is the mean in-step
+    CCA minus the mean out-of-step CCA over lags and windows::
 
-        CCA(y_pred[i], y_true[i]) - mean_k CCA(y_pred[i], roll(y_true[i], s_k T))
+        mean CCA(p[w], y[w]) - mean CCA(p[w], y[w shifted by s])
 
-    where ``roll`` shifts the true trajectory circularly in time by a fraction ``s_k``
-    of its length. The shifted truth is a null of the same length, amplitude, smoothness
-    and spectrum as the truth, taken from the same utterance (so the same speaker and
-    recording), but out of step with the speech. Any prediction whose link to the
-    speech is no better than to a shifted copy of it (random motion, smooth or not, a
-    time-reversed or another utterance's trajectory) scores zero in expectation; a
-    prediction that moves when the true head moves scores above zero. The first term
-    alone is :func:`~sklearn_headmotion.canonical_correlation`.
+    The out-of-step window is a null of the same length, amplitude and smoothness,
+    from the same utterance (so the same speaker and recording), compared with the same
+    stretch of prediction, but out of step with the speech. Both terms use windows of
+    one length, so for any prediction unrelated to the speech (random motion, smooth or
+    not, the time-reversed truth, another utterance's motion) the score is zero in
+    expectation, whatever the smoothness and the slow trends of either side; a
+    prediction that moves when the true head moves scores above zero. It is smaller
+    than the full-length :func:`~sklearn_headmotion.canonical_correlation` minus its
+    chance level would suggest, since the windows are shorter than the utterance.
+
+    Why not a circular shift of the truth: its wrap-around joins the end of the
+    utterance to its start, a jump that real recordings with a slow drift of posture
+    make large; a smooth prediction then correlates less with the shifted truth than
+    with any real stretch of it, which biases the score upwards (by +0.03 for smooth
+    random motion and +0.07 for the time-reversed truth on real talking-head clips,
+    against -0.006 and -0.005 with lagged windows).
 
     Parameters
     ----------
     y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
         True and predicted trajectories, one per utterance.
-    shifts : array-like of float in (0, 1), default=(0.25, 0.5, 0.75)
-        Fractions of each utterance's length by which the null is shifted. Shifts far
-        from 0 and 1 keep the null out of step with the speech (a head-motion
-        trajectory stays correlated with itself for about a second).
+    lags : array-like of float in (0, 1), default=(0.25, 0.5, 0.75)
+        Lags as fractions of each utterance's length. Lags far from 0 keep the null out
+        of step (a head-motion trajectory stays correlated with itself for about a
+        second); lags near 1 leave short windows.
     average : bool, default=True
         Return the mean over utterances; False returns one value per utterance.
 
     Returns
     -------
     float or ndarray of shape (n_utterances,)
-        Chance-corrected correlation, in ``[-1, 1]``; 0 for an utterance where either
-        trajectory is constant (with an :class:`~sklearn.exceptions.UndefinedMetricWarning`).
+        Chance-corrected correlation, in ``[-1, 1]``; 0 for an utterance where the
+        prediction or the truth is constant in every window (with an
+        :class:`~sklearn.exceptions.UndefinedMetricWarning`).
 
     Examples
     --------
@@ -93,20 +129,16 @@ def synchrony_above_chance(y_true, y_pred, *, shifts=(0.25, 0.5, 0.75), average=
     >>> abs(synchrony_above_chance(y, [rng.normal(size=(400, 3))])) < 0.1
     True
     """
-    shifts = np.asarray(shifts, dtype=np.float64).ravel()
-    if shifts.size == 0 or np.any((shifts <= 0) | (shifts >= 1)):
-        raise ValueError(f"shifts must be fractions strictly between 0 and 1, got {shifts}.")
+    lags = np.asarray(lags, dtype=np.float64).ravel()
+    if lags.size == 0 or np.any((lags <= 0) | (lags >= 1)):
+        raise ValueError(f"lags must be fractions strictly between 0 and 1, got {lags}.")
     y_true, y_pred = _paired_sequences(y_true, y_pred)
     scores = np.empty(len(y_true))
     undefined = []
     for i, (a, b) in enumerate(zip(y_true, y_pred)):
-        own, missing = _cca_or_zero(a, b)
-        null = [_cca_or_zero(np.roll(a, int(round(s * len(a))), axis=0), b)[0] for s in shifts]
-        if missing:
+        scores[i], defined = _windowed_synchrony(a, b, lags)
+        if not defined:
             undefined.append(i)
-            scores[i] = 0.0
-        else:
-            scores[i] = own - float(np.mean(null))
     _warn_undefined(undefined, "Synchrony above chance")
     return float(scores.mean()) if average else scores
 

@@ -1,4 +1,5 @@
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -58,7 +59,7 @@ def test_constant_prediction_is_zero_with_a_warning():
 def test_bad_shifts_and_lengths_are_named():
     y = [np.random.default_rng(0).normal(size=(50, 3))]
     with pytest.raises(ValueError, match="strictly between 0 and 1"):
-        synchrony_above_chance(y, y, shifts=[0.0, 0.5])
+        synchrony_above_chance(y, y, lags=[0.0, 0.5])
     with pytest.raises(ValueError, match=r"Utterance 0: y_true\[0\] has 50 frames"):
         synchrony_above_chance(y, [y[0][:40]])
 
@@ -103,3 +104,24 @@ def test_angle_correlation_per_angle():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert angle_correlation(y, y, multioutput="uniform_average") == pytest.approx(1.0)
+
+
+REAL_DEV = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real_dev"
+
+
+@pytest.mark.skipif(not REAL_DEV.is_dir(), reason="the real development clips are not here")
+def test_unrelated_motion_scores_zero_on_real_recordings():
+    from sklearn_headmotion import load_corpus
+
+    y = []
+    for folder in ("hdtf_clips", "cnn_anchor"):
+        y += load_corpus(REAL_DEV / folder, frame_rate=25, center="utterance").head
+    smooth = [
+        synchrony_above_chance(
+            y, RandomHeadRegressor(random_state=seed).fit(y, y).predict([h + seed for h in y])
+        )
+        for seed in range(5)
+    ]
+    assert abs(np.mean(smooth)) <= 0.03
+    assert abs(synchrony_above_chance(y, [h[::-1] for h in y])) <= 0.03
+    assert synchrony_above_chance(y, y) > 0.15
