@@ -11,7 +11,7 @@ from joblib import Parallel, delayed
 from scipy.special import logsumexp
 from sklearn.base import BaseEstimator, _fit_context, clone
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import HasMethods, Interval
+from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._sequences import (
@@ -25,7 +25,12 @@ from .._sequences import (
 )
 from ..features._windows import HTS_WINDOWS, apply_window
 from ..labelling import HeadMotionLabeller
-from ._mlpg import global_variance_statistics, mlpg
+from ._mlpg import (
+    GLOBAL_VARIANCE_DOC,
+    GLOBAL_VARIANCE_METHODS,
+    generate_trajectory,
+    global_variance_statistics,
+)
 
 __all__ = ["TrajectoryHMMRegressor"]
 
@@ -249,11 +254,9 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     states drive :func:`~sklearn_headmotion.models.mlpg`, which returns the smooth
     trajectory of maximum likelihood. With ``labels`` (the paper's oracle condition)
     each labelled segment is instead aligned to its own class's states. A GMM state is
-    moment-matched to one Gaussian for synthesis. ``global_variance=True`` generates
-    with the global variance (Toda & Tokuda 2007, as HTS): MLPG's objective gains the
-    log-likelihood of the utterance's within-utterance variance under a Gaussian fitted
-    to the training utterances' variances (per angle), which restores the amplitude that
-    the states' averaged means take away.
+    moment-matched to one Gaussian for synthesis. ``global_variance`` restores the
+    amplitude that the states' averaged means take away, from the within-utterance
+    variance of the training utterances (per angle).
 
     Parameters
     ----------
@@ -276,10 +279,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         Scale of the audio log-likelihoods against the class transition probabilities
         in recognition (as the grammar scale of speech recognisers). Below 1 the class
         bigram and the durations count more, so classes switch less often.
-    global_variance : bool, default=False
-        Generate with the global variance of the training utterances (see above).
-    gv_weight : float, default=1.0
-        Weight of the global-variance term in parameter generation.
+    {global_variance_doc}
     drop_empty_classes : bool, default=False
         A class without any segment of at least ``n_states`` frames is an error; True
         drops it with a warning instead (it can then never be recognised).
@@ -344,7 +344,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "tol": [Interval(Real, 0, None, closed="left")],
         "min_covar": [Interval(Real, 0, None, closed="neither")],
         "audio_weight": [Interval(Real, 0, None, closed="neither")],
-        "global_variance": ["boolean"],
+        "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
         "drop_empty_classes": ["boolean"],
         "n_jobs": [Integral, None],
@@ -362,7 +362,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         tol=1e-2,
         min_covar=1e-3,
         audio_weight=1.0,
-        global_variance=False,
+        global_variance=None,
         gv_weight=1.0,
         drop_empty_classes=False,
         n_jobs=None,
@@ -700,12 +700,17 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         scale = self._scale[head]
         means = means * scale + self._offset[head]
         variances = variances * scale**2
-        if not self.global_variance:
-            return mlpg(means, variances)
-        return mlpg(
+        return generate_trajectory(
             means,
             variances,
+            global_variance=self.global_variance,
             gv_mean=self.gv_mean_,
             gv_variance=self.gv_variance_,
             gv_weight=self.gv_weight,
         )
+
+
+# One text for the parameters the two generating estimators share.
+TrajectoryHMMRegressor.__doc__ = TrajectoryHMMRegressor.__doc__.replace(
+    "{global_variance_doc}", GLOBAL_VARIANCE_DOC
+)

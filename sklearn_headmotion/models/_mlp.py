@@ -21,7 +21,12 @@ from .._sequences import (
     validate_sequences,
 )
 from ..features import DeltaStacker
-from ._mlpg import global_variance_statistics, mlpg
+from ._mlpg import (
+    GLOBAL_VARIANCE_DOC,
+    GLOBAL_VARIANCE_METHODS,
+    generate_trajectory,
+    global_variance_statistics,
+)
 from ._scg import scg_minimize
 
 
@@ -217,12 +222,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         generated from them by :func:`~sklearn_headmotion.mlpg`, with per-column
         variances estimated from the training residuals: smooth output by construction,
         as in DNN speech synthesis. Sequence mode only.
-    global_variance : bool, default=False
-        With ``output="trajectory"``, generate with the global variance of the training
-        utterances (:func:`~sklearn_headmotion.mlpg`'s ``gv_mean``), which restores
-        the amplitude that averaging takes away.
-    gv_weight : float, default=1.0
-        Weight of the global-variance term in parameter generation.
+    {global_variance_doc}
+        It needs ``output="trajectory"``.
 
     Attributes
     ----------
@@ -282,7 +283,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "random_state": ["random_state"],
         "verbose": ["verbose"],
         "output": [StrOptions({"angles", "trajectory"})],
-        "global_variance": ["boolean"],
+        "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
     }
 
@@ -304,7 +305,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         random_state=None,
         verbose=0,
         output="angles",
-        global_variance=False,
+        global_variance=None,
         gv_weight=1.0,
     ):
         self.hidden_layer_size = hidden_layer_size
@@ -343,10 +344,11 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self : MLPHeadRegressor
             The fitted network.
         """
-        if self.global_variance and self.output != "trajectory":
+        if self.global_variance is not None and self.output != "trajectory":
             raise ValueError(
-                'global_variance=True needs output="trajectory": the global variance is '
-                "a term of parameter generation, which frame-wise angles skip."
+                f'global_variance="{self.global_variance}" needs output="trajectory": the '
+                "global variance belongs to parameter generation, which frame-wise angles "
+                "skip."
             )
         rng = check_random_state(self.random_state)
         trajectory = self.output == "trajectory"
@@ -354,7 +356,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         if is_sequence_collection(X):
             X_seq, y_seq = validate_fit_sequences(self, X, y)
             self.n_outputs_ = y_seq[0].shape[1]
-            if self.global_variance:
+            if self.global_variance is not None:
                 self.gv_mean_, self.gv_variance_ = global_variance_statistics(y_seq)
             if trajectory:
                 y_seq = DeltaStacker(order=2).fit_transform(y_seq)
@@ -543,9 +545,10 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     def _generate(self, out):
         """The smooth trajectory of one utterance from the predicted dynamic features."""
         variances = np.broadcast_to(self.residual_variance_, out.shape)
-        return mlpg(
+        return generate_trajectory(
             out,
             variances,
+            global_variance=self.global_variance,
             gv_mean=self.gv_mean_,
             gv_variance=self.gv_variance_,
             gv_weight=self.gv_weight,
@@ -586,3 +589,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         tags.input_tags.three_d_array = True  # sequence collections too
         tags.target_tags.multi_output = True
         return tags
+
+
+# One text for the parameters the two generating estimators share.
+MLPHeadRegressor.__doc__ = MLPHeadRegressor.__doc__.replace(
+    "{global_variance_doc}", GLOBAL_VARIANCE_DOC
+)

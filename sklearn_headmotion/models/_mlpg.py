@@ -323,6 +323,58 @@ def global_variance_statistics(sequences):
     return gv_mean, gv_variance
 
 
+#: The ways a generated trajectory can be given the training utterances' variance.
+GLOBAL_VARIANCE_METHODS = ("generation", "scaling")
+
+#: Shared docstring of the ``global_variance`` and ``gv_weight`` parameters.
+GLOBAL_VARIANCE_DOC = """global_variance : {None, "generation", "scaling"}, default=None
+        How the generated trajectory gets the within-utterance variance of the training
+        utterances, which plain parameter generation loses (its means average over
+        everything the model cannot tell apart). ``"generation"``: parameter generation
+        considering the global variance (Toda & Tokuda 2007, as HTS;
+        :func:`~sklearn_headmotion.mlpg` with ``gv_mean``), which adds variance where
+        the trajectory model's statistics cost least. ``"scaling"``: the plain
+        trajectory is scaled about its mean to the global-variance mean, per angle
+        (variance scaling, Silén et al. 2012), which keeps its shape. None: neither.
+    gv_weight : float, default=1.0
+        Weight of the global-variance term with ``global_variance="generation"``."""
+
+
+def generate_trajectory(
+    means, variances, *, global_variance=None, gv_mean=None, gv_variance=None, gv_weight=1.0
+):
+    """Parameter generation with the global-variance treatment of an estimator.
+
+    Parameters
+    ----------
+    means, variances : ndarray of shape (n_frames, 3 * n_dims)
+        Statistics of the static, delta and delta-delta features (see :func:`mlpg`).
+    global_variance : {None, "generation", "scaling"}, default=None
+        See the estimators' parameter of that name.
+    gv_mean, gv_variance : ndarray of shape (n_dims,), default=None
+        From :func:`global_variance_statistics`.
+    gv_weight : float, default=1.0
+        Weight of the global-variance term (``"generation"``).
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_dims)
+        The trajectory.
+    """
+    if global_variance == "generation":
+        return mlpg(
+            means, variances, gv_mean=gv_mean, gv_variance=gv_variance, gv_weight=gv_weight
+        )
+    trajectory = mlpg(means, variances)
+    if global_variance == "scaling":
+        centre = trajectory.mean(axis=0)
+        spread = trajectory.var(axis=0)
+        moving = spread > 1e-20 * np.maximum(1.0, centre**2)
+        gain = np.sqrt(gv_mean / np.where(moving, spread, 1.0))
+        trajectory = centre + (trajectory - centre) * np.where(moving, gain, 1.0)
+    return trajectory
+
+
 def _dense_mlpg(means, variances, windows=None):
     """The same normal equations solved as a dense matrix: the reference for tests and
     benchmarks (O(T^3); assembled sparsely, then ``scipy.linalg.solve``)."""

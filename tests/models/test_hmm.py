@@ -75,7 +75,7 @@ def test_gmm_states_and_global_variance(data):
     model = TrajectoryHMMRegressor(n_states=4, n_mix=2, max_iter=3, random_state=0).fit(X, y)
     plain = model.predict(X_test)
     assert all(np.all(np.isfinite(p)) for p in plain)
-    model.set_params(global_variance=True)
+    model.set_params(global_variance="generation")
     boosted = model.predict(X_test)
     model.set_params(gv_weight=1e4)
     dominated = model.predict(X_test)

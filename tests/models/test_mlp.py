@@ -120,7 +120,9 @@ def test_trajectory_output_is_smooth_and_gv_restores_the_variance():
     params = dict(hidden_layer_size=10, max_iter=200, random_state=0, early_stopping=False)
     angles = MLPHeadRegressor(**params).fit(X, y)
     traj = MLPHeadRegressor(output="trajectory", **params).fit(X, y)
-    gv = MLPHeadRegressor(output="trajectory", global_variance=True, gv_weight=100.0, **params)
+    gv = MLPHeadRegressor(
+        output="trajectory", global_variance="generation", gv_weight=100.0, **params
+    )
     gv.fit(X, y)
     assert traj.residual_variance_.shape == (9,) and traj.n_outputs_ == 3
     a, b, c = angles.predict(X[:3]), traj.predict(X[:3]), gv.predict(X[:3])
@@ -141,7 +143,18 @@ def test_trajectory_output_needs_sequences_and_gv_needs_trajectory():
     with pytest.raises(ValueError, match="lists of sequences"):
         MLPHeadRegressor(output="trajectory").fit(np.concatenate(X), np.concatenate(y))
     with pytest.raises(ValueError, match='needs output="trajectory"'):
-        MLPHeadRegressor(global_variance=True).fit(X, y)
+        MLPHeadRegressor(global_variance="scaling").fit(X, y)
     model = MLPHeadRegressor(output="trajectory", hidden_layer_size=4, max_iter=5).fit(X, y)
     with pytest.raises(ValueError, match="list of sequences"):
         model.predict(np.concatenate(X))
+
+
+def test_variance_scaling_keeps_the_shape_and_sets_the_variance():
+    X, y = _smooth_data()
+    params = dict(hidden_layer_size=10, max_iter=100, random_state=0, output="trajectory")
+    plain = MLPHeadRegressor(**params).fit(X, y)
+    scaled = MLPHeadRegressor(global_variance="scaling", **params).fit(X, y)
+    for p, q in zip(plain.predict(X[:3]), scaled.predict(X[:3])):
+        np.testing.assert_allclose(q.var(axis=0), scaled.gv_mean_, rtol=1e-9)
+        np.testing.assert_allclose(np.corrcoef(p[:, 0], q[:, 0])[0, 1], 1.0, rtol=1e-9)
+        np.testing.assert_allclose(q.mean(axis=0), p.mean(axis=0), atol=1e-9)
