@@ -12,7 +12,7 @@ from numbers import Integral
 from sklearn.pipeline import make_pipeline
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
-from .features import AudioFeatures, DeltaStacker
+from .features import AudioFeatures, ContextWindow, DeltaStacker
 from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
 
@@ -47,6 +47,25 @@ def _mlp_paper(random_state, n_jobs, quick):
     return MLPHeadRegressor(random_state=random_state, **settings)
 
 
+def _mlp_context(global_variance):
+    """The network with 250 ms of context either side, generating trajectories."""
+
+    def build(random_state, n_jobs, quick):
+        settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
+        return make_pipeline(
+            ContextWindow(width=5, step=5),
+            MLPHeadRegressor(
+                output="trajectory",
+                global_variance=global_variance,
+                n_iter_no_change=20,
+                random_state=random_state,
+                **settings,
+            ),
+        )
+
+    return build
+
+
 def _baseline(strategy):
     def build(random_state, n_jobs, quick):
         return RandomHeadRegressor(strategy=strategy, random_state=random_state)
@@ -60,6 +79,18 @@ _REGISTRY = {
     "hmm-fine6": ("fine6", "trajectory HMMs over the finer hand-label classes", _hmm("fine6")),
     "hmm-kmeans8": ("kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
     "mlp-paper": ("MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper),
+    "mlp-context": (
+        "MLP + context (lowest MSE)",
+        "the network with +-250 ms of context, predicting angles and their deltas, "
+        "trajectory by MLPG: the configuration with the lowest MSE",
+        _mlp_context(None),
+    ),
+    "natural": (
+        "natural (MLP + context + GV)",
+        "mlp-context scaled to the training utterances' global variance: moves with a "
+        "person's amplitude, for avatars",
+        _mlp_context("scaling"),
+    ),
     "random-uniform": (
         "random (uniform)",
         "uniform within the training range",
@@ -94,7 +125,10 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     name : str
         One of :data:`SYSTEMS`: ``"hmm-graf4"``, ``"hmm-fine6"``, ``"hmm-kmeans8"``
         (the paper's trajectory HMMs), ``"mlp-paper"`` (the paper's network),
-        ``"random-uniform"``, ``"random-smooth"``, ``"mean-pose"`` (baselines).
+        ``"mlp-context"`` (the network with context and trajectory output: the lowest
+        MSE), ``"natural"`` (the same with variance scaling to the global variance: the
+        configuration for avatars), ``"random-uniform"``, ``"random-smooth"``,
+        ``"mean-pose"`` (baselines).
     random_state : int, RandomState instance or None, default=None
         Seed of every random choice of the system.
     n_jobs : int, default=None

@@ -31,6 +31,8 @@ COMPARED_SYSTEMS = (
     "hmm-fine6",
     "hmm-kmeans8",
     "mlp-paper",
+    "mlp-context",
+    "natural",
     "random-uniform",
     "random-smooth",
     "mean-pose",
