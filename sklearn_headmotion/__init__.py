@@ -32,7 +32,7 @@ from .metrics import (
     synchrony_scorer,
 )
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor, mlpg
-from .systems import SYSTEMS, make_features, make_system
+from .systems import SYSTEMS, make_features, make_system, paper_stream_weights
 
 __all__ = [
     "AudioFeatures",
@@ -66,6 +66,7 @@ __all__ = [
     "make_talking_head_corpus",
     "mlpg",
     "mse_scorer",
+    "paper_stream_weights",
     "recognition_rate",
     "sequence_mse",
     "speed_distance_scorer",

@@ -7,8 +7,9 @@ command line and the benchmarks all build their systems here, so a name means on
 configuration everywhere.
 """
 
-from numbers import Integral
+from numbers import Integral, Real
 
+import numpy as np
 from sklearn.pipeline import make_pipeline
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
@@ -16,7 +17,7 @@ from .features import AudioFeatures, ContextWindow, DeltaStacker
 from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
 
-__all__ = ["FRAME_RATE", "SYSTEMS", "make_features", "make_system"]
+__all__ = ["FRAME_RATE", "SYSTEMS", "make_features", "make_system", "paper_stream_weights"]
 
 #: Frames per second of the features and of the head motion every system models.
 FRAME_RATE = 100.0
@@ -179,6 +180,44 @@ def make_features(*, sr=16000, n_jobs=None):
     return make_pipeline(
         AudioFeatures(sr=sr, frame_rate=FRAME_RATE, n_jobs=n_jobs), DeltaStacker(order=2)
     )
+
+
+@validate_params(
+    {
+        "mfcc": [Interval(Real, 0, None, closed="left")],
+        "energy": [Interval(Real, 0, None, closed="left")],
+        "f0": [Interval(Real, 0, None, closed="left")],
+        "n_mfcc": [Interval(Integral, 1, None, closed="left")],
+    },
+    prefer_skip_nested_validation=True,
+)
+def paper_stream_weights(*, mfcc=1.0, energy=1.0, f0=1.0, n_mfcc=12):
+    """Per-column recognition weights for the features of :func:`make_features`.
+
+    The columns are the ``n_mfcc`` cepstra, log energy and log F0, followed by their
+    deltas and delta-deltas; the three streams (MFCC, energy, F0, each with its
+    dynamic features) get one weight each, as in an HTS recogniser's stream weights.
+
+    Parameters
+    ----------
+    mfcc, energy, f0 : float, default=1.0
+        Weight of each stream's log-likelihood.
+    n_mfcc : int, default=12
+        Number of cepstra (AudioFeatures' ``n_mfcc``).
+
+    Returns
+    -------
+    ndarray of shape (3 * (n_mfcc + 2),)
+        For ``TrajectoryHMMRegressor(stream_weights=...)``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import paper_stream_weights
+    >>> paper_stream_weights(mfcc=0.1, energy=1.0, f0=2.0, n_mfcc=2).tolist()
+    [0.1, 0.1, 1.0, 2.0, 0.1, 0.1, 1.0, 2.0, 0.1, 0.1, 1.0, 2.0]
+    """
+    static = np.array([mfcc] * n_mfcc + [energy, f0], dtype=np.float64)
+    return np.tile(static, 3)
 
 
 def describe_systems():

@@ -80,7 +80,7 @@ def _train_class(segments, n_states, n_mix, max_iter, tol, min_covar, seed, verb
         model.means_, model.covars_ = means, variances
     else:
         rng = np.random.RandomState(seed)
-        model = hmm.GMMHMM(n_mix=n_mix, params="tmcw", **common)
+        model = _FastGMMHMM(n_mix=n_mix, params="tmcw", **common)
         # Mixture components start around the state mean, spread along its deviation.
         offsets = rng.uniform(-0.5, 0.5, size=(n_states, n_mix, means.shape[1]))
         model.means_ = means[:, None, :] + offsets * np.sqrt(variances)[:, None, :]
@@ -167,48 +167,152 @@ def _state_gaussians(model):
     return model.means_, np.array([np.diag(c) for c in model.covars_])
 
 
-def _marginal_log_likelihood(model, X, n_audio):
-    """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
+def _audio_mixtures(model, n_audio):
+    """Means, variances (n_states, n_mix, n_audio) and log mixture weights of the audio part.
+
+    A single-Gaussian state is a mixture of one component.
+    """
     if isinstance(model, hmm.GMMHMM):
-        n_states, n_mix = model.weights_.shape
-        means = model.means_[:, :, :n_audio].reshape(n_states * n_mix, n_audio)
-        var = model.covars_[:, :, :n_audio].reshape(n_states * n_mix, n_audio)
-        per_mix = _diag_log_density(X, means, var).reshape(len(X), n_states, n_mix)
-        return logsumexp(per_mix + np.log(model.weights_)[None], axis=-1)
-    means, var = _state_gaussians(model)
-    return _diag_log_density(X, means[:, :n_audio], var[:, :n_audio])
-
-
-def _diag_log_density(X, means, variances):
-    """log N(x; mean_s, diag(var_s)) for every frame and state, with matrix products."""
-    precision = 1.0 / variances
-    return -0.5 * (
-        (X**2) @ precision.T
-        - 2.0 * X @ (means * precision).T
-        + np.sum(means**2 * precision + np.log(2 * np.pi * variances), axis=1)
+        return (
+            model.means_[:, :, :n_audio],
+            model.covars_[:, :, :n_audio],
+            np.log(model.weights_),
+        )
+    means, variances = _state_gaussians(model)
+    n_states = len(means)
+    return (
+        means[:, None, :n_audio],
+        variances[:, None, :n_audio],
+        np.zeros((n_states, 1)),
     )
 
 
-class _WeightedGaussianHMM(hmm.GaussianHMM):
-    """GaussianHMM whose frame log-likelihoods are scaled by ``audio_weight``.
+def _mixture_log_likelihood(X, means, variances, log_weights, column_weights=None):
+    """Log-likelihood (n_frames, n_states) of frames under diagonal Gaussian mixtures.
 
-    The densities are computed with matrix products (``state_variances`` holds the
-    diagonal covariances), several times faster than hmmlearn's generic routine.
+    ``column_weights`` scales each column's log-density (HTK/HTS stream weights: a
+    stream of columns with weight ``w`` counts as ``w`` times its log-likelihood).
+    """
+    n_states, n_mix, n_dims = means.shape
+    per_component = _diag_log_density(
+        X,
+        means.reshape(n_states * n_mix, n_dims),
+        variances.reshape(n_states * n_mix, n_dims),
+        column_weights,
+    ).reshape(len(X), n_states, n_mix)
+    if n_mix == 1:
+        return per_component[:, :, 0] + log_weights[None, :, 0]
+    return logsumexp(per_component + log_weights[None], axis=-1)
+
+
+def _marginal_log_likelihood(model, X, n_audio):
+    """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
+    return _mixture_log_likelihood(X, *_audio_mixtures(model, n_audio))
+
+
+def _diag_log_density(X, means, variances, column_weights=None):
+    """log N(x; mean_s, diag(var_s)) for every frame and state, with matrix products.
+
+    With ``column_weights``, each column's term is multiplied by its weight.
+    """
+    precision = 1.0 / variances
+    log_norm = np.log(2 * np.pi * variances)
+    if column_weights is not None:
+        precision = precision * column_weights
+        log_norm = log_norm * column_weights
+    return -0.5 * (
+        (X**2) @ precision.T
+        - 2.0 * X @ (means * precision).T
+        + np.sum(means**2 * precision + log_norm, axis=1)
+    )
+
+
+class _FastGMMHMM(hmm.GMMHMM):
+    """hmmlearn's diagonal GMMHMM with its E-step vectorised over states and components.
+
+    hmmlearn computes the component densities state by state with broadcast arrays of
+    shape (n_frames, n_mix, n_features), twice per EM iteration, and the covariance
+    statistics from an array of shape (n_frames, n_states, n_mix, n_features). Here
+    the densities of all states and components come from three matrix products (and
+    are computed once per sequence and iteration), and the statistics from the
+    posterior-weighted sums of ``x`` and ``x**2``: the same EM, several times faster.
+    Initialisation is the flat start's alone (see ``_init``).
+    """
+
+    def _init(self, X, lengths=None):
+        # The flat start sets every parameter; hmmlearn's own _init would run K-means
+        # on all frames anyway (most of the training time, and the global NumPy RNG in
+        # one branch), then keep none of it.
+        super(hmm.GMMHMM, self)._init(X, lengths)
+        self._init_covar_priors()
+        self._fix_priors_shape()
+
+    def _component_log_densities(self, X):
+        """Weighted log-densities (n_frames, n_states, n_mix), cached for the E-step."""
+        cache = getattr(self, "_density_cache", None)
+        if cache is not None and cache[0] is X and cache[1] is self.means_:
+            return cache[2]
+        n_states, n_mix, n_dims = self.means_.shape
+        log_dens = _diag_log_density(
+            X,
+            self.means_.reshape(n_states * n_mix, n_dims),
+            self.covars_.reshape(n_states * n_mix, n_dims),
+        ).reshape(len(X), n_states, n_mix)
+        with np.errstate(divide="ignore"):
+            log_dens += np.log(self.weights_)[None]
+        self._density_cache = (X, self.means_, log_dens)
+        return log_dens
+
+    def _compute_log_likelihood(self, X):
+        with np.errstate(under="ignore"):
+            return logsumexp(self._component_log_densities(X), axis=-1)
+
+    def _accumulate_sufficient_statistics(
+        self, stats, X, lattice, post_comp, fwdlattice, bwdlattice
+    ):
+        # Transitions and start probabilities: hmmlearn's own accumulation.
+        super(hmm.GMMHMM.__mro__[1], self)._accumulate_sufficient_statistics(
+            stats, X, lattice, post_comp, fwdlattice, bwdlattice
+        )
+        log_dens = self._component_log_densities(X)
+        with np.errstate(under="ignore", invalid="ignore"):
+            post_mix = np.exp(log_dens - logsumexp(log_dens, axis=-1, keepdims=True))
+            post_comp_mix = post_comp[:, :, None] * np.nan_to_num(post_mix)
+        n_states, n_mix, n_dims = self.means_.shape
+        gamma = post_comp_mix.reshape(len(X), n_states * n_mix)
+        stats["post_mix_sum"] += post_comp_mix.sum(axis=0)
+        stats["post_sum"] += post_comp.sum(axis=0)
+        weighted_x = (gamma.T @ X).reshape(n_states, n_mix, n_dims)
+        if "m" in self.params:
+            stats["m_n"] += weighted_x
+        if "c" in self.params:
+            # sum_t g (x - mu)^2 = sum g x^2 - 2 mu sum g x + mu^2 sum g, mu the current means.
+            weighted_x2 = (gamma.T @ (X * X)).reshape(n_states, n_mix, n_dims)
+            total = post_comp_mix.sum(axis=0)[:, :, None]
+            stats["c_n"] += weighted_x2 - 2 * self.means_ * weighted_x + self.means_**2 * total
+
+
+class _CompositeHMM(hmm.GaussianHMM):
+    """Decoding-only HMM over the states of every class, audio part only.
+
+    Frame log-likelihoods are those of the states' audio mixtures
+    (``mixture_means``, ``mixture_variances``, ``mixture_log_weights``), each column
+    weighted by ``column_weights`` and the whole scaled by ``audio_weight``; matrix
+    products make them several times faster than hmmlearn's generic routines.
+    ``means_`` and ``covars_`` hold moment-matched Gaussians only for hmmlearn's checks.
     """
 
     audio_weight = 1.0
+    column_weights = None
 
     def _compute_log_likelihood(self, X):
-        return self.audio_weight * _diag_log_density(X, self.means_, self.state_variances)
-
-
-class _WeightedGMMHMM(hmm.GMMHMM):
-    """GMMHMM whose frame log-likelihoods are scaled by ``audio_weight``."""
-
-    audio_weight = 1.0
-
-    def _compute_log_likelihood(self, X):
-        return self.audio_weight * super()._compute_log_likelihood(X)
+        return self.audio_weight * _mixture_log_likelihood(
+            X,
+            self.mixture_means,
+            self.mixture_variances,
+            self.mixture_log_weights,
+            self.column_weights,
+        )
 
 
 def _left_to_right_viterbi(log_likelihood, log_transmat):
@@ -279,6 +383,15 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         Scale of the audio log-likelihoods against the class transition probabilities
         in recognition (as the grammar scale of speech recognisers). Below 1 the class
         bigram and the durations count more, so classes switch less often.
+    stream_weights : array-like of shape (n_features,), default=None
+        Weight of every audio column's log-likelihood in recognition, as HTK/HTS
+        stream weights (a stream of columns with weight ``w`` counts ``w`` times);
+        None weighs all columns 1. For the 42 features of
+        :func:`~sklearn_headmotion.make_features`,
+        :func:`~sklearn_headmotion.paper_stream_weights` builds them from one weight
+        per stream (MFCC, energy, F0, each with its deltas). Like ``audio_weight``, it
+        acts at recognition time only (training is unweighted), so changing either on
+        a fitted model with ``set_params`` changes recognition without refitting.
     {global_variance_doc}
     drop_empty_classes : bool, default=False
         A class without any segment of at least ``n_states`` frames is an error; True
@@ -344,6 +457,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "tol": [Interval(Real, 0, None, closed="left")],
         "min_covar": [Interval(Real, 0, None, closed="neither")],
         "audio_weight": [Interval(Real, 0, None, closed="neither")],
+        "stream_weights": ["array-like", None],
         "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
         "drop_empty_classes": ["boolean"],
@@ -362,6 +476,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         tol=1e-2,
         min_covar=1e-3,
         audio_weight=1.0,
+        stream_weights=None,
         global_variance=None,
         gv_weight=1.0,
         drop_empty_classes=False,
@@ -376,6 +491,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self.tol = tol
         self.min_covar = min_covar
         self.audio_weight = audio_weight
+        self.stream_weights = stream_weights
         self.global_variance = global_variance
         self.gv_weight = gv_weight
         self.drop_empty_classes = drop_empty_classes
@@ -473,6 +589,8 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self._estimate_exits(segments)
         self._estimate_bigram(sequences_of_classes, n_classes)
         self.recognizer_ = self._composite()
+        if self.stream_weights is not None:
+            self._check_stream_weights()
         return self
 
     def _select_classes(self, segments, too_short):
@@ -576,24 +694,30 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                     transmat[last, cj * S] = exit_p * bigram[k, k2]
         transmat /= transmat.sum(axis=1, keepdims=True)
         models = [self.class_models_[k] for k in classes]
-        common = {"n_components": n, "covariance_type": "diag", "init_params": "", "params": ""}
-        if self.n_mix == 1:
-            composite = _WeightedGaussianHMM(**common)
-            variances = np.concatenate([_state_gaussians(m)[1][:, :n_audio] for m in models])
-            composite.means_, composite.covars_ = (
-                np.concatenate([m.means_[:, :n_audio] for m in models]),
-                variances,
-            )
-            composite.state_variances = variances
-        else:
-            composite = _WeightedGMMHMM(n_mix=self.n_mix, **common)
-            composite.means_ = np.concatenate([m.means_[:, :, :n_audio] for m in models])
-            composite.covars_ = np.concatenate([m.covars_[:, :, :n_audio] for m in models])
-            composite.weights_ = np.concatenate([m.weights_ for m in models])
+        composite = _CompositeHMM(
+            n_components=n, covariance_type="diag", init_params="", params=""
+        )
+        parts = [_audio_mixtures(m, n_audio) for m in models]
+        composite.mixture_means = np.concatenate([p[0] for p in parts])
+        composite.mixture_variances = np.concatenate([p[1] for p in parts])
+        composite.mixture_log_weights = np.concatenate([p[2] for p in parts])
+        gaussians = [_state_gaussians(m) for m in models]
+        composite.means_ = np.concatenate([g[0][:, :n_audio] for g in gaussians])
+        composite.covars_ = np.concatenate([g[1][:, :n_audio] for g in gaussians])
         composite.startprob_, composite.transmat_ = startprob, transmat
         composite.n_features = n_audio
-        composite.audio_weight = self.audio_weight
         return composite
+
+    def _check_stream_weights(self):
+        weights = np.asarray(self.stream_weights, dtype=np.float64).reshape(-1)
+        if weights.shape != (self._n_audio,):
+            raise ValueError(
+                f"stream_weights has {weights.size} values but the model has "
+                f"{self._n_audio} audio features; give one weight per feature column."
+            )
+        if not np.all(np.isfinite(weights)) or np.any(weights < 0):
+            raise ValueError(f"stream_weights must be finite and non-negative, got {weights}.")
+        return weights
 
     def _validated_audio(self, X):
         X = validate_sequences(self, X, reset=False, min_frames=1)
@@ -607,6 +731,11 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
 
     def _decode(self, X_std):
         """Class and global state index of every frame, by Viterbi on the composite HMM."""
+        # Recognition weights act at decoding time: set_params changes them without a refit.
+        self.recognizer_.audio_weight = self.audio_weight
+        self.recognizer_.column_weights = (
+            None if self.stream_weights is None else self._check_stream_weights()
+        )
         out = []
         for x in X_std:
             _, states = self.recognizer_.decode(x)
