@@ -6,8 +6,11 @@ frames/s. For each class scheme (graf4, fine6, kmeans8) the script prints the ti
 train all class HMMs (7 states, 2 parallel jobs) and the speed of recognition plus
 parameter generation on the test set as a multiple of the test audio's duration.
 
+Then, for graf4, the training time with 3 Gaussians per state against 1 Gaussian in
+the same run.
+
 Targets: training under 2 minutes on 2 cores; synthesis at least 1000 times faster than
-real time.
+real time; 3-component mixtures at most 3 times the single-Gaussian training time.
 
 Run: python benchmarks/bench_hmm.py
 """
@@ -58,6 +61,18 @@ def main():
             f"{'':8s}targets: training < 120 s {'met' if train < 120 else 'NOT met'}, "
             f">= 1000x real time {'met' if test_seconds / synthesis >= 1000 else 'NOT met'}"
         )
+        if name == "graf4":
+            single = train
+    mixture = TrajectoryHMMRegressor(n_mix=3, n_jobs=2, random_state=0)
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mixture.fit(X_train, y_train)
+    ratio = (time.perf_counter() - start) / single
+    print(
+        f"graf4 with n_mix=3: {ratio:.2f} times the n_mix=1 training time "
+        f"(target <= 3: {'met' if ratio <= 3 else 'NOT met'})"
+    )
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ Pairs whose lengths differ by at most two frames are trimmed to the shorter one.
 
 import numpy as np
 from sklearn.metrics import make_scorer
+from sklearn.utils._param_validation import HasMethods, validate_params
 
 from ._bootstrap import bootstrap_interval
 from ._naturalness import (
@@ -66,6 +67,41 @@ acceleration_distance_scorer = make_scorer(
 #: Scorer: negated ``|log jerk_ratio|``.
 jerk_scorer = make_scorer(_log_ratio_error(jerk_ratio), greater_is_better=False)
 
+
+@validate_params(
+    {"estimator": [HasMethods(["predict"])], "X": ["array-like"], "y": ["array-like"]},
+    prefer_skip_nested_validation=True,
+)
+def recognition_scorer(estimator, X, y):
+    """Cohen's kappa of the classes a fitted trajectory-HMM model recognises.
+
+    A scorer for ``scoring=`` (greater is better): the classes recognised from ``X``
+    (``estimator.recognize``) against those the model's own labeller gives the true
+    motion ``y`` (``estimator.motion_labels``), frames pooled. ``estimator`` may be a
+    :class:`~sklearn_headmotion.TrajectoryHMMRegressor` or a pipeline ending in one.
+
+    Parameters
+    ----------
+    estimator : fitted TrajectoryHMMRegressor or Pipeline
+        The model.
+    X : list of array-like
+        Inputs of the estimator (features, or audio for a pipeline).
+    y : list of array-like of shape (n_frames_i, n_angles)
+        True head motion.
+
+    Returns
+    -------
+    float
+        Kappa (see :func:`recognition_rate`).
+    """
+    model, inputs = estimator, X
+    if hasattr(estimator, "steps"):
+        model = estimator.steps[-1][1]
+        for _, step in estimator.steps[:-1]:
+            inputs = step.transform(inputs)
+    return recognition_rate(model.motion_labels(y), model.recognize(inputs), score="kappa")
+
+
 __all__ = [
     "acceleration_distance_scorer",
     "acceleration_histogram_distance",
@@ -83,6 +119,7 @@ __all__ = [
     "jerk_scorer",
     "mse_scorer",
     "recognition_rate",
+    "recognition_scorer",
     "sequence_mse",
     "speed_distance_scorer",
     "speed_histogram_distance",
