@@ -96,6 +96,14 @@ def _predict(args):
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    stems = {}
+    for path in args.audio:
+        if Path(path).stem in stems:
+            raise CommandError(
+                f"{stems[Path(path).stem]} and {path} would both be written as "
+                f"{Path(path).stem}.{args.format}; predict them into different folders"
+            )
+        stems[Path(path).stem] = path
     os.makedirs(args.output, exist_ok=True)
     to_output_rate = Resampler(source_rate=bundle["frame_rate"], target_rate=args.frame_rate)
     for path in args.audio:

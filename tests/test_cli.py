@@ -55,7 +55,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 10 and systems[0] == "graf4"
+    assert len(systems) == 12 and systems[0] == "graf4"
     assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
     assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
     rows = {row["system"]: row for row in results["results"]}
@@ -108,6 +108,21 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert "Cannot read audio file" in capsys.readouterr().err
     assert main(["compare", "--corpus", str(tmp_path / "nowhere")]) == 1
     assert "corpus folder not found" in capsys.readouterr().err
+
+
+def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, capsys):
+    model = tmp_path / "mean.joblib"
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
+    )
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    other = tmp_path / "b"
+    other.mkdir()
+    (other / wav.name).write_bytes(wav.read_bytes())
+    out = tmp_path / "out"
+    assert main(["predict", str(model), str(wav), str(other / wav.name), "-o", str(out)]) == 1
+    assert "would both be written as" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_module_entry_point_runs():

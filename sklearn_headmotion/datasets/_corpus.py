@@ -151,12 +151,23 @@ def load_corpus(
     if on_unpaired not in ("raise", "warn"):
         raise ValueError(f"on_unpaired must be 'raise' or 'warn', got {on_unpaired!r}.")
 
-    audio_files = {p.stem: p for p in folder.iterdir() if p.suffix.lower() in _AUDIO_SUFFIXES}
-    pose_files = {
-        p.stem: p
-        for p in folder.iterdir()
-        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv"
-    }
+    pose_files, audio_by_stem = {}, {}
+    for p in sorted(folder.iterdir()):
+        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv":
+            if p.stem in pose_files:
+                raise ValueError(
+                    f"{os.fspath(folder)!r} has two pose files for {p.stem!r}: "
+                    f"{pose_files[p.stem].name} and {p.name}; keep one."
+                )
+            pose_files[p.stem] = p
+        elif p.suffix.lower() in _AUDIO_SUFFIXES:
+            if p.stem in audio_by_stem:
+                raise ValueError(
+                    f"{os.fspath(folder)!r} has two audio files for {p.stem!r}: "
+                    f"{audio_by_stem[p.stem].name} and {p.name}; keep one."
+                )
+            audio_by_stem[p.stem] = p
+    audio_files = audio_by_stem
     no_pose = sorted(set(audio_files) - set(pose_files))
     no_audio = sorted(set(pose_files) - set(audio_files))
     if no_pose or no_audio:

@@ -123,6 +123,8 @@ def _check_waveform(x, *, where, sr, min_samples):
         if isinstance(x, bytes):
             raise TypeError(f"{where} is bytes; pass a waveform array or a file path.")
         y = np.asarray(x)
+        if y.dtype == bool:
+            raise TypeError(f"{where} is a boolean array; expected a numeric waveform.")
         if y.dtype == object or y.dtype.kind not in "biuf":
             raise TypeError(f"{where} has dtype {y.dtype}; expected a numeric waveform.")
         if y.ndim != 1:
@@ -140,7 +142,18 @@ def _check_waveform(x, *, where, sr, min_samples):
     if not np.all(np.isfinite(y)):
         bad = int(np.flatnonzero(~np.isfinite(y))[0])
         raise ValueError(f"{where} contains NaN or infinite samples (first at sample {bad}).")
+    peak = float(np.max(np.abs(y))) if len(y) else 0.0
+    if peak > _MAX_FLOAT_PEAK:
+        raise ValueError(
+            f"{where} is a float waveform with samples up to {peak:.4g}; float audio must "
+            "lie within [-1, 1]. Integer PCM values stored as floats? Divide by 32768 "
+            "(16-bit) or pass the integer array itself."
+        )
     return np.asarray(y, dtype=np.float32)
+
+
+# Float waveforms beyond this peak are integer PCM in disguise, not clipped audio.
+_MAX_FLOAT_PEAK = 4.0
 
 
 def _audio_collection(X):

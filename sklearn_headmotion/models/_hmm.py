@@ -534,6 +534,14 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             if min(lab.min() for lab in labels) < 0:
                 raise ValueError("labels must be non-negative class indices.")
             n_classes = int(max(lab.max() for lab in labels)) + 1
+            used = np.unique(np.concatenate(labels))
+            if n_classes > max(2 * len(used), 64):
+                raise ValueError(
+                    f"labels use {len(used)} distinct classes but go up to "
+                    f"{n_classes - 1}: give class indices 0 .. n_classes - 1 (e.g. "
+                    "from numpy.unique(..., return_inverse=True)); the class bigram "
+                    "has one row per index."
+                )
             self.classes_ = np.arange(n_classes)
         self.n_outputs_ = y[0].shape[1]
         self._n_audio = X[0].shape[1]

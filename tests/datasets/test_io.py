@@ -232,3 +232,10 @@ def test_writers_reject_bad_motion(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         write_bvh(tmp_path / "ok.bvh", np.zeros((1, 3)), 25)
+
+
+def test_load_corpus_refuses_two_pose_files_for_one_utterance(tmp_path):
+    folder = _corpus_folder(tmp_path, n=2)
+    write_bvh(folder / "u0.bvh", _head(26), 25)
+    with pytest.raises(ValueError, match="two pose files for 'u0': u0.bvh and u0.csv"):
+        load_corpus(folder)

@@ -184,3 +184,11 @@ def test_feature_count_matches_transform(n_mfcc, n_mels):
     model = AudioFeatures(n_mfcc=n_mfcc, n_mels=n_mels)
     out = model.fit_transform([0.1 * rng.standard_normal(8000)])[0]
     assert out.shape[1] == model.n_features_out_ == len(model.get_feature_names_out())
+
+
+def test_boolean_and_integer_range_float_waveforms_are_refused():
+    with pytest.raises(TypeError, match=r"X\[0\] is a boolean array"):
+        AudioFeatures().fit_transform([np.zeros(16000, dtype=bool)])
+    loud = np.random.default_rng(0).normal(scale=3000.0, size=16000)
+    with pytest.raises(ValueError, match=r"X\[0\] is a float waveform .* Divide by 32768"):
+        AudioFeatures().fit_transform([loud])
