@@ -194,17 +194,19 @@ def read_head_csv(path):
         "path": [str, os.PathLike],
         "min_confidence": [Interval(Real, 0, 1, closed="both")],
         "max_gap": [Interval(Real, 0, None, closed="left"), None],
+        "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
     },
     prefer_skip_nested_validation=True,
 )
-def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
+def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None):
     """Read head rotation from an OpenFace 2.x CSV (FeatureExtraction output).
 
-    Conversion: OpenFace gives ``pose_Rx, pose_Ry, pose_Rz`` in radians in the camera
-    frame (x to the image's right, y down, z away from the camera, the subject facing
-    the camera). A positive ``pose_Rx`` turns the nose down, a positive ``pose_Ry``
-    turns it to the subject's right, a positive ``pose_Rz`` tilts the top of the head to
-    the subject's left. So ``pitch = +Rx``, ``yaw = -Ry``, ``roll = -Rz``, in degrees.
+    Conversion: OpenFace gives ``pose_Rx, pose_Ry, pose_Rz`` in radians, the rotation
+    ``R = R_x R_y R_z`` in the camera frame (x to the image's right, y down, z away from
+    the camera, the subject facing the camera). It is re-expressed in the package's
+    frame (a half turn about x) and decomposed as intrinsic yaw-pitch-roll, like every
+    reader (see :func:`read_bvh`); for small angles ``pitch = +Rx``, ``yaw = -Ry``,
+    ``roll = -Rz``, in degrees.
     Check the signs once on your own data with a known gesture: a camera that is not
     level adds a constant offset (see ``center`` in :func:`load_corpus`).
 
@@ -220,13 +222,17 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
         Frames below this tracking confidence are gaps.
     max_gap : float or None, default=0.2
         Longest gap (seconds) that is interpolated; None interpolates every gap.
+    frame_rate : float, default=None
+        The video's frame rate, overriding the timestamps (some files' timestamps are
+        wrong: py-feat's test file steps by 0.001 s); frame ``i`` is then at
+        ``i / frame_rate``. None measures it from the timestamps.
 
     Returns
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
     frame_rate : float
-        Frame rate from the timestamps.
+        Frame rate from the timestamps (snapped to a nominal rate), or the one given.
     gaps : list of (float, float)
         Start and end times (seconds) of the interpolated gaps.
     """
@@ -235,9 +241,21 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2):
         path, header, rows, ["timestamp", "confidence", "success", "pose_Rx", "pose_Ry", "pose_Rz"]
     )
     times, confidence, success = table[:, 0], table[:, 1], table[:, 2]
-    frame_rate = frame_rate_from_times(times, path)
-    angles = np.degrees(table[:, 3:]) * np.array([1.0, -1.0, -1.0])
-    good = (success > 0) & (confidence >= min_confidence) & np.all(np.isfinite(angles), axis=1)
+    if frame_rate is None:
+        frame_rate = frame_rate_from_times(times, path)
+    else:
+        frame_rate = float(frame_rate)
+        times = np.arange(len(times)) / frame_rate
+    radians = table[:, 3:]
+    good = (success > 0) & (confidence >= min_confidence) & np.all(np.isfinite(radians), axis=1)
+    # OpenFace: R = Rx Ry Rz in the camera frame (x right, y down, z away). The change to
+    # the package's frame (x the subject's left, y up, z towards the camera) is a half
+    # turn about x, which negates the y and z angles.
+    angles = np.full_like(radians, np.nan)
+    if good.any():
+        angles[good] = _pitch_yaw_roll(
+            Rotation.from_euler("XYZ", radians[good] * np.array([1.0, -1.0, -1.0]))
+        )
     if not good.any():
         raise ValueError(
             f"{os.fspath(path)!r}: no frame is tracked with confidence >= {min_confidence}."
@@ -267,14 +285,16 @@ def _parse_bvh(path):
         raise FileNotFoundError(f"BVH file not found: {os.fspath(path)!r}.")
     with open(path) as handle:
         tokens_by_line = [line.split() for line in handle]
-    joints, stack, channel_count = {}, [], 0
+    joints, parents, stack, channel_count = {}, {}, [], 0
     line_no = 0
     for line_no, tokens in enumerate(tokens_by_line):
         if not tokens:
             continue
         key = tokens[0].upper()
         if key in ("ROOT", "JOINT"):
-            stack.append(" ".join(tokens[1:]))
+            name = " ".join(tokens[1:])
+            parents[name] = next((j for j in reversed(stack) if j is not None), None)
+            stack.append(name)
         elif key == "END":
             stack.append(None)
         elif key == "}":
@@ -282,7 +302,17 @@ def _parse_bvh(path):
                 raise ValueError(f"{os.fspath(path)!r}, line {line_no + 1}: unbalanced '}}'.")
             stack.pop()
         elif key == "CHANNELS":
-            n = int(tokens[1])
+            try:
+                n = int(tokens[1])
+            except (IndexError, ValueError):
+                raise ValueError(
+                    f"{os.fspath(path)!r}, line {line_no + 1}: CHANNELS needs a count, got "
+                    f"{' '.join(tokens)!r}."
+                ) from None
+            if not stack or stack[-1] is None:
+                raise ValueError(
+                    f"{os.fspath(path)!r}, line {line_no + 1}: CHANNELS outside a joint."
+                )
             joints[stack[-1]] = (channel_count, tokens[2 : 2 + n])
             channel_count += n
         elif key == "MOTION":
@@ -320,61 +350,107 @@ def _parse_bvh(path):
         raise ValueError(
             f"{os.fspath(path)!r} declares {header['frames']} frames but has {len(motion)}."
         )
-    return joints, motion, header["frame_time"]
+    return joints, parents, motion, header["frame_time"]
+
+
+def _find_joint(path, joints, name, what="joint"):
+    """The joint called ``name``, ignoring case and a namespace prefix (``mixamorig:``)."""
+    wanted = name.lower()
+    exact = [j for j in joints if j.lower() == wanted]
+    matches = exact or [j for j in joints if j.split(":")[-1].lower() == wanted.split(":")[-1]]
+    if len(matches) != 1:
+        problem = "no" if not matches else f"{len(matches)} matching ({matches})"
+        raise ValueError(
+            f"{os.fspath(path)!r} has {problem} {what} {name!r}; its joints are {list(joints)}."
+        )
+    return matches[0]
+
+
+def _local_rotation(path, joints, name, motion):
+    """The rotation of one joint relative to its parent, from its Euler channels."""
+    start, channels = joints[name]
+    rotation = [
+        (i, c[0].upper()) for i, c in enumerate(channels) if c.lower().endswith("rotation")
+    ]
+    if len(rotation) != 3:
+        raise ValueError(
+            f"{os.fspath(path)!r}: joint {name!r} has channels {channels}; three rotation "
+            "channels are needed."
+        )
+    order = "".join(axis for _, axis in rotation)
+    values = motion[:, [start + i for i, _ in rotation]]
+    _check_finite(values, path)
+    return Rotation.from_euler(order, values, degrees=True)
+
+
+def _pitch_yaw_roll(rotation):
+    """Pitch, yaw, roll (degrees) of rotations in the package's frame.
+
+    The frame is X to the subject's left, Y up, Z the direction the subject faces; the
+    angles are the intrinsic yaw-pitch-roll decomposition ``R = R_y(yaw) R_x(pitch)
+    R_z(roll)``, the one every reader uses.
+    """
+    yaw, pitch, roll = rotation.as_euler("YXZ", degrees=True).T
+    return np.column_stack([pitch, yaw, roll])
 
 
 @validate_params(
-    {"path": [str, os.PathLike], "joint": [str]},
+    {"path": [str, os.PathLike], "joint": [str], "relative_to": [str, None]},
     prefer_skip_nested_validation=True,
 )
-def read_bvh(path, *, joint="Head"):
-    """Read the rotation of one joint of a BVH file.
+def read_bvh(path, *, joint="Head", relative_to=None):
+    """Read the rotation of a head joint of a BVH file, alone or down a chain of joints.
 
     Conversion: BVH is Y-up and right-handed with the character facing +Z, so its left
     is +X. A positive X rotation turns the nose down (pitch), a positive Y rotation
     turns it to the character's left (yaw) and a positive Z rotation tilts the top of the
-    head to its right (roll): the angles map one to one. The file's Euler channels are
-    composed in the order they are listed (BVH's intrinsic convention) and re-expressed
-    as intrinsic yaw-pitch-roll. The joint's rotation is relative to its parent, as
-    stored in the file.
+    head to its right (roll). Each joint's Euler channels are composed in the order they
+    are listed (BVH's intrinsic convention), and the result is decomposed as intrinsic
+    yaw-pitch-roll, ``R = R_y(yaw) R_x(pitch) R_z(roll)`` (the decomposition of every
+    reader of the package).
 
     Parameters
     ----------
     path : str or path-like
         BVH file.
     joint : str, default="Head"
-        Name of the joint (case-insensitive).
+        Name of the head joint; case and a namespace prefix are ignored, so ``"Head"``
+        finds ``mixamorig:Head``.
+    relative_to : str, default=None
+        An ancestor of ``joint``: the rotations of every joint below it down to
+        ``joint`` (e.g. ``Neck`` and ``Head`` for ``relative_to="Spine2"``) are composed
+        into one rotation of the head relative to that ancestor. On real skeletons the
+        neck carries much of the head's motion. None reads ``joint`` alone, relative to
+        its parent.
 
     Returns
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
     frame_rate : float
-        ``1 / Frame Time``.
+        ``1 / Frame Time``, snapped to a nominal rate within 0.1%.
     """
-    joints, motion, frame_time = _parse_bvh(path)
-    matches = [name for name in joints if name and name.lower() == joint.lower()]
-    if not matches:
-        raise ValueError(
-            f"{os.fspath(path)!r} has no joint {joint!r}; its joints are "
-            f"{[n for n in joints if n]}."
+    joints, parents, motion, frame_time = _parse_bvh(path)
+    head = _find_joint(path, joints, joint)
+    chain = [head]
+    if relative_to is not None:
+        ancestor = _find_joint(path, {j: None for j in parents}, relative_to, "ancestor")
+        while parents.get(chain[-1]) not in (ancestor, None):
+            chain.append(parents[chain[-1]])
+        if parents.get(chain[-1]) != ancestor:
+            raise ValueError(
+                f"{os.fspath(path)!r}: {ancestor!r} is not an ancestor of {head!r}; its "
+                f"ancestors are {chain[1:]}."
+            )
+    rotation = None
+    for name in reversed(chain):  # from the ancestor's child down to the head
+        local = (
+            _local_rotation(path, joints, name, motion)
+            if name in joints
+            else Rotation.identity(len(motion))
         )
-    start, channels = joints[matches[0]]
-    rotation = [
-        (i, c[0].upper()) for i, c in enumerate(channels) if c.lower().endswith("rotation")
-    ]
-    if len(rotation) != 3:
-        raise ValueError(
-            f"{os.fspath(path)!r}: joint {matches[0]!r} has channels {channels}; three "
-            "rotation channels are needed."
-        )
-    order = "".join(axis for _, axis in rotation)
-    values = motion[:, [start + i for i, _ in rotation]]
-    _check_finite(values, path)
-    yaw, pitch, roll = (
-        Rotation.from_euler(order, values, degrees=True).as_euler("YXZ", degrees=True).T
-    )
-    return np.column_stack([pitch, yaw, roll]), snap_frame_rate(1.0 / frame_time)
+        rotation = local if rotation is None else rotation * local
+    return _pitch_yaw_roll(rotation), snap_frame_rate(1.0 / frame_time)
 
 
 def _check_angles(head, what):

@@ -267,6 +267,12 @@ class _FastGMMHMM(hmm.GMMHMM):
         with np.errstate(under="ignore"):
             return logsumexp(self._component_log_densities(X), axis=-1)
 
+    def _do_mstep(self, stats):
+        super()._do_mstep(stats)
+        # The expanded sums of squares can round below zero for a component with almost
+        # no data; floor the variances as GaussianHMM does with min_covar.
+        self.covars_ = np.maximum(self.covars_, self.min_covar)
+
     def _accumulate_sufficient_statistics(
         self, stats, X, lattice, post_comp, fwdlattice, bwdlattice
     ):

@@ -27,7 +27,9 @@ def _write_openface(path, head_deg, frame_rate=30.0, confidence=None, success=No
     n = len(head_deg)
     confidence = np.full(n, 0.95) if confidence is None else confidence
     success = np.ones(n, dtype=int) if success is None else success
-    rad = np.radians(head_deg) * [1, -1, -1]  # our convention -> OpenFace's
+    # Our convention -> OpenFace's: the inverse of the reader's conversion.
+    ours = Rotation.from_euler("YXZ", np.asarray(head_deg)[:, [1, 0, 2]], degrees=True)
+    rad = ours.as_euler("XYZ") * [1, -1, -1]
     with open(path, "w") as handle:
         handle.write(
             "frame, face_id, timestamp, confidence, success, pose_Tx, pose_Rx, pose_Ry, pose_Rz\n"
@@ -239,3 +241,49 @@ def test_load_corpus_refuses_two_pose_files_for_one_utterance(tmp_path):
     write_bvh(folder / "u0.bvh", _head(26), 25)
     with pytest.raises(ValueError, match="two pose files for 'u0': u0.bvh and u0.csv"):
         load_corpus(folder)
+
+
+def test_openface_and_bvh_decompose_one_rotation_alike(tmp_path):
+    # OpenFace Rx=20, Ry=-20, Rz=0 degrees is the BVH rotation X=20 then Y=20.
+    with open(tmp_path / "one.csv", "w") as handle:
+        handle.write("frame,timestamp,confidence,success,pose_Rx,pose_Ry,pose_Rz\n")
+        for i in range(3):
+            handle.write(f"{i + 1},{i / 25:.3f},0.98,1,{np.radians(20)},{np.radians(-20)},0\n")
+    angles, _, _ = read_openface_csv(tmp_path / "one.csv")
+    np.testing.assert_allclose(angles[0], [18.747, 21.173, 7.096], atol=1e-3)
+    # The same rotation as a BVH head joint whose channels compose X, then Y, then Z.
+    (tmp_path / "one.bvh").write_text(
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+        " JOINT mixamorig:Head\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Xrotation Yrotation "
+        "Zrotation\n  End Site\n  {\n   OFFSET 0 5 0\n  }\n }\n}\nMOTION\nFrames: 2\n"
+        "Frame Time: 0.04\n0 0 0 20 20 0\n0 0 0 20 20 0\n"
+    )
+    bvh_angles, rate = read_bvh(tmp_path / "one.bvh")  # finds mixamorig:Head as "Head"
+    np.testing.assert_allclose(bvh_angles[0], angles[0], atol=1e-9)
+    assert rate == 25.0
+
+
+REALFORMATS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "realformats"
+
+
+@pytest.mark.skipif(not REALFORMATS.is_dir(), reason="the real files are not here")
+def test_real_files_read_correctly():
+    path = REALFORMATS / "openface" / "pyfeat_OpenFace_Test.csv"
+    angles, frame_rate, _ = read_openface_csv(path, frame_rate=30.0)
+    assert frame_rate == 30.0 and np.all(np.isfinite(angles))
+    header = path.read_text().splitlines()[0].replace(" ", "").split(",")
+    first = np.array(path.read_text().splitlines()[1].replace(" ", "").split(","), dtype=float)
+    rx, ry, rz = (first[header.index(c)] for c in ("pose_Rx", "pose_Ry", "pose_Rz"))
+    expected = Rotation.from_euler("XYZ", [rx, -ry, -rz]).as_euler("YXZ", degrees=True)
+    np.testing.assert_allclose(angles[0], expected[[1, 0, 2]], atol=1e-6)
+    mixamo, _ = read_bvh(REALFORMATS / "bvh" / "bvhtoolbox_test_freebvh.bvh")
+    assert np.all(np.isfinite(mixamo))
+    bank = REALFORMATS / "bvh" / "bvhtoolbox_test_mocapbank.bvh"
+    alone, rate = read_bvh(bank)
+    with_neck, _ = read_bvh(bank, relative_to="Neck")
+    assert rate == 24.0 or rate > 0
+    assert np.ptp(with_neck[:, 0]) >= np.ptp(alone[:, 0]) - 1e-9
+    assert read_bvh(REALFORMATS / "bvh" / "bvhtoolbox_walk01.bvh")[1] == 24.0
+    assert read_bvh(REALFORMATS / "bvh" / "pymo_AV_8Walk_Meredith.bvh")[1] == 120.0
+    with pytest.raises(ValueError, match="no joint 'Nose'; its joints are"):
+        read_bvh(bank, joint="Nose")

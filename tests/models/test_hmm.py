@@ -197,3 +197,22 @@ def test_a_mixture_component_without_data_is_disabled_not_nan():
     assert model.weights_[1, 0] < 1e-9 and np.allclose(model.weights_.sum(axis=1), 1.0)
     np.testing.assert_array_equal(model.means_[1, 1], np.ones(3))  # trained part kept
     np.testing.assert_array_equal(model.means_[0], np.ones((2, 3)))
+
+
+def test_fast_mixture_em_equals_hmmlearns():
+    from hmmlearn import hmm
+
+    from sklearn_headmotion.models import _hmm
+
+    rng = np.random.default_rng(0)
+    segments = [rng.normal(size=(int(rng.integers(40, 90)), 5)) for _ in range(12)]
+    fast = _hmm._train_class(segments, 3, 2, 5, 1e-2, 1e-3, 0, 0)
+    original = _hmm._FastGMMHMM
+    try:
+        _hmm._FastGMMHMM = hmm.GMMHMM
+        reference = _hmm._train_class(segments, 3, 2, 5, 1e-2, 1e-3, 0, 0)
+    finally:
+        _hmm._FastGMMHMM = original
+    np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
