@@ -23,8 +23,21 @@ __all__ = ["FRAME_RATE", "SYSTEMS", "make_features", "make_system", "paper_strea
 FRAME_RATE = 100.0
 
 
+#: Recognition settings of the HMM systems: Gaussians per state, audio weight and the
+#: stream weights (MFCC, energy, F0). Chosen by 3-fold cross-validation on the 133
+#: training sentences of the default synthetic corpus (best held-out Cohen's kappa),
+#: never on its test sentences; ``benchmarks/bench_recognition.py`` reproduces the choice.
+RECOGNITION_SETTINGS = {
+    "graf4": {"n_mix": 3, "audio_weight": 0.1, "streams": (0.0, 1.0, 1.0)},
+    "fine6": {"n_mix": 3, "audio_weight": 0.3, "streams": (0.05, 0.5, 2.0)},
+    "kmeans8": {"n_mix": 3, "audio_weight": 0.3, "streams": (0.1, 1.0, 3.0)},
+}
+
+
 def _hmm(scheme, n_clusters=None):
     def build(random_state, n_jobs, quick):
+        chosen = RECOGNITION_SETTINGS["kmeans8" if n_clusters else scheme]
+        mfcc, energy, f0 = chosen["streams"]
         labeller = HeadMotionLabeller(
             scheme="kmeans" if n_clusters else scheme,
             n_clusters=n_clusters or 8,
@@ -34,6 +47,9 @@ def _hmm(scheme, n_clusters=None):
         settings = {"n_states": 5, "max_iter": 3} if quick else {"n_states": 7, "max_iter": 10}
         return TrajectoryHMMRegressor(
             labeller=labeller,
+            n_mix=chosen["n_mix"],
+            audio_weight=chosen["audio_weight"],
+            stream_weights=paper_stream_weights(mfcc=mfcc, energy=energy, f0=f0),
             drop_empty_classes=True,
             n_jobs=n_jobs,
             random_state=random_state,
@@ -125,7 +141,8 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     ----------
     name : str
         One of :data:`SYSTEMS`: ``"hmm-graf4"``, ``"hmm-fine6"``, ``"hmm-kmeans8"``
-        (the paper's trajectory HMMs), ``"mlp-paper"`` (the paper's network),
+        (the paper's trajectory HMMs, with the recognition settings of
+        :data:`RECOGNITION_SETTINGS`), ``"mlp-paper"`` (the paper's network),
         ``"mlp-context"`` (the network with context and trajectory output: the lowest
         MSE), ``"natural"`` (the same with variance scaling to the global variance: the
         configuration for avatars), ``"random-uniform"``, ``"random-smooth"``,
