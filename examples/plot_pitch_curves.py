@@ -4,17 +4,26 @@ Pitch curves of every system (the paper's Figure 4)
 
 The nodding angle of one test sentence: the true curve and the prediction of each
 system. HMM systems generate smooth curves from their state statistics (maximum
-likelihood parameter generation); the network follows the speech frame by frame.
+likelihood parameter generation); the paper's network follows the speech frame by frame
+and jitters; the natural configuration (context, trajectory outputs, global variance)
+is smooth and moves with a person's amplitude.
 """
 
 # %%
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sklearn_headmotion.comparison import FRAME_RATE, run_comparison
+from sklearn_headmotion.comparison import run_comparison
+from sklearn_headmotion.systems import FRAME_RATE
 
 result = run_comparison(quick=True, random_state=1, progress=False)
-systems = ["graf4", "fine6", "kmeans8", "kmeans8 (true labels)", "MLP (paper)", "random (smooth)"]
+systems = [
+    "graf4",
+    "kmeans8 (true labels)",
+    "MLP (paper)",
+    "natural (MLP + context + GV)",
+    "random (smooth)",
+]
 true = result.y_test[0][:, 0]
 t = np.arange(len(true)) / FRAME_RATE
 fig, axes = plt.subplots(len(systems), 1, sharex=True, sharey=True, figsize=(8, 9))
