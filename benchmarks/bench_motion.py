@@ -38,7 +38,7 @@ from sklearn_headmotion import (
     speed_histogram_distance,
     synchrony_above_chance,
 )
-from sklearn_headmotion.comparison import split_corpus
+from sklearn_headmotion.comparison import split_features
 
 REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
 SYSTEMS = ["mlp-paper", "mlp-context", "natural", "hmm-graf4", "random-smooth", "mean-pose"]
@@ -77,12 +77,8 @@ def _verdict(label, value, ok):
 
 
 def synthetic_part():
-    corpus = make_talking_head_corpus(random_state=0)
-    X = make_features(sr=corpus.sr, n_jobs=2).fit_transform(corpus.audio)
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-    train, test = split_corpus(corpus)
-    X_train, y_train = [X[i] for i in train], [y[i] for i in train]
-    X_test, y_test = [X[i] for i in test], [y[i] for i in test]
+    data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
+    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
     scale = np.concatenate(y_train).std(axis=0)
     rows = {}
     for name in SYSTEMS:

@@ -28,16 +28,14 @@ import numpy as np
 from sklearn.model_selection import KFold
 
 from sklearn_headmotion import (
-    Resampler,
     bootstrap_interval,
-    make_features,
     make_system,
     make_talking_head_corpus,
     paper_stream_weights,
     recognition_rate,
     synchrony_above_chance,
 )
-from sklearn_headmotion.comparison import split_corpus
+from sklearn_headmotion.comparison import split_features
 
 SCHEMES = ("hmm-graf4", "hmm-fine6", "hmm-kmeans8")
 N_MIX = (1, 3)
@@ -81,12 +79,8 @@ def select(name, X, y):
 
 def main():
     warnings.simplefilter("ignore")
-    corpus = make_talking_head_corpus(random_state=0)
-    X = make_features(sr=corpus.sr, n_jobs=2).fit_transform(corpus.audio)
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-    train, test = split_corpus(corpus)
-    X_train, y_train = [X[i] for i in train], [y[i] for i in train]
-    X_test, y_test = [X[i] for i in test], [y[i] for i in test]
+    data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
+    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
     print("1. Selection by 3-fold cross-validation on the 133 training sentences")
     chosen = {}
     for name in SCHEMES:

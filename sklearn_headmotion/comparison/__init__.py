@@ -6,7 +6,7 @@ The ``headmotion compare`` command runs both.
 """
 
 from ._report import PAPER_TABLE, format_table, write_report
-from ._run import COMPARED_SYSTEMS, run_comparison, split_corpus
+from ._run import COMPARED_SYSTEMS, run_comparison, split_corpus, split_features
 
 __all__ = [
     "COMPARED_SYSTEMS",
@@ -14,5 +14,6 @@ __all__ = [
     "format_table",
     "run_comparison",
     "split_corpus",
+    "split_features",
     "write_report",
 ]

@@ -23,7 +23,7 @@ from ..models import TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
 from ._scoring import REFERENCES, score_system
 
-__all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus"]
+__all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
 
 #: The systems compared, in the order of the report (names of :func:`make_system`).
 COMPARED_SYSTEMS = (
@@ -99,6 +99,39 @@ def split_corpus(corpus, random_state=0):
     splitter = GroupShuffleSplit(n_splits=1, test_size=_TEST_SHARE, random_state=random_state)
     train, test = next(splitter.split(np.zeros(n), groups=speakers))
     return np.sort(train), np.sort(test)
+
+
+def split_features(corpus, *, n_jobs=None, random_state=0):
+    """The comparison's data: features and head motion at 100 frames/s, split.
+
+    Parameters
+    ----------
+    corpus : Bunch
+        ``audio``, ``sr``, ``head``, ``frame_rate``, ``speakers`` (as from
+        :func:`~sklearn_headmotion.datasets.load_corpus`).
+    n_jobs : int, default=None
+        Utterances featurised in parallel.
+    random_state : int, default=0
+        Seeds the speaker split (see :func:`split_corpus`).
+
+    Returns
+    -------
+    Bunch
+        ``X_train``, ``y_train``, ``X_test``, ``y_test`` (features from
+        :func:`~sklearn_headmotion.make_features`, head motion resampled to 100
+        frames/s) and the utterance indices ``train``, ``test``.
+    """
+    train, test = split_corpus(corpus, random_state=random_state)
+    X = make_features(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    return Bunch(
+        X_train=[X[i] for i in train],
+        y_train=[y[i] for i in train],
+        X_test=[X[i] for i in test],
+        y_test=[y[i] for i in test],
+        train=train,
+        test=test,
+    )
 
 
 def _fit_hmm_system(name, model, X_train, y_train, X_test, y_test):
@@ -186,16 +219,13 @@ def run_comparison(
     source = "folder" if corpus is not None else "synthetic"
     if corpus is None:
         corpus = _make_corpus(quick, random_state)
-    train, test = split_corpus(corpus, random_state=random_state)
     timings = {}
-
     start = time.perf_counter()
-    X = make_features(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
+    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
+    train, test = data.train, data.test
     timings["features"] = time.perf_counter() - start
-    bar.step(f"audio features of {len(X)} utterances")
-    X_train, y_train = [X[i] for i in train], [y[i] for i in train]
-    X_test, y_test = [X[i] for i in test], [y[i] for i in test]
+    bar.step(f"audio features of {len(train) + len(test)} utterances")
     scale = np.concatenate(y_train).std(axis=0)
 
     predictions, extras, notes, fitted = {}, {}, [], {}
@@ -246,7 +276,7 @@ def run_comparison(
         notes=notes,
         settings={
             "corpus": source,
-            "n_utterances": len(X),
+            "n_utterances": len(train) + len(test),
             "n_train": len(train),
             "n_test": len(test),
             "n_speakers": int(len(np.unique(corpus.speakers))),
