@@ -16,7 +16,7 @@ import numpy as np
 
 from sklearn_headmotion.comparison import PAPER_TABLE, format_table, run_comparison
 
-result = run_comparison(quick=True, n_jobs=1, random_state=0, progress=False)
+result = run_comparison(quick=True, n_jobs=1, random_state=0, verbose=0)
 print(format_table(result))
 print("CCA chance level (unrelated test pairs):", round(result.cca_chance, 3))
 

@@ -16,7 +16,7 @@ import numpy as np
 from sklearn_headmotion.comparison import run_comparison
 from sklearn_headmotion.systems import FRAME_RATE
 
-result = run_comparison(quick=True, random_state=1, progress=False)
+result = run_comparison(quick=True, random_state=1, verbose=0)
 systems = [
     "graf4",
     "kmeans8 (true labels)",

@@ -173,7 +173,7 @@ def _make_corpus(quick, random_state):
 
 
 def run_comparison(
-    corpus=None, *, quick=False, n_resamples=1000, n_jobs=None, random_state=0, progress=True
+    corpus=None, *, quick=False, n_resamples=1000, n_jobs=None, random_state=0, verbose=1
 ):
     """Train and score the paper's systems on one train/test split.
 
@@ -202,8 +202,9 @@ def run_comparison(
         backend context).
     random_state : int, default=0
         Seed of the corpus, the models and the speaker split.
-    progress : bool, default=True
-        Print progress to stderr.
+    verbose : int, default=1
+        Above 0, print progress to stderr (a bar on a terminal, a line per step
+        otherwise); 0 is silent.
 
     Returns
     -------
@@ -215,7 +216,7 @@ def run_comparison(
         ``cca_chance``, ``notes`` (e.g. classes dropped for lack of training segments),
         ``settings`` and ``timings``.
     """
-    bar = _Progress(len(COMPARED_SYSTEMS) + 2, enabled=progress)
+    bar = _Progress(len(COMPARED_SYSTEMS) + 2, enabled=verbose > 0)
     source = "folder" if corpus is not None else "synthetic"
     if corpus is None:
         corpus = _make_corpus(quick, random_state)
