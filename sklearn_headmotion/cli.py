@@ -47,18 +47,51 @@ def _build_pipeline(name, sr, n_jobs, random_state):
     return Pipeline([*features.steps, ("model", model)])
 
 
-def _train(args):
-    import joblib
+# Model files: ``.skops`` files are loaded securely (only the types below are built);
+# any other name is a joblib pickle, which runs code when loaded: trusted files only.
+_SKOPS_SUFFIX = ".skops"
+_TRUSTED_MODULES = ("sklearn_headmotion.", "sklearn.", "hmmlearn.", "numpy.")
+_TRUSTED_TYPES = ("collections.deque",)  # hmmlearn's convergence history
 
+
+def _write_model(bundle, path):
+    """Write the model bundle whole or not at all, as skops or joblib by the suffix."""
+    partial = f"{path}.partial"
+    try:
+        if os.fspath(path).endswith(_SKOPS_SUFFIX):
+            try:
+                import skops.io as sio
+            except ImportError as err:
+                raise CommandError(
+                    "writing .skops model files needs skops: pip install "
+                    "'sklearn-headmotion[secure]'"
+                ) from err
+            sio.dump(bundle, partial)
+        else:
+            import joblib
+
+            joblib.dump(bundle, partial)
+        os.replace(partial, path)
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
+
+
+def _train(args):
     from .datasets import make_talking_head_corpus
     from .features import Resampler
     from .systems import FRAME_RATE
 
+    if os.path.isdir(args.output):
+        raise CommandError(f"-o names a folder, not a model file: {args.output}")
     corpus = _load(args.corpus) if args.corpus else make_talking_head_corpus(random_state=0)
     pipeline = _build_pipeline(args.model, corpus.sr, args.n_jobs, args.random_state)
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     print(f"training {args.model} on {len(y)} utterances ...", file=sys.stderr)
-    pipeline.fit(corpus.audio, y)
+    try:
+        pipeline.fit(corpus.audio, y)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
     bundle = {
         "format": MODEL_FORMAT,
         "version": __version__,
@@ -67,20 +100,45 @@ def _train(args):
         "sr": corpus.sr,
         "frame_rate": FRAME_RATE,
     }
-    joblib.dump(bundle, args.output)
+    _write_model(bundle, args.output)
     print(f"wrote {args.output}")
     return 0
 
 
-def _read_model(path):
-    import joblib
+def _load_skops(path):
+    try:
+        import skops.io as sio
+    except ImportError as err:
+        raise CommandError(
+            f"{path} is a skops model file; reading it needs skops: pip install "
+            "'sklearn-headmotion[secure]'"
+        ) from err
+    try:
+        untrusted = sio.get_untrusted_types(file=path)
+    except Exception as err:  # any failure to parse means: not a skops file
+        raise CommandError(f"{path} is not a sklearn_headmotion model file ({err})") from err
+    refused = [t for t in untrusted if not (t.startswith(_TRUSTED_MODULES) or t in _TRUSTED_TYPES)]
+    if refused:
+        raise CommandError(
+            f"{path} contains types that are not sklearn_headmotion's, scikit-learn's, "
+            f"hmmlearn's or NumPy's: {refused}; it is refused. Load it yourself with "
+            "skops.io.load(..., trusted=[...]) only if you trust where it comes from."
+        )
+    return sio.load(path, trusted=untrusted)
 
+
+def _read_model(path):
     if not os.path.isfile(path):
         raise CommandError(f"model file not found: {path}")
-    try:
-        bundle = joblib.load(path)
-    except Exception as err:  # any unpickling failure means: not one of our files
-        raise CommandError(f"{path} is not a sklearn_headmotion model file ({err})") from err
+    if path.endswith(_SKOPS_SUFFIX):
+        bundle = _load_skops(path)
+    else:
+        import joblib
+
+        try:
+            bundle = joblib.load(path)
+        except Exception as err:  # any unpickling failure means: not one of our files
+            raise CommandError(f"{path} is not a sklearn_headmotion model file ({err})") from err
     if not isinstance(bundle, dict) or bundle.get("format") != MODEL_FORMAT:
         raise CommandError(
             f"{path} is not a sklearn_headmotion model file (write one with 'headmotion train')"
@@ -89,9 +147,18 @@ def _read_model(path):
 
 
 def _predict(args):
+    import numpy as np
+
     from .datasets import write_bvh, write_head_csv
     from .features import Resampler
 
+    if not (np.isfinite(args.frame_rate) and 0 < args.frame_rate <= 1000):
+        raise CommandError(
+            f"--frame-rate must be a positive number of frames per second up to 1000, "
+            f"got {args.frame_rate}"
+        )
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        raise CommandError(f"-o names a file, not a folder: {args.output}")
     bundle = _read_model(args.model)
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
@@ -187,7 +254,10 @@ def build_parser():
         "--output",
         required=True,
         metavar="FILE",
-        help="model file to write (e.g. model.joblib)",
+        help=(
+            "model file to write: NAME.skops for a file others can load safely (needs "
+            "the 'secure' extra), any other name for a joblib pickle (load only your own)"
+        ),
     )
     train.add_argument(
         "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
@@ -198,9 +268,16 @@ def build_parser():
     predict = commands.add_parser(
         "predict",
         help="predict head motion for speech files",
-        description="Predict head motion for each audio file; load only model files you trust.",
+        description=(
+            "Predict head motion for each audio file. A .skops model file is loaded "
+            "securely (only the package's, scikit-learn's, hmmlearn's and NumPy's types "
+            "are built); any other model file is a pickle, which runs code when loaded: "
+            "use only files you trust."
+        ),
     )
-    predict.add_argument("model", help="model file written by 'headmotion train'")
+    predict.add_argument(
+        "model", help="model file written by 'headmotion train' (.skops, or a trusted pickle)"
+    )
     predict.add_argument("audio", nargs="+", help="speech files (WAV, FLAC, OGG)")
     predict.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     predict.add_argument("--format", choices=("csv", "bvh"), default="csv")

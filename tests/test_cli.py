@@ -133,3 +133,39 @@ def test_module_entry_point_runs():
         check=False,
     )
     assert result.returncode == 0 and "head" in result.stdout
+
+
+def test_skops_model_files_round_trip_and_refuse_foreign_types(corpus_dir, tmp_path, capsys):
+    sio = pytest.importorskip("skops.io")
+    model = tmp_path / "model.skops"
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "hmm-graf4", "-o", str(model)]) == 0
+    )
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    out = tmp_path / "pred"
+    assert main(["predict", str(model), str(wav), "-o", str(out)]) == 0
+    assert (out / f"{wav.stem}.csv").stat().st_size > 0
+    foreign = tmp_path / "foreign.skops"
+    from fractions import Fraction
+
+    sio.dump({"format": "sklearn_headmotion.model/1", "pipeline": Fraction(1, 3)}, foreign)
+    assert main(["predict", str(foreign), str(wav), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "fractions.Fraction" in err and "refused" in err and "Traceback" not in err
+
+
+def test_predict_checks_its_options_before_writing(corpus_dir, tmp_path, capsys):
+    model = tmp_path / "mean.joblib"
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
+    )
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    for rate in ("0", "-25", "nan", "1e7"):
+        out = tmp_path / f"out{rate}"
+        assert main(["predict", str(model), wav, "-o", str(out), "--frame-rate", rate]) == 1
+        assert "--frame-rate must be" in capsys.readouterr().err
+        assert not out.exists()
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    assert main(["predict", str(model), wav, "-o", str(a_file)]) == 1
+    assert "names a file, not a folder" in capsys.readouterr().err

@@ -7,6 +7,7 @@ yaw (about the vertical axis), then pitch (about the left-right axis), then roll
 the nose axis).
 """
 
+import contextlib
 import csv
 import os
 from numbers import Real
@@ -453,6 +454,19 @@ def read_bvh(path, *, joint="Head", relative_to=None):
     return _pitch_yaw_roll(rotation), snap_frame_rate(1.0 / frame_time)
 
 
+@contextlib.contextmanager
+def _atomic_open(path, **kwargs):
+    """Write a text file whole or not at all: into ``path.partial``, then renamed."""
+    partial = f"{os.fspath(path)}.partial"
+    try:
+        with open(partial, "w", encoding="utf-8", **kwargs) as handle:
+            yield handle
+        os.replace(partial, path)
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
+
+
 def _check_angles(head, what):
     head = np.asarray(head, dtype=float)
     if head.ndim != 2 or head.shape[1] != 3:
@@ -487,7 +501,7 @@ def write_head_csv(path, head, frame_rate, *, start_time=0.0):
     """
     head = _check_angles(head, os.fspath(path))
     times = start_time + np.arange(len(head)) / frame_rate
-    with open(path, "w", newline="") as handle:
+    with _atomic_open(path, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(HEAD_CSV_COLUMNS)
         for t, row in zip(times, head):
@@ -560,5 +574,5 @@ def write_bvh(path, head, frame_rate):
     still = " ".join(["0.000000"] * 3 * (len(_SKELETON) - 2))
     for z, x, y in zxy:
         lines.append(f"{root} {still} {z:.6f} {x:.6f} {y:.6f}")
-    with open(path, "w") as handle:
+    with _atomic_open(path) as handle:
         handle.write("\n".join(lines) + "\n")
