@@ -57,11 +57,23 @@ def is_sequence_collection(X):
             return X.ndim == 1
         return X.ndim == 3
     if isinstance(X, (list, tuple)):
-        # A list of lists of numbers is the rows of a frame matrix, as in sklearn.
+        # A list of lists of numbers is the rows of a frame matrix, as in sklearn; a list
+        # of arrays, or of nested lists (one frame matrix each), is a collection.
         return len(X) == 0 or any(
-            isinstance(x, np.ndarray) or (hasattr(x, "__array__") and np.ndim(x) >= 1) for x in X
+            isinstance(x, np.ndarray)
+            or (hasattr(x, "__array__") and np.ndim(x) >= 1)
+            or (isinstance(x, (list, tuple)) and _nesting_depth(x) >= 2)
+            for x in X
         )
     return False
+
+
+def _nesting_depth(x):
+    """How deep lists nest at their first element: 1 for [1, 2], 2 for [[1, 2]]."""
+    depth = 0
+    while isinstance(x, (list, tuple)) and len(x):
+        depth, x = depth + 1, x[0]
+    return depth
 
 
 def as_collection(X, input_name):

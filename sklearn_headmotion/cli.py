@@ -19,9 +19,12 @@ def _compare(args):
     from .comparison import format_table, run_comparison, write_report
 
     corpus = _load(args.corpus) if args.corpus else None
-    result = run_comparison(
-        corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
-    )
+    try:
+        result = run_comparison(
+            corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
+        )
+    except ValueError as err:
+        raise CommandError(str(err)) from err
     print(format_table(result))
     print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
     for path in write_report(result, args.out):
@@ -34,7 +37,10 @@ def _load(folder):
 
     if not Path(folder).is_dir():
         raise CommandError(f"corpus folder not found: {folder}")
-    return load_corpus(folder)
+    try:
+        return load_corpus(folder)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
 
 
 def _build_pipeline(name, sr, n_jobs, random_state):

@@ -30,8 +30,15 @@ def _read_table(path):
     """Header and rows of a CSV file (OpenFace pads names with spaces: stripped)."""
     if not os.path.isfile(path):
         raise FileNotFoundError(f"Pose file not found: {os.fspath(path)!r}.")
-    with open(path, newline="") as handle:
-        rows = list(csv.reader(handle))
+    try:
+        # utf-8-sig: a byte-order mark (spreadsheet exports) is not part of the first name.
+        with open(path, newline="", encoding="utf-8-sig") as handle:
+            rows = list(csv.reader(handle))
+    except UnicodeDecodeError as err:
+        raise ValueError(
+            f"{os.fspath(path)!r} is not UTF-8 text (byte {err.start}: "
+            f"{err.object[err.start : err.start + 1]!r}); save it as UTF-8."
+        ) from None
     if not rows:
         raise ValueError(f"{os.fspath(path)!r} is empty.")
     header = [name.strip() for name in rows[0]]
@@ -321,16 +328,31 @@ def _parse_bvh(path):
     else:
         raise ValueError(f"{os.fspath(path)!r} has no MOTION section.")
     header = {}
-    rows = []
-    for tokens in tokens_by_line[line_no + 1 :]:
+    rows, row_lines = [], []
+    for number, tokens in enumerate(tokens_by_line[line_no + 1 :], start=line_no + 2):
         if not tokens:
             continue
-        if tokens[0].lower().startswith("frames"):
-            header["frames"] = int(tokens[-1])
-        elif tokens[0].lower() == "frame" and tokens[1].lower().startswith("time"):
-            header["frame_time"] = float(tokens[-1])
+        key = tokens[0].lower()
+        if key.startswith("frames") or (key == "frame" and tokens[1].lower().startswith("time")):
+            name = "frames" if key.startswith("frames") else "frame_time"
+            try:
+                header[name] = (int if name == "frames" else float)(tokens[-1])
+            except ValueError:
+                raise ValueError(
+                    f"{os.fspath(path)!r}, line {number}: {' '.join(tokens)!r} does not end "
+                    f"in a {'whole number' if name == 'frames' else 'number'}."
+                ) from None
         else:
             rows.append(tokens)
+            row_lines.append(number)
+    if header.get("frames") == 0 or not rows:
+        raise ValueError(f"{os.fspath(path)!r} has no motion frames (Frames: 0 or no rows).")
+    for tokens, number in zip(rows, row_lines):
+        if len(tokens) != channel_count:
+            raise ValueError(
+                f"{os.fspath(path)!r}, line {number}: {len(tokens)} values, but the "
+                f"hierarchy declares {channel_count} channels (a row cut short?)."
+            )
     if "frame_time" not in header:
         raise ValueError(f"{os.fspath(path)!r} has no 'Frame Time' line.")
     if not (np.isfinite(header["frame_time"]) and header["frame_time"] > 0):
@@ -340,8 +362,16 @@ def _parse_bvh(path):
         )
     try:
         motion = np.array(rows, dtype=float)
-    except ValueError as err:
-        raise ValueError(f"{os.fspath(path)!r}: the MOTION rows are not all numbers.") from err
+    except ValueError:
+        for tokens, number in zip(rows, row_lines):
+            try:
+                np.array(tokens, dtype=float)
+            except ValueError:
+                raise ValueError(
+                    f"{os.fspath(path)!r}, line {number}: the MOTION row holds a value that "
+                    f"is not a number ({' '.join(tokens[:6])} ...)."
+                ) from None
+        raise
     if motion.ndim != 2 or motion.shape[1] != channel_count:
         raise ValueError(
             f"{os.fspath(path)!r}: MOTION rows have {motion.shape[-1]} values but the "
@@ -471,6 +501,8 @@ def _check_angles(head, what):
     head = np.asarray(head, dtype=float)
     if head.ndim != 2 or head.shape[1] != 3:
         raise ValueError(f"{what}: head motion must have shape (n_frames, 3), got {head.shape}.")
+    if len(head) == 0:
+        raise ValueError(f"{what}: head motion has 0 frames; at least 1 is needed.")
     if not np.all(np.isfinite(head)):
         raise ValueError(f"{what}: head motion contains NaN or infinite angles.")
     return head

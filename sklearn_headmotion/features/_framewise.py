@@ -1,5 +1,6 @@
 """Frame-level scikit-learn transformers applied to sequence collections."""
 
+import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context, clone
 from sklearn.utils._available_if import available_if
 from sklearn.utils._param_validation import HasMethods
@@ -44,6 +45,8 @@ class FrameWise(
         The fitted clone.
     n_features_in_ : int
         Number of features per frame.
+    n_features_out_ : int
+        Number of features per transformed frame.
 
     Examples
     --------
@@ -78,6 +81,7 @@ class FrameWise(
         """
         frames, _ = concat_sequences(validate_sequences(self, X, reset=True))
         self.estimator_ = clone(self.estimator).fit(frames)
+        self.n_features_out_ = np.asarray(self.estimator_.transform(frames[:1])).shape[1]
         return self
 
     def transform(self, X):
@@ -110,8 +114,10 @@ class FrameWise(
             Sequences in the original feature space.
         """
         check_is_fitted(self)
-        # The wrapped transformer checks the number of output columns itself.
-        return self._apply("inverse_transform", check_sequences(X))
+        X = check_sequences(
+            X, n_features=self.n_features_out_, reference="the output of transform"
+        )
+        return self._apply("inverse_transform", X)
 
     def _apply(self, method, X):
         check_is_fitted(self)

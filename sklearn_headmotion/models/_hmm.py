@@ -824,9 +824,13 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             decoded = self._decode(X_std)
         else:
             labels = check_label_sequences(labels, lengths=[len(x) for x in X_std])
+            # Up to two frames of difference (framing edges): the last label is repeated.
+            labels = [
+                np.pad(lab[: len(x)], (0, max(len(x) - len(lab), 0)), mode="edge")
+                for lab, x in zip(labels, X_std)
+            ]
             decoded = [
-                (lab[: len(x)], self._align(x, lab[: len(x)], i))
-                for i, (x, lab) in enumerate(zip(X_std, labels))
+                (lab, self._align(x, lab, i)) for i, (x, lab) in enumerate(zip(X_std, labels))
             ]
         return [self._generate(classes, states) for classes, states in decoded]
 

@@ -1,6 +1,7 @@
 """The paper's BP network: audio features -> tanh hidden layer -> linear head angles."""
 
 import warnings
+from collections.abc import Iterator
 from numbers import Integral, Real
 
 import numpy as np
@@ -349,6 +350,20 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 f'global_variance="{self.global_variance}" needs output="trajectory": the '
                 "global variance belongs to parameter generation, which frame-wise angles "
                 "skip."
+            )
+        for name, value in (("X", X), ("y", y)):
+            if isinstance(value, Iterator):
+                raise TypeError(
+                    f"{name} must be a list (one sequence per utterance) or an array, not "
+                    f"{type(value).__name__}; pass list(...)."
+                )
+        y_is_sequences = isinstance(y, (list, tuple)) and any(
+            isinstance(t, np.ndarray) and t.ndim == 2 for t in y
+        )
+        if y_is_sequences and not is_sequence_collection(X):
+            raise ValueError(
+                "X is one frame matrix but y is a list of sequences: give both as lists "
+                "(one array per utterance) or both as frame arrays."
             )
         rng = check_random_state(self.random_state)
         trajectory = self.output == "trajectory"

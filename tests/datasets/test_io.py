@@ -287,3 +287,32 @@ def test_real_files_read_correctly():
     assert read_bvh(REALFORMATS / "bvh" / "pymo_AV_8Walk_Meredith.bvh")[1] == 120.0
     with pytest.raises(ValueError, match="no joint 'Nose'; its joints are"):
         read_bvh(bank, joint="Nose")
+
+
+def test_hostile_csv_and_bvh_files_get_errors_naming_file_and_line(tmp_path):
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbftime_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.04,1,2,3\n")
+    angles, rate = read_head_csv(bom)
+    assert rate == 25.0 and angles.shape == (2, 3)
+    latin = tmp_path / "latin.csv"
+    latin.write_bytes(b"time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3 \xe9\n")
+    with pytest.raises(ValueError, match=r"latin.csv' is not UTF-8 text"):
+        read_head_csv(latin)
+    write_bvh(tmp_path / "ok.bvh", np.zeros((3, 3)), 25.0)
+    text = (tmp_path / "ok.bvh").read_text()
+    cases = {
+        "frames.bvh": (text.replace("Frames: 3", "Frames: abc"), r"line \d+: 'Frames: abc'"),
+        "zero.bvh": (text.replace("Frames: 3", "Frames: 0"), "no motion frames"),
+        "cut.bvh": (text.rstrip("\n").rsplit(" ", 2)[0] + "\n", r"line \d+: \d+ values"),
+        "channels.bvh": (
+            text.replace("CHANNELS 3 Zrotation", "CHANNELS x Zrotation", 1),
+            r"line \d+: CHANNELS needs a count",
+        ),
+    }
+    for name, (content, message) in cases.items():
+        (tmp_path / name).write_text(content)
+        with pytest.raises(ValueError, match=name.replace(".", r"\.") + ".*" + message):
+            read_bvh(tmp_path / name)
+    with pytest.raises(ValueError, match="0 frames"):
+        write_bvh(tmp_path / "empty.bvh", np.zeros((0, 3)), 25.0)
+    assert not (tmp_path / "empty.bvh").exists()

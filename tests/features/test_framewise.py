@@ -46,3 +46,16 @@ def test_bad_estimator_and_input():
     with pytest.raises(ValueError, match=r"X\[1\] has 3 features"):
         wrapper.transform([np.zeros((3, 4)), np.zeros((3, 3))])
     assert not hasattr(FrameWise(PCA()).fit(_collection()), "score_samples")
+
+
+def test_inverse_transform_names_a_wrong_column_count():
+    from sklearn.decomposition import PCA
+
+    rng = np.random.default_rng(0)
+    X = [rng.normal(size=(20, 4)) for _ in range(3)]
+    model = FrameWise(PCA(n_components=2)).fit(X)
+    assert model.n_features_out_ == 2
+    with pytest.raises(
+        ValueError, match=r"X\[0\] has 3 features but the output of transform has 2"
+    ):
+        model.inverse_transform([rng.normal(size=(5, 3))])

@@ -158,3 +158,15 @@ def test_variance_scaling_keeps_the_shape_and_sets_the_variance():
         np.testing.assert_allclose(q.var(axis=0), scaled.gv_mean_, rtol=1e-9)
         np.testing.assert_allclose(np.corrcoef(p[:, 0], q[:, 0])[0, 1], 1.0, rtol=1e-9)
         np.testing.assert_allclose(q.mean(axis=0), p.mean(axis=0), atol=1e-9)
+
+
+def test_mismatched_input_kinds_get_clear_errors():
+    X, y = _smooth_data(n=5)
+    model = MLPHeadRegressor(hidden_layer_size=3, max_iter=3, early_stopping=False)
+    with pytest.raises(ValueError, match="X is one frame matrix but y is a list of sequences"):
+        model.fit(np.concatenate(X), y)
+    with pytest.raises(TypeError, match="X must be a list .* not generator; pass list"):
+        model.fit((x for x in X), y)
+    # Nested lists are a collection of sequences, as a list of arrays is.
+    fitted = model.fit([x.tolist() for x in X], [t.tolist() for t in y])
+    assert isinstance(fitted.predict([X[0].tolist()]), list)
