@@ -247,11 +247,11 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         Number of input features.
     n_outputs_ : int
         Number of outputs (angles).
-    residual_variance_ : ndarray of shape (3 * n_outputs_,) or None
+    residual_variance_ : ndarray of shape (3 * n_outputs,) or None
         With ``output="trajectory"``: variance of the training residuals of every
         network output (angles, deltas, delta-deltas), the variances of parameter
         generation.
-    gv_mean_, gv_variance_ : ndarray of shape (n_outputs_,) or None
+    gv_mean_, gv_variance_ : ndarray of shape (n_outputs,) or None
         Global-variance statistics of the training utterances (with
         ``global_variance``).
 
