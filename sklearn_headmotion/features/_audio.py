@@ -1,6 +1,7 @@
 """The speech front end: smoothed MFCC, log energy and log F0 per frame."""
 
 import os
+import warnings
 from numbers import Integral, Real
 
 import librosa
@@ -462,15 +463,20 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         y = _check_waveform(x, where=where, sr=self.sr, min_samples=settings["win_length"])
         hop, n_fft = settings["hop"], settings["n_fft"]
         n_frames = 1 + len(y) // hop
-        stft = librosa.stft(
-            y,
-            n_fft=n_fft,
-            hop_length=hop,
-            win_length=settings["win_length"],
-            window="hann",
-            center=True,
-            pad_mode="constant",
-        )[:, :n_frames]
+        with warnings.catch_warnings():
+            # A clip shorter than n_fft is zero-padded, which is what librosa warns about.
+            warnings.filterwarnings(
+                "ignore", message="n_fft=.* is too large", category=UserWarning
+            )
+            stft = librosa.stft(
+                y,
+                n_fft=n_fft,
+                hop_length=hop,
+                win_length=settings["win_length"],
+                window="hann",
+                center=True,
+                pad_mode="constant",
+            )[:, :n_frames]
         power = stft.real**2 + stft.imag**2
         # Parseval over the one-sided spectrum: the energy of the windowed frame.
         energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft

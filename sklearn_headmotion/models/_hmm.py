@@ -555,9 +555,20 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         joint = [np.hstack([x, _head_observations(y_)]) for x, y_ in zip(X, y)]
         frames, _ = concat_sequences(joint)
         self._offset = frames.mean(axis=0)
-        self._scale = np.where(frames.std(axis=0) > 0, frames.std(axis=0), 1.0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            spread = frames.std(axis=0)
+        if not np.all(np.isfinite(spread)):
+            column = int(np.flatnonzero(~np.isfinite(spread))[0])
+            what = f"X column {column}" if column < self._n_audio else "y (head motion)"
+            raise ValueError(
+                f"{what} has values up to {np.abs(frames[:, column]).max():.3g}, too large "
+                "for their variance to be computed; rescale the features (e.g. with "
+                "FrameWise(StandardScaler()))."
+            )
+        self._scale = np.where(spread > 0, spread, 1.0)
         joint = [(j - self._offset) / self._scale for j in joint]
         self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
+        self._motion_range = float(np.ptp(concat_sequences(y)[0]))
 
         segments = {k: [] for k in range(n_classes)}
         too_short = {k: 0 for k in range(n_classes)}
@@ -619,6 +630,11 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                 f"Class(es) {names} have no segment of at least n_states={self.n_states} "
                 "frames to train an HMM on."
             )
+            if self.labeller_ is not None and self._motion_range < 2 * np.pi:
+                message += (
+                    f" The head motion spans only {self._motion_range:.3g} units: angles must "
+                    "be degrees (radians? use numpy.degrees)."
+                )
             if not self.drop_empty_classes:
                 raise ValueError(
                     message + " Give more data, lower n_states, or set drop_empty_classes=True."

@@ -192,3 +192,12 @@ def test_boolean_and_integer_range_float_waveforms_are_refused():
     loud = np.random.default_rng(0).normal(scale=3000.0, size=16000)
     with pytest.raises(ValueError, match=r"X\[0\] is a float waveform .* Divide by 32768"):
         AudioFeatures().fit_transform([loud])
+
+
+def test_a_clip_shorter_than_the_fft_gives_features_without_warnings():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = AudioFeatures().fit_transform([0.1 * np.random.default_rng(0).normal(size=400)])
+    assert out[0].shape == (3, 14) and np.all(np.isfinite(out[0]))

@@ -216,3 +216,20 @@ def test_fast_mixture_em_equals_hmmlearns():
     np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
+
+
+def test_radians_and_overflowing_features_are_named(data):
+    X, y, _, _ = data
+    with pytest.raises(ValueError, match=r"angles must be degrees \(radians\?"):
+        TrajectoryHMMRegressor(n_states=4).fit(X, [np.radians(t) for t in y])
+    with pytest.raises(ValueError, match="X column 0 has values up to .* too large"):
+        TrajectoryHMMRegressor(n_states=4).fit([x * 1e200 for x in X], y)
+
+
+def test_oracle_labels_two_frames_short_are_padded(data):
+    X, y, X_test, y_test = data
+    model = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True).fit(X, y)
+    labels = model.motion_labels(y_test[:1])
+    full = model.predict(X_test[:1], labels=labels)[0]
+    short = model.predict(X_test[:1], labels=[labels[0][:-2]])[0]
+    assert short.shape == full.shape
