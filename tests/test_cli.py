@@ -169,3 +169,19 @@ def test_predict_checks_its_options_before_writing(corpus_dir, tmp_path, capsys)
     a_file.write_text("x")
     assert main(["predict", str(model), wav, "-o", str(a_file)]) == 1
     assert "names a file, not a folder" in capsys.readouterr().err
+
+
+def test_compare_quick_on_a_six_utterance_corpus_writes_its_report(tmp_path, capsys):
+    folder = tmp_path / "six"
+    folder.mkdir()
+    corpus = make_talking_head_corpus(n_utterances=6, duration=(4, 5), random_state=5)
+    for uid, audio, head in zip(corpus.utterance_ids, corpus.audio, corpus.head):
+        soundfile.write(folder / f"{uid}.wav", audio, corpus.sr)
+        write_head_csv(folder / f"{uid}.csv", head, corpus.frame_rate)
+    out = tmp_path / "out"
+    assert main(["compare", "--corpus", str(folder), "--quick", "--out", str(out)]) == 0
+    assert (out / "report.md").stat().st_size > 0
+    (folder / "extra.wav").write_bytes((folder / f"{corpus.utterance_ids[0]}.wav").read_bytes())
+    assert main(["compare", "--corpus", str(folder), "--quick", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "Unpaired files" in err and "Traceback" not in err

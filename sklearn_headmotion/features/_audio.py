@@ -282,7 +282,11 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     Parameters
     ----------
     sr : int, default=16000
-        Sampling rate of the analysis, and of waveforms given as arrays.
+        Sampling rate of the analysis, and of waveforms given as arrays. An array
+        carries no rate of its own, so one recorded at another rate cannot be detected:
+        it would be analysed as if at ``sr`` (an 8 kHz array at 16 kHz gives half the
+        frames). Give file paths, which are resampled to ``sr`` on reading, or resample
+        arrays first (``librosa.resample``).
     frame_rate : float, default=100.0
         Frames per second; ``sr / frame_rate`` must be a whole number.
     window : float, default=0.025
