@@ -233,3 +233,29 @@ def test_oracle_labels_two_frames_short_are_padded(data):
     full = model.predict(X_test[:1], labels=labels)[0]
     short = model.predict(X_test[:1], labels=[labels[0][:-2]])[0]
     assert short.shape == full.shape
+
+
+def test_recognition_weights_act_at_decoding_and_grid_search_scores_kappa(data):
+    from sklearn.model_selection import GridSearchCV, KFold
+
+    from sklearn_headmotion import paper_stream_weights, recognition_scorer
+
+    X, y, X_test, y_test = data
+    model = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True)
+    model.fit(X, y)
+    before = model.recognize(X_test)
+    weights = np.zeros(X[0].shape[1])
+    weights[-1] = 1.0
+    model.set_params(stream_weights=weights, audio_weight=0.1)
+    after = model.recognize(X_test)
+    assert any(not np.array_equal(a, b) for a, b in zip(before, after))
+    with pytest.raises(ValueError, match="stream_weights has 3 values but the model has"):
+        model.set_params(stream_weights=[1.0, 1.0, 1.0]).recognize(X_test)
+    search = GridSearchCV(
+        TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True),
+        {"audio_weight": [1.0, 0.1]},
+        scoring=recognition_scorer,
+        cv=KFold(2),
+    ).fit(X, y)
+    assert np.all(np.isfinite(search.cv_results_["mean_test_score"]))
+    assert paper_stream_weights(n_mfcc=12).shape == (42,)
