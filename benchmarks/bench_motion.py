@@ -76,6 +76,22 @@ def _verdict(label, value, ok):
     return ok
 
 
+def _naturalness_verdicts(row, max_speed_distance):
+    """The natural configuration's amplitude and speed targets."""
+    return [
+        _verdict(
+            "natural: amplitude ratio in [0.8, 1.2]",
+            f"{row['amplitude']:.2f}",
+            0.8 <= row["amplitude"] <= 1.2,
+        ),
+        _verdict(
+            f"natural: speed-histogram distance <= {max_speed_distance:.2f}",
+            f"{row['speed']:.3f}",
+            row["speed"] <= max_speed_distance,
+        ),
+    ]
+
+
 def synthetic_part():
     data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
     X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
@@ -96,16 +112,7 @@ def synthetic_part():
             f"{rows[best]['mse']:.3f}",
             rows[best]["mse"] <= 0.80,
         ),
-        _verdict(
-            "natural: amplitude ratio in [0.8, 1.2]",
-            f"{nat['amplitude']:.2f}",
-            0.8 <= nat["amplitude"] <= 1.2,
-        ),
-        _verdict(
-            "natural: speed-histogram distance <= 0.10",
-            f"{nat['speed']:.3f}",
-            nat["speed"] <= 0.10,
-        ),
+        *_naturalness_verdicts(nat, max_speed_distance=0.10),
         _verdict("natural: synchrony >= +0.15", f"{nat['sync']:+.3f}", nat["sync"] >= 0.15),
         _verdict(
             "smooth random motion: synchrony within +-0.03",
@@ -155,16 +162,7 @@ def real_part():
     half_width = (nat["sync_ci"][1] - nat["sync_ci"][0]) / 2
     print("Targets:")
     return [
-        _verdict(
-            "natural: amplitude ratio in [0.8, 1.2]",
-            f"{nat['amplitude']:.2f}",
-            0.8 <= nat["amplitude"] <= 1.2,
-        ),
-        _verdict(
-            "natural: speed-histogram distance <= 0.15",
-            f"{nat['speed']:.3f}",
-            nat["speed"] <= 0.15,
-        ),
+        *_naturalness_verdicts(nat, max_speed_distance=0.15),
         _verdict(
             "natural: synchrony above smooth random motion's by at least its interval's "
             "half-width",

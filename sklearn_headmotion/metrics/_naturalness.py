@@ -158,22 +158,18 @@ _HISTOGRAM_CONSTRAINTS = {
 }
 
 
-@validate_params(_HISTOGRAM_CONSTRAINTS, prefer_skip_nested_validation=True)
-def speed_histogram_distance(y_true, y_pred, *, n_bins=30):
-    """Hellinger distance between the histograms of true and predicted speed.
+_HISTOGRAM_DOC = """Hellinger distance between the histograms of true and predicted {what}.
 
-    Speed is the norm over the angles of the frame-to-frame difference (degrees per
-    frame), pooled over the frames of all utterances; the bins are set from the true
-    speeds (``n_bins`` equal bins up to their 99th percentile, plus one above). 0 for
-    identical distributions, 1 for disjoint ones. It rewards moving at human speeds as
-    often as a human does, and misses where and in which direction.
+    {definition} pooled over the frames of all utterances; the bins are set from the
+    true values (``n_bins`` equal bins up to their 99th percentile, plus one above). 0
+    for identical distributions, 1 for disjoint ones. {rewards}
 
     Parameters
     ----------
     y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
         True and predicted trajectories at the same frame rate.
     n_bins : int, default=30
-        Number of bins below the 99th percentile of the true speeds.
+        Number of bins below the 99th percentile of the true values.
 
     Returns
     -------
@@ -185,44 +181,40 @@ def speed_histogram_distance(y_true, y_pred, *, n_bins=30):
     >>> import numpy as np
     >>> rng = np.random.default_rng(0)
     >>> y = [np.cumsum(rng.normal(size=(500, 3)), axis=0)]
-    >>> speed_histogram_distance(y, y)
+    >>> {name}(y, y)
     0.0
-    >>> speed_histogram_distance(y, [np.zeros((500, 3))]) > 0.9
+    >>> {name}(y, [np.zeros((500, 3))]) > 0.9
     True
     """
+
+
+@validate_params(_HISTOGRAM_CONSTRAINTS, prefer_skip_nested_validation=True)
+def speed_histogram_distance(y_true, y_pred, *, n_bins=30):  # noqa: D103 (shared doc)
     y_true, y_pred = _paired_sequences(y_true, y_pred)
     return _histogram(1, n_bins)(y_true, y_pred)
 
 
 @validate_params(_HISTOGRAM_CONSTRAINTS, prefer_skip_nested_validation=True)
-def acceleration_histogram_distance(y_true, y_pred, *, n_bins=30):
-    """Hellinger distance between the histograms of true and predicted acceleration.
-
-    As :func:`speed_histogram_distance`, with the norm of the second frame difference
-    (degrees per frame squared). It penalises jitter (too many large accelerations)
-    and over-smoothing (too few).
-
-    Parameters
-    ----------
-    y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
-        True and predicted trajectories at the same frame rate.
-    n_bins : int, default=30
-        Number of bins below the 99th percentile of the true accelerations.
-
-    Returns
-    -------
-    float
-        Distance in ``[0, 1]``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> y = [np.sin(np.linspace(0, 20, 300))[:, None]]
-    >>> acceleration_histogram_distance(y, y)
-    0.0
-    """
+def acceleration_histogram_distance(y_true, y_pred, *, n_bins=30):  # noqa: D103
     y_true, y_pred = _paired_sequences(y_true, y_pred)
     return _histogram(2, n_bins)(y_true, y_pred)
+
+
+speed_histogram_distance.__doc__ = _HISTOGRAM_DOC.format(
+    what="speed",
+    name="speed_histogram_distance",
+    definition="Speed is the norm over the angles of the frame-to-frame difference\n    "
+    "(degrees per frame),",
+    rewards="It rewards moving at human speeds as often as a human does,\n    and misses "
+    "where and in which direction.",
+)
+acceleration_histogram_distance.__doc__ = _HISTOGRAM_DOC.format(
+    what="acceleration",
+    name="acceleration_histogram_distance",
+    definition="Acceleration is the norm over the angles of the second frame\n    "
+    "difference (degrees per frame squared),",
+    rewards="It penalises jitter (too many large accelerations) and over-smoothing (too few).",
+)
 
 
 @validate_params(
