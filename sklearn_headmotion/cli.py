@@ -90,6 +90,9 @@ def _train(args):
 
     if os.path.isdir(args.output):
         raise CommandError(f"-o names a folder, not a model file: {args.output}")
+    folder = os.path.dirname(os.path.abspath(args.output))
+    if not os.path.isdir(folder):
+        raise CommandError(f"the folder of the model file does not exist: {folder}")
     corpus = _load(args.corpus) if args.corpus else make_talking_head_corpus(random_state=0)
     pipeline = _build_pipeline(args.model, corpus.sr, args.n_jobs, args.random_state)
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)

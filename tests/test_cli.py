@@ -125,6 +125,12 @@ def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, c
     assert not out.exists()
 
 
+def test_train_into_a_missing_folder_fails_before_training(tmp_path, capsys):
+    target = tmp_path / "nowhere" / "model.joblib"
+    assert main(["train", "--model", "mean-pose", "-o", str(target)]) == 1
+    assert "the folder of the model file does not exist" in capsys.readouterr().err
+
+
 def test_module_entry_point_runs():
     result = subprocess.run(
         [sys.executable, "-m", "sklearn_headmotion.cli", "--help"],

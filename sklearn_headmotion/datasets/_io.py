@@ -487,6 +487,11 @@ def read_bvh(path, *, joint="Head", relative_to=None):
 @contextlib.contextmanager
 def _atomic_open(path, **kwargs):
     """Write a text file whole or not at all: into ``path.partial``, then renamed."""
+    folder = os.path.dirname(os.path.abspath(os.fspath(path)))
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(
+            f"Cannot write {os.fspath(path)!r}: folder {folder!r} does not exist."
+        )
     partial = f"{os.fspath(path)}.partial"
     try:
         with open(partial, "w", encoding="utf-8", **kwargs) as handle:

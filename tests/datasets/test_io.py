@@ -316,3 +316,8 @@ def test_hostile_csv_and_bvh_files_get_errors_naming_file_and_line(tmp_path):
     with pytest.raises(ValueError, match="0 frames"):
         write_bvh(tmp_path / "empty.bvh", np.zeros((0, 3)), 25.0)
     assert not (tmp_path / "empty.bvh").exists()
+
+
+def test_writing_into_a_missing_folder_names_it(tmp_path):
+    with pytest.raises(FileNotFoundError, match="folder .*nowhere' does not exist"):
+        write_head_csv(tmp_path / "nowhere" / "a.csv", np.zeros((3, 3)), 25.0)
