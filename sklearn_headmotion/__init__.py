@@ -33,7 +33,13 @@ from .metrics import (
     synchrony_scorer,
 )
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor, mlpg
-from .systems import SYSTEMS, make_features, make_system, paper_stream_weights
+from .systems import (
+    SYSTEMS,
+    make_features,
+    make_system,
+    paper_stream_weights,
+    paper_voicing_columns,
+)
 
 __all__ = [
     "AudioFeatures",
@@ -68,6 +74,7 @@ __all__ = [
     "mlpg",
     "mse_scorer",
     "paper_stream_weights",
+    "paper_voicing_columns",
     "recognition_rate",
     "recognition_scorer",
     "sequence_mse",

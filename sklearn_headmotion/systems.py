@@ -17,7 +17,14 @@ from .features import AudioFeatures, ContextWindow, DeltaStacker
 from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
 
-__all__ = ["FRAME_RATE", "SYSTEMS", "make_features", "make_system", "paper_stream_weights"]
+__all__ = [
+    "FRAME_RATE",
+    "SYSTEMS",
+    "make_features",
+    "make_system",
+    "paper_stream_weights",
+    "paper_voicing_columns",
+]
 
 #: Frames per second of the features and of the head motion every system models.
 FRAME_RATE = 100.0
@@ -170,16 +177,24 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
 
 
 @validate_params(
-    {"sr": [Interval(Integral, 1, None, closed="left")], "n_jobs": [Integral, None]},
+    {
+        "sr": [Interval(Integral, 1, None, closed="left")],
+        "include_voicing": ["boolean"],
+        "n_jobs": [Integral, None],
+    },
     prefer_skip_nested_validation=True,
 )
-def make_features(*, sr=16000, n_jobs=None):
+def make_features(*, sr=16000, include_voicing=False, n_jobs=None):
     """The paper's audio front end: 42 dimensions at 100 frames/s.
 
     Parameters
     ----------
     sr : int, default=16000
         Sampling rate of the waveforms.
+    include_voicing : bool, default=False
+        Add AudioFeatures' voicing probability after log F0 (45 dimensions), for
+        voicing-aware F0 in :class:`~sklearn_headmotion.TrajectoryHMMRegressor` (see
+        :func:`paper_voicing_columns`). The named systems take the 42 without it.
     n_jobs : int, default=None
         Utterances processed in parallel.
 
@@ -195,7 +210,10 @@ def make_features(*, sr=16000, n_jobs=None):
     ['audiofeatures', 'deltastacker']
     """
     return make_pipeline(
-        AudioFeatures(sr=sr, frame_rate=FRAME_RATE, n_jobs=n_jobs), DeltaStacker(order=2)
+        AudioFeatures(
+            sr=sr, frame_rate=FRAME_RATE, include_voicing=include_voicing, n_jobs=n_jobs
+        ),
+        DeltaStacker(order=2),
     )
 
 
@@ -204,27 +222,32 @@ def make_features(*, sr=16000, n_jobs=None):
         "mfcc": [Interval(Real, 0, None, closed="left")],
         "energy": [Interval(Real, 0, None, closed="left")],
         "f0": [Interval(Real, 0, None, closed="left")],
+        "voicing": [Interval(Real, 0, None, closed="left"), None],
         "n_mfcc": [Interval(Integral, 1, None, closed="left")],
     },
     prefer_skip_nested_validation=True,
 )
-def paper_stream_weights(*, mfcc=1.0, energy=1.0, f0=1.0, n_mfcc=12):
+def paper_stream_weights(*, mfcc=1.0, energy=1.0, f0=1.0, voicing=None, n_mfcc=12):
     """Per-column recognition weights for the features of :func:`make_features`.
 
-    The columns are the ``n_mfcc`` cepstra, log energy and log F0, followed by their
-    deltas and delta-deltas; the three streams (MFCC, energy, F0, each with its
-    dynamic features) get one weight each, as in an HTS recogniser's stream weights.
+    The columns are the ``n_mfcc`` cepstra, log energy and log F0 (and the voicing
+    probability with ``include_voicing``), followed by their deltas and delta-deltas;
+    each stream (MFCC, energy, F0, voicing, each with its dynamic features) gets one
+    weight, as in an HTS recogniser's stream weights.
 
     Parameters
     ----------
     mfcc, energy, f0 : float, default=1.0
         Weight of each stream's log-likelihood.
+    voicing : float, default=None
+        Weight of the voicing stream, for ``make_features(include_voicing=True)``; None
+        for the 42 features without it.
     n_mfcc : int, default=12
         Number of cepstra (AudioFeatures' ``n_mfcc``).
 
     Returns
     -------
-    ndarray of shape (3 * (n_mfcc + 2),)
+    ndarray of shape (3 * (n_mfcc + 2),) or (3 * (n_mfcc + 3),)
         For ``TrajectoryHMMRegressor(stream_weights=...)``.
 
     Examples
@@ -233,8 +256,36 @@ def paper_stream_weights(*, mfcc=1.0, energy=1.0, f0=1.0, n_mfcc=12):
     >>> paper_stream_weights(mfcc=0.1, energy=1.0, f0=2.0, n_mfcc=2).tolist()
     [0.1, 0.1, 1.0, 2.0, 0.1, 0.1, 1.0, 2.0, 0.1, 0.1, 1.0, 2.0]
     """
-    static = np.array([mfcc] * n_mfcc + [energy, f0], dtype=np.float64)
-    return np.tile(static, 3)
+    static = [mfcc] * n_mfcc + [energy, f0] + ([] if voicing is None else [voicing])
+    return np.tile(np.array(static, dtype=np.float64), 3)
+
+
+@validate_params(
+    {"n_mfcc": [Interval(Integral, 1, None, closed="left")]}, prefer_skip_nested_validation=True
+)
+def paper_voicing_columns(*, n_mfcc=12):
+    """The F0 and voicing columns of ``make_features(include_voicing=True)``.
+
+    Parameters
+    ----------
+    n_mfcc : int, default=12
+        Number of cepstra (AudioFeatures' ``n_mfcc``).
+
+    Returns
+    -------
+    dict
+        ``f0_columns`` (log F0 and its two deltas) and ``voicing_column``, for
+        ``TrajectoryHMMRegressor(**paper_voicing_columns())``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import paper_voicing_columns
+    >>> paper_voicing_columns()
+    {'f0_columns': [13, 28, 43], 'voicing_column': 14}
+    """
+    n_static = n_mfcc + 3
+    f0 = n_mfcc + 1
+    return {"f0_columns": [f0, f0 + n_static, f0 + 2 * n_static], "voicing_column": f0 + 1}
 
 
 def describe_systems():

@@ -34,6 +34,9 @@ from ._mlpg import (
 
 __all__ = ["TrajectoryHMMRegressor"]
 
+# Voicing probability from which a frame's F0 counts as observed pitch.
+_VOICED = 0.5
+
 # Probability floor of the class bigram, so that no class sequence is impossible.
 _BIGRAM_PSEUDOCOUNT = 0.5
 
@@ -53,8 +56,14 @@ def _flat_start(segments, n_states):
     return [np.concatenate(c) for c in chunks]
 
 
-def _train_class(segments, n_states, n_mix, max_iter, tol, min_covar, seed, verbose):
-    """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start."""
+def _train_class(
+    segments, n_states, n_mix, max_iter, tol, min_covar, seed, verbose, unvoiced_f0=None
+):
+    """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start.
+
+    With ``unvoiced_f0``, a mixture HMM (one component for ``n_mix=1``) whose F0 columns
+    are unobserved in unvoiced frames, in the E- and the M-step.
+    """
     chunks = _flat_start(segments, n_states)
     means = np.array([c.mean(axis=0) for c in chunks])
     variances = np.array([c.var(axis=0) for c in chunks]) + min_covar
@@ -75,19 +84,22 @@ def _train_class(segments, n_states, n_mix, max_iter, tol, min_covar, seed, verb
         "init_params": "",
         "random_state": seed,
     }
-    if n_mix == 1:
+    if n_mix == 1 and unvoiced_f0 is None:
         model = hmm.GaussianHMM(params="tmc", **common)
         model.means_, model.covars_ = means, variances
     else:
         rng = np.random.RandomState(seed)
         model = _FastGMMHMM(n_mix=n_mix, params="tmcw", **common)
+        model.unvoiced_f0 = unvoiced_f0
         # Mixture components start around the state mean, spread along its deviation.
-        offsets = rng.uniform(-0.5, 0.5, size=(n_states, n_mix, means.shape[1]))
+        spread = rng.uniform(-0.5, 0.5, size=(n_states, n_mix, means.shape[1]))
+        offsets = spread if n_mix > 1 else np.zeros_like(spread)
         model.means_ = means[:, None, :] + offsets * np.sqrt(variances)[:, None, :]
         model.covars_ = np.repeat(variances[:, None, :], n_mix, axis=1)
         model.weights_ = np.full((n_states, n_mix), 1.0 / n_mix)
     model.startprob_, model.transmat_ = startprob, transmat
-    start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[n_mix > 1]}
+    mixture = isinstance(model, hmm.GMMHMM)
+    start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[mixture]}
     data = np.concatenate(segments)
     lengths = [len(s) for s in segments]
     # Divisions by zero for states or mixture components without data are repaired below.
@@ -187,7 +199,9 @@ def _audio_mixtures(model, n_audio):
     )
 
 
-def _mixture_log_likelihood(X, means, variances, log_weights, column_weights=None):
+def _mixture_log_likelihood(
+    X, means, variances, log_weights, column_weights=None, unvoiced_f0=None
+):
     """Log-likelihood (n_frames, n_states) of frames under diagonal Gaussian mixtures.
 
     ``column_weights`` scales each column's log-density (HTK/HTS stream weights: a
@@ -199,6 +213,7 @@ def _mixture_log_likelihood(X, means, variances, log_weights, column_weights=Non
         means.reshape(n_states * n_mix, n_dims),
         variances.reshape(n_states * n_mix, n_dims),
         column_weights,
+        _observed_columns(X, unvoiced_f0),
     ).reshape(len(X), n_states, n_mix)
     if n_mix == 1:
         return per_component[:, :, 0] + log_weights[None, :, 0]
@@ -207,24 +222,45 @@ def _mixture_log_likelihood(X, means, variances, log_weights, column_weights=Non
 
 def _marginal_log_likelihood(model, X, n_audio):
     """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
-    return _mixture_log_likelihood(X, *_audio_mixtures(model, n_audio))
+    unvoiced_f0 = getattr(model, "unvoiced_f0", None)
+    return _mixture_log_likelihood(X, *_audio_mixtures(model, n_audio), None, unvoiced_f0)
 
 
-def _diag_log_density(X, means, variances, column_weights=None):
+def _diag_log_density(X, means, variances, column_weights=None, observed=None):
     """log N(x; mean_s, diag(var_s)) for every frame and state, with matrix products.
 
-    With ``column_weights``, each column's term is multiplied by its weight.
+    With ``column_weights``, each column's term is multiplied by its weight; with
+    ``observed`` (an (n_frames, n_columns) 0/1 array), a frame's unobserved columns add
+    nothing (their Gaussian is marginalised out, as an MSD stream's absent space).
     """
     precision = 1.0 / variances
     log_norm = np.log(2 * np.pi * variances)
     if column_weights is not None:
         precision = precision * column_weights
         log_norm = log_norm * column_weights
+    constant = means**2 * precision + log_norm
+    if observed is None:
+        return -0.5 * (
+            (X**2) @ precision.T - 2.0 * X @ (means * precision).T + np.sum(constant, axis=1)
+        )
+    Xo = X * observed
     return -0.5 * (
-        (X**2) @ precision.T
-        - 2.0 * X @ (means * precision).T
-        + np.sum(means**2 * precision + log_norm, axis=1)
+        (Xo * X) @ precision.T - 2.0 * Xo @ (means * precision).T + observed @ constant.T
     )
+
+
+def _observed_columns(X, unvoiced_f0):
+    """0/1 mask of the observed columns: F0 columns are unobserved in unvoiced frames.
+
+    ``unvoiced_f0`` is ``(voicing column, threshold, F0 columns)`` in the units of ``X``,
+    or None (everything observed).
+    """
+    if unvoiced_f0 is None:
+        return None
+    column, threshold, f0_columns = unvoiced_f0
+    observed = np.ones(X.shape)
+    observed[np.ix_(X[:, column] < threshold, f0_columns)] = 0.0
+    return observed
 
 
 class _FastGMMHMM(hmm.GMMHMM):
@@ -238,6 +274,9 @@ class _FastGMMHMM(hmm.GMMHMM):
     posterior-weighted sums of ``x`` and ``x**2``: the same EM, several times faster.
     Initialisation is the flat start's alone (see ``_init``).
     """
+
+    #: ``(voicing column, threshold, F0 columns)``: F0 unobserved in unvoiced frames.
+    unvoiced_f0 = None
 
     def _init(self, X, lengths=None):
         # The flat start sets every parameter; hmmlearn's own _init would run K-means
@@ -257,6 +296,7 @@ class _FastGMMHMM(hmm.GMMHMM):
             X,
             self.means_.reshape(n_states * n_mix, n_dims),
             self.covars_.reshape(n_states * n_mix, n_dims),
+            observed=_observed_columns(X, self.unvoiced_f0),
         ).reshape(len(X), n_states, n_mix)
         with np.errstate(divide="ignore"):
             log_dens += np.log(self.weights_)[None]
@@ -267,8 +307,29 @@ class _FastGMMHMM(hmm.GMMHMM):
         with np.errstate(under="ignore"):
             return logsumexp(self._component_log_densities(X), axis=-1)
 
+    def _initialize_sufficient_statistics(self):
+        stats = super()._initialize_sufficient_statistics()
+        if self.unvoiced_f0 is not None:
+            stats["observed_sum"] = np.zeros_like(self.means_)
+        return stats
+
     def _do_mstep(self, stats):
-        super()._do_mstep(stats)
+        if self.unvoiced_f0 is None:
+            super()._do_mstep(stats)
+        else:
+            # hmmlearn's updates (its default priors add nothing), with each column's
+            # denominator the posterior mass of the frames where it was observed.
+            super(hmm.GMMHMM, self)._do_mstep(stats)
+            self.weights_ = stats["post_mix_sum"] / stats["post_sum"][:, None]
+            seen = stats["observed_sum"] > 0
+            denominator = np.where(seen, stats["observed_sum"], 1.0)
+            means = np.where(seen, stats["m_n"] / denominator, self.means_)
+            # c_n is centred on the previous means; re-centre it on the new ones.
+            shift = means - self.means_
+            second = stats["c_n"] - 2 * shift * (stats["m_n"] - self.means_ * denominator)
+            second += shift**2 * denominator
+            self.covars_ = np.where(seen, second / denominator, self.covars_)
+            self.means_ = means
         # The expanded sums of squares can round below zero for a component with almost
         # no data; floor the variances as GaussianHMM does with min_covar.
         self.covars_ = np.maximum(self.covars_, self.min_covar)
@@ -285,16 +346,23 @@ class _FastGMMHMM(hmm.GMMHMM):
             post_mix = np.exp(log_dens - logsumexp(log_dens, axis=-1, keepdims=True))
             post_comp_mix = post_comp[:, :, None] * np.nan_to_num(post_mix)
         n_states, n_mix, n_dims = self.means_.shape
+        shape = (n_states, n_mix, n_dims)
         gamma = post_comp_mix.reshape(len(X), n_states * n_mix)
         stats["post_mix_sum"] += post_comp_mix.sum(axis=0)
         stats["post_sum"] += post_comp.sum(axis=0)
-        weighted_x = (gamma.T @ X).reshape(n_states, n_mix, n_dims)
+        observed = _observed_columns(X, self.unvoiced_f0)
+        Xo = X if observed is None else X * observed
+        weighted_x = (gamma.T @ Xo).reshape(shape)
+        if observed is None:
+            total = post_comp_mix.sum(axis=0)[:, :, None]
+        else:
+            total = (gamma.T @ observed).reshape(shape)
+            stats["observed_sum"] += total
         if "m" in self.params:
             stats["m_n"] += weighted_x
         if "c" in self.params:
             # sum_t g (x - mu)^2 = sum g x^2 - 2 mu sum g x + mu^2 sum g, mu the current means.
-            weighted_x2 = (gamma.T @ (X * X)).reshape(n_states, n_mix, n_dims)
-            total = post_comp_mix.sum(axis=0)[:, :, None]
+            weighted_x2 = (gamma.T @ (Xo * X)).reshape(shape)
             stats["c_n"] += weighted_x2 - 2 * self.means_ * weighted_x + self.means_**2 * total
 
 
@@ -310,6 +378,7 @@ class _CompositeHMM(hmm.GaussianHMM):
 
     audio_weight = 1.0
     column_weights = None
+    unvoiced_f0 = None
 
     def _compute_log_likelihood(self, X):
         return self.audio_weight * _mixture_log_likelihood(
@@ -318,6 +387,7 @@ class _CompositeHMM(hmm.GaussianHMM):
             self.mixture_variances,
             self.mixture_log_weights,
             self.column_weights,
+            self.unvoiced_f0,
         )
 
 
@@ -398,6 +468,19 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         per stream (MFCC, energy, F0, each with its deltas). Like ``audio_weight``, it
         acts at recognition time only (training is unweighted), so changing either on
         a fitted model with ``set_params`` changes recognition without refitting.
+    f0_columns : array-like of int, default=None
+        Columns of ``X`` holding log F0 and its deltas. With ``voicing_column``, they
+        are unobserved in unvoiced frames (voicing below 0.5): their Gaussians are
+        marginalised out there, in training (E- and M-step) and in recognition, so the
+        interpolated F0 of unvoiced frames never counts as pitch; the voicing column
+        itself, a per-state Gaussian on the voicing probability, plays the part of
+        HTS's multi-space distribution weights. For
+        ``make_features(include_voicing=True)``,
+        :func:`~sklearn_headmotion.paper_voicing_columns` gives both. Implies
+        mixture states (one component for ``n_mix=1``).
+    voicing_column : int, default=None
+        Column of ``X`` holding the voicing probability (AudioFeatures'
+        ``include_voicing``).
     {global_variance_doc}
     drop_empty_classes : bool, default=False
         A class without any segment of at least ``n_states`` frames is an error; True
@@ -464,6 +547,8 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         "min_covar": [Interval(Real, 0, None, closed="neither")],
         "audio_weight": [Interval(Real, 0, None, closed="neither")],
         "stream_weights": ["array-like", None],
+        "f0_columns": ["array-like", None],
+        "voicing_column": [Interval(Integral, 0, None, closed="left"), None],
         "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
         "drop_empty_classes": ["boolean"],
@@ -483,6 +568,8 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         min_covar=1e-3,
         audio_weight=1.0,
         stream_weights=None,
+        f0_columns=None,
+        voicing_column=None,
         global_variance=None,
         gv_weight=1.0,
         drop_empty_classes=False,
@@ -498,6 +585,8 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self.min_covar = min_covar
         self.audio_weight = audio_weight
         self.stream_weights = stream_weights
+        self.f0_columns = f0_columns
+        self.voicing_column = voicing_column
         self.global_variance = global_variance
         self.gv_weight = gv_weight
         self.drop_empty_classes = drop_empty_classes
@@ -567,6 +656,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             )
         self._scale = np.where(spread > 0, spread, 1.0)
         joint = [(j - self._offset) / self._scale for j in joint]
+        self._unvoiced_f0 = self._check_voicing_columns()
         self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
         self._motion_range = float(np.ptp(concat_sequences(y)[0]))
 
@@ -594,6 +684,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                 self.min_covar,
                 int(seeds[k]),
                 self.verbose,
+                self._unvoiced_f0,
             )
             for k in self._trained_classes
         )
@@ -736,7 +827,30 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         composite.covars_ = np.concatenate([g[1][:, :n_audio] for g in gaussians])
         composite.startprob_, composite.transmat_ = startprob, transmat
         composite.n_features = n_audio
+        composite.unvoiced_f0 = self._unvoiced_f0
         return composite
+
+    def _check_voicing_columns(self):
+        """The F0 masking of the standardised observations, or None."""
+        if self.f0_columns is None and self.voicing_column is None:
+            return None
+        if self.f0_columns is None or self.voicing_column is None:
+            raise ValueError(
+                "f0_columns and voicing_column go together: give both (the F0 columns are "
+                "unobserved where the voicing column is below 0.5), or neither."
+            )
+        f0 = np.asarray(self.f0_columns, dtype=np.int64).reshape(-1)
+        columns = np.append(f0, self.voicing_column)
+        if f0.size == 0 or np.any(columns < 0) or np.any(columns >= self._n_audio):
+            raise ValueError(
+                f"f0_columns {f0.tolist()} and voicing_column {self.voicing_column} must be "
+                f"columns of X, which has {self._n_audio}."
+            )
+        if self.voicing_column in f0:
+            raise ValueError("voicing_column cannot also be one of the f0_columns.")
+        v = int(self.voicing_column)
+        threshold = (_VOICED - self._offset[v]) / self._scale[v]
+        return (v, float(threshold), f0)
 
     def _check_stream_weights(self):
         weights = np.asarray(self.stream_weights, dtype=np.float64).reshape(-1)

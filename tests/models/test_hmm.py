@@ -259,3 +259,68 @@ def test_recognition_weights_act_at_decoding_and_grid_search_scores_kappa(data):
     ).fit(X, y)
     assert np.all(np.isfinite(search.cv_results_["mean_test_score"]))
     assert paper_stream_weights(n_mfcc=12).shape == (42,)
+
+
+@pytest.fixture(scope="module")
+def voiced_data():
+    from sklearn_headmotion import make_features
+
+    corpus = make_talking_head_corpus(n_utterances=12, duration=(4, 6), random_state=3)
+    X = make_features(include_voicing=True).fit_transform(corpus.audio)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+    return X, y
+
+
+def test_unvoiced_f0_is_not_observed_pitch(voiced_data):
+    from sklearn_headmotion import paper_voicing_columns
+
+    X, y = voiced_data
+    columns = paper_voicing_columns()
+    assert X[0].shape[1] == 45
+    params = dict(n_states=3, n_mix=2, random_state=0, drop_empty_classes=True, **columns)
+    model = TrajectoryHMMRegressor(**params).fit(X, y)
+    # Any value in the F0 columns of unvoiced frames: the same recognition.
+    scrambled = []
+    rng = np.random.default_rng(0)
+    for x in X:
+        x = x.copy()
+        unvoiced = x[:, columns["voicing_column"]] < 0.5
+        assert unvoiced.any() and (~unvoiced).any()
+        x[np.ix_(unvoiced, columns["f0_columns"])] = rng.normal(5.0, 3.0, (unvoiced.sum(), 3))
+        scrambled.append(x)
+    rec_a = model.recognize(X)
+    rec_b = model.recognize(scrambled)
+    for a, b in zip(rec_a, rec_b):
+        np.testing.assert_array_equal(a, b)
+    # Without the voicing columns the scrambled F0 changes recognition.
+    plain = TrajectoryHMMRegressor(
+        n_states=3, n_mix=2, random_state=0, drop_empty_classes=True
+    ).fit(X, y)
+    assert any(
+        not np.array_equal(a, b) for a, b in zip(plain.recognize(X), plain.recognize(scrambled))
+    )
+    with pytest.raises(ValueError, match="go together"):
+        TrajectoryHMMRegressor(n_states=3, voicing_column=14).fit(X, y)
+    with pytest.raises(ValueError, match="must be columns of X, which has 45"):
+        TrajectoryHMMRegressor(n_states=3, f0_columns=[50], voicing_column=14).fit(X, y)
+
+
+def test_unvoiced_f0_training_ignores_unvoiced_values():
+    from sklearn_headmotion.models import _hmm
+
+    rng = np.random.default_rng(1)
+    segments = []
+    for _ in range(10):
+        seg = rng.normal(size=(60, 4))
+        seg[:, 3] = np.where(rng.random(60) < 0.5, -1.0, 1.0)  # voicing, standardised
+        segments.append(seg)
+    scrambled = [s.copy() for s in segments]
+    for s in scrambled:
+        s[s[:, 3] < 0, 1] = 100.0  # column 1 is F0: any value where unvoiced
+    spec = (3, 0.0, np.array([1]))
+    a = _hmm._train_class(segments, 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    # The flat start averages all frames; start both from the same one.
+    b = _hmm._train_class(scrambled, 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    voiced_only = np.concatenate([s[s[:, 3] > 0, 1] for s in segments])
+    assert np.all(np.abs(a.means_[:, :, 1]) < 3 * voiced_only.std() + 1)
+    assert np.all(np.abs(b.means_[:, :, 1]) < 50)  # 100.0 never enters the F0 means
