@@ -15,9 +15,11 @@
    fine6 kappa >= 0.15; kmeans8 accuracy above its commonest-class rate; the recognised
    graf4 system's synchrony above chance above zero beyond its 95% interval.
 
-The chosen settings are the defaults of ``make_system("hmm-graf4")`` and its siblings
-(``sklearn_headmotion/systems.py``); run this script to reproduce them (about 10 minutes
-on 2 cores).
+The chosen settings (42 features) are the defaults of ``make_system("hmm-graf4")`` and
+its siblings (``sklearn_headmotion/systems.py``). The same selection and test run again
+with the voicing-aware F0 (``make_features(include_voicing=True)`` and
+``paper_voicing_columns()``: F0 unobserved in unvoiced frames, the voicing probability a
+stream of its own). Run this script to reproduce them (about 20 minutes on 2 cores).
 """
 
 import itertools
@@ -29,9 +31,11 @@ from sklearn.model_selection import KFold
 
 from sklearn_headmotion import (
     bootstrap_interval,
+    make_features,
     make_system,
     make_talking_head_corpus,
     paper_stream_weights,
+    paper_voicing_columns,
     recognition_rate,
     synchrony_above_chance,
 )
@@ -41,6 +45,8 @@ SCHEMES = ("hmm-graf4", "hmm-fine6", "hmm-kmeans8")
 N_MIX = (1, 3)
 AUDIO_WEIGHTS = (1.0, 0.3, 0.1, 0.03)
 STREAMS = ((1, 1, 1), (0.2, 1, 1), (0, 1, 1), (0.1, 1, 3), (0, 1, 3), (0.05, 0.5, 2))
+# With the voicing column: (mfcc, energy, f0, voicing).
+VOICED_STREAMS = ((0, 1, 1, 1), (0, 1, 3, 1), (0.05, 1, 2, 1), (0, 1, 1, 0.3), (0, 1, 2, 2))
 
 
 def _scores(model, X, y, train_labels):
@@ -56,18 +62,32 @@ def _scores(model, X, y, train_labels):
     )
 
 
-def select(name, X, y):
+def _stream_weights(streams):
+    mfcc, energy, f0, *voicing = streams
+    return paper_stream_weights(
+        mfcc=mfcc, energy=energy, f0=f0, voicing=voicing[0] if voicing else None
+    )
+
+
+def _model(name, voiced, **params):
+    model = make_system(name, random_state=0, n_jobs=2).set_params(**params)
+    return model.set_params(**paper_voicing_columns()) if voiced else model
+
+
+def select(name, X, y, voiced=False):
     """Mean (accuracy, kappa, baseline) of every setting over folds of the training set."""
     results = {}
     for n_mix in N_MIX:
         for train, valid in KFold(3, shuffle=True, random_state=0).split(X):
-            model = make_system(name, random_state=0, n_jobs=2).set_params(n_mix=n_mix)
+            model = _model(name, voiced, n_mix=n_mix, stream_weights=None)
             model.fit([X[i] for i in train], [y[i] for i in train])
             train_labels = model.motion_labels([y[i] for i in train])
             X_valid, y_valid = [X[i] for i in valid], [y[i] for i in valid]
-            for audio_weight, streams in itertools.product(AUDIO_WEIGHTS, STREAMS):
-                weights = paper_stream_weights(mfcc=streams[0], energy=streams[1], f0=streams[2])
-                model.set_params(audio_weight=audio_weight, stream_weights=weights)
+            grid = itertools.product(AUDIO_WEIGHTS, VOICED_STREAMS if voiced else STREAMS)
+            for audio_weight, streams in grid:
+                model.set_params(
+                    audio_weight=audio_weight, stream_weights=_stream_weights(streams)
+                )
                 key = (n_mix, audio_weight, streams)
                 results.setdefault(key, []).append(_scores(model, X_valid, y_valid, train_labels))
     means = {key: np.mean(values, axis=0) for key, values in results.items()}
@@ -77,55 +97,72 @@ def select(name, X, y):
     return best, means[best], bool(beating)
 
 
+def _test(name, chosen, data, voiced):
+    n_mix, audio_weight, streams = chosen
+    model = _model(
+        name,
+        voiced,
+        n_mix=n_mix,
+        audio_weight=audio_weight,
+        stream_weights=_stream_weights(streams),
+    )
+    model.fit(data.X_train, data.y_train)
+    acc, kappa, base = _scores(model, data.X_test, data.y_test, model.motion_labels(data.y_train))
+    return acc, kappa, base, model
+
+
 def main():
     warnings.simplefilter("ignore")
-    data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
-    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
+    corpus = make_talking_head_corpus(random_state=0)
+    variants = {
+        "42 features": (split_features(corpus, n_jobs=2), False),
+        "45 with voicing-aware F0": (
+            _split_with_voicing(corpus),
+            True,
+        ),
+    }
     print("1. Selection by 3-fold cross-validation on the 133 training sentences")
     chosen = {}
-    for name in SCHEMES:
-        start = time.perf_counter()
-        best, (acc, kappa, base), beats = select(name, X_train, y_train)
-        chosen[name] = best
-        n_mix, audio_weight, streams = best
-        print(
-            f"  {name}: n_mix={n_mix}, audio_weight={audio_weight}, stream weights "
-            f"(mfcc, energy, f0)={streams}; held-out accuracy {acc:.1%} (always-commonest "
-            f"{base:.1%}), kappa {kappa:.3f}{'' if beats else ' (none beat the baseline)'}"
-            f" [{time.perf_counter() - start:.0f} s]"
-        )
+    for variant, (data, voiced) in variants.items():
+        for name in SCHEMES:
+            start = time.perf_counter()
+            best, (acc, kappa, base), beats = select(name, data.X_train, data.y_train, voiced)
+            chosen[variant, name] = best
+            n_mix, audio_weight, streams = best
+            print(
+                f"  {name} ({variant}): n_mix={n_mix}, audio_weight={audio_weight}, stream "
+                f"weights {streams}; held-out accuracy {acc:.1%} (always-commonest "
+                f"{base:.1%}), kappa {kappa:.3f}{'' if beats else ' (none beat the baseline)'}"
+                f" [{time.perf_counter() - start:.0f} s]"
+            )
     print("\n2. Test sentences (30), chosen settings trained on all 133")
-    print(f"  {'scheme':12s} {'accuracy':>9s} {'commonest':>10s} {'kappa':>7s}  default?")
-    verdicts, results = [], {}
-    for name in SCHEMES:
-        n_mix, audio_weight, streams = chosen[name]
-        default = make_system(name)
-        model = make_system(name, random_state=0, n_jobs=2).set_params(
-            n_mix=n_mix,
-            audio_weight=audio_weight,
-            stream_weights=paper_stream_weights(mfcc=streams[0], energy=streams[1], f0=streams[2]),
-        )
-        model.fit(X_train, y_train)
-        acc, kappa, base = _scores(model, X_test, y_test, model.motion_labels(y_train))
-        same = (
-            default.n_mix == n_mix
-            and default.audio_weight == audio_weight
-            and np.allclose(default.stream_weights, model.stream_weights)
-        )
-        results[name] = (acc, kappa, base, model)
-        print(f"  {name:12s} {acc:9.1%} {base:10.1%} {kappa:7.3f}  {'yes' if same else 'NO'}")
-    acc, kappa, base, graf4 = results["hmm-graf4"]
+    print(f"  {'scheme':12s} {'features':26s} {'accuracy':>9s} {'commonest':>10s} {'kappa':>7s}")
+    results = {}
+    for variant, (data, voiced) in variants.items():
+        for name in SCHEMES:
+            results[variant, name] = _test(name, chosen[variant, name], data, voiced)
+            acc, kappa, base, _ = results[variant, name]
+            print(f"  {name:12s} {variant:26s} {acc:9.1%} {base:10.1%} {kappa:7.3f}")
+    default = make_system("hmm-graf4")
+    graf4_choice = chosen["42 features", "hmm-graf4"]
+    print(
+        "  make_system('hmm-graf4') uses the 42-feature choice: "
+        f"{'yes' if (default.n_mix, default.audio_weight) == graf4_choice[:2] else 'NO'}"
+    )
+    data = variants["42 features"][0]
+    acc, kappa, base, graf4 = results["42 features", "hmm-graf4"]
+    fine6, kmeans8 = results["42 features", "hmm-fine6"], results["42 features", "hmm-kmeans8"]
     sync = bootstrap_interval(
-        synchrony_above_chance, y_test, graf4.predict(X_test), random_state=0
+        synchrony_above_chance, data.y_test, graf4.predict(data.X_test), random_state=0
     )
     checks = [
         ("graf4 kappa >= 0.25", f"{kappa:.3f}", kappa >= 0.25),
         ("graf4 accuracy >= commonest-class rate", f"{acc:.1%} vs {base:.1%}", acc >= base),
-        ("fine6 kappa >= 0.15", f"{results['hmm-fine6'][1]:.3f}", results["hmm-fine6"][1] >= 0.15),
+        ("fine6 kappa >= 0.15", f"{fine6[1]:.3f}", fine6[1] >= 0.15),
         (
             "kmeans8 accuracy > commonest-class rate",
-            f"{results['hmm-kmeans8'][0]:.1%} vs {results['hmm-kmeans8'][2]:.1%}",
-            results["hmm-kmeans8"][0] > results["hmm-kmeans8"][2],
+            f"{kmeans8[0]:.1%} vs {kmeans8[2]:.1%}",
+            kmeans8[0] > kmeans8[2],
         ),
         (
             "recognised graf4: synchrony above zero beyond its interval",
@@ -133,11 +170,21 @@ def main():
             sync.low > 0,
         ),
     ]
-    print("Targets:")
+    print("Targets (the named systems, 42 features):")
+    verdicts = []
     for label, value, ok in checks:
         print(f"  {label}: {value} -> {'met' if ok else 'NOT met'}")
         verdicts.append(ok)
     print(f"\n{sum(verdicts)} of {len(verdicts)} targets met.")
+
+
+def _split_with_voicing(corpus):
+    """The same split with make_features(include_voicing=True): 45 features."""
+    data = split_features(corpus, n_jobs=2)
+    X = make_features(sr=corpus.sr, include_voicing=True, n_jobs=2).fit_transform(corpus.audio)
+    data.X_train = [X[i] for i in data.train]
+    data.X_test = [X[i] for i in data.test]
+    return data
 
 
 if __name__ == "__main__":
