@@ -39,6 +39,7 @@ from sklearn_headmotion import (
     synchrony_above_chance,
 )
 from sklearn_headmotion.comparison import split_features
+from sklearn_headmotion.systems import variant_of_fitted
 
 REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
 SYSTEMS = ["mlp-paper", "mlp-context", "natural", "hmm-graf4", "random-smooth", "mean-pose"]
@@ -96,10 +97,13 @@ def synthetic_part():
     data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
     X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
     scale = np.concatenate(y_train).std(axis=0)
-    rows = {}
+    rows, fitted = {}, {}
     for name in SYSTEMS:
         start = time.perf_counter()
-        model = make_system(name, random_state=0, n_jobs=2).fit(X_train, y_train)
+        model = variant_of_fitted(name, fitted)  # natural: mlp-context's network again
+        if model is None:
+            model = make_system(name, random_state=0, n_jobs=2).fit(X_train, y_train)
+        fitted[name] = model
         seconds = time.perf_counter() - start
         rows[name] = _figures(y_test, model.predict(X_test), scale, seconds)
     _table("Synthetic corpus, default split (133 train / 30 test sentences)", rows)

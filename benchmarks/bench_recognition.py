@@ -28,10 +28,10 @@ import warnings
 
 import numpy as np
 from sklearn.model_selection import KFold
+from sklearn.utils import Bunch
 
 from sklearn_headmotion import (
     bootstrap_interval,
-    make_features,
     make_system,
     make_talking_head_corpus,
     paper_stream_weights,
@@ -114,12 +114,10 @@ def _test(name, chosen, data, voiced):
 def main():
     warnings.simplefilter("ignore")
     corpus = make_talking_head_corpus(random_state=0)
+    voiced = split_features(corpus, include_voicing=True, n_jobs=2)
     variants = {
-        "42 features": (split_features(corpus, n_jobs=2), False),
-        "45 with voicing-aware F0": (
-            _split_with_voicing(corpus),
-            True,
-        ),
+        "42 features": (_without_voicing(voiced), False),
+        "45 with voicing-aware F0": (voiced, True),
     }
     print("1. Selection by 3-fold cross-validation on the 133 training sentences")
     chosen = {}
@@ -178,13 +176,18 @@ def main():
     print(f"\n{sum(verdicts)} of {len(verdicts)} targets met.")
 
 
-def _split_with_voicing(corpus):
-    """The same split with make_features(include_voicing=True): 45 features."""
-    data = split_features(corpus, n_jobs=2)
-    X = make_features(sr=corpus.sr, include_voicing=True, n_jobs=2).fit_transform(corpus.audio)
-    data.X_train = [X[i] for i in data.train]
-    data.X_test = [X[i] for i in data.test]
-    return data
+def _without_voicing(data):
+    """The 42 features: the 45 less the voicing column and its two deltas."""
+    layout = paper_voicing_columns()
+    stride = layout["f0_columns"][1] - layout["f0_columns"][0]  # columns per delta block
+    columns = [layout["voicing_column"] + k * stride for k in range(3)]
+    return Bunch(
+        {
+            **data,
+            "X_train": [np.delete(x, columns, axis=1) for x in data.X_train],
+            "X_test": [np.delete(x, columns, axis=1) for x in data.X_test],
+        }
+    )
 
 
 if __name__ == "__main__":

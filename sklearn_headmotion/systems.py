@@ -7,6 +7,7 @@ command line and the benchmarks all build their systems here, so a name means on
 configuration everywhere.
 """
 
+import copy
 from numbers import Integral, Real
 
 import numpy as np
@@ -127,6 +128,38 @@ _REGISTRY = {
     ),
     "mean-pose": ("mean pose", "the constant mean pose of the training frames", _baseline("mean")),
 }
+
+# Systems that differ from another only in parameters acting at generation time: a
+# fitted copy of the other, with these parameters set, is the same model without a refit.
+_GENERATION_VARIANTS = {
+    "natural": ("mlp-context", {"mlpheadregressor__global_variance": "scaling"}),
+}
+
+
+def variant_of_fitted(name, fitted):
+    """A fitted copy of the system ``name`` made from an already fitted sibling, or None.
+
+    ``natural`` is ``mlp-context`` with variance scaling, which acts at generation time:
+    instead of training the same network again, a copy of the fitted ``mlp-context``
+    with ``global_variance="scaling"`` is returned.
+
+    Parameters
+    ----------
+    name : str
+        System name.
+    fitted : dict
+        System name -> fitted estimator, of the systems fitted so far (on the same data).
+
+    Returns
+    -------
+    estimator or None
+        The fitted variant, or None when ``name`` has no fitted sibling in ``fitted``.
+    """
+    base, params = _GENERATION_VARIANTS.get(name, (None, None))
+    if base not in fitted:
+        return None
+    return copy.deepcopy(fitted[base]).set_params(**params)
+
 
 #: Names accepted by :func:`make_system`, mapped to their labels in reports.
 SYSTEMS = {name: label for name, (label, _, _) in _REGISTRY.items()}

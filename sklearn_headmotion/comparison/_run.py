@@ -20,7 +20,7 @@ from ..datasets import make_talking_head_corpus
 from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate
 from ..models import TrajectoryHMMRegressor
-from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
+from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system, variant_of_fitted
 from ._scoring import REFERENCES, score_system
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
@@ -101,7 +101,7 @@ def split_corpus(corpus, random_state=0):
     return np.sort(train), np.sort(test)
 
 
-def split_features(corpus, *, n_jobs=None, random_state=0):
+def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0):
     """The comparison's data: features and head motion at 100 frames/s, split.
 
     Parameters
@@ -109,6 +109,9 @@ def split_features(corpus, *, n_jobs=None, random_state=0):
     corpus : Bunch
         ``audio``, ``sr``, ``head``, ``frame_rate``, ``speakers`` (as from
         :func:`~sklearn_headmotion.datasets.load_corpus`).
+    include_voicing : bool, default=False
+        Features with the voicing probability (see
+        :func:`~sklearn_headmotion.make_features`).
     n_jobs : int, default=None
         Utterances featurised in parallel.
     random_state : int, default=0
@@ -122,7 +125,9 @@ def split_features(corpus, *, n_jobs=None, random_state=0):
         frames/s) and the utterance indices ``train``, ``test``.
     """
     train, test = split_corpus(corpus, random_state=random_state)
-    X = make_features(sr=corpus.sr, n_jobs=n_jobs).fit_transform(corpus.audio)
+    X = make_features(sr=corpus.sr, include_voicing=include_voicing, n_jobs=n_jobs).fit_transform(
+        corpus.audio
+    )
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     return Bunch(
         X_train=[X[i] for i in train],
@@ -234,7 +239,13 @@ def run_comparison(
         label = SYSTEMS[name]
         model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
         start = time.perf_counter()
-        if isinstance(model, TrajectoryHMMRegressor):
+        variant = variant_of_fitted(name, fitted)
+        if variant is not None:
+            # The same network as its sibling, generated differently: no second training.
+            model = variant
+            pred, oracle, rates = model.predict(X_test), None, None
+            notes.append(f"{label}: the fitted network of its sibling, generated differently.")
+        elif isinstance(model, TrajectoryHMMRegressor):
             pred, oracle, rates, hmm_notes = _fit_hmm_system(
                 label, model, X_train, y_train, X_test, y_test
             )

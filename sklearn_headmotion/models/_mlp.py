@@ -253,7 +253,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         generation.
     gv_mean_, gv_variance_ : ndarray of shape (n_outputs,) or None
         Global-variance statistics of the training utterances (with
-        ``global_variance``).
+        ``output="trajectory"``). ``global_variance`` and ``gv_weight`` act at generation
+        time, so changing them on a fitted model with ``set_params`` changes
+        ``predict`` without refitting.
 
     Examples
     --------
@@ -371,7 +373,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         if is_sequence_collection(X):
             X_seq, y_seq = validate_fit_sequences(self, X, y)
             self.n_outputs_ = y_seq[0].shape[1]
-            if self.global_variance is not None:
+            if trajectory:
+                # Kept whatever global_variance says: it acts at generation time.
                 self.gv_mean_, self.gv_variance_ = global_variance_statistics(y_seq)
             if trajectory:
                 y_seq = DeltaStacker(order=2).fit_transform(y_seq)
