@@ -199,6 +199,46 @@ def _predict(args):
     return 0
 
 
+def _progress_bar(video, done, total):
+    """One line on stderr, redrawn in place on a terminal, every 10% otherwise."""
+    if total <= 0:
+        return
+    step = max(1, total // 10)
+    if not sys.stderr.isatty() and done % step and done != total:
+        return
+    width = 30
+    filled = width * min(done, total) // total
+    end = "\n" if done >= total or not sys.stderr.isatty() else ""
+    bar = "#" * filled + "-" * (width - filled)
+    print(f"\r{Path(video).name}: [{bar}] {done}/{total} frames", end=end, file=sys.stderr)
+
+
+def _extract(args):
+    from .datasets import extract_corpus
+
+    try:
+        reports = extract_corpus(
+            args.videos,
+            args.output,
+            split_at_pauses=args.split_at_pauses,
+            max_gap=args.max_gap,
+            landmarker_model=args.landmarker_model,
+            progress=_progress_bar,
+        )
+    except (ValueError, ImportError) as err:
+        raise CommandError(str(err)) from err
+    for report in reports:
+        lost = report.n_lost / report.n_frames
+        print(
+            f"{report.video}: {len(report.utterance_ids)} utterance(s), "
+            f"{report.n_used}/{report.n_frames} frames written; {report.n_lost} frames "
+            f"({lost:.1%}) without a usable face, {report.n_unusable} of them in gaps "
+            f"longer than --max-gap"
+        )
+    print(f"corpus written to {args.output} (read it with load_corpus or --corpus)")
+    return 0
+
+
 def build_parser():
     """Build the argument parser of the ``headmotion`` command.
 
@@ -297,6 +337,37 @@ def build_parser():
         help="frame rate of the output (default: %(default)s)",
     )
     predict.set_defaults(func=_predict)
+
+    extract = commands.add_parser(
+        "extract",
+        help="turn talking videos into a corpus folder (needs the 'video' extra)",
+        description=(
+            "Track the head (MediaPipe face mesh and a rigid fit of its canonical face) "
+            "and take the speech of each video; write <id>.wav and <id>.csv per utterance "
+            "and speakers.csv, ready for 'headmotion compare --corpus DIR'."
+        ),
+    )
+    extract.add_argument("videos", nargs="+", metavar="VIDEO", help="video files with speech")
+    extract.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
+    extract.add_argument(
+        "--split-at-pauses",
+        action="store_true",
+        help="cut recordings into utterances of 2-10 s at silences, skipping stretches "
+        "without a face",
+    )
+    extract.add_argument(
+        "--max-gap",
+        type=float,
+        default=0.2,
+        metavar="SECONDS",
+        help="longest stretch without a face to interpolate (default: %(default)s)",
+    )
+    extract.add_argument(
+        "--landmarker-model",
+        metavar="FILE",
+        help="a MediaPipe face_landmarker.task model to track with the Tasks API",
+    )
+    extract.set_defaults(func=_extract)
     return parser
 
 

@@ -1,0 +1,127 @@
+"""Writing video files with PyAV (FFmpeg in its wheel): MP4 with a soundtrack, or GIF."""
+
+import os
+from numbers import Integral, Real
+
+import numpy as np
+from sklearn.utils._param_validation import HasMethods, Interval, validate_params
+
+
+def _av():
+    try:
+        import av
+    except ImportError as err:
+        raise ImportError(
+            "Writing video needs PyAV: pip install 'sklearn-headmotion[video]'."
+        ) from err
+    return av
+
+
+@validate_params(
+    {
+        "path": [str, os.PathLike],
+        "frames": ["array-like", HasMethods(["__iter__"])],
+        "frame_rate": [Interval(Real, 0, 1000, closed="right")],
+        "audio": ["array-like", None],
+        "sr": [Interval(Integral, 1000, None, closed="left"), None],
+    },
+    prefer_skip_nested_validation=True,
+)
+def write_video(path, frames, frame_rate, *, audio=None, sr=None):
+    """Write RGB frames (and optionally a mono soundtrack) as MP4, or as GIF.
+
+    The file is written whole or not at all: into ``<path>.partial`` first, then renamed.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.mp4`` (H.264 video, AAC sound) or ``.gif`` (no sound).
+    frames : iterable of ndarray of shape (height, width, 3), uint8
+        The frames; even width and height for MP4.
+    frame_rate : float
+        Frames per second.
+    audio : ndarray of shape (n_samples,), default=None
+        Soundtrack in [-1, 1], sample 0 at the first frame; MP4 only.
+    sr : int, default=None
+        Sample rate of ``audio``.
+
+    Returns
+    -------
+    int
+        Number of frames written.
+    """
+    av = _av()
+    path = os.fspath(path)
+    gif = path.lower().endswith(".gif")
+    if audio is not None and sr is None:
+        raise ValueError(f"{path!r}: a soundtrack needs its sample rate sr.")
+    if not (gif or path.lower().endswith(".mp4")):
+        raise ValueError(f"{path!r}: the file name must end in .mp4 or .gif.")
+    if gif and audio is not None:
+        raise ValueError(f"{path!r}: a GIF has no sound; write an .mp4 for the soundtrack.")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"Cannot write {path!r}: folder {folder!r} does not exist.")
+    partial = f"{path}.partial"
+    try:
+        with av.open(partial, mode="w", format="gif" if gif else "mp4") as container:
+            n = _mux(av, container, frames, frame_rate, audio, sr, gif)
+        os.replace(partial, path)
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
+    return n
+
+
+def _mux(av, container, frames, frame_rate, audio, sr, gif):
+    from fractions import Fraction
+
+    rate = Fraction(frame_rate).limit_denominator(1001)
+    video = None
+    n = 0
+    for frame in frames:
+        frame = np.asarray(frame)
+        if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
+            raise ValueError(
+                f"frame {n}: expected an RGB uint8 array (height, width, 3), got "
+                f"{frame.dtype} {frame.shape}."
+            )
+        if video is None:
+            video = container.add_stream("gif" if gif else "libx264", rate=rate)
+            video.height, video.width = frame.shape[:2]
+            video.pix_fmt = "rgb8" if gif else "yuv420p"
+            if not gif:
+                video.options = {"crf": "20", "preset": "veryfast"}
+            sound = _audio_stream(container, audio, sr) if audio is not None else None
+        elif frame.shape[:2] != (video.height, video.width):
+            raise ValueError(
+                f"frame {n}: size {frame.shape[:2]} differs from the first frame's "
+                f"{(video.height, video.width)}."
+            )
+        packet_frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame), format="rgb24")
+        container.mux(video.encode(packet_frame))
+        n += 1
+    if video is None:
+        raise ValueError("No frame to write.")
+    container.mux(video.encode(None))
+    if sound is not None:
+        _encode_audio(av, container, sound, audio, sr)
+    return n
+
+
+def _audio_stream(container, audio, sr):
+    stream = container.add_stream("aac", rate=int(sr))
+    stream.layout = "mono"
+    return stream
+
+
+def _encode_audio(av, container, stream, audio, sr):
+    samples = np.clip(np.asarray(audio, dtype=np.float32), -1.0, 1.0)
+    chunk = 1024
+    for start in range(0, len(samples), chunk):
+        piece = samples[start : start + chunk][None, :]
+        frame = av.AudioFrame.from_ndarray(piece, format="flt", layout="mono")
+        frame.sample_rate = int(sr)
+        frame.pts = start
+        container.mux(stream.encode(frame))
+    container.mux(stream.encode(None))
