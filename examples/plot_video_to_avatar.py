@@ -28,7 +28,7 @@ from sklearn_headmotion.datasets import extract_corpus, load_corpus, write_bvh
 from sklearn_headmotion.features import Resampler
 from sklearn_headmotion.visualization import write_video
 
-data = Path(__file__).resolve().parent.parent / "tests" / "data"
+data = Path("..", "tests", "data")  # run from examples/, as the gallery does
 work = Path(tempfile.mkdtemp())
 with av.open(str(data / "W011_front_neutral_level1_001.mp4")) as container:
     clip = [frame.to_ndarray(format="rgb24") for frame in container.decode(video=0)]

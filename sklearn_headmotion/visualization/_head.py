@@ -1,0 +1,145 @@
+"""A simple shaded 3-D head, ray-cast with NumPy: ellipsoids for the skull, nose, eyes,
+ears and mouth, and a still neck, so that pitch, yaw and roll are each visible.
+
+The head frame is the package's: x to the subject's left, y up, z the direction the face
+looks. The camera looks at the face from the front, orthographically, so the subject's
+left is the viewer's right: image x is head x, image y (up) is head y.
+"""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+# (name, centre (cm), radii (cm), RGB colour, moves with the head)
+_PARTS = (
+    ("skull", (0.0, 1.0, 0.0), (7.4, 9.6, 8.6), (226, 188, 160), True),
+    ("ear_left", (7.2, 0.6, -0.8), (1.1, 2.6, 1.7), (214, 170, 142), True),
+    ("ear_right", (-7.2, 0.6, -0.8), (1.1, 2.6, 1.7), (214, 170, 142), True),
+    ("nose", (0.0, -0.6, 8.4), (1.1, 2.3, 2.2), (200, 140, 110), True),
+    ("eye_left", (3.0, 2.4, 6.7), (1.5, 1.0, 1.3), (250, 250, 250), True),
+    ("eye_right", (-3.0, 2.4, 6.7), (1.5, 1.0, 1.3), (250, 250, 250), True),
+    ("pupil_left", (3.0, 2.4, 7.75), (0.55, 0.55, 0.4), (40, 50, 80), True),
+    ("pupil_right", (-3.0, 2.4, 7.75), (0.55, 0.55, 0.4), (40, 50, 80), True),
+    ("mouth", (0.0, -4.6, 7.0), (2.6, 0.6, 0.9), (150, 60, 60), True),
+    ("hair", (0.0, 4.4, -1.2), (7.7, 6.6, 8.2), (90, 62, 45), True),
+    ("neck", (0.0, -12.0, -1.5), (4.2, 6.0, 4.2), (214, 176, 150), False),
+)
+PART_NAMES = tuple(p[0] for p in _PARTS)
+PART_COLOURS = {p[0]: np.array(p[3], dtype=np.uint8) for p in _PARTS}
+_LIGHT = np.array([-0.35, 0.45, 0.82]) / np.linalg.norm([-0.35, 0.45, 0.82])
+_BACKGROUND = np.array([236, 238, 242], dtype=np.uint8)
+_EXTENT = 12.5  # half the field of view (cm): room for the head turned and the neck
+
+
+def head_rotation(angles):
+    """Rotation of the head for pitch, yaw, roll in degrees (the package's decomposition).
+
+    Parameters
+    ----------
+    angles : array-like of shape (n, 3)
+        Pitch, yaw, roll.
+
+    Returns
+    -------
+    scipy.spatial.transform.Rotation
+        ``R = R_y(yaw) R_x(pitch) R_z(roll)``, taking head axes to camera axes.
+    """
+    angles = np.atleast_2d(angles)
+    return Rotation.from_euler("YXZ", angles[:, [1, 0, 2]], degrees=True)
+
+
+class HeadRenderer:
+    """Ray-cast the head into square RGB images.
+
+    Parameters
+    ----------
+    size : int
+        Width and height in pixels.
+    """
+
+    def __init__(self, size):
+        self.size = size
+        pixel = 2 * _EXTENT / size
+        coords = (np.arange(size) + 0.5) * pixel - _EXTENT
+        self._x = coords[None, :].astype(np.float32)  # image columns: camera x
+        self._y = coords[::-1, None].astype(np.float32)  # image rows, top first: camera y
+        self._pixel = pixel
+
+    def _depth(self, matrix, centre, radii, moving):
+        """Where rays along -z meet one ellipsoid: pixel box and depth (-inf: missed)."""
+        m = matrix if moving else np.eye(3)
+        world_centre = m @ np.asarray(centre)
+        rows, cols = self._box(world_centre, max(radii))
+        if rows.start >= rows.stop or cols.start >= cols.stop:
+            return None
+        # The ray (x, y, z) - t e_z in the ellipsoid's frame, scaled to the unit sphere:
+        # |base + t d|^2 = 1.
+        inv = (m.T / np.asarray(radii)[:, None]).astype(np.float32)
+        x = self._x[:, cols] - np.float32(world_centre[0])
+        y = self._y[rows, :] - np.float32(world_centre[1])
+        d = -inv[:, 2]
+        a = d @ d
+        base = [x * inv[k, 0] + y * inv[k, 1] for k in range(3)]
+        half_b = base[0] * d[0] + base[1] * d[1] + base[2] * d[2]
+        c = base[0] ** 2 + base[1] ** 2 + base[2] ** 2 - 1.0
+        disc = half_b * half_b - a * c
+        t = (-half_b - np.sqrt(np.maximum(disc, 0))) / a
+        depth = np.where(disc >= 0, np.float32(world_centre[2]) - t, -np.inf)
+        return rows, cols, depth
+
+    def _normals(self, matrix, k, x, y, depth):
+        """Unit surface normals (camera axes) of part ``k`` at visible points."""
+        _, centre, radii, _, moving = _PARTS[k]
+        m = matrix if moving else np.eye(3)
+        point = np.column_stack([x, y, depth]) - m @ np.asarray(centre)
+        local = point @ m  # camera -> part axes
+        normal = (local / np.asarray(radii) ** 2) @ m.T
+        return normal / (np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12)
+
+    def _box(self, centre, reach):
+        half = self.size / 2
+        col = (centre[0] + np.array([-reach, reach])) / self._pixel + half
+        row = (-centre[1] + np.array([-reach, reach])) / self._pixel + half
+        clip = lambda v: int(np.clip(v, 0, self.size))  # noqa: E731
+        return slice(clip(row[0]), clip(row[1] + 1)), slice(clip(col[0]), clip(col[1] + 1))
+
+    def render(self, angles, *, part_ids=False):
+        """One image of the head at the given pitch, yaw and roll.
+
+        Parameters
+        ----------
+        angles : array-like of shape (3,)
+            Pitch, yaw, roll in degrees.
+        part_ids : bool, default=False
+            Also return, for each pixel, the index in ``PART_NAMES`` of the part it
+            shows (-1 for the background).
+
+        Returns
+        -------
+        image : ndarray of shape (size, size, 3), uint8
+        ids : ndarray of shape (size, size), int
+            Only with ``part_ids=True``.
+        """
+        matrix = head_rotation(angles).as_matrix()[0]
+        depth = np.full((self.size, self.size), -np.inf, dtype=np.float32)
+        ids = np.full((self.size, self.size), -1)
+        for k, (_, centre, radii, _, moving) in enumerate(_PARTS):
+            hit = self._depth(matrix, centre, radii, moving)
+            if hit is None:
+                continue
+            rows, cols, d = hit
+            nearer = d > depth[rows, cols]
+            depth[rows, cols] = np.where(nearer, d, depth[rows, cols])
+            ids[rows, cols] = np.where(nearer, k, ids[rows, cols])
+        shade = np.zeros((self.size, self.size), dtype=np.float32)
+        grid_x = np.broadcast_to(self._x, depth.shape)
+        grid_y = np.broadcast_to(self._y, depth.shape)
+        for k in np.unique(ids[ids >= 0]):
+            mask = ids == k
+            normal = self._normals(matrix, k, grid_x[mask], grid_y[mask], depth[mask])
+            shade[mask] = 0.35 + 0.65 * np.clip(normal @ _LIGHT, 0, 1)
+        palette = np.array([p[3] for p in _PARTS], dtype=float)
+        image = np.empty((self.size, self.size, 3), dtype=np.uint8)
+        found = ids >= 0
+        image[~found] = _BACKGROUND
+        image[found] = np.clip(palette[ids[found]] * shade[found, None], 0, 255).astype(np.uint8)
+        return (image, ids) if part_ids else image
