@@ -33,9 +33,7 @@ def motion(seed):
 def main():
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    audio = (0.1 * np.sin(2 * np.pi * 200 * np.arange(int(DURATION * SR)) / SR)).astype(
-        np.float32
-    )
+    audio = (0.1 * np.sin(2 * np.pi * 200 * np.arange(int(DURATION * SR)) / SR)).astype(np.float32)
     met = True
     with tempfile.TemporaryDirectory() as folder:
         for name, tracks in (

@@ -239,6 +239,134 @@ def _extract(args):
     return 0
 
 
+def _read_motion_file(path, frame_rate):
+    """A CSV/OpenFace/BVH pose file's angles, resampled to ``frame_rate``."""
+    from .datasets._corpus import _pose_reader
+    from .features import Resampler
+
+    if not os.path.isfile(path):
+        raise CommandError(f"motion file not found: {path}")
+    try:
+        angles, rate, _ = _pose_reader(Path(path), "auto", "Head", 0.8, 0.2)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
+    return Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([angles])[0]
+
+
+def _predict_motion(model_path, audio, frame_rate):
+    """A trained model's head motion for one speech file, at ``frame_rate``."""
+    from .features import Resampler
+
+    bundle = _read_model(model_path)
+    try:
+        head = bundle["pipeline"].predict([audio])
+    except ValueError as err:
+        raise CommandError(f"{audio}: {err}") from err
+    return Resampler(source_rate=bundle["frame_rate"], target_rate=frame_rate).fit_transform(head)[
+        0
+    ]
+
+
+def _check_durations(tracks, frame_rate):
+    """The tracks (``{title: angles}``) of one sentence must last the same time."""
+    lengths = {title: len(track) for title, track in tracks.items()}
+    if max(lengths.values()) - min(lengths.values()) > 2:
+        shown = ", ".join(f"{t} {n / frame_rate:.2f} s" for t, n in lengths.items())
+        raise CommandError(f"the motions differ in duration ({shown}): not one recording?")
+    n = min(lengths.values())
+    return {title: track[:n] for title, track in tracks.items()}
+
+
+def _render(args):
+    from .visualization import render_head_motion
+
+    if not args.model and not args.motion:
+        raise CommandError("give at least one --model or --motion to render")
+    if args.model and not args.audio:
+        raise CommandError("--model predicts from speech: give --audio too")
+    if args.audio and not os.path.isfile(args.audio):
+        raise CommandError(f"audio file not found: {args.audio}")
+    sources = [*(("model", m) for m in args.model), *(("motion", m) for m in args.motion)]
+    titles = args.title or [Path(path).stem for _, path in sources]
+    if len(titles) != len(sources):
+        raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
+    tracks = {}
+    for title, (kind, path) in zip(titles, sources):
+        if kind == "model":
+            tracks[title] = _predict_motion(path, args.audio, args.fps)
+        else:
+            tracks[title] = _read_motion_file(path, args.fps)
+    tracks = _check_durations(tracks, args.fps)
+    try:
+        n = render_head_motion(tracks, args.output, args.fps, audio=args.audio, size=args.size)
+    except (ValueError, ImportError) as err:
+        raise CommandError(str(err)) from err
+    print(f"wrote {args.output} ({n} frames at {args.fps} frames/s)")
+    return 0
+
+
+def _system_tracks(spec, audio, frame_rate):
+    """``NAME=MODEL`` predicts each sentence; ``NAME=DIR`` reads ``DIR/<sentence>.*``."""
+    name, sep, path = spec.partition("=")
+    if not sep or not name or not path:
+        raise CommandError(f"--system needs NAME=MODEL_FILE or NAME=MOTION_DIR, got {spec!r}")
+    if os.path.isdir(path):
+        tracks = []
+        for speech in audio:
+            stem = Path(speech).stem
+            found = [
+                p for p in sorted(Path(path).glob(f"{stem}.*")) if p.suffix in (".csv", ".bvh")
+            ]
+            if not found:
+                raise CommandError(f"{path} has no {stem}.csv or {stem}.bvh for system {name!r}")
+            tracks.append(_read_motion_file(str(found[0]), frame_rate))
+        return name, tracks
+    return name, [_predict_motion(path, speech, frame_rate) for speech in audio]
+
+
+def _rating_kit(args):
+    from .visualization import make_rating_kit
+
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    systems = dict(_system_tracks(spec, args.audio, args.fps) for spec in args.system)
+    if len(systems) != len(args.system):
+        raise CommandError("two --system share a name")
+    for k in range(len(args.audio)):
+        sentence = _check_durations({n: t[k] for n, t in systems.items()}, args.fps)
+        for name in systems:
+            systems[name][k] = sentence[name]
+    try:
+        kit = make_rating_kit(
+            systems,
+            args.audio,
+            args.output,
+            frame_rate=args.fps,
+            pairs=args.pairs,
+            size=args.size,
+            random_state=args.random_state,
+        )
+    except (ValueError, ImportError) as err:
+        raise CommandError(str(err)) from err
+    print(
+        f"wrote {kit.n_clips} clips and {kit.n_pairs} pairs (kit {kit.kit_id}): give raters "
+        f"the folder {kit.page.parent}; keep {kit.key} back"
+    )
+    return 0
+
+
+def _rating_results(args):
+    from .visualization import format_rating_results, mean_opinion_scores
+
+    try:
+        results = mean_opinion_scores(args.key, args.answers)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
+    print(format_rating_results(results))
+    return 0
+
+
 def build_parser():
     """Build the argument parser of the ``headmotion`` command.
 
@@ -368,7 +496,67 @@ def build_parser():
         help="a MediaPipe face_landmarker.task model to track with the Tasks API",
     )
     extract.set_defaults(func=_extract)
+    _add_rendering_commands(commands)
     return parser
+
+
+def _add_rendering_commands(commands):
+    """The sub-commands that render motion and run a rating test."""
+    render = commands.add_parser(
+        "render",
+        help="render head motion as an animated head with its speech (MP4 or GIF)",
+        description=(
+            "Render tracks side by side: a trained model's prediction for --audio and/or "
+            "motion files (CSV, OpenFace CSV, BVH), resampled to --fps. MP4 carries the "
+            "speech as its soundtrack; GIF is silent."
+        ),
+    )
+    render.add_argument("-o", "--output", required=True, metavar="FILE", help=".mp4 or .gif")
+    render.add_argument("--audio", metavar="WAV", help="the speech (soundtrack; --model's input)")
+    render.add_argument(
+        "--model", action="append", default=[], metavar="FILE", help="model file (repeatable)"
+    )
+    render.add_argument(
+        "--motion", action="append", default=[], metavar="FILE", help="pose file (repeatable)"
+    )
+    render.add_argument(
+        "--title", action="append", metavar="TEXT", help="panel titles, models first"
+    )
+    render.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
+    render.add_argument("--size", type=int, default=320, help="panel size in pixels (320)")
+    render.set_defaults(func=_render)
+
+    kit = commands.add_parser(
+        "rating-kit",
+        help="write a blind rating test (clips, a web page, a hidden key)",
+        description=(
+            "Render every sentence for every system as a blind clip and write OUT/rating/ "
+            "(index.html and clips/, for raters) and OUT/key.csv (keep it back)."
+        ),
+    )
+    kit.add_argument("audio", nargs="+", metavar="WAV", help="the sentences' speech")
+    kit.add_argument(
+        "--system",
+        action="append",
+        required=True,
+        metavar="NAME=PATH",
+        help="a system: a model file, or a folder of <sentence>.csv/.bvh motion files "
+        "(e.g. the recorded motion); repeatable",
+    )
+    kit.add_argument("-o", "--output", required=True, metavar="DIR", help="kit folder")
+    kit.add_argument("--pairs", action="store_true", help="add A/B preference questions")
+    kit.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
+    kit.add_argument("--size", type=int, default=320, help="clip size in pixels (320)")
+    kit.add_argument("--random-state", type=int, default=0, metavar="N")
+    kit.set_defaults(func=_rating_kit)
+
+    results = commands.add_parser(
+        "rating-results",
+        help="mean opinion scores and preferences from a rating test's answers",
+    )
+    results.add_argument("key", help="the kit's key.csv")
+    results.add_argument("answers", nargs="+", help="answers files downloaded by raters")
+    results.set_defaults(func=_rating_results)
 
 
 def main(argv=None):

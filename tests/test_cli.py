@@ -191,3 +191,61 @@ def test_compare_quick_on_a_six_utterance_corpus_writes_its_report(tmp_path, cap
     assert main(["compare", "--corpus", str(folder), "--quick", "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert "Unpaired files" in err and "Traceback" not in err
+
+
+@pytest.fixture(scope="module")
+def mean_pose_model(corpus_dir, tmp_path_factory):
+    model = tmp_path_factory.mktemp("model") / "mean.joblib"
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
+    )
+    return model
+
+
+def test_render_a_model_beside_the_recorded_motion(corpus_dir, mean_pose_model, tmp_path, capsys):
+    av = pytest.importorskip("av")
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    out = tmp_path / "clip.mp4"
+    argv = ["render", "--audio", str(wav), "--model", str(mean_pose_model)]
+    argv += ["--motion", str(wav.with_suffix(".csv")), "--size", "64", "-o", str(out)]
+    assert main(argv) == 0
+    assert "wrote" in capsys.readouterr().out
+    with av.open(str(out)) as container:
+        video = container.streams.video[0]
+        assert (video.width, video.height) == (128, 64 + 28 + 6)
+        assert abs(float(container.duration / 1e6) - soundfile.info(wav).duration) < 0.2
+
+
+def test_render_errors_name_the_file(corpus_dir, mean_pose_model, tmp_path, capsys):
+    pytest.importorskip("av")
+    wavs = sorted(corpus_dir.glob("*.wav"))
+    out = tmp_path / "clip.mp4"
+    assert main(["render", "--motion", str(tmp_path / "none.csv"), "-o", str(out)]) == 1
+    assert "none.csv" in capsys.readouterr().err
+    argv = ["render", "--audio", str(tmp_path / "none.wav"), "--model", str(mean_pose_model)]
+    assert main([*argv, "-o", str(out)]) == 1
+    assert "none.wav" in capsys.readouterr().err
+    # Motion of another sentence: its duration differs.
+    other = max(
+        wavs[1:], key=lambda w: abs(soundfile.info(w).duration - soundfile.info(wavs[0]).duration)
+    )
+    argv = ["render", "--motion", str(wavs[0].with_suffix(".csv"))]
+    assert main([*argv, "--motion", str(other.with_suffix(".csv")), "-o", str(out)]) == 1
+    assert "differ in duration" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_rating_kit_from_a_model_and_recorded_motion(
+    corpus_dir, mean_pose_model, tmp_path, capsys
+):
+    pytest.importorskip("av")
+    wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:2]]
+    out = tmp_path / "kit"
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}"]
+    argv += ["--system", f"truth={corpus_dir}", "--pairs", "--size", "64", "-o", str(out)]
+    assert main(argv) == 0
+    assert "wrote 4 clips and 2 pairs" in capsys.readouterr().out
+    assert (out / "rating" / "index.html").is_file() and (out / "key.csv").is_file()
+    assert len(list((out / "rating" / "clips").glob("clip_*.mp4"))) == 4
+    assert main([*argv[:-1], str(tmp_path / "kit2"), "--system", "bad"]) == 1
+    assert "NAME=MODEL_FILE" in capsys.readouterr().err

@@ -1,6 +1,14 @@
-"""Seeing the motion: animated heads with their speech, as MP4 or GIF."""
+"""Seeing and rating the motion: animated heads with their speech, and a blind rating test."""
 
+from ._rating import format_rating_results, make_rating_kit, mean_opinion_scores
 from ._render import head_motion_frames, render_head_motion
 from ._writer import write_video
 
-__all__ = ["head_motion_frames", "render_head_motion", "write_video"]
+__all__ = [
+    "format_rating_results",
+    "head_motion_frames",
+    "make_rating_kit",
+    "mean_opinion_scores",
+    "render_head_motion",
+    "write_video",
+]

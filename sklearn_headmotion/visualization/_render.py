@@ -117,7 +117,7 @@ def head_motion_frames(tracks, *, titles=None, size=320):
     >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 25)), np.zeros(25), np.zeros(25)])
     >>> frames = list(head_motion_frames({"nodding": nod}, size=64))
     >>> len(frames), frames[0].shape
-    (25, 98, 64, 3)
+    (25, (98, 64, 3))
     """
     named = _named_tracks(tracks, titles)
     size += size % 2
@@ -138,12 +138,21 @@ def _soundtrack(audio, sr, n_frames, frame_rate):
     if audio is None:
         return None, None
     if isinstance(audio, (str, os.PathLike)):
-        import librosa
+        import soundfile
 
-        if not os.path.isfile(audio):
-            raise FileNotFoundError(f"Audio file not found: {os.fspath(audio)!r}.")
-        samples, sr = librosa.load(audio, sr=sr, mono=True)
         name = os.fspath(audio)
+        if not os.path.isfile(audio):
+            raise FileNotFoundError(f"Audio file not found: {name!r}.")
+        try:
+            samples, file_sr = soundfile.read(name, dtype="float32", always_2d=True)
+        except (RuntimeError, soundfile.LibsndfileError) as err:
+            raise ValueError(f"{name!r}: not a readable sound file ({err}).") from err
+        samples = samples.mean(axis=1)
+        if sr is not None and sr != file_sr:
+            import librosa
+
+            samples = librosa.resample(samples, orig_sr=file_sr, target_sr=sr)
+        sr = sr or file_sr
     else:
         if sr is None:
             raise ValueError("An audio array needs its sample rate sr.")

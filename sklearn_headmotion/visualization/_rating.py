@@ -1,0 +1,347 @@
+"""A blind rating test of head motion: a kit of clips with a web page, and its results."""
+
+import csv
+import hashlib
+import itertools
+import json
+import os
+import shutil
+from importlib import resources
+from numbers import Integral, Real
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+from sklearn.utils import Bunch, check_random_state
+from sklearn.utils._param_validation import Interval, validate_params
+
+from ._render import render_head_motion
+
+KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")
+ANSWER_COLUMNS = ("kit_id", "rater", "task", "clip", "other_clip", "answer")
+SCALE = ("bad", "poor", "fair", "good", "excellent")
+
+
+def _check_systems(systems, audio):
+    if not systems:
+        raise ValueError("A rating kit needs at least one system.")
+    for name, tracks in systems.items():
+        if not str(name).strip():
+            raise ValueError("System names must not be empty.")
+        if len(tracks) != len(audio):
+            raise ValueError(
+                f"System {name!r} has {len(tracks)} track(s) for {len(audio)} sentence(s); "
+                "give one track per audio file, in the same order."
+            )
+    for path in audio:
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
+    stems = [Path(p).stem for p in audio]
+    if len(set(stems)) != len(stems):
+        raise ValueError(f"Sentences need distinct file names, got {stems}.")
+
+
+def _kit_pairs(key, systems, rng):
+    """Blind A/B pairs: every two systems on every sentence, sides and order random."""
+    by_sentence = {}
+    for row in key:
+        by_sentence.setdefault(row["sentence"], {})[row["system"]] = row["clip"]
+    pairs = []
+    for clips in by_sentence.values():
+        for a, b in itertools.combinations(list(systems), 2):
+            pair = [clips[a], clips[b]]
+            pairs.append(pair if rng.random_sample() < 0.5 else pair[::-1])
+    return [pairs[i] for i in rng.permutation(len(pairs))]
+
+
+@validate_params(
+    {
+        "systems": [dict],
+        "audio": ["array-like"],
+        "directory": [str, os.PathLike],
+        "frame_rate": [Interval(Real, 0, 1000, closed="right")],
+        "pairs": ["boolean"],
+        "size": [Interval(Integral, 32, 2048, closed="both")],
+        "random_state": ["random_state"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def make_rating_kit(
+    systems, audio, directory, *, frame_rate=25.0, pairs=False, size=320, random_state=None
+):
+    """Write a blind rating test: clips of several systems, a web page, a hidden key.
+
+    For every sentence and system, a clip of the animated head with the sentence's
+    speech is rendered (:func:`render_head_motion`); the clips get blind names
+    (``clip_000.mp4``, ...) in a random order. ``<directory>/rating/`` (the page
+    ``index.html`` and ``clips/``) is what raters get: the page plays each clip and
+    collects a 1-5 score (1 bad ... 5 excellent, the mean-opinion-score scale), and with
+    ``pairs=True`` also an A/B preference between every two systems on each sentence,
+    and saves the answers as a CSV download. ``<directory>/key.csv`` says which system
+    made each clip: keep it back. :func:`mean_opinion_scores` (or ``headmotion
+    rating-results``) reads the answers against it. The kit is written whole or not at
+    all.
+
+    Parameters
+    ----------
+    systems : dict
+        ``{name: [track per sentence]}``, each track (n_frames, 3) pitch, yaw, roll in
+        degrees at ``frame_rate``, e.g. the recorded motion and two systems'
+        predictions.
+    audio : list of str or path-like
+        One speech file per sentence, in the order of the tracks.
+    directory : str or path-like
+        Folder to create (it must not exist, or be empty).
+    frame_rate : float, default=25.0
+        Frame rate of the tracks and the clips.
+    pairs : bool, default=False
+        Add the pairwise preference questions (needs two systems or more).
+    size : int, default=320
+        Width and height of the clips in pixels.
+    random_state : int, RandomState instance or None, default=None
+        Order of the clips and sides of the pairs.
+
+    Returns
+    -------
+    Bunch
+        ``page`` (path of index.html), ``key`` (path of key.csv), ``kit_id``,
+        ``n_clips``, ``n_pairs``.
+    """
+    audio = [os.fspath(p) for p in audio]
+    _check_systems(systems, audio)
+    if pairs and len(systems) < 2:
+        raise ValueError("Pairwise preferences need at least two systems.")
+    target = Path(directory)
+    if target.exists() and (not target.is_dir() or any(target.iterdir())):
+        raise ValueError(f"{os.fspath(target)!r} exists and is not an empty folder.")
+    rng = check_random_state(random_state)
+    jobs = [(s, k) for s in systems for k in range(len(audio))]
+    order = rng.permutation(len(jobs))
+    key = [
+        {
+            "clip": f"clip_{rank:03d}.mp4",
+            "system": str(jobs[j][0]),
+            "sentence": Path(audio[jobs[j][1]]).stem,
+            "_job": jobs[j],
+        }
+        for rank, j in enumerate(order)
+    ]
+    digest = hashlib.sha256(
+        json.dumps([[r["clip"], r["system"], r["sentence"]] for r in key]).encode()
+        + str(rng.randint(2**31)).encode()
+    )
+    kit_id = digest.hexdigest()[:12]
+    kit_pairs = _kit_pairs(key, systems, rng) if pairs else []
+    partial = target.with_name(target.name + ".partial")
+    shutil.rmtree(partial, ignore_errors=True)
+    try:
+        (partial / "rating" / "clips").mkdir(parents=True)
+        for row in key:
+            system, k = row["_job"]
+            render_head_motion(
+                {"": systems[system][k]},
+                partial / "rating" / "clips" / row["clip"],
+                frame_rate,
+                audio=audio[k],
+                size=size,
+            )
+        _write_key(partial / "key.csv", kit_id, key)
+        page = {"kit_id": kit_id, "clips": [r["clip"] for r in key], "pairs": kit_pairs}
+        page["scale"] = list(SCALE)
+        template = resources.files(__package__).joinpath("_rating_page.html").read_text()
+        html = template.replace("__KIT_JSON__", json.dumps(page).replace("</", "<\\/"))
+        (partial / "rating" / "index.html").write_text(html, encoding="utf-8")
+        if target.exists():
+            target.rmdir()
+        os.replace(partial, target)
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+    return Bunch(
+        page=target / "rating" / "index.html",
+        key=target / "key.csv",
+        kit_id=kit_id,
+        n_clips=len(key),
+        n_pairs=len(kit_pairs),
+    )
+
+
+def _write_key(path, kit_id, key):
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(KEY_COLUMNS)
+        for row in key:
+            writer.writerow([kit_id, row["clip"], row["system"], row["sentence"]])
+
+
+def _read_rows(path, columns, what):
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{what} not found: {os.fspath(path)!r}.")
+    with open(path, newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        missing = set(columns) - set(reader.fieldnames or ())
+        if missing:
+            raise ValueError(
+                f"{os.fspath(path)!r} is not a rating-kit {what.lower()}: it lacks the "
+                f"column(s) {sorted(missing)} (expected {', '.join(columns)})."
+            )
+        return list(reader)
+
+
+def _read_key(path):
+    rows = _read_rows(path, KEY_COLUMNS, "Key file")
+    kit_ids = {r["kit_id"] for r in rows}
+    if len(kit_ids) != 1:
+        raise ValueError(f"{os.fspath(path)!r}: expected one kit_id, found {sorted(kit_ids)}.")
+    return kit_ids.pop(), {r["clip"]: r for r in rows}
+
+
+def _read_answers(path, kit_id, clips):
+    """Scores ``[(system, score)]`` and preferences ``[(winner, loser)]`` of one file."""
+    rows = _read_rows(path, ANSWER_COLUMNS, "Answers file")
+    name = os.fspath(path)
+    scores, preferences = [], []
+    for line, row in enumerate(rows, start=2):
+        if row["kit_id"] != kit_id:
+            raise ValueError(
+                f"{name!r}, line {line}: answers to kit {row['kit_id']!r}, but the key is "
+                f"for kit {kit_id!r}: an answers file from another kit."
+            )
+        for column in ("clip", "other_clip") if row["task"] == "pair" else ("clip",):
+            if row[column] not in clips:
+                raise ValueError(f"{name!r}, line {line}: clip {row[column]!r} is not in the key.")
+        if row["task"] == "score":
+            if row["answer"] not in {"1", "2", "3", "4", "5"}:
+                raise ValueError(
+                    f"{name!r}, line {line}: score {row['answer']!r} is not 1, 2, 3, 4 or 5."
+                )
+            scores.append((clips[row["clip"]]["system"], int(row["answer"])))
+        elif row["task"] == "pair":
+            pair = (row["clip"], row["other_clip"])
+            if row["answer"] not in pair:
+                raise ValueError(
+                    f"{name!r}, line {line}: the preferred clip {row['answer']!r} is neither "
+                    f"of the pair {pair}."
+                )
+            loser = pair[1] if row["answer"] == pair[0] else pair[0]
+            preferences.append((clips[row["answer"]]["system"], clips[loser]["system"]))
+        else:
+            raise ValueError(f"{name!r}, line {line}: unknown task {row['task']!r}.")
+    return scores, preferences
+
+
+def _mean_interval(values, confidence):
+    values = np.asarray(values, dtype=float)
+    mean = float(values.mean())
+    if len(values) < 2:
+        return mean, None, None
+    half = stats.t.ppf(0.5 + confidence / 2, len(values) - 1) * stats.sem(values)
+    return mean, float(mean - half), float(mean + half)
+
+
+def _wilson(wins, n, confidence):
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    rate = wins / n
+    centre = (rate + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * np.sqrt(rate * (1 - rate) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    return float(rate), float(centre - half), float(centre + half)
+
+
+@validate_params(
+    {
+        "key": [str, os.PathLike],
+        "answers": ["array-like"],
+        "confidence_level": [Interval(Real, 0, 1, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
+def mean_opinion_scores(key, answers, *, confidence_level=0.95):
+    """Mean opinion score per system and pairwise preference rates of a rating test.
+
+    Parameters
+    ----------
+    key : str or path-like
+        The kit's ``key.csv`` (see :func:`make_rating_kit`).
+    answers : list of str or path-like
+        Answers files downloaded from the kit's page, any number of raters.
+    confidence_level : float, default=0.95
+        Level of the intervals: Student's t interval of each mean score over its
+        ratings, Wilson's interval of each preference rate.
+
+    Returns
+    -------
+    Bunch
+        ``scores``: list of dicts ``system, n_ratings, mos, low, high`` (best first;
+        ``low``/``high`` None with fewer than 2 ratings); ``preferences``: list of dicts
+        ``system, other, n, rate, low, high`` (how often ``system`` was preferred to
+        ``other``); ``n_raters``.
+    """
+    answers = list(answers)
+    if not answers:
+        raise ValueError("No answers file given.")
+    kit_id, clips = _read_key(key)
+    scores, preferences = [], []
+    for path in answers:
+        s, p = _read_answers(path, kit_id, clips)
+        scores += s
+        preferences += p
+    systems = sorted({row["system"] for row in clips.values()})
+    score_rows = []
+    for system in systems:
+        values = [v for s, v in scores if s == system]
+        if values:
+            mos, low, high = _mean_interval(values, confidence_level)
+            score_rows.append(
+                dict(system=system, n_ratings=len(values), mos=mos, low=low, high=high)
+            )
+    score_rows.sort(key=lambda r: -r["mos"])
+    preference_rows = []
+    for a, b in itertools.combinations(systems, 2):
+        wins = sum(1 for w, lose in preferences if (w, lose) == (a, b))
+        n = wins + sum(1 for w, lose in preferences if (w, lose) == (b, a))
+        if n:
+            rate, low, high = _wilson(wins, n, confidence_level)
+            preference_rows.append(dict(system=a, other=b, n=n, rate=rate, low=low, high=high))
+    return Bunch(scores=score_rows, preferences=preference_rows, n_raters=len(answers))
+
+
+@validate_params({"results": [dict]}, prefer_skip_nested_validation=True)
+def format_rating_results(results):
+    """The results of :func:`mean_opinion_scores` as a Markdown table.
+
+    Parameters
+    ----------
+    results : Bunch
+        What :func:`mean_opinion_scores` returns.
+
+    Returns
+    -------
+    str
+        One table of mean opinion scores, and one of preferences when there are any.
+    """
+
+    def interval(low, high, digits):
+        return "-" if low is None else f"[{low:.{digits}f}, {high:.{digits}f}]"
+
+    lines = [
+        f"Mean opinion score ({results.n_raters} answers file(s)); 95% intervals",
+        "",
+        "| system | ratings | MOS | interval |",
+        "|---|---:|---:|---|",
+    ]
+    for r in results.scores:
+        lines.append(
+            f"| {r['system']} | {r['n_ratings']} | {r['mos']:.2f} | "
+            f"{interval(r['low'], r['high'], 2)} |"
+        )
+    if results.preferences:
+        lines += [
+            "",
+            "| preferred | over | answers | rate | interval |",
+            "|---|---|---:|---:|---|",
+        ]
+        for r in results.preferences:
+            lines.append(
+                f"| {r['system']} | {r['other']} | {r['n']} | {r['rate']:.0%} | "
+                f"{interval(r['low'] * 100, r['high'] * 100, 0)} |"
+            )
+    return "\n".join(lines)
