@@ -385,11 +385,12 @@ def align_lengths(X, y, *, x_name="X", y_name="y", max_mismatch=MAX_LENGTH_MISMA
     return X_out, y_out
 
 
-def validate_fit_sequences(estimator, X, y):
+def validate_fit_sequences(estimator, X, y, *, reset=True):
     """The opening of every sequence estimator's ``fit``: check ``X`` and ``y``, pair them.
 
-    Validates ``X`` (setting ``n_features_in_``) and ``y`` utterance by utterance and
-    trims each pair to a common length with :func:`align_lengths`.
+    Validates ``X`` (setting ``n_features_in_``, or checking it with ``reset=False`` as a
+    later ``partial_fit`` does) and ``y`` utterance by utterance and trims each pair to a
+    common length with :func:`align_lengths`.
 
     Parameters
     ----------
@@ -399,6 +400,8 @@ def validate_fit_sequences(estimator, X, y):
         Input sequences, one per utterance.
     y : collection of sequences
         Target sequences, one per utterance.
+    reset : bool, default=True
+        Set ``n_features_in_`` (True) or check ``X`` against it (False).
 
     Returns
     -------
@@ -410,7 +413,7 @@ def validate_fit_sequences(estimator, X, y):
             f"{type(estimator).__name__} needs targets: y is None, but one target sequence "
             "per utterance is required."
         )
-    X = validate_sequences(estimator, X, reset=True)
+    X = validate_sequences(estimator, X, reset=reset)
     y = check_sequences(y, input_name="y")
     return align_lengths(X, y)
 

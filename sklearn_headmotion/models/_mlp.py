@@ -10,6 +10,7 @@ from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from sklearn.utils import check_random_state
+from sklearn.utils._available_if import available_if
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -22,6 +23,7 @@ from .._sequences import (
     validate_sequences,
 )
 from ..features import DeltaStacker
+from ._adam import Adam, adam_epoch
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
     GLOBAL_VARIANCE_METHODS,
@@ -164,6 +166,15 @@ class _Network:
         return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n_frames
 
 
+def _uses_minibatches(estimator):
+    if estimator.solver != "adam":
+        raise AttributeError(
+            f'partial_fit trains with mini-batches: it needs solver="adam", not '
+            f'solver="{estimator.solver}".'
+        )
+    return True
+
+
 class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     """The paper's BP network: speech features to head angles, frame by frame.
 
@@ -189,12 +200,18 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         Number of hidden units.
     activation : {"tanh", "logistic", "relu"}, default="tanh"
         Hidden activation.
-    solver : {"scg", "lbfgs"}, default="scg"
-        ``"scg"``: scaled conjugate gradient; ``"lbfgs"``: scipy's L-BFGS-B.
+    solver : {"scg", "lbfgs", "adam"}, default="scg"
+        ``"scg"``: scaled conjugate gradient; ``"lbfgs"``: scipy's L-BFGS-B (both full
+        batch, one iteration an epoch); ``"adam"``: Adam over mini-batches of
+        ``batch_size`` frames in a random order, one pass over the frames an epoch, for
+        corpora whose full-batch epochs are too slow; with it, :meth:`partial_fit`
+        trains on one chunk of utterances at a time.
     max_iter : int, default=3000
         Maximum number of epochs (iterations).
     tol : float, default=1e-6
-        Stop when the gradient norm falls below ``tol`` (``trainscg``'s ``min_grad``).
+        SCG and L-BFGS stop when the gradient norm falls below ``tol`` (``trainscg``'s
+        ``min_grad``); Adam without early stopping stops when the training loss has not
+        improved by ``tol`` for ``n_iter_no_change`` epochs.
     alpha : float, default=0.0
         L2 penalty on the weights.
     scaling : {"minmax", "standard"} or None, default="minmax"
@@ -212,6 +229,10 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         SCG's finite-difference step (``trainscg``'s ``sigma``).
     scg_lambda : float, default=5e-7
         SCG's initial scale parameter (``trainscg``'s ``lambda``).
+    batch_size : int, default=256
+        Frames per mini-batch (``solver="adam"``).
+    learning_rate_init : float, default=0.001
+        Adam's step size.
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation and the validation split.
     verbose : int, default=0
@@ -273,7 +294,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     _parameter_constraints = {
         "hidden_layer_size": [Interval(Integral, 1, None, closed="left")],
         "activation": [StrOptions(set(_ACTIVATIONS))],
-        "solver": [StrOptions({"scg", "lbfgs"})],
+        "solver": [StrOptions({"scg", "lbfgs", "adam"})],
         "max_iter": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
         "alpha": [Interval(Real, 0, None, closed="left")],
@@ -283,6 +304,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
         "scg_sigma": [Interval(Real, 0, None, closed="neither")],
         "scg_lambda": [Interval(Real, 0, None, closed="neither")],
+        "batch_size": [Interval(Integral, 1, None, closed="left")],
+        "learning_rate_init": [Interval(Real, 0, None, closed="neither")],
         "random_state": ["random_state"],
         "verbose": ["verbose"],
         "output": [StrOptions({"angles", "trajectory"})],
@@ -305,6 +328,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         n_iter_no_change=6,
         scg_sigma=5e-5,
         scg_lambda=5e-7,
+        batch_size=256,
+        learning_rate_init=0.001,
         random_state=None,
         verbose=0,
         output="angles",
@@ -323,6 +348,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.n_iter_no_change = n_iter_no_change
         self.scg_sigma = scg_sigma
         self.scg_lambda = scg_lambda
+        self.batch_size = batch_size
+        self.learning_rate_init = learning_rate_init
         self.random_state = random_state
         self.verbose = verbose
         self.output = output
@@ -370,6 +397,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         rng = check_random_state(self.random_state)
         trajectory = self.output == "trajectory"
         self.residual_variance_ = self.gv_mean_ = self.gv_variance_ = None
+        self._optimizer = None
         if is_sequence_collection(X):
             X_seq, y_seq = validate_fit_sequences(self, X, y)
             self.n_outputs_ = y_seq[0].shape[1]
@@ -413,7 +441,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         network = _Network(
             Xs.shape[1], self.hidden_layer_size, ys.shape[1], self.activation, self.alpha
         )
-        theta = self._train(network, network.init_params(rng), Xs, ys, validation)
+        theta = self._train(network, network.init_params(rng), Xs, ys, validation, rng)
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self._network = network
@@ -421,6 +449,92 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             residual = self._predict_frames(X_train) - y_train
             self.residual_variance_ = np.maximum(residual.var(axis=0), 1e-12)
         return self
+
+    @available_if(_uses_minibatches)
+    @_fit_context(prefer_skip_nested_validation=True)
+    def partial_fit(self, X, y):
+        """Train for one epoch of Adam on a chunk of the data, as scikit-learn's MLPs do.
+
+        The first call (or the first after ``fit`` with another solver) starts the
+        network: it fits the input and output scaling on this chunk (so make the first
+        chunk representative, e.g. utterances drawn across the corpus) and initialises
+        the weights from ``random_state``; every call then makes one pass of mini-batch
+        Adam steps over the chunk's frames, continuing the optimiser's state. There is no
+        early stopping: hold utterances out yourself and stop when their score stops
+        improving. A corpus larger than memory trains this way chunk by chunk, e.g. from
+        :func:`~sklearn_headmotion.features.cached_features`. Only with ``solver="adam"``
+        (as scikit-learn's MLPs, the method exists for the stochastic solver only), and
+        ``output="angles"``.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features) or array-like of shape \
+                (n_frames, n_features)
+            Audio features of the chunk's utterances or frames.
+        y : list of array-like of shape (n_frames_i, n_outputs) or array-like
+            Their head angles.
+
+        Returns
+        -------
+        self : MLPHeadRegressor
+            The network after one more epoch.
+        """
+        if self.output != "angles":
+            raise ValueError(
+                'partial_fit supports output="angles" only: the trajectory output needs '
+                "statistics of the whole training set (use fit)."
+            )
+        first = getattr(self, "_optimizer", None) is None or not hasattr(self, "_network")
+        if is_sequence_collection(X):
+            X_seq, y_seq = validate_fit_sequences(self, X, y, reset=first)
+            X_train, _ = concat_sequences(X_seq)
+            y_train, _ = concat_sequences(y_seq)
+            y_1d = False
+        else:
+            X_train, y_train = validate_data(
+                self, X, y, reset=first, multi_output=True, y_numeric=True
+            )
+            y_1d = y_train.ndim == 1
+            y_train = y_train.reshape(len(y_train), -1).astype(np.float64)
+        if first:
+            self._start_partial_fit(X_train, y_train, y_1d)
+        elif y_train.shape[1] != self.n_outputs_:
+            raise ValueError(
+                f"y has {y_train.shape[1]} outputs, but the network was started with "
+                f"{self.n_outputs_}."
+            )
+        network = self._network
+        theta = network.pack(
+            [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
+        )
+        Xs = self._x_scaler.transform(X_train).astype(np.float32)
+        ys = self._y_scaler.transform(y_train).astype(np.float32)
+        loss = adam_epoch(
+            network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
+        )
+        W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
+        self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
+        self.loss_curve_.append(loss)
+        self.n_iter_ += 1
+        return self
+
+    def _start_partial_fit(self, X_train, y_train, y_1d):
+        """Scaling, weights and optimiser of a network that partial_fit starts."""
+        self._rng = check_random_state(self.random_state)
+        self._y_1d = y_1d
+        self.n_outputs_ = y_train.shape[1]
+        self._x_scaler = self._make_scaler().fit(X_train)
+        self._y_scaler = self._make_scaler().fit(y_train)
+        network = _Network(
+            X_train.shape[1], self.hidden_layer_size, self.n_outputs_, self.activation, self.alpha
+        )
+        W1, b1, W2, b2 = network.unpack(network.init_params(self._rng), dtype=np.float64)
+        self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
+        self._network = network
+        self._optimizer = Adam(network.n_params, self.learning_rate_init)
+        self.loss_curve_, self.validation_scores_, self.best_validation_score_ = [], None, None
+        self.n_iter_, self.stop_reason_ = 0, "partial_fit"
+        self.residual_variance_ = self.gv_mean_ = self.gv_variance_ = None
 
     def _make_scaler(self):
         if self.scaling == "minmax":
@@ -444,7 +558,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         order = rng.permutation(n)
         return np.sort(order[n_valid:]), np.sort(order[:n_valid])
 
-    def _train(self, network, theta0, X, Y, validation):
+    def _train(self, network, theta0, X, Y, validation, rng):
         self.loss_curve_ = []
         self.validation_scores_ = [] if validation is not None else None
         best = {"score": -np.inf, "theta": theta0, "fails": 0}
@@ -484,6 +598,10 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 callback=after_epoch,
             )
             theta, self.n_iter_, self.stop_reason_ = result.x, result.n_iter, result.message
+        elif self.solver == "adam":
+            theta, self.n_iter_, self.stop_reason_ = self._adam(
+                network, theta0, X, Y, after_epoch, rng
+            )
         else:
             theta, self.n_iter_, self.stop_reason_ = self._lbfgs(
                 network, theta0, X, Y, after_epoch
@@ -501,6 +619,23 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 stacklevel=3,
             )
         return theta
+
+    def _adam(self, network, theta0, X, Y, after_epoch, rng):
+        theta = np.array(theta0, dtype=np.float64)
+        self._optimizer = Adam(network.n_params, self.learning_rate_init)
+        best_loss, fails = np.inf, 0
+        for epoch in range(1, self.max_iter + 1):
+            loss = adam_epoch(
+                network.loss_and_grad, theta, X, Y, self._optimizer, self.batch_size, rng
+            )
+            if after_epoch(theta, epoch, loss):
+                return theta, epoch, "validation score did not improve"
+            if not self.early_stopping:
+                fails = 0 if loss < best_loss - self.tol else fails + 1
+                best_loss = min(best_loss, loss)
+                if fails >= self.n_iter_no_change:
+                    return theta, epoch, "training loss did not improve by tol"
+        return theta, self.max_iter, f"maximum number of epochs ({self.max_iter}) reached"
 
     def _lbfgs(self, network, theta0, X, Y, after_epoch):
         state = {"iteration": 0, "theta": theta0, "stopped": False}

@@ -170,3 +170,65 @@ def test_mismatched_input_kinds_get_clear_errors():
     # Nested lists are a collection of sequences, as a list of arrays is.
     fitted = model.fit([x.tolist() for x in X], [t.tolist() for t in y])
     assert isinstance(fitted.predict([X[0].tolist()]), list)
+
+
+def _toy_sequences(n=12, seed=0):
+    rng = np.random.default_rng(seed)
+    X = [rng.normal(size=(150, 5)) for _ in range(n)]
+    return X, [np.tanh(x[:, :3]) * 10 for x in X]
+
+
+def test_adam_fits_and_is_reproducible():
+    X, y = _toy_sequences()
+    first = MLPHeadRegressor(hidden_layer_size=16, solver="adam", max_iter=60, random_state=3)
+    second = clone(first)
+    first.fit(X, y)
+    second.fit(X, y)
+    assert first.score(X, y) > 0.9
+    assert np.array_equal(first.coefs_[0], second.coefs_[0])
+    assert first.n_iter_ == len(first.loss_curve_) <= 60
+
+
+def test_partial_fit_continues_and_only_exists_for_adam():
+    X, y = _toy_sequences()
+    settings = dict(hidden_layer_size=16, solver="adam", learning_rate_init=0.01, random_state=0)
+    model = MLPHeadRegressor(**settings)
+    scores = []
+    for _ in range(15):
+        for start in range(0, len(X), 4):
+            model.partial_fit(X[start : start + 4], y[start : start + 4])
+        scores.append(model.score(X, y))
+    assert model.n_iter_ == 15 * 3 and scores[-1] > scores[0] and scores[-1] > 0.8
+    again = MLPHeadRegressor(**settings)
+    for _ in range(15):
+        for start in range(0, len(X), 4):
+            again.partial_fit(X[start : start + 4], y[start : start + 4])
+    assert np.array_equal(model.coefs_[1], again.coefs_[1])
+    assert not hasattr(MLPHeadRegressor(), "partial_fit")  # scg: full batch only
+    with pytest.raises(AttributeError, match="partial_fit"):
+        MLPHeadRegressor(solver="lbfgs").partial_fit(X, y)
+
+
+def test_partial_fit_checks_its_chunks():
+    X, y = _toy_sequences()
+    model = MLPHeadRegressor(hidden_layer_size=8, solver="adam", random_state=0)
+    model.partial_fit(X[:4], y[:4])
+    with pytest.raises(ValueError, match="4 features.*fitted on has 5"):
+        model.partial_fit([x[:, :4] for x in X[4:8]], y[4:8])
+    with pytest.raises(ValueError, match="2 outputs.*3"):
+        model.partial_fit(X[4:8], [t[:, :2] for t in y[4:8]])
+    trajectory = MLPHeadRegressor(solver="adam", output="trajectory")
+    with pytest.raises(ValueError, match='output="angles"'):
+        trajectory.partial_fit(X, y)
+
+
+def test_partial_fit_in_frame_mode():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(600, 4))
+    y = X[:, 0] * 2 + np.sin(X[:, 1])
+    model = MLPHeadRegressor(
+        hidden_layer_size=10, solver="adam", batch_size=32, learning_rate_init=0.01, random_state=0
+    )
+    for _ in range(40):
+        model.partial_fit(X, y)
+    assert model.predict(X).shape == (600,) and model.score(X, y) > 0.9
