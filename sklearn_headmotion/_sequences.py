@@ -5,6 +5,8 @@ array) of arrays, or a 3-D array of equal-length sequences. Every estimator of t
 package validates its input here, so that every error names the utterance that caused it.
 """
 
+from collections.abc import Sequence
+
 import numpy as np
 from sklearn.base import RegressorMixin
 from sklearn.metrics import r2_score
@@ -27,6 +29,54 @@ __all__ = [
 #: silently; it comes from framing edge effects (a window that does or does not fit at
 #: the end of the signal). Anything larger is an error.
 MAX_LENGTH_MISMATCH = 2
+
+
+class LazyRecordings(Sequence):
+    """A read-only list of recordings, each loaded from its files when indexed.
+
+    Every ``recordings[i]`` calls ``loader(keys[i])`` anew (nothing is kept in memory), so
+    a corpus larger than memory can be passed around, sliced, pickled to parallel workers
+    (which then read the files themselves) and consumed one utterance at a time.
+    Estimators of the package accept it wherever they accept a list of sequences.
+
+    Parameters
+    ----------
+    loader : callable
+        ``loader(key) -> ndarray``; picklable (a module-level function or a
+        :func:`functools.partial` of one) to cross process boundaries.
+    keys : sequence
+        One key per recording (e.g. its file paths).
+    """
+
+    def __init__(self, loader, keys):
+        self.loader = loader
+        self.keys = list(keys)
+
+    def __len__(self):
+        return len(self.keys)
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return LazyRecordings(self.loader, self.keys[index])
+        return self.loader(self.keys[index])
+
+    def subset(self, indices):
+        """The recordings at ``indices``, still lazy (as a cross-validation split takes).
+
+        Parameters
+        ----------
+        indices : sequence of int
+            Positions to keep, in order.
+
+        Returns
+        -------
+        LazyRecordings
+            The selected recordings.
+        """
+        return LazyRecordings(self.loader, [self.keys[int(i)] for i in indices])
+
+    def __repr__(self):
+        return f"LazyRecordings({len(self)} recordings, loader={self.loader!r})"
 
 
 def is_sequence_collection(X):
@@ -52,6 +102,8 @@ def is_sequence_collection(X):
     >>> is_sequence_collection(np.zeros((5, 2)))
     False
     """
+    if isinstance(X, LazyRecordings):
+        return True
     if isinstance(X, np.ndarray):
         if X.dtype == object:
             return X.ndim == 1

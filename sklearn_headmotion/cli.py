@@ -1,6 +1,7 @@
 """The ``headmotion`` command: compare the systems, train a model, predict head motion."""
 
 import argparse
+import contextlib
 import os
 import sys
 from pathlib import Path
@@ -15,14 +16,31 @@ class CommandError(Exception):
     """An error to report to the user without a traceback."""
 
 
+@contextlib.contextmanager
+def _cluster(scheduler):
+    """joblib's work on the Dask cluster at ``scheduler`` (nothing changes without one)."""
+    if scheduler is None:
+        yield
+        return
+    from .utils import dask_backend
+
+    try:
+        with dask_backend(scheduler) as client:
+            print(f"running on the Dask cluster at {scheduler} ({client})", file=sys.stderr)
+            yield
+    except (ImportError, OSError) as err:
+        raise CommandError(str(err)) from err
+
+
 def _compare(args):
     from .comparison import format_table, run_comparison, write_report
 
     corpus = _load(args.corpus) if args.corpus else None
     try:
-        result = run_comparison(
-            corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
-        )
+        with _cluster(args.scheduler):
+            result = run_comparison(
+                corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
+            )
     except ValueError as err:
         raise CommandError(str(err)) from err
     print(format_table(result))
@@ -98,7 +116,8 @@ def _train(args):
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     print(f"training {args.model} on {len(y)} utterances ...", file=sys.stderr)
     try:
-        pipeline.fit(corpus.audio, y)
+        with _cluster(args.scheduler):
+            pipeline.fit(corpus.audio, y)
     except ValueError as err:
         raise CommandError(str(err)) from err
     bundle = {
@@ -414,6 +433,7 @@ def build_parser():
     compare.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
     )
+    _add_scheduler_option(compare)
     compare.set_defaults(func=_compare)
 
     train = commands.add_parser("train", help="train a model and save it")
@@ -440,6 +460,7 @@ def build_parser():
         "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
     )
     train.add_argument("--random-state", type=int, default=0, metavar="N")
+    _add_scheduler_option(train)
     train.set_defaults(func=_train)
 
     predict = commands.add_parser(
@@ -498,6 +519,15 @@ def build_parser():
     extract.set_defaults(func=_extract)
     _add_rendering_commands(commands)
     return parser
+
+
+def _add_scheduler_option(command):
+    command.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the parallel work on the Dask cluster whose scheduler is at ADDRESS "
+        "(e.g. tcp://10.0.0.5:8786; needs the 'cluster' extra); results are the same",
+    )
 
 
 def _add_rendering_commands(commands):

@@ -1,6 +1,7 @@
 """Loading a folder of recordings: audio files paired with head-motion files."""
 
 import csv
+import functools
 import os
 import warnings
 from numbers import Integral, Real
@@ -10,6 +11,7 @@ import numpy as np
 from sklearn.utils import Bunch
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from .._sequences import LazyRecordings
 from ..features._audio import read_audio
 from ..features._resample import Resampler
 from ._io import read_bvh, read_head_csv, read_openface_csv
@@ -68,6 +70,7 @@ def _read_speakers(folder, ids):
         "max_gap": [Interval(Real, 0, None, closed="left"), None],
         "duration_tolerance": [Interval(Real, 0, None, closed="left")],
         "on_unpaired": [StrOptions({"raise", "warn"})],
+        "lazy": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
@@ -83,6 +86,7 @@ def load_corpus(
     max_gap=0.2,
     duration_tolerance=0.2,
     on_unpaired="raise",
+    lazy=False,
 ):
     """Load a folder of speech recordings with the speaker's head motion.
 
@@ -131,6 +135,13 @@ def load_corpus(
     on_unpaired : {"raise", "warn"}, default="raise"
         An audio file without a pose file or the reverse: an error listing them all, or
         a warning listing them and skipping them.
+    lazy : bool, default=False
+        Read nothing but the file names now: ``audio`` and ``head`` are
+        :class:`~sklearn_headmotion.datasets.LazyRecordings` that read, resample, align
+        (and centre) an utterance each time it is indexed, so a corpus larger than memory
+        can be featurised file by file (:func:`~sklearn_headmotion.features.cached_features`)
+        and trained on in chunks. Needs ``frame_rate``; ``offsets`` and ``gaps`` are then
+        None, and a file's errors are raised when it is read.
 
     Returns
     -------
@@ -183,31 +194,27 @@ def load_corpus(
     if not ids:
         raise ValueError(f"{os.fspath(folder)!r} holds no paired audio and pose files.")
 
-    audio, head, gaps, rates = [], [], [], {}
-    for uid in ids:
-        angles, file_fps, file_gaps = _pose_reader(
-            pose_files[uid], pose_format, joint, min_confidence, max_gap
-        )
-        if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
-            angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform(
-                [angles]
-            )[0]
-        rate = file_fps if frame_rate is None else float(frame_rate)
-        wave = read_audio(audio_files[uid], sr)
-        audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
-        if abs(audio_seconds - pose_seconds) > duration_tolerance:
-            raise ValueError(
-                f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
-                f"{pose_seconds:.3f} s ({pose_files[uid].name}); more than "
-                f"duration_tolerance={duration_tolerance} s apart."
-            )
-        n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
-        angles = angles[:n_frames]
-        wave = wave[: int(round((n_frames - 1) * sr / rate))]
+    settings = dict(
+        sr=sr,
+        frame_rate=frame_rate,
+        pose_format=pose_format,
+        joint=joint,
+        min_confidence=min_confidence,
+        max_gap=max_gap,
+        duration_tolerance=duration_tolerance,
+        center=center,
+    )
+    files = [(audio_files[u], pose_files[u]) for u in ids]
+    if lazy:
+        return _lazy_corpus(folder, ids, files, settings)
+    audio, head, gaps, rates, offsets = [], [], [], {}, []
+    for uid, pair in zip(ids, files):
+        wave, angles, file_gaps, rate, offset = _load_utterance((uid, *pair), **settings)
         rates[uid] = rate
         audio.append(wave)
         head.append(angles)
         gaps.append(file_gaps)
+        offsets.append(offset)
 
     fps_values = np.array(list(rates.values()))
     if np.ptp(fps_values) > 1e-3 * fps_values.max():
@@ -216,10 +223,7 @@ def load_corpus(
             f"The pose files have different frame rates ({listing}). Pass "
             "frame_rate=R to resample every file to R frames per second."
         )
-    offsets = None
-    if center == "utterance":
-        offsets = np.array([h.mean(axis=0) for h in head])
-        head = [h - o for h, o in zip(head, offsets)]
+    offsets = np.array(offsets) if center == "utterance" else None
     return Bunch(
         audio=audio,
         sr=sr,
@@ -231,6 +235,74 @@ def load_corpus(
         utterance_ids=np.array(ids),
         offsets=offsets,
         gaps=gaps,
-        files=[(audio_files[u], pose_files[u]) for u in ids],
+        files=files,
         DESCR=f"Corpus loaded from {os.fspath(folder)!r}: {len(ids)} utterances.",
+    )
+
+
+def _load_utterance(
+    item,
+    *,
+    sr,
+    frame_rate,
+    pose_format,
+    joint,
+    min_confidence,
+    max_gap,
+    duration_tolerance,
+    center,
+):
+    """Read, resample, align and centre one utterance: ``item`` is (id, audio, pose)."""
+    uid, audio_path, pose_path = item
+    angles, file_fps, file_gaps = _pose_reader(
+        pose_path, pose_format, joint, min_confidence, max_gap
+    )
+    if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
+        angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform([angles])[0]
+    rate = file_fps if frame_rate is None else float(frame_rate)
+    wave = read_audio(audio_path, sr)
+    audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
+    if abs(audio_seconds - pose_seconds) > duration_tolerance:
+        raise ValueError(
+            f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
+            f"{pose_seconds:.3f} s ({pose_path.name}); more than "
+            f"duration_tolerance={duration_tolerance} s apart."
+        )
+    n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
+    angles = angles[:n_frames]
+    wave = wave[: int(round((n_frames - 1) * sr / rate))]
+    offset = None
+    if center == "utterance":
+        offset = angles.mean(axis=0)
+        angles = angles - offset
+    return wave, angles, file_gaps, rate, offset
+
+
+def _lazy_audio(item, **settings):
+    return _load_utterance(item, **settings)[0]
+
+
+def _lazy_head(item, **settings):
+    return _load_utterance(item, **settings)[1]
+
+
+def _lazy_corpus(folder, ids, files, settings):
+    """The corpus with audio and head motion read from the files when indexed."""
+    if settings["frame_rate"] is None:
+        raise ValueError(
+            "lazy=True reads pose files only when needed, so their frame rate is not known "
+            "in advance: pass frame_rate=R (each file is resampled to R if it differs)."
+        )
+    items = [(uid, *pair) for uid, pair in zip(ids, files)]
+    return Bunch(
+        audio=LazyRecordings(functools.partial(_lazy_audio, **settings), items),
+        sr=settings["sr"],
+        head=LazyRecordings(functools.partial(_lazy_head, **settings), items),
+        frame_rate=float(settings["frame_rate"]),
+        speakers=_read_speakers(folder, ids),
+        utterance_ids=np.array(ids),
+        offsets=None,
+        gaps=None,
+        files=files,
+        DESCR=f"Corpus in {os.fspath(folder)!r}, read when needed: {len(ids)} utterances.",
     )

@@ -13,6 +13,8 @@ from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from .._sequences import LazyRecordings
+
 # Frames analysed at once by the F0 tracker; bounds its memory on long recordings.
 _F0_BLOCK_FRAMES = 4096
 # Floor of the frame energy before the logarithm (an all-zero frame stays finite).
@@ -161,6 +163,8 @@ def _audio_collection(X):
     """The elements of an audio collection: a list of waveforms/paths or a 2-D array."""
     if isinstance(X, (str, os.PathLike)):
         raise TypeError("X must be a list of waveforms or file paths; for one file pass [X].")
+    if isinstance(X, LazyRecordings):
+        return X  # each waveform is read (and checked) when transform reaches it
     if isinstance(X, np.ndarray):
         if X.ndim == 2 and X.dtype != object:
             return list(X)
@@ -401,7 +405,8 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         """
         settings = self._analysis_settings()
         # Validate arrays now; files are only checked for existence (read in transform).
-        for i, x in enumerate(_audio_collection(X)):
+        elements = _audio_collection(X)
+        for i, x in enumerate([] if isinstance(elements, LazyRecordings) else elements):
             if isinstance(x, (str, os.PathLike)):
                 if not os.path.isfile(x):
                     raise FileNotFoundError(f"X[{i}]: audio file not found: {x!r}.")

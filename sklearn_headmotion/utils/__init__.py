@@ -1,1 +1,5 @@
-"""Utilities for developers of sequence estimators."""
+"""Utilities: the Dask backend, and estimator checks for developers of sequence estimators."""
+
+from ._dask import dask_backend
+
+__all__ = ["dask_backend"]

@@ -1,0 +1,164 @@
+"""Features computed file by file, in parallel, into a cache of ``.npy`` files."""
+
+import functools
+import hashlib
+import os
+from pathlib import Path
+
+import numpy as np
+from joblib import Parallel, delayed
+from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
+from sklearn.pipeline import Pipeline
+from sklearn.utils._param_validation import HasMethods, validate_params
+from sklearn.utils.validation import check_is_fitted
+
+from .._sequences import LazyRecordings
+from ._audio import AudioFeatures
+from ._context import ContextWindow
+from ._deltas import DeltaStacker
+from ._resample import Resampler
+
+# Transformers that treat every utterance on its own, with nothing learned in fit: they
+# may be fitted on one utterance as well as on all.
+_PER_UTTERANCE = (AudioFeatures, DeltaStacker, ContextWindow, Resampler)
+
+
+def _steps(transformer):
+    if isinstance(transformer, Pipeline):
+        return [step for _, step in transformer.steps if step not in (None, "passthrough")]
+    return [transformer]
+
+
+def _ready(transformer, first):
+    """The transformer fitted: as given, or fitted on one utterance if that is all it needs."""
+    try:
+        check_is_fitted(transformer)
+        return transformer
+    except NotFittedError:
+        pass
+    stateful = [type(s).__name__ for s in _steps(transformer) if not isinstance(s, _PER_UTTERANCE)]
+    if stateful:
+        raise ValueError(
+            f"cached_features computes every utterance on its own, and {stateful} would "
+            "learn from the data in fit: fit the transformer on the corpus first, or cache "
+            "only the per-utterance steps (AudioFeatures, DeltaStacker, ContextWindow, "
+            "Resampler) and apply the others afterwards."
+        )
+    return clone(transformer).fit(first)
+
+
+def _describe(part):
+    """A file by its absolute path, size and modification time; an array by its bytes."""
+    if isinstance(part, (str, os.PathLike)) and os.path.isfile(part):
+        stat = os.stat(part)
+        return f"{os.path.abspath(part)}:{stat.st_size}:{stat.st_mtime_ns}"
+    if isinstance(part, (str, os.PathLike)):
+        return repr(os.fspath(part))
+    data = np.ascontiguousarray(np.asarray(part))
+    return f"{data.dtype}{data.shape}:{hashlib.sha1(data.view(np.uint8)).hexdigest()}"
+
+
+def _source_id(X, i):
+    """What identifies utterance ``i``'s input (its files, or its data) for the cache."""
+    if isinstance(X, LazyRecordings):
+        key = X.keys[i]
+        parts = key if isinstance(key, tuple) else (key,)
+        return repr(X.loader) + "|".join(_describe(part) for part in parts)
+    item = X[i]
+    if isinstance(item, (str, os.PathLike)) and not os.path.isfile(item):
+        raise FileNotFoundError(f"X[{i}]: audio file not found: {os.fspath(item)!r}.")
+    return _describe(item)
+
+
+def _compute_one(transformer, item, path):
+    """Features of one utterance (a one-item collection) into ``path``, whole or not at all."""
+    features = transformer.transform(item)[0]
+    partial = f"{path}.partial"
+    try:
+        with open(partial, "wb") as handle:
+            np.save(handle, np.asarray(features, dtype=np.float64))
+        os.replace(partial, path)
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
+    return len(features)
+
+
+def _one(X, i):
+    return X.subset([i]) if isinstance(X, LazyRecordings) else [X[i]]
+
+
+@validate_params(
+    {
+        "transformer": [HasMethods(["transform"])],
+        "X": ["array-like", LazyRecordings],
+        "directory": [str, os.PathLike],
+        "n_jobs": [int, None],
+        "verbose": ["verbose"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
+    """Compute features utterance by utterance into a cache, and read them lazily.
+
+    Each utterance's features are computed on its own, in parallel (joblib, so on a Dask
+    cluster inside :func:`~sklearn_headmotion.utils.dask_backend`), and saved as one
+    ``.npy`` file named by a hash of the input (a file's absolute path, size and
+    modification time, or an array's bytes) and of the transformer's parameters; files
+    already in the cache are not computed again. What comes back reads each utterance's
+    features, memory-mapped, only when indexed, so a corpus larger than memory can be
+    featurised once and trained on in chunks (``MLPHeadRegressor(solver="adam")
+    .partial_fit``). Cache files are written whole or not at all; a parallel run needs
+    the cache folder and the audio files on a file system every worker sees.
+
+    Parameters
+    ----------
+    transformer : transformer
+        Per-utterance features, e.g. :func:`~sklearn_headmotion.make_features`'s
+        pipeline. Unfitted, it may only hold steps that learn nothing in fit
+        (AudioFeatures, DeltaStacker, ContextWindow, Resampler); fit any other step on
+        the corpus first.
+    X : list of waveforms or paths, or LazyRecordings
+        The utterances' audio, e.g. ``load_corpus(..., lazy=True).audio`` or file paths.
+    directory : str or path-like
+        Cache folder, created if missing.
+    n_jobs : int, default=None
+        Parallel jobs (None: one, unless inside a joblib ``parallel_config``).
+    verbose : int, default=0
+        joblib's progress messages.
+
+    Returns
+    -------
+    LazyRecordings
+        The features of every utterance, in order, each a read-only memory-mapped
+        (n_frames_i, n_features) array.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_features
+    >>> from sklearn_headmotion.datasets import load_corpus
+    >>> from sklearn_headmotion.features import cached_features
+    >>> corpus = load_corpus("my_data/", lazy=True, frame_rate=25)  # doctest: +SKIP
+    >>> X = cached_features(make_features(), corpus.audio, "cache/", n_jobs=2)  # doctest: +SKIP
+    """
+    if len(X) == 0:
+        raise ValueError("X is an empty collection; at least one utterance needed.")
+    folder = Path(directory)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"{os.fspath(folder)!r} is a file, not a folder.")
+    folder.mkdir(parents=True, exist_ok=True)
+    settings = repr(sorted(transformer.get_params(deep=True).items()))
+    paths = []
+    for i in range(len(X)):
+        digest = hashlib.sha1(f"{settings}\n{_source_id(X, i)}".encode()).hexdigest()
+        paths.append(folder / f"{digest}.npy")
+    missing = [i for i, p in enumerate(paths) if not p.exists()]
+    if missing:
+        fitted = _ready(transformer, _one(X, missing[0]))
+        Parallel(n_jobs=n_jobs, verbose=verbose)(
+            # A lazy item travels as its file names: the worker reads the file itself.
+            delayed(_compute_one)(fitted, _one(X, i), paths[i])
+            for i in missing
+        )
+    return LazyRecordings(functools.partial(np.load, mmap_mode="r"), [os.fspath(p) for p in paths])

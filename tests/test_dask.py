@@ -1,0 +1,86 @@
+"""The package's parallel work on a real Dask cluster gives the local results exactly."""
+
+import json
+
+import numpy as np
+import pytest
+from sklearn.model_selection import GridSearchCV, GroupKFold
+
+from sklearn_headmotion import (
+    MLPHeadRegressor,
+    Resampler,
+    make_features,
+    make_talking_head_corpus,
+    mse_scorer,
+    synchrony_scorer,
+)
+from sklearn_headmotion.cli import main
+from sklearn_headmotion.features import cached_features
+from sklearn_headmotion.utils import dask_backend
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """A LocalCluster of two worker processes on this machine, for the module."""
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+@pytest.fixture(scope="module")
+def corpus():
+    return make_talking_head_corpus(n_utterances=12, n_speakers=3, duration=(3, 4), random_state=1)
+
+
+def _search():
+    return GridSearchCV(
+        MLPHeadRegressor(max_iter=30, random_state=0),
+        {"hidden_layer_size": [4, 8]},
+        scoring={"synchrony": synchrony_scorer, "mse": mse_scorer},
+        refit="mse",
+        cv=GroupKFold(3),
+    )
+
+
+def test_grid_search_on_the_cluster_matches_the_local_one(scheduler, corpus):
+    X = make_features(sr=corpus.sr).fit_transform(corpus.audio)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+    local = _search().fit(X, y, groups=corpus.speakers)
+    with dask_backend(scheduler) as client:
+        on_cluster = _search().fit(X, y, groups=corpus.speakers)
+        assert len(client.scheduler_info()["workers"]) == 2
+    for key in ("mean_test_mse", "mean_test_synchrony", "split0_test_mse"):
+        assert np.array_equal(local.cv_results_[key], on_cluster.cv_results_[key]), key
+    assert local.best_params_ == on_cluster.best_params_
+    assert np.array_equal(local.best_estimator_.coefs_[0], on_cluster.best_estimator_.coefs_[0])
+
+
+def test_cached_features_on_the_cluster_match_the_local_ones(scheduler, corpus, tmp_path):
+    features = make_features(sr=corpus.sr)
+    local = features.fit_transform(corpus.audio)
+    with dask_backend(scheduler):
+        cached = cached_features(features, corpus.audio, tmp_path / "cache")
+    assert len(cached) == len(local) == len(list((tmp_path / "cache").glob("*.npy")))
+    assert all(np.array_equal(a, b) for a, b in zip(local, cached))
+
+
+def _scores(folder):
+    rows = json.loads((folder / "results.json").read_text())["results"]
+    return {row["system"]: {k: v for k, v in row.items() if k != "seconds"} for row in rows}
+
+
+def test_compare_quick_on_the_cluster_matches_the_local_run(scheduler, tmp_path, capsys):
+    assert main(["compare", "--quick", "--out", str(tmp_path / "local")]) == 0
+    argv = ["compare", "--quick", "--scheduler", scheduler, "--out", str(tmp_path / "dask")]
+    assert main(argv) == 0
+    assert "running on the Dask cluster" in capsys.readouterr().err
+    assert _scores(tmp_path / "local") == _scores(tmp_path / "dask")
+
+
+def test_an_address_without_a_scheduler_is_a_clear_error(capsys):
+    argv = ["compare", "--quick", "--scheduler", "tcp://127.0.0.1:9", "--out", "unused"]
+    assert main(argv) == 1
+    assert "tcp://127.0.0.1:9" in capsys.readouterr().err
