@@ -27,6 +27,7 @@ PUBLIC_MODULES = [
     "sklearn_headmotion.metrics",
     "sklearn_headmotion.models",
     "sklearn_headmotion.systems",
+    "sklearn_headmotion.utils",
     "sklearn_headmotion.visualization",
 ]
 

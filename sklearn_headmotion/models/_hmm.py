@@ -47,28 +47,46 @@ def _head_observations(y):
 
 
 def _flat_start(segments, n_states):
-    """Per-state frames of a flat start: each segment cut into n_states equal chunks."""
+    """Per-state frames of a flat start (views): each segment cut into n_states chunks."""
     chunks = [[] for _ in range(n_states)]
     for seg in segments:
         edges = np.linspace(0, len(seg), n_states + 1).round().astype(int)
         for s in range(n_states):
             chunks[s].append(seg[edges[s] : edges[s + 1]])
-    return [np.concatenate(c) for c in chunks]
+    return chunks
+
+
+def _column_mean_std(sequences):
+    """Mean and standard deviation of every column over all frames, without stacking them.
+
+    ``sequences()`` gives the sequences anew for each of the two passes (the mean, then
+    the squared deviations), as ``np.std`` of the stacked frames computes, so only one
+    sequence's temporaries exist at a time.
+    """
+    n, total = 0, 0.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for seq in sequences():
+            n += len(seq)
+            total = total + seq.sum(axis=0)
+        mean = total / n
+        squares = sum(np.square(seq - mean).sum(axis=0) for seq in sequences())
+    return mean, np.sqrt(squares / n)
 
 
 def _train_class(
-    segments, n_states, n_mix, max_iter, tol, min_covar, seed, verbose, unvoiced_f0=None
+    data, lengths, n_states, n_mix, max_iter, tol, min_covar, seed, verbose, unvoiced_f0=None
 ):
     """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start.
 
     With ``unvoiced_f0``, a mixture HMM (one component for ``n_mix=1``) whose F0 columns
     are unobserved in unvoiced frames, in the E- and the M-step.
     """
-    chunks = _flat_start(segments, n_states)
-    means = np.array([c.mean(axis=0) for c in chunks])
-    variances = np.array([c.var(axis=0) for c in chunks]) + min_covar
+    segments = np.split(data, np.cumsum(lengths)[:-1])
+    moments = [_column_mean_std(lambda c=c: iter(c)) for c in _flat_start(segments, n_states)]
+    means = np.array([mean for mean, _ in moments])
+    variances = np.array([std**2 for _, std in moments]) + min_covar
     # Left-to-right: stay or advance; the expected stay from the flat start's chunk length.
-    mean_length = np.mean([len(s) for s in segments]) / n_states
+    mean_length = np.mean(lengths) / n_states
     stay = 1.0 - 1.0 / max(mean_length, 1.0 + 1e-6)
     transmat = np.diag(np.full(n_states, stay)) + np.diag(np.full(n_states - 1, 1 - stay), 1)
     transmat[-1, -1] = 1.0
@@ -100,8 +118,6 @@ def _train_class(
     model.startprob_, model.transmat_ = startprob, transmat
     mixture = isinstance(model, hmm.GMMHMM)
     start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[mixture]}
-    data = np.concatenate(segments)
-    lengths = [len(s) for s in segments]
     # Divisions by zero for states or mixture components without data are repaired below.
     with _quiet_hmmlearn(), np.errstate(divide="ignore", invalid="ignore"):
         model.fit(data, lengths)
@@ -641,42 +657,37 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         self.n_outputs_ = y[0].shape[1]
         self._n_audio = X[0].shape[1]
 
-        joint = [np.hstack([x, _head_observations(y_)]) for x, y_ in zip(X, y)]
-        frames, _ = concat_sequences(joint)
-        self._offset = frames.mean(axis=0)
-        with np.errstate(over="ignore", invalid="ignore"):
-            spread = frames.std(axis=0)
+        # The joint observations are made one utterance at a time, never all at once:
+        # two passes for their scaling, a third writes them into each class's training
+        # matrix, the only copy of the frames this fit keeps.
+        def joint():
+            return (np.hstack([x, _head_observations(y_)]) for x, y_ in zip(X, y))
+
+        self._offset, spread = _column_mean_std(joint)
         if not np.all(np.isfinite(spread)):
             column = int(np.flatnonzero(~np.isfinite(spread))[0])
             what = f"X column {column}" if column < self._n_audio else "y (head motion)"
+            largest = max(np.abs(j[:, column]).max() for j in joint())
             raise ValueError(
-                f"{what} has values up to {np.abs(frames[:, column]).max():.3g}, too large "
+                f"{what} has values up to {largest:.3g}, too large "
                 "for their variance to be computed; rescale the features (e.g. with "
                 "FrameWise(StandardScaler()))."
             )
         self._scale = np.where(spread > 0, spread, 1.0)
-        joint = [(j - self._offset) / self._scale for j in joint]
         self._unvoiced_f0 = self._check_voicing_columns()
         self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
         self._motion_range = float(np.ptp(concat_sequences(y)[0]))
 
-        segments = {k: [] for k in range(n_classes)}
-        too_short = {k: 0 for k in range(n_classes)}
-        sequences_of_classes = []
-        for j, lab in zip(joint, labels):
-            table = runs(lab)
-            sequences_of_classes.append(table[:, 2])
-            for start, end, k in table:
-                if end - start >= self.n_states:
-                    segments[k].append(j[start:end])
-                else:
-                    too_short[k] += 1
-        self._select_classes(segments, too_short)
+        class_data, class_lengths, too_short, sequences_of_classes = self._class_frames(
+            joint(), labels, n_classes
+        )
+        self._select_classes(class_lengths, too_short)
 
         seeds = check_random_state(self.random_state).randint(2**31 - 1, size=n_classes)
         trained = Parallel(n_jobs=self.n_jobs)(
             delayed(_train_class)(
-                segments[k],
+                class_data[k],
+                class_lengths[k],
                 self.n_states,
                 self.n_mix,
                 self.max_iter,
@@ -702,12 +713,38 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                     f"The HMM of class {self.classes_[k]!r} has non-finite parameters after "
                     "training; raise min_covar or give that class more data."
                 )
-        self._estimate_exits(segments)
+        self._estimate_exits(class_data, class_lengths)
         self._estimate_bigram(sequences_of_classes, n_classes)
         self.recognizer_ = self._composite()
         if self.stream_weights is not None:
             self._check_stream_weights()
         return self
+
+    def _class_frames(self, joint, labels, n_classes):
+        """Each class's training frames (scaled) in one matrix, with its segments' lengths.
+
+        Runs of a class shorter than ``n_states`` frames are left out and counted.
+        """
+        tables = [runs(lab) for lab in labels]
+        lengths = {k: [] for k in range(n_classes)}
+        too_short = dict.fromkeys(range(n_classes), 0)
+        for table in tables:
+            for start, end, k in table:
+                if end - start >= self.n_states:
+                    lengths[k].append(int(end - start))
+                else:
+                    too_short[k] += 1
+        n_dims = len(self._offset)
+        data = {k: np.empty((sum(lengths[k]), n_dims)) for k in range(n_classes)}
+        cursor = dict.fromkeys(range(n_classes), 0)
+        for j, table in zip(joint, tables):
+            j -= self._offset
+            j /= self._scale
+            for start, end, k in table:
+                if end - start >= self.n_states:
+                    data[k][cursor[k] : cursor[k] + end - start] = j[start:end]
+                    cursor[k] += end - start
+        return data, lengths, too_short, [table[:, 2] for table in tables]
 
     def _select_classes(self, segments, too_short):
         empty = [k for k, segs in segments.items() if not segs]
@@ -741,13 +778,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             )
         self._trained_classes = [k for k, segs in segments.items() if segs]
 
-    def _estimate_exits(self, segments):
+    def _estimate_exits(self, class_data, class_lengths):
         n_classes = len(self.classes_)
         self.exit_probability_ = np.zeros(n_classes)
         for k, model in self.class_models_.items():
-            data = np.concatenate(segments[k])
-            _, states = model.decode(data, [len(s) for s in segments[k]])
-            ends = np.cumsum([len(s) for s in segments[k]])
+            _, states = model.decode(class_data[k], class_lengths[k])
+            ends = np.cumsum(class_lengths[k])
             last = np.split(states == self.n_states - 1, ends[:-1])
             frames_in_last = np.mean([max(int(m.sum()), 1) for m in last])
             self.exit_probability_[k] = 1.0 / frames_in_last

@@ -16,9 +16,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .._sequences import (
     SequenceRegressorMixin,
-    concat_sequences,
     is_sequence_collection,
-    split_sequences,
     validate_fit_sequences,
     validate_sequences,
 )
@@ -164,6 +162,27 @@ class _Network:
         W1, _, W2, _ = self.unpack(theta, dtype=np.float64)
         n_frames = size // self.shapes[3][0]
         return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n_frames
+
+
+def _fit_scaler(scaler, data):
+    """Fit on a frame matrix, or utterance by utterance on a list (no concatenated copy)."""
+    if isinstance(data, np.ndarray):
+        return scaler.fit(data)
+    for part in data:
+        scaler.partial_fit(part)
+    return scaler
+
+
+def _scaled(scaler, data):
+    """The scaled frames as one float32 matrix, filled utterance by utterance for a list."""
+    if isinstance(data, np.ndarray):
+        return scaler.transform(data).astype(np.float32)
+    out = np.empty((sum(len(part) for part in data), data[0].shape[1]), dtype=np.float32)
+    start = 0
+    for part in data:
+        out[start : start + len(part)] = scaler.transform(part)
+        start += len(part)
+    return out
 
 
 def _uses_minibatches(estimator):
@@ -407,11 +426,11 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             if trajectory:
                 y_seq = DeltaStacker(order=2).fit_transform(y_seq)
             train, valid = self._split(len(X_seq), rng, unit="utterances")
-            X_train, _ = concat_sequences([X_seq[i] for i in train])
-            y_train, _ = concat_sequences([y_seq[i] for i in train])
+            # Lists, not concatenated copies: the scaled float32 matrices below are the
+            # only copies of the training frames.
+            X_train, y_train = [X_seq[i] for i in train], [y_seq[i] for i in train]
             if valid is not None:
-                X_valid, _ = concat_sequences([X_seq[i] for i in valid])
-                y_valid, _ = concat_sequences([y_seq[i] for i in valid])
+                X_valid, y_valid = [X_seq[i] for i in valid], [y_seq[i] for i in valid]
             self._y_1d = False
         else:
             if trajectory:
@@ -428,16 +447,12 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 X_valid, y_valid = X_arr[valid], y_arr[valid]
             self.n_outputs_ = y_train.shape[1]
 
-        self._x_scaler = self._make_scaler().fit(X_train)
-        self._y_scaler = self._make_scaler().fit(y_train)
-        Xs = self._x_scaler.transform(X_train).astype(np.float32)
-        ys = self._y_scaler.transform(y_train).astype(np.float32)
+        self._x_scaler = _fit_scaler(self._make_scaler(), X_train)
+        self._y_scaler = _fit_scaler(self._make_scaler(), y_train)
+        Xs, ys = _scaled(self._x_scaler, X_train), _scaled(self._y_scaler, y_train)
         validation = None
         if valid is not None:
-            validation = (
-                self._x_scaler.transform(X_valid).astype(np.float32),
-                self._y_scaler.transform(y_valid).astype(np.float32),
-            )
+            validation = (_scaled(self._x_scaler, X_valid), _scaled(self._y_scaler, y_valid))
         network = _Network(
             Xs.shape[1], self.hidden_layer_size, ys.shape[1], self.activation, self.alpha
         )
@@ -446,7 +461,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self._network = network
         if trajectory:
-            residual = self._predict_frames(X_train) - y_train
+            residual = np.concatenate(
+                [self._predict_frames(x) - t for x, t in zip(X_train, y_train)]
+            )
             self.residual_variance_ = np.maximum(residual.var(axis=0), 1e-12)
         return self
 
@@ -486,29 +503,26 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             )
         first = getattr(self, "_optimizer", None) is None or not hasattr(self, "_network")
         if is_sequence_collection(X):
-            X_seq, y_seq = validate_fit_sequences(self, X, y, reset=first)
-            X_train, _ = concat_sequences(X_seq)
-            y_train, _ = concat_sequences(y_seq)
-            y_1d = False
+            X_train, y_train = validate_fit_sequences(self, X, y, reset=first)
+            n_outputs, y_1d = y_train[0].shape[1], False
         else:
             X_train, y_train = validate_data(
                 self, X, y, reset=first, multi_output=True, y_numeric=True
             )
             y_1d = y_train.ndim == 1
             y_train = y_train.reshape(len(y_train), -1).astype(np.float64)
+            n_outputs = y_train.shape[1]
         if first:
-            self._start_partial_fit(X_train, y_train, y_1d)
-        elif y_train.shape[1] != self.n_outputs_:
+            self._start_partial_fit(X_train, y_train, n_outputs, y_1d)
+        elif n_outputs != self.n_outputs_:
             raise ValueError(
-                f"y has {y_train.shape[1]} outputs, but the network was started with "
-                f"{self.n_outputs_}."
+                f"y has {n_outputs} outputs, but the network was started with {self.n_outputs_}."
             )
         network = self._network
         theta = network.pack(
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
-        Xs = self._x_scaler.transform(X_train).astype(np.float32)
-        ys = self._y_scaler.transform(y_train).astype(np.float32)
+        Xs, ys = _scaled(self._x_scaler, X_train), _scaled(self._y_scaler, y_train)
         loss = adam_epoch(
             network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
         )
@@ -518,15 +532,15 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.n_iter_ += 1
         return self
 
-    def _start_partial_fit(self, X_train, y_train, y_1d):
+    def _start_partial_fit(self, X_train, y_train, n_outputs, y_1d):
         """Scaling, weights and optimiser of a network that partial_fit starts."""
         self._rng = check_random_state(self.random_state)
         self._y_1d = y_1d
-        self.n_outputs_ = y_train.shape[1]
-        self._x_scaler = self._make_scaler().fit(X_train)
-        self._y_scaler = self._make_scaler().fit(y_train)
+        self.n_outputs_ = n_outputs
+        self._x_scaler = _fit_scaler(self._make_scaler(), X_train)
+        self._y_scaler = _fit_scaler(self._make_scaler(), y_train)
         network = _Network(
-            X_train.shape[1], self.hidden_layer_size, self.n_outputs_, self.activation, self.alpha
+            self.n_features_in_, self.hidden_layer_size, n_outputs, self.activation, self.alpha
         )
         W1, b1, W2, b2 = network.unpack(network.init_params(self._rng), dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
@@ -681,8 +695,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         if is_sequence_collection(X):
-            frames, lengths = concat_sequences(validate_sequences(self, X, reset=False))
-            outputs = split_sequences(self._predict_frames(frames), lengths)
+            # Utterance by utterance: no copy of all frames, nor of all hidden activations.
+            outputs = [self._predict_frames(x) for x in validate_sequences(self, X, reset=False)]
             if self.output == "angles":
                 return outputs
             return [self._generate(out) for out in outputs]

@@ -18,7 +18,6 @@ def _distributed():
     return distributed
 
 
-@contextlib.contextmanager
 @validate_params(
     {
         "scheduler": [str, None],
@@ -52,10 +51,11 @@ def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1):
     threads_per_worker : int, default=1
         Threads per local worker: 1 suits the package's NumPy-heavy tasks.
 
-    Yields
-    ------
-    distributed.Client
-        The client connected to the cluster (its ``dashboard_link`` shows the work).
+    Returns
+    -------
+    context manager
+        Entering it connects (or starts the local cluster) and gives the
+        ``distributed.Client`` (its ``dashboard_link`` shows the work).
 
     Examples
     --------
@@ -63,6 +63,11 @@ def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1):
     >>> with dask_backend("tcp://scheduler:8786") as client:  # doctest: +SKIP
     ...     search.fit(X, y, groups=speakers)
     """
+    return _on_dask(scheduler, n_workers, threads_per_worker)
+
+
+@contextlib.contextmanager
+def _on_dask(scheduler, n_workers, threads_per_worker):
     distributed = _distributed()
     import joblib
 

@@ -199,6 +199,11 @@ def test_a_mixture_component_without_data_is_disabled_not_nan():
     np.testing.assert_array_equal(model.means_[0], np.ones((2, 3)))
 
 
+def _stacked(segments):
+    """A class's training matrix and segment lengths, as fit hands them to _train_class."""
+    return np.concatenate(segments), [len(s) for s in segments]
+
+
 def test_fast_mixture_em_equals_hmmlearns():
     from hmmlearn import hmm
 
@@ -206,11 +211,11 @@ def test_fast_mixture_em_equals_hmmlearns():
 
     rng = np.random.default_rng(0)
     segments = [rng.normal(size=(int(rng.integers(40, 90)), 5)) for _ in range(12)]
-    fast = _hmm._train_class(segments, 3, 2, 5, 1e-2, 1e-3, 0, 0)
+    fast = _hmm._train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
     original = _hmm._FastGMMHMM
     try:
         _hmm._FastGMMHMM = hmm.GMMHMM
-        reference = _hmm._train_class(segments, 3, 2, 5, 1e-2, 1e-3, 0, 0)
+        reference = _hmm._train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
     finally:
         _hmm._FastGMMHMM = original
     np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-6, atol=1e-9)
@@ -318,9 +323,9 @@ def test_unvoiced_f0_training_ignores_unvoiced_values():
     for s in scrambled:
         s[s[:, 3] < 0, 1] = 100.0  # column 1 is F0: any value where unvoiced
     spec = (3, 0.0, np.array([1]))
-    a = _hmm._train_class(segments, 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    a = _hmm._train_class(*_stacked(segments), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
     # The flat start averages all frames; start both from the same one.
-    b = _hmm._train_class(scrambled, 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    b = _hmm._train_class(*_stacked(scrambled), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
     voiced_only = np.concatenate([s[s[:, 3] > 0, 1] for s in segments])
     assert np.all(np.abs(a.means_[:, :, 1]) < 3 * voiced_only.std() + 1)
     assert np.all(np.abs(b.means_[:, :, 1]) < 50)  # 100.0 never enters the F0 means
