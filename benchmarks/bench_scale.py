@@ -16,6 +16,8 @@ The slope of log(cost) against log(hours) is fitted over the sizes; then the sta
 projected to 100 hours on N workers (features and prediction split by utterance, HMM
 training by class), stated as a projection.
 
+A small corpus is run first and not reported (one-time costs: imports, compiled kernels).
+
 Targets: every slope <= 1.1; every stage's peak memory <= 2x the features' size.
 
 Run: python benchmarks/bench_scale.py [--hours 0.25 0.5 1 2] [--workers 16]
@@ -88,6 +90,9 @@ def main():
     parser.add_argument("--workers", type=int, default=16)
     args = parser.parse_args()
     warnings.simplefilter("ignore", ConvergenceWarning)
+    # A small run first, not reported: imports, librosa's compiled kernels and caches
+    # would otherwise count in the first size's time and memory.
+    run_size(0.02, seed=99)
     rows = []
     for k, hours in enumerate(args.hours):
         audio_hours, n_frames, feature_bytes, out = run_size(hours, seed=k)

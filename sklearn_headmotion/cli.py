@@ -530,6 +530,13 @@ def _add_scheduler_option(command):
     )
 
 
+def _add_clip_options(command):
+    command.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
+    command.add_argument(
+        "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
+    )
+
+
 def _add_rendering_commands(commands):
     """The sub-commands that render motion and run a rating test."""
     render = commands.add_parser(
@@ -552,8 +559,7 @@ def _add_rendering_commands(commands):
     render.add_argument(
         "--title", action="append", metavar="TEXT", help="panel titles, models first"
     )
-    render.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
-    render.add_argument("--size", type=int, default=320, help="panel size in pixels (320)")
+    _add_clip_options(render)
     render.set_defaults(func=_render)
 
     kit = commands.add_parser(
@@ -575,8 +581,7 @@ def _add_rendering_commands(commands):
     )
     kit.add_argument("-o", "--output", required=True, metavar="DIR", help="kit folder")
     kit.add_argument("--pairs", action="store_true", help="add A/B preference questions")
-    kit.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
-    kit.add_argument("--size", type=int, default=320, help="clip size in pixels (320)")
+    _add_clip_options(kit)
     kit.add_argument("--random-state", type=int, default=0, metavar="N")
     kit.set_defaults(func=_rating_kit)
 

@@ -6,6 +6,7 @@ from numbers import Integral, Real
 import numpy as np
 from sklearn.utils._param_validation import Interval, validate_params
 
+from ..features import read_audio
 from ._head import HeadRenderer
 from ._writer import write_video
 
@@ -141,18 +142,12 @@ def _soundtrack(audio, sr, n_frames, frame_rate):
         import soundfile
 
         name = os.fspath(audio)
-        if not os.path.isfile(audio):
-            raise FileNotFoundError(f"Audio file not found: {name!r}.")
-        try:
-            samples, file_sr = soundfile.read(name, dtype="float32", always_2d=True)
-        except (RuntimeError, soundfile.LibsndfileError) as err:
-            raise ValueError(f"{name!r}: not a readable sound file ({err}).") from err
-        samples = samples.mean(axis=1)
-        if sr is not None and sr != file_sr:
-            import librosa
-
-            samples = librosa.resample(samples, orig_sr=file_sr, target_sr=sr)
-        sr = sr or file_sr
+        if sr is None and os.path.isfile(name):
+            try:
+                sr = soundfile.info(name).samplerate
+            except (RuntimeError, soundfile.LibsndfileError) as err:
+                raise ValueError(f"Cannot read audio file {name!r}: {err}") from err
+        samples = read_audio(name, sr)
     else:
         if sr is None:
             raise ValueError("An audio array needs its sample rate sr.")
