@@ -32,6 +32,7 @@ import warnings
 
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
+from threadpoolctl import threadpool_limits
 
 from sklearn_headmotion import (
     HeadMotionLabeller,
@@ -90,6 +91,7 @@ def main():
     parser.add_argument("--workers", type=int, default=16)
     args = parser.parse_args()
     warnings.simplefilter("ignore", ConvergenceWarning)
+    threadpool_limits(1)  # one process, one thread: the cost of the work, not of the machine
     # A small run first, not reported: imports, librosa's compiled kernels and caches
     # would otherwise count in the first size's time and memory.
     run_size(0.02, seed=99)

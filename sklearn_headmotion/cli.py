@@ -312,15 +312,17 @@ def _render(args):
     tracks = {}
     for title, (kind, path) in zip(titles, sources):
         if kind == "model":
-            tracks[title] = _predict_motion(path, args.audio, args.fps)
+            tracks[title] = _predict_motion(path, args.audio, args.frame_rate)
         else:
-            tracks[title] = _read_motion_file(path, args.fps)
-    tracks = _check_durations(tracks, args.fps)
+            tracks[title] = _read_motion_file(path, args.frame_rate)
+    tracks = _check_durations(tracks, args.frame_rate)
     try:
-        n = render_head_motion(tracks, args.output, args.fps, audio=args.audio, size=args.size)
+        n = render_head_motion(
+            tracks, args.output, args.frame_rate, audio=args.audio, size=args.size
+        )
     except (ValueError, ImportError) as err:
         raise CommandError(str(err)) from err
-    print(f"wrote {args.output} ({n} frames at {args.fps} frames/s)")
+    print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
     return 0
 
 
@@ -349,11 +351,11 @@ def _rating_kit(args):
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
-    systems = dict(_system_tracks(spec, args.audio, args.fps) for spec in args.system)
+    systems = dict(_system_tracks(spec, args.audio, args.frame_rate) for spec in args.system)
     if len(systems) != len(args.system):
         raise CommandError("two --system share a name")
     for k in range(len(args.audio)):
-        sentence = _check_durations({n: t[k] for n, t in systems.items()}, args.fps)
+        sentence = _check_durations({n: t[k] for n, t in systems.items()}, args.frame_rate)
         for name in systems:
             systems[name][k] = sentence[name]
     try:
@@ -361,7 +363,7 @@ def _rating_kit(args):
             systems,
             args.audio,
             args.output,
-            frame_rate=args.fps,
+            frame_rate=args.frame_rate,
             pairs=args.pairs,
             size=args.size,
             random_state=args.random_state,
@@ -531,7 +533,9 @@ def _add_scheduler_option(command):
 
 
 def _add_clip_options(command):
-    command.add_argument("--fps", type=float, default=25.0, help="frame rate (default: 25)")
+    command.add_argument(
+        "--frame-rate", type=float, default=25.0, help="frames per second (default: 25)"
+    )
     command.add_argument(
         "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
     )
@@ -544,7 +548,7 @@ def _add_rendering_commands(commands):
         help="render head motion as an animated head with its speech (MP4 or GIF)",
         description=(
             "Render tracks side by side: a trained model's prediction for --audio and/or "
-            "motion files (CSV, OpenFace CSV, BVH), resampled to --fps. MP4 carries the "
+            "motion files (CSV, OpenFace CSV, BVH), resampled to --frame-rate. MP4 carries the "
             "speech as its soundtrack; GIF is silent."
         ),
     )
