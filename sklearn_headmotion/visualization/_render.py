@@ -93,8 +93,8 @@ def head_motion_frames(tracks, *, titles=None, size=320):
     neck) turned by the track's pitch, yaw and roll in the package's convention, seen
     from the front: pitch > 0 turns the nose down, yaw > 0 turns it to the viewer's
     right (the subject's left), roll > 0 tilts the top of the head to the viewer's left
-    (the subject's right). A title row names the panels, and a bar at the bottom shows
-    the time.
+    (the subject's right). A title row names the panels (none when every title is
+    empty), and a bar at the bottom shows the time.
 
     Parameters
     ----------
@@ -123,7 +123,11 @@ def head_motion_frames(tracks, *, titles=None, size=320):
     named = _named_tracks(tracks, titles)
     size += size % 2
     renderer = HeadRenderer(size)
-    band = _title_band([title for title, _ in named], size)
+    titles = [title for title, _ in named]
+    # Untitled panels (the blind clips of a rating kit) get no title row.
+    band = (
+        _title_band(titles, size) if any(titles) else np.zeros((0, size * len(named), 3), np.uint8)
+    )
     n_frames = len(named[0][1])
     width = size * len(named)
     timeline = np.full((_TIMELINE_HEIGHT, width, 3), 210, dtype=np.uint8)
