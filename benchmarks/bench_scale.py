@@ -14,7 +14,8 @@ no parallelism); for each stage the wall time and the peak of memory allocated d
 
 The slope of log(cost) against log(hours) is fitted over the sizes; then the stages are
 projected to 100 hours on N workers (features and prediction split by utterance, HMM
-training by class), stated as a projection.
+training by class; with the fitted slope, or linearly where it is below 1), stated as a
+projection.
 
 A small corpus is run first and not reported (one-time costs: imports, compiled kernels).
 
@@ -124,11 +125,12 @@ def main():
     scale = 100.0 / largest[0]
     print(
         f"\nProjection (not a measurement) to 100 hours from the {largest[0]:.2f} h run with "
-        f"each stage's slope, on 1 and on {args.workers} workers:"
+        f"each stage's slope (1 where it is below: no economy of scale assumed), on 1 and on "
+        f"{args.workers} workers:"
     )
     split_by = {"features": None, "prediction": None, "HMM EM iteration": 4}
     for stage in STAGES:
-        one = largest[3][stage][0] * scale ** slopes[stage]
+        one = largest[3][stage][0] * scale ** max(slopes[stage], 1.0)
         parallel = split_by.get(stage, 1)
         workers = args.workers if parallel is None else min(args.workers, parallel)
         how = "by utterance" if parallel is None else "by class" if parallel > 1 else "serial"
