@@ -232,7 +232,10 @@ def track_face(path, *, landmarker_model=None, progress=None):
     Bunch
         ``landmarks`` (n_frames, 468, 3) in pixels, x to the viewer's right, y up, z
         towards the camera (NaN where no face was found), ``found`` (n_frames,) bool,
-        ``frame_rate`` and ``start_time`` (s) of the video stream.
+        ``frame_rate`` (from the median frame interval, snapped to a nominal rate),
+        ``start_time`` (s, the first frame's time) and ``n_decoded``. Frames are on a
+        constant-rate grid: a variable-frame-rate video is resampled to it with
+        :func:`uniform_frames`.
     """
     container = _open_container(path)
     with container:
@@ -242,9 +245,8 @@ def track_face(path, *, landmarker_model=None, progress=None):
         if not stream.average_rate:
             raise ValueError(f"{os.fspath(path)!r}: the video stream has no frame rate.")
         frame_rate = snap_frame_rate(float(stream.average_rate))
-        start = float(stream.start_time * stream.time_base) if stream.start_time else 0.0
         with _quiet_native_logs():
-            points, size = _track_frames(
+            points, times, size = _track_frames(
                 container, stream, path, frame_rate, landmarker_model, progress
             )
     if not points:
@@ -258,24 +260,72 @@ def track_face(path, *, landmarker_model=None, progress=None):
         # on the scale of x. The head frame wants x to the subject's left (the viewer's
         # right for a face seen from the front), y up and z out of the face.
         landmarks[found] = normalised * np.array([width, -height, -width])
-    return Bunch(landmarks=landmarks, found=found, frame_rate=frame_rate, start_time=start)
+    if len(times) > 2:
+        # The nominal rate: the typical frame interval, which a variable-rate stream's
+        # average (frames over duration) is not.
+        frame_rate = snap_frame_rate(1.0 / float(np.median(np.diff(times))))
+    index = uniform_frames(times, frame_rate)
+    n_decoded = len(points)
+    if index is not None:
+        landmarks, found = landmarks[index], found[index]
+    return Bunch(
+        landmarks=landmarks,
+        found=found,
+        frame_rate=frame_rate,
+        start_time=float(times[0]),
+        n_decoded=n_decoded,
+    )
 
 
 def _track_frames(container, stream, path, frame_rate, landmarker_model, progress):
     """Landmarks (normalised, or None without a face) of each decoded frame."""
     n_total = stream.frames or 0
     tracker = _landmarker(landmarker_model)
-    points, size = [], None
+    points, times, size = [], [], None
     try:
         for frame in _decoded_frames(container, stream, path):
             rgb = frame.to_ndarray(format="rgb24")
             size = rgb.shape[1], rgb.shape[0]
-            points.append(tracker(rgb, int(round(1000 * len(points) / frame_rate))))
+            time = frame.time if frame.time is not None else len(points) / frame_rate
+            if times and time <= times[-1]:  # no timestamp, or a repeated one
+                time = times[-1] + 1.0 / frame_rate
+            times.append(time)
+            points.append(tracker(rgb, int(round(1000 * (time - times[0])))))
             if progress is not None:
                 progress(len(points), n_total)
     finally:
         tracker.close()
-    return points, size
+    return points, np.array(times), size
+
+
+def uniform_frames(times, frame_rate):
+    """For each frame of a constant-rate grid, the decoded frame nearest in time.
+
+    Phone cameras write variable-frame-rate video: frames whose timestamps are not
+    ``i / frame_rate`` apart. The grid starts at the first frame's time and ends at the
+    last's; each grid frame takes the decoded frame nearest to it (frames are repeated
+    across a gap, dropped where they come too densely).
+
+    Parameters
+    ----------
+    times : ndarray of shape (n_decoded,)
+        Increasing timestamps (s) of the decoded frames.
+    frame_rate : float
+        Rate of the grid.
+
+    Returns
+    -------
+    ndarray of shape (n_frames,) of int, or None
+        Indices into the decoded frames; None when they already are on the grid (within
+        a quarter of a frame).
+    """
+    relative = (times - times[0]) * frame_rate
+    if np.all(np.abs(relative - np.arange(len(times))) <= 0.25):
+        return None
+    grid = np.arange(int(np.floor(relative[-1] + 0.5)) + 1)
+    right = np.clip(np.searchsorted(relative, grid), 1, len(times) - 1)
+    nearer_left = grid - relative[right - 1] <= relative[right] - grid
+    return np.where(nearer_left, right - 1, right)
 
 
 def _decoded_frames(container, stream, path):
@@ -425,7 +475,9 @@ def read_video(
     does, on MediaPipe's 33 rigid landmarks; the fit's rotation is decomposed as every
     reader of the package does. Frames without a face, or whose fit explains less than
     ``min_confidence`` of the landmarks, are lost; gaps of lost frames up to ``max_gap``
-    are interpolated, as :func:`read_openface_csv` does. The landmarks' depth is
+    are interpolated, as :func:`read_openface_csv` does. A variable-frame-rate video (as
+    phones record) is put on a constant-rate grid at its nominal rate, each grid frame
+    taking the decoded frame nearest in time. The landmarks' depth is
     MediaPipe's relative estimate under a weak-perspective camera; absolute offsets
     depend on the tracker, so compare recordings after removing each one's mean pose.
 

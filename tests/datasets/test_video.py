@@ -157,3 +157,26 @@ def test_cli_extract_reports_lost_frames(talking_video, tmp_path, capsys):
     assert "frames" in out.err  # the progress bar
     assert main(["extract", str(tmp_path / "none.mp4"), "-o", str(tmp_path)]) == 1
     assert "none.mp4" in capsys.readouterr().err
+
+
+def test_variable_frame_rate_video_comes_back_on_a_constant_grid(tmp_path):
+    from fractions import Fraction
+
+    frames = _frames()
+    kept = [i for i in range(len(frames)) if i % 4 != 3]  # a phone dropping frames
+    path = tmp_path / "vfr.mp4"
+    with av.open(str(path), "w") as container:
+        stream = container.add_stream("libx264", rate=RATE)
+        stream.height, stream.width = frames[0].shape[:2]
+        stream.pix_fmt = "yuv420p"
+        stream.codec_context.time_base = Fraction(1, 1000)
+        for i in kept:
+            frame = av.VideoFrame.from_ndarray(frames[i], format="rgb24")
+            frame.pts, frame.time_base = i * 1000 // RATE, Fraction(1, 1000)
+            container.mux(stream.encode(frame))
+        container.mux(stream.encode(None))
+    clip = read_video(path, with_audio=False)
+    assert clip.frame_rate == RATE and len(clip.head) == len(frames)
+    reference = np.loadtxt(CLIP.with_suffix(".csv"), delimiter=",", skiprows=1)[:, 1:]
+    ours, theirs = clip.head - clip.head.mean(0), reference - reference.mean(0)
+    assert min(np.corrcoef(ours[:, d], theirs[:, d])[0, 1] for d in range(3)) > 0.6
