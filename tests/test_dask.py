@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 from sklearn.model_selection import GridSearchCV, GroupKFold
+from sklearn.pipeline import Pipeline
 
 from sklearn_headmotion import (
     MLPHeadRegressor,
@@ -35,10 +36,14 @@ def corpus():
     return make_talking_head_corpus(n_utterances=12, n_speakers=3, duration=(3, 4), random_state=1)
 
 
-def _search():
+def _search(sr):
+    """A grid search over the whole pipeline: features are computed inside every fit."""
+    pipeline = Pipeline(
+        [*make_features(sr=sr).steps, ("model", MLPHeadRegressor(max_iter=30, random_state=0))]
+    )
     return GridSearchCV(
-        MLPHeadRegressor(max_iter=30, random_state=0),
-        {"hidden_layer_size": [4, 8]},
+        pipeline,
+        {"model__hidden_layer_size": [4, 8]},
         scoring={"synchrony": synchrony_scorer, "mse": mse_scorer},
         refit="mse",
         cv=GroupKFold(3),
@@ -46,16 +51,17 @@ def _search():
 
 
 def test_grid_search_on_the_cluster_matches_the_local_one(scheduler, corpus):
-    X = make_features(sr=corpus.sr).fit_transform(corpus.audio)
+    X = corpus.audio
     y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-    local = _search().fit(X, y, groups=corpus.speakers)
+    local = _search(corpus.sr).fit(X, y, groups=corpus.speakers)
     with dask_backend(scheduler) as client:
-        on_cluster = _search().fit(X, y, groups=corpus.speakers)
+        on_cluster = _search(corpus.sr).fit(X, y, groups=corpus.speakers)
         assert len(client.scheduler_info()["workers"]) == 2
     for key in ("mean_test_mse", "mean_test_synchrony", "split0_test_mse"):
         assert np.array_equal(local.cv_results_[key], on_cluster.cv_results_[key]), key
     assert local.best_params_ == on_cluster.best_params_
-    assert np.array_equal(local.best_estimator_.coefs_[0], on_cluster.best_estimator_.coefs_[0])
+    best_local, best_cluster = local.best_estimator_[-1], on_cluster.best_estimator_[-1]
+    assert np.array_equal(best_local.coefs_[0], best_cluster.coefs_[0])
 
 
 def test_cached_features_on_the_cluster_match_the_local_ones(scheduler, corpus, tmp_path):
