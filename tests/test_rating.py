@@ -173,6 +173,10 @@ def test_page_plays_scores_and_downloads_what_results_read(kit, tmp_path, capsys
         browser.wait_for_event("Browser.downloadProgress", lambda p: p.get("state") == "completed")
     (answers,) = downloads.iterdir()
     assert answers.name == f"answers_{kit.kit_id}_tester_one.csv"
+    with open(answers, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    positions = sorted(int(r["position"]) for r in rows if r["task"] == "score")
+    assert positions == list(range(1, kit.n_clips + 1))
     results = mean_opinion_scores(kit.key, [answers])
     got = {r["system"]: r["mos"] for r in results.scores}
     assert got == {"truth": 5.0, "mlp": 2.0}

@@ -73,7 +73,9 @@ def make_rating_kit(
 
     For every sentence and system, a clip of the animated head with the sentence's
     speech is rendered (:func:`render_head_motion`); the clips get blind names
-    (``clip_000.mp4``, ...) in a random order. ``<directory>/rating/`` (the page
+    (``clip_000.mp4``, ...) in a random order, and the page shows them (and the pairs)
+    to every rater in an order of their own, recorded in the answers' ``position``
+    column. ``<directory>/rating/`` (the page
     ``index.html`` and ``clips/``) is what raters get: the page plays each clip and
     collects a 1-5 score (1 bad ... 5 excellent, the mean-opinion-score scale), and with
     ``pairs=True`` also an A/B preference between every two systems on each sentence,
