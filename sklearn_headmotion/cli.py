@@ -266,7 +266,7 @@ def _read_motion_file(path, frame_rate):
     if not os.path.isfile(path):
         raise CommandError(f"motion file not found: {path}")
     try:
-        angles, rate, _ = _pose_reader(Path(path), "auto", "Head", 0.8, 0.2)
+        angles, rate, _ = _pose_reader(Path(path))  # load_corpus's defaults
     except ValueError as err:
         raise CommandError(str(err)) from err
     return Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([angles])[0]

@@ -12,7 +12,7 @@ from sklearn.utils import Bunch
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._sequences import LazyRecordings
-from ..features._audio import read_audio
+from ..features._audio import audio_length, read_audio
 from ..features._resample import Resampler
 from ._io import read_bvh, read_head_csv, read_openface_csv
 
@@ -22,7 +22,7 @@ _AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
 _POSE_SUFFIXES = (".csv", ".bvh")
 
 
-def _pose_reader(path, pose_format, joint, min_confidence, max_gap):
+def _pose_reader(path, pose_format="auto", joint="Head", min_confidence=0.8, max_gap=0.2):
     """Read one pose file; returns angles, frame rate and interpolated gaps."""
     fmt = pose_format
     if fmt == "auto":
@@ -251,8 +251,13 @@ def _load_utterance(
     max_gap,
     duration_tolerance,
     center,
+    read_wave=True,
 ):
-    """Read, resample, align and centre one utterance: ``item`` is (id, audio, pose)."""
+    """Read, resample, align and centre one utterance: ``item`` is (id, audio, pose).
+
+    With ``read_wave=False`` the audio's length comes from its header and the returned
+    waveform is None: the head motion alone, without decoding the audio.
+    """
     uid, audio_path, pose_path = item
     angles, file_fps, file_gaps = _pose_reader(
         pose_path, pose_format, joint, min_confidence, max_gap
@@ -260,8 +265,9 @@ def _load_utterance(
     if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
         angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform([angles])[0]
     rate = file_fps if frame_rate is None else float(frame_rate)
-    wave = read_audio(audio_path, sr)
-    audio_seconds, pose_seconds = len(wave) / sr, (len(angles) - 1) / rate
+    wave = read_audio(audio_path, sr) if read_wave else None
+    n_samples = len(wave) if read_wave else audio_length(audio_path, sr)
+    audio_seconds, pose_seconds = n_samples / sr, (len(angles) - 1) / rate
     if abs(audio_seconds - pose_seconds) > duration_tolerance:
         raise ValueError(
             f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
@@ -270,7 +276,8 @@ def _load_utterance(
         )
     n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
     angles = angles[:n_frames]
-    wave = wave[: int(round((n_frames - 1) * sr / rate))]
+    if wave is not None:
+        wave = wave[: int(round((n_frames - 1) * sr / rate))]
     offset = None
     if center == "utterance":
         offset = angles.mean(axis=0)
@@ -283,7 +290,7 @@ def _lazy_audio(item, **settings):
 
 
 def _lazy_head(item, **settings):
-    return _load_utterance(item, **settings)[1]
+    return _load_utterance(item, read_wave=False, **settings)[1]
 
 
 def _lazy_corpus(folder, ids, files, settings):

@@ -94,7 +94,7 @@ def rigid_fit(landmarks, reference, weights):
     correction[:, 2] = sign
     matrices = (u * correction[:, None, :]) @ vt
     scale = (singular * correction).sum(axis=1) / (w @ (ref**2).sum(axis=1))
-    fitted = scale[:, None, None] * np.einsum("fij,pj->fpi", matrices, reference - ref_centre)
+    fitted = scale[:, None, None] * np.einsum("fij,pj->fpi", matrices, ref)
     all_centre = landmarks.mean(axis=1, keepdims=True)
     residual = ((centred - fitted) ** 2).sum(axis=(1, 2))
     total = ((landmarks - all_centre) ** 2).sum(axis=(1, 2))
@@ -522,34 +522,74 @@ def read_video(
     >>> clip.head.shape, clip.frame_rate  # doctest: +SKIP
     ((100, 3), 25.0)
     """
-    if with_audio:
-        check_audio_track(path)
-    track = track_face(path, landmarker_model=landmarker_model)
-    angles, confidence = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
-    name = os.fspath(path)
-    if np.isnan(angles).all():
-        raise ValueError(f"{name!r}: no face found in any of its {len(angles)} frames.")
-    head, gaps = fill_short_gaps(angles, track.frame_rate, max_gap)
-    times = np.arange(len(head)) / track.frame_rate
-    if np.isnan(head).any():
-        lost = [(a, b) for a, b in gaps if np.isnan(head[a]).any()]
-        shown = ", ".join(f"{times[a]:.2f}-{times[b - 1]:.2f} s" for a, b in lost[:5])
-        raise ValueError(
-            f"{name!r}: {len(lost)} stretch(es) without a usable face longer than "
-            f"max_gap={max_gap} s ({shown}). Raise max_gap, or "
-            "cut the recording with extract_corpus(split_at_pauses=True) / 'headmotion "
-            "extract --split-at-pauses', which skips them."
+    tracked = track_head(
+        path,
+        max_gap=max_gap,
+        min_confidence=min_confidence,
+        with_audio=with_audio,
+        landmarker_model=landmarker_model,
+    )
+    if not tracked.usable.all():
+        raise long_gap_error(
+            path,
+            tracked,
+            max_gap,
+            "Raise max_gap, or cut the recording with extract_corpus(split_at_pauses=True) "
+            "/ 'headmotion extract --split-at-pauses', which skips them.",
         )
+    times = np.arange(len(tracked.head)) / tracked.frame_rate
     audio = None
     if with_audio:
-        n_samples = int(round(len(head) / track.frame_rate * sr))
-        audio = read_video_audio(path, sr=sr, start_time=track.start_time, n_samples=n_samples)
+        n_samples = int(round(len(tracked.head) / tracked.frame_rate * sr))
+        audio = read_video_audio(path, sr=sr, start_time=tracked.start_time, n_samples=n_samples)
     return Bunch(
-        head=head,
-        frame_rate=track.frame_rate,
-        confidence=confidence,
-        tracked=~np.isnan(angles).any(axis=1),
-        gaps=[(float(times[a]), float(times[b - 1])) for a, b in gaps],
+        head=tracked.head,
+        frame_rate=tracked.frame_rate,
+        confidence=tracked.confidence,
+        tracked=~np.isnan(tracked.angles).any(axis=1),
+        gaps=[(float(times[a]), float(times[b - 1])) for a, b in tracked.gaps],
         audio=audio,
         sr=sr,
+    )
+
+
+def track_head(path, *, max_gap, min_confidence, with_audio, landmarker_model, progress=None):
+    """Head angles of a video with its short gaps filled: what every video reader shares.
+
+    Checks for the audio track first (when it is needed), so that a video without one
+    fails before it is tracked.
+
+    Returns
+    -------
+    Bunch
+        ``angles`` (NaN in lost frames), ``head`` (gaps up to ``max_gap`` filled, NaN in
+        longer ones), ``usable`` (frames of ``head`` without NaN), ``confidence``,
+        ``gaps`` (frame index pairs of every gap), ``frame_rate`` and ``start_time``.
+    """
+    if with_audio:
+        check_audio_track(path)
+    track = track_face(path, landmarker_model=landmarker_model, progress=progress)
+    angles, confidence = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
+    if np.isnan(angles).all():
+        raise ValueError(f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.")
+    head, gaps = fill_short_gaps(angles, track.frame_rate, max_gap)
+    return Bunch(
+        angles=angles,
+        head=head,
+        usable=~np.isnan(head).any(axis=1),
+        confidence=confidence,
+        gaps=gaps,
+        frame_rate=track.frame_rate,
+        start_time=track.start_time,
+    )
+
+
+def long_gap_error(path, tracked, max_gap, advice):
+    """The ValueError for stretches without a usable face longer than ``max_gap``."""
+    lost = [(a, b) for a, b, ok in runs(tracked.usable) if not ok]
+    rate = tracked.frame_rate
+    shown = ", ".join(f"{a / rate:.2f}-{(b - 1) / rate:.2f} s" for a, b in lost[:5])
+    return ValueError(
+        f"{os.fspath(path)!r}: {len(lost)} stretch(es) without a usable face longer than "
+        f"max_gap={max_gap} s ({shown}). {advice}"
     )

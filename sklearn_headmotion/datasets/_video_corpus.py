@@ -11,13 +11,7 @@ from sklearn.utils._param_validation import Interval, validate_params
 
 from .._sequences import runs
 from ._io import _atomic_open, write_head_csv
-from ._video import (
-    check_audio_track,
-    fill_short_gaps,
-    head_angles_from_landmarks,
-    read_video_audio,
-    track_face,
-)
+from ._video import long_gap_error, read_video_audio, track_head
 
 # A frame is silent when its energy is this far below the recording's loud frames (the
 # 95th percentile), which keeps the threshold independent of the recording level.
@@ -125,28 +119,29 @@ def _write_speakers(folder, speakers):
 
 def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, model, progress):
     """Track one video and cut it into utterances (nothing written yet)."""
-    check_audio_track(path)
-    track = track_face(path, landmarker_model=model, progress=progress)
-    angles, _ = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
-    if np.isnan(angles).all():
-        raise ValueError(f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.")
-    head, _ = fill_short_gaps(angles, track.frame_rate, max_gap)
-    rate, n_frames = track.frame_rate, len(head)
-    audio = read_video_audio(
-        path, sr=sr, start_time=track.start_time, n_samples=round(n_frames / rate * sr)
+    tracked = track_head(
+        path,
+        max_gap=max_gap,
+        min_confidence=min_confidence,
+        with_audio=True,
+        landmarker_model=model,
+        progress=progress,
     )
-    usable = ~np.isnan(head).any(axis=1)
+    head, usable, rate, n_frames = (
+        tracked.head,
+        tracked.usable,
+        tracked.frame_rate,
+        len(tracked.head),
+    )
+    if not split and not usable.all():
+        raise long_gap_error(path, tracked, max_gap, "Use split_at_pauses=True to skip them.")
+    audio = read_video_audio(
+        path, sr=sr, start_time=tracked.start_time, n_samples=round(n_frames / rate * sr)
+    )
     if split:
         energy = frame_energy_db(audio, sr, rate, n_frames)
         silent = energy < np.percentile(energy, 95) + _SILENCE_DB
         segments = pause_cuts(usable, silent, rate, **durations)
-    elif not usable.all():
-        lost = [(a, b) for a, b, ok in runs(usable) if not ok]
-        shown = ", ".join(f"{a / rate:.2f}-{b / rate:.2f} s" for a, b in lost[:5])
-        raise ValueError(
-            f"{os.fspath(path)!r}: {len(lost)} stretch(es) without a usable face longer than "
-            f"max_gap={max_gap} s ({shown}); use split_at_pauses=True to skip them."
-        )
     else:
         segments = [(0, n_frames)]
     samples = [(round(a / rate * sr), round(b / rate * sr)) for a, b in segments]
@@ -157,7 +152,7 @@ def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, mo
         segments=segments,
         samples=samples,
         n_frames=n_frames,
-        n_lost=int((~np.isfinite(angles).all(axis=1)).sum()),
+        n_lost=int(np.isnan(tracked.angles).any(axis=1).sum()),
         n_unusable=int((~usable).sum()),
         n_used=int(sum(b - a for a, b in segments)),
     )

@@ -107,6 +107,33 @@ def read_audio(path, sr):
     return y
 
 
+def audio_length(path, sr):
+    """Number of samples :func:`read_audio` returns for ``path``, from the header alone.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Audio file.
+    sr : int
+        Target sampling rate.
+
+    Returns
+    -------
+    int
+        The waveform's length at ``sr`` (librosa's resampling gives ``ceil(n * sr /
+        file_sr)`` samples), without decoding the file.
+    """
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
+    try:
+        info = soundfile.info(path)
+    except (RuntimeError, soundfile.LibsndfileError) as err:
+        raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
+    if info.samplerate == sr:
+        return int(info.frames)
+    return int(np.ceil(info.frames * sr / info.samplerate))
+
+
 def _pcm_to_float(x):
     """Scale integer PCM by its dtype's range; pass floats through."""
     if x.dtype.kind == "i":

@@ -25,8 +25,14 @@ _PER_UTTERANCE = (AudioFeatures, DeltaStacker, ContextWindow, Resampler)
 
 
 def _steps(transformer):
+    """The transformer's steps, nested pipelines flattened."""
     if isinstance(transformer, Pipeline):
-        return [step for _, step in transformer.steps if step not in (None, "passthrough")]
+        return [
+            inner
+            for _, step in transformer.steps
+            if step not in (None, "passthrough")
+            for inner in _steps(step)
+        ]
     return [transformer]
 
 

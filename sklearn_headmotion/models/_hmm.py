@@ -82,7 +82,7 @@ def _train_class(
     are unobserved in unvoiced frames, in the E- and the M-step.
     """
     segments = np.split(data, np.cumsum(lengths)[:-1])
-    moments = [_column_mean_std(lambda c=c: iter(c)) for c in _flat_start(segments, n_states)]
+    moments = [_column_mean_std(lambda c=c: c) for c in _flat_start(segments, n_states)]
     means = np.array([mean for mean, _ in moments])
     variances = np.array([std**2 for _, std in moments]) + min_covar
     # Left-to-right: stay or advance; the expected stay from the flat start's chunk length.
