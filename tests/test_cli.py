@@ -17,16 +17,6 @@ from sklearn_headmotion.datasets import (
 )
 
 
-@pytest.fixture(scope="module")
-def corpus_dir(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("corpus")
-    corpus = make_talking_head_corpus(n_utterances=10, duration=(4, 5), random_state=4)
-    for uid, audio, head in zip(corpus.utterance_ids, corpus.audio, corpus.head):
-        soundfile.write(folder / f"{uid}.wav", audio, corpus.sr)
-        write_head_csv(folder / f"{uid}.csv", head, corpus.frame_rate)
-    return folder
-
-
 def test_version(capsys):
     with pytest.raises(SystemExit) as info:
         main(["--version"])

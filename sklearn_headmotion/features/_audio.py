@@ -14,6 +14,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._sequences import LazyRecordings
+from ._numba_cache import librosa_first_use
 
 # Frames analysed at once by the F0 tracker; bounds its memory on long recordings.
 _F0_BLOCK_FRAMES = 4096
@@ -103,7 +104,8 @@ def read_audio(path, sr):
         raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
     y = data.mean(axis=1)
     if file_sr != sr:
-        y = librosa.resample(y, orig_sr=file_sr, target_sr=sr)
+        with librosa_first_use("resample"):
+            y = librosa.resample(y, orig_sr=file_sr, target_sr=sr)
     return y
 
 
@@ -142,6 +144,11 @@ def _pcm_to_float(x):
         half = 2 ** (8 * x.dtype.itemsize - 1)
         return (x.astype(np.float32) - half) / np.float32(half)
     return x
+
+
+def _mel_basis(sr, n_fft, n_mels):
+    with librosa_first_use("filters"):
+        return librosa.filters.mel(sr=sr, n_fft=n_fft, n_mels=n_mels)
 
 
 def _check_waveform(x, *, where, sr, min_samples):
@@ -492,11 +499,17 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             "win_length": win_length,
             "n_fft": n_fft,
             "f0_frame_length": f0_frame_length + f0_frame_length % 2,
-            "mel_basis": librosa.filters.mel(sr=self.sr, n_fft=n_fft, n_mels=self.n_mels),
+            "mel_basis": _mel_basis(self.sr, n_fft, self.n_mels),
         }
 
     def _features_one(self, x, where, settings):
         y = _check_waveform(x, where=where, sr=self.sr, min_samples=settings["win_length"])
+        # The first utterance of each process compiles librosa's numba code: see
+        # _numba_cache for why that must not happen in several processes at once.
+        with librosa_first_use(("features", self.f0_method)):
+            return self._waveform_features(y, settings)
+
+    def _waveform_features(self, y, settings):
         hop, n_fft = settings["hop"], settings["n_fft"]
         n_frames = 1 + len(y) // hop
         with warnings.catch_warnings():

@@ -18,7 +18,7 @@ from sklearn_headmotion.features._audio import audio_length, read_audio
 
 
 @pytest.fixture(scope="module")
-def corpus_dir(tmp_path_factory):
+def mixed_rate_dir(tmp_path_factory):
     """Six utterances: FLAC at 16 kHz and WAV at 44.1 kHz (resampled when read)."""
     folder = tmp_path_factory.mktemp("lazy")
     corpus = make_talking_head_corpus(n_utterances=6, duration=(3, 4), random_state=0)
@@ -36,29 +36,29 @@ def corpus_dir(tmp_path_factory):
 
 
 @pytest.mark.parametrize("center", [None, "utterance"])
-def test_lazy_corpus_reads_what_the_eager_one_holds(corpus_dir, center):
-    eager = load_corpus(corpus_dir, center=center)
-    lazy = load_corpus(corpus_dir, lazy=True, frame_rate=eager.frame_rate, center=center)
+def test_lazy_corpus_reads_what_the_eager_one_holds(mixed_rate_dir, center):
+    eager = load_corpus(mixed_rate_dir, center=center)
+    lazy = load_corpus(mixed_rate_dir, lazy=True, frame_rate=eager.frame_rate, center=center)
     assert isinstance(lazy.audio, LazyRecordings) and len(lazy.head) == len(eager.head)
     assert all(np.array_equal(a, b) for a, b in zip(eager.audio, lazy.audio))
     assert all(np.array_equal(a, b) for a, b in zip(eager.head, lazy.head))
     assert all(np.array_equal(a, b) for a, b in zip(eager.head[2:4], lazy.head.subset([2, 3])))
 
 
-def test_lazy_corpus_needs_a_frame_rate(corpus_dir):
+def test_lazy_corpus_needs_a_frame_rate(mixed_rate_dir):
     with pytest.raises(ValueError, match="lazy=True.*frame_rate"):
-        load_corpus(corpus_dir, lazy=True)
+        load_corpus(mixed_rate_dir, lazy=True)
 
 
-def test_audio_length_from_the_header_matches_the_decoded_length(corpus_dir):
-    audio = [p for p in sorted(corpus_dir.iterdir()) if p.suffix in (".wav", ".flac")]
+def test_audio_length_from_the_header_matches_the_decoded_length(mixed_rate_dir):
+    audio = [p for p in sorted(mixed_rate_dir.iterdir()) if p.suffix in (".wav", ".flac")]
     assert len(audio) == 6
     for path in audio:
         assert audio_length(path, 16000) == len(read_audio(path, 16000))
 
 
-def test_cache_computes_once_and_matches_the_transformer(corpus_dir, tmp_path):
-    corpus = load_corpus(corpus_dir, lazy=True, frame_rate=25)
+def test_cache_computes_once_and_matches_the_transformer(mixed_rate_dir, tmp_path):
+    corpus = load_corpus(mixed_rate_dir, lazy=True, frame_rate=25)
     features = make_features(sr=corpus.sr)
     X = cached_features(features, corpus.audio, tmp_path)
     files = sorted(tmp_path.glob("*.npy"))
@@ -76,10 +76,10 @@ def test_cache_computes_once_and_matches_the_transformer(corpus_dir, tmp_path):
     assert not list(tmp_path.glob("*.partial"))
 
 
-def test_cache_refuses_an_unfitted_step_that_learns(corpus_dir, tmp_path):
+def test_cache_refuses_an_unfitted_step_that_learns(mixed_rate_dir, tmp_path):
     from sklearn.pipeline import make_pipeline
 
-    corpus = load_corpus(corpus_dir, lazy=True, frame_rate=25)
+    corpus = load_corpus(mixed_rate_dir, lazy=True, frame_rate=25)
     learning = make_pipeline(make_features(sr=corpus.sr), FrameWise(StandardScaler()))
     with pytest.raises(ValueError, match="FrameWise"):
         cached_features(learning, corpus.audio, tmp_path)

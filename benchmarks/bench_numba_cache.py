@@ -1,0 +1,107 @@
+"""Processes that compile librosa's numba code at once, then one that loads the cache.
+
+Each trial starts with an empty numba cache (its own ``NUMBA_CACHE_DIR``), runs four
+processes at once that compute F0 with YIN and pYIN in two different orders (as the
+comparison's workers and a user's program do), then a fifth process that loads the
+cache and runs ``librosa.pyin`` on a 150 Hz tone. A trial fails when that process
+crashes (a segmentation fault: the cache's index and code came from different
+processes) or finds the wrong F0.
+
+Two conditions, in the same run:
+- ``bare librosa``: the four processes call librosa directly (the baseline);
+- ``AudioFeatures``: they compute the package's features, whose first use of librosa
+  in each process holds an inter-process lock (``features/_numba_cache.py``).
+
+Target: no failed trial with AudioFeatures. The baseline's failures show that the test
+reproduces the crash on this machine's numba.
+
+Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick]
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+
+BARE = """
+import sys, numpy as np, librosa
+y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000).astype(np.float32)
+if sys.argv[1] == "a":
+    librosa.feature.mfcc(y=y, sr=16000); librosa.yin(y, fmin=60, fmax=400, sr=16000)
+    librosa.pyin(y, fmin=60, fmax=400, sr=16000)
+else:
+    librosa.pyin(y, fmin=60, fmax=400, sr=16000); librosa.yin(y, fmin=60, fmax=400, sr=16000)
+"""
+
+PACKAGE = """
+import sys, numpy as np
+from sklearn_headmotion import AudioFeatures
+y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000)
+for method in (("yin", "pyin") if sys.argv[1] == "a" else ("pyin", "yin")):
+    AudioFeatures(f0_method=method).fit_transform([y])
+"""
+
+LOADER = """
+import numpy as np, librosa
+t = np.arange(16000) / 16000
+y = (0.5 * np.sin(2 * np.pi * 150 * t)).astype(np.float32)
+f0, _, _ = librosa.pyin(y, fmin=60, fmax=400, sr=16000)
+assert abs(np.nanmedian(f0) - 150) < 5, np.nanmedian(f0)
+"""
+
+
+def run_trial(writer_code, n_writers=4):
+    """One trial on an empty cache; returns the loader's exit code and its last line."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        writers = [
+            subprocess.Popen(
+                [sys.executable, "-c", writer_code, "ab"[k % 2], str(k)],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+            for k in range(n_writers)
+        ]
+        for writer in writers:
+            writer.wait()
+        loader = subprocess.run(
+            [sys.executable, "-X", "faulthandler", "-c", LOADER],
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+    lines = (loader.stderr or "").strip().splitlines()
+    return loader.returncode, (lines[-1] if lines else "")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=8)
+    parser.add_argument("--quick", action="store_true", help="two trials per condition")
+    args = parser.parse_args()
+    trials = 2 if args.quick else args.trials
+    import numba
+
+    print(f"numba {numba.__version__}, {trials} trials per condition, 4 writers each")
+    failures = {}
+    for name, code in (("bare librosa", BARE), ("AudioFeatures", PACKAGE)):
+        failed = 0
+        for k in range(trials):
+            code_k, last = run_trial(code)
+            status = "ok" if code_k == 0 else f"FAILED (exit {code_k}: {last[:80]})"
+            print(f"  {name:>14s} trial {k + 1}: loader {status}", flush=True)
+            failed += code_k != 0
+        failures[name] = failed
+        print(f"{name}: {failed}/{trials} trials left a cache that crashes or misleads")
+    met = failures["AudioFeatures"] == 0
+    print(
+        f"AudioFeatures: {failures['AudioFeatures']} failed trials (target 0): "
+        f"{'met' if met else 'NOT met'}"
+    )
+    return 0 if met else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
