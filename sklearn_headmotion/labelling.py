@@ -45,11 +45,11 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.cluster import KMeans
-from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
+from ._compat import Interval, StrOptions, _fit_context
 from ._schemes import FINE6_CLASSES, GRAF4_CLASSES
 from ._sequences import SequenceEstimatorMixin, concat_sequences, runs, validate_sequences
 from .features._windows import HTS_WINDOWS, apply_window

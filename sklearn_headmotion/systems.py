@@ -12,8 +12,8 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.pipeline import make_pipeline
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from ._compat import Interval, StrOptions, validate_params
 from .features import AudioFeatures, ContextWindow, DeltaStacker
 from .labelling import HeadMotionLabeller
 from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor

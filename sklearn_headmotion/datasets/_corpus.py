@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 from sklearn.utils import Bunch
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from .._compat import Interval, StrOptions, validate_params
 from .._sequences import LazyRecordings
 from ..features._audio import audio_length, read_audio
 from ..features._resample import Resampler

@@ -14,8 +14,8 @@ from numbers import Real
 
 import numpy as np
 from scipy.spatial.transform import Rotation
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from .._sequences import runs
 
 __all__ = ["read_bvh", "read_head_csv", "read_openface_csv", "write_bvh", "write_head_csv"]

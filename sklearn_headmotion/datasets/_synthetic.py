@@ -45,8 +45,8 @@ from numbers import Integral
 import numpy as np
 from scipy.signal import lfilter
 from sklearn.utils import Bunch, check_random_state
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from .._schemes import FINE6_CLASSES, GRAF4_CLASSES
 
 # Formants (Hz) of five vowels: a, e, i, o, u.

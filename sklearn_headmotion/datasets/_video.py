@@ -15,8 +15,8 @@ from numbers import Integral, Real
 import numpy as np
 from scipy.spatial.transform import Rotation
 from sklearn.utils import Bunch
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from .._sequences import runs
 from ._io import _pitch_yaw_roll, snap_frame_rate
 

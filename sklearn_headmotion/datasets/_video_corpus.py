@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 from sklearn.utils import Bunch
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from .._sequences import runs
 from ._io import _atomic_open, write_head_csv
 from ._video import long_gap_error, read_video_audio, track_head

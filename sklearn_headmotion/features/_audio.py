@@ -10,9 +10,9 @@ import scipy.fft
 import soundfile
 from joblib import Parallel, delayed
 from scipy.ndimage import median_filter, uniform_filter1d
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
+from sklearn.base import BaseEstimator, TransformerMixin
 
+from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
 from ._numba_cache import librosa_first_use
 

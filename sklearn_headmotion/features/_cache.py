@@ -10,9 +10,9 @@ from joblib import Parallel, delayed
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.pipeline import Pipeline
-from sklearn.utils._param_validation import HasMethods, validate_params
 from sklearn.utils.validation import check_is_fitted
 
+from .._compat import HasMethods, validate_params
 from .._sequences import LazyRecordings
 from ._audio import AudioFeatures
 from ._context import ContextWindow

@@ -1,11 +1,10 @@
 """Frame-level scikit-learn transformers applied to sequence collections."""
 
 import numpy as np
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context, clone
-from sklearn.utils._available_if import available_if
-from sklearn.utils._param_validation import HasMethods
+from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
+from .._compat import HasMethods, _fit_context, available_if
 from .._sequences import (
     SequenceEstimatorMixin,
     check_sequences,

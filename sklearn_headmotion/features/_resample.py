@@ -6,9 +6,9 @@ from numbers import Integral, Real
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import firwin, resample_poly
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
+from sklearn.base import BaseEstimator, TransformerMixin
 
+from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import (
     SequenceEstimatorMixin,
     as_collection,

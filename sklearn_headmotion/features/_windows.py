@@ -14,7 +14,8 @@ from numbers import Integral
 
 import numpy as np
 from scipy import sparse
-from sklearn.utils._param_validation import Interval, validate_params
+
+from .._compat import Interval, validate_params
 
 __all__ = ["HTS_WINDOWS", "apply_window", "check_windows", "window_matrix"]
 

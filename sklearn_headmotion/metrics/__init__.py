@@ -17,8 +17,8 @@ Pairs whose lengths differ by at most two frames are trimmed to the shorter one.
 
 import numpy as np
 from sklearn.metrics import make_scorer
-from sklearn.utils._param_validation import HasMethods, validate_params
 
+from .._compat import HasMethods, validate_params
 from ._bootstrap import bootstrap_interval
 from ._naturalness import (
     acceleration_histogram_distance,

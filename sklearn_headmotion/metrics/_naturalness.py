@@ -10,8 +10,8 @@ the Hellinger distance, and average jerk.
 from numbers import Integral
 
 import numpy as np
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from .._compat import Interval, StrOptions, validate_params
 from ._sequence_metrics import _paired_sequences
 
 __all__ = [

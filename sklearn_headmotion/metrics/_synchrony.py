@@ -11,8 +11,8 @@ from numbers import Integral
 
 import numpy as np
 from sklearn.exceptions import UndefinedMetricWarning
-from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
+from .._compat import Interval, StrOptions, validate_params
 from .._sequences import check_sequences, concat_sequences
 from ._naturalness import _Pooled
 from ._sequence_metrics import _first_canonical_correlation, _paired_sequences

@@ -1,19 +1,16 @@
 """Trajectory HMMs: per-class joint audio+head HMMs, audio-only recognition, MLPG synthesis."""
 
-import contextlib
-import logging
 import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from hmmlearn import hmm
 from joblib import Parallel, delayed
-from scipy.special import logsumexp
-from sklearn.base import BaseEstimator, _fit_context, clone
+from sklearn.base import BaseEstimator, clone
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
+from .._compat import HasMethods, Interval, StrOptions, _fit_context
+from .._docstrings import Substitution
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
@@ -25,6 +22,16 @@ from .._sequences import (
 )
 from ..features._windows import HTS_WINDOWS, apply_window
 from ..labelling import HeadMotionLabeller
+from ._hmm_engine import (
+    CompositeHMM,
+    FastGMMHMM,
+    audio_mixtures,
+    column_mean_std,
+    left_to_right_viterbi,
+    marginal_log_likelihood,
+    state_gaussians,
+    train_class,
+)
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
     GLOBAL_VARIANCE_METHODS,
@@ -46,386 +53,7 @@ def _head_observations(y):
     return np.hstack([y] + [apply_window(y, w) for w in HTS_WINDOWS])
 
 
-def _flat_start(segments, n_states):
-    """Per-state frames of a flat start (views): each segment cut into n_states chunks."""
-    chunks = [[] for _ in range(n_states)]
-    for seg in segments:
-        edges = np.linspace(0, len(seg), n_states + 1).round().astype(int)
-        for s in range(n_states):
-            chunks[s].append(seg[edges[s] : edges[s + 1]])
-    return chunks
-
-
-def _column_mean_std(sequences):
-    """Mean and standard deviation of every column over all frames, without stacking them.
-
-    ``sequences()`` gives the sequences anew for each of the two passes (the mean, then
-    the squared deviations), as ``np.std`` of the stacked frames computes, so only one
-    sequence's temporaries exist at a time.
-    """
-    n, total = 0, 0.0
-    with np.errstate(over="ignore", invalid="ignore"):
-        for seq in sequences():
-            n += len(seq)
-            total = total + seq.sum(axis=0)
-        mean = total / n
-        squares = sum(np.square(seq - mean).sum(axis=0) for seq in sequences())
-    return mean, np.sqrt(squares / n)
-
-
-def _train_class(
-    data, lengths, n_states, n_mix, max_iter, tol, min_covar, seed, verbose, unvoiced_f0=None
-):
-    """Train one left-to-right HMM (GaussianHMM or GMMHMM) from a flat start.
-
-    With ``unvoiced_f0``, a mixture HMM (one component for ``n_mix=1``) whose F0 columns
-    are unobserved in unvoiced frames, in the E- and the M-step.
-    """
-    segments = np.split(data, np.cumsum(lengths)[:-1])
-    moments = [_column_mean_std(lambda c=c: c) for c in _flat_start(segments, n_states)]
-    means = np.array([mean for mean, _ in moments])
-    variances = np.array([std**2 for _, std in moments]) + min_covar
-    # Left-to-right: stay or advance; the expected stay from the flat start's chunk length.
-    mean_length = np.mean(lengths) / n_states
-    stay = 1.0 - 1.0 / max(mean_length, 1.0 + 1e-6)
-    transmat = np.diag(np.full(n_states, stay)) + np.diag(np.full(n_states - 1, 1 - stay), 1)
-    transmat[-1, -1] = 1.0
-    startprob = np.zeros(n_states)
-    startprob[0] = 1.0
-    common = {
-        "n_components": n_states,
-        "covariance_type": "diag",
-        "min_covar": min_covar,
-        "n_iter": max_iter,
-        "tol": tol,
-        "verbose": bool(verbose),
-        "init_params": "",
-        "random_state": seed,
-    }
-    if n_mix == 1 and unvoiced_f0 is None:
-        model = hmm.GaussianHMM(params="tmc", **common)
-        model.means_, model.covars_ = means, variances
-    else:
-        rng = np.random.RandomState(seed)
-        model = _FastGMMHMM(n_mix=n_mix, params="tmcw", **common)
-        model.unvoiced_f0 = unvoiced_f0
-        # Mixture components start around the state mean, spread along its deviation.
-        spread = rng.uniform(-0.5, 0.5, size=(n_states, n_mix, means.shape[1]))
-        offsets = spread if n_mix > 1 else np.zeros_like(spread)
-        model.means_ = means[:, None, :] + offsets * np.sqrt(variances)[:, None, :]
-        model.covars_ = np.repeat(variances[:, None, :], n_mix, axis=1)
-        model.weights_ = np.full((n_states, n_mix), 1.0 / n_mix)
-    model.startprob_, model.transmat_ = startprob, transmat
-    mixture = isinstance(model, hmm.GMMHMM)
-    start = {name: np.array(getattr(model, name), copy=True) for name in _STATE_PARAMS[mixture]}
-    # Divisions by zero for states or mixture components without data are repaired below.
-    with _quiet_hmmlearn(), np.errstate(divide="ignore", invalid="ignore"):
-        model.fit(data, lengths)
-    _restore_unvisited_states(model, start, transmat)
-    return model
-
-
-@contextlib.contextmanager
-def _quiet_hmmlearn():
-    """Silence hmmlearn's log line for EM steps that lose ~1e-7 to rounding."""
-    logger = logging.getLogger("hmmlearn.base")
-    level = logger.level
-    logger.setLevel(logging.ERROR)
-    try:
-        yield
-    finally:
-        logger.setLevel(level)
-
-
-# Weight of a mixture component that EM left without data: out of use, log still finite.
-_EMPTY_COMPONENT_WEIGHT = 1e-10
-
-# Per-state parameters of the two model types, as hmmlearn stores them (a diagonal
-# GaussianHMM keeps its variances in `_covars_`; `covars_` expands them to matrices).
-_STATE_PARAMS = {False: ("means_", "_covars_"), True: ("means_", "covars_", "weights_")}
-
-
-def _restore_unvisited_states(model, start, transmat):
-    """Repair what EM left without data, instead of letting NaN spread.
-
-    With well-separated data a state, or one Gaussian of a state's mixture, can end up
-    with no frames assigned; hmmlearn then divides zero by zero. A mixture component
-    without data gets a negligible weight (1e-10, not 0, whose logarithm hmmlearn would
-    warn about) and its start parameters, so it stays finite; a state
-    without data keeps its flat-start parameters and transitions.
-    """
-    if "weights_" in start:
-        means, covars = np.array(model.means_), np.array(model.covars_)
-        weights = np.array(model.weights_)
-        empty = ~(np.all(np.isfinite(means), axis=-1) & np.all(np.isfinite(covars), axis=-1))
-        empty |= ~np.isfinite(weights)
-        if empty.any():
-            means[empty], covars[empty], weights[empty] = (
-                start["means_"][empty],
-                start["covars_"][empty],
-                _EMPTY_COMPONENT_WEIGHT,
-            )
-            totals = weights.sum(axis=1, keepdims=True)
-            weights = np.where(totals > 0, weights / np.where(totals > 0, totals, 1.0), weights)
-            model.means_, model.covars_, model.weights_ = means, covars, weights
-    unvisited = ~np.isclose(model.transmat_.sum(axis=1), 1.0)
-    for name in start:
-        values = getattr(model, name)
-        unvisited |= ~np.all(np.isfinite(values), axis=tuple(range(1, values.ndim)))
-    if "weights_" in start:
-        unvisited |= ~np.isclose(model.weights_.sum(axis=1), 1.0)
-    if not unvisited.any():
-        return
-    repaired = model.transmat_.copy()
-    repaired[unvisited] = transmat[unvisited]
-    model.transmat_ = repaired
-    for name, initial in start.items():
-        values = np.array(getattr(model, name), copy=True)
-        values[unvisited] = initial[unvisited]
-        setattr(model, name, values)
-
-
-def _state_gaussians(model):
-    """Per-state mean and variance (a GMM state is moment-matched to one Gaussian)."""
-    if isinstance(model, hmm.GMMHMM):
-        w = model.weights_[:, :, None]
-        means = np.sum(w * model.means_, axis=1)
-        second = np.sum(w * (model.covars_ + model.means_**2), axis=1)
-        return means, second - means**2
-    return model.means_, np.array([np.diag(c) for c in model.covars_])
-
-
-def _audio_mixtures(model, n_audio):
-    """Means, variances (n_states, n_mix, n_audio) and log mixture weights of the audio part.
-
-    A single-Gaussian state is a mixture of one component.
-    """
-    if isinstance(model, hmm.GMMHMM):
-        return (
-            model.means_[:, :, :n_audio],
-            model.covars_[:, :, :n_audio],
-            np.log(model.weights_),
-        )
-    means, variances = _state_gaussians(model)
-    n_states = len(means)
-    return (
-        means[:, None, :n_audio],
-        variances[:, None, :n_audio],
-        np.zeros((n_states, 1)),
-    )
-
-
-def _mixture_log_likelihood(
-    X, means, variances, log_weights, column_weights=None, unvoiced_f0=None
-):
-    """Log-likelihood (n_frames, n_states) of frames under diagonal Gaussian mixtures.
-
-    ``column_weights`` scales each column's log-density (HTK/HTS stream weights: a
-    stream of columns with weight ``w`` counts as ``w`` times its log-likelihood).
-    """
-    n_states, n_mix, n_dims = means.shape
-    per_component = _diag_log_density(
-        X,
-        means.reshape(n_states * n_mix, n_dims),
-        variances.reshape(n_states * n_mix, n_dims),
-        column_weights,
-        _observed_columns(X, unvoiced_f0),
-    ).reshape(len(X), n_states, n_mix)
-    if n_mix == 1:
-        return per_component[:, :, 0] + log_weights[None, :, 0]
-    return logsumexp(per_component + log_weights[None], axis=-1)
-
-
-def _marginal_log_likelihood(model, X, n_audio):
-    """Log-likelihood (n_frames, n_states) of audio frames under each state's audio part."""
-    unvoiced_f0 = getattr(model, "unvoiced_f0", None)
-    return _mixture_log_likelihood(X, *_audio_mixtures(model, n_audio), None, unvoiced_f0)
-
-
-def _diag_log_density(X, means, variances, column_weights=None, observed=None):
-    """log N(x; mean_s, diag(var_s)) for every frame and state, with matrix products.
-
-    With ``column_weights``, each column's term is multiplied by its weight; with
-    ``observed`` (an (n_frames, n_columns) 0/1 array), a frame's unobserved columns add
-    nothing (their Gaussian is marginalised out, as an MSD stream's absent space).
-    """
-    precision = 1.0 / variances
-    log_norm = np.log(2 * np.pi * variances)
-    if column_weights is not None:
-        precision = precision * column_weights
-        log_norm = log_norm * column_weights
-    constant = means**2 * precision + log_norm
-    if observed is None:
-        return -0.5 * (
-            (X**2) @ precision.T - 2.0 * X @ (means * precision).T + np.sum(constant, axis=1)
-        )
-    Xo = X * observed
-    return -0.5 * (
-        (Xo * X) @ precision.T - 2.0 * Xo @ (means * precision).T + observed @ constant.T
-    )
-
-
-def _observed_columns(X, unvoiced_f0):
-    """0/1 mask of the observed columns: F0 columns are unobserved in unvoiced frames.
-
-    ``unvoiced_f0`` is ``(voicing column, threshold, F0 columns)`` in the units of ``X``,
-    or None (everything observed).
-    """
-    if unvoiced_f0 is None:
-        return None
-    column, threshold, f0_columns = unvoiced_f0
-    observed = np.ones(X.shape)
-    observed[np.ix_(X[:, column] < threshold, f0_columns)] = 0.0
-    return observed
-
-
-class _FastGMMHMM(hmm.GMMHMM):
-    """hmmlearn's diagonal GMMHMM with its E-step vectorised over states and components.
-
-    hmmlearn computes the component densities state by state with broadcast arrays of
-    shape (n_frames, n_mix, n_features), twice per EM iteration, and the covariance
-    statistics from an array of shape (n_frames, n_states, n_mix, n_features). Here
-    the densities of all states and components come from three matrix products (and
-    are computed once per sequence and iteration), and the statistics from the
-    posterior-weighted sums of ``x`` and ``x**2``: the same EM, several times faster.
-    Initialisation is the flat start's alone (see ``_init``).
-    """
-
-    #: ``(voicing column, threshold, F0 columns)``: F0 unobserved in unvoiced frames.
-    unvoiced_f0 = None
-
-    def _init(self, X, lengths=None):
-        # The flat start sets every parameter; hmmlearn's own _init would run K-means
-        # on all frames anyway (most of the training time, and the global NumPy RNG in
-        # one branch), then keep none of it.
-        super(hmm.GMMHMM, self)._init(X, lengths)
-        self._init_covar_priors()
-        self._fix_priors_shape()
-
-    def _component_log_densities(self, X):
-        """Weighted log-densities (n_frames, n_states, n_mix), cached for the E-step."""
-        cache = getattr(self, "_density_cache", None)
-        if cache is not None and cache[0] is X and cache[1] is self.means_:
-            return cache[2]
-        n_states, n_mix, n_dims = self.means_.shape
-        log_dens = _diag_log_density(
-            X,
-            self.means_.reshape(n_states * n_mix, n_dims),
-            self.covars_.reshape(n_states * n_mix, n_dims),
-            observed=_observed_columns(X, self.unvoiced_f0),
-        ).reshape(len(X), n_states, n_mix)
-        with np.errstate(divide="ignore"):
-            log_dens += np.log(self.weights_)[None]
-        self._density_cache = (X, self.means_, log_dens)
-        return log_dens
-
-    def _compute_log_likelihood(self, X):
-        with np.errstate(under="ignore"):
-            return logsumexp(self._component_log_densities(X), axis=-1)
-
-    def _initialize_sufficient_statistics(self):
-        stats = super()._initialize_sufficient_statistics()
-        if self.unvoiced_f0 is not None:
-            stats["observed_sum"] = np.zeros_like(self.means_)
-        return stats
-
-    def _do_mstep(self, stats):
-        if self.unvoiced_f0 is None:
-            super()._do_mstep(stats)
-        else:
-            # hmmlearn's updates (its default priors add nothing), with each column's
-            # denominator the posterior mass of the frames where it was observed.
-            super(hmm.GMMHMM, self)._do_mstep(stats)
-            self.weights_ = stats["post_mix_sum"] / stats["post_sum"][:, None]
-            seen = stats["observed_sum"] > 0
-            denominator = np.where(seen, stats["observed_sum"], 1.0)
-            means = np.where(seen, stats["m_n"] / denominator, self.means_)
-            # c_n is centred on the previous means; re-centre it on the new ones.
-            shift = means - self.means_
-            second = stats["c_n"] - 2 * shift * (stats["m_n"] - self.means_ * denominator)
-            second += shift**2 * denominator
-            self.covars_ = np.where(seen, second / denominator, self.covars_)
-            self.means_ = means
-        # The expanded sums of squares can round below zero for a component with almost
-        # no data; floor the variances as GaussianHMM does with min_covar.
-        self.covars_ = np.maximum(self.covars_, self.min_covar)
-
-    def _accumulate_sufficient_statistics(
-        self, stats, X, lattice, post_comp, fwdlattice, bwdlattice
-    ):
-        # Transitions and start probabilities: hmmlearn's own accumulation.
-        super(hmm.GMMHMM.__mro__[1], self)._accumulate_sufficient_statistics(
-            stats, X, lattice, post_comp, fwdlattice, bwdlattice
-        )
-        log_dens = self._component_log_densities(X)
-        with np.errstate(under="ignore", invalid="ignore"):
-            post_mix = np.exp(log_dens - logsumexp(log_dens, axis=-1, keepdims=True))
-            post_comp_mix = post_comp[:, :, None] * np.nan_to_num(post_mix)
-        n_states, n_mix, n_dims = self.means_.shape
-        shape = (n_states, n_mix, n_dims)
-        gamma = post_comp_mix.reshape(len(X), n_states * n_mix)
-        stats["post_mix_sum"] += post_comp_mix.sum(axis=0)
-        stats["post_sum"] += post_comp.sum(axis=0)
-        observed = _observed_columns(X, self.unvoiced_f0)
-        Xo = X if observed is None else X * observed
-        weighted_x = (gamma.T @ Xo).reshape(shape)
-        if observed is None:
-            total = post_comp_mix.sum(axis=0)[:, :, None]
-        else:
-            total = (gamma.T @ observed).reshape(shape)
-            stats["observed_sum"] += total
-        if "m" in self.params:
-            stats["m_n"] += weighted_x
-        if "c" in self.params:
-            # sum_t g (x - mu)^2 = sum g x^2 - 2 mu sum g x + mu^2 sum g, mu the current means.
-            weighted_x2 = (gamma.T @ (Xo * X)).reshape(shape)
-            stats["c_n"] += weighted_x2 - 2 * self.means_ * weighted_x + self.means_**2 * total
-
-
-class _CompositeHMM(hmm.GaussianHMM):
-    """Decoding-only HMM over the states of every class, audio part only.
-
-    Frame log-likelihoods are those of the states' audio mixtures
-    (``mixture_means``, ``mixture_variances``, ``mixture_log_weights``), each column
-    weighted by ``column_weights`` and the whole scaled by ``audio_weight``; matrix
-    products make them several times faster than hmmlearn's generic routines.
-    ``means_`` and ``covars_`` hold moment-matched Gaussians only for hmmlearn's checks.
-    """
-
-    audio_weight = 1.0
-    column_weights = None
-    unvoiced_f0 = None
-
-    def _compute_log_likelihood(self, X):
-        return self.audio_weight * _mixture_log_likelihood(
-            X,
-            self.mixture_means,
-            self.mixture_variances,
-            self.mixture_log_weights,
-            self.column_weights,
-            self.unvoiced_f0,
-        )
-
-
-def _left_to_right_viterbi(log_likelihood, log_transmat):
-    """Best state path from the first to the last state of a left-to-right HMM."""
-    n_frames, n_states = log_likelihood.shape
-    delta = np.full(n_states, -np.inf)
-    delta[0] = log_likelihood[0, 0]
-    back = np.zeros((n_frames, n_states), dtype=np.int64)
-    stay, advance = np.diag(log_transmat), np.diag(log_transmat, 1)
-    for t in range(1, n_frames):
-        from_stay = delta + stay
-        from_prev = np.concatenate([[-np.inf], delta[:-1] + advance])
-        back[t] = np.where(from_prev > from_stay, np.arange(n_states) - 1, np.arange(n_states))
-        delta = np.maximum(from_stay, from_prev) + log_likelihood[t]
-    path = np.empty(n_frames, dtype=np.int64)
-    path[-1] = n_states - 1
-    for t in range(n_frames - 1, 0, -1):
-        path[t - 1] = back[t, path[t]]
-    return path
-
-
+@Substitution(global_variance_doc=GLOBAL_VARIANCE_DOC)
 class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator):
     """Head motion from speech with per-class trajectory HMMs and parameter generation.
 
@@ -663,7 +291,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         def joint():
             return (np.hstack([x, _head_observations(y_)]) for x, y_ in zip(X, y))
 
-        self._offset, spread = _column_mean_std(joint)
+        self._offset, spread = column_mean_std(joint)
         if not np.all(np.isfinite(spread)):
             column = int(np.flatnonzero(~np.isfinite(spread))[0])
             what = f"X column {column}" if column < self._n_audio else "y (head motion)"
@@ -685,7 +313,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
 
         seeds = check_random_state(self.random_state).randint(2**31 - 1, size=n_classes)
         trained = Parallel(n_jobs=self.n_jobs)(
-            delayed(_train_class)(
+            delayed(train_class)(
                 class_data[k],
                 class_lengths[k],
                 self.n_states,
@@ -708,12 +336,15 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             # hmmlearn's own `converged` is also True when max_iter is reached.
             self.converged_[k] = len(history) >= 2 and history[-1] - history[-2] < self.tol
         for k, model in self.class_models_.items():
-            if not all(np.all(np.isfinite(a)) for a in _state_gaussians(model)):
+            if not all(np.all(np.isfinite(a)) for a in state_gaussians(model)):
                 raise ValueError(
                     f"The HMM of class {self.classes_[k]!r} has non-finite parameters after "
                     "training; raise min_covar or give that class more data."
                 )
         self._estimate_exits(class_data, class_lengths)
+        for model in self.class_models_.values():
+            if isinstance(model, FastGMMHMM):
+                model.forget_density_cache()
         self._estimate_bigram(sequences_of_classes, n_classes)
         self.recognizer_ = self._composite()
         if self.stream_weights is not None:
@@ -851,14 +482,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                     transmat[last, cj * S] = exit_p * bigram[k, k2]
         transmat /= transmat.sum(axis=1, keepdims=True)
         models = [self.class_models_[k] for k in classes]
-        composite = _CompositeHMM(
-            n_components=n, covariance_type="diag", init_params="", params=""
-        )
-        parts = [_audio_mixtures(m, n_audio) for m in models]
+        composite = CompositeHMM(n_components=n, covariance_type="diag", init_params="", params="")
+        parts = [audio_mixtures(m, n_audio) for m in models]
         composite.mixture_means = np.concatenate([p[0] for p in parts])
         composite.mixture_variances = np.concatenate([p[1] for p in parts])
         composite.mixture_log_weights = np.concatenate([p[2] for p in parts])
-        gaussians = [_state_gaussians(m) for m in models]
+        gaussians = [state_gaussians(m) for m in models]
         composite.means_ = np.concatenate([g[0][:, :n_audio] for g in gaussians])
         composite.covars_ = np.concatenate([g[1][:, :n_audio] for g in gaussians])
         composite.startprob_, composite.transmat_ = startprob, transmat
@@ -912,13 +541,13 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     def _decode(self, X_std):
         """Class and global state index of every frame, by Viterbi on the composite HMM."""
         # Recognition weights act at decoding time: set_params changes them without a refit.
-        self.recognizer_.audio_weight = self.audio_weight
-        self.recognizer_.column_weights = (
-            None if self.stream_weights is None else self._check_stream_weights()
+        recognizer = self.recognizer_.weighted(
+            self.audio_weight,
+            None if self.stream_weights is None else self._check_stream_weights(),
         )
         out = []
         for x in X_std:
-            _, states = self.recognizer_.decode(x)
+            _, states = recognizer.decode(x)
             class_pos, state = np.divmod(states, self.n_states)
             out.append((np.asarray(self._trained_classes)[class_pos], state))
         return out
@@ -961,10 +590,10 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
                     f"{self.n_states}; it cannot be aligned to the class's states."
                 )
             model = self.class_models_[k]
-            log_likelihood = _marginal_log_likelihood(model, x_std[start:end], self._n_audio)
+            log_likelihood = marginal_log_likelihood(model, x_std[start:end], self._n_audio)
             with np.errstate(divide="ignore"):
                 log_transmat = np.log(model.transmat_)
-            states[start:end] = _left_to_right_viterbi(log_likelihood, log_transmat)
+            states[start:end] = left_to_right_viterbi(log_likelihood, log_transmat)
         return states
 
     # ------------------------------------------------------------- synthesis
@@ -1006,7 +635,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         means = np.empty((len(classes), 3 * n_out))
         variances = np.empty_like(means)
         for k in np.unique(classes):
-            mu, var = _state_gaussians(self.class_models_[k])
+            mu, var = state_gaussians(self.class_models_[k])
             rows = classes == k
             means[rows] = mu[states[rows], head]
             variances[rows] = var[states[rows], head]
@@ -1021,9 +650,3 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             gv_variance=self.gv_variance_,
             gv_weight=self.gv_weight,
         )
-
-
-# One text for the parameters the two generating estimators share.
-TrajectoryHMMRegressor.__doc__ = TrajectoryHMMRegressor.__doc__.replace(
-    "{global_variance_doc}", GLOBAL_VARIANCE_DOC
-)

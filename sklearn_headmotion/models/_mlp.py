@@ -6,14 +6,14 @@ from numbers import Integral, Real
 
 import numpy as np
 import scipy.optimize
-from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
+from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from sklearn.utils import check_random_state
-from sklearn.utils._available_if import available_if
-from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from .._compat import Interval, StrOptions, _fit_context, available_if
+from .._docstrings import Substitution
 from .._sequences import (
     SequenceRegressorMixin,
     is_sequence_collection,
@@ -194,6 +194,7 @@ def _uses_minibatches(estimator):
     return True
 
 
+@Substitution(global_variance_doc=GLOBAL_VARIANCE_DOC)
 class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     """The paper's BP network: speech features to head angles, frame by frame.
 
@@ -756,9 +757,3 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         tags.input_tags.three_d_array = True  # sequence collections too
         tags.target_tags.multi_output = True
         return tags
-
-
-# One text for the parameters the two generating estimators share.
-MLPHeadRegressor.__doc__ = MLPHeadRegressor.__doc__.replace(
-    "{global_variance_doc}", GLOBAL_VARIANCE_DOC
-)

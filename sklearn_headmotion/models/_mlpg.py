@@ -20,8 +20,8 @@ import numpy as np
 import scipy.linalg
 from scipy import sparse
 from scipy.linalg import solveh_banded
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from ..features._windows import check_windows, window_matrix
 
 __all__ = ["mlpg"]

@@ -4,11 +4,11 @@ import zlib
 
 import numpy as np
 from scipy.signal import lfilter
-from sklearn.base import BaseEstimator, _fit_context
+from sklearn.base import BaseEstimator
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import StrOptions
 from sklearn.utils.validation import check_is_fitted
 
+from .._compat import StrOptions, _fit_context
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,

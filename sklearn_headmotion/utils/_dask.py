@@ -3,7 +3,7 @@
 import contextlib
 from numbers import Integral
 
-from sklearn.utils._param_validation import Interval, validate_params
+from .._compat import Interval, validate_params
 
 DASK_EXTRA_HINT = "pip install 'sklearn-headmotion[cluster]' (dask[distributed])"
 

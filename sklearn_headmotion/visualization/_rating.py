@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 from sklearn.utils import Bunch, check_random_state
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from ._render import render_head_motion
 
 KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")

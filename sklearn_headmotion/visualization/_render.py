@@ -4,8 +4,8 @@ import os
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.utils._param_validation import Interval, validate_params
 
+from .._compat import Interval, validate_params
 from ..features import read_audio
 from ._head import HeadRenderer
 from ._writer import write_video

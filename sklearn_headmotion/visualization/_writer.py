@@ -4,7 +4,8 @@ import os
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.utils._param_validation import HasMethods, Interval, validate_params
+
+from .._compat import HasMethods, Interval, validate_params
 
 
 def _av():

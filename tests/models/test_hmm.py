@@ -179,7 +179,7 @@ def test_labels_route_through_grid_search(data):
 def test_a_mixture_component_without_data_is_disabled_not_nan():
     from hmmlearn import hmm
 
-    from sklearn_headmotion.models._hmm import _restore_unvisited_states
+    from sklearn_headmotion.models._hmm_engine import restore_unvisited_states
 
     model = hmm.GMMHMM(n_components=2, n_mix=2, covariance_type="diag", init_params="")
     start = {
@@ -192,7 +192,7 @@ def test_a_mixture_component_without_data_is_disabled_not_nan():
     model.weights_, model.transmat_ = start["weights_"].copy(), transmat.copy()
     model.means_[1, 0] = np.nan  # what 0/0 in EM leaves behind
     model.weights_[1] = [np.nan, 1.0]
-    _restore_unvisited_states(model, start, transmat)
+    restore_unvisited_states(model, start, transmat)
     assert np.all(np.isfinite(model.means_)) and np.all(np.isfinite(model.covars_))
     assert model.weights_[1, 0] < 1e-9 and np.allclose(model.weights_.sum(axis=1), 1.0)
     np.testing.assert_array_equal(model.means_[1, 1], np.ones(3))  # trained part kept
@@ -200,24 +200,24 @@ def test_a_mixture_component_without_data_is_disabled_not_nan():
 
 
 def _stacked(segments):
-    """A class's training matrix and segment lengths, as fit hands them to _train_class."""
+    """A class's training matrix and segment lengths, as fit hands them to train_class."""
     return np.concatenate(segments), [len(s) for s in segments]
 
 
 def test_fast_mixture_em_equals_hmmlearns():
     from hmmlearn import hmm
 
-    from sklearn_headmotion.models import _hmm
+    from sklearn_headmotion.models import _hmm_engine as _hmm
 
     rng = np.random.default_rng(0)
     segments = [rng.normal(size=(int(rng.integers(40, 90)), 5)) for _ in range(12)]
-    fast = _hmm._train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
-    original = _hmm._FastGMMHMM
+    fast = _hmm.train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
+    original = _hmm.FastGMMHMM
     try:
-        _hmm._FastGMMHMM = hmm.GMMHMM
-        reference = _hmm._train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
+        _hmm.FastGMMHMM = hmm.GMMHMM
+        reference = _hmm.train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
     finally:
-        _hmm._FastGMMHMM = original
+        _hmm.FastGMMHMM = original
     np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
@@ -311,7 +311,7 @@ def test_unvoiced_f0_is_not_observed_pitch(voiced_data):
 
 
 def test_unvoiced_f0_training_ignores_unvoiced_values():
-    from sklearn_headmotion.models import _hmm
+    from sklearn_headmotion.models import _hmm_engine as _hmm
 
     rng = np.random.default_rng(1)
     segments = []
@@ -323,9 +323,73 @@ def test_unvoiced_f0_training_ignores_unvoiced_values():
     for s in scrambled:
         s[s[:, 3] < 0, 1] = 100.0  # column 1 is F0: any value where unvoiced
     spec = (3, 0.0, np.array([1]))
-    a = _hmm._train_class(*_stacked(segments), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    a = _hmm.train_class(*_stacked(segments), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
     # The flat start averages all frames; start both from the same one.
-    b = _hmm._train_class(*_stacked(scrambled), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
+    b = _hmm.train_class(*_stacked(scrambled), 3, 1, 5, 1e-9, 1e-3, 0, 0, spec)
     voiced_only = np.concatenate([s[s[:, 3] > 0, 1] for s in segments])
     assert np.all(np.abs(a.means_[:, :, 1]) < 3 * voiced_only.std() + 1)
     assert np.all(np.abs(b.means_[:, :, 1]) < 50)  # 100.0 never enters the F0 means
+
+
+def _fitted_array_bytes(obj, seen=None):
+    """Bytes of the arrays in an estimator's fitted attributes (names ending in "_"),
+    recursively through the estimators and containers they hold; private caches
+    (leading underscore) do not count."""
+    seen = set() if seen is None else seen
+    if id(obj) in seen:
+        return 0
+    seen.add(id(obj))
+    if isinstance(obj, np.ndarray):
+        return obj.nbytes
+    if isinstance(obj, dict):
+        return sum(_fitted_array_bytes(v, seen) for v in obj.values())
+    if isinstance(obj, (list, tuple)):
+        return sum(_fitted_array_bytes(v, seen) for v in obj)
+    if hasattr(obj, "__dict__") and not isinstance(obj, type):
+        return sum(
+            _fitted_array_bytes(v, seen)
+            for k, v in vars(obj).items()
+            if (k.endswith("_") or k.startswith("mixture_")) and not k.startswith("_")
+        )
+    return 0
+
+
+@pytest.mark.parametrize("n_mix", [1, 3])
+def test_a_fitted_model_pickles_to_its_parameters_not_its_training_data(data, n_mix):
+    import pickle
+
+    X, y, _, _ = data
+    model = TrajectoryHMMRegressor(n_mix=n_mix, random_state=0).fit(X, y)
+    size = len(pickle.dumps(model))
+    parameters = _fitted_array_bytes(model)
+    training_frames = sum(x.nbytes for x in X)
+    assert size <= 2 * parameters, (size, parameters)
+    assert size < training_frames / 4
+    for class_model in model.class_models_.values():
+        assert "_density_cache" not in vars(class_model)
+
+
+def test_predict_with_other_weights_from_threads_equals_serial(data, fitted):
+    import copy
+    from concurrent.futures import ThreadPoolExecutor
+
+    from sklearn_headmotion import paper_stream_weights
+
+    _, _, X_test, _ = data
+    settings = [
+        {"audio_weight": 1.0, "stream_weights": None},
+        {"audio_weight": 0.1, "stream_weights": paper_stream_weights(mfcc=0.0)},
+        {"audio_weight": 0.3, "stream_weights": paper_stream_weights(f0=3.0)},
+    ]
+    # Shallow copies share one fitted recognizer, as estimators made from one fit do.
+    models = [copy.copy(fitted).set_params(**s) for s in settings]
+    assert len({id(m.recognizer_) for m in models}) == 1
+    serial = [m.predict(X_test) for m in models]
+    assert not np.allclose(serial[0][0], serial[1][0]), "the weights must matter here"
+
+    with ThreadPoolExecutor(max_workers=6) as pool:
+        results = list(pool.map(lambda k: (k % 3, models[k % 3].predict(X_test)), range(18)))
+    for k, predictions in results:
+        for a, b in zip(predictions, serial[k]):
+            np.testing.assert_array_equal(a, b)
+    assert fitted.recognizer_.audio_weight == 1.0 and fitted.recognizer_.column_weights is None
