@@ -34,7 +34,7 @@ from sklearn.preprocessing import StandardScaler
 
 from sklearn_headmotion import MLPHeadRegressor
 from sklearn_headmotion.models import scg_minimize
-from sklearn_headmotion.models._mlp import _Network
+from sklearn_headmotion.models._network import Network
 
 
 def make_data(n_frames, seed=0):
@@ -64,7 +64,7 @@ def sklearn_baseline(X, y):
 
 
 def scg_time_to_loss(X, y, target, max_iter=3000):
-    network = _Network(X.shape[1], 80, y.shape[1], "tanh", alpha=0.0)
+    network = Network(X.shape[1], 80, y.shape[1], "tanh", alpha=0.0)
     X32, y32 = X.astype(np.float32), y.astype(np.float32)
     theta0 = network.init_params(np.random.RandomState(0))
     reached = {}

@@ -28,161 +28,8 @@ from ._mlpg import (
     generate_trajectory,
     global_variance_statistics,
 )
+from ._network import ACTIVATIONS, Network, fit_scaler, scaled
 from ._scg import scg_minimize
-
-
-# Activations and their derivatives expressed through the activation's output ``h``;
-# all work in place when given ``out``.
-def _tanh(z, out=None):
-    return np.tanh(z, out=out)
-
-
-def _tanh_derivative(h, out=None):
-    out = np.multiply(h, h, out=out)
-    return np.subtract(1.0, out, out=out)
-
-
-def _logistic(z, out=None):
-    out = np.multiply(z, 0.5, out=out)
-    np.tanh(out, out=out)
-    out += 1.0
-    out *= 0.5
-    return out
-
-
-def _logistic_derivative(h, out=None):
-    return np.multiply(h, np.subtract(1.0, h), out=out)
-
-
-def _relu(z, out=None):
-    return np.maximum(z, 0.0, out=out)
-
-
-def _relu_derivative(h, out=None):
-    mask = h > 0
-    if out is None:
-        return mask.astype(h.dtype)
-    out[...] = mask
-    return out
-
-
-_ACTIVATIONS = {
-    "tanh": (_tanh, _tanh_derivative),
-    "logistic": (_logistic, _logistic_derivative),
-    "relu": (_relu, _relu_derivative),
-}
-
-
-# Frames per block in the gradient computation: a block's activations fit in cache.
-_BLOCK_FRAMES = 4096
-
-
-class _Network:
-    """One-hidden-layer perceptron with a flat parameter vector.
-
-    The objective is ``0.5 * mean((out - Y) ** 2) + 0.5 * alpha * |W|^2 / n_frames``
-    (the mean over frames and outputs, as scikit-learn's MLPRegressor), with weights, not
-    biases, regularised. Arithmetic runs in the dtype of ``X`` (the regressor trains in
-    float32, which halves the cost; the objective is accumulated in float64).
-    """
-
-    def __init__(self, n_in, n_hidden, n_out, activation, alpha):
-        self.shapes = [(n_in, n_hidden), (n_hidden,), (n_hidden, n_out), (n_out,)]
-        self.sizes = [int(np.prod(s)) for s in self.shapes]
-        self.n_params = sum(self.sizes)
-        self.activation, self.derivative = _ACTIVATIONS[activation]  # module-level: picklable
-        self.alpha = alpha
-
-    def unpack(self, theta, dtype=np.float32):
-        parts = np.split(np.asarray(theta), np.cumsum(self.sizes)[:-1])
-        return [p.reshape(s).astype(dtype, copy=False) for p, s in zip(parts, self.shapes)]
-
-    def pack(self, arrays):
-        return np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in arrays])
-
-    def init_params(self, random_state):
-        """Glorot-uniform weights and biases, as scikit-learn's MLP."""
-        n_in, n_hidden = self.shapes[0]
-        n_out = self.shapes[3][0]
-        arrays = []
-        for fan_in, fan_out in [(n_in, n_hidden), (n_hidden, n_out)]:
-            bound = np.sqrt(6.0 / (fan_in + fan_out))
-            arrays.append(random_state.uniform(-bound, bound, (fan_in, fan_out)))
-            arrays.append(random_state.uniform(-bound, bound, fan_out))
-        return self.pack(arrays)
-
-    def forward(self, theta, X):
-        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
-        hidden = self.activation(X @ W1 + b1)
-        return hidden, hidden @ W2 + b2
-
-    def loss(self, theta, X, Y):
-        _, out = self.forward(theta, X)
-        return self._objective(theta, float(np.sum(np.square(out - Y, dtype=np.float64))), Y.size)
-
-    def loss_and_grad(self, theta, X, Y):
-        """Objective and gradient, computed in blocks of frames that stay in cache.
-
-        A block's hidden activations (``_BLOCK_FRAMES x n_hidden``) are reused in place
-        for the derivative, so memory beyond the data is one block, and each
-        element-wise pass runs on cached data instead of streaming the whole set.
-        """
-        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
-        scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
-        grads = [np.zeros(shape) for shape in self.shapes]
-        sse = 0.0
-        for start in range(0, len(X), _BLOCK_FRAMES):
-            xb, yb = X[start : start + _BLOCK_FRAMES], Y[start : start + _BLOCK_FRAMES]
-            hidden = xb @ W1
-            hidden += b1
-            hidden = self.activation(hidden, out=hidden)
-            error = hidden @ W2
-            error += b2
-            error -= yb
-            sse += float(np.vdot(error, error))
-            error *= scale  # now d_out
-            grads[2] += hidden.T @ error
-            grads[3] += error.sum(axis=0)
-            d_hidden = error @ W2.T
-            d_hidden *= self.derivative(hidden, out=hidden)
-            grads[0] += xb.T @ d_hidden
-            grads[1] += d_hidden.sum(axis=0)
-        n = len(X)
-        grads[0] += (self.alpha / n) * W1
-        grads[2] += (self.alpha / n) * W2
-        return self._objective(theta, sse, Y.size), self.pack(grads)
-
-    def grad(self, theta, X, Y):
-        return self.loss_and_grad(theta, X, Y)[1]
-
-    def _objective(self, theta, sse, size):
-        data = 0.5 * sse / size
-        if self.alpha == 0:
-            return data
-        W1, _, W2, _ = self.unpack(theta, dtype=np.float64)
-        n_frames = size // self.shapes[3][0]
-        return data + 0.5 * self.alpha * (np.sum(W1 * W1) + np.sum(W2 * W2)) / n_frames
-
-
-def _fit_scaler(scaler, data):
-    """Fit on a frame matrix, or utterance by utterance on a list (no concatenated copy)."""
-    if isinstance(data, np.ndarray):
-        return scaler.fit(data)
-    for part in data:
-        scaler.partial_fit(part)
-    return scaler
-
-
-def _scaled(scaler, data):
-    """The scaled frames as one float32 matrix, filled utterance by utterance for a list."""
-    if isinstance(data, np.ndarray):
-        return scaler.transform(data).astype(np.float32)
-    out = np.empty((sum(len(part) for part in data), data[0].shape[1]), dtype=np.float32)
-    start = 0
-    for part in data:
-        out[start : start + len(part)] = scaler.transform(part)
-        start += len(part)
-    return out
 
 
 def _uses_minibatches(estimator):
@@ -313,7 +160,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
 
     _parameter_constraints = {
         "hidden_layer_size": [Interval(Integral, 1, None, closed="left")],
-        "activation": [StrOptions(set(_ACTIVATIONS))],
+        "activation": [StrOptions(set(ACTIVATIONS))],
         "solver": [StrOptions({"scg", "lbfgs", "adam"})],
         "max_iter": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
@@ -394,69 +241,34 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self : MLPHeadRegressor
             The fitted network.
         """
-        if self.global_variance is not None and self.output != "trajectory":
-            raise ValueError(
-                f'global_variance="{self.global_variance}" needs output="trajectory": the '
-                "global variance belongs to parameter generation, which frame-wise angles "
-                "skip."
-            )
-        for name, value in (("X", X), ("y", y)):
-            if isinstance(value, Iterator):
-                raise TypeError(
-                    f"{name} must be a list (one sequence per utterance) or an array, not "
-                    f"{type(value).__name__}; pass list(...)."
-                )
-        y_is_sequences = isinstance(y, (list, tuple)) and any(
-            isinstance(t, np.ndarray) and t.ndim == 2 for t in y
-        )
-        if y_is_sequences and not is_sequence_collection(X):
-            raise ValueError(
-                "X is one frame matrix but y is a list of sequences: give both as lists "
-                "(one array per utterance) or both as frame arrays."
-            )
+        self._check_global_variance()
+        X, y, y_1d = self._validated_training_data(X, y, reset=True)
         rng = check_random_state(self.random_state)
         trajectory = self.output == "trajectory"
         self.residual_variance_ = self.gv_mean_ = self.gv_variance_ = None
         self._optimizer = None
-        if is_sequence_collection(X):
-            X_seq, y_seq = validate_fit_sequences(self, X, y)
-            self.n_outputs_ = y_seq[0].shape[1]
+        n_outputs = y[0].shape[1] if isinstance(y, list) else y.shape[1]
+        if isinstance(X, list):
             if trajectory:
                 # Kept whatever global_variance says: it acts at generation time.
-                self.gv_mean_, self.gv_variance_ = global_variance_statistics(y_seq)
-            if trajectory:
-                y_seq = DeltaStacker(order=2).fit_transform(y_seq)
-            train, valid = self._split(len(X_seq), rng, unit="utterances")
+                self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
+                y = DeltaStacker(order=2).fit_transform(y)
+            train, valid = self._split(len(X), rng, unit="utterances")
             # Lists, not concatenated copies: the scaled float32 matrices below are the
             # only copies of the training frames.
-            X_train, y_train = [X_seq[i] for i in train], [y_seq[i] for i in train]
+            X_train, y_train = [X[i] for i in train], [y[i] for i in train]
             if valid is not None:
-                X_valid, y_valid = [X_seq[i] for i in valid], [y_seq[i] for i in valid]
-            self._y_1d = False
+                X_valid, y_valid = [X[i] for i in valid], [y[i] for i in valid]
         else:
-            if trajectory:
-                raise ValueError(
-                    'output="trajectory" generates whole utterances: give X and y as '
-                    "lists of sequences, one per utterance, not a frame matrix."
-                )
-            X_arr, y_arr = validate_data(self, X, y, multi_output=True, y_numeric=True)
-            self._y_1d = y_arr.ndim == 1
-            y_arr = y_arr.reshape(len(y_arr), -1).astype(np.float64)
-            train, valid = self._split(len(X_arr), rng, unit="frames")
-            X_train, y_train = X_arr[train], y_arr[train]
+            train, valid = self._split(len(X), rng, unit="frames")
+            X_train, y_train = X[train], y[train]
             if valid is not None:
-                X_valid, y_valid = X_arr[valid], y_arr[valid]
-            self.n_outputs_ = y_train.shape[1]
-
-        self._x_scaler = _fit_scaler(self._make_scaler(), X_train)
-        self._y_scaler = _fit_scaler(self._make_scaler(), y_train)
-        Xs, ys = _scaled(self._x_scaler, X_train), _scaled(self._y_scaler, y_train)
+                X_valid, y_valid = X[valid], y[valid]
+        network = self._start_network(X_train, y_train, n_outputs, y_1d)
+        Xs, ys = scaled(self._x_scaler, X_train), scaled(self._y_scaler, y_train)
         validation = None
         if valid is not None:
-            validation = (_scaled(self._x_scaler, X_valid), _scaled(self._y_scaler, y_valid))
-        network = _Network(
-            Xs.shape[1], self.hidden_layer_size, ys.shape[1], self.activation, self.alpha
-        )
+            validation = (scaled(self._x_scaler, X_valid), scaled(self._y_scaler, y_valid))
         theta = self._train(network, network.init_params(rng), Xs, ys, validation, rng)
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
@@ -503,16 +315,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 "statistics of the whole training set (use fit)."
             )
         first = getattr(self, "_optimizer", None) is None or not hasattr(self, "_network")
-        if is_sequence_collection(X):
-            X_train, y_train = validate_fit_sequences(self, X, y, reset=first)
-            n_outputs, y_1d = y_train[0].shape[1], False
-        else:
-            X_train, y_train = validate_data(
-                self, X, y, reset=first, multi_output=True, y_numeric=True
-            )
-            y_1d = y_train.ndim == 1
-            y_train = y_train.reshape(len(y_train), -1).astype(np.float64)
-            n_outputs = y_train.shape[1]
+        X_train, y_train, y_1d = self._validated_training_data(X, y, reset=first)
+        n_outputs = y_train[0].shape[1] if isinstance(y_train, list) else y_train.shape[1]
         if first:
             self._start_partial_fit(X_train, y_train, n_outputs, y_1d)
         elif n_outputs != self.n_outputs_:
@@ -523,7 +327,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         theta = network.pack(
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
-        Xs, ys = _scaled(self._x_scaler, X_train), _scaled(self._y_scaler, y_train)
+        Xs, ys = scaled(self._x_scaler, X_train), scaled(self._y_scaler, y_train)
         loss = adam_epoch(
             network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
         )
@@ -533,19 +337,63 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.n_iter_ += 1
         return self
 
+    def _check_global_variance(self):
+        if self.global_variance is not None and self.output != "trajectory":
+            raise ValueError(
+                f'global_variance="{self.global_variance}" needs output="trajectory": the '
+                "global variance belongs to parameter generation, which frame-wise angles "
+                "skip."
+            )
+
+    def _validated_training_data(self, X, y, reset):
+        """Training sequences (lists) or frames (arrays, 2-D y), and whether y was 1-D."""
+        for name, value in (("X", X), ("y", y)):
+            if isinstance(value, Iterator):
+                raise TypeError(
+                    f"{name} must be a list (one sequence per utterance) or an array, not "
+                    f"{type(value).__name__}; pass list(...)."
+                )
+        y_is_sequences = isinstance(y, (list, tuple)) and any(
+            isinstance(t, np.ndarray) and t.ndim == 2 for t in y
+        )
+        if y_is_sequences and not is_sequence_collection(X):
+            raise ValueError(
+                "X is one frame matrix but y is a list of sequences: give both as lists "
+                "(one array per utterance) or both as frame arrays."
+            )
+        if is_sequence_collection(X):
+            X, y = validate_fit_sequences(self, X, y, reset=reset)
+            return list(X), list(y), False
+        if self.output == "trajectory":
+            raise ValueError(
+                'output="trajectory" generates whole utterances: give X and y as '
+                "lists of sequences, one per utterance, not a frame matrix."
+            )
+        X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True)
+        return X, y.reshape(len(y), -1).astype(np.float64), y.ndim == 1
+
+    def _start_network(self, X_train, y_train, n_outputs, y_1d):
+        """Scaling fitted on the training frames and a network of the right shape.
+
+        The start-up that ``fit`` and ``partial_fit`` share; ``y_train`` may hold more
+        columns than ``n_outputs`` (the deltas of the trajectory output).
+        """
+        self._y_1d = y_1d
+        self.n_outputs_ = n_outputs
+        self._x_scaler = fit_scaler(self._make_scaler(), X_train)
+        self._y_scaler = fit_scaler(self._make_scaler(), y_train)
+        n_targets = y_train[0].shape[1] if isinstance(y_train, list) else y_train.shape[1]
+        self._network = Network(
+            self.n_features_in_, self.hidden_layer_size, n_targets, self.activation, self.alpha
+        )
+        return self._network
+
     def _start_partial_fit(self, X_train, y_train, n_outputs, y_1d):
         """Scaling, weights and optimiser of a network that partial_fit starts."""
         self._rng = check_random_state(self.random_state)
-        self._y_1d = y_1d
-        self.n_outputs_ = n_outputs
-        self._x_scaler = _fit_scaler(self._make_scaler(), X_train)
-        self._y_scaler = _fit_scaler(self._make_scaler(), y_train)
-        network = _Network(
-            self.n_features_in_, self.hidden_layer_size, n_outputs, self.activation, self.alpha
-        )
+        network = self._start_network(X_train, y_train, n_outputs, y_1d)
         W1, b1, W2, b2 = network.unpack(network.init_params(self._rng), dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
-        self._network = network
         self._optimizer = Adam(network.n_params, self.learning_rate_init)
         self.loss_curve_, self.validation_scores_, self.best_validation_score_ = [], None, None
         self.n_iter_, self.stop_reason_ = 0, "partial_fit"
@@ -695,6 +543,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             ``fit``).
         """
         check_is_fitted(self)
+        self._check_global_variance()  # set_params after fit must not be ignored
         if is_sequence_collection(X):
             # Utterance by utterance: no copy of all frames, nor of all hidden activations.
             outputs = [self._predict_frames(x) for x in validate_sequences(self, X, reset=False)]

@@ -147,6 +147,10 @@ def test_trajectory_output_needs_sequences_and_gv_needs_trajectory():
     model = MLPHeadRegressor(output="trajectory", hidden_layer_size=4, max_iter=5).fit(X, y)
     with pytest.raises(ValueError, match="list of sequences"):
         model.predict(np.concatenate(X))
+    angles = MLPHeadRegressor(hidden_layer_size=4, max_iter=5).fit(X, y)
+    angles.set_params(global_variance="scaling")  # after fit: refused at predict too
+    with pytest.raises(ValueError, match='needs output="trajectory"'):
+        angles.predict(X)
 
 
 def test_variance_scaling_keeps_the_shape_and_sets_the_variance():

@@ -3,7 +3,7 @@ import pytest
 import scipy.optimize
 
 from sklearn_headmotion.models import scg_minimize
-from sklearn_headmotion.models._mlp import _Network
+from sklearn_headmotion.models._network import Network
 
 
 def _quadratic(n, seed, condition=10.0):
@@ -66,7 +66,7 @@ def _small_mlp_problem(seed=0):
     rng = np.random.default_rng(seed)
     X = rng.uniform(-1, 1, size=(300, 2)).astype(np.float32)
     Y = (np.sin(2 * X[:, :1]) * X[:, 1:] + 0.05 * rng.normal(size=(300, 1))).astype(np.float32)
-    network = _Network(2, 4, 1, "tanh", alpha=1e-3)
+    network = Network(2, 4, 1, "tanh", alpha=1e-3)
     return network, X, Y, network.init_params(np.random.RandomState(seed))
 
 
@@ -108,7 +108,7 @@ def test_small_mlp_reaches_the_same_loss_as_lbfgs():
 def test_blocked_gradient_matches_finite_differences_for_every_activation(activation):
     rng = np.random.default_rng(1)
     X, Y = rng.normal(size=(9000, 5)), rng.normal(size=(9000, 2))  # spans three blocks
-    network = _Network(5, 7, 2, activation, alpha=0.1)
+    network = Network(5, 7, 2, activation, alpha=0.1)
     theta = network.init_params(np.random.RandomState(0))
     loss, analytic = network.loss_and_grad(theta, X, Y)
     assert loss == pytest.approx(network.loss(theta, X, Y), rel=1e-12)
