@@ -39,7 +39,7 @@ from sklearn_headmotion import (
     synchrony_above_chance,
 )
 from sklearn_headmotion.comparison import split_features
-from sklearn_headmotion.systems import variant_of_fitted
+from sklearn_headmotion.systems._registry import variant_of_fitted
 
 REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
 SYSTEMS = ["mlp-paper", "mlp-context", "natural", "hmm-graf4", "random-smooth", "mean-pose"]

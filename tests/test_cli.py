@@ -61,7 +61,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
 
 
 def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
-    model = tmp_path / "model.joblib"
+    model = tmp_path / "model.skops"
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "hmm-graf4", "-o", str(model)]) == 0
     )
@@ -72,6 +72,9 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     seconds = soundfile.info(wav).duration
     assert frame_rate == 25.0 and abs((len(angles) - 1) / 25 - seconds) < 0.05
     assert main(["predict", str(model), str(wav), "-o", str(out), "--format", "bvh"]) == 0
+    # Outputs that exist are replaced only with --overwrite.
+    assert main(["predict", str(model), str(wav), "-o", str(out), "--format", "bvh"]) == 1
+    assert main(["predict", str(model), str(wav), "-o", str(out), "--overwrite"]) == 0
     bvh_angles, _ = read_bvh(out / f"{wav.stem}.bvh")
     np.testing.assert_allclose(bvh_angles, angles, atol=1e-3)
 
@@ -81,12 +84,13 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert main(["predict", str(tmp_path / "none.joblib"), wav, "-o", str(tmp_path)]) == 1
     assert "model file not found" in capsys.readouterr().err
     joblib.dump({"something": "else"}, tmp_path / "other.joblib")
-    assert main(["predict", str(tmp_path / "other.joblib"), wav, "-o", str(tmp_path)]) == 1
+    trusted = ["-o", str(tmp_path), "--trust-pickle"]
+    assert main(["predict", str(tmp_path / "other.joblib"), wav, *trusted]) == 1
     assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
     (tmp_path / "garbage.joblib").write_bytes(b"not a pickle")
-    assert main(["predict", str(tmp_path / "garbage.joblib"), wav, "-o", str(tmp_path)]) == 1
+    assert main(["predict", str(tmp_path / "garbage.joblib"), wav, *trusted]) == 1
     assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
-    model = tmp_path / "mlp.joblib"
+    model = tmp_path / "mlp.skops"
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "mlp-paper", "-o", str(model)]) == 0
     )
@@ -101,7 +105,7 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
 
 
 def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, capsys):
-    model = tmp_path / "mean.joblib"
+    model = tmp_path / "mean.skops"
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
     )
@@ -116,9 +120,9 @@ def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, c
 
 
 def test_train_into_a_missing_folder_fails_before_training(tmp_path, capsys):
-    target = tmp_path / "nowhere" / "model.joblib"
+    target = tmp_path / "nowhere" / "model.skops"
     assert main(["train", "--model", "mean-pose", "-o", str(target)]) == 1
-    assert "the folder of the model file does not exist" in capsys.readouterr().err
+    assert "does not exist" in capsys.readouterr().err
 
 
 def test_module_entry_point_runs():
@@ -145,13 +149,27 @@ def test_skops_model_files_round_trip_and_refuse_foreign_types(corpus_dir, tmp_p
     from fractions import Fraction
 
     sio.dump({"format": "sklearn_headmotion.model/1", "pipeline": Fraction(1, 3)}, foreign)
-    assert main(["predict", str(foreign), str(wav), "-o", str(out)]) == 1
+    assert main(["predict", str(foreign), str(wav), "-o", str(tmp_path / "pred2")]) == 1
     err = capsys.readouterr().err
     assert "fractions.Fraction" in err and "refused" in err and "Traceback" not in err
 
 
-def test_predict_checks_its_options_before_writing(corpus_dir, tmp_path, capsys):
+def test_pickled_models_load_only_with_trust_pickle(corpus_dir, tmp_path, capsys):
     model = tmp_path / "mean.joblib"
+    train = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
+    assert main(train) == 0
+    assert main(train) == 1  # an existing model file is not replaced ...
+    assert "--overwrite" in capsys.readouterr().err
+    assert main([*train, "--overwrite"]) == 0  # ... unless asked
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    out = tmp_path / "out"
+    assert main(["predict", str(model), wav, "-o", str(out)]) == 1
+    assert "--trust-pickle" in capsys.readouterr().err and not out.exists()
+    assert main(["predict", str(model), wav, "-o", str(out), "--trust-pickle"]) == 0
+
+
+def test_predict_checks_its_options_before_writing(corpus_dir, tmp_path, capsys):
+    model = tmp_path / "mean.skops"
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
     )
@@ -178,14 +196,17 @@ def test_compare_quick_on_a_six_utterance_corpus_writes_its_report(tmp_path, cap
     assert main(["compare", "--corpus", str(folder), "--quick", "--out", str(out)]) == 0
     assert (out / "report.md").stat().st_size > 0
     (folder / "extra.wav").write_bytes((folder / f"{corpus.utterance_ids[0]}.wav").read_bytes())
-    assert main(["compare", "--corpus", str(folder), "--quick", "--out", str(out)]) == 1
+    argv = ["compare", "--corpus", str(folder), "--quick", "--out", str(out)]
+    assert main(argv) == 1  # the report exists
+    assert "--overwrite" in capsys.readouterr().err
+    assert main([*argv, "--overwrite"]) == 1
     err = capsys.readouterr().err
     assert "Unpaired files" in err and "Traceback" not in err
 
 
 @pytest.fixture(scope="module")
 def mean_pose_model(corpus_dir, tmp_path_factory):
-    model = tmp_path_factory.mktemp("model") / "mean.joblib"
+    model = tmp_path_factory.mktemp("model") / "mean.skops"
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
     )

@@ -86,7 +86,7 @@ def test_pipeline_score_is_pooled_r2():
 
 def test_natural_from_fitted_mlp_context_equals_its_own_fit():
     from sklearn_headmotion import Resampler, make_features, make_system, make_talking_head_corpus
-    from sklearn_headmotion.systems import variant_of_fitted
+    from sklearn_headmotion.systems._registry import variant_of_fitted
 
     corpus = make_talking_head_corpus(n_utterances=8, duration=(4, 5), random_state=2)
     X = make_features(include_voicing=True).fit_transform(corpus.audio)

@@ -5,12 +5,14 @@ corpus; :func:`write_report` writes the tables (Markdown, CSV, JSON) and the fig
 The ``headmotion compare`` command runs both.
 """
 
-from ._report import PAPER_TABLE, format_table, write_report
+from ._report import PAPER_TABLE, REPORT_FILES, check_report_folder, format_table, write_report
 from ._run import COMPARED_SYSTEMS, run_comparison, split_corpus, split_features
 
 __all__ = [
     "COMPARED_SYSTEMS",
     "PAPER_TABLE",
+    "REPORT_FILES",
+    "check_report_folder",
     "format_table",
     "run_comparison",
     "split_corpus",

@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+from .._files import atomic_output, check_output_folder
 from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
@@ -130,15 +131,46 @@ def _csv_row(row):
     return values
 
 
+#: The files :func:`write_report` writes into its folder (figures need matplotlib).
+REPORT_FILES = ("results.csv", "results.json", "pitch_curves.png", "scores.png", "report.md")
+
+
+def check_report_folder(out_dir, *, overwrite=False):
+    """Refuse, before any work, a folder whose report files exist (without ``overwrite``).
+
+    Parameters
+    ----------
+    out_dir : str or path-like
+        The report's folder.
+    overwrite : bool, default=False
+        Allow replacing the report files.
+
+    Raises
+    ------
+    FileExistsError
+        A report file exists and ``overwrite`` is False.
+    """
+    existing = [os.path.join(out_dir, n) for n in REPORT_FILES]
+    existing = [p for p in existing if os.path.lexists(p)]
+    if existing and not overwrite:
+        raise FileExistsError(
+            f"{', '.join(existing)} exist(s); a report is not replaced without --overwrite "
+            "(overwrite=True): choose another --out"
+        )
+    if os.path.isdir(out_dir):
+        check_output_folder(os.path.join(out_dir, REPORT_FILES[0]))
+
+
 def _write_atomically(path, text):
     """Write a whole file or nothing: a half-written report is never left behind."""
-    partial = f"{path}.partial"
-    with open(partial, "w", encoding="utf-8") as handle:
+    with (
+        atomic_output(path, overwrite=True) as temporary,
+        open(temporary, "w", encoding="utf-8") as handle,
+    ):
         handle.write(text)
-    os.replace(partial, path)
 
 
-def write_report(result, out_dir):
+def write_report(result, out_dir, *, overwrite=False):
     """Write ``report.md``, ``results.csv``, ``results.json`` and the figures.
 
     Figures (with matplotlib): ``pitch_curves.png``, the pitch of one test sentence, true
@@ -152,13 +184,17 @@ def write_report(result, out_dir):
     result : Bunch
         From :func:`run_comparison`.
     out_dir : str or path-like
-        Output folder (created if needed; files in it are overwritten).
+        Output folder (created if needed).
+    overwrite : bool, default=False
+        Replace report files that exist in ``out_dir``; without it they are an error
+        (checked before anything is written). Other files in the folder are left alone.
 
     Returns
     -------
     list of str
         Paths written.
     """
+    check_report_folder(out_dir, overwrite=overwrite)
     os.makedirs(out_dir, exist_ok=True)
     csv_rows = [_csv_row(row) for row in result.rows]
     columns = list(csv_rows[0])
@@ -254,10 +290,9 @@ def _figures(result, out_dir):
 
 
 def _save(plt, fig, path):
-    partial = f"{path}.partial.png"
-    fig.savefig(partial, dpi=90)
+    with atomic_output(path, overwrite=True) as temporary:
+        fig.savefig(temporary, dpi=90, format="png")
     plt.close(fig)
-    os.replace(partial, path)
     return path
 
 

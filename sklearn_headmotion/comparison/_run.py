@@ -20,7 +20,8 @@ from ..datasets import make_talking_head_corpus
 from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate
 from ..models import TrajectoryHMMRegressor
-from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system, variant_of_fitted
+from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
+from ..systems._registry import variant_of_fitted
 from ._scoring import REFERENCES, score_system
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._compat import Interval, validate_params
+from .._files import atomic_output
 from .._sequences import runs
 
 __all__ = ["read_bvh", "read_head_csv", "read_openface_csv", "write_bvh", "write_head_csv"]
@@ -485,21 +486,13 @@ def read_bvh(path, *, joint="Head", relative_to=None):
 
 
 @contextlib.contextmanager
-def _atomic_open(path, **kwargs):
-    """Write a text file whole or not at all: into ``path.partial``, then renamed."""
-    folder = os.path.dirname(os.path.abspath(os.fspath(path)))
-    if not os.path.isdir(folder):
-        raise FileNotFoundError(
-            f"Cannot write {os.fspath(path)!r}: folder {folder!r} does not exist."
-        )
-    partial = f"{os.fspath(path)}.partial"
-    try:
-        with open(partial, "w", encoding="utf-8", **kwargs) as handle:
-            yield handle
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+def _atomic_open(path, *, overwrite, **kwargs):
+    """Write a text file whole or not at all (see ``sklearn_headmotion._files``)."""
+    with (
+        atomic_output(path, overwrite=overwrite) as temporary,
+        open(temporary, "w", encoding="utf-8", **kwargs) as handle,
+    ):
+        yield handle
 
 
 def _check_angles(head, what):
@@ -519,26 +512,29 @@ def _check_angles(head, what):
         "head": ["array-like"],
         "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
         "start_time": [Interval(Real, None, None, closed="neither")],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def write_head_csv(path, head, frame_rate, *, start_time=0.0):
+def write_head_csv(path, head, frame_rate, *, start_time=0.0, overwrite=False):
     """Write head motion as CSV: ``time_s, pitch_deg, yaw_deg, roll_deg``.
 
     Parameters
     ----------
     path : str or path-like
-        Output file (overwritten).
+        Output file.
     head : array-like of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
     frame_rate : float
         Frame rate; frame ``i`` is written at ``start_time + i / frame_rate``.
     start_time : float, default=0.0
         Time of the first frame.
+    overwrite : bool, default=False
+        Replace an existing file; without it an existing ``path`` is an error.
     """
     head = _check_angles(head, os.fspath(path))
     times = start_time + np.arange(len(head)) / frame_rate
-    with _atomic_open(path, newline="") as handle:
+    with _atomic_open(path, overwrite=overwrite, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(HEAD_CSV_COLUMNS)
         for t, row in zip(times, head):
@@ -559,10 +555,11 @@ _SKELETON = (
         "path": [str, os.PathLike],
         "head": ["array-like"],
         "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def write_bvh(path, head, frame_rate):
+def write_bvh(path, head, frame_rate, *, overwrite=False):
     """Write head motion as a BVH animation of a small skeleton.
 
     The skeleton (Hips, Spine, Neck, Head, and an end site at the top of the head) stands
@@ -574,11 +571,13 @@ def write_bvh(path, head, frame_rate):
     Parameters
     ----------
     path : str or path-like
-        Output file (overwritten).
+        Output file.
     head : array-like of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
     frame_rate : float
         Frame rate.
+    overwrite : bool, default=False
+        Replace an existing file; without it an existing ``path`` is an error.
     """
     head = _check_angles(head, os.fspath(path))
     pitch, yaw, roll = head.T
@@ -611,5 +610,5 @@ def write_bvh(path, head, frame_rate):
     still = " ".join(["0.000000"] * 3 * (len(_SKELETON) - 2))
     for z, x, y in zxy:
         lines.append(f"{root} {still} {z:.6f} {x:.6f} {y:.6f}")
-    with _atomic_open(path) as handle:
+    with _atomic_open(path, overwrite=overwrite) as handle:
         handle.write("\n".join(lines) + "\n")

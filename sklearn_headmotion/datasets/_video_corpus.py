@@ -9,6 +9,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import Interval, validate_params
+from .._files import atomic_output
 from .._sequences import runs
 from ._io import _atomic_open, write_head_csv
 from ._video import long_gap_error, read_video_audio, track_head
@@ -91,16 +92,11 @@ def pause_cuts(usable, silent, frame_rate, *, min_duration, max_duration, min_pa
     return [(a, b) for a, b in segments if np.mean(~silent[a:b]) >= _MIN_SPEECH_SHARE]
 
 
-def _write_wav(path, audio, sr):
+def _write_wav(path, audio, sr, overwrite):
     import soundfile
 
-    partial = f"{path}.partial"
-    try:
-        soundfile.write(partial, audio, sr, format="WAV", subtype="PCM_16")
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+    with atomic_output(path, overwrite=overwrite) as temporary:
+        soundfile.write(temporary, audio, sr, format="WAV", subtype="PCM_16")
 
 
 def _write_speakers(folder, speakers):
@@ -111,7 +107,8 @@ def _write_speakers(folder, speakers):
         with open(path, newline="") as handle:
             rows = {r["utterance_id"]: r["speaker"] for r in csv.DictReader(handle)}
     rows.update(speakers)
-    with _atomic_open(path, newline="") as handle:
+    # The folder's own index, merged with what was there: always rewritten.
+    with _atomic_open(path, overwrite=True, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["utterance_id", "speaker"])
         writer.writerows(sorted(rows.items()))
@@ -171,6 +168,7 @@ def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, mo
         "min_pause": [Interval(Real, 0, None, closed="neither")],
         "landmarker_model": [str, os.PathLike, None],
         "progress": [callable, None],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
@@ -187,6 +185,7 @@ def extract_corpus(
     min_pause=0.3,
     landmarker_model=None,
     progress=None,
+    overwrite=False,
 ):
     """Turn talking videos into a corpus folder for :func:`load_corpus`.
 
@@ -225,6 +224,9 @@ def extract_corpus(
         A MediaPipe face landmarker model file for the Tasks API (see :func:`read_video`).
     progress : callable, default=None
         Called as ``progress(video, n_done, n_total)`` while a video is tracked.
+    overwrite : bool, default=False
+        Replace existing ``<id>.wav`` and ``<id>.csv`` files (``speakers.csv`` is
+        always merged with the new rows).
 
     Returns
     -------
@@ -279,7 +281,7 @@ def extract_corpus(
             if split_at_pauses
             else [video.stem]
         )
-        _write_utterances(folder, ids, found, sr)
+        _write_utterances(folder, ids, found, sr, overwrite)
         _write_speakers(folder, dict.fromkeys(ids, video.stem))
         reports.append(
             Bunch(
@@ -291,15 +293,20 @@ def extract_corpus(
     return reports
 
 
-def _write_utterances(folder, ids, found, sr):
+def _write_utterances(folder, ids, found, sr, overwrite):
     """Write every utterance of one video, or (on any error) none of them."""
+    targets = [(folder / f"{uid}.wav", folder / f"{uid}.csv") for uid in ids]
+    existing = [os.fspath(p) for pair in targets for p in pair if p.exists()]
+    if existing and not overwrite:
+        raise FileExistsError(
+            f"{', '.join(existing)} exist(s); not replaced without --overwrite (overwrite=True)"
+        )
     written = []
     try:
-        for uid, (a, b), (sa, sb) in zip(ids, found.segments, found.samples):
-            wav, pose = folder / f"{uid}.wav", folder / f"{uid}.csv"
-            _write_wav(wav, found.audio[sa:sb], sr)
+        for (wav, pose), (a, b), (sa, sb) in zip(targets, found.segments, found.samples):
+            _write_wav(wav, found.audio[sa:sb], sr, overwrite)
             written.append(wav)
-            write_head_csv(pose, found.head[a:b], found.frame_rate)
+            write_head_csv(pose, found.head[a:b], found.frame_rate, overwrite=overwrite)
             written.append(pose)
     except BaseException:
         for path in written:

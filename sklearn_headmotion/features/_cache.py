@@ -13,6 +13,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import check_is_fitted
 
 from .._compat import HasMethods, validate_params
+from .._files import atomic_output
 from .._sequences import LazyRecordings
 from ._audio import AudioFeatures
 from ._context import ContextWindow
@@ -80,14 +81,10 @@ def _source_id(X, i):
 def _compute_one(transformer, item, path):
     """Features of one utterance (a one-item collection) into ``path``, whole or not at all."""
     features = transformer.transform(item)[0]
-    partial = f"{path}.partial"
-    try:
-        with open(partial, "wb") as handle:
-            np.save(handle, np.asarray(features, dtype=np.float64))
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+    # Another process may write the same entry at once: both write whole files under
+    # unique names, and the last rename wins with identical content.
+    with atomic_output(path, overwrite=True) as temporary, open(temporary, "wb") as handle:
+        np.save(handle, np.asarray(features, dtype=np.float64))
     return len(features)
 
 

@@ -5,7 +5,6 @@ import hashlib
 import itertools
 import json
 import os
-import shutil
 from importlib import resources
 from numbers import Integral, Real
 from pathlib import Path
@@ -15,6 +14,7 @@ from scipy import stats
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
+from .._files import atomic_output
 from ._render import render_head_motion
 
 KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")
@@ -63,11 +63,20 @@ def _kit_pairs(key, systems, rng):
         "pairs": ["boolean"],
         "size": [Interval(Integral, 32, 2048, closed="both")],
         "random_state": ["random_state"],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
 def make_rating_kit(
-    systems, audio, directory, *, frame_rate=25.0, pairs=False, size=320, random_state=None
+    systems,
+    audio,
+    directory,
+    *,
+    frame_rate=25.0,
+    pairs=False,
+    size=320,
+    random_state=None,
+    overwrite=False,
 ):
     """Write a blind rating test: clips of several systems, a web page, a hidden key.
 
@@ -93,7 +102,7 @@ def make_rating_kit(
     audio : list of str or path-like
         One speech file per sentence, in the order of the tracks.
     directory : str or path-like
-        Folder to create (it must not exist, or be empty).
+        Folder to create (it must not exist, or be empty, unless ``overwrite``).
     frame_rate : float, default=25.0
         Frame rate of the tracks and the clips.
     pairs : bool, default=False
@@ -102,6 +111,8 @@ def make_rating_kit(
         Width and height of the clips in pixels.
     random_state : int, RandomState instance or None, default=None
         Order of the clips and sides of the pairs.
+    overwrite : bool, default=False
+        Replace an existing kit folder (the whole folder).
 
     Returns
     -------
@@ -114,8 +125,13 @@ def make_rating_kit(
     if pairs and len(systems) < 2:
         raise ValueError("Pairwise preferences need at least two systems.")
     target = Path(directory)
-    if target.exists() and (not target.is_dir() or any(target.iterdir())):
-        raise ValueError(f"{os.fspath(target)!r} exists and is not an empty folder.")
+    if target.exists() and not target.is_dir():
+        raise ValueError(f"{os.fspath(target)!r} exists and is not a folder.")
+    if target.exists() and any(target.iterdir()) and not overwrite:
+        raise FileExistsError(
+            f"{os.fspath(target)!r} exists and is not empty; it is not replaced without "
+            "--overwrite (overwrite=True)."
+        )
     rng = check_random_state(random_state)
     jobs = [(s, k) for s in systems for k in range(len(audio))]
     order = rng.permutation(len(jobs))
@@ -134,9 +150,8 @@ def make_rating_kit(
     )
     kit_id = digest.hexdigest()[:12]
     kit_pairs = _kit_pairs(key, systems, rng) if pairs else []
-    partial = target.with_name(target.name + ".partial")
-    shutil.rmtree(partial, ignore_errors=True)
-    try:
+    with atomic_output(target, overwrite=True, directory=True) as temporary:
+        partial = Path(temporary)
         (partial / "rating" / "clips").mkdir(parents=True)
         for row in key:
             system, k = row["_job"]
@@ -153,11 +168,6 @@ def make_rating_kit(
         template = resources.files(__package__).joinpath("_rating_page.html").read_text()
         html = template.replace("__KIT_JSON__", json.dumps(page).replace("</", "<\\/"))
         (partial / "rating" / "index.html").write_text(html, encoding="utf-8")
-        if target.exists():
-            target.rmdir()
-        os.replace(partial, target)
-    finally:
-        shutil.rmtree(partial, ignore_errors=True)
     return Bunch(
         page=target / "rating" / "index.html",
         key=target / "key.csv",

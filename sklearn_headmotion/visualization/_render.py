@@ -176,10 +176,13 @@ def _soundtrack(audio, sr, n_frames, frame_rate):
         "sr": [Interval(Integral, 1000, None, closed="left"), None],
         "titles": ["array-like", None],
         "size": [Interval(Integral, 32, 2048, closed="both")],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def render_head_motion(tracks, path, frame_rate, *, audio=None, sr=None, titles=None, size=320):
+def render_head_motion(
+    tracks, path, frame_rate, *, audio=None, sr=None, titles=None, size=320, overwrite=False
+):
     """Render head motion as a video of animated heads, with the speech as soundtrack.
 
     Needs the ``video`` extra (PyAV, which ships FFmpeg, and Pillow).
@@ -205,6 +208,8 @@ def render_head_motion(tracks, path, frame_rate, *, audio=None, sr=None, titles=
         Panel titles.
     size : int, default=320
         Width and height of each panel in pixels.
+    overwrite : bool, default=False
+        Replace an existing file; without it an existing ``path`` is an error.
 
     Returns
     -------
@@ -223,4 +228,4 @@ def render_head_motion(tracks, path, frame_rate, *, audio=None, sr=None, titles=
     frames = head_motion_frames(
         [track for _, track in named], titles=[title for title, _ in named], size=size
     )
-    return write_video(path, frames, frame_rate, audio=samples, sr=sr)
+    return write_video(path, frames, frame_rate, audio=samples, sr=sr, overwrite=overwrite)

@@ -6,6 +6,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from .._compat import HasMethods, Interval, validate_params
+from .._files import atomic_output
 
 
 def _av():
@@ -25,13 +26,15 @@ def _av():
         "frame_rate": [Interval(Real, 0, 1000, closed="right")],
         "audio": ["array-like", None],
         "sr": [Interval(Integral, 1000, None, closed="left"), None],
+        "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def write_video(path, frames, frame_rate, *, audio=None, sr=None):
+def write_video(path, frames, frame_rate, *, audio=None, sr=None, overwrite=False):
     """Write RGB frames (and optionally a mono soundtrack) as MP4, or as GIF.
 
-    The file is written whole or not at all: into ``<path>.partial`` first, then renamed.
+    The file is written whole or not at all: under a unique temporary name in the same
+    folder first, then renamed.
 
     Parameters
     ----------
@@ -45,6 +48,8 @@ def write_video(path, frames, frame_rate, *, audio=None, sr=None):
         Soundtrack in [-1, 1], sample 0 at the first frame; MP4 only.
     sr : int, default=None
         Sample rate of ``audio``.
+    overwrite : bool, default=False
+        Replace an existing file; without it an existing ``path`` is an error.
 
     Returns
     -------
@@ -60,17 +65,11 @@ def write_video(path, frames, frame_rate, *, audio=None, sr=None):
         raise ValueError(f"{path!r}: the file name must end in .mp4 or .gif.")
     if gif and audio is not None:
         raise ValueError(f"{path!r}: a GIF has no sound; write an .mp4 for the soundtrack.")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise FileNotFoundError(f"Cannot write {path!r}: folder {folder!r} does not exist.")
-    partial = f"{path}.partial"
-    try:
-        with av.open(partial, mode="w", format="gif" if gif else "mp4") as container:
-            n = _mux(av, container, frames, frame_rate, audio, sr, gif)
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+    with (
+        atomic_output(path, overwrite=overwrite) as temporary,
+        av.open(temporary, mode="w", format="gif" if gif else "mp4") as container,
+    ):
+        n = _mux(av, container, frames, frame_rate, audio, sr, gif)
     return n
 
 

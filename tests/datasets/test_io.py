@@ -186,7 +186,7 @@ def test_load_corpus_errors(tmp_path):
 
 def test_load_corpus_mixed_frame_rates_resampled_when_asked(tmp_path):
     folder = _corpus_folder(tmp_path, n=3)
-    write_head_csv(folder / "u1.csv", _head(31), 30)
+    write_head_csv(folder / "u1.csv", _head(31), 30, overwrite=True)
     with pytest.raises(ValueError, match=r"u0.csv: 25, u1.csv: 30, u2.csv: 25\)"):
         load_corpus(folder)
     corpus = load_corpus(folder, frame_rate=25)
@@ -318,6 +318,21 @@ def test_hostile_csv_and_bvh_files_get_errors_naming_file_and_line(tmp_path):
     assert not (tmp_path / "empty.bvh").exists()
 
 
+def test_writers_never_replace_a_file_unless_asked(tmp_path):
+    path = tmp_path / "a.csv"
+    write_head_csv(path, np.zeros((3, 3)), 25.0)
+    with pytest.raises(FileExistsError, match="a.csv exists"):
+        write_head_csv(path, np.ones((3, 3)), 25.0)
+    with pytest.raises(FileExistsError, match="a.bvh exists"):
+        write_bvh(path.with_suffix(".bvh"), np.ones((3, 3)), 25.0) or write_bvh(
+            path.with_suffix(".bvh"), np.ones((3, 3)), 25.0
+        )
+    np.testing.assert_array_equal(read_head_csv(path)[0], np.zeros((3, 3)))
+    write_head_csv(path, np.ones((3, 3)), 25.0, overwrite=True)
+    np.testing.assert_array_equal(read_head_csv(path)[0], np.ones((3, 3)))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bvh", "a.csv"]  # no temporaries
+
+
 def test_writing_into_a_missing_folder_names_it(tmp_path):
-    with pytest.raises(FileNotFoundError, match="folder .*nowhere' does not exist"):
+    with pytest.raises(FileNotFoundError, match="folder to write .*a.csv in does not exist"):
         write_head_csv(tmp_path / "nowhere" / "a.csv", np.zeros((3, 3)), 25.0)

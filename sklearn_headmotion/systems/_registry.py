@@ -8,15 +8,17 @@ configuration everywhere.
 """
 
 import copy
+from collections.abc import Callable
+from dataclasses import dataclass
 from numbers import Integral, Real
 
 import numpy as np
 from sklearn.pipeline import make_pipeline
 
-from ._compat import Interval, StrOptions, validate_params
-from .features import AudioFeatures, ContextWindow, DeltaStacker
-from .labelling import HeadMotionLabeller
-from .models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
+from .._compat import Interval, StrOptions, validate_params
+from ..features import AudioFeatures, ContextWindow, DeltaStacker
+from ..labelling import HeadMotionLabeller
+from ..models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
 
 __all__ = [
     "FRAME_RATE",
@@ -98,42 +100,84 @@ def _baseline(strategy):
     return build
 
 
-#: Name -> (label in reports, one-line description, builder) of every named system.
-_REGISTRY = {
-    "hmm-graf4": ("graf4", "trajectory HMMs over Graf et al.'s classes (paper)", _hmm("graf4")),
-    "hmm-fine6": ("fine6", "trajectory HMMs over the finer hand-label classes", _hmm("fine6")),
-    "hmm-kmeans8": ("kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
-    "mlp-paper": ("MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper),
-    "mlp-context": (
+@dataclass(frozen=True)
+class SystemSpec:
+    """One named system: how reports call it, what it is, how to build it.
+
+    Attributes
+    ----------
+    name : str
+        The name :func:`make_system` takes (``"natural"``).
+    label : str
+        Its label in reports and tables.
+    description : str
+        One line for ``--help`` and the documentation.
+    build : callable
+        ``build(random_state, n_jobs, quick)`` -> unfitted estimator.
+    generation_variant_of : tuple of (str, dict) or None
+        ``(base name, parameters)`` when the system is another one with parameters that
+        act at generation time only: a fitted copy of the base with those parameters
+        set is this system, without a second training.
+    """
+
+    name: str
+    label: str
+    description: str
+    build: Callable
+    generation_variant_of: tuple | None = None
+
+
+_SPECS = (
+    SystemSpec(
+        "hmm-graf4", "graf4", "trajectory HMMs over Graf et al.'s classes (paper)", _hmm("graf4")
+    ),
+    SystemSpec(
+        "hmm-fine6", "fine6", "trajectory HMMs over the finer hand-label classes", _hmm("fine6")
+    ),
+    SystemSpec("hmm-kmeans8", "kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
+    SystemSpec(
+        "mlp-paper", "MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper
+    ),
+    SystemSpec(
+        "mlp-context",
         "MLP + context (lowest MSE)",
         "the network with +-250 ms of context, predicting angles and their deltas, "
         "trajectory by MLPG: the configuration with the lowest MSE",
         _mlp_context(None),
     ),
-    "natural": (
+    SystemSpec(
+        "natural",
         "natural (MLP + context + GV)",
         "mlp-context scaled to the training utterances' global variance: moves with a "
         "person's amplitude, for avatars",
         _mlp_context("scaling"),
+        generation_variant_of=(
+            "mlp-context",
+            {"mlpheadregressor__global_variance": "scaling"},
+        ),
     ),
-    "random-uniform": (
+    SystemSpec(
+        "random-uniform",
         "random (uniform)",
         "uniform within the training range",
         _baseline("uniform"),
     ),
-    "random-smooth": (
+    SystemSpec(
+        "random-smooth",
         "random (smooth)",
         "AR(1) motion with the training statistics",
         _baseline("smooth"),
     ),
-    "mean-pose": ("mean pose", "the constant mean pose of the training frames", _baseline("mean")),
-}
+    SystemSpec(
+        "mean-pose",
+        "mean pose",
+        "the constant mean pose of the training frames",
+        _baseline("mean"),
+    ),
+)
 
-# Systems that differ from another only in parameters acting at generation time: a
-# fitted copy of the other, with these parameters set, is the same model without a refit.
-_GENERATION_VARIANTS = {
-    "natural": ("mlp-context", {"mlpheadregressor__global_variance": "scaling"}),
-}
+#: Name -> :class:`SystemSpec` of every named system, in the order of the reports.
+REGISTRY = {spec.name: spec for spec in _SPECS}
 
 
 def variant_of_fitted(name, fitted):
@@ -155,19 +199,20 @@ def variant_of_fitted(name, fitted):
     estimator or None
         The fitted variant, or None when ``name`` has no fitted sibling in ``fitted``.
     """
-    base, params = _GENERATION_VARIANTS.get(name, (None, None))
-    if base not in fitted:
+    variant = REGISTRY[name].generation_variant_of
+    if variant is None or variant[0] not in fitted:
         return None
+    base, params = variant
     return copy.deepcopy(fitted[base]).set_params(**params)
 
 
 #: Names accepted by :func:`make_system`, mapped to their labels in reports.
-SYSTEMS = {name: label for name, (label, _, _) in _REGISTRY.items()}
+SYSTEMS = {name: spec.label for name, spec in REGISTRY.items()}
 
 
 @validate_params(
     {
-        "name": [StrOptions(set(_REGISTRY))],
+        "name": [StrOptions(set(REGISTRY))],
         "random_state": ["random_state"],
         "n_jobs": [Integral, None],
         "quick": ["boolean"],
@@ -206,7 +251,7 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     >>> make_system("mean-pose")
     RandomHeadRegressor(strategy='mean')
     """
-    return _REGISTRY[name][2](random_state, n_jobs, quick)
+    return REGISTRY[name].build(random_state, n_jobs, quick)
 
 
 @validate_params(
@@ -329,4 +374,4 @@ def describe_systems():
     list of str
         For ``--help`` texts and the documentation.
     """
-    return [f"{name}: {label} ({text})" for name, (label, text, _) in _REGISTRY.items()]
+    return [f"{s.name}: {s.label} ({s.description})" for s in REGISTRY.values()]

@@ -1,0 +1,297 @@
+"""What each ``headmotion`` sub-command does, over the package's public functions.
+
+``cli.py`` parses the arguments and reports errors; the functions here check the
+command's files (outputs never over inputs, existing files only with ``--overwrite``,
+output folders writable before any work starts), call the package and print what was
+written. Every error for the user is a :class:`CommandError`, a ``ValueError`` or an
+``OSError`` with a message that names the problem; ``cli.main`` prints it in one line.
+"""
+
+import contextlib
+import math
+import os
+import sys
+from pathlib import Path
+
+from ._files import check_not_an_input, check_output_folder
+
+
+class CommandError(Exception):
+    """An error to report to the user without a traceback."""
+
+
+@contextlib.contextmanager
+def cluster(scheduler):
+    """joblib's work on the Dask cluster at ``scheduler`` (nothing changes without one)."""
+    if scheduler is None:
+        yield
+        return
+    from .utils import dask_backend
+
+    try:
+        with dask_backend(scheduler) as client:
+            print(f"running on the Dask cluster at {scheduler} ({client})", file=sys.stderr)
+            yield
+    except (ImportError, OSError) as err:
+        raise CommandError(str(err)) from err
+
+
+def load_corpus_folder(folder):
+    """The corpus in ``folder`` (``load_corpus``'s defaults), and the files it holds."""
+    from .datasets import load_corpus
+
+    if not Path(folder).is_dir():
+        raise CommandError(f"corpus folder not found: {folder}")
+    return load_corpus(folder), [str(p) for p in Path(folder).iterdir()]
+
+
+def compare(args):
+    from .comparison import check_report_folder, format_table, run_comparison, write_report
+
+    check_output_folder(args.out)
+    check_report_folder(args.out, overwrite=args.overwrite)
+    corpus = load_corpus_folder(args.corpus)[0] if args.corpus else None
+    with cluster(args.scheduler):
+        result = run_comparison(
+            corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
+        )
+    print(format_table(result))
+    print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
+    for path in write_report(result, args.out, overwrite=args.overwrite):
+        print(f"wrote {path}")
+    return 0
+
+
+def train(args):
+    from .datasets import make_talking_head_corpus
+    from .systems import train_system
+
+    if os.path.isdir(args.output):
+        raise CommandError(f"-o names a folder, not a model file: {args.output}")
+    check_output_folder(args.output)
+    if os.path.exists(args.output) and not args.overwrite:
+        raise FileExistsError(f"{args.output} exists; pass --overwrite to replace it")
+    if args.corpus:
+        corpus, inputs = load_corpus_folder(args.corpus)
+        check_not_an_input(args.output, inputs)
+    else:
+        corpus = make_talking_head_corpus(random_state=0)
+    print(f"training {args.model} on {len(corpus.audio)} utterances ...", file=sys.stderr)
+    with cluster(args.scheduler):
+        system = train_system(
+            args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
+        )
+    print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
+    return 0
+
+
+def load_system(path, trust_pickle):
+    from .systems import load_model
+
+    return load_model(path, trust_pickle=trust_pickle)
+
+
+def check_frame_rate(value, flag="--frame-rate"):
+    """A frame rate from the command line: positive, finite, at most 1000."""
+    if not (math.isfinite(value) and 0 < value <= 1000):
+        raise CommandError(
+            f"{flag} must be a positive number of frames per second up to 1000, got {value}"
+        )
+    return value
+
+
+def predict(args):
+    from .datasets import write_bvh, write_head_csv
+
+    check_frame_rate(args.frame_rate)
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        raise CommandError(f"-o names a file, not a folder: {args.output}")
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    outputs = {}
+    for path in args.audio:
+        out = os.path.join(args.output, f"{Path(path).stem}.{args.format}")
+        if out in outputs:
+            raise CommandError(
+                f"{outputs[out]} and {path} would both be written as {out}; predict them "
+                "into different folders"
+            )
+        check_not_an_input(out, [*args.audio, args.model])
+        if os.path.exists(out) and not args.overwrite:
+            raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
+        outputs[out] = path
+    system = load_system(args.model, args.trust_pickle)
+    os.makedirs(args.output, exist_ok=True)
+    check_output_folder(os.path.join(args.output, "x"))
+    write = write_head_csv if args.format == "csv" else write_bvh
+    for out, path in outputs.items():
+        head = system.predict(path, frame_rate=args.frame_rate)
+        write(out, head, args.frame_rate, overwrite=args.overwrite)
+        print(f"wrote {out}")
+    return 0
+
+
+def _progress_bar(video, done, total):
+    """One line on stderr, redrawn in place on a terminal, every 10% otherwise."""
+    if total <= 0:
+        return
+    step = max(1, total // 10)
+    if not sys.stderr.isatty() and done % step and done != total:
+        return
+    width = 30
+    filled = width * min(done, total) // total
+    end = "\n" if done >= total or not sys.stderr.isatty() else ""
+    bar = "#" * filled + "-" * (width - filled)
+    print(f"\r{Path(video).name}: [{bar}] {done}/{total} frames", end=end, file=sys.stderr)
+
+
+def extract(args):
+    from .datasets import extract_corpus
+
+    for video in args.videos:
+        check_not_an_input(os.path.join(args.output, f"{Path(video).stem}.csv"), args.videos)
+    reports = extract_corpus(
+        args.videos,
+        args.output,
+        split_at_pauses=args.split_at_pauses,
+        max_gap=args.max_gap,
+        landmarker_model=args.landmarker_model,
+        progress=_progress_bar,
+        overwrite=args.overwrite,
+    )
+    for report in reports:
+        lost = report.n_lost / report.n_frames
+        print(
+            f"{report.video}: {len(report.utterance_ids)} utterance(s), "
+            f"{report.n_used}/{report.n_frames} frames written; {report.n_lost} frames "
+            f"({lost:.1%}) without a usable face, {report.n_unusable} of them in gaps "
+            f"longer than --max-gap"
+        )
+    print(f"corpus written to {args.output} (read it with load_corpus or --corpus)")
+    return 0
+
+
+def _read_motion_file(path, frame_rate):
+    """A CSV/OpenFace/BVH pose file's angles, resampled to ``frame_rate``."""
+    from .datasets._corpus import _pose_reader
+    from .features import Resampler
+
+    if not os.path.isfile(path):
+        raise CommandError(f"motion file not found: {path}")
+    angles, rate, _ = _pose_reader(Path(path))  # load_corpus's defaults
+    return Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([angles])[0]
+
+
+def _check_durations(tracks, frame_rate):
+    """The tracks (``{title: angles}``) of one sentence must last the same time."""
+    lengths = {title: len(track) for title, track in tracks.items()}
+    if max(lengths.values()) - min(lengths.values()) > 2:
+        shown = ", ".join(f"{t} {n / frame_rate:.2f} s" for t, n in lengths.items())
+        raise CommandError(f"the motions differ in duration ({shown}): not one recording?")
+    n = min(lengths.values())
+    return {title: track[:n] for title, track in tracks.items()}
+
+
+def _check_clip_output(args, inputs):
+    check_output_folder(args.output)
+    check_not_an_input(args.output, inputs)
+    if os.path.exists(args.output) and not args.overwrite:
+        raise FileExistsError(f"{args.output} exists; pass --overwrite to replace it")
+
+
+def render(args):
+    from .visualization import render_head_motion
+
+    check_frame_rate(args.frame_rate)
+    if not args.model and not args.motion:
+        raise CommandError("give at least one --model or --motion to render")
+    if args.model and not args.audio:
+        raise CommandError("--model predicts from speech: give --audio too")
+    if args.audio and not os.path.isfile(args.audio):
+        raise CommandError(f"audio file not found: {args.audio}")
+    sources = [*(("model", m) for m in args.model), *(("motion", m) for m in args.motion)]
+    titles = args.title or [Path(path).stem for _, path in sources]
+    if len(titles) != len(sources):
+        raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
+    _check_clip_output(args, [p for _, p in sources] + ([args.audio] if args.audio else []))
+    tracks = {}
+    for title, (kind, path) in zip(titles, sources):
+        if kind == "model":
+            system = load_system(path, args.trust_pickle)
+            tracks[title] = system.predict(args.audio, frame_rate=args.frame_rate)
+        else:
+            tracks[title] = _read_motion_file(path, args.frame_rate)
+    tracks = _check_durations(tracks, args.frame_rate)
+    n = render_head_motion(
+        tracks,
+        args.output,
+        args.frame_rate,
+        audio=args.audio,
+        size=args.size,
+        overwrite=args.overwrite,
+    )
+    print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
+    return 0
+
+
+def _system_tracks(spec, audio, frame_rate, trust_pickle):
+    """``NAME=MODEL`` predicts each sentence; ``NAME=DIR`` reads ``DIR/<sentence>.*``."""
+    name, sep, path = spec.partition("=")
+    if not sep or not name or not path:
+        raise CommandError(f"--system needs NAME=MODEL_FILE or NAME=MOTION_DIR, got {spec!r}")
+    if os.path.isdir(path):
+        tracks = []
+        for speech in audio:
+            stem = Path(speech).stem
+            found = [
+                p for p in sorted(Path(path).glob(f"{stem}.*")) if p.suffix in (".csv", ".bvh")
+            ]
+            if not found:
+                raise CommandError(f"{path} has no {stem}.csv or {stem}.bvh for system {name!r}")
+            tracks.append(_read_motion_file(str(found[0]), frame_rate))
+        return name, tracks
+    system = load_system(path, trust_pickle)  # once for all sentences
+    return name, [system.predict(speech, frame_rate=frame_rate) for speech in audio]
+
+
+def rating_kit(args):
+    from .visualization import make_rating_kit
+
+    check_frame_rate(args.frame_rate)
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    _check_clip_output(args, args.audio)
+    systems = dict(
+        _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle)
+        for spec in args.system
+    )
+    if len(systems) != len(args.system):
+        raise CommandError("two --system share a name")
+    for k in range(len(args.audio)):
+        sentence = _check_durations({n: t[k] for n, t in systems.items()}, args.frame_rate)
+        for name in systems:
+            systems[name][k] = sentence[name]
+    kit = make_rating_kit(
+        systems,
+        args.audio,
+        args.output,
+        frame_rate=args.frame_rate,
+        pairs=args.pairs,
+        size=args.size,
+        random_state=args.random_state,
+        overwrite=args.overwrite,
+    )
+    print(
+        f"wrote {kit.n_clips} clips and {kit.n_pairs} pairs (kit {kit.kit_id}): give raters "
+        f"the folder {kit.page.parent}; keep {kit.key} back"
+    )
+    return 0
+
+
+def rating_results(args):
+    from .visualization import format_rating_results, mean_opinion_scores
+
+    print(format_rating_results(mean_opinion_scores(args.key, args.answers)))
+    return 0

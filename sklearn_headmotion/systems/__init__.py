@@ -1,0 +1,36 @@
+"""Named systems and trained systems.
+
+- The registry (:data:`SYSTEMS`, :func:`make_system`, :func:`make_features`): every
+  configuration of the comparison, defined once, built by name.
+- The trained system (:class:`TrainedSystem`, :func:`train_system`,
+  :func:`load_model`): a fitted pipeline from speech to head motion with its sample
+  rate and frame rate, saved to and loaded from model files with the trust rules of
+  ``_model_files``. The command line, the comparison and the rating kit use it.
+"""
+
+from ._registry import (
+    FRAME_RATE,
+    REGISTRY,
+    SYSTEMS,
+    SystemSpec,
+    make_features,
+    make_system,
+    paper_stream_weights,
+    paper_voicing_columns,
+)
+from ._trained import MODEL_FORMAT, TrainedSystem, load_model, train_system
+
+__all__ = [
+    "MODEL_FORMAT",
+    "TrainedSystem",
+    "load_model",
+    "train_system",
+    "FRAME_RATE",
+    "REGISTRY",
+    "SYSTEMS",
+    "SystemSpec",
+    "make_features",
+    "make_system",
+    "paper_stream_weights",
+    "paper_voicing_columns",
+]

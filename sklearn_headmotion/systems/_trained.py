@@ -1,0 +1,240 @@
+"""A trained system: a fitted pipeline from speech to head motion, with its rates."""
+
+import math
+import os
+from numbers import Integral, Real
+
+import numpy as np
+from sklearn.pipeline import Pipeline
+from sklearn.utils import Bunch
+
+from .._compat import StrOptions, validate_params
+from .._version import __version__
+from ..features import Resampler
+from ._model_files import read_model_file, write_model_file
+from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
+
+__all__ = ["MODEL_FORMAT", "TrainedSystem", "load_model", "train_system"]
+
+#: The ``format`` field of the package's model files.
+MODEL_FORMAT = "sklearn_headmotion.model/1"
+
+
+def _positive(value, what, where):
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ValueError(f"{where}: {what} must be a positive number, got {value!r}")
+    if value <= 0:
+        raise ValueError(f"{where}: {what} must be positive, got {value!r}")
+    return value
+
+
+class TrainedSystem:
+    """A fitted system from speech to head motion, with its sample and frame rates.
+
+    Parameters
+    ----------
+    pipeline : Pipeline
+        Fitted: audio waveforms or files at ``sr`` -> head angles at ``frame_rate``
+        (pitch, yaw, roll in degrees).
+    name : str
+        The named system it was built as (:data:`~sklearn_headmotion.SYSTEMS`), or any
+        name of the user's.
+    sr : int
+        Sampling rate of the speech the pipeline takes.
+    frame_rate : float, default=100.0
+        Frames per second of the head motion it predicts.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> from sklearn_headmotion.systems import train_system
+    >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(3, 4), random_state=0)
+    >>> system = train_system("mean-pose", corpus)
+    >>> [motion.shape for motion in system.predict(corpus.audio[:2], frame_rate=25)]
+    [(101, 3), (78, 3)]
+    """
+
+    def __init__(self, pipeline, *, name, sr, frame_rate=FRAME_RATE):
+        if not hasattr(pipeline, "predict"):
+            raise ValueError(f"pipeline must be a fitted estimator, got {type(pipeline)!r}")
+        if isinstance(sr, bool) or not isinstance(sr, Integral) or sr <= 0:
+            raise ValueError(f"sr must be a positive whole number of samples/s, got {sr!r}")
+        self.pipeline = pipeline
+        self.name = str(name)
+        self.sr = int(sr)
+        self.frame_rate = float(_positive(frame_rate, "frame_rate", "TrainedSystem"))
+
+    def __repr__(self):
+        return f"TrainedSystem(name={self.name!r}, sr={self.sr}, frame_rate={self.frame_rate:g})"
+
+    def predict(self, audio, *, frame_rate=None):
+        """Head motion for each speech recording.
+
+        Parameters
+        ----------
+        audio : str, path-like, 1-D array or list of them
+            Audio files, or waveforms at ``sr``.
+        frame_rate : float, default=None
+            Frames per second of the output; None keeps the system's ``frame_rate``.
+
+        Returns
+        -------
+        ndarray of shape (n_frames, 3) or list of them
+            Pitch, yaw, roll in degrees: one array for one recording, a list for a list.
+
+        Raises
+        ------
+        ValueError
+            A recording that cannot be read or used, named by its index or path.
+        """
+        single = isinstance(audio, (str, os.PathLike)) or (
+            isinstance(audio, np.ndarray) and audio.ndim == 1
+        )
+        recordings = [audio] if single else list(audio)
+        rate = self.frame_rate if frame_rate is None else frame_rate
+        _positive(rate, "frame_rate", "predict")
+        motion = []
+        for i, recording in enumerate(recordings):
+            where = os.fspath(recording) if isinstance(recording, (str, os.PathLike)) else None
+            try:
+                (head,) = self.pipeline.predict([recording])
+            except ValueError as err:
+                raise ValueError(f"{where or f'audio[{i}]'}: {err}") from err
+            motion.append(head)
+        if rate != self.frame_rate:
+            motion = Resampler(source_rate=self.frame_rate, target_rate=rate).fit_transform(motion)
+        return motion[0] if single else motion
+
+    def save(self, path, *, overwrite=False):
+        """Write the system to a model file, whole or not at all.
+
+        Parameters
+        ----------
+        path : str or path-like
+            ``NAME.skops`` (loads safely anywhere; needs the ``secure`` extra), or any
+            other name for a joblib pickle (load only your own).
+        overwrite : bool, default=False
+            Replace an existing file.
+
+        Returns
+        -------
+        str
+            The path written.
+        """
+        content = {
+            "format": MODEL_FORMAT,
+            "version": __version__,
+            "model": self.name,
+            "pipeline": self.pipeline,
+            "sr": self.sr,
+            "frame_rate": self.frame_rate,
+        }
+        write_model_file(content, path, overwrite=overwrite)
+        return os.fspath(path)
+
+    @classmethod
+    def load(cls, path, *, trust_pickle=False):
+        """Read a model file written by :meth:`save` or ``headmotion train``.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``.skops`` file (only the package's types are built), or a pickle.
+        trust_pickle : bool, default=False
+            Read a pickle, which runs code as it loads: only for files you made.
+
+        Returns
+        -------
+        TrainedSystem
+            The system.
+
+        Raises
+        ------
+        ValueError
+            An untrusted type, a pickle without ``trust_pickle``, or a file whose
+            fields are missing or wrong (named).
+        """
+        content = read_model_file(path, trust_pickle=trust_pickle)
+        where = os.fspath(path)
+        if not isinstance(content, dict) or content.get("format") != MODEL_FORMAT:
+            raise ValueError(
+                f"{where} is not a sklearn_headmotion model file (write one with "
+                "'headmotion train' or TrainedSystem.save)"
+            )
+        missing = [k for k in ("pipeline", "sr", "frame_rate", "model") if k not in content]
+        if missing:
+            raise ValueError(f"{where}: the model file has no {', '.join(missing)}")
+        if not hasattr(content["pipeline"], "predict"):
+            raise ValueError(f"{where}: the model file's pipeline cannot predict")
+        try:
+            return cls(
+                content["pipeline"],
+                name=content["model"],
+                sr=content["sr"],
+                frame_rate=content["frame_rate"],
+            )
+        except ValueError as err:
+            raise ValueError(f"{where}: {err}") from err
+
+
+@validate_params(
+    {"path": [str, os.PathLike], "trust_pickle": ["boolean"]},
+    prefer_skip_nested_validation=True,
+)
+def load_model(path, *, trust_pickle=False):
+    """Read a model file: :meth:`TrainedSystem.load`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.skops`` file, or (with ``trust_pickle``) a joblib pickle.
+    trust_pickle : bool, default=False
+        Read a pickle, which runs code as it loads: only for files you made.
+
+    Returns
+    -------
+    TrainedSystem
+        The system.
+    """
+    return TrainedSystem.load(path, trust_pickle=trust_pickle)
+
+
+@validate_params(
+    {
+        "name": [StrOptions(set(REGISTRY))],
+        "corpus": [Bunch],
+        "random_state": ["random_state"],
+        "n_jobs": [Integral, None],
+        "quick": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
+    """Train a named system on a corpus: the features and the model in one pipeline.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`~sklearn_headmotion.SYSTEMS`.
+    corpus : Bunch
+        ``audio``, ``sr``, ``head`` and ``frame_rate``, as from
+        :func:`~sklearn_headmotion.load_corpus` or
+        :func:`~sklearn_headmotion.make_talking_head_corpus`.
+    random_state : int, RandomState instance or None, default=0
+        Seed of every random choice.
+    n_jobs : int, default=None
+        Parallel jobs for the features and the models that have them.
+    quick : bool, default=False
+        The system's small settings (see :func:`~sklearn_headmotion.make_system`).
+
+    Returns
+    -------
+    TrainedSystem
+        Predicting head motion at 100 frames/s from speech at ``corpus.sr``.
+    """
+    features = make_features(sr=corpus.sr, n_jobs=n_jobs)
+    model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
+    pipeline = Pipeline([*features.steps, ("model", model)])
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    pipeline.fit(corpus.audio, y)
+    return TrainedSystem(pipeline, name=name, sr=corpus.sr, frame_rate=FRAME_RATE)

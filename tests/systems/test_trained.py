@@ -1,0 +1,67 @@
+"""The trained system: one pipeline with its rates, saved and loaded whole."""
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion import Resampler, make_talking_head_corpus
+from sklearn_headmotion.systems import TrainedSystem, load_model, train_system
+
+
+@pytest.fixture(scope="module")
+def system():
+    corpus = make_talking_head_corpus(n_utterances=6, duration=(3, 4), random_state=1)
+    return train_system("mlp-paper", corpus, quick=True), corpus
+
+
+def test_predict_resamples_to_the_asked_frame_rate(system):
+    trained, corpus = system
+    at_100 = trained.predict(corpus.audio[:2])
+    at_25 = trained.predict(corpus.audio[:2], frame_rate=25)
+    expected = Resampler(source_rate=100, target_rate=25).fit_transform(at_100)
+    for a, b in zip(at_25, expected):
+        np.testing.assert_allclose(a, b)
+    single = trained.predict(corpus.audio[0], frame_rate=25)
+    np.testing.assert_allclose(single, at_25[0])
+    with pytest.raises(ValueError, match="frame_rate must be positive"):
+        trained.predict(corpus.audio[0], frame_rate=0)
+
+
+def test_predict_names_the_recording_that_fails(system, tmp_path):
+    trained, _ = system
+    broken = tmp_path / "broken.wav"
+    broken.write_bytes(b"RIFF, not really")
+    with pytest.raises(ValueError, match="broken.wav"):
+        trained.predict([str(broken)])
+
+
+def test_save_and_load_round_trip_and_never_replace_silently(system, tmp_path):
+    pytest.importorskip("skops")
+    trained, corpus = system
+    path = tmp_path / "m.skops"
+    trained.save(path)
+    with pytest.raises(FileExistsError, match="m.skops exists"):
+        trained.save(path)
+    trained.save(path, overwrite=True)
+    loaded = load_model(path)
+    assert isinstance(loaded, TrainedSystem) and loaded.sr == trained.sr
+    assert (loaded.name, loaded.frame_rate) == ("mlp-paper", 100.0)
+    np.testing.assert_array_equal(
+        loaded.predict(corpus.audio[0]), trained.predict(corpus.audio[0])
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.skops"]  # no temporaries left
+
+
+def test_a_stale_temporary_of_a_killed_writer_is_cleaned_on_the_next_write(system, tmp_path):
+    import subprocess
+    import sys
+
+    trained, _ = system
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    ).stdout.strip()
+    stale = tmp_path / f".m.joblib.{dead}-0123456789ab.partial"
+    stale.write_bytes(b"half a model")
+    foreign = tmp_path / "m.joblib.partial"  # not ours: never touched
+    foreign.write_bytes(b"user file")
+    trained.save(tmp_path / "m.joblib")
+    assert not stale.exists() and foreign.exists()
