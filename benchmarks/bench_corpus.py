@@ -8,7 +8,7 @@ of two reference predictions of the head motion:
   an upper bound that knows every random choice of the generator;
 - the constant mean pose: what knowing nothing about the speech gives.
 
-MSE is standardised by each angle's standard deviation.
+MSE is standardized by each angle's standard deviation.
 
 Run: python benchmarks/bench_corpus.py
 """
@@ -36,7 +36,7 @@ def main():
     frames = np.concatenate(head)
     scale = frames.std(axis=0)
     mean_pose = [np.tile(frames.mean(axis=0), (len(h), 1)) for h in head]
-    print(f"{'reference':36s}{'MSE (standardised)':>20s}{'CCA':>11s}")
+    print(f"{'reference':36s}{'MSE (standardized)':>20s}{'CCA':>11s}")
     print(
         f"{'speech-driven component (bound)':36s}"
         f"{sequence_mse(head, upper_bound, scale=scale):20.3f}"

@@ -45,7 +45,7 @@ def main():
             f"\n{scheme}: frame agreement {agreement:.1%}, Cohen's kappa {kappa:.3f} "
             f"(target >= {TARGETS[scheme]:.0%}: {met})"
         )
-        print("confusion (rows true, columns labelled): " + " ".join(f"{c:>6s}" for c in classes))
+        print("confusion (rows true, columns labeled): " + " ".join(f"{c:>6s}" for c in classes))
         for name, row in zip(classes, confusion):
             print(f"{name:>41s} " + " ".join(f"{v:6d}" for v in row))
 

@@ -6,7 +6,7 @@ units, early stopping on 15% of the utterances, the same held-out utterances for
 is trained with ``solver="scg"`` and with ``solver="adam"`` (batch_size=256,
 learning_rate_init=0.001, the defaults). Printed for each: epochs, seconds, and the best
 validation loss (half mean squared error of the scaled outputs on the held-out
-utterances, the objective both minimise); then, for partial_fit, the same network
+utterances, the objective both minimize); then, for partial_fit, the same network
 trained chunk by chunk (four chunks of training utterances per epoch, as from a cache of
 a corpus larger than memory) for as many epochs as Adam's fit ran.
 

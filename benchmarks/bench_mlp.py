@@ -5,7 +5,7 @@ On about 160,000 frames x 42 inputs (the paper's training-set size: 133 sentence
 
 1. the time scikit-learn's ``MLPRegressor(hidden_layer_sizes=(80,), activation="tanh",
    solver="lbfgs", max_iter=200)`` takes, and the training loss (half mean squared error,
-   the objective both minimise) it reaches;
+   the objective both minimize) it reaches;
 2. the time our SCG trainer (the code MLPHeadRegressor runs, from the same kind of
    Glorot start) takes to reach that loss;
 3. the time per epoch of ``MLPHeadRegressor`` itself and the projected time of a full

@@ -9,13 +9,17 @@ grow linearly with T. Target: at least 5 million frame-dimensions per second.
 Run: python benchmarks/bench_mlpg.py
 """
 
+import sys
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
 from sklearn_headmotion import mlpg
-from sklearn_headmotion.models._mlpg import _dense_mlpg
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from tests.models.dense_mlpg import dense_mlpg  # noqa: E402  (the tests' oracle)
 
 N_DIMS = 3
 
@@ -50,7 +54,7 @@ def main():
         rates.append(rate)
         if n_frames <= 10_000:
             start = time.perf_counter()
-            reference = _dense_mlpg(means, variances)
+            reference = dense_mlpg(means, variances)
             dense = time.perf_counter() - start
             np.testing.assert_allclose(mlpg(means, variances), reference, atol=1e-8)
             print(f"{n_frames:9d}{banded:12.4f}{dense:12.4f}{dense / banded:14.0f}{rate:16.1f}")

@@ -1,6 +1,6 @@
 """Does the generated motion follow the speech and move like a person?
 
-Two parts, each a table with one row per system (standardised MSE, synchrony above
+Two parts, each a table with one row per system (standardized MSE, synchrony above
 chance with its 95% bootstrap interval, amplitude ratio, speed-histogram distance,
 training seconds) and the targets, each said met or not met:
 
@@ -8,10 +8,10 @@ training seconds) and the targets, each said met or not met:
 2. the real development clips in ../shared/data/real_dev/ (20 clips of 14 speakers),
    leave-one-speaker-out: every clip is predicted by systems trained on the other
    speakers' clips only, so no configuration is ever fitted or chosen on the clips it
-   is scored on. Angles are centred per clip (their offsets are not calibrated).
+   is scored on. Angles are centered per clip (their offsets are not calibrated).
 
 The systems are built by name with ``make_system``; their hyperparameters are fixed in
-``sklearn_headmotion/systems.py``, never chosen on these test clips.
+``sklearn_headmotion/systems/_registry.py``, never chosen on these test clips.
 
 Run: ``python benchmarks/bench_motion.py`` (about 10 minutes on 2 cores).
 """
@@ -112,7 +112,7 @@ def synthetic_part():
     print("Targets:")
     return [
         _verdict(
-            f"lowest standardised MSE of a learned system <= 0.80 ({best})",
+            f"lowest standardized MSE of a learned system <= 0.80 ({best})",
             f"{rows[best]['mse']:.3f}",
             rows[best]["mse"] <= 0.80,
         ),

@@ -1,9 +1,9 @@
-"""Recognising head-motion classes from speech: better than always guessing the commonest?
+"""Recognizing head-motion classes from speech: better than always guessing the commonest?
 
 1. Selection, on the 133 training sentences of the default synthetic corpus only:
    3-fold cross-validation over utterances (one speaker, so utterance-grouped folds).
    For each class scheme and each number of Gaussians per state (1, 3) the class HMMs
-   are trained on two folds and the third is recognised with every combination of
+   are trained on two folds and the third is recognized with every combination of
    ``audio_weight`` and stream weights (MFCC, energy, F0) in the grid below; recognition
    weights act at decoding time, so one training per fold serves the whole grid. The
    chosen setting has the best mean Cohen's kappa among those whose frame accuracy is
@@ -12,11 +12,11 @@
 2. Test: the chosen settings trained on all 133 sentences, scored on the 30 test
    sentences, with the targets said met or not met:
    graf4 kappa >= 0.25 with frame accuracy at least the commonest-class rate;
-   fine6 kappa >= 0.15; kmeans8 accuracy above its commonest-class rate; the recognised
+   fine6 kappa >= 0.15; kmeans8 accuracy above its commonest-class rate; the recognized
    graf4 system's synchrony above chance above zero beyond its 95% interval.
 
 The chosen settings (42 features) are the defaults of ``make_system("hmm-graf4")`` and
-its siblings (``sklearn_headmotion/systems.py``). The same selection and test run again
+its siblings (``sklearn_headmotion/systems/_registry.py``). The same selection and test run again
 with the voicing-aware F0 (``make_features(include_voicing=True)`` and
 ``paper_voicing_columns()``: F0 unobserved in unvoiced frames, the voicing probability a
 stream of its own). Run this script to reproduce them (about 20 minutes on 2 cores).
@@ -163,7 +163,7 @@ def main():
             kmeans8[0] > kmeans8[2],
         ),
         (
-            "recognised graf4: synchrony above zero beyond its interval",
+            "recognized graf4: synchrony above zero beyond its interval",
             f"{sync.estimate:+.3f} [{sync.low:+.3f}, {sync.high:+.3f}]",
             sync.low > 0,
         ),

@@ -2,10 +2,10 @@
 
 For each clip of ../shared/data/video_pose_ref (24 MEAD clips, 256x256, 25 fps, with the
 per-frame rotation a 3D morphable-model fit found; see its README), read_video's angles
-and the reference are centred on their clip means, and the Pearson correlation is taken
+and the reference are centered on their clip means, and the Pearson correlation is taken
 per angle; the mean over clips is printed with a bootstrap interval over clips. The time
-base is checked by the lag (frames) that maximises the cross-correlation of each clip's
-centred yaw+pitch+roll, within +-3 frames. Speed: frames tracked per second with the
+base is checked by the lag (frames) that maximizes the cross-correlation of each clip's
+centered yaw+pitch+roll, within +-3 frames. Speed: frames tracked per second with the
 process pinned to one core (decoding, face mesh, rigid fit), against the videos' own 25
 frames per second.
 

@@ -2,7 +2,7 @@
 The paper's comparison (Table 1)
 ================================
 
-Trajectory HMMs over three class schemes (with recognised and with true classes), the
+Trajectory HMMs over three class schemes (with recognized and with true classes), the
 BP network, the network with context (lowest MSE) and its natural configuration, random
 motion and the mean pose, trained and scored on one split.
 ``headmotion compare`` runs the same code on the full default corpus (163 sentences,
@@ -24,6 +24,7 @@ print("CCA chance level (unrelated test pairs):", round(result.cca_chance, 3))
 # The paper's CCA against its chance level, and synchrony above chance, which removes
 # what unrelated smooth motion reaches.
 names = [row["system"] for row in result.rows]
+labels = [row["label"] for row in result.rows]
 ours_cca = [row["cca"] if row["cca"] is not None else 0.0 for row in result.rows]
 synchrony = [row["synchrony"] for row in result.rows]
 paper = [PAPER_TABLE.get(n, (np.nan, np.nan))[1] for n in names]
@@ -32,7 +33,7 @@ fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
 ax1.barh(y - 0.2, ours_cca, height=0.4, label="this run")
 ax1.barh(y + 0.2, paper, height=0.4, label="paper", color="0.7")
 ax1.axvline(result.cca_chance, color="k", ls="--", lw=1, label="chance")
-ax1.set_yticks(y, names, fontsize=8)
+ax1.set_yticks(y, labels, fontsize=8)
 ax1.invert_yaxis()
 ax1.set_xlabel("CCA (the paper's score)")
 ax1.legend(fontsize=8)

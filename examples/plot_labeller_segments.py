@@ -28,7 +28,7 @@ agreement = np.mean(np.concatenate(labels) == np.concatenate(true))
 print(f"frame agreement with the true patterns: {agreement:.1%}")
 
 # %%
-# Segments of the first sentence: coloured bands are the movement classes (P is left
+# Segments of the first sentence: colored bands are the movement classes (P is left
 # blank).
 colours = {"V": "C0", "S": "C1", "/": "C2"}
 t = np.arange(len(head[0])) / 100

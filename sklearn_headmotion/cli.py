@@ -32,7 +32,7 @@ def build_parser():
         "compare",
         help="reproduce the paper's comparison of systems",
         description=(
-            "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognised and true "
+            "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
             "classes), the BP network and the baselines on one train/test split; write "
             "report.md, results.csv, results.json and figures."
         ),

@@ -1,7 +1,7 @@
 """Head motion split into classes: Graf et al.'s patterns, finer hand-label classes, K-means.
 
 The trajectory-HMM method models each class of head motion with its own HMM, so the
-training motion must first be labelled. Hand labels do not exist for new data; the two
+training motion must first be labeled. Hand labels do not exist for new data; the two
 hand-label schemes are therefore explicit rules, written down below, with thresholds
 learned from the training motion.
 
@@ -33,12 +33,12 @@ Rules of the ``"graf4"`` and ``"fine6"`` schemes
    Frames outside events are ZZ when every angle is within ``upright_tolerance``
    degrees of the neutral pose (the median training pose), PA otherwise.
 6. For every scheme, runs shorter than ``min_segment_frames`` are merged into the longer
-   neighbouring run until none is left, so that a 7-state left-to-right HMM can be
+   neighboring run until none is left, so that a 7-state left-to-right HMM can be
    trained on every segment.
 
 The ``"kmeans"`` scheme clusters the pose of every frame (optionally with its deltas)
 with :class:`sklearn.cluster.KMeans`; clusters are numbered by increasing pitch of their
-centre, and step 6 applies.
+center, and step 6 applies.
 """
 
 from numbers import Integral, Real
@@ -49,12 +49,12 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.cluster import KMeans
 from sklearn.utils.validation import check_is_fitted
 
-from ._compat import Interval, StrOptions, _fit_context
+from ._compat import Interval, StrOptions, _fit_context, validate_params
 from ._schemes import FINE6_CLASSES, GRAF4_CLASSES
 from ._sequences import SequenceEstimatorMixin, concat_sequences, runs, validate_sequences
 from .features._windows import HTS_WINDOWS, apply_window
 
-__all__ = ["HeadMotionLabeller", "merge_short_runs", "runs"]
+__all__ = ["HeadMotionLabeller", "merge_short_runs"]
 
 # Time constants of the event detector, in seconds.
 _SPEED_SMOOTHING = 0.05
@@ -64,10 +64,14 @@ _MIN_EVENT = 0.15
 _TOGETHER = 0.4
 
 
+@validate_params(
+    {"labels": ["array-like"], "min_length": [Interval(Integral, 1, None, closed="left")]},
+    prefer_skip_nested_validation=True,
+)
 def merge_short_runs(labels, min_length):
-    """Relabel runs shorter than ``min_length`` with their longer neighbour's label.
+    """Relabel runs shorter than ``min_length`` with their longer neighbor's label.
 
-    The shortest run is merged first, into whichever neighbour is longer (the earlier
+    The shortest run is merged first, into whichever neighbor is longer (the earlier
     one on a tie), until every run has at least ``min_length`` frames or only one run is
     left.
 
@@ -100,7 +104,7 @@ def merge_short_runs(labels, min_length):
         right = lengths[k + 1] if k + 1 < len(table) else -1
         into = k - 1 if left >= right else k + 1
         table[k][2] = table[into][2]
-        # Re-join the now-equal neighbours into one run.
+        # Re-join the now-equal neighbors into one run.
         merged = []
         for start, end, label in table:
             if merged and merged[-1][2] == label:
@@ -120,7 +124,7 @@ class HeadMotionLabeller(
 
     The rules of the ``"graf4"`` and ``"fine6"`` schemes and the ``"kmeans"`` scheme
     are described in :mod:`sklearn_headmotion.labelling`; ``fit`` learns the
-    data-relative thresholds (speed quantiles, neutral pose) or the cluster centres.
+    data-relative thresholds (speed quantiles, neutral pose) or the cluster centers.
 
     Parameters
     ----------
@@ -131,7 +135,7 @@ class HeadMotionLabeller(
     frame_rate : float, default=100.0
         Frame rate of the head motion, for the time constants of the rules.
     min_segment_frames : int, default=None
-        Minimum length of a labelled segment; None is ``max(7, round(0.1 *
+        Minimum length of a labeled segment; None is ``max(7, round(0.1 *
         frame_rate))``.
     speed_quantile : float, default=0.85
         Quantile of the training angular speeds that starts a motion event.
@@ -160,11 +164,18 @@ class HeadMotionLabeller(
     neutral_pose_ : ndarray of shape (n_features,)
         Median training pose.
     cluster_centers_ : ndarray of shape (n_clusters, n_kmeans_features)
-        K-means centres, in label order (``"kmeans"`` only).
+        K-means centers, in label order (``"kmeans"`` only).
     min_segment_frames_ : int
         The minimum segment length used.
     n_features_in_ : int
         Number of angles per frame.
+
+    References
+    ----------
+    .. [1] H. P. Graf, E. Cosatto, V. Strom and F. J. Huang, "Visual prosody: facial
+           movements accompanying speech", IEEE FG 2002.
+    .. [2] "Head motion generation for speech-driven talking avatar", Journal of
+           Tsinghua University (Science and Technology) 53(6), 2013.
 
     Examples
     --------
@@ -316,7 +327,7 @@ class HeadMotionLabeller(
         return [merge_short_runs(r, self.min_segment_frames_).astype(np.int64) for r in raw]
 
     def segments(self, X):
-        """Labelled segments of every utterance.
+        """Labeled segments of every utterance.
 
         Parameters
         ----------

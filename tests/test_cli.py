@@ -41,11 +41,13 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
     assert main(["compare", "--corpus", str(corpus_dir), "--quick", "--out", str(out)]) == 0
     table = capsys.readouterr().out
     assert "| graf4 (true labels) |" in table and "| mean pose |" in table
+    assert "paper MSE" not in table  # the paper's column: only for its corpus
     for name in ("report.md", "results.csv", "results.json", "pitch_curves.png", "scores.png"):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 12 and systems[0] == "graf4"
+    assert len(systems) == 12 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
+    assert results["results"][1]["label"] == "graf4 (true labels)"
     assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
     assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
     rows = {row["system"]: row for row in results["results"]}
@@ -53,9 +55,10 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         for figure in ("synchrony", "amplitude", "speed_distance", "mse_standardised"):
             low, high = row[f"{figure}_ci"]
             assert low <= row[figure] <= high
-    assert rows["mean pose"]["amplitude"] < 1e-9 and rows["mean pose"]["cca"] is None
-    assert set(rows["graf4"]["differences"]) == {"mean pose", "random (smooth)"}
-    assert rows["graf4"]["recognition"]["commonest_class_accuracy"] > 0
+    assert rows["mean-pose"]["amplitude"] < 1e-9 and rows["mean-pose"]["cca"] is None
+    assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth"}
+    assert set(rows["mean-pose"]["differences"]) == {"random-smooth"}
+    assert rows["hmm-graf4"]["recognition"]["commonest_class_accuracy"] > 0
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     assert {"synchrony_low", "speed_distance_high", "recognition_kappa"} <= set(header)
 

@@ -101,7 +101,7 @@ def test_kmeans_clusters_postures(training, features):
     assert np.all(np.diff(labeller.cluster_centers_[:, 0]) >= 0)  # ordered by pitch
     labels = np.concatenate(labeller.transform(training))
     frames = np.concatenate(training)
-    # Labelled frames sit nearer their own centre's pitch than the average frame does.
+    # Labeled frames sit nearer their own center's pitch than the average frame does.
     own = np.abs(frames[:, 0] - labeller.cluster_centers_[labels, 0]).mean()
     assert own < np.abs(frames[:, 0] - frames[:, 0].mean()).mean()
 

@@ -1,4 +1,4 @@
-"""The package as a whole: optimised imports, one door to scikit-learn's private API."""
+"""The package as a whole: optimized imports, one door to scikit-learn's private API."""
 
 import ast
 import subprocess

@@ -22,8 +22,10 @@ from sklearn_headmotion.utils.estimator_checks import all_estimators
 
 PUBLIC_MODULES = [
     "sklearn_headmotion",
+    "sklearn_headmotion.comparison",
     "sklearn_headmotion.datasets",
     "sklearn_headmotion.features",
+    "sklearn_headmotion.labelling",
     "sklearn_headmotion.metrics",
     "sklearn_headmotion.models",
     "sklearn_headmotion.systems",

@@ -5,22 +5,26 @@ import os
 import sys
 
 import numpy as np
+from sklearn.utils import Bunch
 
+from .._compat import validate_params
 from .._files import atomic_output, check_output_folder
-from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
+from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise, system_label
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
 
 #: Table 1 of the paper (MSE, CCA) and its recognition rates, for reference.
+#: Keyed by system name (``<name>:true-labels`` for the oracle condition); shown only
+#: for the default synthetic corpus, the paper's setting.
 PAPER_TABLE = {
-    "graf4": (0.2987, 0.6210, 0.5551),
-    "graf4 (true labels)": (0.2335, 0.6403, None),
-    "fine6": (0.2902, 0.6812, 0.5062),
-    "fine6 (true labels)": (0.2339, 0.6849, None),
-    "kmeans8": (0.3198, 0.6550, 0.4709),
-    "kmeans8 (true labels)": (0.3047, 0.8684, None),
-    "MLP (paper)": (0.2794, 0.7471, None),
-    "random (uniform)": (0.3729, 0.3616, None),
+    "hmm-graf4": (0.2987, 0.6210, 0.5551),
+    "hmm-graf4:true-labels": (0.2335, 0.6403, None),
+    "hmm-fine6": (0.2902, 0.6812, 0.5062),
+    "hmm-fine6:true-labels": (0.2339, 0.6849, None),
+    "hmm-kmeans8": (0.3198, 0.6550, 0.4709),
+    "hmm-kmeans8:true-labels": (0.3047, 0.8684, None),
+    "mlp-paper": (0.2794, 0.7471, None),
+    "random-uniform": (0.3729, 0.3616, None),
 }
 
 #: Figures with an interval, in the order of results.csv.
@@ -51,9 +55,9 @@ def _with_ci(row, name, digits=3):
 def _marks(row):
     """Short marks for differences beyond noise from the two references."""
     marks = []
-    if beyond_noise(row, "mean pose", "mse_standardised") > 0:
+    if beyond_noise(row, "mean-pose", "mse_standardised") > 0:
         marks.append("MSE below mean pose")
-    if beyond_noise(row, "random (smooth)", "synchrony") > 0:
+    if beyond_noise(row, "random-smooth", "synchrony") > 0:
         marks.append("synchrony above smooth random")
     return ", ".join(marks) or "-"
 
@@ -68,6 +72,7 @@ def _recognition(row):
     )
 
 
+@validate_params({"result": [Bunch]}, prefer_skip_nested_validation=True)
 def format_table(result):
     """The main results as a Markdown table: synchrony, naturalness, the paper's scores.
 
@@ -79,21 +84,30 @@ def format_table(result):
     Returns
     -------
     str
-        Markdown table with 95% bootstrap intervals and the paper's figures alongside.
+        Markdown table with 95% bootstrap intervals (and, for the default synthetic
+        corpus, the paper's figures alongside).
     """
+    # The paper's figures belong to its setting: the default synthetic corpus.
+    paper_setting = result.settings["corpus"] == "synthetic" and not result.settings["quick"]
+    header = (
+        "| system | synchrony above chance | amplitude | speed distance | MSE (standardized) "
+        "| CCA | beyond noise | recognition |"
+    )
+    rule = "|---|---:|---:|---:|---:|---:|---|---|"
     lines = [
-        "| system | synchrony above chance | amplitude | speed distance | MSE (standardised) "
-        "| CCA | beyond noise | recognition | paper MSE / CCA |",
-        "|---|---:|---:|---:|---:|---:|---|---|---:|",
+        header + (" paper MSE / CCA |" if paper_setting else ""),
+        rule + ("---:|" if paper_setting else ""),
     ]
     for row in result.rows:
-        paper = PAPER_TABLE.get(row["system"])
-        paper_text = f"{paper[0]:.4f} / {paper[1]:.4f}" if paper else "-"
-        lines.append(
-            f"| {row['system']} | {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
+        line = (
+            f"| {row['label']} | {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
             f"| {_with_ci(row, 'speed_distance', 2)} | {_with_ci(row, 'mse_standardised')} "
-            f"| {_with_ci(row, 'cca')} | {_marks(row)} | {_recognition(row)} | {paper_text} |"
+            f"| {_with_ci(row, 'cca')} | {_marks(row)} | {_recognition(row)} |"
         )
+        if paper_setting:
+            paper = PAPER_TABLE.get(row["system"])
+            line += f" {paper[0]:.4f} / {paper[1]:.4f} |" if paper else " - |"
+        lines.append(line)
     return "\n".join(lines)
 
 
@@ -105,7 +119,7 @@ def _details_table(result):
     ]
     for row in result.rows:
         lines.append(
-            f"| {row['system']} | {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
+            f"| {row['label']} | {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
             f"| {_fmt(row['pitch_r'])} | {_fmt(row['yaw_r'])} | {_fmt(row['roll_r'])} "
             f"| {_with_ci(row, 'acceleration_distance', 2)} | {_with_ci(row, 'jerk', 2)} "
             f"| {_fmt(row['seconds'], 1)} |"
@@ -114,7 +128,7 @@ def _details_table(result):
 
 
 def _csv_row(row):
-    values = {"system": row["system"]}
+    values = {"system": row["system"], "label": row["label"]}
     for name in FIGURES:
         ci = row.get(f"{name}_ci") or [None, None]
         values.update({name: row.get(name), f"{name}_low": ci[0], f"{name}_high": ci[1]})
@@ -124,7 +138,7 @@ def _csv_row(row):
         values[f"recognition_{key}"] = rates.get(key)
     for ref in REFERENCES:
         for figure in COMPARED_FIGURES:
-            key = f"{figure}_vs_{ref.replace(' ', '_').replace('(', '').replace(')', '')}"
+            key = f"{figure}_vs_{ref.replace('-', '_')}"
             values[key] = beyond_noise(row, ref, figure) if ref != row["system"] else None
     values["cca_undefined_utterances"] = row["cca_undefined_utterances"]
     values["seconds"] = row["seconds"]
@@ -135,6 +149,9 @@ def _csv_row(row):
 REPORT_FILES = ("results.csv", "results.json", "pitch_curves.png", "scores.png", "report.md")
 
 
+@validate_params(
+    {"out_dir": [str, os.PathLike], "overwrite": ["boolean"]}, prefer_skip_nested_validation=True
+)
 def check_report_folder(out_dir, *, overwrite=False):
     """Refuse, before any work, a folder whose report files exist (without ``overwrite``).
 
@@ -170,6 +187,10 @@ def _write_atomically(path, text):
         handle.write(text)
 
 
+@validate_params(
+    {"result": [Bunch], "out_dir": [str, os.PathLike], "overwrite": ["boolean"]},
+    prefer_skip_nested_validation=True,
+)
 def write_report(result, out_dir, *, overwrite=False):
     """Write ``report.md``, ``results.csv``, ``results.json`` and the figures.
 
@@ -229,7 +250,7 @@ paper's scores; a still head wins MSE, and smooth curves reach a high CCA withou
 to the speech (unrelated test sentences: {chance}). Intervals are 95% bootstrap intervals
 over the test sentences; "beyond noise" marks differences from the mean pose (MSE) and
 from smooth random motion (synchrony) whose paired interval excludes zero. Recognition is
-the frame accuracy of the recognised classes against the labeller's, with Cohen's kappa
+the frame accuracy of the recognized classes against the labeller's, with Cohen's kappa
 and the accuracy of always answering the commonest training class.
 """
 
@@ -307,7 +328,7 @@ def _pitch_figure(plt, result, out_dir):
     for ax, name in zip(axes.ravel(), names):
         ax.plot(t, true[:, 0], color="0.3", lw=1.2, label="true")
         ax.plot(t, result.predictions[name][0][:, 0], color="C3", lw=1.2, label="predicted")
-        ax.set_title(name, fontsize=9)
+        ax.set_title(system_label(name), fontsize=9)
         ax.set_ylabel("pitch (deg)", fontsize=8)
     for ax in axes.ravel()[len(names) :]:
         ax.axis("off")
@@ -344,7 +365,7 @@ def _scores_figure(plt, result, out_dir):
                 capsize=2,
             )
             ax.annotate(
-                row["system"], (x, y), fontsize=7, xytext=(4, 3), textcoords="offset points"
+                row["label"], (x, y), fontsize=7, xytext=(4, 3), textcoords="offset points"
             )
         if figure == "amplitude":
             ax.set_xscale("log")

@@ -10,21 +10,24 @@ import platform
 import sys
 import time
 from datetime import datetime, timezone
+from numbers import Integral
 
 import numpy as np
 from sklearn.model_selection import GroupShuffleSplit
 from sklearn.utils import Bunch
 
+from .._compat import Interval, validate_params
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate
-from ..models import TrajectoryHMMRegressor
+from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
 from ..systems._registry import variant_of_fitted
-from ._scoring import REFERENCES, score_system
+from ._scoring import REFERENCES, oracle_name, score_system, system_label
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
+
 
 #: The systems compared, in the order of the report (names of :func:`make_system`).
 COMPARED_SYSTEMS = (
@@ -67,6 +70,9 @@ class _Progress:
         self.stream.flush()
 
 
+@validate_params(
+    {"corpus": [Bunch], "random_state": ["random_state"]}, prefer_skip_nested_validation=True
+)
 def split_corpus(corpus, random_state=0):
     """Train and test utterance indices: the paper's fixed split, or by speaker.
 
@@ -102,6 +108,15 @@ def split_corpus(corpus, random_state=0):
     return np.sort(train), np.sort(test)
 
 
+@validate_params(
+    {
+        "corpus": [Bunch],
+        "include_voicing": ["boolean"],
+        "n_jobs": [Integral, None],
+        "random_state": ["random_state"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0):
     """The comparison's data: features and head motion at 100 frames/s, split.
 
@@ -140,56 +155,164 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
     )
 
 
-def _fit_hmm_system(name, model, X_train, y_train, X_test, y_test):
-    """Fit one HMM system: its recognised and oracle predictions, recognition, notes."""
-    model.fit(X_train, y_train)
+def _fit_hmm_system(name, model, data):
+    """Fit one HMM system: its recognized and oracle predictions, recognition, notes."""
+    model.fit(data.X_train, data.y_train)
+    label = SYSTEMS[name]
     notes = []
     if model.dropped_classes_:
-        notes.append(f"{name}: classes {model.dropped_classes_} had no training segment.")
+        notes.append(f"{label}: classes {model.dropped_classes_} had no training segment.")
     if model.skipped_segments_:
         notes.append(
-            f"{name}: segments shorter than n_states left out of training: "
+            f"{label}: segments shorter than n_states left out of training: "
             f"{model.skipped_segments_} (class: count)."
         )
-    true_labels = model.motion_labels(y_test)
-    recognised = model.recognize(X_test)
+    true_labels = model.motion_labels(data.y_test)
+    recognised = model.recognize(data.X_test)
     rates = {
         score: recognition_rate(true_labels, recognised, score=score)
         for score in ("accuracy", "kappa", "balanced_accuracy")
     }
-    # The recogniser that always answers the commonest training class: what to beat.
-    train_frames = np.concatenate(model.motion_labels(y_train))
+    # The recognizer that always answers the commonest training class: what to beat.
+    train_frames = np.concatenate(model.motion_labels(data.y_train))
     commonest = np.bincount(train_frames).argmax()
     rates["commonest_class"] = str(model.classes_[commonest])
     rates["commonest_class_accuracy"] = float(np.mean(np.concatenate(true_labels) == commonest))
     try:
-        oracle = model.predict(X_test, labels=true_labels)
+        oracle = model.predict(data.X_test, labels=true_labels)
     except ValueError as err:
         oracle = None
-        notes.append(f"{name} (true labels): not run: {err}")
-    return model.predict(X_test), oracle, rates, notes
+        notes.append(f"{label} (true labels): not run: {err}")
+    return model.predict(data.X_test), oracle, rates, notes
 
 
-def _make_corpus(quick, random_state):
+def _comparison_corpus(corpus, quick, random_state):
+    """The corpus to compare on, and where it came from."""
+    if corpus is not None:
+        return corpus, "folder"
     if quick:
-        return make_talking_head_corpus(
-            n_utterances=40, duration=(4.0, 6.0), random_state=random_state
+        return (
+            make_talking_head_corpus(
+                n_utterances=40, duration=(4.0, 6.0), random_state=random_state
+            ),
+            "synthetic",
         )
-    return make_talking_head_corpus(random_state=random_state)
+    return make_talking_head_corpus(random_state=random_state), "synthetic"
 
 
+def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
+    """Fit every compared system; their test predictions, keyed by system name."""
+    fitted, predictions, extras, notes = {}, {}, {}, []
+    for name in COMPARED_SYSTEMS:
+        start = time.perf_counter()
+        rates = None
+        variant = variant_of_fitted(name, fitted)
+        if variant is not None:
+            # The same network as its sibling, generated differently: no second training.
+            model, pred = variant, variant.predict(data.X_test)
+            notes.append(
+                f"{SYSTEMS[name]}: the fitted network of its sibling, generated differently."
+            )
+        else:
+            model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
+            if isinstance(model, TrajectoryHMMRegressor):
+                pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
+                notes += hmm_notes
+                if oracle is not None:
+                    predictions[oracle_name(name)] = oracle
+                    extras[oracle_name(name)] = {"recognition": None, "seconds": None}
+            else:
+                pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
+        predictions[name] = pred
+        extras[name] = {"recognition": rates, "seconds": time.perf_counter() - start}
+        fitted[name] = model
+        bar.step(SYSTEMS[name])
+    # Report order: each system followed by its true-label condition.
+    order = [k for name in COMPARED_SYSTEMS for k in (name, oracle_name(name)) if k in predictions]
+    return fitted, {k: predictions[k] for k in order}, extras, notes
+
+
+def _score(predictions, extras, data, *, n_resamples, n_jobs, random_state):
+    """One row of figures per system, paired with the references."""
+    missing = [ref for ref in REFERENCES if ref not in predictions]
+    if missing:
+        raise ValueError(f"the comparison's references {missing} were not run")
+    scale = np.concatenate(data.y_train).std(axis=0)
+    rows = []
+    for name, pred in predictions.items():
+        row = {"system": name, "label": system_label(name)}
+        row.update(
+            score_system(
+                data.y_test,
+                pred,
+                scale=scale,
+                references={ref: predictions[ref] for ref in REFERENCES if ref != name},
+                n_resamples=n_resamples,
+                n_jobs=n_jobs,
+                random_state=random_state,
+            )
+        )
+        row.update(extras[name])
+        rows.append(row)
+    return rows
+
+
+def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state):
+    """What the comparison ran: corpus, split, model settings, version, machine."""
+    train, test = data.train, data.test
+    settings = {
+        "corpus": source,
+        "n_utterances": len(train) + len(test),
+        "n_train": len(train),
+        "n_test": len(test),
+        "n_speakers": int(len(np.unique(corpus.speakers))),
+        "quick": quick,
+        "random_state": random_state,
+        "n_resamples": n_resamples,
+        "frame_rate": FRAME_RATE,
+        "version": __version__,
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}",
+    }
+    for name, model in fitted.items():
+        if isinstance(model, TrajectoryHMMRegressor) and "hmm" not in settings:
+            settings["hmm"] = {k: model.get_params()[k] for k in ("n_states", "max_iter")}
+        if isinstance(model, MLPHeadRegressor) and "mlp" not in settings:
+            settings["mlp"] = {
+                "system": name,
+                "hidden_layer_size": model.hidden_layer_size,
+                "max_iter": model.max_iter,
+                "epochs_run": int(model.n_iter_),
+                "stop_reason": model.stop_reason_,
+            }
+    return settings
+
+
+@validate_params(
+    {
+        "corpus": [Bunch, None],
+        "quick": ["boolean"],
+        "n_resamples": [Interval(Integral, 1, None, closed="left")],
+        "n_jobs": [Integral, None],
+        "random_state": ["random_state"],
+        "verbose": ["verbose"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def run_comparison(
     corpus=None, *, quick=False, n_resamples=1000, n_jobs=None, random_state=0, verbose=1
 ):
     """Train and score the paper's systems on one train/test split.
 
     Systems (built by :func:`~sklearn_headmotion.make_system`): trajectory HMMs over
-    graf4, fine6 and K-means (8 clusters) classes, each with recognised classes and
-    with the true classes of the test sentences (labelled by the same labeller from
+    graf4, fine6 and K-means (8 clusters) classes, each with recognized classes and
+    with the true classes of the test sentences (labeled by the same labeller from
     their true motion: the oracle condition); the BP network; random head motion
     (uniform within the training range, the paper's baseline, and smooth random motion
     with the training statistics); the constant mean pose. Features: the paper's 42
-    audio dimensions at 100 frames/s; head motion resampled to 100 frames/s.
+    audio dimensions at 100 frames/s; head motion resampled to 100 frames/s. The steps
+    read as the experiment: corpus, features, fit and predict, score.
 
     Parameters
     ----------
@@ -204,8 +327,8 @@ def run_comparison(
     n_resamples : int, default=1000
         Bootstrap resamples of the test utterances behind every interval.
     n_jobs : int, default=None
-        Parallel jobs for features and HMM training (None: one, unless in a joblib
-        backend context).
+        Parallel jobs for the features, the HMM training and the bootstrap (None: one,
+        unless in a joblib backend context).
     random_state : int, default=0
         Seed of the corpus, the models and the speaker split.
     verbose : int, default=1
@@ -215,101 +338,50 @@ def run_comparison(
     Returns
     -------
     result : Bunch
-        ``rows`` (one dict of figures per system: every metric with its 95% interval,
-        the paired differences from the mean pose and from smooth random motion, the
-        recognition scores beside the commonest-class baseline), ``predictions``
-        (system name -> list of test trajectories at 100 frames/s), ``y_test``, ``test_ids``,
-        ``cca_chance``, ``notes`` (e.g. classes dropped for lack of training segments),
-        ``settings`` and ``timings``.
+        ``rows`` (one dict of figures per system, keyed by ``system``, the name of
+        :data:`~sklearn_headmotion.SYSTEMS` or ``<name>:true-labels`` for the oracle
+        condition, with its report ``label``: every metric with its 95% interval, the
+        paired differences from the references, the recognition scores beside the
+        commonest-class baseline), ``predictions`` (system name -> list of test
+        trajectories at 100 frames/s), ``y_test``, ``test_ids``, ``cca_chance``,
+        ``notes`` (e.g. classes dropped for lack of training segments), ``settings``
+        and ``timings`` (by system name, and ``features``).
     """
     bar = _Progress(len(COMPARED_SYSTEMS) + 2, enabled=verbose > 0)
-    source = "folder" if corpus is not None else "synthetic"
-    if corpus is None:
-        corpus = _make_corpus(quick, random_state)
-    timings = {}
+    corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
     data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
-    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
-    train, test = data.train, data.test
-    timings["features"] = time.perf_counter() - start
-    bar.step(f"audio features of {len(train) + len(test)} utterances")
-    scale = np.concatenate(y_train).std(axis=0)
-
-    predictions, extras, notes, fitted = {}, {}, [], {}
-    for name in COMPARED_SYSTEMS:
-        label = SYSTEMS[name]
-        model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
-        start = time.perf_counter()
-        variant = variant_of_fitted(name, fitted)
-        if variant is not None:
-            # The same network as its sibling, generated differently: no second training.
-            model = variant
-            pred, oracle, rates = model.predict(X_test), None, None
-            notes.append(f"{label}: the fitted network of its sibling, generated differently.")
-        elif isinstance(model, TrajectoryHMMRegressor):
-            pred, oracle, rates, hmm_notes = _fit_hmm_system(
-                label, model, X_train, y_train, X_test, y_test
-            )
-            notes += hmm_notes
-        else:
-            pred, oracle, rates = model.fit(X_train, y_train).predict(X_test), None, None
-        timings[label] = time.perf_counter() - start
-        predictions[label] = pred
-        extras[label] = {"recognition": rates, "seconds": timings[label]}
-        if oracle is not None:
-            predictions[f"{label} (true labels)"] = oracle
-            extras[f"{label} (true labels)"] = {"recognition": None, "seconds": None}
-        fitted[name] = model
-        bar.step(label)
-    references = {ref: predictions[ref] for ref in REFERENCES if ref in predictions}
-    rows = []
-    for label, pred in predictions.items():
-        row = {"system": label}
-        row.update(
-            score_system(
-                y_test,
-                pred,
-                scale=scale,
-                references={k: v for k, v in references.items() if k != label},
-                n_resamples=n_resamples,
-                random_state=random_state,
-            )
-        )
-        row["recognition"] = extras[label]["recognition"]
-        row["seconds"] = extras[label]["seconds"]
-        rows.append(row)
+    features_seconds = time.perf_counter() - start
+    bar.step(f"audio features of {len(data.train) + len(data.test)} utterances")
+    fitted, predictions, extras, notes = _fit_and_predict(
+        data, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
+    )
+    rows = _score(
+        predictions,
+        extras,
+        data,
+        n_resamples=n_resamples,
+        n_jobs=n_jobs,
+        random_state=random_state,
+    )
     bar.step("scores with bootstrap intervals")
-    mlp = fitted["mlp-paper"]
+    timings = {"features": features_seconds}
+    timings.update({name: extras[name]["seconds"] for name in COMPARED_SYSTEMS})
     return Bunch(
         rows=rows,
         predictions=predictions,
-        y_test=y_test,
-        test_ids=[str(corpus.utterance_ids[i]) for i in test],
-        cca_chance=cca_chance_level(y_test),
+        y_test=data.y_test,
+        test_ids=[str(corpus.utterance_ids[i]) for i in data.test],
+        cca_chance=cca_chance_level(data.y_test),
         notes=notes,
-        settings={
-            "corpus": source,
-            "n_utterances": len(train) + len(test),
-            "n_train": len(train),
-            "n_test": len(test),
-            "n_speakers": int(len(np.unique(corpus.speakers))),
-            "quick": quick,
-            "random_state": random_state,
-            "n_resamples": n_resamples,
-            "frame_rate": FRAME_RATE,
-            "hmm": {
-                key: fitted["hmm-graf4"].get_params()[key] for key in ("n_states", "max_iter")
-            },
-            "mlp": {
-                "hidden_layer_size": mlp.hidden_layer_size,
-                "max_iter": mlp.max_iter,
-                "epochs_run": int(mlp.n_iter_),
-                "stop_reason": mlp.stop_reason_,
-            },
-            "version": __version__,
-            "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-            "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}",
-        },
+        settings=_settings(
+            corpus,
+            source,
+            data,
+            fitted,
+            quick=quick,
+            n_resamples=n_resamples,
+            random_state=random_state,
+        ),
         timings=timings,
     )

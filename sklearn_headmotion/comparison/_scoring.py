@@ -18,9 +18,23 @@ from ..metrics import (
     speed_histogram_distance,
     synchrony_above_chance,
 )
+from ..systems import SYSTEMS
+
+
+def oracle_name(name):
+    """The name of a system's condition with the true classes of the test sentences."""
+    return f"{name}:true-labels"
+
+
+def system_label(name):
+    """The label of a compared system (or of its true-label condition) in reports."""
+    if name.endswith(":true-labels"):
+        return f"{SYSTEMS[name.rsplit(':', 1)[0]]} (true labels)"
+    return SYSTEMS[name]
+
 
 #: Systems every other one is compared with, paired, utterance by utterance.
-REFERENCES = ("mean pose", "random (smooth)")
+REFERENCES = ("mean-pose", "random-smooth")
 
 #: Figures compared with the references, and whether greater is better.
 COMPARED_FIGURES = {"synchrony": True, "mse_standardised": False, "speed_distance": False}
@@ -45,7 +59,7 @@ def _constant_utterances(pred):
     return sum(bool(np.all(np.ptp(p, axis=0) == 0)) for p in pred)
 
 
-def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
+def score_system(y_test, pred, *, scale, references, n_resamples, random_state, n_jobs=None):
     """All figures of one system, each with its interval and its paired differences.
 
     Parameters
@@ -55,7 +69,7 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
     pred : list of ndarray
         The system's predictions of them.
     scale : ndarray of shape (n_angles,)
-        Training standard deviation per angle (for the standardised MSE).
+        Training standard deviation per angle (for the standardized MSE).
     references : dict
         Reference name -> its predictions, for the paired differences.
     n_resamples : int
@@ -63,6 +77,8 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
     random_state : int
         Seed of the resampling; the same for every system, so that all intervals and
         differences use the same resamples of the test utterances.
+    n_jobs : int, default=None
+        Parallel jobs of the bootstrap.
 
     Returns
     -------
@@ -77,7 +93,12 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
         warnings.simplefilter("ignore", UndefinedMetricWarning)
         for name, metric in _metrics(scale).items():
             result = bootstrap_interval(
-                metric, y_test, pred, n_resamples=n_resamples, random_state=random_state
+                metric,
+                y_test,
+                pred,
+                n_resamples=n_resamples,
+                random_state=random_state,
+                n_jobs=n_jobs,
             )
             row[name], row[f"{name}_ci"] = result.estimate, [result.low, result.high]
         for angle, r in zip(("pitch_r", "yaw_r", "roll_r"), angle_correlation(y_test, pred)):
@@ -91,6 +112,7 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state):
                     y_test,
                     pred,
                     y_pred_reference=ref_pred,
+                    n_jobs=n_jobs,
                     n_resamples=n_resamples,
                     random_state=random_state,
                 )

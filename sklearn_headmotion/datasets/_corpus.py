@@ -93,7 +93,7 @@ def load_corpus(
     The folder holds pairs ``<id>.wav`` (or ``.flac``, ``.ogg``) and ``<id>.csv`` (or
     ``<id>.bvh``), and optionally ``speakers.csv`` with columns ``utterance_id,
     speaker``. Pose files are our CSV (``time_s, pitch_deg, yaw_deg, roll_deg``),
-    OpenFace 2.x CSV (recognised by its ``pose_Rx`` column) or BVH; see
+    OpenFace 2.x CSV (recognized by its ``pose_Rx`` column) or BVH; see
     :func:`read_head_csv`, :func:`read_openface_csv` and :func:`read_bvh` for their
     conversions into the package's convention (degrees, [pitch, yaw, roll], pitch > 0
     nose down, yaw > 0 nose to the subject's left, roll > 0 top of the head to the
@@ -138,7 +138,7 @@ def load_corpus(
     lazy : bool, default=False
         Read nothing but the file names now: ``audio`` and ``head`` are
         :class:`~sklearn_headmotion.datasets.LazyRecordings` that read, resample, align
-        (and centre) an utterance each time it is indexed, so a corpus larger than memory
+        (and center) an utterance each time it is indexed, so a corpus larger than memory
         can be featurised file by file (:func:`~sklearn_headmotion.features.cached_features`)
         and trained on in chunks. Needs ``frame_rate``; ``offsets`` and ``gaps`` are then
         None, and a file's errors are raised when it is read.
@@ -253,7 +253,7 @@ def _load_utterance(
     center,
     read_wave=True,
 ):
-    """Read, resample, align and centre one utterance: ``item`` is (id, audio, pose).
+    """Read, resample, align and center one utterance: ``item`` is (id, audio, pose).
 
     With ``read_wave=False`` the audio's length comes from its header and the returned
     waveform is None: the head motion alone, without decoding the audio.

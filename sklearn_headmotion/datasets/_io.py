@@ -541,7 +541,7 @@ def write_head_csv(path, head, frame_rate, *, start_time=0.0, overwrite=False):
             writer.writerow([f"{t:.6f}"] + [f"{v:.6f}" for v in row])
 
 
-# A minimal upright skeleton (centimetres): hips, spine, neck, head.
+# A minimal upright skeleton (centimeters): hips, spine, neck, head.
 _SKELETON = (
     ("Hips", (0.0, 100.0, 0.0)),
     ("Spine", (0.0, 20.0, 0.0)),

@@ -20,7 +20,7 @@ The generative process, utterance by utterance:
    - speech-driven events: an accent triggers a head movement with probability
      ``reactivity * (0.35 + 0.6 s)``. Its pattern is one of Graf et al.'s: V (fast move
      and quick return), S (move, return and overshoot past the start), / (move without
-     return: a new posture); strong accents favour S and /. Its axes: a nod (pitch
+     return: a new posture); strong accents favor S and /. Its axes: a nod (pitch
      down), a backward tilt (pitch up), a turn or tilt (yaw and/or roll), or a nod with
      a turn. The amplitude grows with ``s`` (2-10 degrees times the speaker's gain and a
      log-normal factor) and the movement peaks near the accent, with a speaker-specific
@@ -169,7 +169,7 @@ def _audio(rng, style, phrases, syllables, n_samples, sr):
 
 
 def _event_shape(pattern, u):
-    """Normalised trajectory of a movement over its duration, u in [0, 1]."""
+    """Normalized trajectory of a movement over its duration, u in [0, 1]."""
     if pattern == "V":
         return np.sin(np.pi * u) ** 2
     if pattern == "S":

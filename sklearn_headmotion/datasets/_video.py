@@ -47,7 +47,7 @@ def canonical_face():
     Returns
     -------
     points : ndarray of shape (468, 3)
-        Landmark positions in centimetres, in the package's head frame (x to the
+        Landmark positions in centimeters, in the package's head frame (x to the
         subject's left, y up, z the direction the face looks).
     weights : ndarray of shape (468,)
         MediaPipe's weights for the rigid fit (33 landmarks on the rigid parts of the
@@ -61,7 +61,7 @@ def canonical_face():
 def rigid_fit(landmarks, reference, weights):
     """Weighted similarity fit of a reference shape to landmarks, frame by frame.
 
-    Finds the rotation ``R``, scale ``s`` and translation ``t`` minimising
+    Finds the rotation ``R``, scale ``s`` and translation ``t`` minimizing
     ``sum_i w_i |x_i - (s R r_i + t)|^2`` (Umeyama 1991) for each frame.
 
     Parameters
@@ -278,7 +278,7 @@ def track_face(path, *, landmarker_model=None, progress=None):
 
 
 def _track_frames(container, stream, path, frame_rate, landmarker_model, progress):
-    """Landmarks (normalised, or None without a face) of each decoded frame."""
+    """Landmarks (normalized, or None without a face) of each decoded frame."""
     n_total = stream.frames or 0
     tracker = _landmarker(landmarker_model)
     points, times, size = [], [], None

@@ -16,7 +16,7 @@ from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
 from ._numba_cache import librosa_first_use
 
-# Frames analysed at once by the F0 tracker; bounds its memory on long recordings.
+# Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
 _F0_BLOCK_FRAMES = 4096
 # Floor of the frame energy before the logarithm (an all-zero frame stays finite).
 _ENERGY_FLOOR = 1e-10
@@ -37,8 +37,8 @@ _ABSOLUTE_SILENCE_DB = -80.0
 def n_feature_frames(n_samples, sr, frame_rate=100.0):
     """Number of feature frames :class:`AudioFeatures` returns for a waveform.
 
-    Frame ``i`` is centred on sample ``i * hop`` with ``hop = sr / frame_rate``, i.e. at
-    ``t = i / frame_rate``; frames run while their centre is inside the signal:
+    Frame ``i`` is centered on sample ``i * hop`` with ``hop = sr / frame_rate``, i.e. at
+    ``t = i / frame_rate``; frames run while their center is inside the signal:
     ``1 + n_samples // hop``.
 
     Parameters
@@ -232,14 +232,14 @@ def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
         Sampling rate and F0 search range.
     trough_threshold : float
         The absolute threshold of step 4 of YIN: the first dip of the cumulative mean
-        normalised difference below it is taken as the period, else the global minimum.
+        normalized difference below it is taken as the period, else the global minimum.
 
     Returns
     -------
     f0 : ndarray of shape (n_frames,)
         Estimated F0 in Hz.
     aperiodicity : ndarray of shape (n_frames,)
-        The normalised difference at the chosen period: near 0 for a periodic frame,
+        The normalized difference at the chosen period: near 0 for a periodic frame,
         near 1 for noise.
     """
     frame_length = frames.shape[1]
@@ -258,7 +258,7 @@ def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
     head = energy[:, frame_length - 1 - lags]
     tail = energy[:, -1:] - energy[:, lags - 1]
     diff = np.maximum(head + tail - 2.0 * acf, 0.0)
-    # Cumulative mean normalised difference (YIN eq. 8), lags min_period .. max_period.
+    # Cumulative mean normalized difference (YIN eq. 8), lags min_period .. max_period.
     cumulative = np.cumsum(diff, axis=1)
     cmndf = (diff * lags / np.maximum(cumulative, np.finfo(float).tiny))[:, min_period - 1 :]
 
@@ -289,7 +289,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     :class:`DeltaStacker(order=2) <sklearn_headmotion.DeltaStacker>` this gives the 42
     dimensions of the paper.
 
-    Framing: frame ``i`` is centred on sample ``i * hop``, ``hop = sr / frame_rate``, so
+    Framing: frame ``i`` is centered on sample ``i * hop``, ``hop = sr / frame_rate``, so
     it lies at ``t = i / frame_rate``; a waveform of ``n`` samples gives
     ``1 + n // hop`` frames (:func:`n_feature_frames`). The signal is zero-padded by half
     a window at both ends.
@@ -298,14 +298,14 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
       ``n_mels`` mel bands from 0 Hz to ``sr / 2``, log mel power (floored 80 dB below
       the utterance's strongest band, as :func:`librosa.power_to_db`),
       orthonormal DCT-II; cepstra 1 .. ``n_mfcc``. "Smoothed MFCC": each cepstral
-      trajectory is averaged over ``smoothing`` centred frames (edges repeated).
+      trajectory is averaged over ``smoothing`` centered frames (edges repeated).
     - Log energy: natural logarithm of the windowed frame energy, floored at 1e-10.
     - F0: ``"yin"`` runs YIN on frames of ``2 * sr / fmin`` samples (two periods of the
       lowest F0); a frame is voiced when its aperiodicity is below
       ``voicing_threshold`` and its energy is within ``silence_db`` of the utterance's
       loudest frame (and above -80 dBFS). ``"pyin"`` uses :func:`librosa.pyin` and its
       voicing decision (slower; HMM-smoothed). Voiced log F0 is median-filtered over 3
-      frames; unvoiced frames get log F0 interpolated linearly from the neighbouring
+      frames; unvoiced frames get log F0 interpolated linearly from the neighboring
       voiced frames, held flat before the first and after the last voiced frame. An
       utterance without any voiced frame gets the constant ``log(sqrt(fmin * fmax))``.
       Never NaN or -inf.
@@ -322,7 +322,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     sr : int, default=16000
         Sampling rate of the analysis, and of waveforms given as arrays. An array
         carries no rate of its own, so one recorded at another rate cannot be detected:
-        it would be analysed as if at ``sr`` (an 8 kHz array at 16 kHz gives half the
+        it would be analyzed as if at ``sr`` (an 8 kHz array at 16 kHz gives half the
         frames). Give file paths, which are resampled to ``sr`` on reading, or resample
         arrays first (``librosa.resample``).
     frame_rate : float, default=100.0
@@ -334,7 +334,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     n_mels : int, default=40
         Number of mel bands.
     smoothing : int, default=5
-        Length in frames of the centred moving average applied to the MFCC trajectories;
+        Length in frames of the centered moving average applied to the MFCC trajectories;
         must be odd; 0 or 1 turns smoothing off.
     f0_method : {"yin", "pyin"}, default="yin"
         F0 tracker.
@@ -477,7 +477,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             raise ValueError(f"fmax={self.fmax} must be below the Nyquist rate {self.sr / 2}.")
         if self.smoothing > 1 and self.smoothing % 2 == 0:
             raise ValueError(
-                f"smoothing={self.smoothing} must be odd so the average stays centred on "
+                f"smoothing={self.smoothing} must be odd so the average stays centered on "
                 "the frame (0 or 1 turns it off)."
             )
         if self.n_mfcc >= self.n_mels:
@@ -608,7 +608,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
 
 
 def _interpolate_log_f0(f0, voiced, fmin, fmax):
-    """Log F0 with unvoiced frames filled from their voiced neighbours."""
+    """Log F0 with unvoiced frames filled from their voiced neighbors."""
     log_f0 = np.full(len(f0), np.log(np.sqrt(fmin * fmax)))
     voiced = voiced & np.isfinite(f0) & (f0 > 0)
     index = np.flatnonzero(voiced)

@@ -1,4 +1,4 @@
-"""Neighbouring frames stacked beside each frame: context for frame-wise models."""
+"""Neighboring frames stacked beside each frame: context for frame-wise models."""
 
 from numbers import Integral
 
@@ -13,7 +13,7 @@ from .._sequences import SequenceEstimatorMixin, feature_names_out, validate_seq
 class ContextWindow(
     SequenceEstimatorMixin, TransformerMixin, BaseEstimator, auto_wrap_output_keys=None
 ):
-    """Stack the features of neighbouring frames beside every frame.
+    """Stack the features of neighboring frames beside every frame.
 
     Frame ``t`` of the output holds the input frames ``t + k * step`` for ``k = -width
     .. width``, earliest first: ``(2 * width + 1) * n_features`` columns. A frame-wise
@@ -78,7 +78,7 @@ class ContextWindow(
         return self
 
     def transform(self, X):
-        """Stack every frame with its neighbours.
+        """Stack every frame with its neighbors.
 
         Parameters
         ----------

@@ -33,7 +33,7 @@ class DeltaStacker(
     order : int, default=2
         Number of dynamic feature blocks; 0 returns the input unchanged.
     windows : sequence of array-like, default=None
-        Windows of the dynamic features of order 1, 2, ...; each of odd length, centred
+        Windows of the dynamic features of order 1, 2, ...; each of odd length, centered
         on the current frame. At least ``order`` are needed; only the first ``order`` are
         used. None uses the HTS windows, which support ``order <= 2``.
 

@@ -61,7 +61,7 @@ def _dc_exact_filter(up, down):
 
     Each output sample is computed by one polyphase branch (the taps ``h[r::up]``); the
     ripple of the windowed sinc leaves their sums slightly different from one, which
-    would turn a constant pose into a rippled one. Normalising each branch keeps
+    would turn a constant pose into a rippled one. Normalizing each branch keeps
     constants exact.
     """
     max_rate = max(up, down)

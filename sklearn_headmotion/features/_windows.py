@@ -61,7 +61,7 @@ def check_windows(windows, order):
         w = np.asarray(w, dtype=np.float64)
         if w.ndim != 1 or len(w) % 2 != 1:
             raise ValueError(
-                f"windows[{k}] must be a 1-D array of odd length (centred on the frame), "
+                f"windows[{k}] must be a 1-D array of odd length (centered on the frame), "
                 f"got shape {w.shape}."
             )
         if not np.all(np.isfinite(w)):
@@ -82,7 +82,7 @@ def apply_window(x, window):
     x : ndarray of shape (n_frames, ...)
         Sequence.
     window : ndarray of shape (2 * L + 1,)
-        Window coefficients, centred on the current frame.
+        Window coefficients, centered on the current frame.
 
     Returns
     -------

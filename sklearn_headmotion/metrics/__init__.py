@@ -73,9 +73,9 @@ jerk_scorer = make_scorer(_log_ratio_error(jerk_ratio), greater_is_better=False)
     prefer_skip_nested_validation=True,
 )
 def recognition_scorer(estimator, X, y):
-    """Cohen's kappa of the classes a fitted trajectory-HMM model recognises.
+    """Cohen's kappa of the classes a fitted trajectory-HMM model recognizes.
 
-    A scorer for ``scoring=`` (greater is better): the classes recognised from ``X``
+    A scorer for ``scoring=`` (greater is better): the classes recognized from ``X``
     (``estimator.recognize``) against those the model's own labeller gives the true
     motion ``y`` (``estimator.motion_labels``), frames pooled. ``estimator`` may be a
     :class:`~sklearn_headmotion.TrajectoryHMMRegressor` or a pipeline ending in one.

@@ -5,6 +5,7 @@ import inspect
 from numbers import Integral, Real
 
 import numpy as np
+from joblib import Parallel, delayed
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
@@ -30,7 +31,11 @@ def _per_utterance(metric):
         return False
 
 
-def _resampled_values(metric, y_true, predictions, indices):
+def _resample_row(metric, y_true, predictions, idx):
+    return [metric([y_true[i] for i in idx], [p[i] for i in idx]) for p in predictions]
+
+
+def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
     """Metric of every prediction on all utterances and on every resample (rows)."""
     n = len(y_true)
     # weights[r, i]: how often resample r draws utterance i.
@@ -53,10 +58,10 @@ def _resampled_values(metric, y_true, predictions, indices):
             rows.append([spec.combine(total, context) for total in weights @ stats])
         return np.array(full, dtype=float), np.array(rows, dtype=float).T
     full = np.array([metric(y_true, p) for p in predictions], dtype=float)
-    rows = [
-        [metric([y_true[i] for i in idx], [p[i] for i in idx]) for p in predictions]
-        for idx in indices
-    ]
+    # Any other metric is recomputed on every resample: the one place worth workers.
+    rows = Parallel(n_jobs=n_jobs)(
+        delayed(_resample_row)(metric, y_true, predictions, idx) for idx in indices
+    )
     return full, np.array(rows, dtype=float)
 
 
@@ -69,6 +74,7 @@ def _resampled_values(metric, y_true, predictions, indices):
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
         "confidence_level": [Interval(Real, 0, 1, closed="neither")],
         "random_state": ["random_state"],
+        "n_jobs": [Integral, None],
     },
     prefer_skip_nested_validation=True,
 )
@@ -81,6 +87,7 @@ def bootstrap_interval(
     n_resamples=1000,
     confidence_level=0.95,
     random_state=None,
+    n_jobs=None,
 ):
     """Percentile bootstrap interval of a metric over test utterances, paired.
 
@@ -113,6 +120,9 @@ def bootstrap_interval(
         Coverage of the intervals.
     random_state : int, RandomState instance or None, default=None
         Seeds the resampling.
+    n_jobs : int, default=None
+        Resamples computed in parallel, for metrics that are recomputed on every
+        resample (per-utterance and pooled metrics need no workers).
 
     Returns
     -------
@@ -144,7 +154,7 @@ def bootstrap_interval(
             raise ValueError(f"{name} has {len(p)} utterances but y_true has {len(y_true)}.")
     rng = check_random_state(random_state)
     indices = rng.randint(0, len(y_true), size=(n_resamples, len(y_true)))
-    full, resampled = _resampled_values(metric, y_true, predictions, indices)
+    full, resampled = _resampled_values(metric, y_true, predictions, indices, n_jobs)
     tail = 100 * (1 - confidence_level) / 2
     low, high = np.percentile(resampled[:, 0], [tail, 100 - tail])
     result = Bunch(estimate=float(full[0]), low=float(low), high=float(high))

@@ -35,7 +35,7 @@ __all__ = [
     "sequence_mse",
 ]
 
-# Centred values within this fraction of a sequence's magnitude of zero count as constant.
+# Centered values within this fraction of a sequence's magnitude of zero count as constant.
 _CONSTANT_RTOL = 1e-10
 
 
@@ -48,7 +48,7 @@ def _paired_sequences(y_true, y_pred):
 
 
 def _column_space(a):
-    """Orthonormal basis of the column space of the centred ``a`` (empty if constant)."""
+    """Orthonormal basis of the column space of the centered ``a`` (empty if constant)."""
     centred = a - a.mean(axis=0)
     magnitude = max(np.abs(a).max(), np.finfo(float).tiny)
     u, s, _ = np.linalg.svd(centred, full_matrices=False)
@@ -65,7 +65,7 @@ def _first_canonical_correlation(a, b):
     if qa.shape[1] == 0 or qb.shape[1] == 0:
         return None
     # The singular values of Qa^T Qb are the cosines of the principal angles between the
-    # two centred column spaces, i.e. the canonical correlations (Bjorck & Golub 1973).
+    # two centered column spaces, i.e. the canonical correlations (Bjorck & Golub 1973).
     return float(min(np.linalg.svd(qa.T @ qb, compute_uv=False)[0], 1.0))
 
 
@@ -84,7 +84,7 @@ def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn")
     For each utterance, the first canonical correlation is the largest Pearson
     correlation between a linear combination of the true angles and a linear combination
     of the predicted ones. It is computed exactly from orthonormal bases of the two
-    centred frame matrices (the largest singular value of ``Qa^T Qb``), so it is
+    centered frame matrices (the largest singular value of ``Qa^T Qb``), so it is
     invariant to any invertible affine transform of either side, symmetric, and in
     ``[0, 1]``. Directions of numerically zero variance are dropped.
 
@@ -99,7 +99,7 @@ def canonical_correlation(y_true, y_pred, *, average=True, zero_variance="warn")
         frames), where the correlation is undefined: ``"warn"`` uses 0.0 and emits an
         :class:`~sklearn.exceptions.UndefinedMetricWarning` naming the utterances; a
         number (e.g. ``0.0`` or ``np.nan``) is used silently. A sequence counts as
-        constant when its centred values are within ``1e-10`` times its largest absolute
+        constant when its centered values are within ``1e-10`` times its largest absolute
         value of zero.
 
     Returns
@@ -163,7 +163,7 @@ def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", a
     y_true, y_pred : list of array-like of shape (n_frames_i, n_dims)
         True and predicted trajectories, one per utterance.
     scale : array-like of shape (n_dims,), default=None
-        Per-dimension scale that standardises the errors, e.g. the standard deviation of
+        Per-dimension scale that standardizes the errors, e.g. the standard deviation of
         each angle in the training data; must be positive. None leaves the errors in the
         data's units (degrees squared for head angles).
     multioutput : {"uniform_average", "raw_values"}, default="uniform_average"
@@ -216,10 +216,10 @@ def sequence_mse(y_true, y_pred, *, scale=None, multioutput="uniform_average", a
     prefer_skip_nested_validation=True,
 )
 def recognition_rate(labels_true, labels_pred, *, score="accuracy"):
-    """How well per-frame classes are recognised, over the frames of all utterances.
+    """How well per-frame classes are recognized, over the frames of all utterances.
 
     Frames are pooled, so a long utterance weighs more than a short one. Frame accuracy
-    alone flatters a recogniser when one class dominates (always answering the commonest
+    alone flatters a recognizer when one class dominates (always answering the commonest
     class scores its share); Cohen's kappa (0 for chance agreement given both sides'
     class frequencies, 1 for perfect) and balanced accuracy (the mean recall over the
     true classes; ``1 / n_classes`` for a constant answer) do not.
@@ -227,7 +227,7 @@ def recognition_rate(labels_true, labels_pred, *, score="accuracy"):
     Parameters
     ----------
     labels_true, labels_pred : list of array-like of shape (n_frames_i,)
-        True and recognised per-frame class labels, one sequence per utterance.
+        True and recognized per-frame class labels, one sequence per utterance.
     score : {"accuracy", "kappa", "balanced_accuracy"}, default="accuracy"
         Frame accuracy, Cohen's kappa
         (:func:`sklearn.metrics.cohen_kappa_score`) or balanced accuracy
@@ -256,7 +256,7 @@ def recognition_rate(labels_true, labels_pred, *, score="accuracy"):
         return float(np.mean(true == pred))
     if score == "balanced_accuracy":
         with warnings.catch_warnings():
-            # Recognised classes absent from the truth carry no recall: not a problem.
+            # Recognized classes absent from the truth carry no recall: not a problem.
             warnings.simplefilter("ignore", UserWarning)
             return float(balanced_accuracy_score(true, pred))
     if np.unique(np.concatenate([true, pred])).size < 2:

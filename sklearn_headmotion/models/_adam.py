@@ -50,7 +50,7 @@ def adam_epoch(loss_and_grad, theta, X, Y, optimizer, batch_size, rng):
     X, Y : ndarray
         Training frames and targets.
     optimizer : Adam
-        The optimiser's state, carried across epochs (and ``partial_fit`` calls).
+        The optimizer's state, carried across epochs (and ``partial_fit`` calls).
     batch_size : int
         Frames per mini-batch (the last one may be smaller).
     rng : numpy.random.RandomState

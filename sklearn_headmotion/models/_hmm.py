@@ -57,13 +57,13 @@ def _head_observations(y):
 class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator):
     """Head motion from speech with per-class trajectory HMMs and parameter generation.
 
-    Training: the head motion ``y`` is labelled into classes (by a clone of
+    Training: the head motion ``y`` is labeled into classes (by a clone of
     ``labeller``, unless ``labels`` are given). The head observation is the angles with
     their delta and delta-delta (HTS windows, 9 dimensions for 3 angles); joined with the
     audio features ``X`` it forms the joint observation of one left-to-right HMM per
     class (``n_states`` states, diagonal covariances, ``n_mix`` Gaussians per state),
     trained with EM (hmmlearn) on that class's segments from a flat start: every segment
-    cut into ``n_states`` equal chunks. Observations are standardised internally (per
+    cut into ``n_states`` equal chunks. Observations are standardized internally (per
     dimension, over the training frames), so ``min_covar`` is a floor relative to each
     dimension's spread. The class bigram comes from the order of the training segments
     (with a pseudo-count of 0.5), and each class's exit probability from the mean time
@@ -77,7 +77,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     Synthesis: the head means and variances (static, delta, delta-delta) of the decoded
     states drive :func:`~sklearn_headmotion.models.mlpg`, which returns the smooth
     trajectory of maximum likelihood. With ``labels`` (the paper's oracle condition)
-    each labelled segment is instead aligned to its own class's states. A GMM state is
+    each labeled segment is instead aligned to its own class's states. A GMM state is
     moment-matched to one Gaussian for synthesis. ``global_variance`` restores the
     amplitude that the states' averaged means take away, from the within-utterance
     variance of the training utterances (per angle).
@@ -98,10 +98,10 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         EM stops for a class when an iteration raises the training log-likelihood by
         less than ``tol`` (hmmlearn's convergence threshold).
     min_covar : float, default=1e-3
-        Variance floor in standardised units.
+        Variance floor in standardized units.
     audio_weight : float, default=1.0
         Scale of the audio log-likelihoods against the class transition probabilities
-        in recognition (as the grammar scale of speech recognisers). Below 1 the class
+        in recognition (as the grammar scale of speech recognizers). Below 1 the class
         bigram and the durations count more, so classes switch less often.
     stream_weights : array-like of shape (n_features,), default=None
         Weight of every audio column's log-likelihood in recognition, as HTK/HTS
@@ -128,12 +128,12 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     {global_variance_doc}
     drop_empty_classes : bool, default=False
         A class without any segment of at least ``n_states`` frames is an error; True
-        drops it with a warning instead (it can then never be recognised).
+        drops it with a warning instead (it can then never be recognized).
     n_jobs : int, default=None
         Classes trained in parallel (joblib). None means 1 unless in a
         :func:`joblib.parallel_backend` context.
     random_state : int, RandomState instance or None, default=None
-        Seeds the mixture initialisation and hmmlearn.
+        Seeds the mixture initialization and hmmlearn.
     verbose : int, default=0
         Above 0, hmmlearn reports every EM iteration's log-likelihood on stderr.
 
@@ -144,7 +144,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     classes_ : ndarray
         Class names (from the labeller) or the label values given to ``fit``.
     class_models_ : dict
-        Fitted hmmlearn model per class index, in standardised units.
+        Fitted hmmlearn model per class index, in standardized units.
     class_log_prior_ : ndarray of shape (n_classes,)
         Log-probability of each class starting an utterance.
     class_log_transitions_ : ndarray of shape (n_classes, n_classes)
@@ -152,7 +152,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
     exit_probability_ : ndarray of shape (n_classes,)
         Probability of leaving a class's last state per frame.
     recognizer_ : hmmlearn model
-        The audio-only composite HMM used by ``recognize`` (standardised units).
+        The audio-only composite HMM used by ``recognize`` (standardized units).
     n_iter_ : ndarray of shape (n_classes,)
         EM iterations run for each class (0 for a dropped class).
     converged_ : ndarray of shape (n_classes,)
@@ -169,6 +169,16 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         ``n_states`` frames.
     n_features_in_ : int
         Number of audio features.
+
+    References
+    ----------
+    .. [1] "Head motion generation for speech-driven talking avatar", Journal of
+           Tsinghua University (Science and Technology) 53(6), 2013.
+    .. [2] K. Tokuda, T. Yoshimura, T. Masuko, T. Kobayashi and T. Kitamura, "Speech
+           parameter generation algorithms for HMM-based speech synthesis", ICASSP 2000.
+    .. [3] T. Toda and K. Tokuda, "A speech parameter generation algorithm considering
+           global variance for HMM-based speech synthesis", IEICE Trans. Inf. & Syst.
+           E90-D(5), 2007.
 
     Examples
     --------
@@ -463,7 +473,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
 
     # ----------------------------------------------------------- recognition
     def _composite(self):
-        """Audio-only composite HMM over all trained classes (standardised units)."""
+        """Audio-only composite HMM over all trained classes (standardized units)."""
         n_audio, S = self._n_audio, self.n_states
         classes = self._trained_classes
         n = len(classes) * S
@@ -496,7 +506,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         return composite
 
     def _check_voicing_columns(self):
-        """The F0 masking of the standardised observations, or None."""
+        """The F0 masking of the standardized observations, or None."""
         if self.f0_columns is None and self.voicing_column is None:
             return None
         if self.f0_columns is None or self.voicing_column is None:
@@ -553,7 +563,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         return out
 
     def recognize(self, X, return_states=False):
-        """Recognise the head-motion class of every frame from the audio alone.
+        """Recognize the head-motion class of every frame from the audio alone.
 
         Parameters
         ----------
@@ -606,7 +616,7 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             Audio features.
         labels : list of array-like of shape (n_frames_i,), default=None
             True class labels (oracle condition): each segment is aligned to its class's
-            states instead of recognising the classes.
+            states instead of recognizing the classes.
 
         Returns
         -------

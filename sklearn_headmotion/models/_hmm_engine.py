@@ -1,7 +1,7 @@
 """hmmlearn-engine code of the trajectory HMMs: training one class, fast densities, decoding.
 
 Kept apart from the estimator (``_hmm.py``), as hmmlearn keeps its emissions apart from
-its models: what is here works on standardised joint (audio + head) frames and knows
+its models: what is here works on standardized joint (audio + head) frames and knows
 nothing of utterances, labels or scikit-learn.
 """
 
@@ -89,7 +89,7 @@ def train_class(
     # Divisions by zero for states or mixture components without data are repaired below.
     with quiet_hmmlearn(), np.errstate(divide="ignore", invalid="ignore"):
         model.fit(data, lengths)
-    if hasattr(model, "forget_density_cache"):  # the vectorised E-step's
+    if hasattr(model, "forget_density_cache"):  # the vectorized E-step's
         model.forget_density_cache()
     restore_unvisited_states(model, start, transmat)
     return model
@@ -250,7 +250,7 @@ def observed_columns(X, unvoiced_f0):
 
 
 class FastGMMHMM(hmm.GMMHMM):
-    """hmmlearn's diagonal GMMHMM with its E-step vectorised over states and components.
+    """hmmlearn's diagonal GMMHMM with its E-step vectorized over states and components.
 
     hmmlearn computes the component densities state by state with broadcast arrays of
     shape (n_frames, n_mix, n_features), twice per EM iteration, and the covariance
@@ -258,7 +258,7 @@ class FastGMMHMM(hmm.GMMHMM):
     the densities of all states and components come from three matrix products (and
     are computed once per sequence and iteration), and the statistics from the
     posterior-weighted sums of ``x`` and ``x**2``: the same EM, several times faster.
-    Initialisation is the flat start's alone (see ``_init``).
+    Initialization is the flat start's alone (see ``_init``).
     """
 
     #: ``(voicing column, threshold, F0 columns)``: F0 unobserved in unvoiced frames.
@@ -323,7 +323,7 @@ class FastGMMHMM(hmm.GMMHMM):
             seen = stats["observed_sum"] > 0
             denominator = np.where(seen, stats["observed_sum"], 1.0)
             means = np.where(seen, stats["m_n"] / denominator, self.means_)
-            # c_n is centred on the previous means; re-centre it on the new ones.
+            # c_n is centered on the previous means; re-center it on the new ones.
             shift = means - self.means_
             second = stats["c_n"] - 2 * shift * (stats["m_n"] - self.means_ * denominator)
             second += shift**2 * denominator
@@ -337,7 +337,7 @@ class FastGMMHMM(hmm.GMMHMM):
         self, stats, X, lattice, post_comp, fwdlattice, bwdlattice
     ):
         # Transitions and start probabilities: hmmlearn's own accumulation (the
-        # emission statistics of GMMHMM's are replaced by the vectorised ones below).
+        # emission statistics of GMMHMM's are replaced by the vectorized ones below).
         transitions = {
             "log": self._accumulate_sufficient_statistics_log,
             "scaling": self._accumulate_sufficient_statistics_scaling,

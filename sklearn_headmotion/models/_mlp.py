@@ -101,7 +101,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
     learning_rate_init : float, default=0.001
         Adam's step size.
     random_state : int, RandomState instance or None, default=None
-        Seeds the weight initialisation and the validation split.
+        Seeds the weight initialization and the validation split.
     verbose : int, default=0
         Print the losses every ``max(1, 100 // verbose)`` epochs.
     output : {"angles", "trajectory"}, default="angles"
@@ -144,6 +144,13 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         ``output="trajectory"``). ``global_variance`` and ``gv_weight`` act at generation
         time, so changing them on a fitted model with ``set_params`` changes
         ``predict`` without refitting.
+
+    References
+    ----------
+    .. [1] "Head motion generation for speech-driven talking avatar", Journal of
+           Tsinghua University (Science and Technology) 53(6), 2013.
+    .. [2] M. F. Moller, "A scaled conjugate gradient algorithm for fast supervised
+           learning", Neural Networks 6(4), 1993.
 
     Examples
     --------
@@ -287,9 +294,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
 
         The first call (or the first after ``fit`` with another solver) starts the
         network: it fits the input and output scaling on this chunk (so make the first
-        chunk representative, e.g. utterances drawn across the corpus) and initialises
+        chunk representative, e.g. utterances drawn across the corpus) and initializes
         the weights from ``random_state``; every call then makes one pass of mini-batch
-        Adam steps over the chunk's frames, continuing the optimiser's state. There is no
+        Adam steps over the chunk's frames, continuing the optimizer's state. There is no
         early stopping: hold utterances out yourself and stop when their score stops
         improving. A corpus larger than memory trains this way chunk by chunk, e.g. from
         :func:`~sklearn_headmotion.features.cached_features`. Only with ``solver="adam"``
@@ -389,7 +396,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         return self._network
 
     def _start_partial_fit(self, X_train, y_train, n_outputs, y_1d):
-        """Scaling, weights and optimiser of a network that partial_fit starts."""
+        """Scaling, weights and optimizer of a network that partial_fit starts."""
         self._rng = check_random_state(self.random_state)
         network = self._start_network(X_train, y_train, n_outputs, y_1d)
         W1, b1, W2, b2 = network.unpack(network.init_params(self._rng), dtype=np.float64)

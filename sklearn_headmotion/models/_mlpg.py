@@ -2,7 +2,7 @@
 
 Given, for every frame ``t`` and window ``k`` (static, delta, delta-delta, ...), a mean
 ``mu_k[t]`` and a variance ``var_k[t]`` of the dynamic feature ``(W_k c)[t]``, the most
-likely static trajectory ``c`` maximises
+likely static trajectory ``c`` maximizes
 
     sum_k sum_t log N((W_k c)[t]; mu_k[t], var_k[t]),
 
@@ -17,12 +17,10 @@ symmetric positive definite and banded (half-bandwidth ``2 L`` for windows of ha
 from numbers import Integral, Real
 
 import numpy as np
-import scipy.linalg
-from scipy import sparse
 from scipy.linalg import solveh_banded
 
 from .._compat import Interval, validate_params
-from ..features._windows import check_windows, window_matrix
+from ..features._windows import check_windows
 
 __all__ = ["mlpg"]
 
@@ -157,19 +155,19 @@ def mlpg(
     """Most likely smooth trajectory given per-frame statistics of its dynamic features.
 
     Without ``gv_mean`` this is plain maximum-likelihood parameter generation: the
-    trajectory ``c`` that maximises ``sum_k log N(W_k c; mu_k, var_k)`` (see the module
+    trajectory ``c`` that maximizes ``sum_k log N(W_k c; mu_k, var_k)`` (see the module
     docstring), one banded solve. Its variance within the utterance is too small, since
     the means average over everything the statistics could not tell apart.
 
     With ``gv_mean`` (and ``gv_variance``), parameter generation considering the global
-    variance (Toda & Tokuda 2007), as HTS does: for every dimension it maximises::
+    variance (Toda & Tokuda 2007), as HTS does: for every dimension it maximizes::
 
         w * sum_k log N(W_k c; mu_k, var_k) + gv_weight * log N(v(c); gv_mean, gv_variance)
 
     where ``v(c) = mean_t (c_t - mean(c))^2`` is the variance of the trajectory within
     the utterance, ``gv_mean`` and ``gv_variance`` are the mean and variance of that
     within-utterance variance over the training utterances, and ``w = 1 / (n_windows *
-    n_frames)`` (HTS's normalisation, which makes the two terms comparable whatever the
+    n_frames)`` (HTS's normalization, which makes the two terms comparable whatever the
     length). The search starts from the plain MLPG solution and takes ascent steps
     preconditioned by the banded trajectory precision ``W' P W`` (one O(T) solve each)
     with a backtracking line search, until the objective gains less than ``tol``
@@ -213,6 +211,11 @@ def mlpg(
     Edge frames: the windows repeat the first and last frames, exactly as the dynamic
     features were computed, so the solution at the ends is the maximum-likelihood one
     under that model (no zero padding pulling the trajectory towards 0).
+
+    References
+    ----------
+    .. [1] K. Tokuda, T. Yoshimura, T. Masuko, T. Kobayashi and T. Kitamura, "Speech
+           parameter generation algorithms for HMM-based speech synthesis", ICASSP 2000.
 
     Examples
     --------
@@ -259,7 +262,7 @@ def mlpg(
 
 
 def _generate_with_gv(c, A, b, gv_mean, gv_variance, gv_weight, max_iter, tol):
-    """Maximise ``-c'Ac/2 + b'c - gv_weight (v(c) - gv_mean)^2 / (2 gv_variance)``."""
+    """Maximize ``-c'Ac/2 + b'c - gv_weight (v(c) - gv_mean)^2 / (2 gv_variance)``."""
     n = len(c)
     if np.std(c) <= 1e-10 * max(1.0, np.abs(c).max()):
         return c  # constant up to rounding: no direction to grow the variance in
@@ -360,6 +363,15 @@ def generate_trajectory(
     -------
     ndarray of shape (n_frames, n_dims)
         The trajectory.
+
+    References
+    ----------
+    .. [1] K. Tokuda, T. Yoshimura, T. Masuko, T. Kobayashi and T. Kitamura, "Speech
+           parameter generation algorithms for HMM-based speech synthesis", ICASSP 2000.
+    .. [2] T. Toda and K. Tokuda, "A speech parameter generation algorithm considering
+           global variance for HMM-based speech synthesis", IEICE Trans. Inf. & Syst.
+           E90-D(5), 2007.
+
     """
     if global_variance == "generation":
         return mlpg(
@@ -373,26 +385,3 @@ def generate_trajectory(
         gain = np.sqrt(gv_mean / np.where(moving, spread, 1.0))
         trajectory = centre + (trajectory - centre) * np.where(moving, gain, 1.0)
     return trajectory
-
-
-def _dense_mlpg(means, variances, windows=None):
-    """The same normal equations solved as a dense matrix: the reference for tests and
-    benchmarks (O(T^3); assembled sparsely, then ``scipy.linalg.solve``)."""
-    means = np.asarray(means, dtype=np.float64)
-    variances = np.asarray(variances, dtype=np.float64)
-    dynamic = check_windows(windows, 2 if windows is None else len(windows))
-    n_frames = len(means)
-    n_dims = means.shape[1] // (len(dynamic) + 1)
-    matrices = [sparse.identity(n_frames, format="csr")] + [
-        window_matrix(n_frames, w) for w in dynamic
-    ]
-    out = np.empty((n_frames, n_dims))
-    for d in range(n_dims):
-        A = sparse.csr_matrix((n_frames, n_frames))
-        b = np.zeros(n_frames)
-        for k, W in enumerate(matrices):
-            p = 1.0 / variances[:, k * n_dims + d]
-            A = A + W.T @ sparse.diags(p) @ W
-            b += W.T @ (p * means[:, k * n_dims + d])
-        out[:, d] = scipy.linalg.solve(A.toarray(), b, assume_a="pos")
-    return out

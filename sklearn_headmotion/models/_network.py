@@ -1,6 +1,6 @@
 """The network behind MLPHeadRegressor: one hidden layer, its loss and gradient, scaling.
 
-The numerics only (parameters packed in one vector for the optimisers, float32 matrix
+The numerics only (parameters packed in one vector for the optimizers, float32 matrix
 products); the estimator and its training loop are in ``_mlp.py``.
 """
 

@@ -42,7 +42,7 @@ class SCGResult:
     n_evaluations : int
         Objective and gradient evaluations.
     message : str
-        Why the optimisation stopped.
+        Why the optimization stopped.
     fun_history : list of float
         Objective after every iteration.
     """
@@ -82,7 +82,7 @@ def scg_minimize(
     lambda_init=5e-7,
     callback=None,
 ):
-    """Minimise a differentiable function with scaled conjugate gradient.
+    """Minimize a differentiable function with scaled conjugate gradient.
 
     Stopping rules, checked after every iteration as ``trainscg`` does: ``max_iter``
     iterations; the objective at or below ``goal``; the gradient norm below
@@ -114,6 +114,11 @@ def scg_minimize(
     -------
     SCGResult
         Final point, objective and diagnostics.
+
+    References
+    ----------
+    .. [1] M. F. Moller, "A scaled conjugate gradient algorithm for fast supervised
+           learning", Neural Networks 6(4), 1993.
 
     Examples
     --------

@@ -311,7 +311,7 @@ def paper_stream_weights(*, mfcc=1.0, energy=1.0, f0=1.0, voicing=None, n_mfcc=1
     The columns are the ``n_mfcc`` cepstra, log energy and log F0 (and the voicing
     probability with ``include_voicing``), followed by their deltas and delta-deltas;
     each stream (MFCC, energy, F0, voicing, each with its dynamic features) gets one
-    weight, as in an HTS recogniser's stream weights.
+    weight, as in an HTS recognizer's stream weights.
 
     Parameters
     ----------

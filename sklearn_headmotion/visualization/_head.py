@@ -9,7 +9,7 @@ left is the viewer's right: image x is head x, image y (up) is head y.
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-# (name, centre (cm), radii (cm), RGB colour, moves with the head)
+# (name, center (cm), radii (cm), RGB color, moves with the head)
 _PARTS = (
     ("skull", (0.0, 1.0, 0.0), (7.4, 9.6, 8.6), (226, 188, 160), True),
     ("ear_left", (7.2, 0.6, -0.8), (1.1, 2.6, 1.7), (214, 170, 142), True),
@@ -24,7 +24,6 @@ _PARTS = (
     ("neck", (0.0, -12.0, -1.5), (4.2, 6.0, 4.2), (214, 176, 150), False),
 )
 PART_NAMES = tuple(p[0] for p in _PARTS)
-PART_COLOURS = {p[0]: np.array(p[3], dtype=np.uint8) for p in _PARTS}
 _LIGHT = np.array([-0.35, 0.45, 0.82]) / np.linalg.norm([-0.35, 0.45, 0.82])
 _BACKGROUND = np.array([236, 238, 242], dtype=np.uint8)
 _EXTENT = 12.5  # half the field of view (cm): room for the head turned and the neck

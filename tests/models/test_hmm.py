@@ -15,7 +15,7 @@ from sklearn_headmotion import (
     mse_scorer,
     recognition_rate,
 )
-from sklearn_headmotion.labelling import runs
+from sklearn_headmotion._sequences import runs
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_oracle_labels_align_each_segment_to_its_class(data, fitted):
     true_labels = fitted.labeller_.transform(y_test)
     oracle = fitted.predict(X_test, labels=true_labels)
     assert all(np.all(np.isfinite(p)) for p in oracle)
-    # Inside every labelled segment the states run 0, ..., n_states - 1 in order.
+    # Inside every labeled segment the states run 0, ..., n_states - 1 in order.
     x_std = fitted._validated_audio(X_test[:1])[0]
     states = fitted._align(x_std, true_labels[0], 0)
     for start, end, _ in runs(true_labels[0]):
@@ -317,7 +317,7 @@ def test_unvoiced_f0_training_ignores_unvoiced_values():
     segments = []
     for _ in range(10):
         seg = rng.normal(size=(60, 4))
-        seg[:, 3] = np.where(rng.random(60) < 0.5, -1.0, 1.0)  # voicing, standardised
+        seg[:, 3] = np.where(rng.random(60) < 0.5, -1.0, 1.0)  # voicing, standardized
         segments.append(seg)
     scrambled = [s.copy() for s in segments]
     for s in scrambled:

@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 
 from sklearn_headmotion import DeltaStacker, mlpg
 from sklearn_headmotion.features import HTS_WINDOWS
-from sklearn_headmotion.models._mlpg import _dense_mlpg
+from tests.models.dense_mlpg import dense_mlpg
 
 
 @settings(deadline=None, max_examples=40)
@@ -15,7 +15,7 @@ def test_banded_solution_equals_the_dense_solve(n_frames, n_dims, seed):
     means = rng.normal(scale=5, size=(n_frames, 3 * n_dims))
     variances = rng.uniform(0.05, 3.0, size=(n_frames, 3 * n_dims))
     np.testing.assert_allclose(
-        mlpg(means, variances), _dense_mlpg(means, variances, HTS_WINDOWS), atol=1e-8, rtol=1e-8
+        mlpg(means, variances), dense_mlpg(means, variances, HTS_WINDOWS), atol=1e-8, rtol=1e-8
     )
 
 
@@ -25,7 +25,7 @@ def test_custom_and_wide_windows_equal_the_dense_solve():
     means = rng.normal(size=(40, 6))
     variances = rng.uniform(0.1, 1.0, size=(40, 6))
     np.testing.assert_allclose(
-        mlpg(means, variances, windows), _dense_mlpg(means, variances, windows), atol=1e-8
+        mlpg(means, variances, windows), dense_mlpg(means, variances, windows), atol=1e-8
     )
 
 
