@@ -48,7 +48,7 @@ def load_corpus_folder(folder):
 def compare(args):
     from .comparison import check_report_folder, format_table, run_comparison, write_report
 
-    check_output_folder(args.out)
+    check_output_dir(args.out)
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = load_corpus_folder(args.corpus)[0] if args.corpus else None
     with cluster(args.scheduler):
@@ -121,15 +121,22 @@ def predict(args):
         if os.path.exists(out) and not args.overwrite:
             raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
         outputs[out] = path
+    check_output_dir(args.output)
     system = load_system(args.model, args.trust_pickle)
     os.makedirs(args.output, exist_ok=True)
-    check_output_folder(os.path.join(args.output, "x"))
     write = write_head_csv if args.format == "csv" else write_bvh
     for out, path in outputs.items():
         head = system.predict(path, frame_rate=args.frame_rate)
         write(out, head, args.frame_rate, overwrite=args.overwrite)
         print(f"wrote {out}")
     return 0
+
+
+def check_output_dir(folder):
+    """An output folder that exists must be writable; a new one must be creatable."""
+    check_output_folder(folder)
+    if os.path.isdir(folder):
+        check_output_folder(os.path.join(folder, "x"))
 
 
 def _progress_bar(video, done, total):
@@ -149,6 +156,7 @@ def _progress_bar(video, done, total):
 def extract(args):
     from .datasets import extract_corpus
 
+    check_output_dir(args.output)
     for video in args.videos:
         check_not_an_input(os.path.join(args.output, f"{Path(video).stem}.csv"), args.videos)
     reports = extract_corpus(

@@ -630,3 +630,34 @@ class SequenceRegressorMixin(RegressorMixin):
         )
         y_true, y_pred = align_lengths(y_true, y_pred, x_name="y", y_name="y_pred")
         return r2_score(concat_sequences(y_true)[0], concat_sequences(y_pred)[0])
+
+
+#: An output this many times its input's size, and above _LARGE_OUTPUT elements, is
+#: refused: it is a parameter's typo, and would exhaust memory before it failed.
+_GROWTH_LIMIT = 1000
+_LARGE_OUTPUT = 2**27  # 1 GiB of float64
+
+
+def check_output_size(n_in, n_out, where, cause):
+    """Refuse an output far past its input's size before allocating it.
+
+    Parameters
+    ----------
+    n_in, n_out : int
+        Elements of the input and of the output about to be made.
+    where : str
+        The input, for the message (``"X[3]"``).
+    cause : str
+        The parameters that set the size, for the message.
+
+    Raises
+    ------
+    ValueError
+        ``n_out`` is more than 1000 times ``n_in`` and above 2**27 elements.
+    """
+    if n_out > _GROWTH_LIMIT * max(n_in, 1) and n_out > _LARGE_OUTPUT:
+        raise ValueError(
+            f"{where}: the output would hold {n_out:.3g} values ({n_out * 8 / 2**30:.3g} GiB "
+            f"as float64), {n_out / max(n_in, 1):.3g} times its input's {n_in}; {cause} "
+            "looks wrong."
+        )

@@ -241,9 +241,10 @@ class HeadMotionLabeller(
 
     def _validate(self, X, reset):
         X = validate_sequences(self, X, reset=reset, input_name="X", min_frames=self._min_frames())
-        if self.scheme != "kmeans" and X[0].shape[1] != 3:
+        if X[0].shape[1] != 3:
+            what = "postures" if self.scheme == "kmeans" else "rules"
             raise ValueError(
-                f"The {self.scheme} rules need [pitch, yaw, roll] per frame; X[0] has "
+                f"The {self.scheme} {what} need [pitch, yaw, roll] per frame; X[0] has "
                 f"{X[0].shape[1]} columns."
             )
         return X

@@ -138,7 +138,8 @@ def test_bad_input(training):
         fitted.transform([training[0][:, :2]])
     with pytest.raises(ValueError, match="n_clusters=8 needs at least as many frames"):
         HeadMotionLabeller(scheme="kmeans", min_segment_frames=2).fit([np.zeros((5, 3))])
-    # K-means works on any number of columns.
-    HeadMotionLabeller(scheme="kmeans", n_clusters=2, random_state=0).fit(
-        [y[:, :2] for y in training]
-    )
+    # K-means postures are head poses too: three angles, not any columns.
+    with pytest.raises(ValueError, match=r"kmeans postures need \[pitch, yaw, roll\]"):
+        HeadMotionLabeller(scheme="kmeans", n_clusters=2, random_state=0).fit(
+            [y[:, :2] for y in training]
+        )

@@ -14,7 +14,7 @@ from .._compat import Interval, StrOptions, validate_params
 from .._sequences import LazyRecordings
 from ..features._audio import audio_length, read_audio
 from ..features._resample import Resampler
-from ._io import read_bvh, read_head_csv, read_openface_csv
+from ._io import read_bvh, read_head_csv, read_openface_csv, read_text_lines
 
 __all__ = ["load_corpus"]
 
@@ -29,8 +29,8 @@ def _pose_reader(path, pose_format="auto", joint="Head", min_confidence=0.8, max
         if path.suffix.lower() == ".bvh":
             fmt = "bvh"
         else:
-            with open(path) as handle:
-                header = [name.strip() for name in handle.readline().split(",")]
+            first = (read_text_lines(path) or [""])[0]
+            header = [name.strip() for name in first.split(",")]
             fmt = "openface" if "pose_Rx" in header else "csv"
     if fmt == "bvh":
         angles, frame_rate = read_bvh(path, joint=joint)
@@ -45,8 +45,7 @@ def _read_speakers(folder, ids):
     path = folder / "speakers.csv"
     if not path.exists():
         return np.array(["speaker0"] * len(ids))
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
+    rows = list(csv.DictReader(read_text_lines(path, "Speakers file")))
     if rows and not {"utterance_id", "speaker"} <= set(rows[0]):
         raise ValueError(f"{os.fspath(path)!r} needs the columns utterance_id and speaker.")
     mapping = {row["utterance_id"].strip(): row["speaker"].strip() for row in rows}
@@ -164,6 +163,13 @@ def load_corpus(
 
     pose_files, audio_by_stem = {}, {}
     for p in sorted(folder.iterdir()):
+        if p.is_dir():
+            continue  # a folder named like a data file (sub.wav) is not one
+        if p.suffix.lower() in _POSE_SUFFIXES + _AUDIO_SUFFIXES and not p.is_file():
+            raise ValueError(
+                f"{os.fspath(p)!r} is not a regular file (a pipe or a device?); the "
+                "corpus's pose and audio files must be."
+            )
         if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv":
             if p.stem in pose_files:
                 raise ValueError(

@@ -27,19 +27,30 @@ HEAD_CSV_COLUMNS = ("time_s", "pitch_deg", "yaw_deg", "roll_deg")
 _UNIFORM_RTOL, _UNIFORM_ATOL = 0.01, 1.5e-3
 
 
-def _read_table(path):
-    """Header and rows of a CSV file (OpenFace pads names with spaces: stripped)."""
+def read_text_lines(path, what="Pose file"):
+    """The lines of a UTF-8 text file (a byte-order mark is dropped), or a clear error.
+
+    Only regular files are read: a FIFO or a device named like a data file would block
+    or never end.
+    """
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise ValueError(f"{os.fspath(path)!r} is not a regular file; {what.lower()}s must be.")
     if not os.path.isfile(path):
-        raise FileNotFoundError(f"Pose file not found: {os.fspath(path)!r}.")
+        raise FileNotFoundError(f"{what} not found: {os.fspath(path)!r}.")
     try:
         # utf-8-sig: a byte-order mark (spreadsheet exports) is not part of the first name.
         with open(path, newline="", encoding="utf-8-sig") as handle:
-            rows = list(csv.reader(handle))
+            return handle.read().splitlines()
     except UnicodeDecodeError as err:
         raise ValueError(
             f"{os.fspath(path)!r} is not UTF-8 text (byte {err.start}: "
             f"{err.object[err.start : err.start + 1]!r}); save it as UTF-8."
         ) from None
+
+
+def _read_table(path):
+    """Header and rows of a CSV file (OpenFace pads names with spaces: stripped)."""
+    rows = list(csv.reader(read_text_lines(path)))
     if not rows:
         raise ValueError(f"{os.fspath(path)!r} is empty.")
     header = [name.strip() for name in rows[0]]
@@ -160,12 +171,29 @@ def frame_rate_from_times(times, path):
     return snap_frame_rate((len(times) - 1) / (times[-1] - times[0]))
 
 
+#: Larger angles are not a head's rotation in degrees (wrong units or a broken file).
+_MAX_ABS_DEGREES = 360.0
+
+
 def _check_finite(angles, path, first_row=1):
     bad = np.flatnonzero(~np.all(np.isfinite(angles), axis=1))
     if len(bad):
         raise ValueError(
             f"{os.fspath(path)!r}: {len(bad)} row(s) with NaN or infinite angles, first at "
             f"data row {bad[0] + first_row}."
+        )
+
+
+def _check_degrees(angles, path, first_row=1):
+    """Angles of a head's rotation: finite and within +-360 degrees."""
+    _check_finite(angles, path, first_row)
+    large = np.flatnonzero(np.any(np.abs(angles) > _MAX_ABS_DEGREES, axis=1))
+    if len(large):
+        row = large[0]
+        raise ValueError(
+            f"{os.fspath(path)!r}: {len(large)} row(s) with angles beyond +-360 degrees, "
+            f"first at data row {row + first_row} ({angles[row].tolist()}): not head "
+            "rotations in degrees."
         )
 
 
@@ -194,7 +222,7 @@ def read_head_csv(path):
     header, rows = _read_table(path)
     table = _columns(path, header, rows, HEAD_CSV_COLUMNS)
     frame_rate = frame_rate_from_times(table[:, 0], path)
-    _check_finite(table[:, 1:], path)
+    _check_degrees(table[:, 1:], path)
     return table[:, 1:], frame_rate
 
 
@@ -290,10 +318,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None)
 
 
 def _parse_bvh(path):
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"BVH file not found: {os.fspath(path)!r}.")
-    with open(path) as handle:
-        tokens_by_line = [line.split() for line in handle]
+    tokens_by_line = [line.split() for line in read_text_lines(path, "BVH file")]
     joints, parents, stack, channel_count = {}, {}, [], 0
     line_no = 0
     for line_no, tokens in enumerate(tokens_by_line):
@@ -302,6 +327,11 @@ def _parse_bvh(path):
         key = tokens[0].upper()
         if key in ("ROOT", "JOINT"):
             name = " ".join(tokens[1:])
+            if name in parents:
+                raise ValueError(
+                    f"{os.fspath(path)!r}, line {line_no + 1}: a second joint named {name!r}; "
+                    "joint names must be unique to say which one is the head."
+                )
             parents[name] = next((j for j in reversed(stack) if j is not None), None)
             stack.append(name)
         elif key == "END":

@@ -3,8 +3,10 @@
 import functools
 import hashlib
 import os
+import warnings
 from pathlib import Path
 
+import joblib
 import numpy as np
 from joblib import Parallel, delayed
 from sklearn.base import clone
@@ -88,6 +90,37 @@ def _compute_one(transformer, item, path):
     return len(features)
 
 
+def _settings_key(transformer):
+    """The parameters of every step, and the fitted state of the steps that learn.
+
+    A per-utterance step is what its parameters say; any other step (a fitted scaler, a
+    PCA) is keyed by its fitted state too, so that refitting it gives new cache files.
+    """
+    key = repr(sorted(transformer.get_params(deep=True).items()))
+    learned = [joblib.hash(s) for s in _steps(transformer) if not isinstance(s, _PER_UTTERANCE)]
+    return key + "|" + ",".join(learned)
+
+
+def _usable(path):
+    """Whether a cache file holds a readable feature matrix (and, if damaged, why not)."""
+    if not path.exists():
+        return False
+    try:
+        features = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as err:
+        reason = f"{type(err).__name__}: {err}"
+    else:
+        if features.ndim == 2 and features.dtype == np.float64 and len(features):
+            return True
+        reason = f"an array of shape {features.shape} and dtype {features.dtype}"
+    warnings.warn(
+        f"cache file {os.fspath(path)} is damaged ({reason}); it is computed again.",
+        UserWarning,
+        stacklevel=3,
+    )
+    return False
+
+
 def _one(X, i):
     return X.subset([i]) if isinstance(X, LazyRecordings) else [X[i]]
 
@@ -108,8 +141,10 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     Each utterance's features are computed on its own, in parallel (joblib, so on a Dask
     cluster inside :func:`~sklearn_headmotion.utils.dask_backend`), and saved as one
     ``.npy`` file named by a hash of the input (a file's absolute path, size and
-    modification time, or an array's bytes) and of the transformer's parameters; files
-    already in the cache are not computed again. What comes back reads each utterance's
+    modification time, or an array's bytes), of the transformer's parameters and of the
+    fitted state of its steps that learn in fit; files already in the cache are not
+    computed again, and a damaged one (truncated, empty, not a feature matrix) is
+    computed again with a warning. What comes back reads each utterance's
     features, memory-mapped, only when indexed, so a corpus larger than memory can be
     featurised once and trained on in chunks (``MLPHeadRegressor(solver="adam")
     .partial_fit``). Cache files are written whole or not at all; a parallel run needs
@@ -151,12 +186,12 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"{os.fspath(folder)!r} is a file, not a folder.")
     folder.mkdir(parents=True, exist_ok=True)
-    settings = repr(sorted(transformer.get_params(deep=True).items()))
+    settings = _settings_key(transformer)
     paths = []
     for i in range(len(X)):
         digest = hashlib.sha1(f"{settings}\n{_source_id(X, i)}".encode()).hexdigest()
         paths.append(folder / f"{digest}.npy")
-    missing = [i for i, p in enumerate(paths) if not p.exists()]
+    missing = [i for i, p in enumerate(paths) if not _usable(p)]
     if missing:
         fitted = _ready(transformer, _one(X, missing[0]))
         Parallel(n_jobs=n_jobs, verbose=verbose)(

@@ -7,7 +7,12 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
 from .._compat import Interval, _fit_context
-from .._sequences import SequenceEstimatorMixin, feature_names_out, validate_sequences
+from .._sequences import (
+    SequenceEstimatorMixin,
+    check_output_size,
+    feature_names_out,
+    validate_sequences,
+)
 
 
 class ContextWindow(
@@ -92,7 +97,9 @@ class ContextWindow(
         """
         check_is_fitted(self)
         out = []
-        for x in validate_sequences(self, X, reset=False):
+        for i, x in enumerate(validate_sequences(self, X, reset=False)):
+            n_out = x.size * len(self.offsets_)
+            check_output_size(x.size, n_out, f"X[{i}]", f"width={self.width}, step={self.step}")
             frames = np.arange(len(x))
             index = np.clip(frames[:, None] + self.offsets_[None, :], 0, len(x) - 1)
             out.append(x[index].reshape(len(x), -1))

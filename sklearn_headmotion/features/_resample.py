@@ -13,6 +13,7 @@ from .._sequences import (
     SequenceEstimatorMixin,
     as_collection,
     check_label_sequences,
+    check_output_size,
     check_sequences,
 )
 
@@ -167,7 +168,16 @@ class Resampler(
         """
         self._validate_params()
         factors = self._polyphase_factors()
-        return [self._resample_one(x, factors) for x in self._validate(X)]
+        sequences = self._validate(X)
+        for i, x in enumerate(sequences):
+            n_out = resampled_length(len(x), self.source_rate, self.target_rate)
+            check_output_size(
+                np.size(x),
+                n_out * np.size(x) // max(len(x), 1),
+                f"X[{i}]",
+                f"target_rate={self.target_rate} against source_rate={self.source_rate}",
+            )
+        return [self._resample_one(x, factors) for x in sequences]
 
     def _validate(self, X):
         min_frames = 4 if self.kind == "cubic" else 1

@@ -188,15 +188,22 @@ def _write_key(path, kit_id, key):
 def _read_rows(path, columns, what):
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{what} not found: {os.fspath(path)!r}.")
-    with open(path, newline="", encoding="utf-8") as handle:
-        reader = csv.DictReader(handle)
-        missing = set(columns) - set(reader.fieldnames or ())
-        if missing:
-            raise ValueError(
-                f"{os.fspath(path)!r} is not a rating-kit {what.lower()}: it lacks the "
-                f"column(s) {sorted(missing)} (expected {', '.join(columns)})."
-            )
-        return list(reader)
+    try:
+        # utf-8-sig: a byte-order mark (spreadsheets write one) is accepted.
+        with open(path, newline="", encoding="utf-8-sig") as handle:
+            reader = csv.DictReader(handle)
+            missing = set(columns) - set(reader.fieldnames or ())
+            if missing:
+                raise ValueError(
+                    f"{os.fspath(path)!r} is not a rating-kit {what.lower()}: it lacks the "
+                    f"column(s) {sorted(missing)} (expected {', '.join(columns)})."
+                )
+            return list(reader)
+    except UnicodeDecodeError as err:
+        raise ValueError(
+            f"{os.fspath(path)!r} is not UTF-8 text (byte {err.start}): not a rating-kit "
+            f"{what.lower()}, or saved in another encoding."
+        ) from err
 
 
 def _read_key(path):
@@ -207,12 +214,20 @@ def _read_key(path):
     return kit_ids.pop(), {r["clip"]: r for r in rows}
 
 
-def _read_answers(path, kit_id, clips):
-    """Scores ``[(system, score)]`` and preferences ``[(winner, loser)]`` of one file."""
+def _read_answers(path, kit_id, clips, answered):
+    """Add one file's answers to ``answered``: (rater, question) -> (answer, where).
+
+    The rule: one answer per rater and question. The same answer given again (a
+    repeated row, the same file twice) counts once; two different answers are an error
+    that names both rows.
+    """
     rows = _read_rows(path, ANSWER_COLUMNS, "Answers file")
     name = os.fspath(path)
-    scores, preferences = [], []
     for line, row in enumerate(rows, start=2):
+        where = f"{name!r}, line {line}"
+        rater = row["rater"].strip()
+        if not rater:
+            raise ValueError(f"{where}: the rater column is empty.")
         if row["kit_id"] != kit_id:
             raise ValueError(
                 f"{name!r}, line {line}: answers to kit {row['kit_id']!r}, but the key is "
@@ -226,18 +241,36 @@ def _read_answers(path, kit_id, clips):
                 raise ValueError(
                     f"{name!r}, line {line}: score {row['answer']!r} is not 1, 2, 3, 4 or 5."
                 )
-            scores.append((clips[row["clip"]]["system"], int(row["answer"])))
+            question = ("score", row["clip"])
         elif row["task"] == "pair":
             pair = (row["clip"], row["other_clip"])
+            if pair[0] == pair[1]:
+                raise ValueError(f"{where}: a pair of clip {pair[0]!r} with itself.")
             if row["answer"] not in pair:
                 raise ValueError(
-                    f"{name!r}, line {line}: the preferred clip {row['answer']!r} is neither "
-                    f"of the pair {pair}."
+                    f"{where}: the preferred clip {row['answer']!r} is neither of the pair {pair}."
                 )
-            loser = pair[1] if row["answer"] == pair[0] else pair[0]
-            preferences.append((clips[row["answer"]]["system"], clips[loser]["system"]))
+            question = ("pair", tuple(sorted(pair)))
         else:
-            raise ValueError(f"{name!r}, line {line}: unknown task {row['task']!r}.")
+            raise ValueError(f"{where}: unknown task {row['task']!r}.")
+        earlier = answered.get((rater, question))
+        if earlier is not None and earlier[0] != row["answer"]:
+            raise ValueError(
+                f"rater {rater!r} answered {question[0]} {question[1]} twice, differently: "
+                f"{earlier[0]!r} at {earlier[1]} and {row['answer']!r} at {where}."
+            )
+        answered.setdefault((rater, question), (row["answer"], where))
+
+
+def _tally(answered, clips):
+    """Scores ``[(system, score)]`` and preferences ``[(winner, loser)]``, one per answer."""
+    scores, preferences = [], []
+    for (_, (task, subject)), (answer, _) in answered.items():
+        if task == "score":
+            scores.append((clips[subject]["system"], int(answer)))
+        else:
+            loser = subject[1] if answer == subject[0] else subject[0]
+            preferences.append((clips[answer]["system"], clips[loser]["system"]))
     return scores, preferences
 
 
@@ -285,17 +318,18 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
         ``scores``: list of dicts ``system, n_ratings, mos, low, high`` (best first;
         ``low``/``high`` None with fewer than 2 ratings); ``preferences``: list of dicts
         ``system, other, n, rate, low, high`` (how often ``system`` was preferred to
-        ``other``); ``n_raters``.
+        ``other``); ``n_raters`` (distinct names in the rater column that answered).
+        One answer counts per rater and question: repeated identical answers (a row
+        twice, a file given twice) count once, different ones are an error.
     """
     answers = list(answers)
     if not answers:
         raise ValueError("No answers file given.")
     kit_id, clips = _read_key(key)
-    scores, preferences = [], []
+    answered = {}
     for path in answers:
-        s, p = _read_answers(path, kit_id, clips)
-        scores += s
-        preferences += p
+        _read_answers(path, kit_id, clips, answered)
+    scores, preferences = _tally(answered, clips)
     systems = sorted({row["system"] for row in clips.values()})
     score_rows = []
     for system in systems:
@@ -313,7 +347,8 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
         if n:
             rate, low, high = _wilson(wins, n, confidence_level)
             preference_rows.append(dict(system=a, other=b, n=n, rate=rate, low=low, high=high))
-    return Bunch(scores=score_rows, preferences=preference_rows, n_raters=len(answers))
+    n_raters = len({rater for rater, _ in answered})
+    return Bunch(scores=score_rows, preferences=preference_rows, n_raters=n_raters)
 
 
 @validate_params({"results": [dict]}, prefer_skip_nested_validation=True)
@@ -334,15 +369,18 @@ def format_rating_results(results):
     def interval(low, high, digits):
         return "-" if low is None else f"[{low:.{digits}f}, {high:.{digits}f}]"
 
+    def cell(name):  # a system name cannot break the table
+        return " ".join(str(name).split()).replace("|", "\\|")
+
     lines = [
-        f"Mean opinion score ({results.n_raters} answers file(s)); 95% intervals",
+        f"Mean opinion score ({results.n_raters} rater(s)); 95% intervals",
         "",
         "| system | ratings | MOS | interval |",
         "|---|---:|---:|---|",
     ]
     for r in results.scores:
         lines.append(
-            f"| {r['system']} | {r['n_ratings']} | {r['mos']:.2f} | "
+            f"| {cell(r['system'])} | {r['n_ratings']} | {r['mos']:.2f} | "
             f"{interval(r['low'], r['high'], 2)} |"
         )
     if results.preferences:
@@ -353,7 +391,7 @@ def format_rating_results(results):
         ]
         for r in results.preferences:
             lines.append(
-                f"| {r['system']} | {r['other']} | {r['n']} | {r['rate']:.0%} | "
+                f"| {cell(r['system'])} | {cell(r['other'])} | {r['n']} | {r['rate']:.0%} | "
                 f"{interval(r['low'] * 100, r['high'] * 100, 0)} |"
             )
     return "\n".join(lines)

@@ -87,6 +87,11 @@ def _mux(av, container, frames, frame_rate, audio, sr, gif):
                 f"{frame.dtype} {frame.shape}."
             )
         if video is None:
+            if not gif and (frame.shape[0] % 2 or frame.shape[1] % 2):
+                raise ValueError(
+                    f"frame 0 is {frame.shape[1]}x{frame.shape[0]} pixels; H.264 in MP4 "
+                    "needs an even width and height (crop or pad a pixel, or write a .gif)."
+                )
             video = container.add_stream("gif" if gif else "libx264", rate=rate)
             video.height, video.width = frame.shape[:2]
             video.pix_fmt = "rgb8" if gif else "yuv420p"
