@@ -1,7 +1,6 @@
 """The speech front end: smoothed MFCC, log energy and log F0 per frame."""
 
 import os
-import warnings
 from numbers import Integral, Real
 
 import librosa
@@ -17,7 +16,7 @@ from .._sequences import LazyRecordings
 from ._numba_cache import librosa_first_use
 
 # Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
-_F0_BLOCK_FRAMES = 4096
+_F0_BLOCK_FRAMES = 1024
 # Floor of the frame energy before the logarithm (an all-zero frame stays finite).
 _ENERGY_FLOOR = 1e-10
 # Dynamic range kept in the mel spectrum: 80 dB.
@@ -102,7 +101,8 @@ def read_audio(path, sr):
         data, file_sr = soundfile.read(path, dtype="float32", always_2d=True)
     except (RuntimeError, soundfile.LibsndfileError) as err:
         raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
-    y = data.mean(axis=1)
+    # A mono file's one column is the waveform (no averaged copy of a long recording).
+    y = data[:, 0] if data.shape[1] == 1 else data.mean(axis=1)
     if file_sr != sr:
         with librosa_first_use("resample"):
             y = librosa.resample(y, orig_sr=file_sr, target_sr=sr)
@@ -146,6 +146,39 @@ def _pcm_to_float(x):
     return x
 
 
+def _centered_segments(y, frame_length, hop, n_frames, block_frames=None):
+    """The samples of frames ``t = 0 .. n_frames - 1`` centered on ``t * hop``, in blocks.
+
+    Framing a block's segment (``center=False``) gives the same frames as framing ``y``
+    zero-padded by ``frame_length // 2`` on each side, without that padded copy: each
+    block of ``block_frames`` frames is cut from ``y`` (zeros past its ends), so a long
+    recording costs one block at a time.
+
+    Yields
+    ------
+    start : int
+        Index of the block's first frame.
+    segment : ndarray of shape ((n_block_frames - 1) * hop + frame_length,)
+        The block's samples.
+    """
+    block_frames = _F0_BLOCK_FRAMES if block_frames is None else block_frames
+    half = frame_length // 2
+    for start in range(0, n_frames, block_frames):
+        stop = min(start + block_frames, n_frames)
+        first, last = start * hop - half, (stop - 1) * hop - half + frame_length
+        segment = np.zeros(last - first, dtype=y.dtype)
+        lo, hi = max(first, 0), min(last, len(y))
+        if hi > lo:
+            segment[lo - first : hi - first] = y[lo:hi]
+        yield start, segment
+
+
+def _centered_frames(y, frame_length, hop, n_frames):
+    """As :func:`_centered_segments`, each block framed: (n_block_frames, frame_length)."""
+    for start, segment in _centered_segments(y, frame_length, hop, n_frames):
+        yield start, librosa.util.frame(segment, frame_length=frame_length, hop_length=hop).T
+
+
 def _mel_basis(sr, n_fft, n_mels):
     with librosa_first_use("filters"):
         return librosa.filters.mel(sr=sr, n_fft=n_fft, n_mels=n_mels)
@@ -176,10 +209,10 @@ def _check_waveform(x, *, where, sr, min_samples):
             f"{where} has {len(y)} samples; at least one analysis window "
             f"({min_samples} samples at sr={sr}) is needed."
         )
-    if not np.all(np.isfinite(y)):
+    if not np.isfinite(y.sum(dtype=np.float64)):  # one pass, no mask of a long file
         bad = int(np.flatnonzero(~np.isfinite(y))[0])
         raise ValueError(f"{where} contains NaN or infinite samples (first at sample {bad}).")
-    peak = float(np.max(np.abs(y))) if len(y) else 0.0
+    peak = float(max(y.max(), -y.min())) if len(y) else 0.0  # no |y| copy of a long file
     if peak > _MAX_FLOAT_PEAK:
         raise ValueError(
             f"{where} is a float waveform with samples up to {peak:.4g}; float audio must "
@@ -512,29 +545,30 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
     def _waveform_features(self, y, settings):
         hop, n_fft = settings["hop"], settings["n_fft"]
         n_frames = 1 + len(y) // hop
-        with warnings.catch_warnings():
-            # A clip shorter than n_fft is zero-padded, which is what librosa warns about.
-            warnings.filterwarnings(
-                "ignore", message="n_fft=.* is too large", category=UserWarning
-            )
+        # Block by block, so that a long recording never holds its whole spectrogram:
+        # only the energy and the mel bands of every frame are kept.
+        energy = np.empty(n_frames, dtype=np.float32)
+        mel = np.empty((settings["mel_basis"].shape[0], n_frames), dtype=np.float32)
+        for start, segment in _centered_segments(y, n_fft, hop, n_frames):
+            # The frames of librosa's centered STFT, cut from the block's own samples.
             stft = librosa.stft(
-                y,
+                segment,
                 n_fft=n_fft,
                 hop_length=hop,
                 win_length=settings["win_length"],
                 window="hann",
-                center=True,
-                pad_mode="constant",
-            )[:, :n_frames]
-        power = stft.real**2 + stft.imag**2
-        # Parseval over the one-sided spectrum: the energy of the windowed frame.
-        energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
+                center=False,
+            )
+            power = stft.real**2 + stft.imag**2
+            block = slice(start, start + power.shape[1])
+            # Parseval over the one-sided spectrum: the energy of the windowed frame.
+            energy[block] = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
+            mel[:, block] = settings["mel_basis"] @ power
         log_energy = np.log(energy + _ENERGY_FLOOR)
 
-        mel = settings["mel_basis"] @ power
         # Bands more than 80 dB below the utterance's strongest are floored there (as
         # librosa.power_to_db's top_db): near-empty bands would otherwise make the
-        # cepstra follow quantisation noise.
+        # cepstra follow quantization noise.
         log_mel = np.log(np.maximum(mel, max(mel.max() * _MEL_DYNAMIC_RANGE, 1e-10)))
         mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
         if self.smoothing > 1:
@@ -561,14 +595,11 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             )
             f0, voiced, probability = f0[:n_frames], voiced[:n_frames], probability[:n_frames]
         else:
-            padded = np.pad(y, frame_length // 2)
-            # Rows are frames (each row contiguous in memory): fast FFTs along axis 1.
-            frames = librosa.util.frame(padded, frame_length=frame_length, hop_length=hop).T
-            f0 = np.empty(len(frames))
-            aperiodicity = np.empty(len(frames))
-            for start in range(0, len(frames), _F0_BLOCK_FRAMES):
-                block = slice(start, start + _F0_BLOCK_FRAMES)
-                f0[block], aperiodicity[block] = _yin(frames[block], self.sr, self.fmin, self.fmax)
+            f0 = np.empty(n_frames)
+            aperiodicity = np.empty(n_frames)
+            for start, frames in _centered_frames(y, frame_length, hop, n_frames):
+                block = slice(start, start + len(frames))
+                f0[block], aperiodicity[block] = _yin(frames, self.sr, self.fmin, self.fmax)
             f0, aperiodicity = f0[:n_frames], aperiodicity[:n_frames]
             level_db = 10.0 * np.log10(np.exp(log_energy) / settings["win_length"] + 1e-20)
             loud = (level_db > level_db.max() - self.silence_db) & (

@@ -201,3 +201,18 @@ def test_a_clip_shorter_than_the_fft_gives_features_without_warnings():
         warnings.simplefilter("error")
         out = AudioFeatures().fit_transform([0.1 * np.random.default_rng(0).normal(size=400)])
     assert out[0].shape == (3, 14) and np.all(np.isfinite(out[0]))
+
+
+def test_features_do_not_depend_on_the_blocks_of_a_long_recording(monkeypatch):
+    from sklearn_headmotion.features import _audio
+
+    rng = np.random.default_rng(0)
+    t = np.arange(15 * 16000) / 16000  # 1501 frames: two default blocks
+    y = 0.3 * np.sin(2 * np.pi * 140 * t) * (rng.random(len(t)) < 0.999) + 0.01 * rng.normal(
+        size=len(t)
+    )
+    whole = AudioFeatures(include_voicing=True).fit_transform([y])[0]
+    monkeypatch.setattr(_audio, "_F0_BLOCK_FRAMES", 37)
+    blocks = AudioFeatures(include_voicing=True).fit_transform([y])[0]
+    assert whole.shape == blocks.shape == (1501, 15)
+    np.testing.assert_allclose(blocks, whole, rtol=1e-5, atol=1e-4)
