@@ -9,6 +9,9 @@ and a scorer for ``scoring=``:
 - does it move like a person: :func:`amplitude_ratio`,
   :func:`speed_histogram_distance`, :func:`acceleration_histogram_distance`,
   :func:`jerk_ratio`;
+- does it move when the speech says so (timing, apart from direction):
+  :func:`speed_synchrony`, :func:`beat_alignment` (with :func:`speech_onsets`),
+  :func:`speech_motion_lag`, and for sampled takes :func:`motion_diversity`;
 - is a difference real: :func:`bootstrap_interval`.
 
 The paper's MSE is :func:`sequence_mse`; class recognition :func:`recognition_rate`.
@@ -40,6 +43,14 @@ from ._synchrony import (
     global_canonical_correlation,
     synchrony_above_chance,
 )
+from ._timing import (
+    beat_alignment,
+    head_speed,
+    motion_diversity,
+    speech_motion_lag,
+    speech_onsets,
+    speed_synchrony,
+)
 
 
 def _log_ratio_error(ratio_metric):
@@ -54,6 +65,9 @@ def _log_ratio_error(ratio_metric):
 
 #: Scorer: mean chance-corrected canonical correlation (greater is better).
 synchrony_scorer = make_scorer(synchrony_above_chance)
+#: Scorer: mean chance-corrected correlation of head speeds at 100 frames/s (greater is
+#: better): timing, whatever the direction.
+speed_synchrony_scorer = make_scorer(speed_synchrony)
 #: Scorer: global CCA over pooled frames (greater is better).
 global_cca_scorer = make_scorer(global_canonical_correlation)
 #: Scorer: negated ``|log amplitude_ratio|`` (0 is the truth's amplitude).
@@ -103,6 +117,13 @@ def recognition_scorer(estimator, X, y):
 
 
 __all__ = [
+    "speed_synchrony_scorer",
+    "speed_synchrony",
+    "speech_onsets",
+    "speech_motion_lag",
+    "motion_diversity",
+    "head_speed",
+    "beat_alignment",
     "acceleration_distance_scorer",
     "acceleration_histogram_distance",
     "amplitude_ratio",
