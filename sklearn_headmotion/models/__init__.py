@@ -4,9 +4,11 @@ from ._hmm import TrajectoryHMMRegressor
 from ._mlp import MLPHeadRegressor
 from ._mlpg import mlpg
 from ._random import RandomHeadRegressor
+from ._sampling import sample_trajectory
 from ._scg import SCGResult, scg_minimize
 
 __all__ = [
+    "sample_trajectory",
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "SCGResult",
