@@ -48,6 +48,8 @@ def load_corpus_folder(folder):
 def compare(args):
     from .comparison import check_report_folder, format_table, run_comparison, write_report
 
+    if args.corpus and not Path(args.corpus).is_dir():
+        raise CommandError(f"corpus folder not found: {args.corpus}")
     check_output_dir(args.out)
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = load_corpus_folder(args.corpus)[0] if args.corpus else None

@@ -103,7 +103,8 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     broken.write_bytes(b"RIFF but not really")
     assert main(["predict", str(model), str(broken), "-o", str(tmp_path)]) == 1
     assert "Cannot read audio file" in capsys.readouterr().err
-    assert main(["compare", "--corpus", str(tmp_path / "nowhere")]) == 1
+    argv = ["compare", "--corpus", str(tmp_path / "nowhere"), "--out", str(tmp_path / "r")]
+    assert main(argv) == 1
     assert "corpus folder not found" in capsys.readouterr().err
 
 
@@ -263,3 +264,16 @@ def test_rating_kit_from_a_model_and_recorded_motion(
     assert len(list((out / "rating" / "clips").glob("clip_*.mp4"))) == 4
     assert main([*argv[:-1], str(tmp_path / "kit2"), "--system", "bad"]) == 1
     assert "NAME=MODEL_FILE" in capsys.readouterr().err
+
+
+def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path, monkeypatch):
+    pytest.importorskip("av")
+    import sklearn_headmotion._commands as commands
+
+    calls = []
+    real = commands.load_system
+    monkeypatch.setattr(commands, "load_system", lambda *a: calls.append(a) or real(*a))
+    wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:3]]
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}", "--size", "32"]
+    assert main([*argv, "-o", str(tmp_path / "kit")]) == 0
+    assert len(calls) == 1  # one model, three sentences

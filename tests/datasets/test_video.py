@@ -180,3 +180,18 @@ def test_variable_frame_rate_video_comes_back_on_a_constant_grid(tmp_path):
     reference = np.loadtxt(CLIP.with_suffix(".csv"), delimiter=",", skiprows=1)[:, 1:]
     ours, theirs = clip.head - clip.head.mean(0), reference - reference.mean(0)
     assert min(np.corrcoef(ours[:, d], theirs[:, d])[0, 1] for d in range(3)) > 0.6
+
+
+def test_extract_never_replaces_a_recording_without_overwrite(talking_video, tmp_path, capsys):
+    path, _, _, _ = talking_video
+    out = tmp_path / "corpus"
+    out.mkdir()
+    existing = out / f"{path.stem}_000.csv"
+    existing.write_text("my own pose\n")
+    argv = ["extract", str(path), "-o", str(out), "--split-at-pauses"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"{existing}" in err and "--overwrite" in err and "Traceback" not in err
+    assert existing.read_text() == "my own pose\n"
+    assert main([*argv, "--overwrite"]) == 0
+    assert existing.read_text().startswith("time_s,")
