@@ -19,6 +19,20 @@ from sklearn_headmotion.metrics import (
 REAL_DEV = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real_dev"
 
 
+def _smooth_random_synchrony(motion, n_seeds=5):
+    """Speed synchrony of smooth random motion with the truth's statistics, per seed."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return [
+            speed_synchrony(
+                motion,
+                RandomHeadRegressor(random_state=seed).fit(motion, motion).predict(motion),
+                frame_rate=25,
+            )
+            for seed in range(n_seeds)
+        ]
+
+
 @pytest.fixture(scope="module")
 def motion():
     corpus = make_talking_head_corpus(n_utterances=20, duration=(8, 10), random_state=3)
@@ -27,15 +41,7 @@ def motion():
 
 def test_speed_synchrony_is_zero_for_unrelated_motion_and_positive_for_the_truth(motion):
     rng = np.random.default_rng(0)
-    smooth = [
-        speed_synchrony(
-            motion,
-            RandomHeadRegressor(random_state=seed).fit(motion, motion).predict(motion),
-            frame_rate=25,
-        )
-        for seed in range(5)
-    ]
-    assert abs(np.mean(smooth)) < 0.03
+    assert abs(np.mean(_smooth_random_synchrony(motion))) < 0.03
     assert abs(speed_synchrony(motion, [m[::-1] for m in motion], frame_rate=25)) < 0.05
     # The truth with smooth random motion of its own amplitude added.
     noise = RandomHeadRegressor(random_state=1).fit(motion, motion).predict(motion)
@@ -126,18 +132,8 @@ def test_on_real_recordings_head_speed_follows_the_voice_and_the_null_holds():
         energies += Resampler(source_rate=100, target_rate=25).fit_transform(
             [f[:, 12] for f in feats]
         )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        smooth = [
-            speed_synchrony(
-                heads,
-                RandomHeadRegressor(random_state=s).fit(heads, heads).predict(heads),
-                frame_rate=25,
-            )
-            for s in range(5)
-        ]
     # 20 clips: the noise of one estimate is a few hundredths.
-    assert abs(np.mean(smooth)) < 0.03
+    assert abs(np.mean(_smooth_random_synchrony(heads))) < 0.03
     assert abs(speed_synchrony(heads, [h[::-1] for h in heads], frame_rate=25)) < 0.08
     assert speed_synchrony(heads, heads, frame_rate=25) > 0.5
     profile = speech_motion_lag(heads, energies, frame_rate=25)
