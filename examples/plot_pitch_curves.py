@@ -13,23 +13,24 @@ is smooth and moves with a person's amplitude.
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sklearn_headmotion.comparison import run_comparison
+from sklearn_headmotion.comparison import run_comparison, system_label
 from sklearn_headmotion.systems import FRAME_RATE
 
 result = run_comparison(quick=True, random_state=1, verbose=0)
+# Results are keyed by system name (``<name>:true-labels`` for the true classes).
 systems = [
-    "graf4",
-    "kmeans8 (true labels)",
-    "MLP (paper)",
-    "natural (MLP + context + GV)",
-    "random (smooth)",
+    "hmm-graf4",
+    "hmm-kmeans8:true-labels",
+    "mlp-paper",
+    "natural",
+    "random-smooth",
 ]
 true = result.y_test[0][:, 0]
 t = np.arange(len(true)) / FRAME_RATE
 fig, axes = plt.subplots(len(systems), 1, sharex=True, sharey=True, figsize=(8, 9))
 for ax, name in zip(axes, systems):
     ax.plot(t, true, color="0.3", label="true")
-    ax.plot(t, result.predictions[name][0][:, 0], color="C3", label=name)
+    ax.plot(t, result.predictions[name][0][:, 0], color="C3", label=system_label(name))
     ax.legend(loc="upper right", fontsize=8)
     ax.set_ylabel("pitch (deg)", fontsize=8)
 axes[-1].set_xlabel("time (s)")

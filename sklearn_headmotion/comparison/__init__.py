@@ -7,6 +7,7 @@ The ``headmotion compare`` command runs both.
 
 from ._report import PAPER_TABLE, REPORT_FILES, check_report_folder, format_table, write_report
 from ._run import COMPARED_SYSTEMS, run_comparison, split_corpus, split_features
+from ._scoring import system_label
 
 __all__ = [
     "COMPARED_SYSTEMS",
@@ -17,5 +18,6 @@ __all__ = [
     "run_comparison",
     "split_corpus",
     "split_features",
+    "system_label",
     "write_report",
 ]

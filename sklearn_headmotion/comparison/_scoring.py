@@ -6,6 +6,7 @@ import warnings
 import numpy as np
 from sklearn.exceptions import UndefinedMetricWarning
 
+from .._compat import validate_params
 from ..metrics import (
     acceleration_histogram_distance,
     amplitude_ratio,
@@ -26,8 +27,20 @@ def oracle_name(name):
     return f"{name}:true-labels"
 
 
+@validate_params({"name": [str]}, prefer_skip_nested_validation=True)
 def system_label(name):
-    """The label of a compared system (or of its true-label condition) in reports."""
+    """The label of a compared system (or of its true-label condition) in reports.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`~sklearn_headmotion.SYSTEMS`, or ``<name>:true-labels``.
+
+    Returns
+    -------
+    str
+        E.g. ``"graf4 (true labels)"`` for ``"hmm-graf4:true-labels"``.
+    """
     if name.endswith(":true-labels"):
         return f"{SYSTEMS[name.rsplit(':', 1)[0]]} (true labels)"
     return SYSTEMS[name]
