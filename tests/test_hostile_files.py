@@ -44,7 +44,10 @@ def test_train_never_writes_over_a_recording(corpus_copy, capsys):
 
 def test_predict_into_the_corpus_folder_keeps_the_recorded_pose(corpus_copy, tmp_path, capsys):
     model = tmp_path / "m.skops"
-    assert main(["train", "--model", "mean-pose", "-o", str(model)]) == 0
+    assert (
+        main(["train", "--corpus", str(corpus_copy), "--model", "mean-pose", "-o", str(model)])
+        == 0
+    )
     wav = sorted(corpus_copy.glob("*.wav"))[0]
     pose = wav.with_suffix(".csv")
     before = pose.read_bytes()
@@ -57,7 +60,9 @@ def test_a_users_partial_files_are_never_removed(corpus_dir, tmp_path):
     model = tmp_path / "m.joblib"
     users = tmp_path / "m.joblib.partial"
     users.write_text("mine")
-    assert main(["train", "--model", "mean-pose", "-o", str(model)]) == 0
+    assert (
+        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
+    )
     assert users.read_text() == "mine" and model.is_file()
 
 
@@ -278,8 +283,9 @@ def test_render_and_rating_kit_name_a_bad_frame_rate(corpus_dir, tmp_path, capsy
         assert "--frame-rate must be" in err and "Traceback" not in err
 
 
-def test_train_names_a_bad_seed_without_a_traceback(tmp_path, capsys):
-    argv = ["train", "--model", "mean-pose", "-o", str(tmp_path / "m.skops")]
+def test_train_names_a_bad_seed_without_a_traceback(corpus_dir, tmp_path, capsys):
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose"]
+    argv += ["-o", str(tmp_path / "m.skops")]
     assert main([*argv, "--random-state", "-1"]) == 1
     err = capsys.readouterr().err
     assert "random_state" in err and "Traceback" not in err
