@@ -59,6 +59,11 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
     assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth"}
     assert set(rows["mean-pose"]["differences"]) == {"random-smooth"}
     assert rows["hmm-graf4"]["recognition"]["commonest_class_accuracy"] > 0
+    # Timing, with the recorded motion's own scores beside every system's.
+    low, high = rows["hmm-graf4:true-labels"]["speed_synchrony_ci"]
+    assert low <= rows["hmm-graf4:true-labels"]["speed_synchrony"] <= high
+    assert 0 < rows["natural"]["beat_alignment_truth"] <= 1
+    assert rows["mean-pose"]["beat_alignment"] is None  # a still head has no beats
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     assert {"synchrony_low", "speed_distance_high", "recognition_kappa"} <= set(header)
 

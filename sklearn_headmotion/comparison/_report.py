@@ -31,6 +31,7 @@ PAPER_TABLE = {
 FIGURES = (
     "mse_deg2",
     "mse_standardised",
+    "speed_synchrony",
     "cca",
     "synchrony",
     "global_cca",
@@ -113,13 +114,22 @@ def format_table(result):
 
 def _details_table(result):
     lines = [
-        "| system | MSE (deg²) | global CCA | pitch r | yaw r | roll r "
-        "| acceleration distance | jerk ratio | seconds |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| system | speed synchrony | beat alignment | speed-energy lag (s) | MSE (deg²) "
+        "| global CCA | pitch r | yaw r | roll r | acceleration distance | jerk ratio "
+        "| seconds |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    if result.rows:
+        truth = result.rows[0]
+        lines.append(
+            f"| recorded motion | - | {_fmt(truth['beat_alignment_truth'])} "
+            f"| {_fmt(truth['speed_energy_lag_truth'], 2)} | - | - | - | - | - | - | - | - |"
+        )
     for row in result.rows:
         lines.append(
-            f"| {row['label']} | {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
+            f"| {row['label']} | {_with_ci(row, 'speed_synchrony')} "
+            f"| {_fmt(row['beat_alignment'])} | {_fmt(row['speed_energy_lag'], 2)} "
+            f"| {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
             f"| {_fmt(row['pitch_r'])} | {_fmt(row['yaw_r'])} | {_fmt(row['roll_r'])} "
             f"| {_with_ci(row, 'acceleration_distance', 2)} | {_with_ci(row, 'jerk', 2)} "
             f"| {_fmt(row['seconds'], 1)} |"
@@ -140,6 +150,13 @@ def _csv_row(row):
         for figure in COMPARED_FIGURES:
             key = f"{figure}_vs_{ref.replace('-', '_')}"
             values[key] = beyond_noise(row, ref, figure) if ref != row["system"] else None
+    for key in (
+        "beat_alignment",
+        "beat_alignment_truth",
+        "speed_energy_lag",
+        "speed_energy_lag_truth",
+    ):
+        values[key] = row[key]
     values["cca_undefined_utterances"] = row["cca_undefined_utterances"]
     values["seconds"] = row["seconds"]
     return values
@@ -272,8 +289,14 @@ def _report_text(result, figures):
         format_table(result),
         "",
         _HOW_TO_READ.format(chance=_fmt(result.cca_chance)),
-        "More figures (global CCA over pooled frames, per-angle correlation, acceleration "
-        "histogram distance, jerk ratio against the truth's):",
+        "More figures. Timing, whatever the direction: speed synchrony (the correlation "
+        "of the predicted and the true head speed minus its chance level against the "
+        "other test sentences' speeds), beat alignment (how close the head's stops come "
+        "to the speech's onsets, sigma 0.1 s; the recorded motion's own score is the "
+        "reference) and the lag of the peak of the speed-energy cross-correlation "
+        "(positive: the head moves before the voice). Then global CCA over pooled frames, "
+        "per-angle correlation, acceleration histogram distance and jerk ratio against "
+        "the truth's:",
         "",
         _details_table(result),
         "",

@@ -20,11 +20,11 @@ from .._compat import Interval, validate_params
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
-from ..metrics import cca_chance_level, recognition_rate
+from ..metrics import cca_chance_level, recognition_rate, speech_onsets
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
 from ..systems._registry import variant_of_fitted
-from ._scoring import REFERENCES, oracle_name, score_system, system_label
+from ._scoring import REFERENCES, oracle_name, score_system, system_label, timing_figures
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
 
@@ -232,7 +232,15 @@ def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
     return fitted, {k: predictions[k] for k in order}, extras, notes
 
 
-def _score(predictions, extras, data, *, n_resamples, n_jobs, random_state):
+def _timing_inputs(corpus, data):
+    """The test utterances' speech onsets and log energy (100 frames/s)."""
+    names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
+    energy = [x[:, names.index("log_energy")] for x in data.X_test]
+    onsets = speech_onsets([corpus.audio[i] for i in data.test], sr=corpus.sr)
+    return onsets, energy
+
+
+def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_state):
     """One row of figures per system, paired with the references."""
     missing = [ref for ref in REFERENCES if ref not in predictions]
     if missing:
@@ -252,6 +260,10 @@ def _score(predictions, extras, data, *, n_resamples, n_jobs, random_state):
                 random_state=random_state,
             )
         )
+        row.update(timing_figures(pred, *timing))
+        truth = timing_figures(data.y_test, *timing)
+        row["beat_alignment_truth"] = truth["beat_alignment"]
+        row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
         row.update(extras[name])
         rows.append(row)
     return rows
@@ -360,6 +372,7 @@ def run_comparison(
         predictions,
         extras,
         data,
+        _timing_inputs(corpus, data),
         n_resamples=n_resamples,
         n_jobs=n_jobs,
         random_state=random_state,

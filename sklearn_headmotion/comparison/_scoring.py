@@ -11,15 +11,18 @@ from ..metrics import (
     acceleration_histogram_distance,
     amplitude_ratio,
     angle_correlation,
+    beat_alignment,
     bootstrap_interval,
     canonical_correlation,
     global_canonical_correlation,
     jerk_ratio,
     sequence_mse,
+    speech_motion_lag,
     speed_histogram_distance,
+    speed_synchrony,
     synchrony_above_chance,
 )
-from ..systems import SYSTEMS
+from ..systems import FRAME_RATE, SYSTEMS
 
 
 def oracle_name(name):
@@ -58,6 +61,7 @@ def _metrics(scale):
     return {
         "mse_deg2": sequence_mse,
         "mse_standardised": functools.partial(sequence_mse, scale=scale),
+        "speed_synchrony": functools.partial(speed_synchrony, frame_rate=FRAME_RATE),
         "cca": functools.partial(canonical_correlation, zero_variance=0.0),
         "synchrony": synchrony_above_chance,
         "global_cca": global_canonical_correlation,
@@ -152,3 +156,34 @@ def beyond_noise(row, reference, figure):
     if high < 0:
         return -sign
     return 0
+
+
+def timing_figures(pred, onsets, energy):
+    """Beat alignment with the speech's onsets and the speed-energy peak lag of a motion.
+
+    Parameters
+    ----------
+    pred : list of ndarray
+        Head motion at 100 frames/s, one per test utterance.
+    onsets : list of ndarray
+        Speech onset times (s) of the test utterances.
+    energy : list of ndarray
+        Their log energy per frame at 100 frames/s.
+
+    Returns
+    -------
+    dict
+        ``beat_alignment`` and ``speed_energy_lag`` (s); None where the motion has no
+        beat or does not move.
+    """
+    figures = {}
+    try:
+        figures["beat_alignment"] = beat_alignment(onsets, pred, frame_rate=FRAME_RATE)
+    except ValueError:
+        figures["beat_alignment"] = None
+    try:
+        lag = speech_motion_lag(pred, energy, frame_rate=FRAME_RATE)
+        figures["speed_energy_lag"] = lag.peak_lag
+    except ValueError:
+        figures["speed_energy_lag"] = None
+    return figures
