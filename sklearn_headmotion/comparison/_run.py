@@ -246,6 +246,7 @@ def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_sta
     if missing:
         raise ValueError(f"the comparison's references {missing} were not run")
     scale = np.concatenate(data.y_train).std(axis=0)
+    truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
     rows = []
     for name, pred in predictions.items():
         row = {"system": name, "label": system_label(name)}
@@ -261,7 +262,6 @@ def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_sta
             )
         )
         row.update(timing_figures(pred, *timing))
-        truth = timing_figures(data.y_test, *timing)
         row["beat_alignment_truth"] = truth["beat_alignment"]
         row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
         row.update(extras[name])
