@@ -13,6 +13,7 @@ speed of the motion only:
 - :func:`motion_diversity`: how much several sampled takes for one speech differ.
 """
 
+import warnings
 from numbers import Integral, Real
 
 import numpy as np
@@ -367,7 +368,10 @@ def speech_motion_lag(y, energy, *, frame_rate=100.0, max_lag=1.0, smoothing=SPE
             r = _pearson(a, b) if len(a) >= 3 else None
             row.append(np.nan if r is None else r)
         profiles.append(row)
-    correlation = np.nanmean(np.array(profiles, dtype=np.float64), axis=0)
+    with warnings.catch_warnings():
+        # A lag where no utterance moves is NaN, said below if it is every lag.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        correlation = np.nanmean(np.array(profiles, dtype=np.float64), axis=0)
     if not np.any(np.isfinite(correlation)):
         raise ValueError("The head does not move (or the energy is constant) in any utterance.")
     return Bunch(
