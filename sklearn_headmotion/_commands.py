@@ -36,13 +36,47 @@ def cluster(scheduler):
         raise CommandError(str(err)) from err
 
 
-def load_corpus_folder(folder):
-    """The corpus in ``folder`` (``load_corpus``'s defaults), and the files it holds."""
+def _highest_pose_rate(folder):
+    """The highest frame rate among a folder's pose files (their own timestamps)."""
+    from .datasets._corpus import _pose_reader
+
+    rates = [
+        _pose_reader(p)[1]
+        for p in sorted(Path(folder).iterdir())
+        if p.suffix.lower() in (".csv", ".bvh") and p.name != "speakers.csv" and p.is_file()
+    ]
+    return max(rates), sorted(set(rates))
+
+
+def load_corpus_folder(folder, frame_rate=None, center=None):
+    """The corpus in ``folder``, and the files it holds.
+
+    ``frame_rate`` and ``center`` are ``load_corpus``'s. Without a frame rate, a folder
+    whose pose files have different rates is resampled to the highest of them, and the
+    command says so.
+    """
     from .datasets import load_corpus
 
     if not Path(folder).is_dir():
         raise CommandError(f"corpus folder not found: {folder}")
-    return load_corpus(folder), [str(p) for p in Path(folder).iterdir()]
+    files = [str(p) for p in Path(folder).iterdir()]
+    try:
+        return load_corpus(folder, frame_rate=frame_rate, center=center), files
+    except ValueError as err:
+        if frame_rate is not None or "different frame rates" not in str(err):
+            raise
+    highest, rates = _highest_pose_rate(folder)
+    shown = ", ".join(f"{r:g}" for r in rates)
+    print(
+        f"the pose files have frame rates {shown}: all are resampled to {highest:g} "
+        "frames/s (choose another with --frame-rate)",
+        file=sys.stderr,
+    )
+    return load_corpus(folder, frame_rate=highest, center=center), files
+
+
+def _corpus(args):
+    return load_corpus_folder(args.corpus, args.frame_rate, args.center)
 
 
 def compare(args):
@@ -52,7 +86,7 @@ def compare(args):
         raise CommandError(f"corpus folder not found: {args.corpus}")
     check_output_dir(args.out)
     check_report_folder(args.out, overwrite=args.overwrite)
-    corpus = load_corpus_folder(args.corpus)[0] if args.corpus else None
+    corpus = _corpus(args)[0] if args.corpus else None
     with cluster(args.scheduler):
         result = run_comparison(
             corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
@@ -74,7 +108,7 @@ def train(args):
     if os.path.exists(args.output) and not args.overwrite:
         raise FileExistsError(f"{args.output} exists; pass --overwrite to replace it")
     if args.corpus:
-        corpus, inputs = load_corpus_folder(args.corpus)
+        corpus, inputs = _corpus(args)
         check_not_an_input(args.output, inputs)
     else:
         corpus = make_talking_head_corpus(random_state=0)

@@ -58,6 +58,7 @@ def build_parser():
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
     )
     _add_scheduler_option(compare)
+    _add_corpus_options(compare)
     _add_overwrite_option(compare)
     compare.set_defaults(func=commands_.compare)
 
@@ -86,6 +87,7 @@ def build_parser():
     )
     train.add_argument("--random-state", type=int, default=0, metavar="N")
     _add_scheduler_option(train)
+    _add_corpus_options(train)
     _add_overwrite_option(train)
     train.set_defaults(func=commands_.train)
 
@@ -149,6 +151,25 @@ def build_parser():
     extract.set_defaults(func=commands_.extract)
     _add_rendering_commands(commands)
     return parser
+
+
+def _add_corpus_options(command):
+    """load_corpus's options for a command that reads a corpus folder."""
+    command.add_argument(
+        "--frame-rate",
+        type=float,
+        default=None,
+        metavar="R",
+        help="resample every pose file to R frames per second (default: the files' own "
+        "rate; with mixed rates, the highest)",
+    )
+    command.add_argument(
+        "--center",
+        choices=("utterance",),
+        default=None,
+        help="subtract each utterance's mean pose (for trackers whose offsets are not "
+        "calibrated, such as video-based ones)",
+    )
 
 
 def _add_overwrite_option(command):

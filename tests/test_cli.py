@@ -1,6 +1,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import joblib
 import numpy as np
@@ -282,3 +283,36 @@ def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path,
     argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}", "--size", "32"]
     assert main([*argv, "-o", str(tmp_path / "kit")]) == 0
     assert len(calls) == 1  # one model, three sentences
+
+
+REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
+needs_real_clips = pytest.mark.skipif(
+    not REAL_DEV.is_dir(), reason="the real development clips are not here"
+)
+
+
+@needs_real_clips
+def test_train_on_real_clips_of_mixed_frame_rates_centered(tmp_path, capsys):
+    model = tmp_path / "m.skops"
+    argv = ["train", "--corpus", str(REAL_DEV / "hdtf_clips"), "--model", "mean-pose"]
+    assert main([*argv, "--center", "utterance", "-o", str(model)]) == 0
+    err = capsys.readouterr().err
+    assert "frame rates 25, 30: all are resampled to 30" in err
+    assert main([*argv, "--frame-rate", "25", "-o", str(model), "--overwrite"]) == 0
+    assert "resampled" not in capsys.readouterr().err
+    assert main([*argv, "--frame-rate", "-1", "-o", str(model), "--overwrite"]) == 1
+    assert "frame_rate" in capsys.readouterr().err
+
+
+@needs_real_clips
+@pytest.mark.slow
+def test_train_on_three_real_clips_turns_early_stopping_off(tmp_path, capsys):
+    folder = tmp_path / "three"
+    folder.mkdir()
+    clips = sorted((REAL_DEV / "cnn_anchor").glob("*.wav"))[:3]
+    for wav in clips:
+        for path in (wav, wav.with_suffix(".csv")):
+            (folder / path.name).write_bytes(path.read_bytes())
+    argv = ["train", "--corpus", str(folder), "--model", "mlp-paper", "--center", "utterance"]
+    with pytest.warns(UserWarning, match="early stopping is off for this fit"):
+        assert main([*argv, "-o", str(tmp_path / "m.skops")]) == 0

@@ -418,13 +418,17 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             return np.arange(n), None
         n_valid = int(round(self.validation_fraction * n))
         if n_valid < 1 or n - n_valid < 1:
+            # A small corpus (a few clips of one's own) still trains: without the split.
             side = "validation" if n_valid < 1 else "training"
-            raise ValueError(
+            warnings.warn(
                 f"early_stopping holds out validation_fraction={self.validation_fraction} "
-                f"of the {unit}, but with {n} {unit} (n_samples = {n}) no {side} "
-                f"{unit[:-1]} is left; give more {unit}, change validation_fraction, or "
-                "set early_stopping=False."
+                f"of the {unit}, but with {n} {unit} no {side} {unit[:-1]} would be left: "
+                f"early stopping is off for this fit, which runs max_iter={self.max_iter} "
+                "epochs on all of them.",
+                UserWarning,
+                stacklevel=4,
             )
+            return np.arange(n), None
         order = rng.permutation(n)
         return np.sort(order[n_valid:]), np.sort(order[:n_valid])
 

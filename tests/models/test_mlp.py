@@ -96,8 +96,9 @@ def test_bad_input_gets_clear_errors():
     long_y[1] = np.vstack([y[1], np.zeros((5, 3))])
     with pytest.raises(ValueError, match=r"Utterance 1: X\[1\] has \d+ frames but y\[1\]"):
         MLPHeadRegressor().fit(X, long_y)
-    with pytest.raises(ValueError, match="with 3 utterances .* no validation utterance"):
-        MLPHeadRegressor().fit(X[:3], y[:3])
+    with pytest.warns(UserWarning, match="with 3 utterances no validation utterance would"):
+        small = MLPHeadRegressor(hidden_layer_size=3, max_iter=5).fit(X[:3], y[:3])
+    assert small.validation_scores_ is None and len(small.loss_curve_) == 5
     model = MLPHeadRegressor(hidden_layer_size=3, max_iter=5, random_state=0).fit(X, y)
     with pytest.raises(ValueError, match=r"X\[0\] has 5 features but the data MLPHeadRegressor"):
         model.predict([x[:, :5] for x in X])
