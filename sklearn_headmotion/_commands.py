@@ -13,7 +13,7 @@ import os
 import sys
 from pathlib import Path
 
-from ._files import check_not_an_input, check_output_folder
+from ._files import check_not_an_input, check_output_directory, check_output_folder
 
 
 class CommandError(Exception):
@@ -38,12 +38,12 @@ def cluster(scheduler):
 
 def _highest_pose_rate(folder):
     """The highest frame rate among a folder's pose files (their own timestamps)."""
-    from .datasets._corpus import _pose_reader
+    from .datasets._corpus import _POSE_SUFFIXES, _pose_reader
 
     rates = [
         _pose_reader(p)[1]
         for p in sorted(Path(folder).iterdir())
-        if p.suffix.lower() in (".csv", ".bvh") and p.name != "speakers.csv" and p.is_file()
+        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv" and p.is_file()
     ]
     return max(rates), sorted(set(rates))
 
@@ -84,7 +84,7 @@ def compare(args):
 
     if args.corpus and not Path(args.corpus).is_dir():
         raise CommandError(f"corpus folder not found: {args.corpus}")
-    check_output_dir(args.out)
+    check_output_directory(args.out)
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = _corpus(args)[0] if args.corpus else None
     with cluster(args.scheduler):
@@ -157,7 +157,7 @@ def predict(args):
         if os.path.exists(out) and not args.overwrite:
             raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
         outputs[out] = path
-    check_output_dir(args.output)
+    check_output_directory(args.output)
     system = load_system(args.model, args.trust_pickle)
     os.makedirs(args.output, exist_ok=True)
     write = write_head_csv if args.format == "csv" else write_bvh
@@ -166,13 +166,6 @@ def predict(args):
         write(out, head, args.frame_rate, overwrite=args.overwrite)
         print(f"wrote {out}")
     return 0
-
-
-def check_output_dir(folder):
-    """An output folder that exists must be writable; a new one must be creatable."""
-    check_output_folder(folder)
-    if os.path.isdir(folder):
-        check_output_folder(os.path.join(folder, "x"))
 
 
 def _progress_bar(video, done, total):
@@ -192,7 +185,7 @@ def _progress_bar(video, done, total):
 def extract(args):
     from .datasets import extract_corpus
 
-    check_output_dir(args.output)
+    check_output_directory(args.output)
     for video in args.videos:
         check_not_an_input(os.path.join(args.output, f"{Path(video).stem}.csv"), args.videos)
     reports = extract_corpus(

@@ -15,7 +15,7 @@ import re
 import secrets
 import shutil
 
-__all__ = ["atomic_output", "check_not_an_input", "check_output_folder"]
+__all__ = ["atomic_output", "check_not_an_input", "check_output_directory", "check_output_folder"]
 
 
 def _temporary_name(path):
@@ -78,6 +78,20 @@ def check_output_folder(path):
         )
     if not os.access(folder, os.W_OK | os.X_OK):
         raise PermissionError(f"cannot write in {folder} (to create {os.fspath(path)})")
+
+
+def check_output_directory(folder):
+    """An output folder that exists must be writable; a new one must be creatable.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The folder about to be written into (created if missing).
+    """
+    if not os.path.isdir(folder):
+        check_output_folder(folder)  # its parent, where it will be created
+    elif not os.access(folder, os.W_OK | os.X_OK):
+        raise PermissionError(f"cannot write in {os.fspath(folder)}")
 
 
 def check_not_an_input(output, inputs):

@@ -8,7 +8,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import validate_params
-from .._files import atomic_output, check_output_folder
+from .._files import atomic_output, check_output_directory
 from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise, system_label
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
@@ -191,8 +191,8 @@ def check_report_folder(out_dir, *, overwrite=False):
             f"{', '.join(existing)} exist(s); a report is not replaced without --overwrite "
             "(overwrite=True): choose another --out"
         )
-    if os.path.isdir(out_dir):
-        check_output_folder(os.path.join(out_dir, REPORT_FILES[0]))
+    if os.path.isdir(out_dir):  # a missing one is created with its parents
+        check_output_directory(out_dir)
 
 
 def _write_atomically(path, text):

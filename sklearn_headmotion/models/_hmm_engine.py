@@ -277,7 +277,7 @@ class FastGMMHMM(hmm.GMMHMM):
         self.__dict__.pop("_density_cache", None)
 
     def __getstate__(self):
-        state = dict(vars(self))
+        state = dict(super().__getstate__())  # scikit-learn's, with its version tag
         state.pop("_density_cache", None)
         return state
 

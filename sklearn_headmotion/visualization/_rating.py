@@ -230,17 +230,15 @@ def _read_answers(path, kit_id, clips, answered):
             raise ValueError(f"{where}: the rater column is empty.")
         if row["kit_id"] != kit_id:
             raise ValueError(
-                f"{name!r}, line {line}: answers to kit {row['kit_id']!r}, but the key is "
+                f"{where}: answers to kit {row['kit_id']!r}, but the key is "
                 f"for kit {kit_id!r}: an answers file from another kit."
             )
         for column in ("clip", "other_clip") if row["task"] == "pair" else ("clip",):
             if row[column] not in clips:
-                raise ValueError(f"{name!r}, line {line}: clip {row[column]!r} is not in the key.")
+                raise ValueError(f"{where}: clip {row[column]!r} is not in the key.")
         if row["task"] == "score":
             if row["answer"] not in {"1", "2", "3", "4", "5"}:
-                raise ValueError(
-                    f"{name!r}, line {line}: score {row['answer']!r} is not 1, 2, 3, 4 or 5."
-                )
+                raise ValueError(f"{where}: score {row['answer']!r} is not 1, 2, 3, 4 or 5.")
             question = ("score", row["clip"])
         elif row["task"] == "pair":
             pair = (row["clip"], row["other_clip"])
