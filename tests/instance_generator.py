@@ -7,11 +7,20 @@ scikit-learn checks an estimator is known to fail, with the reason.
 
 from sklearn.base import clone
 
-from sklearn_headmotion import HeadMotionLabeller, MLPHeadRegressor, TrajectoryHMMRegressor
+from sklearn_headmotion import (
+    EnergyTimedRegressor,
+    HeadMotionLabeller,
+    MLPHeadRegressor,
+    TimedMotionRegressor,
+    TrajectoryHMMRegressor,
+)
 from sklearn_headmotion.utils.estimator_checks import all_estimators, construct_instance
 
 #: Estimator class -> parameters set for the common checks.
 PER_ESTIMATOR_CHECK_PARAMS = {
+    # The checks' data has 3 feature columns: the first stands for the log energy.
+    EnergyTimedRegressor: {"energy_column": 0},
+    TimedMotionRegressor: {"energy_column": 0},
     MLPHeadRegressor: {"hidden_layer_size": 5, "max_iter": 30},
     # The checks' random-walk data has no graf4 events: K-means classes instead.
     TrajectoryHMMRegressor: {

@@ -84,21 +84,11 @@ def test_pipeline_score_is_pooled_r2():
     assert 0.5 < pipe.score(X, y) <= 1.0
 
 
-def test_natural_from_fitted_mlp_context_equals_its_own_fit():
-    from sklearn_headmotion import Resampler, make_features, make_system, make_talking_head_corpus
-    from sklearn_headmotion.systems._registry import variant_of_fitted
+def test_the_named_systems_read_the_log_energy_where_make_features_puts_it():
+    from sklearn_headmotion import make_features, make_system
+    from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
 
-    corpus = make_talking_head_corpus(n_utterances=8, duration=(4, 5), random_state=2)
-    X = make_features(include_voicing=True).fit_transform(corpus.audio)
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-    # The 42 features are the 45 less the voicing column and its deltas.
-    plain = make_features().fit_transform(corpus.audio)
-    np.testing.assert_array_equal(np.delete(X[0], [14, 29, 44], axis=1), plain[0])
-    base = make_system("mlp-context", random_state=0, quick=True).fit(plain, y)
-    assert variant_of_fitted("natural", {}) is None
-    derived = variant_of_fitted("natural", {"mlp-context": base})
-    own = make_system("natural", random_state=0, quick=True).fit(plain, y)
-    for a, b in zip(derived.predict(plain[:2]), own.predict(plain[:2])):
-        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10)
-    # The sibling itself is untouched.
-    assert base[-1].global_variance is None
+    names = list(make_features().steps[0][1].get_feature_names_out())
+    assert names.index("log_energy") == PAPER_ENERGY_COLUMN
+    for name in ("natural", "energy-timed"):
+        assert make_system(name).energy_column == PAPER_ENERGY_COLUMN

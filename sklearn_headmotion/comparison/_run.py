@@ -23,7 +23,6 @@ from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate, speech_onsets
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
-from ..systems._registry import variant_of_fitted
 from ._scoring import REFERENCES, oracle_name, score_system, system_label, timing_figures
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
@@ -37,6 +36,7 @@ COMPARED_SYSTEMS = (
     "mlp-paper",
     "mlp-context",
     "natural",
+    "energy-timed",
     "random-uniform",
     "random-smooth",
     "mean-pose",
@@ -206,23 +206,15 @@ def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
     for name in COMPARED_SYSTEMS:
         start = time.perf_counter()
         rates = None
-        variant = variant_of_fitted(name, fitted)
-        if variant is not None:
-            # The same network as its sibling, generated differently: no second training.
-            model, pred = variant, variant.predict(data.X_test)
-            notes.append(
-                f"{SYSTEMS[name]}: the fitted network of its sibling, generated differently."
-            )
+        model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
+        if isinstance(model, TrajectoryHMMRegressor):
+            pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
+            notes += hmm_notes
+            if oracle is not None:
+                predictions[oracle_name(name)] = oracle
+                extras[oracle_name(name)] = {"recognition": None, "seconds": None}
         else:
-            model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
-            if isinstance(model, TrajectoryHMMRegressor):
-                pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
-                notes += hmm_notes
-                if oracle is not None:
-                    predictions[oracle_name(name)] = oracle
-                    extras[oracle_name(name)] = {"recognition": None, "seconds": None}
-            else:
-                pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
+            pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
         predictions[name] = pred
         extras[name] = {"recognition": rates, "seconds": time.perf_counter() - start}
         fitted[name] = model

@@ -50,10 +50,15 @@ def system_label(name):
 
 
 #: Systems every other one is compared with, paired, utterance by utterance.
-REFERENCES = ("mean-pose", "random-smooth")
+REFERENCES = ("mean-pose", "random-smooth", "energy-timed")
 
 #: Figures compared with the references, and whether greater is better.
-COMPARED_FIGURES = {"synchrony": True, "mse_standardised": False, "speed_distance": False}
+COMPARED_FIGURES = {
+    "speed_synchrony": True,
+    "synchrony": True,
+    "mse_standardised": False,
+    "speed_distance": False,
+}
 
 
 def _metrics(scale):

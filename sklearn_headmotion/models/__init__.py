@@ -1,4 +1,4 @@
-"""Head-motion regressors: trajectory HMMs, the BP network and the baselines."""
+"""Head-motion regressors: trajectory HMMs, the BP network, speech-timed motion, baselines."""
 
 from ._hmm import TrajectoryHMMRegressor
 from ._mlp import MLPHeadRegressor
@@ -6,13 +6,17 @@ from ._mlpg import mlpg
 from ._random import RandomHeadRegressor
 from ._sampling import sample_trajectory
 from ._scg import SCGResult, scg_minimize
+from ._timed import EnergyTimedRegressor, TimedMotionRegressor, loudness
 
 __all__ = [
-    "sample_trajectory",
+    "EnergyTimedRegressor",
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "SCGResult",
+    "TimedMotionRegressor",
     "TrajectoryHMMRegressor",
+    "loudness",
     "mlpg",
+    "sample_trajectory",
     "scg_minimize",
 ]

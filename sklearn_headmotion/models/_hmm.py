@@ -38,6 +38,7 @@ from ._mlpg import (
     generate_trajectory,
     global_variance_statistics,
 )
+from ._sampling import TrajectorySamplingMixin
 
 __all__ = ["TrajectoryHMMRegressor"]
 
@@ -54,7 +55,9 @@ def _head_observations(y):
 
 
 @Substitution(global_variance_doc=GLOBAL_VARIANCE_DOC)
-class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator):
+class TrajectoryHMMRegressor(
+    TrajectorySamplingMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+):
     """Head motion from speech with per-class trajectory HMMs and parameter generation.
 
     Training: the head motion ``y`` is labeled into classes (by a clone of
@@ -623,6 +626,20 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
         list of ndarray of shape (n_frames_i, n_outputs)
             Head motion, in the units of ``y``.
         """
+        return [
+            generate_trajectory(
+                means,
+                variances,
+                global_variance=self.global_variance,
+                gv_mean=self.gv_mean_,
+                gv_variance=self.gv_variance_,
+                gv_weight=self.gv_weight,
+            )
+            for means, variances in self._trajectory_statistics(X, labels)
+        ]
+
+    def _trajectory_statistics(self, X, labels=None):
+        """Per utterance, the head statistics of its decoded (or aligned) states."""
         check_is_fitted(self)
         X_std = self._validated_audio(X)
         if labels is None:
@@ -637,9 +654,9 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             decoded = [
                 (lab, self._align(x, lab, i)) for i, (x, lab) in enumerate(zip(X_std, labels))
             ]
-        return [self._generate(classes, states) for classes, states in decoded]
+        return [self._state_statistics(classes, states) for classes, states in decoded]
 
-    def _generate(self, classes, states):
+    def _state_statistics(self, classes, states):
         n_audio, n_out = self._n_audio, self.n_outputs_
         head = slice(n_audio, n_audio + 3 * n_out)
         means = np.empty((len(classes), 3 * n_out))
@@ -651,12 +668,4 @@ class TrajectoryHMMRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, Bas
             variances[rows] = var[states[rows], head]
         scale = self._scale[head]
         means = means * scale + self._offset[head]
-        variances = variances * scale**2
-        return generate_trajectory(
-            means,
-            variances,
-            global_variance=self.global_variance,
-            gv_mean=self.gv_mean_,
-            gv_variance=self.gv_variance_,
-            gv_weight=self.gv_weight,
-        )
+        return means, variances * scale**2

@@ -29,6 +29,7 @@ from ._mlpg import (
     global_variance_statistics,
 )
 from ._network import ACTIVATIONS, Network, fit_scaler, scaled
+from ._sampling import TrajectorySamplingMixin
 from ._scg import scg_minimize
 
 
@@ -569,6 +570,13 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         frames = validate_data(self, X, reset=False)
         out = self._predict_frames(frames)
         return out[:, 0] if self._y_1d else out
+
+    def _trajectory_statistics(self, X):
+        """Per utterance, the predicted means and residual variances of its features."""
+        outputs = [self._predict_frames(x) for x in validate_sequences(self, X, reset=False)]
+        return [(out, np.broadcast_to(self.residual_variance_, out.shape)) for out in outputs]
+
+    sample = available_if(lambda self: self.output == "trajectory")(TrajectorySamplingMixin.sample)
 
     def _generate(self, out):
         """The smooth trajectory of one utterance from the predicted dynamic features."""

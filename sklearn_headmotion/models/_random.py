@@ -1,6 +1,7 @@
 """Baselines that ignore the speech: random head motion and the mean pose."""
 
 import zlib
+from numbers import Integral
 
 import numpy as np
 from scipy.signal import lfilter
@@ -18,12 +19,127 @@ from .._sequences import (
 )
 
 
-class RandomHeadRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator):
+def learn_motion_statistics(estimator, y):
+    """Set the training-motion statistics of a random baseline on ``estimator``.
+
+    Sets ``n_outputs_``, ``mean_``, ``std_``, ``min_``, ``max_``, ``autocorrelation_``
+    (per-angle lag-1 autocorrelation within utterances, in [0, 0.999]) and ``seed_``
+    (drawn from ``estimator.random_state``).
+    """
+    frames, _ = concat_sequences(y)
+    estimator.n_outputs_ = frames.shape[1]
+    estimator.mean_ = frames.mean(axis=0)
+    estimator.std_ = frames.std(axis=0)
+    estimator.min_, estimator.max_ = frames.min(axis=0), frames.max(axis=0)
+    centred = [seq - estimator.mean_ for seq in y]
+    lagged = sum(np.sum(c[1:] * c[:-1], axis=0) for c in centred)
+    power = sum(np.sum(c[:-1] ** 2, axis=0) for c in centred)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rho = np.where(power > 0, lagged / np.where(power > 0, power, 1.0), 0.0)
+    estimator.autocorrelation_ = np.clip(rho, 0.0, 0.999)
+    estimator.seed_ = int(check_random_state(estimator.random_state).randint(2**31 - 1))
+
+
+def ar1_motion(noise, rho):
+    """Unit-variance AR(1) motion per column, driven by ``noise``.
+
+    ``x[t] = rho x[t-1] + sqrt(1 - rho^2) e[t]`` has unit variance and lag-1
+    autocorrelation ``rho`` when ``e`` is standard normal; the first frame is ``e[0]``
+    (the stationary distribution).
+
+    Parameters
+    ----------
+    noise : ndarray of shape (n_frames, n_dims)
+        Innovations ``e``.
+    rho : ndarray of shape (n_dims,)
+        Autocorrelation per column, in [0, 1).
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_dims)
+    """
+    innovation = np.sqrt(1.0 - rho**2) * noise
+    innovation[:1] = noise[:1]
+    return np.column_stack(
+        [lfilter([1.0], [1.0, -r], innovation[:, d]) for d, r in enumerate(rho)]
+    ).reshape(noise.shape)
+
+
+def check_n_samples(n_samples):
+    """``n_samples`` of a ``sample`` method, checked: a positive integer."""
+    if isinstance(n_samples, bool) or not isinstance(n_samples, Integral) or n_samples < 1:
+        raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}.")
+    return int(n_samples)
+
+
+class TakesMixin:
+    """``predict`` as one reproducible take per utterance, ``sample`` as many.
+
+    The class defines ``_take(x, rng)`` (one take of one validated utterance, drawn
+    with the NumPy generator ``rng``) and sets ``seed_`` in ``fit``.
+    """
+
+    def predict(self, X):
+        """One take per utterance, the same on every call.
+
+        The take of an utterance depends on the fitted seed (drawn from
+        ``random_state`` in ``fit``) and on its content only, so it is the same whether
+        the utterance is predicted alone or in a batch. :meth:`sample` draws others.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Inputs, one per utterance.
+
+        Returns
+        -------
+        list of ndarray of shape (n_frames_i, n_outputs)
+            Head motion.
+        """
+        check_is_fitted(self)
+        sequences = validate_sequences(self, X, reset=False)
+        return [
+            self._take(x, np.random.default_rng([self.seed_, zlib.crc32(x.tobytes())]))
+            for x in sequences
+        ]
+
+    def sample(self, X, *, n_samples=1, random_state=None):
+        """Several takes of head motion for every utterance.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Inputs, one per utterance.
+        n_samples : int, default=1
+            Takes per utterance.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the takes: the same seed gives the same takes, None new ones.
+
+        Returns
+        -------
+        list of ndarray of shape (n_samples, n_frames_i, n_outputs)
+            The takes of every utterance.
+        """
+        check_is_fitted(self)
+        n_samples = check_n_samples(n_samples)
+        sequences = validate_sequences(self, X, reset=False)
+        rng = check_random_state(random_state)
+        out = []
+        for x in sequences:
+            seeds = rng.randint(2**31 - 1, size=n_samples)
+            out.append(np.stack([self._take(x, np.random.default_rng(s)) for s in seeds]))
+        return out
+
+
+class RandomHeadRegressor(
+    TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+):
     """Head motion that does not depend on the speech: the paper's random baseline.
 
     ``predict`` returns, for every utterance, a trajectory of ``len(X[i])`` frames; the
-    content of ``X[i]`` is ignored (only its length is used), so ``X`` may be feature
-    sequences or anything with a length per utterance.
+    content of ``X[i]`` only seeds the take (its length sets the number of frames), so
+    ``X`` may be feature sequences or anything with a length per utterance. ``sample``
+    draws several different takes.
 
     Parameters
     ----------
@@ -92,57 +208,15 @@ class RandomHeadRegressor(SequenceEstimatorMixin, SequenceRegressorMixin, BaseEs
             The fitted baseline.
         """
         _, y = validate_fit_sequences(self, X, y)
-        frames, _ = concat_sequences(y)
-        self.n_outputs_ = frames.shape[1]
-        self.mean_ = frames.mean(axis=0)
-        self.std_ = frames.std(axis=0)
-        self.min_, self.max_ = frames.min(axis=0), frames.max(axis=0)
-        self.autocorrelation_ = self._lag1_autocorrelation(y)
-        self.seed_ = int(check_random_state(self.random_state).randint(2**31 - 1))
+        learn_motion_statistics(self, y)
         return self
 
-    def _lag1_autocorrelation(self, y):
-        centred = [seq - self.mean_ for seq in y]
-        lagged = sum(np.sum(c[1:] * c[:-1], axis=0) for c in centred)
-        power = sum(np.sum(c[:-1] ** 2, axis=0) for c in centred)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            rho = np.where(power > 0, lagged / np.where(power > 0, power, 1.0), 0.0)
-        return np.clip(rho, 0.0, 0.999)
-
-    def predict(self, X):
-        """Random (or constant) head motion of the length of every utterance.
-
-        Parameters
-        ----------
-        X : list of array-like of shape (n_frames_i, n_features)
-            Inputs; only their lengths are used.
-
-        Returns
-        -------
-        list of ndarray of shape (n_frames_i, n_outputs)
-            Trajectories.
-        """
-        check_is_fitted(self)
-        sequences = validate_sequences(self, X, reset=False)
+    def _take(self, x, rng):
         if self.strategy == "mean":
-            return [np.tile(self.mean_, (len(x), 1)) for x in sequences]
-        out = []
-        for x in sequences:
-            rng = np.random.default_rng([self.seed_, zlib.crc32(x.tobytes())])
-            if self.strategy == "uniform":
-                out.append(rng.uniform(self.min_, self.max_, size=(len(x), self.n_outputs_)))
-            else:
-                out.append(self._smooth_trajectory(len(x), rng))
-        return out
-
-    def _smooth_trajectory(self, n_frames, rng):
-        rho = self.autocorrelation_
-        # AR(1): x[t] = rho x[t-1] + sqrt(1 - rho^2) e[t] has unit variance and lag-1
-        # autocorrelation rho; the first frame is drawn from the stationary distribution.
-        noise = rng.standard_normal((n_frames, self.n_outputs_))
-        out = np.empty_like(noise)
-        for d in range(self.n_outputs_):
-            innovation = np.sqrt(1.0 - rho[d] ** 2) * noise[:, d]
-            innovation[0] = noise[0, d]
-            out[:, d] = lfilter([1.0], [1.0, -rho[d]], innovation)
-        return np.clip(self.mean_ + self.std_ * out, self.min_, self.max_)
+            return np.tile(self.mean_, (len(x), 1))
+        if self.strategy == "uniform":
+            return rng.uniform(self.min_, self.max_, size=(len(x), self.n_outputs_))
+        noise = rng.standard_normal((len(x), self.n_outputs_))
+        return np.clip(
+            self.mean_ + self.std_ * ar1_motion(noise, self.autocorrelation_), self.min_, self.max_
+        )

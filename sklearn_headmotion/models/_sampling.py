@@ -16,11 +16,13 @@ from numbers import Integral, Real
 import numpy as np
 from scipy.linalg import cholesky_banded, solve_banded
 from sklearn.utils import check_random_state
+from sklearn.utils.validation import check_is_fitted
 
 from .._compat import Interval, validate_params
 from ._mlpg import _normal_equations, _solve
+from ._random import check_n_samples
 
-__all__ = ["sample_trajectory"]
+__all__ = ["TrajectorySamplingMixin", "sample_trajectory"]
 
 
 @validate_params(
@@ -84,3 +86,40 @@ def sample_trajectory(
         deviation = solve_banded((0, upper), factor, noise, check_finite=False)
         takes[:, :, d] = mean[None, :] + deviation.T
     return takes
+
+
+class TrajectorySamplingMixin:
+    """``sample`` for estimators whose generation is MLPG over per-frame statistics.
+
+    The class defines ``_trajectory_statistics(X)``, returning for every utterance the
+    ``(means, variances)`` that its ``predict`` passes to MLPG; ``sample`` draws takes
+    from the trajectory Gaussian they define (:func:`sample_trajectory`) instead of
+    returning its mean. Global-variance settings do not apply to takes: a take already
+    varies as much as the model's variances say.
+    """
+
+    def sample(self, X, *, n_samples=1, random_state=None):
+        """Several takes of head motion for every utterance, drawn instead of averaged.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features.
+        n_samples : int, default=1
+            Takes per utterance.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the takes: the same seed gives the same takes, None new ones.
+
+        Returns
+        -------
+        list of ndarray of shape (n_samples, n_frames_i, n_outputs)
+            The takes of every utterance; their mean over many takes is what
+            ``predict`` returns without global variance.
+        """
+        check_is_fitted(self)
+        n_samples = check_n_samples(n_samples)
+        rng = check_random_state(random_state)
+        return [
+            sample_trajectory(means, variances, n_samples=n_samples, random_state=rng)
+            for means, variances in self._trajectory_statistics(X)
+        ]

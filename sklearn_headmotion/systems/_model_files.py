@@ -41,6 +41,8 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.models._network._relu_derivative",
         "sklearn_headmotion.models._network._tanh",
         "sklearn_headmotion.models._network._tanh_derivative",
+        "sklearn_headmotion.models._timed.EnergyTimedRegressor",
+        "sklearn_headmotion.models._timed.TimedMotionRegressor",
         "sklearn_headmotion.models._random.RandomHeadRegressor",
     }
 )

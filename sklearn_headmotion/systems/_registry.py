@@ -7,7 +7,6 @@ command line and the benchmarks all build their systems here, so a name means on
 configuration everywhere.
 """
 
-import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 from numbers import Integral, Real
@@ -18,7 +17,14 @@ from sklearn.pipeline import make_pipeline
 from .._compat import Interval, StrOptions, validate_params
 from ..features import AudioFeatures, ContextWindow, DeltaStacker
 from ..labelling import HeadMotionLabeller
-from ..models import MLPHeadRegressor, RandomHeadRegressor, TrajectoryHMMRegressor
+from ..models import (
+    EnergyTimedRegressor,
+    MLPHeadRegressor,
+    RandomHeadRegressor,
+    TimedMotionRegressor,
+    TrajectoryHMMRegressor,
+)
+from ..models._timed import PAPER_ENERGY_COLUMN
 
 __all__ = [
     "FRAME_RATE",
@@ -74,23 +80,23 @@ def _mlp_paper(random_state, n_jobs, quick):
     return MLPHeadRegressor(random_state=random_state, **settings)
 
 
-def _mlp_context(global_variance):
+def _mlp_context(random_state, n_jobs, quick):
     """The network with 250 ms of context either side, generating trajectories."""
+    settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
+    return make_pipeline(
+        ContextWindow(width=5, step=5),
+        MLPHeadRegressor(
+            output="trajectory", n_iter_no_change=20, random_state=random_state, **settings
+        ),
+    )
 
-    def build(random_state, n_jobs, quick):
-        settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
-        return make_pipeline(
-            ContextWindow(width=5, step=5),
-            MLPHeadRegressor(
-                output="trajectory",
-                global_variance=global_variance,
-                n_iter_no_change=20,
-                random_state=random_state,
-                **settings,
-            ),
-        )
 
-    return build
+def _timed(random_state, n_jobs, quick):
+    return TimedMotionRegressor(energy_column=PAPER_ENERGY_COLUMN, random_state=random_state)
+
+
+def _energy_timed(random_state, n_jobs, quick):
+    return EnergyTimedRegressor(energy_column=PAPER_ENERGY_COLUMN, random_state=random_state)
 
 
 def _baseline(strategy):
@@ -114,17 +120,12 @@ class SystemSpec:
         One line for ``--help`` and the documentation.
     build : callable
         ``build(random_state, n_jobs, quick)`` -> unfitted estimator.
-    generation_variant_of : tuple of (str, dict) or None
-        ``(base name, parameters)`` when the system is another one with parameters that
-        act at generation time only: a fitted copy of the base with those parameters
-        set is this system, without a second training.
     """
 
     name: str
     label: str
     description: str
     build: Callable
-    generation_variant_of: tuple | None = None
 
 
 _SPECS = (
@@ -143,18 +144,15 @@ _SPECS = (
         "MLP + context (lowest MSE)",
         "the network with +-250 ms of context, predicting angles and their deltas, "
         "trajectory by MLPG: the configuration with the lowest MSE",
-        _mlp_context(None),
+        _mlp_context,
     ),
     SystemSpec(
         "natural",
-        "natural (MLP + context + GV)",
-        "mlp-context scaled to the training utterances' global variance: moves with a "
-        "person's amplitude, for avatars",
-        _mlp_context("scaling"),
-        generation_variant_of=(
-            "mlp-context",
-            {"mlpheadregressor__global_variance": "scaling"},
-        ),
+        "natural (speech-timed)",
+        "speed predicted from the voice's loudness up to 400 ms ahead, direction and "
+        "posture sampled: moves when the speech says so, with a person's amplitude, for "
+        "avatars",
+        _timed,
     ),
     SystemSpec(
         "random-uniform",
@@ -169,6 +167,12 @@ _SPECS = (
         _baseline("smooth"),
     ),
     SystemSpec(
+        "energy-timed",
+        "energy-timed (rule)",
+        "smooth random motion whose speed follows the log energy 200 ms ahead: the bar for timing",
+        _energy_timed,
+    ),
+    SystemSpec(
         "mean-pose",
         "mean pose",
         "the constant mean pose of the training frames",
@@ -178,32 +182,6 @@ _SPECS = (
 
 #: Name -> :class:`SystemSpec` of every named system, in the order of the reports.
 REGISTRY = {spec.name: spec for spec in _SPECS}
-
-
-def variant_of_fitted(name, fitted):
-    """A fitted copy of the system ``name`` made from an already fitted sibling, or None.
-
-    ``natural`` is ``mlp-context`` with variance scaling, which acts at generation time:
-    instead of training the same network again, a copy of the fitted ``mlp-context``
-    with ``global_variance="scaling"`` is returned.
-
-    Parameters
-    ----------
-    name : str
-        System name.
-    fitted : dict
-        System name -> fitted estimator, of the systems fitted so far (on the same data).
-
-    Returns
-    -------
-    estimator or None
-        The fitted variant, or None when ``name`` has no fitted sibling in ``fitted``.
-    """
-    variant = REGISTRY[name].generation_variant_of
-    if variant is None or variant[0] not in fitted:
-        return None
-    base, params = variant
-    return copy.deepcopy(fitted[base]).set_params(**params)
 
 
 #: Names accepted by :func:`make_system`, mapped to their labels in reports.
@@ -229,9 +207,10 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
         (the paper's trajectory HMMs, with the recognition settings of
         :data:`RECOGNITION_SETTINGS`), ``"mlp-paper"`` (the paper's network),
         ``"mlp-context"`` (the network with context and trajectory output: the lowest
-        MSE), ``"natural"`` (the same with variance scaling to the global variance: the
-        configuration for avatars), ``"random-uniform"``, ``"random-smooth"``,
-        ``"mean-pose"`` (baselines).
+        MSE), ``"natural"`` (:class:`~sklearn_headmotion.TimedMotionRegressor`: speed
+        timed by the speech, direction sampled; the configuration for avatars),
+        ``"energy-timed"`` (the timing rule to beat), ``"random-uniform"``,
+        ``"random-smooth"``, ``"mean-pose"`` (baselines).
     random_state : int, RandomState instance or None, default=None
         Seed of every random choice of the system.
     n_jobs : int, default=None

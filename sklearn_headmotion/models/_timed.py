@@ -1,0 +1,547 @@
+"""Head motion timed by the speech: speed from the voice's loudness, direction sampled.
+
+Speech tells when a head moves (its speed follows the loudness of the voice, leading it
+by 150-300 ms) and not which way it turns. The two estimators here model exactly that:
+
+- :class:`TimedMotionRegressor`, the avatar configuration: it learns from the training
+  utterances how the head's speed follows the loudness just ahead of it, and generates
+  angles whose speed follows that predicted intensity while the direction and the
+  posture are sampled;
+- :class:`EnergyTimedRegressor`, the bar a learned system has to clear: smooth random
+  motion whose speed follows the log energy 200 ms ahead, a fixed rule.
+"""
+
+from numbers import Integral, Real
+
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+from scipy.signal import lfilter
+from sklearn.base import BaseEstimator
+from sklearn.linear_model import Ridge
+from sklearn.model_selection import GroupKFold
+from sklearn.utils import check_random_state
+
+from .._compat import Interval, StrOptions, _fit_context
+from .._sequences import (
+    SequenceEstimatorMixin,
+    SequenceRegressorMixin,
+    validate_fit_sequences,
+)
+from ..metrics._timing import head_speed
+from ._random import TakesMixin, ar1_motion, learn_motion_statistics
+
+__all__ = ["EnergyTimedRegressor", "TimedMotionRegressor"]
+
+#: Column of the log energy in :func:`~sklearn_headmotion.make_features` output.
+PAPER_ENERGY_COLUMN = 12
+
+#: Spacing (s) of the loudness context that predicts the head's speed.
+_WINDOW_STEP = 0.05
+
+#: Ridge penalties tried for the intensity model (on standardized loudness context).
+_ALPHAS = tuple(10.0 ** np.arange(0, 7))
+
+#: Frames of takes, at least, on which the generation is calibrated.
+_CALIBRATION_FRAMES = 30000
+
+#: Loudness beyond this many standard deviations of its utterance is clipped, so one
+#: click cannot make the head jump.
+_LOUDNESS_CLIP = 3.0
+
+
+def loudness(x, *, column, frame_rate, smoothing=0.05, lead=0.0):
+    """Standardized, smoothed log energy of one utterance, read ``lead`` seconds ahead.
+
+    Standardized per utterance (zero mean, unit variance), so a recording's level or
+    microphone gain does not matter; clipped at +-3; a silent or constant utterance
+    gives zeros.
+
+    Parameters
+    ----------
+    x : ndarray of shape (n_frames, n_features)
+        Audio features of one utterance.
+    column : int
+        Column of the log energy.
+    frame_rate : float
+        Frames per second.
+    smoothing : float, default=0.05
+        Standard deviation (s) of the Gaussian smoothing the energy.
+    lead : float, default=0.0
+        Seconds ahead: frame ``t`` gets the loudness of frame ``t + lead * frame_rate``
+        (the last frame's beyond the end).
+
+    Returns
+    -------
+    ndarray of shape (n_frames,)
+    """
+    energy = x[:, column]
+    if smoothing > 0:
+        energy = gaussian_filter1d(energy, smoothing * frame_rate, mode="nearest")
+    spread = energy.std()
+    if spread <= 1e-9 * max(1.0, abs(energy.mean())):
+        return np.zeros(len(x))
+    z = np.clip((energy - energy.mean()) / spread, -_LOUDNESS_CLIP, _LOUDNESS_CLIP)
+    shift = int(round(lead * frame_rate))
+    index = np.clip(np.arange(len(x)) + shift, 0, len(x) - 1)
+    return z[index]
+
+
+def _check_energy_column(estimator, n_features):
+    if not -n_features <= estimator.energy_column < n_features:
+        raise ValueError(
+            f"energy_column={estimator.energy_column} is not a column of X, which has "
+            f"{n_features} features; give the column of the log energy "
+            f"({PAPER_ENERGY_COLUMN} for make_features output)."
+        )
+
+
+class EnergyTimedRegressor(
+    TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+):
+    """Smooth random motion whose speed follows the log energy 200 ms ahead: a rule.
+
+    The bar a learned system has to clear. Each angle is the smooth random motion of
+    :class:`RandomHeadRegressor` (``strategy="smooth"``: a first-order autoregressive
+    process with the training mean, standard deviation and lag-1 autocorrelation),
+    except that the innovation of frame ``t`` is scaled by ``exp(z[t + lead])``,
+    normalised to unit mean square over the utterance, where ``z`` is the utterance's
+    standardized log energy smoothed by a 50 ms Gaussian (:func:`loudness`). So the head
+    moves fastest just before the voice is loudest; which way is random. Nothing is
+    learned from the speech.
+
+    Parameters
+    ----------
+    energy_column : int, default=12
+        Column of ``X`` holding the log energy (12 for
+        :func:`~sklearn_headmotion.make_features` output).
+    lead : float, default=0.2
+        Seconds by which the head leads the loudness.
+    frame_rate : float, default=100.0
+        Frames per second of ``X`` and ``y``.
+    random_state : int, RandomState instance or None, default=None
+        Seeds the takes (see :meth:`predict`).
+
+    Attributes
+    ----------
+    mean_, std_, min_, max_, autocorrelation_ : ndarray of shape (n_outputs,)
+        Statistics of the training motion, as in :class:`RandomHeadRegressor`.
+    n_outputs_ : int
+        Number of angles.
+    seed_ : int
+        Seed of the takes, drawn from ``random_state`` in ``fit``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import EnergyTimedRegressor
+    >>> rng = np.random.default_rng(0)
+    >>> X = [np.column_stack([rng.normal(size=300)]) for _ in range(3)]
+    >>> y = [np.cumsum(rng.normal(size=(300, 3)), axis=0) for _ in range(3)]
+    >>> model = EnergyTimedRegressor(energy_column=0, random_state=0).fit(X, y)
+    >>> model.sample(X[:1], n_samples=2, random_state=0)[0].shape
+    (2, 300, 3)
+    """
+
+    _parameter_constraints = {
+        "energy_column": [Integral],
+        "lead": [Interval(Real, None, None, closed="neither")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        "random_state": ["random_state"],
+    }
+
+    def __init__(
+        self, *, energy_column=PAPER_ENERGY_COLUMN, lead=0.2, frame_rate=100.0, random_state=None
+    ):
+        self.energy_column = energy_column
+        self.lead = lead
+        self.frame_rate = frame_rate
+        self.random_state = random_state
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y):
+        """Learn the statistics of the training head motion.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features (only the energy column is read, and only when predicting).
+        y : list of array-like of shape (n_frames_i, n_outputs)
+            Training head motion.
+
+        Returns
+        -------
+        self : EnergyTimedRegressor
+            The fitted rule.
+        """
+        _, y = validate_fit_sequences(self, X, y)
+        _check_energy_column(self, self.n_features_in_)
+        learn_motion_statistics(self, y)
+        return self
+
+    def _take(self, x, rng):
+        gain = np.exp(
+            loudness(x, column=self.energy_column, frame_rate=self.frame_rate, lead=self.lead)
+        )
+        gain /= np.sqrt(np.mean(gain**2))
+        noise = rng.standard_normal((len(x), self.n_outputs_)) * gain[:, None]
+        motion = ar1_motion(noise, self.autocorrelation_)
+        return np.clip(self.mean_ + self.std_ * motion, self.min_, self.max_)
+
+
+def _frame_steps(y, order):
+    """Norm over the angles of the ``order``-th frame difference, all utterances."""
+    return np.concatenate([np.linalg.norm(np.diff(seq, n=order, axis=0), axis=1) for seq in y])
+
+
+def _amplitude(y):
+    """Per-angle spread around each utterance's own mean, pooled over utterances."""
+    centred = np.concatenate([seq - seq.mean(axis=0) for seq in y])
+    return np.sqrt(np.mean(centred**2, axis=0))
+
+
+def _bisect(ratio, target, low, high, *, log=True, n_steps=14):
+    """The ``p`` in [low, high] (per element) where ``ratio(p)`` meets ``target``.
+
+    ``ratio`` is decreasing in every element of ``p`` and returns one ratio per element
+    (element ``d`` depending on ``p[d]`` only); the search halves the interval
+    ``n_steps`` times, on a log scale with ``log``. A target out of reach gives the
+    nearest bound.
+    """
+    forward, back = (np.log, np.exp) if log else (np.asarray, np.asarray)
+    low, high = forward(low), forward(high)
+    for _ in range(n_steps):
+        middle = (low + high) / 2
+        above = ratio(back(middle)) > target
+        low, high = np.where(above, middle, low), np.where(above, high, middle)
+    return back((low + high) / 2)
+
+
+class TimedMotionRegressor(
+    TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+):
+    """Head motion whose speed follows the speech, in directions sampled take by take.
+
+    The avatar configuration. Speech predicts when a head moves, not which way (see the
+    user guide's "Timing, not direction"), so this model generates the two apart:
+
+    - **intensity**: a ridge regression predicts the head's log speed from the
+      utterance's loudness and its rate of change over ``intensity_window`` (by default
+      from 100 ms before to 400 ms after each frame: the head leads the voice); the
+      prediction, standardized per utterance, sets the speed
+      ``speed_scale_ * exp(contrast_ * z[t]) / intensity_mean_``;
+    - **direction**: a smooth random 3-D velocity (Gaussian noise smoothed over
+      ``direction_smoothing_`` seconds, weighted per angle as the training motion's frame
+      steps are), so every take moves its own way; ``speed_regularity_`` sets how much of
+      the velocity's own length is kept (0: a Gaussian velocity, 1: the speed is exactly
+      the intensity);
+    - **posture**: the angles integrate the velocity with a slow pull back to the mean
+      posture (``leak_`` per angle, per frame), and each take starts from a posture drawn
+      from the spread of the training utterances' mean postures.
+
+    ``fit`` learns all of it from the training utterances only: the ridge penalty by
+    cross-validation over whole utterances; the contrast as the spread of the training
+    motion's log speed; then, on takes of the training speech, the direction smoothing,
+    the regularity, the pull and the scale that give those takes the training motion's
+    acceleration per speed, spread of frame speeds, amplitude per angle and mean speed.
+    So the amplitude comes from the model, not from rescaling an average; ``predict``
+    is one take, not a mean, and scores a mean-squared error near twice the motion's
+    variance by design (use ``"mlp-context"`` for the lowest MSE).
+
+    Parameters
+    ----------
+    energy_column : int, default=12
+        Column of ``X`` holding the log energy (12 for
+        :func:`~sklearn_headmotion.make_features` output).
+    intensity_window : tuple of (float, float), default=(-0.1, 0.4)
+        Seconds before (negative) and after each frame of the loudness context that
+        predicts its speed, every 50 ms.
+    contrast : "auto" or float, default="auto"
+        How strongly the speed varies with the predicted intensity (the exponent per
+        standard deviation); "auto": the standard deviation of the training motion's
+        log speed.
+    motion_scale : float, default=1.0
+        Multiplies the motion (speed and amplitude) of every take; 1 is the training
+        motion's, 0 the still posture. It acts at generation: no refit needed.
+    frame_rate : float, default=100.0
+        Frames per second of ``X`` and ``y``.
+    random_state : int, RandomState instance or None, default=None
+        Seeds the calibration and the takes of :meth:`predict`.
+
+    Attributes
+    ----------
+    intensity_coef_ : ndarray of shape (2 * n_offsets,)
+        Ridge weights of the loudness, then of its rate of change, at each offset.
+    intensity_intercept_ : float
+        Ridge intercept.
+    intensity_alpha_ : float
+        Ridge penalty chosen.
+    contrast_ : float
+        Learned (or given) contrast.
+    intensity_mean_ : float
+        Mean of ``exp(contrast_ * z)`` over the training frames.
+    speed_scale_ : float
+        Mean speed of a take, degrees per frame.
+    leak_ : ndarray of shape (n_outputs,)
+        Pull back to the posture per frame, per angle.
+    direction_smoothing_ : float
+        Standard deviation (s) of the Gaussian smoothing the direction noise.
+    speed_regularity_ : float
+        In [0, 1]; see above.
+    axis_weights_ : ndarray of shape (n_outputs,)
+        Share of the motion per angle (unit norm).
+    mean_ : ndarray of shape (n_outputs,)
+        Mean posture.
+    posture_std_ : ndarray of shape (n_outputs,)
+        Spread of the utterances' mean postures around it.
+    n_outputs_ : int
+        Number of angles.
+    seed_ : int
+        Seed of the takes of :meth:`predict`.
+
+    See Also
+    --------
+    EnergyTimedRegressor : The fixed rule this model has to beat.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import TimedMotionRegressor
+    >>> rng = np.random.default_rng(0)
+    >>> X = [rng.normal(size=(400, 1)) for _ in range(4)]
+    >>> y = [np.cumsum(rng.normal(size=(400, 3)), axis=0) * 0.05 for _ in range(4)]
+    >>> model = TimedMotionRegressor(energy_column=0, random_state=0).fit(X, y)
+    >>> takes = model.sample(X[:1], n_samples=3, random_state=0)[0]
+    >>> takes.shape
+    (3, 400, 3)
+    """
+
+    _parameter_constraints = {
+        "energy_column": [Integral],
+        "intensity_window": [tuple, list],
+        "contrast": [StrOptions({"auto"}), Interval(Real, 0, None, closed="left")],
+        "motion_scale": [Interval(Real, 0, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        "random_state": ["random_state"],
+    }
+
+    def __init__(
+        self,
+        *,
+        energy_column=PAPER_ENERGY_COLUMN,
+        intensity_window=(-0.1, 0.4),
+        contrast="auto",
+        motion_scale=1.0,
+        frame_rate=100.0,
+        random_state=None,
+    ):
+        self.energy_column = energy_column
+        self.intensity_window = intensity_window
+        self.contrast = contrast
+        self.motion_scale = motion_scale
+        self.frame_rate = frame_rate
+        self.random_state = random_state
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y):
+        """Learn the timing, the contrast and the motion statistics.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Audio features (the energy column is read).
+        y : list of array-like of shape (n_frames_i, n_outputs)
+            Training head motion, in degrees.
+
+        Returns
+        -------
+        self : TimedMotionRegressor
+            The fitted model.
+        """
+        X, y = validate_fit_sequences(self, X, y)
+        _check_energy_column(self, self.n_features_in_)
+        window = self.intensity_window
+        if (
+            len(window) != 2
+            or not all(isinstance(t, Real) for t in window)
+            or window[0] > window[1]
+        ):
+            raise ValueError(
+                f"intensity_window must be (start, end) in seconds with start <= end, got "
+                f"{window!r}."
+            )
+        short = [i for i, seq in enumerate(y) if len(seq) < 3]
+        if short:
+            raise ValueError(
+                f"y[{short[0]}] has {len(y[short[0]])} frames; the motion statistics need "
+                "at least 3 frames per utterance."
+            )
+        rng = check_random_state(self.random_state)
+        self.seed_ = int(rng.randint(2**31 - 1))
+        self.n_outputs_ = y[0].shape[1]
+        means = np.array([seq.mean(axis=0) for seq in y])
+        weights = np.array([len(seq) for seq in y], dtype=np.float64)
+        self.mean_ = np.average(means, axis=0, weights=weights)
+        self.posture_std_ = np.sqrt(np.average((means - self.mean_) ** 2, axis=0, weights=weights))
+        self._learn_intensity(X, y)
+        steps = np.concatenate([np.diff(seq, axis=0) for seq in y])
+        spread = steps.std(axis=0)
+        norm = np.linalg.norm(spread)
+        self.axis_weights_ = spread / norm if norm > 0 else np.full(self.n_outputs_, 1.0)
+        intensity = [self._intensity(x) for x in X]
+        self.intensity_mean_ = float(np.mean(np.concatenate(intensity)))
+        generation, self.speed_scale_ = self._calibrate(intensity, y, rng)
+        self.leak_ = generation["leak"]
+        self.direction_smoothing_ = generation["smoothing"] / self.frame_rate
+        self.speed_regularity_ = generation["regularity"]
+        return self
+
+    def _loudness_context(self, x):
+        """Loudness and its rate of change at the offsets of ``intensity_window``."""
+        z = loudness(x, column=self.energy_column, frame_rate=self.frame_rate)
+        change = np.abs(np.gradient(z))
+        change = (change - change.mean()) / max(change.std(), 1e-9)
+        low, high = (int(round(t * self.frame_rate)) for t in self.intensity_window)
+        offsets = np.arange(low, high + 1, max(int(round(_WINDOW_STEP * self.frame_rate)), 1))
+        index = np.clip(np.arange(len(x))[:, None] + offsets, 0, len(x) - 1)
+        return np.hstack([z[index], change[index]])
+
+    def _log_speed(self, y):
+        """Each utterance's log head speed, centred and scaled to unit variance."""
+        out = []
+        for speed in head_speed(y, frame_rate=self.frame_rate):
+            log_speed = np.log(speed + 0.01 * speed.mean() + 1e-12)  # still frames stay finite
+            out.append(log_speed - log_speed.mean())
+        return out
+
+    def _learn_intensity(self, X, y):
+        """Ridge regression of the log head speed on the loudness context.
+
+        The ridge penalty is chosen among ``_ALPHAS`` by cross-validation over whole
+        utterances (up to 5 folds), never over frames, whose neighbours are nearly
+        the same.
+        """
+        features = [self._loudness_context(x) for x in X]
+        targets = self._log_speed(y)
+        self.contrast_ = (
+            float(np.concatenate(targets).std()) if self.contrast == "auto" else self.contrast
+        )
+        scale = max(np.concatenate(targets).std(), 1e-12)
+        targets = [t / scale for t in targets]
+        alpha = _ALPHAS[len(_ALPHAS) // 2]
+        if len(X) >= 3:
+            groups = np.repeat(np.arange(len(X)), [len(x) for x in X])
+            folds = GroupKFold(n_splits=min(5, len(X)))
+            F, t = np.vstack(features), np.concatenate(targets)
+            errors = [
+                sum(
+                    np.mean((Ridge(alpha=a).fit(F[tr], t[tr]).predict(F[te]) - t[te]) ** 2)
+                    for tr, te in folds.split(F, t, groups)
+                )
+                for a in _ALPHAS
+            ]
+            alpha = _ALPHAS[int(np.argmin(errors))]
+        self.intensity_alpha_ = float(alpha)
+        model = Ridge(alpha=alpha).fit(np.vstack(features), np.concatenate(targets))
+        self.intensity_coef_, self.intensity_intercept_ = model.coef_, float(model.intercept_)
+
+    def _intensity(self, x):
+        """``exp(contrast_ * z)``, ``z`` the predicted log speed standardized per utterance."""
+        predicted = self._loudness_context(x) @ self.intensity_coef_
+        spread = predicted.std()
+        z = (predicted - predicted.mean()) / spread if spread > 1e-12 else np.zeros(len(x))
+        return np.exp(self.contrast_ * np.clip(z, -_LOUDNESS_CLIP, _LOUDNESS_CLIP))
+
+    def _motion(self, intensity, rng, generation):
+        """Angles around the posture whose speed follows ``intensity``.
+
+        ``generation`` holds ``leak`` (per angle), ``smoothing`` (frames) and
+        ``regularity``; the speed scale is applied by the caller. A burn-in of three of
+        the slowest pull's time constants at mean intensity is generated first and
+        dropped, so a take starts from a typical posture.
+        """
+        leak = generation["leak"]
+        n_burn = int(min(np.ceil(3.0 / leak.min()), 30 * self.frame_rate))
+        noise = rng.standard_normal((n_burn + len(intensity), self.n_outputs_))
+        direction = gaussian_filter1d(noise, generation["smoothing"], axis=0) * self.axis_weights_
+        # |direction| ** (1 - regularity) is the speed's own random part: 1 gives a speed
+        # that is exactly the intensity, 0 a Gaussian velocity's chi-distributed speed.
+        length = np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
+        direction /= length ** generation["regularity"]
+        gain = np.concatenate([np.full(n_burn, self.intensity_mean_), intensity])
+        velocity = gain[:, None] / self.intensity_mean_ * direction
+        angles = np.column_stack(
+            [lfilter([1.0], [1.0, leak[d] - 1.0], velocity[:, d]) for d in range(self.n_outputs_)]
+        )
+        return angles[n_burn:]
+
+    def _calibrate(self, intensity, y, rng):
+        """Generation settings that give takes of the training speech the training motion.
+
+        Matched on the training utterances, with the same draws at every trial: the
+        acceleration per speed (direction smoothing), the spread of the frame speeds
+        relative to their mean (regularity), the amplitude per speed of every angle (the
+        pull back to the posture), then the mean speed itself (the scale).
+        """
+        steps = _frame_steps(y, 1)
+        speed = steps.mean()
+        generation = {"leak": np.full(self.n_outputs_, 0.01), "smoothing": 3.0, "regularity": 0.5}
+        if speed <= 1e-12:  # the training heads never move
+            return generation, 0.0
+        targets = {
+            "smoothing": _frame_steps(y, 2).mean() / speed,
+            "regularity": steps.std() / speed,
+            "leak": _amplitude(y) / speed,
+        }
+        # Several takes of short training sets: one take's amplitude varies by +-20%.
+        n_copies = int(min(np.ceil(_CALIBRATION_FRAMES / sum(map(len, intensity))), 8))
+        intensity = intensity * n_copies
+        seeds = rng.randint(2**31 - 1, size=len(intensity))
+
+        def takes(**changed):
+            settings = {**generation, **changed}
+            return [
+                self._motion(z, np.random.default_rng(seed), settings)
+                for z, seed in zip(intensity, seeds)
+            ]
+
+        # Each ratio falls as its setting grows (smoother directions accelerate less,
+        # a more regular speed spreads less, a stronger pull reaches less far).
+        ratios = {
+            "smoothing": lambda m: _frame_steps(m, 2).mean() / _frame_steps(m, 1).mean(),
+            "regularity": lambda m: _frame_steps(m, 1).std() / _frame_steps(m, 1).mean(),
+            "leak": lambda m: _amplitude(m) / _frame_steps(m, 1).mean(),
+        }
+        bounds = {
+            "smoothing": (np.array([0.5]), np.array([0.5 * self.frame_rate]), True),
+            "regularity": (np.array([0.0]), np.array([1.0]), False),
+            "leak": (np.full(self.n_outputs_, 1e-4), np.full(self.n_outputs_, 0.5), True),
+        }
+        for _ in range(3):  # nearly independent settings: a few alternations converge
+            for name, ratio in ratios.items():
+                low, high, log = bounds[name]
+                found = _bisect(
+                    lambda v, n=name, r=ratio: np.atleast_1d(r(takes(**{n: _unwrap(n, v)}))),
+                    targets[name],
+                    low,
+                    high,
+                    log=log,
+                )
+                generation[name] = _unwrap(name, found)
+        return generation, float(speed / _frame_steps(takes(), 1).mean())
+
+    def _take(self, x, rng):
+        posture = rng.standard_normal(self.n_outputs_) * self.posture_std_
+        motion = np.zeros((len(x), self.n_outputs_))
+        if self.speed_scale_ > 0:
+            generation = {
+                "leak": self.leak_,
+                "smoothing": self.direction_smoothing_ * self.frame_rate,
+                "regularity": self.speed_regularity_,
+            }
+            motion = self.speed_scale_ * self._motion(self._intensity(x), rng, generation)
+        return self.mean_ + self.motion_scale * (posture + motion)
+
+
+def _unwrap(name, values):
+    """A setting from the bisection's array: the pull stays per angle, others scalars."""
+    return values if name == "leak" else float(values[0])
