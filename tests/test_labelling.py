@@ -40,7 +40,7 @@ def training():
 
 @pytest.mark.parametrize(
     "shape, amplitudes, expected",
-    [(_v, [8, 0, 0], "V"), (_s, [0, 8, 0], "S"), (_step, [0, 0, 6], "/")],
+    [(_v, [8, 0, 0], "V"), (_s, [0, 8, 0], "S"), (_step, [0, 0, 9], "/")],
 )
 def test_graf4_rules_recognise_the_patterns(training, shape, amplitudes, expected):
     labeller = HeadMotionLabeller(scheme="graf4").fit(training)
@@ -58,7 +58,7 @@ def test_graf4_rules_recognise_the_patterns(training, shape, amplitudes, expecte
         ([-8, 0, 0], "DZ"),
         ([0, 7, 2], "ZU"),
         ([7, 7, 0], "UU"),
-        ([2, 2, 0], "PA"),
+        ([4, 4, 0], "PA"),
     ],
 )
 def test_fine6_rules_recognise_the_classes(training, amplitudes, expected):

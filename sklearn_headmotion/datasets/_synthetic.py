@@ -22,15 +22,21 @@ The generative process, utterance by utterance:
      and quick return), S (move, return and overshoot past the start), / (move without
      return: a new posture); strong accents favor S and /. Its axes: a nod (pitch
      down), a backward tilt (pitch up), a turn or tilt (yaw and/or roll), or a nod with
-     a turn. The amplitude grows with ``s`` (2-10 degrees times the speaker's gain and a
-     log-normal factor) and the movement peaks near the accent, with a speaker-specific
-     lead or lag;
+     a turn. The amplitude grows with ``s`` (2-10 degrees times the speaker's gain, a
+     log-normal factor and a gain per angle) and the movement peaks about 220 ms before
+     the accent (the head leads the voice; the lead varies per speaker);
    - continuous prosodic coupling: the pitch (and, with a speaker-specific side, the
-     yaw) follows every F0 accent, by 2-4 degrees at full strength;
+     yaw) follows every F0 accent, by 1.5-3 degrees at full strength, with the same lead;
+   - timed by the speech, not directed by it: small movements whose speed follows the
+     syllables' loudness 220 ms ahead, in random directions;
    - not predictable from the speech: spontaneous movements (0.08 per second of
-     speech), a slow random drift of the posture (damped in pauses, where the head is
-     still), the decay of new postures back to neutral (time constant 2.5 s), a
-     per-utterance offset (the camera), and white tracker noise of 0.15 degrees.
+     speech), a smooth random drift of the posture (damped while the head is "silent",
+     which starts and ends 220 ms before the voice), the decay of new postures back to
+     neutral (time constant 2.5 s), a per-utterance offset (the camera), and white
+     tracker noise of 0.15 degrees.
+
+   The amplitudes, speeds, drift and speech-to-motion timing are calibrated to the
+   real development clips: ``benchmarks/bench_corpus.py`` prints both side by side.
 
 Every frame's true pattern is recorded for the graf4 and fine6 schemes. The mapping
 from speech to motion is many-to-many: the audio shows when accents happen and how
@@ -43,6 +49,7 @@ predicted them exactly would reach the scores of predicting ``head`` with that c
 from numbers import Integral
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
 from scipy.signal import lfilter
 from sklearn.utils import Bunch, check_random_state
 
@@ -62,6 +69,22 @@ _UPRIGHT_DEG = 3.0
 # Combined amplitude (degrees) above which a nod with a turn is "large" (fine6 UU).
 _LARGE_DEG = 6.0
 
+# Calibrated to the real development clips (benchmarks/bench_corpus.py prints both):
+# how far (s) a speech-driven movement peaks before its accent (the head leads the
+# voice), the posture drift per angle (degrees), the roll of a turn relative to its size,
+# a gain per angle on every movement's size,
+# the tracker's white noise (degrees).
+_HEAD_LEAD = -0.22
+_DRIFT_STD = np.array([0.6, 2.2, 1.3])
+_TILT_SHARE = (0.2, 0.8)
+_EVENT_GAIN = np.array([1.1, 1.6, 1.4])
+# Typical speed (degrees/s) of the small speech-timed movements at full loudness.
+_MICRO_SPEED = 12.0
+_TRACKER_NOISE = 0.15
+# Time constant (s) of the drift, and its shocks' share while the speaker is silent.
+_DRIFT_TIME = 1.0
+_PAUSE_DAMPING = 0.3
+
 
 def _speaker_style(rng, index):
     """Random speaking and moving style of one speaker."""
@@ -75,13 +98,13 @@ def _speaker_style(rng, index):
         "gain": rng.uniform(0.8, 1.25),
         # Probabilities of nod, backward tilt, turn/tilt, nod with turn.
         "axes": rng.dirichlet(60.0 * np.array([0.38, 0.14, 0.28, 0.20])),
-        "lag": rng.normal(-0.05, 0.04),  # seconds; negative: the head leads
+        "lag": rng.normal(_HEAD_LEAD, 0.04),  # seconds; negative: the head leads
         # Degrees of pitch and yaw per unit accent strength that follow the F0 accents
         # continuously (the yaw side is the speaker's habit).
         "coupling": np.array(
-            [rng.uniform(2.0, 4.0), rng.choice([-1, 1]) * rng.uniform(0.5, 1.5), 0.0]
+            [rng.uniform(1.5, 3.0), rng.choice([-1, 1]) * rng.uniform(0.5, 1.5), 0.0]
         ),
-        "drift_std": np.array([1.2, 2.0, 0.8]) * rng.uniform(0.7, 1.3),
+        "drift_std": _DRIFT_STD * rng.uniform(0.7, 1.3),
         "neutral": rng.normal(0.0, [2.0, 3.0, 1.5]),
     }
 
@@ -191,10 +214,31 @@ def _draw_event(rng, style, strength):
         amplitude[0] = -0.8 * size
     if axes in ("turn", "nod+turn"):
         turn = rng.choice([-1.0, 1.0]) * size * rng.uniform(0.6, 1.2)
-        tilt = rng.choice([-1.0, 1.0]) * size * rng.uniform(0.0, 0.5)
+        tilt = rng.choice([-1.0, 1.0]) * size * rng.uniform(*_TILT_SHARE)
         amplitude[1:] = [turn, tilt] if rng.random() < 0.75 else [0.3 * turn, 2.0 * tilt]
     duration = {"V": rng.uniform(0.3, 0.5), "S": rng.uniform(0.5, 0.8), "/": rng.uniform(0.3, 0.5)}
-    return pattern, axes, amplitude, duration[pattern]
+    return pattern, axes, amplitude * _EVENT_GAIN, duration[pattern]
+
+
+def _speech_timed_motion(rng, syllables, t, frame_rate):
+    """Small movements whose speed follows the loudness just ahead; random directions.
+
+    The syllables' loudness envelope, moved ``_HEAD_LEAD`` earlier, scales a smooth
+    random velocity (Gaussian noise smoothed over 60 ms), which the head integrates with
+    a pull back to its posture (time constant 0.3 s).
+    """
+    envelope = np.zeros(len(t))
+    for syl in syllables:
+        start = syl["start"] + _HEAD_LEAD
+        inside = (t >= start) & (t < start + syl["duration"])
+        u = (t[inside] - start) / syl["duration"]
+        level = 1.0 + syl["accent"]  # accents, not the phrase's declination
+        envelope[inside] = np.maximum(envelope[inside], level * np.sin(np.pi * u))
+    noise = gaussian_filter1d(rng.normal(size=(len(t), 3)), 0.06 * frame_rate, axis=0)
+    noise /= max(noise.std(), 1e-12)
+    velocity = _MICRO_SPEED / frame_rate * (0.2 + envelope)[:, None] * noise
+    pull = np.exp(-1.0 / (0.3 * frame_rate))
+    return lfilter([1.0], [1.0, -pull], velocity, axis=0)
 
 
 def _fine6_label(axes, amplitude):
@@ -210,9 +254,9 @@ def _fine6_label(axes, amplitude):
 def _head(rng, style, phrases, syllables, n_frames, frame_rate):
     """Head motion, its speech-driven part and the true patterns of one utterance."""
     t = np.arange(n_frames) / frame_rate
-    speaking = np.zeros(n_frames, dtype=bool)
+    speaking = np.zeros(n_frames, dtype=bool)  # the head's speaking time: it leads
     for start, end in phrases:
-        speaking |= (t >= start) & (t < end)
+        speaking |= (t >= start + _HEAD_LEAD) & (t < end + _HEAD_LEAD)
 
     # Movements: triggered by accents, or spontaneous during speech.
     triggers = []
@@ -263,14 +307,19 @@ def _head(rng, style, phrases, syllables, n_frames, frame_rate):
             bump = 0.5 * (1 + np.cos(np.pi * (t[near] - centre) / width))
             from_speech[near] += syl["accent"] * bump[:, None] * style["coupling"]
 
-    # Slow drift, damped in pauses (the head is still while the speaker is silent).
-    tau = 3.0
-    a = np.exp(-1.0 / (tau * frame_rate))
-    shocks = rng.normal(size=(n_frames, 3)) * style["drift_std"] * np.sqrt(1 - a * a)
-    shocks[~speaking] *= 0.3
-    drift = lfilter([1.0], [1.0, -a], shocks, axis=0)
+    # Slow drift, damped in pauses (the head is still while the speaker is silent): a
+    # second-order process (an AR(1) filter applied twice), which moves the posture
+    # smoothly instead of adding frame-to-frame jitter.
+    a = np.exp(-1.0 / (_DRIFT_TIME * frame_rate))
+    unit = np.sqrt((1 - a * a) ** 3 / (1 + a * a))  # the twice-filtered shocks' std is 1
+    burn_in = int(5 * _DRIFT_TIME * frame_rate)  # dropped: the drift starts stationary
+    shocks = rng.normal(size=(burn_in + n_frames, 3)) * style["drift_std"] * unit
+    shocks[burn_in:][~speaking] *= _PAUSE_DAMPING
+    drift = lfilter([1.0], [1.0, -a], lfilter([1.0], [1.0, -a], shocks, axis=0), axis=0)
+    drift = drift[burn_in:]
+    other += _speech_timed_motion(rng, syllables, t, frame_rate)
     offset = style["neutral"] + rng.normal(0.0, 1.0, size=3)
-    other += drift + offset + rng.normal(0.0, 0.15, size=(n_frames, 3))
+    other += drift + offset + rng.normal(0.0, _TRACKER_NOISE, size=(n_frames, 3))
     head = from_speech + other
 
     still = fine6 < 0

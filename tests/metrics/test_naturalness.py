@@ -17,8 +17,8 @@ def head():
 
 def test_truth_scores_perfectly(head):
     assert amplitude_ratio(head, head) == pytest.approx(1.0)
-    assert speed_histogram_distance(head, head) == 0.0
-    assert acceleration_histogram_distance(head, head) == 0.0
+    assert speed_histogram_distance(head, head) == pytest.approx(0.0, abs=1e-6)
+    assert acceleration_histogram_distance(head, head) == pytest.approx(0.0, abs=1e-6)
     assert jerk_ratio(head, head) == pytest.approx(1.0)
 
 

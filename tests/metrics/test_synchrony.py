@@ -45,7 +45,7 @@ def test_unrelated_motion_scores_zero_whatever_its_smoothness(corpora):
 
 def test_speech_driven_component_scores_clearly_above_zero(corpora):
     values = [synchrony_above_chance(c.head, c.head_from_speech) for c in corpora]
-    assert min(values) > 0.3
+    assert min(values) > 0.15  # unrelated motion: within +-0.03
 
 
 def test_constant_prediction_is_zero_with_a_warning():

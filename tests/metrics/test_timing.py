@@ -42,7 +42,17 @@ def motion():
 def test_speed_synchrony_is_zero_for_unrelated_motion_and_positive_for_the_truth(motion):
     rng = np.random.default_rng(0)
     assert abs(np.mean(_smooth_random_synchrony(motion))) < 0.03
-    assert abs(speed_synchrony(motion, [m[::-1] for m in motion], frame_rate=25)) < 0.05
+    # Time-reversed truth: never credited. Slightly below zero on average, as on the real
+    # development clips (-0.05 [-0.15, +0.06]): reversed, the head moves after the voice
+    # at the ends of every utterance instead of before it.
+    reversed_scores = [
+        speed_synchrony(corpus.head, [m[::-1] for m in corpus.head], frame_rate=25)
+        for corpus in (
+            make_talking_head_corpus(n_utterances=20, duration=(8, 10), random_state=seed)
+            for seed in range(4)
+        )
+    ]
+    assert -0.12 < np.mean(reversed_scores) < 0.03
     # The truth with smooth random motion of its own amplitude added.
     noise = RandomHeadRegressor(random_state=1).fit(motion, motion).predict(motion)
     noisy = [m + n - n.mean(axis=0) for m, n in zip(motion, noise)]
