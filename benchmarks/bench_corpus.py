@@ -10,15 +10,58 @@ of two reference predictions of the head motion:
 
 MSE is standardized by each angle's standard deviation.
 
-Run: python benchmarks/bench_corpus.py
+Then the statistics the corpus is calibrated to, for the default corpus and for the
+real development clips in ../shared/data/real_dev/ side by side (both at 100 frames/s,
+every utterance centred on its own mean): amplitude per angle, the median and 90th
+percentile of the head speed, the posture drift, and the lag and height of the peak of
+the speed/log-energy cross-correlation. Target: every one within 20% of the real
+clips' value (skipped when the clips are not there).
+
+Run: python benchmarks/bench_corpus.py (about 2 minutes on 2 cores)
 """
 
 import time
 import warnings
 
 import numpy as np
+from _real_clips import FRAME_RATE, load_real_clips, motion_statistics
 
-from sklearn_headmotion import canonical_correlation, make_talking_head_corpus, sequence_mse
+from sklearn_headmotion import (
+    Resampler,
+    canonical_correlation,
+    make_features,
+    make_talking_head_corpus,
+    sequence_mse,
+)
+from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+
+#: Largest relative difference from the real clips' value of a calibrated statistic.
+TOLERANCE = 0.2
+
+
+def calibration(corpus):
+    """The calibrated statistics of ``corpus`` and of the real clips, side by side."""
+    real = load_real_clips()
+    if real is None:
+        print("\nThe real development clips are not here: the calibration check is skipped.")
+        return
+    X = make_features(sr=corpus.sr, n_jobs=2).fit_transform(corpus.audio)
+    head = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(
+        corpus.head
+    )
+    synthetic = motion_statistics(head, [x[:, PAPER_ENERGY_COLUMN] for x in X])
+    measured = motion_statistics(real.head, real.energy)
+    print(f"\n{'statistic':28s}{'real clips':>12s}{'synthetic':>12s}{'difference':>12s}")
+    met = 0
+    for name, value in measured.items():
+        difference = synthetic[name] / value - 1.0
+        ok = abs(difference) <= TOLERANCE
+        met += ok
+        print(
+            f"{name:28s}{value:12.3f}{synthetic[name]:12.3f}{difference:+11.0%} "
+            f"{'met' if ok else 'NOT met'}"
+        )
+    print(f"{met} of {len(measured)} statistics within {TOLERANCE:.0%} of the real clips'.")
 
 
 def main():
@@ -46,6 +89,7 @@ def main():
         warnings.simplefilter("ignore")
         mse = sequence_mse(head, mean_pose, scale=scale)
         print(f"{'mean pose':36s}{mse:20.3f}{'undefined':>11s}")
+    calibration(corpus)
 
 
 if __name__ == "__main__":
