@@ -1,181 +1,292 @@
-"""Does the generated motion follow the speech and move like a person?
+"""Does the generated motion move when the speech says so, and like a person?
 
-Two parts, each a table with one row per system (standardized MSE, synchrony above
-chance with its 95% bootstrap interval, amplitude ratio, speed-histogram distance,
-training seconds) and the targets, each said met or not met:
+Two parts, each a table with one row per system and the targets, each said met or not:
 
 1. the default split of the synthetic corpus (133 training, 30 test sentences);
 2. the real development clips in ../shared/data/real_dev/ (20 clips of 14 speakers),
    leave-one-speaker-out: every clip is predicted by systems trained on the other
-   speakers' clips only, so no configuration is ever fitted or chosen on the clips it
-   is scored on. Angles are centered per clip (their offsets are not calibrated).
+   speakers' clips only, so no setting is ever fitted or chosen on the clips it is
+   scored on (each system chooses its own hyperparameters inside its training clips).
+   Angles are centred per clip (their offsets are not calibrated).
 
-The systems are built by name with ``make_system``; their hyperparameters are fixed in
-``sklearn_headmotion/systems/_registry.py``, never chosen on these test clips.
+Columns: speed synchrony (the head's speed against the truth's, above chance) and angle
+synchrony (``synchrony_above_chance``), each with its 95% bootstrap interval over
+utterances; beat alignment with the speech onsets (the recorded motion's own score on
+the first line); the lag of the peak of head speed against log energy (s; positive: the
+head leads); amplitude ratio; speed-histogram distance; standardized MSE. ``natural``
+is scored as ``predict`` returns it and as two more takes from ``sample`` (random_state
+0 and 1); the HMM system as its MLPG trajectory and as a sampled take.
 
-Run: ``python benchmarks/bench_motion.py`` (about 10 minutes on 2 cores).
+The real-clip targets, all for ``natural`` (and for each of its takes):
+speed synchrony >= +0.20 and above ``energy-timed``'s beyond the paired 95% interval;
+beat alignment closer to the truth's than smooth random motion's is; peak lag within
+100 ms of the truth's; amplitude ratio in [0.8, 1.2]; speed-histogram distance at most
+smooth random motion's; angle synchrony above smooth random motion's beyond the paired
+interval; two takes differ (standard deviation of their difference at least half the
+truth's).
+
+Run: ``python benchmarks/bench_motion.py`` (about 15 minutes on 2 cores).
 """
 
 import argparse
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
+from _real_clips import load_real_clips
 from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.model_selection import LeaveOneGroupOut
 
 from sklearn_headmotion import (
-    Resampler,
     amplitude_ratio,
+    beat_alignment,
     bootstrap_interval,
-    cross_val_predict,
-    load_corpus,
-    make_features,
     make_system,
     make_talking_head_corpus,
     sequence_mse,
+    speech_motion_lag,
+    speech_onsets,
     speed_histogram_distance,
+    speed_synchrony,
     synchrony_above_chance,
 )
 from sklearn_headmotion.comparison import split_features
-from sklearn_headmotion.systems._registry import variant_of_fitted
+from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
 
-REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
-SYSTEMS = ["mlp-paper", "mlp-context", "natural", "hmm-graf4", "random-smooth", "mean-pose"]
-LEARNED = ["mlp-paper", "mlp-context", "natural", "hmm-graf4"]
+SYNTHETIC_SYSTEMS = ["mlp-context", "natural", "energy-timed", "hmm-graf4", "random-smooth"]
+REAL_SYSTEMS = [
+    "natural",
+    "energy-timed",
+    "random-smooth",
+    "mlp-context",
+    "hmm-graf4",
+    "mean-pose",
+]
+#: Systems scored on sampled takes too: name -> random states of the takes.
+SAMPLED = {"natural": (0, 1), "hmm-graf4": (0,)}
 
 
-def _figures(y_true, pred, scale, seconds):
-    sync = bootstrap_interval(synchrony_above_chance, y_true, pred, random_state=0)
+def _interval(metric, y, pred):
+    result = bootstrap_interval(metric, y, pred, random_state=0)
+    return result.estimate, (result.low, result.high)
+
+
+def _figures(y, pred, timing, scale):
+    onsets, energy = timing
+    speed, speed_ci = _interval(speed_synchrony, y, pred)
+    sync, sync_ci = _interval(synchrony_above_chance, y, pred)
+    try:
+        lag = speech_motion_lag(pred, energy).peak_lag
+        beat = beat_alignment(onsets, pred)
+    except ValueError:  # a still head has no lag and no beat
+        lag = beat = float("nan")
     return {
-        "mse": sequence_mse(y_true, pred, scale=scale),
-        "sync": sync.estimate,
-        "sync_ci": (sync.low, sync.high),
-        "amplitude": amplitude_ratio(y_true, pred),
-        "speed": speed_histogram_distance(y_true, pred),
-        "seconds": seconds,
+        "speed": speed,
+        "speed_ci": speed_ci,
+        "sync": sync,
+        "sync_ci": sync_ci,
+        "beat": beat,
+        "lag": lag,
+        "amplitude": amplitude_ratio(y, pred),
+        "speed_distance": speed_histogram_distance(y, pred),
+        "mse": sequence_mse(y, pred, scale=scale),
     }
 
 
-def _table(title, rows):
+def _table(title, rows, truth):
     print(f"\n{title}")
     print(
-        f"{'system':16s} {'std. MSE':>9s} {'synchrony [95% interval]':>26s} "
-        f"{'amplitude':>9s} {'speed dist':>10s} {'train s':>8s}"
+        f"{'system':22s} {'speed synchrony':>24s} {'angle synchrony':>24s} {'beat':>6s} "
+        f"{'lag s':>6s} {'ampl.':>6s} {'speed d.':>8s} {'std MSE':>8s}"
     )
+    print(f"{'recorded motion':22s} {'':>24s} {'':>24s} {truth['beat']:6.3f} {truth['lag']:+6.2f}")
     for name, r in rows.items():
-        low, high = r["sync_ci"]
         print(
-            f"{name:16s} {r['mse']:9.3f} {r['sync']:+8.3f} [{low:+.3f}, {high:+.3f}]   "
-            f"{r['amplitude']:9.2f} {r['speed']:10.3f} {r['seconds']:8.1f}"
+            f"{name:22s} {r['speed']:+7.3f} [{r['speed_ci'][0]:+.3f}, {r['speed_ci'][1]:+.3f}] "
+            f"{r['sync']:+7.3f} [{r['sync_ci'][0]:+.3f}, {r['sync_ci'][1]:+.3f}] "
+            f"{r['beat']:6.3f} {r['lag']:+6.2f} {r['amplitude']:6.2f} "
+            f"{r['speed_distance']:8.3f} {r['mse']:8.3f}"
         )
 
 
-def _verdict(label, value, ok):
-    print(f"  {label}: {value} -> {'met' if ok else 'NOT met'}")
+def _verdict(label, value, ok, indent="  "):
+    print(f"{indent}{label}: {value} -> {'met' if ok else 'NOT met'}")
     return ok
 
 
-def _naturalness_verdicts(row, max_speed_distance):
-    """The natural configuration's amplitude and speed targets."""
-    return [
-        _verdict(
-            "natural: amplitude ratio in [0.8, 1.2]",
-            f"{row['amplitude']:.2f}",
-            0.8 <= row["amplitude"] <= 1.2,
-        ),
-        _verdict(
-            f"natural: speed-histogram distance <= {max_speed_distance:.2f}",
-            f"{row['speed']:.3f}",
-            row["speed"] <= max_speed_distance,
-        ),
-    ]
+def _fit_predict(name, X_train, y_train, X_test):
+    """Predictions of one system, and its sampled takes where it has them."""
+    model = make_system(name, random_state=0, n_jobs=2).fit(X_train, y_train)
+    out = {name: model.predict(X_test)}
+    for seed in SAMPLED.get(name, ()):
+        out[f"{name} take {seed}"] = [t[0] for t in model.sample(X_test, random_state=seed)]
+    return out
 
 
 def synthetic_part():
-    data = split_features(make_talking_head_corpus(random_state=0), n_jobs=2)
-    X_train, y_train, X_test, y_test = data.X_train, data.y_train, data.X_test, data.y_test
-    scale = np.concatenate(y_train).std(axis=0)
-    rows, fitted = {}, {}
-    for name in SYSTEMS:
-        start = time.perf_counter()
-        model = variant_of_fitted(name, fitted)  # natural: mlp-context's network again
-        if model is None:
-            model = make_system(name, random_state=0, n_jobs=2).fit(X_train, y_train)
-        fitted[name] = model
-        seconds = time.perf_counter() - start
-        rows[name] = _figures(y_test, model.predict(X_test), scale, seconds)
-    _table("Synthetic corpus, default split (133 train / 30 test sentences)", rows)
-    best = min(LEARNED, key=lambda n: rows[n]["mse"])
+    corpus = make_talking_head_corpus(random_state=0)
+    data = split_features(corpus, n_jobs=2)
+    scale = np.concatenate(data.y_train).std(axis=0)
+    energy = [x[:, PAPER_ENERGY_COLUMN] for x in data.X_test]
+    timing = (speech_onsets([corpus.audio[i] for i in data.test], sr=corpus.sr), energy)
+    predictions = {}
+    for name in SYNTHETIC_SYSTEMS:
+        predictions.update(_fit_predict(name, data.X_train, data.y_train, data.X_test))
+    rows = {k: _figures(data.y_test, p, timing, scale) for k, p in predictions.items()}
+    truth = {
+        "beat": beat_alignment(timing[0], data.y_test),
+        "lag": speech_motion_lag(data.y_test, energy).peak_lag,
+    }
+    _table("Synthetic corpus, default split (133 train / 30 test sentences)", rows, truth)
     nat, smooth = rows["natural"], rows["random-smooth"]
     print("Targets:")
     return [
         _verdict(
-            f"lowest standardized MSE of a learned system <= 0.80 ({best})",
-            f"{rows[best]['mse']:.3f}",
-            rows[best]["mse"] <= 0.80,
+            "mlp-context: standardized MSE <= 0.80",
+            f"{rows['mlp-context']['mse']:.3f}",
+            rows["mlp-context"]["mse"] <= 0.80,
         ),
-        *_naturalness_verdicts(nat, max_speed_distance=0.10),
-        _verdict("natural: synchrony >= +0.15", f"{nat['sync']:+.3f}", nat["sync"] >= 0.15),
         _verdict(
-            "smooth random motion: synchrony within +-0.03",
+            "natural: amplitude ratio in [0.8, 1.2]",
+            f"{nat['amplitude']:.2f}",
+            0.8 <= nat["amplitude"] <= 1.2,
+        ),
+        _verdict(
+            "natural: speed-histogram distance <= 0.10",
+            f"{nat['speed_distance']:.3f}",
+            nat["speed_distance"] <= 0.10,
+        ),
+        _verdict("natural: angle synchrony >= +0.15", f"{nat['sync']:+.3f}", nat["sync"] >= 0.15),
+        _verdict(
+            "smooth random motion: angle synchrony within +-0.03",
             f"{smooth['sync']:+.3f}",
             abs(smooth["sync"]) <= 0.03,
         ),
     ]
 
 
-def real_part():
-    if not REAL_DEV.is_dir():
-        print(f"\n{REAL_DEV} is not here: the real-recording part is skipped.")
-        return []
-    audio, head, speakers, sr = [], [], [], None
-    for folder in ("hdtf_clips", "cnn_anchor"):
-        corpus = load_corpus(REAL_DEV / folder, frame_rate=25, center="utterance")
-        audio += corpus.audio
-        head += Resampler(source_rate=25, target_rate=100).fit_transform(corpus.head)
-        speakers += list(corpus.speakers)
-        sr = corpus.sr
-    X = make_features(sr=sr, n_jobs=2).fit_transform(audio)
-    scale = np.concatenate(head).std(axis=0)
-    cv = LeaveOneGroupOut()
-    rows, predictions = {}, {}
-    for name in SYSTEMS:
+def _leave_one_speaker_out(real):
+    """Every system's predictions of every clip, from the other speakers' clips."""
+    predictions = {}
+    seconds = {}
+    for name in REAL_SYSTEMS:
         start = time.perf_counter()
-        pred = cross_val_predict(
-            make_system(name, random_state=0), X, head, groups=speakers, cv=cv
-        )
-        seconds = (time.perf_counter() - start) / cv.get_n_splits(groups=speakers)
-        predictions[name] = pred
-        rows[name] = _figures(head, pred, scale, seconds)
-    n_speakers = len(set(speakers))
-    _table(
-        f"Real clips ({len(head)} clips, {n_speakers} speakers), leave-one-speaker-out "
-        "(seconds: mean per fold)",
-        rows,
-    )
-    nat = rows["natural"]
-    paired = bootstrap_interval(
-        synchrony_above_chance,
-        head,
-        predictions["natural"],
-        y_pred_reference=predictions["random-smooth"],
-        random_state=0,
-    )
-    half_width = (nat["sync_ci"][1] - nat["sync_ci"][0]) / 2
-    print("Targets:")
+        for train, test in LeaveOneGroupOut().split(real.X, groups=real.speakers):
+            fold = _fit_predict(
+                name,
+                [real.X[i] for i in train],
+                [real.head[i] for i in train],
+                [real.X[i] for i in test],
+            )
+            for key, pred in fold.items():
+                predictions.setdefault(key, [None] * len(real.X))
+                for i, p in zip(test, pred):
+                    predictions[key][i] = p
+        seconds[name] = time.perf_counter() - start
+        print(f"  {name}: {seconds[name]:.0f} s for {len(set(real.speakers))} folds", flush=True)
+    return predictions
+
+
+def _paired(metric, y, pred, reference):
+    result = bootstrap_interval(metric, y, pred, y_pred_reference=reference, random_state=0)
+    return result.difference, result.difference_low, result.difference_high
+
+
+def _real_targets(label, row, pred, rows, predictions, truth, head, indent="  "):
+    """The targets of one scored motion of the recommended system; list of booleans."""
+    rule, smooth = rows["energy-timed"], rows["random-smooth"]
+    speed_diff = _paired(speed_synchrony, head, pred, predictions["energy-timed"])
+    sync_diff = _paired(synchrony_above_chance, head, pred, predictions["random-smooth"])
+    beat_gap, smooth_gap = abs(row["beat"] - truth["beat"]), abs(smooth["beat"] - truth["beat"])
     return [
-        *_naturalness_verdicts(nat, max_speed_distance=0.15),
         _verdict(
-            "natural: synchrony above smooth random motion's by at least its interval's "
-            "half-width",
-            f"difference {paired.difference:+.3f} (paired 95% interval "
-            f"[{paired.difference_low:+.3f}, {paired.difference_high:+.3f}]), half-width "
-            f"{half_width:.3f}",
-            paired.difference >= half_width,
+            f"{label}: speed synchrony >= +0.20",
+            f"{row['speed']:+.3f}",
+            row["speed"] >= 0.20,
+            indent,
+        ),
+        _verdict(
+            f"{label}: speed synchrony above energy-timed's ({rule['speed']:+.3f}) beyond the "
+            "paired interval",
+            f"difference {speed_diff[0]:+.3f} [{speed_diff[1]:+.3f}, {speed_diff[2]:+.3f}]",
+            speed_diff[1] > 0,
+            indent,
+        ),
+        _verdict(
+            f"{label}: beat alignment closer to the truth's ({truth['beat']:.3f}) than smooth "
+            f"random motion's ({smooth['beat']:.3f})",
+            f"{row['beat']:.3f} (gap {beat_gap:.3f} vs {smooth_gap:.3f})",
+            beat_gap < smooth_gap,
+            indent,
+        ),
+        _verdict(
+            f"{label}: speed/energy peak lag within 0.1 s of the truth's ({truth['lag']:+.2f} s)",
+            f"{row['lag']:+.2f} s",
+            abs(row["lag"] - truth["lag"]) <= 0.1 + 1e-9,
+            indent,
+        ),
+        _verdict(
+            f"{label}: amplitude ratio in [0.8, 1.2]",
+            f"{row['amplitude']:.2f}",
+            0.8 <= row["amplitude"] <= 1.2,
+            indent,
+        ),
+        _verdict(
+            f"{label}: speed-histogram distance <= smooth random motion's "
+            f"({smooth['speed_distance']:.3f})",
+            f"{row['speed_distance']:.3f}",
+            row["speed_distance"] <= smooth["speed_distance"],
+            indent,
+        ),
+        _verdict(
+            f"{label}: angle synchrony above smooth random motion's beyond the paired interval",
+            f"difference {sync_diff[0]:+.3f} [{sync_diff[1]:+.3f}, {sync_diff[2]:+.3f}]",
+            sync_diff[1] > 0,
+            indent,
         ),
     ]
+
+
+def real_part():
+    real = load_real_clips()
+    if real is None:
+        print("\nThe real development clips are not here: the real-recording part is skipped.")
+        return []
+    print(f"\nReal clips: leave-one-speaker-out over {len(set(real.speakers))} speakers")
+    predictions = _leave_one_speaker_out(real)
+    head = real.head
+    scale = np.concatenate(head).std(axis=0)
+    timing = (speech_onsets(real.audio, sr=real.sr), real.energy)
+    rows = {k: _figures(head, p, timing, scale) for k, p in predictions.items()}
+    truth = {
+        "beat": beat_alignment(timing[0], head),
+        "lag": speech_motion_lag(head, real.energy).peak_lag,
+    }
+    _table(f"Real clips ({len(head)} clips), leave-one-speaker-out", rows, truth)
+    print("Targets:")
+    verdicts = _real_targets(
+        "natural", rows["natural"], predictions["natural"], rows, predictions, truth, head
+    )
+    takes = [predictions[f"natural take {seed}"] for seed in SAMPLED["natural"]]
+    difference = np.concatenate([a - b for a, b in zip(*takes)]).std()
+    verdicts.append(
+        _verdict(
+            "natural: two takes (random_state 0 and 1) differ: std of their difference >= half "
+            "the truth's",
+            f"{difference:.2f} vs {0.5 * np.concatenate(head).std():.2f} degrees",
+            difference >= 0.5 * np.concatenate(head).std(),
+        )
+    )
+    for seed in SAMPLED["natural"]:
+        key = f"natural take {seed}"
+        print(f"  {key}:")
+        each = _real_targets(
+            key, rows[key], predictions[key], rows, predictions, truth, head, "    "
+        )
+        verdicts.append(
+            _verdict(f"{key} meets every target above", f"{sum(each)} of {len(each)}", all(each))
+        )
+    return verdicts
 
 
 def main():

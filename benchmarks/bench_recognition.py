@@ -182,7 +182,7 @@ def _without_voicing(data):
     stride = layout["f0_columns"][1] - layout["f0_columns"][0]  # columns per delta block
     columns = [layout["voicing_column"] + k * stride for k in range(3)]
     return Bunch(
-        {
+        **{
             **data,
             "X_train": [np.delete(x, columns, axis=1) for x in data.X_train],
             "X_test": [np.delete(x, columns, axis=1) for x in data.X_test],
