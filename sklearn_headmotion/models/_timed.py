@@ -41,6 +41,10 @@ _WINDOW_STEP = 0.05
 #: Ridge penalties tried for the intensity model (on standardized loudness context).
 _ALPHAS = tuple(10.0 ** np.arange(0, 7))
 
+#: Longest time constant (s) of the pull back to the posture. A longer one would let a
+#: take wander off over a long recording (the amplitude falls short instead).
+_LONGEST_PULL = 5.0
+
 #: Frames of takes, at least, on which the generation is calibrated.
 _CALIBRATION_FRAMES = 30000
 
@@ -460,7 +464,7 @@ class TimedMotionRegressor(
         dropped, so a take starts from a typical posture.
         """
         leak = generation["leak"]
-        n_burn = int(min(np.ceil(3.0 / leak.min()), 30 * self.frame_rate))
+        n_burn = int(np.ceil(3.0 / leak.min()))
         noise = rng.standard_normal((n_burn + len(intensity), self.n_outputs_))
         direction = gaussian_filter1d(noise, generation["smoothing"], axis=0) * self.axis_weights_
         # |direction| ** (1 - regularity) is the speed's own random part: 1 gives a speed
@@ -514,7 +518,11 @@ class TimedMotionRegressor(
         bounds = {
             "smoothing": (np.array([0.5]), np.array([0.5 * self.frame_rate]), True),
             "regularity": (np.array([0.0]), np.array([1.0]), False),
-            "leak": (np.full(self.n_outputs_, 1e-4), np.full(self.n_outputs_, 0.5), True),
+            "leak": (
+                np.full(self.n_outputs_, 1.0 / (_LONGEST_PULL * self.frame_rate)),
+                np.full(self.n_outputs_, 0.5),
+                True,
+            ),
         }
         for _ in range(3):  # nearly independent settings: a few alternations converge
             for name, ratio in ratios.items():
