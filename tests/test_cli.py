@@ -47,7 +47,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 12 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
+    assert len(systems) == 13 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
     assert results["results"][1]["label"] == "graf4 (true labels)"
     assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
     assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
@@ -57,7 +57,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
             low, high = row[f"{figure}_ci"]
             assert low <= row[figure] <= high
     assert rows["mean-pose"]["amplitude"] < 1e-9 and rows["mean-pose"]["cca"] is None
-    assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth"}
+    assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth", "energy-timed"}
     assert set(rows["mean-pose"]["differences"]) == {"random-smooth"}
     assert rows["hmm-graf4"]["recognition"]["commonest_class_accuracy"] > 0
     # Timing, with the recorded motion's own scores beside every system's.

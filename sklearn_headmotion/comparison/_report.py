@@ -54,12 +54,14 @@ def _with_ci(row, name, digits=3):
 
 
 def _marks(row):
-    """Short marks for differences beyond noise from the two references."""
+    """Short marks for differences beyond noise from the references."""
     marks = []
     if beyond_noise(row, "mean-pose", "mse_standardised") > 0:
         marks.append("MSE below mean pose")
     if beyond_noise(row, "random-smooth", "synchrony") > 0:
         marks.append("synchrony above smooth random")
+    if beyond_noise(row, "energy-timed", "speed_synchrony") > 0:
+        marks.append("speed synchrony above energy-timed")
     return ", ".join(marks) or "-"
 
 
@@ -265,8 +267,9 @@ truth's (0 for a still head, 1 for the truth's); speed distance is the Hellinger
 between the histograms of frame-to-frame speed (0 for the truth's). MSE and CCA are the
 paper's scores; a still head wins MSE, and smooth curves reach a high CCA without any link
 to the speech (unrelated test sentences: {chance}). Intervals are 95% bootstrap intervals
-over the test sentences; "beyond noise" marks differences from the mean pose (MSE) and
-from smooth random motion (synchrony) whose paired interval excludes zero. Recognition is
+over the test sentences; "beyond noise" marks differences from the mean pose (MSE), from
+smooth random motion (synchrony) and from the energy-timed rule (speed synchrony, below)
+whose paired interval excludes zero. Recognition is
 the frame accuracy of the recognized classes against the labeller's, with Cohen's kappa
 and the accuracy of always answering the commonest training class.
 """
