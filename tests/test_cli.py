@@ -58,7 +58,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
             assert low <= row[figure] <= high
     assert rows["mean-pose"]["amplitude"] < 1e-9 and rows["mean-pose"]["cca"] is None
     assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth", "energy-timed"}
-    assert set(rows["mean-pose"]["differences"]) == {"random-smooth"}
+    assert set(rows["mean-pose"]["differences"]) == {"random-smooth", "energy-timed"}
     assert rows["hmm-graf4"]["recognition"]["commonest_class_accuracy"] > 0
     # Timing, with the recorded motion's own scores beside every system's.
     low, high = rows["hmm-graf4:true-labels"]["speed_synchrony_ci"]
