@@ -159,10 +159,15 @@ def predict(args):
         outputs[out] = path
     check_output_directory(args.output)
     system = load_system(args.model, args.trust_pickle)
+    if args.seed is not None:
+        system.check_takes()
     os.makedirs(args.output, exist_ok=True)
     write = write_head_csv if args.format == "csv" else write_bvh
     for out, path in outputs.items():
-        head = system.predict(path, frame_rate=args.frame_rate)
+        if args.seed is None:
+            head = system.predict(path, frame_rate=args.frame_rate)
+        else:
+            head = system.sample(path, random_state=args.seed, frame_rate=args.frame_rate)[0]
         write(out, head, args.frame_rate, overwrite=args.overwrite)
         print(f"wrote {out}")
     return 0

@@ -114,6 +114,15 @@ def build_parser():
         default=25.0,
         help="frame rate of the output (default: %(default)s)",
     )
+    predict.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        metavar="N",
+        help="draw a take with this seed instead of the system's own (systems that "
+        "sample: natural, energy-timed, the HMM systems, mlp-context); each seed moves its "
+        "own way",
+    )
     _add_overwrite_option(predict)
     _add_trust_pickle_option(predict)
     predict.set_defaults(func=commands_.predict)

@@ -86,6 +86,14 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     assert main(["predict", str(model), str(wav), "-o", str(out), "--overwrite"]) == 0
     bvh_angles, _ = read_bvh(out / f"{wav.stem}.bvh")
     np.testing.assert_allclose(bvh_angles, angles, atol=1e-3)
+    # --seed draws a take: the same seed the same take, another seed another one.
+    takes = []
+    for seed, folder in (("1", "a"), ("1", "b"), ("2", "c")):
+        argv = ["predict", str(model), str(wav), "-o", str(tmp_path / folder), "--seed", seed]
+        assert main(argv) == 0
+        takes.append(read_head_csv(tmp_path / folder / f"{wav.stem}.csv")[0])
+    np.testing.assert_array_equal(takes[0], takes[1])
+    assert takes[0].shape == angles.shape and not np.allclose(takes[0], takes[2])
 
 
 def test_predict_errors(corpus_dir, tmp_path, capsys):
@@ -105,6 +113,10 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     )
     assert main(["predict", str(model), "missing.wav", "-o", str(tmp_path)]) == 1
     assert "audio file(s) not found: missing.wav" in capsys.readouterr().err
+    takes_dir = tmp_path / "takes"
+    assert main(["predict", str(model), wav, "-o", str(takes_dir), "--seed", "3"]) == 1
+    assert "generates one trajectory, not takes" in capsys.readouterr().err
+    assert not takes_dir.exists()  # refused before anything was written
     broken = tmp_path / "broken.wav"
     broken.write_bytes(b"RIFF but not really")
     assert main(["predict", str(model), str(broken), "-o", str(tmp_path)]) == 1

@@ -6,7 +6,7 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.pipeline import Pipeline
-from sklearn.utils import Bunch
+from sklearn.utils import Bunch, check_random_state
 
 from .._compat import StrOptions, validate_params
 from .._version import __version__
@@ -26,6 +26,21 @@ def _positive(value, what, where):
     if value <= 0:
         raise ValueError(f"{where}: {what} must be positive, got {value!r}")
     return value
+
+
+def _generating_step(pipeline, name):
+    """The transforming steps before the estimator that draws takes, and that estimator."""
+    steps, last = [], pipeline
+    while isinstance(last, Pipeline):
+        steps += [step for _, step in last.steps[:-1]]
+        last = last.steps[-1][1]
+    if not hasattr(last, "sample"):
+        raise ValueError(
+            f"the system {name!r} ({type(last).__name__}) generates one trajectory, not "
+            "takes: use predict, or a system that samples (natural, energy-timed, the HMM "
+            "systems, mlp-context)"
+        )
+    return steps, last
 
 
 class TrainedSystem:
@@ -87,22 +102,72 @@ class TrainedSystem:
         ValueError
             A recording that cannot be read or used, named by its index or path.
         """
+        return self._per_recording(audio, frame_rate, lambda x: self.pipeline.predict([x])[0])
+
+    def sample(self, audio, *, n_samples=1, random_state=None, frame_rate=None):
+        """Several takes of head motion for each speech recording.
+
+        Only systems that generate takes have them (``"natural"``, ``"energy-timed"``,
+        the HMM systems, ``"mlp-context"``, the random baselines): each take moves at
+        the moments the system's model says, in its own direction.
+
+        Parameters
+        ----------
+        audio : str, path-like, 1-D array or list of them
+            Audio files, or waveforms at ``sr``.
+        n_samples : int, default=1
+            Takes per recording.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the takes: the same seed gives the same takes, None new ones.
+        frame_rate : float, default=None
+            Frames per second of the output; None keeps the system's ``frame_rate``.
+
+        Returns
+        -------
+        ndarray of shape (n_samples, n_frames, 3) or list of them
+            One array for one recording, a list for a list.
+
+        Raises
+        ------
+        ValueError
+            The system has no takes, or a recording cannot be read or used.
+        """
+        rng = check_random_state(random_state)
+        steps, generator = _generating_step(self.pipeline, self.name)
+
+        def takes(recording):
+            X = [recording]
+            for step in steps:
+                X = step.transform(X)
+            return generator.sample(X, n_samples=n_samples, random_state=rng)[0]
+
+        return self._per_recording(audio, frame_rate, takes, stacked=True)
+
+    def check_takes(self):
+        """Raise a ValueError naming the system if it cannot draw takes (:meth:`sample`)."""
+        _generating_step(self.pipeline, self.name)
+
+    def _per_recording(self, audio, frame_rate, one, stacked=False):
+        """``one(recording)`` for each recording, errors named, resampled to ``frame_rate``."""
         single = isinstance(audio, (str, os.PathLike)) or (
             isinstance(audio, np.ndarray) and audio.ndim == 1
         )
         recordings = [audio] if single else list(audio)
         rate = self.frame_rate if frame_rate is None else frame_rate
-        _positive(rate, "frame_rate", "predict")
+        _positive(rate, "frame_rate", "sample" if stacked else "predict")
         motion = []
         for i, recording in enumerate(recordings):
             where = os.fspath(recording) if isinstance(recording, (str, os.PathLike)) else None
             try:
-                (head,) = self.pipeline.predict([recording])
+                motion.append(one(recording))
             except ValueError as err:
                 raise ValueError(f"{where or f'audio[{i}]'}: {err}") from err
-            motion.append(head)
         if rate != self.frame_rate:
-            motion = Resampler(source_rate=self.frame_rate, target_rate=rate).fit_transform(motion)
+            resampler = Resampler(source_rate=self.frame_rate, target_rate=rate)
+            if stacked:
+                motion = [np.stack(resampler.fit_transform(list(m))) for m in motion]
+            else:
+                motion = resampler.fit_transform(motion)
         return motion[0] if single else motion
 
     def save(self, path, *, overwrite=False):

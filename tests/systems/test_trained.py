@@ -65,3 +65,19 @@ def test_a_stale_temporary_of_a_killed_writer_is_cleaned_on_the_next_write(syste
     foreign.write_bytes(b"user file")
     trained.save(tmp_path / "m.joblib")
     assert not stale.exists() and foreign.exists()
+
+
+def test_a_trained_system_samples_takes_and_names_a_system_without_them(small_corpus):
+    natural = train_system("natural", small_corpus)
+    audio = small_corpus.audio[:2]
+    takes = natural.sample(audio, n_samples=2, random_state=0, frame_rate=25)
+    again = natural.sample(audio, n_samples=2, random_state=0, frame_rate=25)
+    predicted = natural.predict(audio, frame_rate=25)
+    for take, same, one in zip(takes, again, predicted):
+        assert take.shape == (2, *one.shape)
+        np.testing.assert_array_equal(take, same)
+        assert not np.allclose(take[0], take[1])
+    assert natural.sample(audio[0]).shape[0] == 1
+    mlp = train_system("mlp-paper", small_corpus, quick=True)
+    with pytest.raises(ValueError, match="'mlp-paper' .* generates one trajectory, not takes"):
+        mlp.sample(audio)
