@@ -5,8 +5,9 @@ Pitch curves of every system (the paper's Figure 4)
 The nodding angle of one test sentence: the true curve and the prediction of each
 system. HMM systems generate smooth curves from their state statistics (maximum
 likelihood parameter generation); the paper's network follows the speech frame by frame
-and jitters; the natural configuration (context, trajectory outputs, global variance)
-is smooth and moves with a person's amplitude.
+and jitters; the natural configuration moves with a person's amplitude at the moments
+the speech's loudness says, in a direction of its own (one take: another seed, another
+curve).
 """
 
 # %%

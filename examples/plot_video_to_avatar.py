@@ -56,7 +56,7 @@ print(corpus.utterance_ids, [round(len(h) / corpus.frame_rate, 1) for h in corpu
 # sentence as BVH.
 X = make_features(sr=corpus.sr).fit_transform(corpus.audio)
 y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-model = make_system("natural", random_state=0).set_params(mlpheadregressor__max_iter=100)
+model = make_system("natural", random_state=0)
 model.fit(X[1:], y[1:])
 predicted = model.predict(X[:1])[0]
 write_bvh(work / "predicted.bvh", predicted, 100)
