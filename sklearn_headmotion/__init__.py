@@ -36,6 +36,7 @@ from .metrics import (
     speed_histogram_distance,
     speed_synchrony,
     speed_synchrony_scorer,
+    standardized_mse_scorer,
     synchrony_above_chance,
     synchrony_scorer,
 )
@@ -105,6 +106,7 @@ __all__ = [
     "speed_histogram_distance",
     "speed_synchrony",
     "speed_synchrony_scorer",
+    "standardized_mse_scorer",
     "synchrony_above_chance",
     "synchrony_scorer",
 ]

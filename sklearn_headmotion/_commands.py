@@ -140,6 +140,9 @@ def predict(args):
     from .datasets import write_bvh, write_head_csv
 
     check_frame_rate(args.frame_rate)
+    scale = args.motion_scale
+    if scale is not None and not (math.isfinite(scale) and scale >= 0):
+        raise CommandError(f"--motion-scale must be a non-negative number, got {scale}")
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CommandError(f"-o names a file, not a folder: {args.output}")
     missing = [p for p in args.audio if not os.path.isfile(p)]
@@ -161,6 +164,8 @@ def predict(args):
     system = load_system(args.model, args.trust_pickle)
     if args.seed is not None:
         system.check_takes()
+    if args.motion_scale is not None:
+        system.set_motion_scale(args.motion_scale)
     os.makedirs(args.output, exist_ok=True)
     write = write_head_csv if args.format == "csv" else write_bvh
     for out, path in outputs.items():

@@ -123,6 +123,14 @@ def build_parser():
         "sample: natural, energy-timed, the HMM systems, mlp-context); each seed moves its "
         "own way",
     )
+    predict.add_argument(
+        "--motion-scale",
+        type=float,
+        default=None,
+        metavar="X",
+        help="scale the motion (1: the training motion's amplitude and speed; 0: still); "
+        "for systems with that setting (natural)",
+    )
     _add_overwrite_option(predict)
     _add_trust_pickle_option(predict)
     predict.set_defaults(func=commands_.predict)

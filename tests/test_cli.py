@@ -96,6 +96,21 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     assert takes[0].shape == angles.shape and not np.allclose(takes[0], takes[2])
 
 
+def test_natural_predicts_at_a_chosen_motion_scale(corpus_dir, tmp_path):
+    model = tmp_path / "natural.skops"
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "natural", "-o", str(model)]
+    assert main(argv) == 0
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    motion = {}
+    for scale in ("1", "2", "0"):
+        out = tmp_path / f"scale{scale}"
+        assert main(["predict", str(model), wav, "-o", str(out), "--motion-scale", scale]) == 0
+        motion[scale] = read_head_csv(out / f"{Path(wav).stem}.csv")[0]
+    still = motion["0"]
+    assert np.ptp(still, axis=0).max() < 1e-3  # the posture, not moving
+    np.testing.assert_allclose(motion["2"] - still, 2 * (motion["1"] - still), atol=2e-3)
+
+
 def test_predict_errors(corpus_dir, tmp_path, capsys):
     wav = str(sorted(corpus_dir.glob("*.wav"))[0])
     assert main(["predict", str(tmp_path / "none.joblib"), wav, "-o", str(tmp_path)]) == 1
@@ -117,6 +132,11 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert main(["predict", str(model), wav, "-o", str(takes_dir), "--seed", "3"]) == 1
     assert "generates one trajectory, not takes" in capsys.readouterr().err
     assert not takes_dir.exists()  # refused before anything was written
+    assert main(["predict", str(model), wav, "-o", str(takes_dir), "--motion-scale", "2"]) == 1
+    assert "'mlp-paper' (MLPHeadRegressor) has no motion scale" in capsys.readouterr().err
+    assert main(["predict", str(model), wav, "-o", str(takes_dir), "--motion-scale", "-1"]) == 1
+    assert "--motion-scale must be a non-negative number" in capsys.readouterr().err
+    assert not takes_dir.exists()
     broken = tmp_path / "broken.wav"
     broken.write_bytes(b"RIFF but not really")
     assert main(["predict", str(model), str(broken), "-o", str(tmp_path)]) == 1

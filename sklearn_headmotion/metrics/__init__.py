@@ -36,6 +36,7 @@ from ._sequence_metrics import (
     mse_scorer,
     recognition_rate,
     sequence_mse,
+    standardized_mse_scorer,
 )
 from ._synchrony import (
     angle_correlation,
@@ -139,6 +140,7 @@ __all__ = [
     "jerk_ratio",
     "jerk_scorer",
     "mse_scorer",
+    "standardized_mse_scorer",
     "recognition_rate",
     "recognition_scorer",
     "sequence_mse",

@@ -31,6 +31,7 @@ __all__ = [
     "cca_scorer",
     "cross_val_predict",
     "mse_scorer",
+    "standardized_mse_scorer",
     "recognition_rate",
     "sequence_mse",
 ]
@@ -267,8 +268,25 @@ def recognition_rate(labels_true, labels_pred, *, score="accuracy"):
 #: Scorer for ``scoring=``: mean first canonical correlation (greater is better).
 cca_scorer = make_scorer(canonical_correlation)
 
-#: Scorer for ``scoring=``: negated mean MSE in the data's units (greater is better).
+#: Scorer for ``scoring=``: negated mean MSE in the data's units, squared degrees (greater
+#: is better). For the scale of ``headmotion compare``'s "MSE (standardized)" use
+#: :data:`standardized_mse_scorer`.
 mse_scorer = make_scorer(sequence_mse, greater_is_better=False)
+
+
+def _standardized_mse(y_true, y_pred):
+    """MSE with each angle's errors divided by the scored truth's standard deviation."""
+    y_true, y_pred = _paired_sequences(y_true, y_pred)
+    scale = np.concatenate(y_true).std(axis=0)
+    return sequence_mse(y_true, y_pred, scale=np.where(scale > 0, scale, 1.0))
+
+
+#: Scorer for ``scoring=``: negated mean MSE with each angle standardized by the standard
+#: deviation of the scored utterances' true motion (greater is better): 1 is about the
+#: still mean pose's, the scale of ``headmotion compare``'s "MSE (standardized)" (which
+#: divides by the training utterances' deviation instead). Unitless, unlike
+#: :data:`mse_scorer`.
+standardized_mse_scorer = make_scorer(_standardized_mse, greater_is_better=False)
 
 
 def _index_params(params, indices, n_samples):

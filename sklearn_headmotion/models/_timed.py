@@ -21,7 +21,7 @@ from sklearn.linear_model import Ridge
 from sklearn.model_selection import GroupKFold
 from sklearn.utils import check_random_state
 
-from .._compat import Interval, StrOptions, _fit_context
+from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
@@ -53,6 +53,16 @@ _CALIBRATION_FRAMES = 30000
 _LOUDNESS_CLIP = 3.0
 
 
+@validate_params(
+    {
+        "x": ["array-like"],
+        "column": [Integral],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        "smoothing": [Interval(Real, 0, None, closed="left")],
+        "lead": [Interval(Real, None, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
 def loudness(x, *, column, frame_rate, smoothing=0.05, lead=0.0):
     """Standardized, smoothed log energy of one utterance, read ``lead`` seconds ahead.
 
@@ -77,7 +87,20 @@ def loudness(x, *, column, frame_rate, smoothing=0.05, lead=0.0):
     Returns
     -------
     ndarray of shape (n_frames,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([[0.0], [1.0], [0.0], [1.0]])
+    >>> loudness(x, column=0, frame_rate=100.0, smoothing=0).tolist()
+    [-1.0, 1.0, -1.0, 1.0]
     """
+    x = np.asarray(x, dtype=np.float64)
+    if x.ndim != 2 or not -x.shape[1] <= column < x.shape[1]:
+        raise ValueError(
+            f"x must be one utterance's features (n_frames, n_features) with column "
+            f"{column}; got shape {x.shape}."
+        )
     energy = x[:, column]
     if smoothing > 0:
         energy = gaussian_filter1d(energy, smoothing * frame_rate, mode="nearest")

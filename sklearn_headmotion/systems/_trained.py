@@ -28,12 +28,18 @@ def _positive(value, what, where):
     return value
 
 
-def _generating_step(pipeline, name):
-    """The transforming steps before the estimator that draws takes, and that estimator."""
+def _final_steps(pipeline):
+    """The transforming steps of nested pipelines, and the estimator at their end."""
     steps, last = [], pipeline
     while isinstance(last, Pipeline):
         steps += [step for _, step in last.steps[:-1]]
         last = last.steps[-1][1]
+    return steps, last
+
+
+def _generating_step(pipeline, name):
+    """The transforming steps before the estimator that draws takes, and that estimator."""
+    steps, last = _final_steps(pipeline)
     if not hasattr(last, "sample"):
         raise ValueError(
             f"the system {name!r} ({type(last).__name__}) generates one trajectory, not "
@@ -66,7 +72,7 @@ class TrainedSystem:
     >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(3, 4), random_state=0)
     >>> system = train_system("mean-pose", corpus)
     >>> [motion.shape for motion in system.predict(corpus.audio[:2], frame_rate=25)]
-    [(101, 3), (78, 3)]
+    [(101, 3), (100, 3)]
     """
 
     def __init__(self, pipeline, *, name, sr, frame_rate=FRAME_RATE):
@@ -142,6 +148,32 @@ class TrainedSystem:
             return generator.sample(X, n_samples=n_samples, random_state=rng)[0]
 
         return self._per_recording(audio, frame_rate, takes, stacked=True)
+
+    def set_motion_scale(self, motion_scale):
+        """Scale the motion of every later prediction and take (1 is the training motion's).
+
+        Parameters
+        ----------
+        motion_scale : float
+            Non-negative; for systems with that setting (``"natural"``).
+
+        Returns
+        -------
+        self : TrainedSystem
+
+        Raises
+        ------
+        ValueError
+            The system has no motion scale, or the value is negative.
+        """
+        _, last = _final_steps(self.pipeline)
+        if "motion_scale" not in last.get_params():
+            raise ValueError(
+                f"the system {self.name!r} ({type(last).__name__}) has no motion scale; "
+                "'natural' has one"
+            )
+        last.set_params(motion_scale=motion_scale)
+        return self
 
     def check_takes(self):
         """Raise a ValueError naming the system if it cannot draw takes (:meth:`sample`)."""

@@ -15,6 +15,7 @@ from sklearn_headmotion import (
     mse_scorer,
     recognition_rate,
     sequence_mse,
+    standardized_mse_scorer,
 )
 from sklearn_headmotion.metrics._sequence_metrics import _first_canonical_correlation
 from tests.toy_estimators import FrameRidgeRegressor
@@ -146,6 +147,14 @@ def test_scorers_follow_the_greater_is_better_convention():
     pred = model.predict(X)
     assert cca_scorer(model, X, y) == pytest.approx(canonical_correlation(y, pred))
     assert mse_scorer(model, X, y) == pytest.approx(-sequence_mse(y, pred))
+    # Two scales, two names: squared degrees, and standardized per angle as in compare.
+    scale = np.concatenate(y).std(axis=0)
+    standardized = standardized_mse_scorer(model, X, y)
+    assert standardized == pytest.approx(-sequence_mse(y, pred, scale=scale))
+    degrees = [10.0 * h for h in y]
+    refit = FrameRidgeRegressor().fit(X, degrees)
+    assert standardized_mse_scorer(refit, X, degrees) == pytest.approx(standardized)
+    assert mse_scorer(refit, X, degrees) == pytest.approx(100 * mse_scorer(model, X, y))
 
 
 def test_cross_val_predict_returns_out_of_fold_predictions_in_order():
