@@ -173,6 +173,8 @@ def predict(args):
             head = system.predict(path, frame_rate=args.frame_rate)
         else:
             head = system.sample(path, random_state=args.seed, frame_rate=args.frame_rate)[0]
+        if args.center == "utterance":
+            head = head - head.mean(axis=0)
         write(out, head, args.frame_rate, overwrite=args.overwrite)
         print(f"wrote {out}")
     return 0
@@ -196,6 +198,8 @@ def extract(args):
     from .datasets import extract_corpus
 
     check_output_directory(args.output)
+    if args.no_audio and args.split_at_pauses:
+        raise CommandError("--split-at-pauses finds the pauses in the speech: not with --no-audio")
     for video in args.videos:
         check_not_an_input(os.path.join(args.output, f"{Path(video).stem}.csv"), args.videos)
     reports = extract_corpus(
@@ -205,6 +209,7 @@ def extract(args):
         max_gap=args.max_gap,
         landmarker_model=args.landmarker_model,
         progress=_progress_bar,
+        with_audio=not args.no_audio,
         overwrite=args.overwrite,
     )
     for report in reports:
@@ -215,7 +220,10 @@ def extract(args):
             f"({lost:.1%}) without a usable face, {report.n_unusable} of them in gaps "
             f"longer than --max-gap"
         )
-    print(f"corpus written to {args.output} (read it with load_corpus or --corpus)")
+    if args.no_audio:
+        print(f"head pose written to {args.output} (no speech: add <id>.wav files for a corpus)")
+    else:
+        print(f"corpus written to {args.output} (read it with load_corpus or --corpus)")
     return 0
 
 
@@ -238,6 +246,13 @@ def _check_durations(tracks, frame_rate):
         raise CommandError(f"the motions differ in duration ({shown}): not one recording?")
     n = min(lengths.values())
     return {title: track[:n] for title, track in tracks.items()}
+
+
+def _centred(tracks, keep_offsets):
+    """Every track (``{title: angles}``) on its own mean pose, unless offsets are kept."""
+    if keep_offsets:
+        return tracks
+    return {title: track - track.mean(axis=0) for title, track in tracks.items()}
 
 
 def _check_clip_output(args, inputs):
@@ -269,7 +284,7 @@ def render(args):
             tracks[title] = system.predict(args.audio, frame_rate=args.frame_rate)
         else:
             tracks[title] = _read_motion_file(path, args.frame_rate)
-    tracks = _check_durations(tracks, args.frame_rate)
+    tracks = _centred(_check_durations(tracks, args.frame_rate), args.keep_offsets)
     n = render_head_motion(
         tracks,
         args.output,
@@ -318,6 +333,7 @@ def rating_kit(args):
         raise CommandError("two --system share a name")
     for k in range(len(args.audio)):
         sentence = _check_durations({n: t[k] for n, t in systems.items()}, args.frame_rate)
+        sentence = _centred(sentence, args.keep_offsets)
         for name in systems:
             systems[name][k] = sentence[name]
     kit = make_rating_kit(

@@ -124,6 +124,12 @@ def build_parser():
         "own way",
     )
     predict.add_argument(
+        "--center",
+        choices=("utterance",),
+        default=None,
+        help="subtract each prediction's mean pose (as load_corpus's center='utterance')",
+    )
+    predict.add_argument(
         "--motion-scale",
         type=float,
         default=None,
@@ -151,6 +157,11 @@ def build_parser():
         action="store_true",
         help="cut recordings into utterances of 2-10 s at silences, skipping stretches "
         "without a face",
+    )
+    extract.add_argument(
+        "--no-audio",
+        action="store_true",
+        help="write the head pose only (<id>.csv), for videos without a sound track",
     )
     extract.add_argument(
         "--max-gap",
@@ -221,6 +232,12 @@ def _add_clip_options(command):
     )
     command.add_argument(
         "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
+    )
+    command.add_argument(
+        "--keep-offsets",
+        action="store_true",
+        help="keep every track's mean pose (by default each track is centred on its own "
+        "mean, so that a tracker's offset does not give a system away)",
     )
 
 

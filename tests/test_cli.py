@@ -94,6 +94,10 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
         takes.append(read_head_csv(tmp_path / folder / f"{wav.stem}.csv")[0])
     np.testing.assert_array_equal(takes[0], takes[1])
     assert takes[0].shape == angles.shape and not np.allclose(takes[0], takes[2])
+    argv = ["predict", str(model), str(wav), "-o", str(tmp_path / "centred"), "--seed", "1"]
+    assert main([*argv, "--center", "utterance"]) == 0
+    centred = read_head_csv(tmp_path / "centred" / f"{wav.stem}.csv")[0]
+    np.testing.assert_allclose(centred, takes[0] - takes[0].mean(axis=0), atol=2e-3)
 
 
 def test_natural_predicts_at_a_chosen_motion_scale(corpus_dir, tmp_path):
@@ -348,3 +352,27 @@ def test_train_on_three_real_clips_turns_early_stopping_off(tmp_path, capsys):
     argv = ["train", "--corpus", str(folder), "--model", "mlp-paper", "--center", "utterance"]
     with pytest.warns(UserWarning, match="early stopping is off for this fit"):
         assert main([*argv, "-o", str(tmp_path / "m.skops")]) == 0
+
+
+@needs_real_clips
+def test_render_centres_every_real_track_unless_asked_to_keep_offsets(
+    tmp_path, monkeypatch, capsys
+):
+    pytest.importorskip("av")
+    import sklearn_headmotion.visualization as visualization
+
+    rendered = []
+
+    def capture(tracks, output, frame_rate, **kwargs):
+        rendered.append(tracks)
+        return len(next(iter(tracks.values())))
+
+    monkeypatch.setattr(visualization, "render_head_motion", capture)
+    clip = sorted((REAL_DEV / "hdtf_clips").glob("*.csv"))[0]
+    recorded = read_head_csv(clip)[0]
+    argv = ["render", "--motion", str(clip), "-o", str(tmp_path / "clip.mp4")]
+    assert main(argv) == 0 and main([*argv, "--keep-offsets"]) == 0
+    centred, kept = (next(iter(tracks.values())) for tracks in rendered)
+    np.testing.assert_allclose(centred.mean(axis=0), 0, atol=1e-9)
+    np.testing.assert_allclose(kept.mean(axis=0), recorded.mean(axis=0), atol=0.2)
+    assert np.abs(recorded.mean(axis=0)).max() > 1  # an offset the default removes

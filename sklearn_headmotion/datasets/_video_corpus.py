@@ -114,13 +114,15 @@ def _write_speakers(folder, speakers):
         writer.writerows(sorted(rows.items()))
 
 
-def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, model, progress):
+def _video_utterances(
+    path, *, sr, max_gap, min_confidence, split, durations, model, progress, with_audio=True
+):
     """Track one video and cut it into utterances (nothing written yet)."""
     tracked = track_head(
         path,
         max_gap=max_gap,
         min_confidence=min_confidence,
-        with_audio=True,
+        with_audio=with_audio,
         landmarker_model=model,
         progress=progress,
     )
@@ -132,9 +134,11 @@ def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, mo
     )
     if not split and not usable.all():
         raise long_gap_error(path, tracked, max_gap, "Use split_at_pauses=True to skip them.")
-    audio = read_video_audio(
-        path, sr=sr, start_time=tracked.start_time, n_samples=round(n_frames / rate * sr)
-    )
+    audio = None
+    if with_audio:
+        audio = read_video_audio(
+            path, sr=sr, start_time=tracked.start_time, n_samples=round(n_frames / rate * sr)
+        )
     if split:
         energy = frame_energy_db(audio, sr, rate, n_frames)
         silent = energy < np.percentile(energy, 95) + _SILENCE_DB
@@ -168,6 +172,7 @@ def _video_utterances(path, *, sr, max_gap, min_confidence, split, durations, mo
         "min_pause": [Interval(Real, 0, None, closed="neither")],
         "landmarker_model": [str, os.PathLike, None],
         "progress": [callable, None],
+        "with_audio": ["boolean"],
         "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
@@ -185,6 +190,7 @@ def extract_corpus(
     min_pause=0.3,
     landmarker_model=None,
     progress=None,
+    with_audio=True,
     overwrite=False,
 ):
     """Turn talking videos into a corpus folder for :func:`load_corpus`.
@@ -224,6 +230,10 @@ def extract_corpus(
         A MediaPipe face landmarker model file for the Tasks API (see :func:`read_video`).
     progress : callable, default=None
         Called as ``progress(video, n_done, n_total)`` while a video is tracked.
+    with_audio : bool, default=True
+        Write each utterance's speech. False writes the head pose alone (``<id>.csv``),
+        for videos without a sound track or when the speech comes from elsewhere; it
+        cannot split at pauses, which are found in the speech.
     overwrite : bool, default=False
         Replace existing ``<id>.wav`` and ``<id>.csv`` files (``speakers.csv`` is
         always merged with the new rows).
@@ -244,6 +254,10 @@ def extract_corpus(
     videos = [Path(v) for v in videos]
     if not videos:
         raise ValueError("extract_corpus needs at least one video.")
+    if split_at_pauses and not with_audio:
+        raise ValueError(
+            "split_at_pauses finds the pauses in the speech: it needs with_audio=True."
+        )
     if min_duration > max_duration:
         raise ValueError(
             f"min_duration={min_duration} s is longer than max_duration={max_duration} s."
@@ -275,6 +289,7 @@ def extract_corpus(
             durations=durations,
             model=landmarker_model,
             progress=None if progress is None else lambda d, t, v=video: progress(v, d, t),
+            with_audio=with_audio,
         )
         ids = (
             [f"{video.stem}_{k:03d}" for k in range(len(found.segments))]
@@ -296,7 +311,9 @@ def extract_corpus(
 def _write_utterances(folder, ids, found, sr, overwrite):
     """Write every utterance of one video, or (on any error) none of them."""
     targets = [(folder / f"{uid}.wav", folder / f"{uid}.csv") for uid in ids]
-    existing = [os.fspath(p) for pair in targets for p in pair if p.exists()]
+    if found.audio is None:  # pose only
+        targets = [(None, pose) for _, pose in targets]
+    existing = [os.fspath(p) for pair in targets for p in pair if p is not None and p.exists()]
     if existing and not overwrite:
         raise FileExistsError(
             f"{', '.join(existing)} exist(s); not replaced without --overwrite (overwrite=True)"
@@ -304,8 +321,9 @@ def _write_utterances(folder, ids, found, sr, overwrite):
     written = []
     try:
         for (wav, pose), (a, b), (sa, sb) in zip(targets, found.segments, found.samples):
-            _write_wav(wav, found.audio[sa:sb], sr, overwrite)
-            written.append(wav)
+            if wav is not None:
+                _write_wav(wav, found.audio[sa:sb], sr, overwrite)
+                written.append(wav)
             write_head_csv(pose, found.head[a:b], found.frame_rate, overwrite=overwrite)
             written.append(pose)
     except BaseException:

@@ -44,9 +44,9 @@ FRAME_RATE = 100.0
 #: training sentences of the default synthetic corpus (best held-out Cohen's kappa),
 #: never on its test sentences; ``benchmarks/bench_recognition.py`` reproduces the choice.
 RECOGNITION_SETTINGS = {
-    "graf4": {"n_mix": 3, "audio_weight": 0.1, "streams": (0.0, 1.0, 1.0)},
-    "fine6": {"n_mix": 3, "audio_weight": 0.3, "streams": (0.05, 0.5, 2.0)},
-    "kmeans8": {"n_mix": 3, "audio_weight": 0.3, "streams": (0.1, 1.0, 3.0)},
+    "graf4": {"n_mix": 1, "audio_weight": 0.3, "streams": (0.05, 0.5, 2.0)},
+    "fine6": {"n_mix": 1, "audio_weight": 0.03, "streams": (0.1, 1.0, 3.0)},
+    "kmeans8": {"n_mix": 1, "audio_weight": 0.1, "streams": (0.0, 1.0, 1.0)},
 }
 
 

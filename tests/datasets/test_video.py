@@ -8,7 +8,7 @@ import pytest
 import soundfile
 
 from sklearn_headmotion.cli import main
-from sklearn_headmotion.datasets import extract_corpus, load_corpus, read_video
+from sklearn_headmotion.datasets import extract_corpus, load_corpus, read_head_csv, read_video
 
 av = pytest.importorskip("av")
 pytest.importorskip("mediapipe")
@@ -195,3 +195,30 @@ def test_extract_never_replaces_a_recording_without_overwrite(talking_video, tmp
     assert existing.read_text() == "my own pose\n"
     assert main([*argv, "--overwrite"]) == 0
     assert existing.read_text().startswith("time_s,")
+
+
+def _silent_copy(path, n_frames=40):
+    """The first frames of the test clip as a video without a sound track."""
+    frames = _frames()[:n_frames]
+    with av.open(str(path), "w") as container:
+        stream = container.add_stream("libx264", rate=RATE)
+        stream.height, stream.width = frames[0].shape[:2]
+        stream.pix_fmt = "yuv420p"
+        for frame in frames:
+            container.mux(stream.encode(av.VideoFrame.from_ndarray(frame, format="rgb24")))
+        container.mux(stream.encode(None))
+    return path
+
+
+def test_cli_extract_writes_the_pose_of_a_video_without_sound(tmp_path, capsys):
+    silent = _silent_copy(tmp_path / "silent.mp4")
+    out = tmp_path / "poses"
+    assert main(["extract", str(silent), "-o", str(out)]) == 1  # speech asked for
+    assert "Traceback" not in capsys.readouterr().err
+    assert main(["extract", str(silent), "-o", str(out), "--no-audio"]) == 0
+    assert "head pose written" in capsys.readouterr().out
+    angles, rate = read_head_csv(out / "silent.csv")
+    assert rate == RATE and len(angles) == 40 and not (out / "silent.wav").exists()
+    argv = ["extract", str(silent), "-o", str(tmp_path / "x"), "--no-audio", "--split-at-pauses"]
+    assert main(argv) == 1
+    assert "not with --no-audio" in capsys.readouterr().err
