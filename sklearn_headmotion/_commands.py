@@ -48,10 +48,11 @@ def _highest_pose_rate(folder):
     return max(rates), sorted(set(rates))
 
 
-def load_corpus_folder(folder, frame_rate=None, center=None):
+def load_corpus_folder(folder, frame_rate=None, center=None, pose_rate=None):
     """The corpus in ``folder``, and the files it holds.
 
-    ``frame_rate`` and ``center`` are ``load_corpus``'s. Without a frame rate, a folder
+    ``frame_rate``, ``center`` and ``pose_rate`` are ``load_corpus``'s. Without a frame
+    rate, a folder
     whose pose files have different rates is resampled to the highest of them, and the
     command says so.
     """
@@ -60,8 +61,9 @@ def load_corpus_folder(folder, frame_rate=None, center=None):
     if not Path(folder).is_dir():
         raise CommandError(f"corpus folder not found: {folder}")
     files = [str(p) for p in Path(folder).iterdir()]
+    options = {"path": folder, "center": center, "pose_rate": pose_rate}
     try:
-        return load_corpus(folder, frame_rate=frame_rate, center=center), files
+        return load_corpus(**options, frame_rate=frame_rate), files
     except ValueError as err:
         if frame_rate is not None or "different frame rates" not in str(err):
             raise
@@ -72,11 +74,13 @@ def load_corpus_folder(folder, frame_rate=None, center=None):
         "frames/s (choose another with --frame-rate)",
         file=sys.stderr,
     )
-    return load_corpus(folder, frame_rate=highest, center=center), files
+    return load_corpus(**options, frame_rate=highest), files
 
 
 def _corpus(args):
-    return load_corpus_folder(args.corpus, args.frame_rate, args.center)
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
+    return load_corpus_folder(args.corpus, args.frame_rate, args.center, args.pose_rate)
 
 
 def compare(args):
@@ -227,14 +231,17 @@ def extract(args):
     return 0
 
 
-def _read_motion_file(path, frame_rate):
-    """A CSV/OpenFace/BVH pose file's angles, resampled to ``frame_rate``."""
+def _read_motion_file(path, frame_rate, pose_rate=None):
+    """A CSV/OpenFace/BVH pose file's angles, resampled to ``frame_rate``.
+
+    ``pose_rate`` overrides the file's own rate (its timestamps or header).
+    """
     from .datasets._corpus import _pose_reader
     from .features import Resampler
 
     if not os.path.isfile(path):
         raise CommandError(f"motion file not found: {path}")
-    angles, rate, _ = _pose_reader(Path(path))  # load_corpus's defaults
+    angles, rate, _ = _pose_reader(Path(path), pose_rate=pose_rate)  # load_corpus's defaults
     return Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([angles])[0]
 
 
@@ -266,6 +273,8 @@ def render(args):
     from .visualization import render_head_motion
 
     check_frame_rate(args.frame_rate)
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
     if not args.model and not args.motion:
         raise CommandError("give at least one --model or --motion to render")
     if args.model and not args.audio:
@@ -283,7 +292,7 @@ def render(args):
             system = load_system(path, args.trust_pickle)
             tracks[title] = system.predict(args.audio, frame_rate=args.frame_rate)
         else:
-            tracks[title] = _read_motion_file(path, args.frame_rate)
+            tracks[title] = _read_motion_file(path, args.frame_rate, args.pose_rate)
     tracks = _centred(_check_durations(tracks, args.frame_rate), args.keep_offsets)
     n = render_head_motion(
         tracks,
@@ -297,7 +306,7 @@ def render(args):
     return 0
 
 
-def _system_tracks(spec, audio, frame_rate, trust_pickle):
+def _system_tracks(spec, audio, frame_rate, trust_pickle, pose_rate=None):
     """``NAME=MODEL`` predicts each sentence; ``NAME=DIR`` reads ``DIR/<sentence>.*``."""
     name, sep, path = spec.partition("=")
     if not sep or not name or not path:
@@ -311,7 +320,7 @@ def _system_tracks(spec, audio, frame_rate, trust_pickle):
             ]
             if not found:
                 raise CommandError(f"{path} has no {stem}.csv or {stem}.bvh for system {name!r}")
-            tracks.append(_read_motion_file(str(found[0]), frame_rate))
+            tracks.append(_read_motion_file(str(found[0]), frame_rate, pose_rate))
         return name, tracks
     system = load_system(path, trust_pickle)  # once for all sentences
     return name, [system.predict(speech, frame_rate=frame_rate) for speech in audio]
@@ -321,12 +330,14 @@ def rating_kit(args):
     from .visualization import make_rating_kit
 
     check_frame_rate(args.frame_rate)
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
     _check_clip_output(args, args.audio)
     systems = dict(
-        _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle)
+        _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle, args.pose_rate)
         for spec in args.system
     )
     if len(systems) != len(args.system):

@@ -202,6 +202,14 @@ def _add_corpus_options(command):
         help="subtract each utterance's mean pose (for trackers whose offsets are not "
         "calibrated, such as video-based ones)",
     )
+    command.add_argument(
+        "--pose-rate",
+        type=float,
+        default=None,
+        metavar="R",
+        help="the pose files' own frame rate, overriding their timestamps or header "
+        "(for OpenFace files whose timestamps are wrong)",
+    )
 
 
 def _add_overwrite_option(command):
@@ -236,6 +244,14 @@ def _add_clip_options(command):
     )
     command.add_argument(
         "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
+    )
+    command.add_argument(
+        "--pose-rate",
+        type=float,
+        default=None,
+        metavar="R",
+        help="the pose files' own frame rate, overriding their timestamps or header "
+        "(for OpenFace files whose timestamps are wrong)",
     )
     command.add_argument(
         "--keep-offsets",

@@ -376,3 +376,35 @@ def test_render_centres_every_real_track_unless_asked_to_keep_offsets(
     np.testing.assert_allclose(centred.mean(axis=0), 0, atol=1e-9)
     np.testing.assert_allclose(kept.mean(axis=0), recorded.mean(axis=0), atol=0.2)
     assert np.abs(recorded.mean(axis=0)).max() > 1  # an offset the default removes
+
+
+REALFORMATS = REAL_DEV.parent / "realformats"
+
+
+@pytest.mark.skipif(not REALFORMATS.is_dir(), reason="the real files are not here")
+def test_pose_rate_overrides_an_openface_file_with_wrong_timestamps(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("av")
+    import sklearn_headmotion.visualization as visualization
+
+    rendered = []
+    monkeypatch.setattr(
+        visualization,
+        "render_head_motion",
+        lambda tracks, *a, **k: rendered.append(tracks) or len(next(iter(tracks.values()))),
+    )
+    openface = REALFORMATS / "openface" / "pyfeat_OpenFace_Test.csv"  # steps of 0.001 s
+    argv = ["render", "--motion", str(openface), "-o", str(tmp_path / "clip.gif")]
+    assert main([*argv, "--pose-rate", "30"]) == 0
+    (track,) = rendered[-1].values()
+    assert len(track) == round(98 / 30 * 25) + 1  # 99 frames at 30/s, shown at 25/s
+    assert main([*argv, "--pose-rate", "0", "--overwrite"]) == 1
+    assert "--pose-rate must be a positive number" in capsys.readouterr().err
+
+
+@needs_real_clips
+def test_pose_rate_on_a_corpus_folder_of_real_clips(tmp_path, capsys):
+    model = tmp_path / "m.skops"
+    argv = ["train", "--corpus", str(REAL_DEV / "cnn_anchor"), "--model", "mean-pose"]
+    assert main([*argv, "--pose-rate", "25", "-o", str(model)]) == 0
+    assert main([*argv, "--pose-rate", "-3", "-o", str(tmp_path / "n.skops")]) == 1
+    assert "--pose-rate must be a positive number" in capsys.readouterr().err

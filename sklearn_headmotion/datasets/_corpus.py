@@ -22,8 +22,14 @@ _AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
 _POSE_SUFFIXES = (".csv", ".bvh")
 
 
-def _pose_reader(path, pose_format="auto", joint="Head", min_confidence=0.8, max_gap=0.2):
-    """Read one pose file; returns angles, frame rate and interpolated gaps."""
+def _pose_reader(
+    path, pose_format="auto", joint="Head", min_confidence=0.8, max_gap=0.2, pose_rate=None
+):
+    """Read one pose file; returns angles, frame rate and interpolated gaps.
+
+    ``pose_rate`` overrides the file's own rate (OpenFace timestamps, CSV times, BVH
+    ``Frame Time``): frame ``i`` is then at ``i / pose_rate``.
+    """
     fmt = pose_format
     if fmt == "auto":
         if path.suffix.lower() == ".bvh":
@@ -32,13 +38,12 @@ def _pose_reader(path, pose_format="auto", joint="Head", min_confidence=0.8, max
             first = (read_text_lines(path) or [""])[0]
             header = [name.strip() for name in first.split(",")]
             fmt = "openface" if "pose_Rx" in header else "csv"
-    if fmt == "bvh":
-        angles, frame_rate = read_bvh(path, joint=joint)
-        return angles, frame_rate, []
     if fmt == "openface":
-        return read_openface_csv(path, min_confidence=min_confidence, max_gap=max_gap)
-    angles, frame_rate = read_head_csv(path)
-    return angles, frame_rate, []
+        return read_openface_csv(
+            path, min_confidence=min_confidence, max_gap=max_gap, frame_rate=pose_rate
+        )
+    angles, frame_rate = read_bvh(path, joint=joint) if fmt == "bvh" else read_head_csv(path)
+    return angles, float(pose_rate or frame_rate), []
 
 
 def _read_speakers(folder, ids):
@@ -70,6 +75,7 @@ def _read_speakers(folder, ids):
         "duration_tolerance": [Interval(Real, 0, None, closed="left")],
         "on_unpaired": [StrOptions({"raise", "warn"})],
         "lazy": ["boolean"],
+        "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
     },
     prefer_skip_nested_validation=True,
 )
@@ -86,6 +92,7 @@ def load_corpus(
     duration_tolerance=0.2,
     on_unpaired="raise",
     lazy=False,
+    pose_rate=None,
 ):
     """Load a folder of speech recordings with the speaker's head motion.
 
@@ -141,6 +148,10 @@ def load_corpus(
         can be featurised file by file (:func:`~sklearn_headmotion.features.cached_features`)
         and trained on in chunks. Needs ``frame_rate``; ``offsets`` and ``gaps`` are then
         None, and a file's errors are raised when it is read.
+    pose_rate : float, default=None
+        The pose files' frame rate, overriding what they say (OpenFace timestamps, CSV
+        times, BVH ``Frame Time``): for files whose timestamps are wrong, such as an
+        OpenFace CSV stepping by 0.001 s. ``frame_rate`` still sets the rate returned.
 
     Returns
     -------
@@ -209,6 +220,7 @@ def load_corpus(
         max_gap=max_gap,
         duration_tolerance=duration_tolerance,
         center=center,
+        pose_rate=pose_rate,
     )
     files = [(audio_files[u], pose_files[u]) for u in ids]
     if lazy:
@@ -257,6 +269,7 @@ def _load_utterance(
     max_gap,
     duration_tolerance,
     center,
+    pose_rate=None,
     read_wave=True,
 ):
     """Read, resample, align and center one utterance: ``item`` is (id, audio, pose).
@@ -266,7 +279,7 @@ def _load_utterance(
     """
     uid, audio_path, pose_path = item
     angles, file_fps, file_gaps = _pose_reader(
-        pose_path, pose_format, joint, min_confidence, max_gap
+        pose_path, pose_format, joint, min_confidence, max_gap, pose_rate
     )
     if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
         angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform([angles])[0]
