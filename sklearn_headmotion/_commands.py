@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from ._files import check_not_an_input, check_output_directory, check_output_folder
+from ._progress import Progress
 
 
 class CommandError(Exception):
@@ -93,7 +94,11 @@ def compare(args):
     corpus = _corpus(args)[0] if args.corpus else None
     with cluster(args.scheduler):
         result = run_comparison(
-            corpus, quick=args.quick, n_jobs=args.n_jobs, random_state=args.random_state
+            corpus,
+            quick=args.quick,
+            n_jobs=args.n_jobs,
+            random_state=args.random_state,
+            verbose=0 if args.quiet else 1,
         )
     print(format_table(result))
     print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
@@ -116,11 +121,13 @@ def train(args):
         check_not_an_input(args.output, inputs)
     else:
         corpus = make_talking_head_corpus(random_state=0)
-    print(f"training {args.model} on {len(corpus.audio)} utterances ...", file=sys.stderr)
-    with cluster(args.scheduler):
+    progress = Progress(1, enabled=not args.quiet)
+    message = f"training {args.model} on {len(corpus.audio)} utterances"
+    with cluster(args.scheduler), progress.working(message):
         system = train_system(
             args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
         )
+    progress.step(message)
     print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
     return 0
 
@@ -212,7 +219,7 @@ def extract(args):
         split_at_pauses=args.split_at_pauses,
         max_gap=args.max_gap,
         landmarker_model=args.landmarker_model,
-        progress=_progress_bar,
+        progress=None if args.quiet else _progress_bar,
         with_audio=not args.no_audio,
         overwrite=args.overwrite,
     )
@@ -347,16 +354,20 @@ def rating_kit(args):
         sentence = _centred(sentence, args.keep_offsets)
         for name in systems:
             systems[name][k] = sentence[name]
-    kit = make_rating_kit(
-        systems,
-        args.audio,
-        args.output,
-        frame_rate=args.frame_rate,
-        pairs=args.pairs,
-        size=args.size,
-        random_state=args.random_state,
-        overwrite=args.overwrite,
-    )
+    progress = Progress(1, enabled=not args.quiet)
+    message = f"rendering {len(args.audio)} sentences x {len(systems)} systems"
+    with progress.working(message):
+        kit = make_rating_kit(
+            systems,
+            args.audio,
+            args.output,
+            frame_rate=args.frame_rate,
+            pairs=args.pairs,
+            size=args.size,
+            random_state=args.random_state,
+            overwrite=args.overwrite,
+        )
+    progress.step(message)
     print(
         f"wrote {kit.n_clips} clips and {kit.n_pairs} pairs (kit {kit.kit_id}): give raters "
         f"the folder {kit.page.parent}; keep {kit.key} back"

@@ -64,6 +64,7 @@ def build_parser():
     _add_scheduler_option(compare)
     _add_corpus_options(compare)
     _add_overwrite_option(compare)
+    _add_quiet_option(compare)
     compare.set_defaults(func=commands_.compare)
 
     train = commands.add_parser("train", help="train a model and save it")
@@ -93,6 +94,7 @@ def build_parser():
     _add_scheduler_option(train)
     _add_corpus_options(train)
     _add_overwrite_option(train)
+    _add_quiet_option(train)
     train.set_defaults(func=commands_.train)
 
     predict = commands.add_parser(
@@ -180,6 +182,7 @@ def build_parser():
         help="a MediaPipe face_landmarker.task model to track with the Tasks API",
     )
     _add_overwrite_option(extract)
+    _add_quiet_option(extract)
     extract.set_defaults(func=commands_.extract)
     _add_rendering_commands(commands)
     return parser
@@ -209,6 +212,12 @@ def _add_corpus_options(command):
         metavar="R",
         help="the pose files' own frame rate, overriding their timestamps or header "
         "(for OpenFace files whose timestamps are wrong)",
+    )
+
+
+def _add_quiet_option(command):
+    command.add_argument(
+        "--quiet", action="store_true", help="no progress lines on stderr (errors still show)"
     )
 
 
@@ -311,6 +320,7 @@ def _add_rendering_commands(commands):
     kit.add_argument("--random-state", type=int, default=0, metavar="N")
     _add_overwrite_option(kit)
     _add_trust_pickle_option(kit)
+    _add_quiet_option(kit)
     kit.set_defaults(func=commands_.rating_kit)
 
     results = commands.add_parser(

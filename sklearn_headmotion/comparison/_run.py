@@ -7,7 +7,6 @@
 
 import os
 import platform
-import sys
 import time
 from datetime import datetime, timezone
 from numbers import Integral
@@ -17,6 +16,7 @@ from sklearn.model_selection import GroupShuffleSplit
 from sklearn.utils import Bunch
 
 from .._compat import Interval, validate_params
+from .._progress import Progress
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
@@ -43,31 +43,6 @@ COMPARED_SYSTEMS = (
 )
 # Test share of the paper's split: 30 of 163 sentences.
 _TEST_SHARE = 30 / 163
-
-
-class _Progress:
-    """Step-by-step progress on stderr: a bar on a terminal, one line per step otherwise."""
-
-    def __init__(self, n_steps, stream=None, enabled=True):
-        self.n_steps, self.done, self.enabled = n_steps, 0, enabled
-        self.stream = sys.stderr if stream is None else stream
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.start = time.perf_counter()
-
-    def step(self, message):
-        if not self.enabled:
-            return
-        self.done += 1
-        elapsed = time.perf_counter() - self.start
-        width = 24
-        filled = int(width * self.done / self.n_steps)
-        bar = "#" * filled + "-" * (width - filled)
-        line = f"[{bar}] {self.done}/{self.n_steps} {message} ({elapsed:.0f} s)"
-        if self.tty:
-            self.stream.write("\r" + line.ljust(100) + ("\n" if self.done == self.n_steps else ""))
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
 
 
 @validate_params(
@@ -207,14 +182,15 @@ def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
         start = time.perf_counter()
         rates = None
         model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
-        if isinstance(model, TrajectoryHMMRegressor):
-            pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
-            notes += hmm_notes
-            if oracle is not None:
-                predictions[oracle_name(name)] = oracle
-                extras[oracle_name(name)] = {"recognition": None, "seconds": None}
-        else:
-            pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
+        with bar.working(f"training {SYSTEMS[name]}"):
+            if isinstance(model, TrajectoryHMMRegressor):
+                pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
+                notes += hmm_notes
+                if oracle is not None:
+                    predictions[oracle_name(name)] = oracle
+                    extras[oracle_name(name)] = {"recognition": None, "seconds": None}
+            else:
+                pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
         predictions[name] = pred
         extras[name] = {"recognition": rates, "seconds": time.perf_counter() - start}
         fitted[name] = model
@@ -351,24 +327,26 @@ def run_comparison(
         ``notes`` (e.g. classes dropped for lack of training segments), ``settings``
         and ``timings`` (by system name, and ``features``).
     """
-    bar = _Progress(len(COMPARED_SYSTEMS) + 2, enabled=verbose > 0)
+    bar = Progress(len(COMPARED_SYSTEMS) + 2, enabled=verbose > 0)
     corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
-    data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
+    with bar.working("audio features"):
+        data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
     features_seconds = time.perf_counter() - start
     bar.step(f"audio features of {len(data.train) + len(data.test)} utterances")
     fitted, predictions, extras, notes = _fit_and_predict(
         data, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
     )
-    rows = _score(
-        predictions,
-        extras,
-        data,
-        _timing_inputs(corpus, data),
-        n_resamples=n_resamples,
-        n_jobs=n_jobs,
-        random_state=random_state,
-    )
+    with bar.working("scoring"):
+        rows = _score(
+            predictions,
+            extras,
+            data,
+            _timing_inputs(corpus, data),
+            n_resamples=n_resamples,
+            n_jobs=n_jobs,
+            random_state=random_state,
+        )
     bar.step("scores with bootstrap intervals")
     timings = {"features": features_seconds}
     timings.update({name: extras[name]["seconds"] for name in COMPARED_SYSTEMS})
