@@ -90,3 +90,24 @@ def test_bad_tracks_and_audio_are_named(tmp_path):
     with pytest.raises(ValueError, match="GIF has no sound"):
         render_head_motion(short, tmp_path / "x.gif", 25, audio=np.zeros(12800), sr=16000)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_jaw_opens_with_the_speech_the_same_for_every_panel():
+    from sklearn_headmotion.visualization import mouth_opening
+
+    mouth = PART_NAMES.index("mouth")
+    closed = np.sum(RENDERER.render([0, 0, 0], part_ids=True)[1] == mouth)
+    wide = np.sum(RENDERER.render([0, 0, 0], mouth_open=1.0, part_ids=True)[1] == mouth)
+    assert wide > 2 * closed
+    sr, rate = 16000, 25
+    t = np.arange(2 * sr) / sr
+    speech = np.where(t < 1.0, 0.0, 0.3) * np.sin(2 * np.pi * 150 * t)  # silent, then voiced
+    opening = mouth_opening(speech, sr, 2 * rate, rate)
+    assert opening[:rate].max() == 0 and opening[rate + 1 :].min() > 0.9
+    still = np.zeros((2 * rate, 3))
+    frames = list(head_motion_frames([still, still], titles=["", ""], size=64, mouth=opening))
+    half = frames[0].shape[1] // 2
+    np.testing.assert_array_equal(frames[-1][:, :half], frames[-1][:, half:])  # same jaw
+    assert not np.array_equal(frames[0], frames[-1])  # it moved
+    with pytest.raises(ValueError, match="one value per frame"):
+        list(head_motion_frames(still, size=64, mouth=opening[:-1]))

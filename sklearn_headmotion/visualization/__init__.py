@@ -1,7 +1,7 @@
 """Seeing and rating the motion: animated heads with their speech, and a blind rating test."""
 
 from ._rating import format_rating_results, make_rating_kit, mean_opinion_scores
-from ._render import head_motion_frames, render_head_motion
+from ._render import head_motion_frames, mouth_opening, render_head_motion
 from ._writer import write_video
 
 __all__ = [
@@ -9,6 +9,7 @@ __all__ = [
     "head_motion_frames",
     "make_rating_kit",
     "mean_opinion_scores",
+    "mouth_opening",
     "render_head_motion",
     "write_video",
 ]

@@ -29,6 +29,15 @@ _BACKGROUND = np.array([236, 238, 242], dtype=np.uint8)
 _EXTENT = 12.5  # half the field of view (cm): room for the head turned and the neck
 
 
+def _with_mouth(opening):
+    """The parts with the mouth opened by ``opening`` (0 to 1): taller, its centre lower."""
+    parts = list(_PARTS)
+    k = PART_NAMES.index("mouth")
+    name, (x, y, z), (rx, ry, rz), color, moving = parts[k]
+    parts[k] = (name, (x, y - 0.6 * opening, z), (rx, ry + 1.2 * opening, rz), color, moving)
+    return parts
+
+
 def head_rotation(angles):
     """Rotation of the head for pitch, yaw, roll in degrees (the package's decomposition).
 
@@ -85,9 +94,9 @@ class HeadRenderer:
         depth = np.where(disc >= 0, np.float32(world_centre[2]) - t, -np.inf)
         return rows, cols, depth
 
-    def _normals(self, matrix, k, x, y, depth):
-        """Unit surface normals (camera axes) of part ``k`` at visible points."""
-        _, centre, radii, _, moving = _PARTS[k]
+    def _normals(self, matrix, part, x, y, depth):
+        """Unit surface normals (camera axes) of ``part`` at visible points."""
+        _, centre, radii, _, moving = part
         m = matrix if moving else np.eye(3)
         point = np.column_stack([x, y, depth]) - m @ np.asarray(centre)
         local = point @ m  # camera -> part axes
@@ -101,13 +110,15 @@ class HeadRenderer:
         clip = lambda v: int(np.clip(v, 0, self.size))  # noqa: E731
         return slice(clip(row[0]), clip(row[1] + 1)), slice(clip(col[0]), clip(col[1] + 1))
 
-    def render(self, angles, *, part_ids=False):
+    def render(self, angles, *, mouth_open=0.0, part_ids=False):
         """One image of the head at the given pitch, yaw and roll.
 
         Parameters
         ----------
         angles : array-like of shape (3,)
             Pitch, yaw, roll in degrees.
+        mouth_open : float, default=0.0
+            How far the mouth is open, 0 (closed) to 1 (wide open).
         part_ids : bool, default=False
             Also return, for each pixel, the index in ``PART_NAMES`` of the part it
             shows (-1 for the background).
@@ -119,9 +130,10 @@ class HeadRenderer:
             Only with ``part_ids=True``.
         """
         matrix = head_rotation(angles).as_matrix()[0]
+        parts = _with_mouth(float(np.clip(mouth_open, 0.0, 1.0)))
         depth = np.full((self.size, self.size), -np.inf, dtype=np.float32)
         ids = np.full((self.size, self.size), -1)
-        for k, (_, centre, radii, _, moving) in enumerate(_PARTS):
+        for k, (_, centre, radii, _, moving) in enumerate(parts):
             hit = self._depth(matrix, centre, radii, moving)
             if hit is None:
                 continue
@@ -134,7 +146,7 @@ class HeadRenderer:
         grid_y = np.broadcast_to(self._y, depth.shape)
         for k in np.unique(ids[ids >= 0]):
             mask = ids == k
-            normal = self._normals(matrix, k, grid_x[mask], grid_y[mask], depth[mask])
+            normal = self._normals(matrix, parts[k], grid_x[mask], grid_y[mask], depth[mask])
             shade[mask] = 0.35 + 0.65 * np.clip(normal @ _LIGHT, 0, 1)
         palette = np.array([p[3] for p in _PARTS], dtype=float)
         image = np.empty((self.size, self.size, 3), dtype=np.uint8)

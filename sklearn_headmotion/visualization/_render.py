@@ -83,10 +83,11 @@ def _title_band(titles, size):
         "tracks": ["array-like", dict],
         "titles": ["array-like", None],
         "size": [Interval(Integral, 32, 2048, closed="both")],
+        "mouth": ["array-like", None],
     },
     prefer_skip_nested_validation=True,
 )
-def head_motion_frames(tracks, *, titles=None, size=320):
+def head_motion_frames(tracks, *, titles=None, size=320, mouth=None):
     """RGB frames of animated heads, one panel per track, side by side.
 
     Each panel shows a shaded head (skull, hair, nose, eyes, ears, mouth, and a still
@@ -105,6 +106,9 @@ def head_motion_frames(tracks, *, titles=None, size=320):
         One per track; default ``"track 0"``, ``"track 1"``, ...
     size : int, default=320
         Width and height of each panel in pixels (made even, as video codecs need).
+    mouth : array-like of shape (n_frames,), default=None
+        How far the mouths are open in each frame, 0 to 1, the same in every panel (see
+        :func:`mouth_opening`); None keeps them closed.
 
     Yields
     ------
@@ -129,13 +133,67 @@ def head_motion_frames(tracks, *, titles=None, size=320):
         _title_band(titles, size) if any(titles) else np.zeros((0, size * len(named), 3), np.uint8)
     )
     n_frames = len(named[0][1])
+    opening = np.zeros(n_frames) if mouth is None else np.asarray(mouth, dtype=float)
+    if opening.shape != (n_frames,):
+        raise ValueError(f"mouth has shape {opening.shape}; one value per frame ({n_frames}).")
     width = size * len(named)
     timeline = np.full((_TIMELINE_HEIGHT, width, 3), 210, dtype=np.uint8)
     for i in range(n_frames):
-        heads = np.concatenate([renderer.render(track[i]) for _, track in named], axis=1)
+        heads = np.concatenate(
+            [renderer.render(track[i], mouth_open=opening[i]) for _, track in named], axis=1
+        )
         bar = timeline.copy()
         bar[:, : round(width * (i + 1) / n_frames)] = (70, 110, 180)
         yield np.concatenate([band, heads, bar], axis=0)
+
+
+@validate_params(
+    {
+        "samples": ["array-like"],
+        "sr": [Interval(Integral, 1, None, closed="left")],
+        "n_frames": [Interval(Integral, 1, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+    },
+    prefer_skip_nested_validation=True,
+)
+def mouth_opening(samples, sr, n_frames, frame_rate):
+    """How far the mouth opens in each video frame, from the speech's loudness.
+
+    The RMS level of each frame's samples in dB, mapped linearly from 30 dB below the
+    95th percentile frame (closed) to that frame (wide open): the same jaw for every
+    system rendered with the same speech, so the mouth does not tell them apart.
+
+    Parameters
+    ----------
+    samples : array-like of shape (n_samples,)
+        The speech.
+    sr : int
+        Its sample rate.
+    n_frames : int
+        Video frames.
+    frame_rate : float
+        Video frames per second.
+
+    Returns
+    -------
+    ndarray of shape (n_frames,)
+        Values in [0, 1].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> speech = np.concatenate([np.zeros(800), 0.5 * np.ones(800)])  # silence, then voice
+    >>> mouth_opening(speech, 16000, 2, 20).tolist()
+    [0.0, 1.0]
+    """
+    samples = np.asarray(samples, dtype=np.float64)
+    edges = np.round(np.arange(n_frames + 1) * sr / frame_rate).astype(int)
+    level = np.array(
+        [np.sqrt(np.mean(samples[a:b] ** 2)) if b > a else 0.0 for a, b in zip(edges, edges[1:])]
+    )
+    db = 20 * np.log10(level + 1e-10)
+    loud = np.percentile(db, 95)
+    return np.clip((db - (loud - 30.0)) / 30.0, 0.0, 1.0)
 
 
 def _soundtrack(audio, sr, n_frames, frame_rate):
@@ -225,7 +283,11 @@ def render_head_motion(
     named = _named_tracks(tracks, titles)
     n_frames = len(named[0][1])
     samples, sr = _soundtrack(audio, sr, n_frames, frame_rate)
+    mouth = None if samples is None else mouth_opening(samples, sr, n_frames, frame_rate)
     frames = head_motion_frames(
-        [track for _, track in named], titles=[title for title, _ in named], size=size
+        [track for _, track in named],
+        titles=[title for title, _ in named],
+        size=size,
+        mouth=mouth,
     )
     return write_video(path, frames, frame_rate, audio=samples, sr=sr, overwrite=overwrite)
