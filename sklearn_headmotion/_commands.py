@@ -365,6 +365,8 @@ def rating_kit(args):
             pairs=args.pairs,
             size=args.size,
             random_state=args.random_state,
+            anchor=args.anchor,
+            repeats=args.repeats,
             overwrite=args.overwrite,
         )
     progress.step(message)
@@ -378,5 +380,6 @@ def rating_kit(args):
 def rating_results(args):
     from .visualization import format_rating_results, mean_opinion_scores
 
-    print(format_rating_results(mean_opinion_scores(args.key, args.answers)))
+    results = mean_opinion_scores(args.key, args.answers, exclude_failing=args.exclude_failing)
+    print(format_rating_results(results))
     return 0

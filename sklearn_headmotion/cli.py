@@ -316,6 +316,21 @@ def _add_rendering_commands(commands):
     )
     kit.add_argument("-o", "--output", required=True, metavar="DIR", help="kit folder")
     kit.add_argument("--pairs", action="store_true", help="add A/B preference questions")
+    kit.add_argument(
+        "--anchor",
+        choices=("still",),
+        default=None,
+        help="add a low anchor: a still head, rated like the systems (a hidden reference "
+        "is the recorded motion given as a --system)",
+    )
+    kit.add_argument(
+        "--repeats",
+        type=int,
+        default=0,
+        metavar="N",
+        help="attention checks: N clips shown twice; rating-results reports whether each "
+        "rater scored them alike",
+    )
     _add_clip_options(kit)
     kit.add_argument("--random-state", type=int, default=0, metavar="N")
     _add_overwrite_option(kit)
@@ -329,6 +344,11 @@ def _add_rendering_commands(commands):
     )
     results.add_argument("key", help="the kit's key.csv")
     results.add_argument("answers", nargs="+", help="answers files downloaded by raters")
+    results.add_argument(
+        "--exclude-failing",
+        action="store_true",
+        help="leave out the raters who failed an attention check",
+    )
     results.set_defaults(func=commands_.rating_results)
 
 

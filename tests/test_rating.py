@@ -116,6 +116,54 @@ def test_answers_from_another_kit_or_broken_are_named(kit, tmp_path, capsys):
         mean_opinion_scores(kit.key, [tmp_path / "missing.csv"])
 
 
+def test_anchor_repeats_and_per_rater_attention_and_agreement(tmp_path, capsys):
+    systems = {
+        "truth": [_track(p, k) for k, p in enumerate(SPEECH)],
+        "mlp": [0.3 * _track(p, 10 + k) for k, p in enumerate(SPEECH)],
+    }
+    kit = make_rating_kit(
+        systems, SPEECH, tmp_path / "kit", size=64, random_state=1, anchor="still", repeats=2
+    )
+    key = _key(kit)
+    assert kit.n_clips == 3 * len(SPEECH) + 2
+    repeats = {c: r["repeat_of"] for c, r in key.items() if r["repeat_of"]}
+    assert len(repeats) == 2 and all(
+        key[o]["system"] == key[c]["system"] for c, o in repeats.items()
+    )
+    assert {r["system"] for r in key.values()} == {"truth", "mlp", "anchor (still head)"}
+    scores = {"truth": 5, "mlp": 3, "anchor (still head)": 1}
+    careful, careless, other = (tmp_path / f"{n}.csv" for n in ("careful", "careless", "other"))
+    _write_answers(careful, kit, scores, "truth", rater="careful")
+    _write_answers(other, kit, {"truth": 4, "mlp": 3, "anchor (still head)": 2}, "truth", "other")
+    _write_answers(careless, kit, scores, "truth", rater="careless")
+    # The careless rater scores each repeat 4 points from its original.
+    with open(careless, newline="") as handle:
+        rows = list(csv.reader(handle))
+    for row in rows[1:]:
+        if row[2] == "score" and row[3] in repeats:
+            row[5] = "5" if scores[key[row[3]]["system"]] == 1 else "1"
+    with open(careless, "w", newline="") as handle:
+        csv.writer(handle).writerows(rows)
+    results = mean_opinion_scores(kit.key, [careful, careless, other])
+    raters = {r["rater"]: r for r in results.raters}
+    assert raters["careful"]["attention_passed"] is True
+    assert raters["careful"]["attention_checks"] == 2
+    assert raters["careless"]["attention_passed"] is False
+    assert raters["careful"]["agreement"] > 0.8 and raters["careful"]["n_scores"] == 3 * len(
+        SPEECH
+    )
+    mos = {r["system"]: r for r in results.scores}
+    assert mos["truth"]["n_ratings"] == 3 * len(SPEECH)  # repeats are checks, not ratings
+    kept = mean_opinion_scores(kit.key, [careful, careless, other], exclude_failing=True)
+    assert {r["system"]: r["n_ratings"] for r in kept.scores}["truth"] == 2 * len(SPEECH)
+    assert main(["rating-results", str(kit.key), str(careful), str(careless), str(other),
+                 "--exclude-failing"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "| careless |" in out and "FAILED (2) (excluded)" in out and "passed (2)" in out
+    with pytest.raises(ValueError, match="repeats=99 but the kit has only"):
+        make_rating_kit(systems, SPEECH, tmp_path / "k2", size=64, repeats=99)
+
+
 def test_kit_refuses_bad_input_and_leaves_nothing(tmp_path):
     track = _track(SPEECH[0], 0)
     with pytest.raises(ValueError, match="'b' has 1 track.*2 sentence"):
@@ -153,6 +201,22 @@ def test_page_plays_scores_and_downloads_what_results_read(kit, tmp_path, capsys
         assert played["duration"] == pytest.approx(
             soundfile.info(SPEECH[0]).duration, abs=0.6
         ) or (played["duration"] == pytest.approx(soundfile.info(SPEECH[1]).duration, abs=0.6))
+        # A clip is rated only once it has played to the end.
+        first = next(iter(key))
+        assert browser.evaluate(
+            f"document.querySelector('input[name=\"score-{first}\"]').disabled"
+        )
+        browser.evaluate(
+            """(async () => {
+                await Promise.all([...document.querySelectorAll('video')].map(v => {
+                    v.muted = true; v.playbackRate = 16;
+                    return new Promise(r => { v.addEventListener('ended', r); v.play(); });
+                }));
+            })()"""
+        )
+        assert not browser.evaluate(
+            f"document.querySelector('input[name=\"score-{first}\"]').disabled"
+        )
         scores = {"truth": 5, "mlp": 2}
         for clip, row in key.items():
             browser.evaluate(

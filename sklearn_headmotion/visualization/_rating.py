@@ -13,11 +13,17 @@ import numpy as np
 from scipy import stats
 from sklearn.utils import Bunch, check_random_state
 
-from .._compat import Interval, validate_params
+from .._compat import Interval, StrOptions, validate_params
 from .._files import atomic_output
 from ._render import render_head_motion
 
 KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")
+#: Optional key column: the clip a repeated clip (an attention check) repeats.
+REPEAT_COLUMN = "repeat_of"
+#: Name of the still-head low anchor's system in a kit.
+STILL_ANCHOR = "anchor (still head)"
+#: Largest difference between the two scores of a repeated clip that passes the check.
+ATTENTION_TOLERANCE = 1
 ANSWER_COLUMNS = ("kit_id", "rater", "task", "clip", "other_clip", "answer")
 SCALE = ("bad", "poor", "fair", "good", "excellent")
 
@@ -63,6 +69,8 @@ def _kit_pairs(key, systems, rng):
         "pairs": ["boolean"],
         "size": [Interval(Integral, 32, 2048, closed="both")],
         "random_state": ["random_state"],
+        "anchor": [StrOptions({"still"}), None],
+        "repeats": [Interval(Integral, 0, None, closed="left")],
         "overwrite": ["boolean"],
     },
     prefer_skip_nested_validation=True,
@@ -76,6 +84,8 @@ def make_rating_kit(
     pairs=False,
     size=320,
     random_state=None,
+    anchor=None,
+    repeats=0,
     overwrite=False,
 ):
     """Write a blind rating test: clips of several systems, a web page, a hidden key.
@@ -110,7 +120,16 @@ def make_rating_kit(
     size : int, default=320
         Width and height of the clips in pixels.
     random_state : int, RandomState instance or None, default=None
-        Order of the clips and sides of the pairs.
+        Order of the clips, sides of the pairs and the repeated clips.
+    anchor : {"still"}, default=None
+        Add a low anchor: ``"still"`` is a system of its own (named
+        ``"anchor (still head)"``), the head not moving at all, rated like the others. A
+        hidden reference is simply the recorded motion given as one of ``systems``.
+    repeats : int, default=0
+        Attention checks: this many clips (drawn at random) appear a second time under
+        another blind name. :func:`mean_opinion_scores` reports, per rater, whether the
+        two scores of each repeated clip are within one point, and leaves the repeats
+        out of the mean scores.
     overwrite : bool, default=False
         Replace an existing kit folder (the whole folder).
 
@@ -122,6 +141,11 @@ def make_rating_kit(
     """
     audio = [os.fspath(p) for p in audio]
     _check_systems(systems, audio)
+    if anchor == "still":
+        if STILL_ANCHOR in systems:
+            raise ValueError(f"A system is already named {STILL_ANCHOR!r}.")
+        first = next(iter(systems.values()))
+        systems = {**systems, STILL_ANCHOR: [np.zeros_like(np.asarray(t)) for t in first]}
     if pairs and len(systems) < 2:
         raise ValueError("Pairwise preferences need at least two systems.")
     target = Path(directory)
@@ -144,12 +168,17 @@ def make_rating_kit(
         }
         for rank, j in enumerate(order)
     ]
+    if repeats > len(key):
+        raise ValueError(f"repeats={repeats} but the kit has only {len(key)} clips to repeat.")
+    for n, original in enumerate(rng.choice(len(key), size=repeats, replace=False)):
+        row = key[original]
+        key.append({**row, "clip": f"clip_{len(order) + n:03d}.mp4", "repeat_of": row["clip"]})
     digest = hashlib.sha256(
         json.dumps([[r["clip"], r["system"], r["sentence"]] for r in key]).encode()
         + str(rng.randint(2**31)).encode()
     )
     kit_id = digest.hexdigest()[:12]
-    kit_pairs = _kit_pairs(key, systems, rng) if pairs else []
+    kit_pairs = _kit_pairs([r for r in key if "repeat_of" not in r], systems, rng) if pairs else []
     with atomic_output(target, overwrite=True, directory=True) as temporary:
         partial = Path(temporary)
         (partial / "rating" / "clips").mkdir(parents=True)
@@ -180,9 +209,11 @@ def make_rating_kit(
 def _write_key(path, kit_id, key):
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
-        writer.writerow(KEY_COLUMNS)
+        writer.writerow([*KEY_COLUMNS, REPEAT_COLUMN])
         for row in key:
-            writer.writerow([kit_id, row["clip"], row["system"], row["sentence"]])
+            writer.writerow(
+                [kit_id, row["clip"], row["system"], row["sentence"], row.get("repeat_of", "")]
+            )
 
 
 def _read_rows(path, columns, what):
@@ -211,7 +242,15 @@ def _read_key(path):
     kit_ids = {r["kit_id"] for r in rows}
     if len(kit_ids) != 1:
         raise ValueError(f"{os.fspath(path)!r}: expected one kit_id, found {sorted(kit_ids)}.")
-    return kit_ids.pop(), {r["clip"]: r for r in rows}
+    clips = {r["clip"]: r for r in rows}
+    for line, row in enumerate(rows, start=2):
+        repeated = row.get(REPEAT_COLUMN) or ""
+        if repeated and repeated not in clips:
+            raise ValueError(
+                f"{os.fspath(path)!r}, line {line}: {row['clip']!r} repeats {repeated!r}, "
+                "which is not in the key."
+            )
+    return kit_ids.pop(), clips
 
 
 def _read_answers(path, kit_id, clips, answered):
@@ -261,15 +300,54 @@ def _read_answers(path, kit_id, clips, answered):
 
 
 def _tally(answered, clips):
-    """Scores ``[(system, score)]`` and preferences ``[(winner, loser)]``, one per answer."""
+    """Scores ``[(system, score)]`` and preferences ``[(winner, loser)]``, one per answer.
+
+    Repeated clips (attention checks) are left out of the scores.
+    """
     scores, preferences = [], []
     for (_, (task, subject)), (answer, _) in answered.items():
         if task == "score":
-            scores.append((clips[subject]["system"], int(answer)))
+            if not clips[subject].get(REPEAT_COLUMN):
+                scores.append((clips[subject]["system"], int(answer)))
         else:
             loser = subject[1] if answer == subject[0] else subject[0]
             preferences.append((clips[answer]["system"], clips[loser]["system"]))
     return scores, preferences
+
+
+def _rater_checks(answered, clips):
+    """Per rater: scores given, agreement with the other raters, attention checks."""
+    by_rater = {}
+    for (rater, (task, subject)), (answer, _) in answered.items():
+        if task == "score":
+            by_rater.setdefault(rater, {})[subject] = int(answer)
+    rows = []
+    for rater, given in sorted(by_rater.items()):
+        originals = {c: v for c, v in given.items() if not clips[c].get(REPEAT_COLUMN)}
+        checks = [
+            abs(v - given[clips[c][REPEAT_COLUMN]]) <= ATTENTION_TOLERANCE
+            for c, v in given.items()
+            if clips[c].get(REPEAT_COLUMN) and clips[c][REPEAT_COLUMN] in given
+        ]
+        mine, others = [], []
+        for clip, value in originals.items():
+            rest = [s[clip] for r, s in by_rater.items() if r != rater and clip in s]
+            if rest:
+                mine.append(value)
+                others.append(np.mean(rest))
+        agreement = None
+        if len(mine) >= 3 and np.ptp(mine) > 0 and np.ptp(others) > 0:
+            agreement = float(np.corrcoef(mine, others)[0, 1])
+        rows.append(
+            dict(
+                rater=rater,
+                n_scores=len(originals),
+                agreement=agreement,
+                attention_checks=len(checks),
+                attention_passed=None if not checks else all(checks),
+            )
+        )
+    return rows
 
 
 def _mean_interval(values, confidence):
@@ -294,10 +372,11 @@ def _wilson(wins, n, confidence):
         "key": [str, os.PathLike],
         "answers": ["array-like"],
         "confidence_level": [Interval(Real, 0, 1, closed="neither")],
+        "exclude_failing": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def mean_opinion_scores(key, answers, *, confidence_level=0.95):
+def mean_opinion_scores(key, answers, *, confidence_level=0.95, exclude_failing=False):
     """Mean opinion score per system and pairwise preference rates of a rating test.
 
     Parameters
@@ -309,6 +388,9 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
     confidence_level : float, default=0.95
         Level of the intervals: Student's t interval of each mean score over its
         ratings, Wilson's interval of each preference rate.
+    exclude_failing : bool, default=False
+        Leave out every answer of the raters who failed an attention check (a repeated
+        clip scored more than one point apart).
 
     Returns
     -------
@@ -316,9 +398,14 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
         ``scores``: list of dicts ``system, n_ratings, mos, low, high`` (best first;
         ``low``/``high`` None with fewer than 2 ratings); ``preferences``: list of dicts
         ``system, other, n, rate, low, high`` (how often ``system`` was preferred to
-        ``other``); ``n_raters`` (distinct names in the rater column that answered).
-        One answer counts per rater and question: repeated identical answers (a row
-        twice, a file given twice) count once, different ones are an error.
+        ``other``); ``n_raters`` (distinct names in the rater column that answered);
+        ``raters``: list of dicts ``rater, n_scores, agreement`` (Pearson's r of the
+        rater's scores with the other raters' mean score of the same clips; None with
+        fewer than 3 shared clips), ``attention_checks`` (repeated clips scored twice),
+        ``attention_passed`` (None without checks) and ``excluded``. One answer counts
+        per rater and question: repeated identical answers (a row twice, a file given
+        twice) count once, different ones are an error. Repeated clips count only as
+        attention checks, not in the scores.
     """
     answers = list(answers)
     if not answers:
@@ -327,6 +414,12 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
     answered = {}
     for path in answers:
         _read_answers(path, kit_id, clips, answered)
+    raters = _rater_checks(answered, clips)
+    failing = {r["rater"] for r in raters if r["attention_passed"] is False}
+    for row in raters:
+        row["excluded"] = exclude_failing and row["rater"] in failing
+    if exclude_failing:
+        answered = {k: v for k, v in answered.items() if k[0] not in failing}
     scores, preferences = _tally(answered, clips)
     systems = sorted({row["system"] for row in clips.values()})
     score_rows = []
@@ -346,7 +439,7 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95):
             rate, low, high = _wilson(wins, n, confidence_level)
             preference_rows.append(dict(system=a, other=b, n=n, rate=rate, low=low, high=high))
     n_raters = len({rater for rater, _ in answered})
-    return Bunch(scores=score_rows, preferences=preference_rows, n_raters=n_raters)
+    return Bunch(scores=score_rows, preferences=preference_rows, n_raters=n_raters, raters=raters)
 
 
 @validate_params({"results": [dict]}, prefer_skip_nested_validation=True)
@@ -381,6 +474,19 @@ def format_rating_results(results):
             f"| {cell(r['system'])} | {r['n_ratings']} | {r['mos']:.2f} | "
             f"{interval(r['low'], r['high'], 2)} |"
         )
+    if results.get("raters"):
+        lines += ["", "| rater | scores | agreement | attention checks |", "|---|---:|---:|---|"]
+        for r in results.raters:
+            agreement = "-" if r["agreement"] is None else f"{r['agreement']:+.2f}"
+            checks = (
+                "-"
+                if r["attention_passed"] is None
+                else (
+                    f"{'passed' if r['attention_passed'] else 'FAILED'} ({r['attention_checks']})"
+                )
+            )
+            checks += " (excluded)" if r.get("excluded") else ""
+            lines.append(f"| {cell(r['rater'])} | {r['n_scores']} | {agreement} | {checks} |")
     if results.preferences:
         lines += [
             "",
