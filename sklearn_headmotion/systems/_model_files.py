@@ -19,7 +19,8 @@ SKOPS_SUFFIX = ".skops"
 
 #: The types, beyond those skops trusts itself, that the package's model files hold:
 #: what ``headmotion train`` writes for every named system (and the alternatives of
-#: their parameters: single-Gaussian HMM states, the network's other activations).
+#: their parameters: single- and multi-Gaussian HMM states, the network's other
+#: activations).
 #: ``tests/systems/test_model_files.py`` checks the list against what is written.
 TRUSTED_TYPES = frozenset(
     {

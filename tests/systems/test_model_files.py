@@ -36,10 +36,11 @@ def test_the_trust_list_is_exactly_what_the_package_writes(tiny_corpus, tmp_path
     for name in SYSTEMS:
         model = make_system(name, random_state=0, quick=True)
         written |= _written_types(model, tiny_corpus, tmp_path, name)
-    # The alternatives of the systems' parameters: one Gaussian per HMM state, and the
-    # network's other activations.
-    hmm = make_system("hmm-graf4", random_state=0, quick=True).set_params(n_mix=1)
-    written |= _written_types(hmm, tiny_corpus, tmp_path, "hmm1")
+    # The alternatives of the systems' parameters: one and several Gaussians per HMM
+    # state, and the network's other activations.
+    for n_mix in (1, 3):
+        hmm = make_system("hmm-graf4", random_state=0, quick=True).set_params(n_mix=n_mix)
+        written |= _written_types(hmm, tiny_corpus, tmp_path, f"hmm{n_mix}")
     for activation in ("logistic", "relu"):
         mlp = make_system("mlp-paper", random_state=0, quick=True)
         mlp.set_params(activation=activation, max_iter=2)
