@@ -7,12 +7,13 @@ import librosa
 import numpy as np
 import scipy.fft
 import soundfile
-from joblib import Parallel, delayed
+from joblib import delayed
 from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin
 
 from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
+from ..utils._parallel import run_parallel
 from ._numba_cache import librosa_first_use
 
 # Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
@@ -501,7 +502,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         jobs = (
             delayed(self._features_one)(x, f"X[{i}]", settings) for i, x in enumerate(elements)
         )
-        return Parallel(n_jobs=self.n_jobs, verbose=self.verbose)(jobs)
+        return run_parallel(jobs, n_jobs=self.n_jobs, verbose=self.verbose)
 
     def _analysis_settings(self):
         if self.fmin >= self.fmax:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import joblib
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.pipeline import Pipeline
@@ -17,6 +17,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._compat import HasMethods, validate_params
 from .._files import atomic_output
 from .._sequences import LazyRecordings
+from ..utils._parallel import run_parallel
 from ._audio import AudioFeatures
 from ._context import ContextWindow
 from ._deltas import DeltaStacker
@@ -194,9 +195,10 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     missing = [i for i, p in enumerate(paths) if not _usable(p)]
     if missing:
         fitted = _ready(transformer, _one(X, missing[0]))
-        Parallel(n_jobs=n_jobs, verbose=verbose)(
+        run_parallel(
             # A lazy item travels as its file names: the worker reads the file itself.
-            delayed(_compute_one)(fitted, _one(X, i), paths[i])
-            for i in missing
+            (delayed(_compute_one)(fitted, _one(X, i), paths[i]) for i in missing),
+            n_jobs=n_jobs,
+            verbose=verbose,
         )
     return LazyRecordings(functools.partial(np.load, mmap_mode="r"), [os.fspath(p) for p in paths])

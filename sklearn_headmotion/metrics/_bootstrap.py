@@ -5,11 +5,12 @@ import inspect
 from numbers import Integral, Real
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
 from .._sequences import check_sequences
+from ..utils._parallel import run_parallel
 from ._sequence_metrics import _paired_sequences
 
 __all__ = ["bootstrap_interval"]
@@ -59,8 +60,9 @@ def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
         return np.array(full, dtype=float), np.array(rows, dtype=float).T
     full = np.array([metric(y_true, p) for p in predictions], dtype=float)
     # Any other metric is recomputed on every resample: the one place worth workers.
-    rows = Parallel(n_jobs=n_jobs)(
-        delayed(_resample_row)(metric, y_true, predictions, idx) for idx in indices
+    rows = run_parallel(
+        (delayed(_resample_row)(metric, y_true, predictions, idx) for idx in indices),
+        n_jobs=n_jobs,
     )
     return full, np.array(rows, dtype=float)
 

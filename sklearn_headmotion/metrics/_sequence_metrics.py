@@ -10,7 +10,7 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.base import clone
 from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.metrics import balanced_accuracy_score, cohen_kappa_score, make_scorer
@@ -25,6 +25,7 @@ from .._compat import (
     validate_params,
 )
 from .._sequences import align_lengths, check_label_sequences, check_sequences
+from ..utils._parallel import run_parallel
 
 __all__ = [
     "canonical_correlation",
@@ -381,9 +382,13 @@ def cross_val_predict(
         raise ValueError(
             "cross_val_predict needs test folds that contain every utterance exactly once."
         )
-    fold_predictions = Parallel(n_jobs=n_jobs, verbose=verbose)(
-        delayed(_fit_and_predict)(clone(estimator), X, y, train, test, params, method)
-        for train, test in splits
+    fold_predictions = run_parallel(
+        (
+            delayed(_fit_and_predict)(clone(estimator), X, y, train, test, params, method)
+            for train, test in splits
+        ),
+        n_jobs=n_jobs,
+        verbose=verbose,
     )
     predictions = [None] * n_samples
     for (_, test), fold in zip(splits, fold_predictions):

@@ -4,7 +4,7 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
@@ -22,6 +22,7 @@ from .._sequences import (
 )
 from ..features._windows import HTS_WINDOWS, apply_window
 from ..labelling import HeadMotionLabeller
+from ..utils._parallel import run_parallel
 from ._hmm_engine import (
     CompositeHMM,
     FastGMMHMM,
@@ -325,20 +326,23 @@ class TrajectoryHMMRegressor(
         self._select_classes(class_lengths, too_short)
 
         seeds = check_random_state(self.random_state).randint(2**31 - 1, size=n_classes)
-        trained = Parallel(n_jobs=self.n_jobs)(
-            delayed(train_class)(
-                class_data[k],
-                class_lengths[k],
-                self.n_states,
-                self.n_mix,
-                self.max_iter,
-                self.tol,
-                self.min_covar,
-                int(seeds[k]),
-                self.verbose,
-                self._unvoiced_f0,
-            )
-            for k in self._trained_classes
+        trained = run_parallel(
+            (
+                delayed(train_class)(
+                    class_data[k],
+                    class_lengths[k],
+                    self.n_states,
+                    self.n_mix,
+                    self.max_iter,
+                    self.tol,
+                    self.min_covar,
+                    int(seeds[k]),
+                    self.verbose,
+                    self._unvoiced_f0,
+                )
+                for k in self._trained_classes
+            ),
+            n_jobs=self.n_jobs,
         )
         self.class_models_ = dict(zip(self._trained_classes, trained))
         self.n_iter_ = np.zeros(n_classes, dtype=np.int64)
