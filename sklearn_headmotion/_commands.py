@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from ._files import check_not_an_input, check_output_directory, check_output_folder
-from ._progress import Progress
+from ._progress import one_step
 
 
 class CommandError(Exception):
@@ -121,13 +121,11 @@ def train(args):
         check_not_an_input(args.output, inputs)
     else:
         corpus = make_talking_head_corpus(random_state=0)
-    progress = Progress(1, enabled=not args.quiet)
     message = f"training {args.model} on {len(corpus.audio)} utterances"
-    with cluster(args.scheduler), progress.working(message):
+    with cluster(args.scheduler), one_step(message, enabled=not args.quiet):
         system = train_system(
             args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
         )
-    progress.step(message)
     print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
     return 0
 
@@ -354,9 +352,8 @@ def rating_kit(args):
         sentence = _centred(sentence, args.keep_offsets)
         for name in systems:
             systems[name][k] = sentence[name]
-    progress = Progress(1, enabled=not args.quiet)
     message = f"rendering {len(args.audio)} sentences x {len(systems)} systems"
-    with progress.working(message):
+    with one_step(message, enabled=not args.quiet):
         kit = make_rating_kit(
             systems,
             args.audio,
@@ -369,7 +366,6 @@ def rating_kit(args):
             repeats=args.repeats,
             overwrite=args.overwrite,
         )
-    progress.step(message)
     print(
         f"wrote {kit.n_clips} clips and {kit.n_pairs} pairs (kit {kit.kit_id}): give raters "
         f"the folder {kit.page.parent}; keep {kit.key} back"

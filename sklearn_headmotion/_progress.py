@@ -80,3 +80,12 @@ class Progress:
         finally:
             stop.set()
             thread.join()
+
+
+@contextlib.contextmanager
+def one_step(message, enabled=True):
+    """A command of one long step: the heartbeat while it runs, then the step's line."""
+    progress = Progress(1, enabled=enabled)
+    with progress.working(message):
+        yield
+    progress.step(message)

@@ -205,6 +205,10 @@ def _add_corpus_options(command):
         help="subtract each utterance's mean pose (for trackers whose offsets are not "
         "calibrated, such as video-based ones)",
     )
+    _add_pose_rate_option(command)
+
+
+def _add_pose_rate_option(command):
     command.add_argument(
         "--pose-rate",
         type=float,
@@ -254,14 +258,7 @@ def _add_clip_options(command):
     command.add_argument(
         "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
     )
-    command.add_argument(
-        "--pose-rate",
-        type=float,
-        default=None,
-        metavar="R",
-        help="the pose files' own frame rate, overriding their timestamps or header "
-        "(for OpenFace files whose timestamps are wrong)",
-    )
+    _add_pose_rate_option(command)
     command.add_argument(
         "--keep-offsets",
         action="store_true",

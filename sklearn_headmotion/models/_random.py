@@ -10,6 +10,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
 from .._compat import StrOptions, _fit_context
+from .._docstrings import Substitution
 from .._sequences import (
     SequenceEstimatorMixin,
     SequenceRegressorMixin,
@@ -65,6 +66,15 @@ def ar1_motion(noise, rho):
     ).reshape(noise.shape)
 
 
+#: The parameters of every ``sample`` method, for their docstrings.
+SAMPLE_PARAMETERS = """X : list of array-like of shape (n_frames_i, n_features)
+            Inputs, one per utterance.
+        n_samples : int, default=1
+            Takes per utterance.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the takes: the same seed gives the same takes, None new ones."""
+
+
 def check_n_samples(n_samples):
     """``n_samples`` of a ``sample`` method, checked: a positive integer."""
     if isinstance(n_samples, bool) or not isinstance(n_samples, Integral) or n_samples < 1:
@@ -103,17 +113,13 @@ class TakesMixin:
             for x in sequences
         ]
 
-    def sample(self, X, *, n_samples=1, random_state=None):
+    @Substitution(sample_parameters=SAMPLE_PARAMETERS)
+    def sample(self, X, *, n_samples=1, random_state=None):  # noqa: D417 (shared doc)
         """Several takes of head motion for every utterance.
 
         Parameters
         ----------
-        X : list of array-like of shape (n_frames_i, n_features)
-            Inputs, one per utterance.
-        n_samples : int, default=1
-            Takes per utterance.
-        random_state : int, RandomState instance or None, default=None
-            Seeds the takes: the same seed gives the same takes, None new ones.
+        {sample_parameters}
 
         Returns
         -------

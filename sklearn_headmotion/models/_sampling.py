@@ -19,8 +19,9 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
 from .._compat import Interval, validate_params
+from .._docstrings import Substitution
 from ._mlpg import _normal_equations, _solve
-from ._random import check_n_samples
+from ._random import SAMPLE_PARAMETERS, check_n_samples
 
 __all__ = ["TrajectorySamplingMixin", "sample_trajectory"]
 
@@ -98,17 +99,13 @@ class TrajectorySamplingMixin:
     varies as much as the model's variances say.
     """
 
-    def sample(self, X, *, n_samples=1, random_state=None):
+    @Substitution(sample_parameters=SAMPLE_PARAMETERS)
+    def sample(self, X, *, n_samples=1, random_state=None):  # noqa: D417 (shared doc)
         """Several takes of head motion for every utterance, drawn instead of averaged.
 
         Parameters
         ----------
-        X : list of array-like of shape (n_frames_i, n_features)
-            Audio features.
-        n_samples : int, default=1
-            Takes per utterance.
-        random_state : int, RandomState instance or None, default=None
-            Seeds the takes: the same seed gives the same takes, None new ones.
+        {sample_parameters}
 
         Returns
         -------
