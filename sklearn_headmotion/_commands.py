@@ -178,15 +178,22 @@ def predict(args):
     os.makedirs(args.output, exist_ok=True)
     write = write_head_csv if args.format == "csv" else write_bvh
     for out, path in outputs.items():
-        if args.seed is None:
-            head = system.predict(path, frame_rate=args.frame_rate)
-        else:
-            head = system.sample(path, random_state=args.seed, frame_rate=args.frame_rate)[0]
-        if args.center == "utterance":
-            head = head - head.mean(axis=0)
+        with one_step(f"predicting {path}", enabled=not args.quiet):
+            head = _predicted(system, path, args)
         write(out, head, args.frame_rate, overwrite=args.overwrite)
         print(f"wrote {out}")
     return 0
+
+
+def _predicted(system, path, args):
+    """One recording's motion as ``predict``'s options ask: a take, centred or not."""
+    if args.seed is None:
+        head = system.predict(path, frame_rate=args.frame_rate)
+    else:
+        head = system.sample(path, random_state=args.seed, frame_rate=args.frame_rate)[0]
+    if args.center == "utterance":
+        head = head - head.mean(axis=0)
+    return head
 
 
 def _progress_bar(video, done, total):
@@ -299,14 +306,15 @@ def render(args):
         else:
             tracks[title] = _read_motion_file(path, args.frame_rate, args.pose_rate)
     tracks = _centred(_check_durations(tracks, args.frame_rate), args.keep_offsets)
-    n = render_head_motion(
-        tracks,
-        args.output,
-        args.frame_rate,
-        audio=args.audio,
-        size=args.size,
-        overwrite=args.overwrite,
-    )
+    with one_step(f"rendering {len(tracks)} track(s)", enabled=not args.quiet):
+        n = render_head_motion(
+            tracks,
+            args.output,
+            args.frame_rate,
+            audio=args.audio,
+            size=args.size,
+            overwrite=args.overwrite,
+        )
     print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
     return 0
 

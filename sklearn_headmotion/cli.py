@@ -145,6 +145,7 @@ def build_parser():
     )
     _add_overwrite_option(predict)
     _add_trust_pickle_option(predict)
+    _add_quiet_option(predict)
     predict.set_defaults(func=commands_.predict)
 
     extract = commands.add_parser(
@@ -290,6 +291,7 @@ def _add_rendering_commands(commands):
         "--title", action="append", metavar="TEXT", help="panel titles, models first"
     )
     _add_clip_options(render)
+    _add_quiet_option(render)
     _add_overwrite_option(render)
     _add_trust_pickle_option(render)
     render.set_defaults(func=commands_.render)
