@@ -64,6 +64,31 @@ def main():
         f"throughput at 1e6 frames: {rates[-1]:.1f} M frame-dims/s "
         f"(target >= 5: {'met' if rates[-1] >= 5 else 'NOT met'})"
     )
+    global_variance_rows()
+
+
+def global_variance_rows():
+    """GV generation against plain MLPG on the same statistics (smooth means).
+
+    The GV target is three times the plain trajectory's variance (the model asks for
+    more motion than MLPG gives). Target: at most 5 times plain MLPG at 1e5 frames.
+    """
+    print(f"\n{'frames':>9s}{'plain s':>12s}{'GV s':>12s}{'GV/plain':>10s}")
+    rng = np.random.default_rng(0)
+    ratio = None
+    for n_frames in (1_000, 10_000, 100_000):
+        means = np.cumsum(rng.normal(size=(n_frames, 3 * N_DIMS)), axis=0) * 0.1
+        means[:, N_DIMS:] = rng.normal(size=(n_frames, 2 * N_DIMS)) * 0.01
+        variances = np.column_stack(
+            [np.full((n_frames, N_DIMS), 4.0), np.full((n_frames, 2 * N_DIMS), 0.01)]
+        )
+        plain = best_time(partial(mlpg, means, variances), 5)
+        target = 3.0 * mlpg(means, variances).var(axis=0)
+        gv = best_time(partial(mlpg, means, variances, gv_mean=target), 5)
+        ratio = gv / plain
+        print(f"{n_frames:9d}{plain:12.4f}{gv:12.4f}{ratio:10.1f}")
+    verdict = "met" if ratio <= 5 else "NOT met"
+    print(f"GV at 1e5 frames: {ratio:.1f} x plain (target <= 5: {verdict})")
 
 
 if __name__ == "__main__":
