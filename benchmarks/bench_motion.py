@@ -25,7 +25,7 @@ smooth random motion's; angle synchrony above smooth random motion's beyond the 
 interval; two takes differ (standard deviation of their difference at least half the
 truth's).
 
-Run: ``python benchmarks/bench_motion.py`` (about 15 minutes on 2 cores).
+Run: ``python benchmarks/bench_motion.py`` (about 8 minutes on 2 cores).
 """
 
 import argparse

@@ -128,9 +128,11 @@ def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHI
     Any motion with that envelope, the time-reversed truth for one, correlates with a
     lagged window less than with the aligned one, and would score above zero; the
     other utterances share the envelope, so it cancels. What remains is the timing
-    within the utterance: for motion unrelated to the speech (smooth random motion,
-    the time-reversed truth) the score is zero in expectation; the truth with noise
-    added scores clearly above zero.
+    within the utterance: for motion unrelated to the speech (smooth random motion)
+    the score is zero in expectation, and the truth with noise added scores clearly
+    above zero. The time-reversed truth scores a little below zero (-0.05 [-0.15,
+    +0.06] on the real development clips): reversed, the head moves after the voice at
+    the ends of each utterance instead of before it.
 
     Parameters
     ----------

@@ -107,6 +107,7 @@ class TakesMixin:
             Head motion.
         """
         check_is_fitted(self)
+        self._validate_params()  # a setting changed after fit (motion_scale) is checked
         sequences = validate_sequences(self, X, reset=False)
         return [
             self._take(x, np.random.default_rng([self.seed_, zlib.crc32(x.tobytes())]))
@@ -127,6 +128,7 @@ class TakesMixin:
             The takes of every utterance.
         """
         check_is_fitted(self)
+        self._validate_params()
         n_samples = check_n_samples(n_samples)
         sequences = validate_sequences(self, X, reset=False)
         rng = check_random_state(random_state)

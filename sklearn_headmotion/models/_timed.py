@@ -409,12 +409,12 @@ class TimedMotionRegressor(
         weights = np.array([len(seq) for seq in y], dtype=np.float64)
         self.mean_ = np.average(means, axis=0, weights=weights)
         self.posture_std_ = np.sqrt(np.average((means - self.mean_) ** 2, axis=0, weights=weights))
-        self._learn_intensity(X, y)
+        contexts = self._learn_intensity(X, y)
         steps = np.concatenate([np.diff(seq, axis=0) for seq in y])
         spread = steps.std(axis=0)
         norm = np.linalg.norm(spread)
         self.axis_weights_ = spread / norm if norm > 0 else np.full(self.n_outputs_, 1.0)
-        intensity = [self._intensity(x) for x in X]
+        intensity = [self._intensity(x, context) for x, context in zip(X, contexts)]
         self.intensity_mean_ = float(np.mean(np.concatenate(intensity)))
         generation, self.speed_scale_ = self._calibrate(intensity, y, rng)
         self.leak_ = generation["leak"]
@@ -445,19 +445,20 @@ class TimedMotionRegressor(
 
         The ridge penalty is chosen among ``_ALPHAS`` by cross-validation over whole
         utterances (up to 5 folds), never over frames, whose neighbours are nearly
-        the same.
+        the same. Returns every utterance's loudness context, for the calibration.
         """
         features = [self._loudness_context(x) for x in X]
         targets = self._log_speed(y)
+        n_utterances = len(features)
         self.contrast_ = (
             float(np.concatenate(targets).std()) if self.contrast == "auto" else self.contrast
         )
         scale = max(np.concatenate(targets).std(), 1e-12)
         targets = [t / scale for t in targets]
         alpha = _ALPHAS[len(_ALPHAS) // 2]
-        if len(X) >= 3:
-            groups = np.repeat(np.arange(len(X)), [len(x) for x in X])
-            folds = GroupKFold(n_splits=min(5, len(X)))
+        if n_utterances >= 3:
+            groups = np.repeat(np.arange(n_utterances), [len(f) for f in features])
+            folds = GroupKFold(n_splits=min(5, n_utterances))
             F, t = np.vstack(features), np.concatenate(targets)
             errors = [
                 sum(
@@ -470,10 +471,15 @@ class TimedMotionRegressor(
         self.intensity_alpha_ = float(alpha)
         model = Ridge(alpha=alpha).fit(np.vstack(features), np.concatenate(targets))
         self.intensity_coef_, self.intensity_intercept_ = model.coef_, float(model.intercept_)
+        return features
 
-    def _intensity(self, x):
-        """``exp(contrast_ * z)``, ``z`` the predicted log speed standardized per utterance."""
-        predicted = self._loudness_context(x) @ self.intensity_coef_
+    def _intensity(self, x, context=None):
+        """``exp(contrast_ * z)``, ``z`` the predicted log speed standardized per utterance.
+
+        ``context`` is ``x``'s loudness context when it is already built.
+        """
+        context = self._loudness_context(x) if context is None else context
+        predicted = context @ self.intensity_coef_
         spread = predicted.std()
         z = (predicted - predicted.mean()) / spread if spread > 1e-12 else np.zeros(len(x))
         return np.exp(self.contrast_ * np.clip(z, -_LOUDNESS_CLIP, _LOUDNESS_CLIP))

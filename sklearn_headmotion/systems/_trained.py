@@ -172,7 +172,7 @@ class TrainedSystem:
                 f"the system {self.name!r} ({type(last).__name__}) has no motion scale; "
                 "'natural' has one"
             )
-        last.set_params(motion_scale=motion_scale)
+        last.set_params(motion_scale=motion_scale)._validate_params()
         return self
 
     def check_takes(self):

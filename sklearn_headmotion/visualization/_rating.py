@@ -172,13 +172,14 @@ def make_rating_kit(
         raise ValueError(f"repeats={repeats} but the kit has only {len(key)} clips to repeat.")
     for n, original in enumerate(rng.choice(len(key), size=repeats, replace=False)):
         row = key[original]
-        key.append({**row, "clip": f"clip_{len(order) + n:03d}.mp4", "repeat_of": row["clip"]})
+        key.append({**row, "clip": f"clip_{len(order) + n:03d}.mp4", REPEAT_COLUMN: row["clip"]})
     digest = hashlib.sha256(
         json.dumps([[r["clip"], r["system"], r["sentence"]] for r in key]).encode()
         + str(rng.randint(2**31)).encode()
     )
     kit_id = digest.hexdigest()[:12]
-    kit_pairs = _kit_pairs([r for r in key if "repeat_of" not in r], systems, rng) if pairs else []
+    originals = [row for row in key if REPEAT_COLUMN not in row]
+    kit_pairs = _kit_pairs(originals, systems, rng) if pairs else []
     with atomic_output(target, overwrite=True, directory=True) as temporary:
         partial = Path(temporary)
         (partial / "rating" / "clips").mkdir(parents=True)
@@ -212,7 +213,7 @@ def _write_key(path, kit_id, key):
         writer.writerow([*KEY_COLUMNS, REPEAT_COLUMN])
         for row in key:
             writer.writerow(
-                [kit_id, row["clip"], row["system"], row["sentence"], row.get("repeat_of", "")]
+                [kit_id, row["clip"], row["system"], row["sentence"], row.get(REPEAT_COLUMN, "")]
             )
 
 

@@ -186,3 +186,15 @@ def test_frame_wise_networks_and_the_mean_pose_have_no_different_takes():
     smooth = RandomHeadRegressor(random_state=0).fit(X, y)
     a, b = smooth.sample(X[:1], n_samples=2, random_state=0)[0]
     assert not np.allclose(a, b)
+
+
+def test_a_motion_scale_set_after_fit_is_checked(timed_data):
+    X, _, model = timed_data
+    model.set_params(motion_scale=-1.0)
+    try:
+        with pytest.raises(ValueError, match="motion_scale"):
+            model.predict(X[8:9])
+        with pytest.raises(ValueError, match="motion_scale"):
+            model.sample(X[8:9])
+    finally:
+        model.set_params(motion_scale=1.0)
