@@ -49,6 +49,7 @@ from .models import (
     mlpg,
     sample_trajectory,
 )
+from .streaming import HeadMotionStream
 from .systems import (
     SYSTEMS,
     make_features,
@@ -64,6 +65,7 @@ __all__ = [
     "EnergyTimedRegressor",
     "FrameWise",
     "HeadMotionLabeller",
+    "HeadMotionStream",
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "Resampler",

@@ -174,12 +174,6 @@ def _centered_segments(y, frame_length, hop, n_frames, block_frames=None):
         yield start, segment
 
 
-def _centered_frames(y, frame_length, hop, n_frames):
-    """As :func:`_centered_segments`, each block framed: (n_block_frames, frame_length)."""
-    for start, segment in _centered_segments(y, frame_length, hop, n_frames):
-        yield start, librosa.util.frame(segment, frame_length=frame_length, hop_length=hop).T
-
-
 def _mel_basis(sr, n_fft, n_mels):
     with librosa_first_use("filters"):
         return librosa.filters.mel(sr=sr, n_fft=n_fft, n_mels=n_mels)
@@ -544,71 +538,111 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             return self._waveform_features(y, settings)
 
     def _waveform_features(self, y, settings):
-        hop, n_fft = settings["hop"], settings["n_fft"]
+        hop = settings["hop"]
         n_frames = 1 + len(y) // hop
         # Block by block, so that a long recording never holds its whole spectrogram:
         # only the energy and the mel bands of every frame are kept.
         energy = np.empty(n_frames, dtype=np.float32)
         mel = np.empty((settings["mel_basis"].shape[0], n_frames), dtype=np.float32)
-        for start, segment in _centered_segments(y, n_fft, hop, n_frames):
-            # The frames of librosa's centered STFT, cut from the block's own samples.
-            stft = librosa.stft(
-                segment,
-                n_fft=n_fft,
-                hop_length=hop,
-                win_length=settings["win_length"],
-                window="hann",
-                center=False,
-            )
-            power = stft.real**2 + stft.imag**2
-            block = slice(start, start + power.shape[1])
-            # Parseval over the one-sided spectrum: the energy of the windowed frame.
-            energy[block] = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
-            mel[:, block] = settings["mel_basis"] @ power
-        log_energy = np.log(energy + _ENERGY_FLOOR)
-
-        # Bands more than 80 dB below the utterance's strongest are floored there (as
-        # librosa.power_to_db's top_db): near-empty bands would otherwise make the
-        # cepstra follow quantization noise.
-        log_mel = np.log(np.maximum(mel, max(mel.max() * _MEL_DYNAMIC_RANGE, 1e-10)))
-        mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
-        if self.smoothing > 1:
-            mfcc = uniform_filter1d(mfcc, size=self.smoothing, axis=0, mode="nearest")
-
-        log_f0, voicing = self._log_f0(y, log_energy, settings, n_frames)
-        columns = [mfcc, log_energy[:, None], log_f0[:, None]]
-        if self.include_voicing:
-            columns.append(voicing[:, None])
-        return np.hstack(columns).astype(np.float64)
-
-    def _log_f0(self, y, log_energy, settings, n_frames):
-        hop, frame_length = settings["hop"], settings["f0_frame_length"]
+        for start, segment in _centered_segments(y, settings["n_fft"], hop, n_frames):
+            block_energy, block_mel = self._frame_spectra(segment, settings)
+            block = slice(start, start + len(block_energy))
+            energy[block], mel[:, block] = block_energy, block_mel
         if self.f0_method == "pyin":
             f0, voiced, probability = librosa.pyin(
                 y,
                 fmin=self.fmin,
                 fmax=self.fmax,
                 sr=self.sr,
-                frame_length=frame_length,
+                frame_length=settings["f0_frame_length"],
                 hop_length=hop,
                 center=True,
                 pad_mode="constant",
             )
-            f0, voiced, probability = f0[:n_frames], voiced[:n_frames], probability[:n_frames]
-        else:
-            f0 = np.empty(n_frames)
-            aperiodicity = np.empty(n_frames)
-            for start, frames in _centered_frames(y, frame_length, hop, n_frames):
-                block = slice(start, start + len(frames))
-                f0[block], aperiodicity[block] = _yin(frames, self.sr, self.fmin, self.fmax)
-            f0, aperiodicity = f0[:n_frames], aperiodicity[:n_frames]
-            level_db = 10.0 * np.log10(np.exp(log_energy) / settings["win_length"] + 1e-20)
-            loud = (level_db > level_db.max() - self.silence_db) & (
-                level_db > _ABSOLUTE_SILENCE_DB
+            log_f0 = _interpolate_log_f0(f0[:n_frames], voiced[:n_frames], self.fmin, self.fmax)
+            return self._stack_columns(
+                self._mfcc(mel, mel.max()),
+                np.log(energy + _ENERGY_FLOOR),
+                log_f0,
+                probability[:n_frames],
             )
-            voiced = (aperiodicity < self.voicing_threshold) & loud
-            probability = np.where(loud, 1.0 - aperiodicity, 0.0)
-        return _interpolate_log_f0(f0, voiced, self.fmin, self.fmax), probability
+        f0 = np.empty(n_frames)
+        aperiodicity = np.empty(n_frames)
+        for start, segment in _centered_segments(y, settings["f0_frame_length"], hop, n_frames):
+            block_f0, block_aperiodicity = self._frame_pitch(segment, settings)
+            block = slice(start, start + len(block_f0))
+            f0[block], aperiodicity[block] = block_f0, block_aperiodicity
+        frames = {"energy": energy, "mel": mel, "f0": f0, "aperiodicity": aperiodicity}
+        return self._static_features(frames, settings)
+
+    def _frame_spectra(self, segment, settings):
+        """Energy and mel power of the frames of ``segment``, one every ``hop`` samples.
+
+        The frames of librosa's centered STFT when ``segment`` is cut as
+        :func:`_centered_segments` cuts it.
+        """
+        n_fft = settings["n_fft"]
+        stft = librosa.stft(
+            segment,
+            n_fft=n_fft,
+            hop_length=settings["hop"],
+            win_length=settings["win_length"],
+            window="hann",
+            center=False,
+        )
+        power = stft.real**2 + stft.imag**2
+        # Parseval over the one-sided spectrum: the energy of the windowed frame.
+        energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
+        return energy, settings["mel_basis"] @ power
+
+    def _frame_pitch(self, segment, settings):
+        """YIN F0 and aperiodicity of the frames of ``segment``, as :meth:`_frame_spectra`."""
+        frames = librosa.util.frame(
+            segment, frame_length=settings["f0_frame_length"], hop_length=settings["hop"]
+        ).T
+        return _yin(frames, self.sr, self.fmin, self.fmax)
+
+    def _static_features(self, frames, settings, peaks=None):
+        """The feature columns from the per-frame analyses of an utterance (YIN F0).
+
+        Parameters
+        ----------
+        frames : dict
+            ``energy`` (n_frames,), ``mel`` (n_mels, n_frames), ``f0`` and
+            ``aperiodicity`` (n_frames,) of consecutive frames.
+        settings : dict
+            From :meth:`_analysis_settings`.
+        peaks : tuple of (float, float), default=None
+            The utterance's strongest mel band and frame energy; None takes them from
+            ``frames`` (the whole utterance). A stream gives those heard so far.
+        """
+        energy, mel = frames["energy"], frames["mel"]
+        mel_peak, energy_peak = (mel.max(), energy.max()) if peaks is None else peaks
+        log_energy = np.log(energy + _ENERGY_FLOOR)
+        level_db = 10.0 * np.log10(np.exp(log_energy) / settings["win_length"] + 1e-20)
+        peak_db = 10.0 * np.log10((energy_peak + _ENERGY_FLOOR) / settings["win_length"] + 1e-20)
+        loud = (level_db > peak_db - self.silence_db) & (level_db > _ABSOLUTE_SILENCE_DB)
+        voiced = (frames["aperiodicity"] < self.voicing_threshold) & loud
+        probability = np.where(loud, 1.0 - frames["aperiodicity"], 0.0)
+        log_f0 = _interpolate_log_f0(frames["f0"], voiced, self.fmin, self.fmax)
+        return self._stack_columns(self._mfcc(mel, mel_peak), log_energy, log_f0, probability)
+
+    def _mfcc(self, mel, mel_peak):
+        """Smoothed cepstra 1 .. n_mfcc of mel power, floored 80 dB below ``mel_peak``."""
+        # Bands more than 80 dB below the utterance's strongest are floored there (as
+        # librosa.power_to_db's top_db): near-empty bands would otherwise make the
+        # cepstra follow quantization noise.
+        log_mel = np.log(np.maximum(mel, max(mel_peak * _MEL_DYNAMIC_RANGE, 1e-10)))
+        mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
+        if self.smoothing > 1:
+            mfcc = uniform_filter1d(mfcc, size=self.smoothing, axis=0, mode="nearest")
+        return mfcc
+
+    def _stack_columns(self, mfcc, log_energy, log_f0, voicing):
+        columns = [mfcc, log_energy[:, None], log_f0[:, None]]
+        if self.include_voicing:
+            columns.append(voicing[:, None])
+        return np.hstack(columns).astype(np.float64)
 
     def get_feature_names_out(self, input_features=None):
         """Names of the feature columns.

@@ -493,9 +493,14 @@ class TimedMotionRegressor(
         dropped, so a take starts from a typical posture.
         """
         leak = generation["leak"]
-        n_burn = int(np.ceil(3.0 / leak.min()))
-        noise = rng.standard_normal((n_burn + len(intensity), self.n_outputs_))
-        direction = gaussian_filter1d(noise, generation["smoothing"], axis=0) * self.axis_weights_
+        n_burn = self._burn_in_frames(leak)
+        n_frames = n_burn + len(intensity)
+        # The noise runs past the end by the filter's radius, so that the last frames
+        # are smoothed as every other (not mirrored), as a stream generates them.
+        tail = int(4.0 * generation["smoothing"] + 0.5)
+        noise = rng.standard_normal((n_frames + tail, self.n_outputs_))
+        direction = gaussian_filter1d(noise, generation["smoothing"], axis=0)[:n_frames]
+        direction *= self.axis_weights_
         # |direction| ** (1 - regularity) is the speed's own random part: 1 gives a speed
         # that is exactly the intensity, 0 a Gaussian velocity's chi-distributed speed.
         length = np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
@@ -506,6 +511,11 @@ class TimedMotionRegressor(
             [lfilter([1.0], [1.0, leak[d] - 1.0], velocity[:, d]) for d in range(self.n_outputs_)]
         )
         return angles[n_burn:]
+
+    @staticmethod
+    def _burn_in_frames(leak):
+        """Frames generated before a take: three of the slowest pull's time constants."""
+        return int(np.ceil(3.0 / leak.min()))
 
     def _calibrate(self, intensity, y, rng):
         """Generation settings that give takes of the training speech the training motion.
