@@ -145,38 +145,68 @@ def check_frame_rate(value, flag="--frame-rate"):
     return value
 
 
-def predict(args):
-    from .datasets import write_bvh, write_head_csv
+#: The writers of ``predict``'s formats, and the extension of each.
+_PREDICT_FORMATS = {
+    "csv": ("write_head_csv", ".csv"),
+    "bvh": ("write_bvh", ".bvh"),
+    "glb": ("write_gltf", ".glb"),
+    "livelink": ("write_live_link_csv", ".csv"),
+}
 
-    check_frame_rate(args.frame_rate)
-    scale = args.motion_scale
-    if scale is not None and not (math.isfinite(scale) and scale >= 0):
-        raise CommandError(f"--motion-scale must be a non-negative number, got {scale}")
+
+def _predict_outputs(args):
+    """``{output file: recording}`` and the format: a folder, or one file named by -o."""
+    suffix = Path(args.output).suffix.lower()
+    to_file = suffix in {".csv", ".bvh", ".glb"} and not os.path.isdir(args.output)
+    if to_file:
+        output_format = args.format or suffix[1:]
+        if _PREDICT_FORMATS[output_format][1] != suffix:
+            raise CommandError(f"--format {output_format} does not write {suffix} files")
+        if len(args.audio) != 1:
+            raise CommandError(
+                f"-o {args.output} names one file but {len(args.audio)} recordings were "
+                "given; give a folder"
+            )
+        return {args.output: args.audio[0]}, output_format
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CommandError(f"-o names a file, not a folder: {args.output}")
-    missing = [p for p in args.audio if not os.path.isfile(p)]
-    if missing:
-        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    output_format = args.format or "csv"
     outputs = {}
     for path in args.audio:
-        out = os.path.join(args.output, f"{Path(path).stem}.{args.format}")
+        out = os.path.join(args.output, Path(path).stem + _PREDICT_FORMATS[output_format][1])
         if out in outputs:
             raise CommandError(
                 f"{outputs[out]} and {path} would both be written as {out}; predict them "
                 "into different folders"
             )
+        outputs[out] = path
+    return outputs, output_format
+
+
+def predict(args):
+    from . import datasets
+
+    check_frame_rate(args.frame_rate)
+    scale = args.motion_scale
+    if scale is not None and not (math.isfinite(scale) and scale >= 0):
+        raise CommandError(f"--motion-scale must be a non-negative number, got {scale}")
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    outputs, output_format = _predict_outputs(args)
+    for out in outputs:
         check_not_an_input(out, [*args.audio, args.model])
         if os.path.exists(out) and not args.overwrite:
             raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-        outputs[out] = path
-    check_output_directory(args.output)
+    folder = os.path.dirname(next(iter(outputs))) or "."
+    check_output_directory(folder)
     system = load_system(args.model, args.trust_pickle)
     if args.seed is not None:
         system.check_takes()
     if args.motion_scale is not None:
         system.set_motion_scale(args.motion_scale)
-    os.makedirs(args.output, exist_ok=True)
-    write = write_head_csv if args.format == "csv" else write_bvh
+    os.makedirs(folder, exist_ok=True)
+    write = getattr(datasets, _PREDICT_FORMATS[output_format][0])
     for out, path in outputs.items():
         with one_step(f"predicting {path}", enabled=not args.quiet):
             head = _predicted(system, path, args)

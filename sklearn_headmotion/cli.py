@@ -112,8 +112,22 @@ def build_parser():
         help="model file written by 'headmotion train' (.skops; a pickle needs --trust-pickle)",
     )
     predict.add_argument("audio", nargs="+", help="speech files (WAV, FLAC, OGG)")
-    predict.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
-    predict.add_argument("--format", choices=("csv", "bvh"), default="csv")
+    predict.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="DIR|FILE",
+        help="output folder, or for one recording a file whose extension (.csv, .bvh, "
+        ".glb) sets the format",
+    )
+    predict.add_argument(
+        "--format",
+        choices=("csv", "bvh", "glb", "livelink"),
+        default=None,
+        help="csv (time and angles), bvh (a small skeleton), glb (glTF 2.0 with an "
+        "animated Head node, for Blender and three.js) or livelink (Unreal's Live Link "
+        "Face CSV); default: the file's extension, else csv",
+    )
     predict.add_argument(
         "--frame-rate",
         type=float,
@@ -147,6 +161,7 @@ def build_parser():
     _add_trust_pickle_option(predict)
     _add_quiet_option(predict)
     predict.set_defaults(func=commands_.predict)
+    _add_stream_command(commands)
 
     extract = commands.add_parser(
         "extract",
@@ -187,6 +202,77 @@ def build_parser():
     extract.set_defaults(func=commands_.extract)
     _add_rendering_commands(commands)
     return parser
+
+
+def _add_stream_command(commands):
+    from . import _stream_command
+
+    stream = commands.add_parser(
+        "stream",
+        help="stream head motion from speech as it is spoken (live avatars)",
+        description=(
+            "Predict head motion while speech comes in: from a file (at real-time pace "
+            "with --realtime), from raw PCM on standard input ('-', e.g. arecord -f "
+            "S16_LE -r 16000 -c 1 -t raw | headmotion stream model.skops -), or from the "
+            "microphone (the 'microphone' extra). Poses go to standard output as JSON "
+            "lines or CSV as soon as they are final, a fixed latency (the look-ahead plus "
+            "one frame) after their time, and to avatar software over VMC with --vmc. "
+            "Systems that stream: natural, energy-timed, mlp-paper, mlp-context and the "
+            "random baselines."
+        ),
+    )
+    stream.add_argument("model", help="model file written by 'headmotion train'")
+    stream.add_argument(
+        "audio",
+        nargs="?",
+        help="speech file, or '-' for raw mono PCM at the model's rate on standard input",
+    )
+    stream.add_argument(
+        "--microphone", action="store_true", help="listen to the default microphone"
+    )
+    stream.add_argument(
+        "--realtime", action="store_true", help="read a file at the pace it would be spoken"
+    )
+    stream.add_argument(
+        "--raw-format",
+        choices=sorted(_stream_command.RAW_FORMATS),
+        default="s16le",
+        help="sample format of raw PCM on standard input (default: %(default)s)",
+    )
+    stream.add_argument(
+        "--lookahead",
+        type=float,
+        default=0.3,
+        metavar="S",
+        help="seconds of speech heard past a pose before it is sent (default: %(default)s)",
+    )
+    stream.add_argument(
+        "--chunk-ms",
+        type=int,
+        default=20,
+        metavar="MS",
+        help="milliseconds of audio per step (default: %(default)s)",
+    )
+    stream.add_argument(
+        "--output-format",
+        choices=("jsonl", "csv", "none"),
+        default="jsonl",
+        help="poses on standard output (default: %(default)s)",
+    )
+    stream.add_argument(
+        "--vmc",
+        nargs="?",
+        const="127.0.0.1:39539",
+        metavar="HOST:PORT",
+        help="also send the head bone's rotation over the VMC protocol (OSC over UDP; "
+        "the 'avatar' extra) to HOST:PORT (default when given alone: 127.0.0.1:39539)",
+    )
+    stream.add_argument(
+        "--seed", type=int, default=None, metavar="N", help="seed of the takes (sampling systems)"
+    )
+    _add_trust_pickle_option(stream)
+    _add_quiet_option(stream)
+    stream.set_defaults(func=_stream_command.stream)
 
 
 def _add_corpus_options(command):

@@ -1,6 +1,7 @@
 """Corpora: the synthetic talking-head corpus, and readers and writers for real recordings."""
 
 from .._sequences import LazyRecordings
+from ._avatar import head_quaternions, vmc_quaternions, write_gltf, write_live_link_csv
 from ._corpus import load_corpus
 from ._io import read_bvh, read_head_csv, read_openface_csv, write_bvh, write_head_csv
 from ._synthetic import make_talking_head_corpus
@@ -10,12 +11,16 @@ from ._video_corpus import extract_corpus
 __all__ = [
     "LazyRecordings",
     "extract_corpus",
+    "head_quaternions",
     "load_corpus",
     "make_talking_head_corpus",
     "read_bvh",
     "read_head_csv",
     "read_video",
     "read_openface_csv",
+    "vmc_quaternions",
     "write_bvh",
+    "write_gltf",
     "write_head_csv",
+    "write_live_link_csv",
 ]
