@@ -133,9 +133,7 @@ def test_three_js_opens_the_animation_with_its_duration_and_rotations(
     (site / "index.html").write_text(
         f'<!doctype html><script type="importmap">{json.dumps({"imports": imports})}</script>'
     )
-    handler = functools.partial(
-        http.server.SimpleHTTPRequestHandler, directory=str(site)
-    )
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
     handler.log_message = lambda *args: None
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     threading.Thread(target=server.serve_forever, daemon=True).start()
