@@ -140,9 +140,12 @@ class Pacer:
     def report(self):
         speech = self.heard / self.stream.sr
         share = 100.0 * self.compute / speech if speech else 0.0
+        trouble = ""
+        if self.realtime or self.live:
+            trouble = f"; {self.late} poses late, {self.dropped} audio blocks dropped"
         print(
             f"streamed {speech:.1f} s of speech; computing took {share:.1f}% of real time; "
-            f"latency {1000 * self.stream.latency:.0f} ms",
+            f"latency {1000 * self.stream.latency:.0f} ms{trouble}",
             file=sys.stderr,
         )
 

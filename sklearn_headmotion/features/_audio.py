@@ -618,14 +618,24 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         """
         energy, mel = frames["energy"], frames["mel"]
         mel_peak, energy_peak = (mel.max(), energy.max()) if peaks is None else peaks
+        log_f0, probability = self._yin_log_f0(frames, settings, energy_peak)
         log_energy = np.log(energy + _ENERGY_FLOOR)
+        return self._stack_columns(self._mfcc(mel, mel_peak), log_energy, log_f0, probability)
+
+    def _yin_log_f0(self, frames, settings, energy_peak):
+        """Log F0 (unvoiced frames interpolated) and voicing probability from YIN's output.
+
+        A frame is voiced when YIN finds it periodic and it is loud enough: within
+        ``silence_db`` of ``energy_peak`` (the utterance's loudest frame) and above
+        -80 dBFS.
+        """
+        log_energy = np.log(frames["energy"] + _ENERGY_FLOOR)
         level_db = 10.0 * np.log10(np.exp(log_energy) / settings["win_length"] + 1e-20)
         peak_db = 10.0 * np.log10((energy_peak + _ENERGY_FLOOR) / settings["win_length"] + 1e-20)
         loud = (level_db > peak_db - self.silence_db) & (level_db > _ABSOLUTE_SILENCE_DB)
         voiced = (frames["aperiodicity"] < self.voicing_threshold) & loud
         probability = np.where(loud, 1.0 - frames["aperiodicity"], 0.0)
-        log_f0 = _interpolate_log_f0(frames["f0"], voiced, self.fmin, self.fmax)
-        return self._stack_columns(self._mfcc(mel, mel_peak), log_energy, log_f0, probability)
+        return _interpolate_log_f0(frames["f0"], voiced, self.fmin, self.fmax), probability
 
     def _mfcc(self, mel, mel_peak):
         """Smoothed cepstra 1 .. n_mfcc of mel power, floored 80 dB below ``mel_peak``."""

@@ -100,10 +100,14 @@ class ContextWindow(
         for i, x in enumerate(validate_sequences(self, X, reset=False)):
             n_out = x.size * len(self.offsets_)
             check_output_size(x.size, n_out, f"X[{i}]", f"width={self.width}, step={self.step}")
-            frames = np.arange(len(x))
-            index = np.clip(frames[:, None] + self.offsets_[None, :], 0, len(x) - 1)
-            out.append(x[index].reshape(len(x), -1))
+            out.append(self._stack(x))
         return out
+
+    def _stack(self, x):
+        """One validated sequence with its neighbors stacked beside each frame."""
+        frames = np.arange(len(x))
+        index = np.clip(frames[:, None] + self.offsets_[None, :], 0, len(x) - 1)
+        return x[index].reshape(len(x), -1)
 
     def get_feature_names_out(self, input_features=None):
         """Names of the output columns: ``name@-10``, ..., ``name@+0``, ..., ``name@+10``.

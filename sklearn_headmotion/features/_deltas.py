@@ -105,8 +105,11 @@ class DeltaStacker(
             Static and dynamic features.
         """
         check_is_fitted(self)
-        sequences = validate_sequences(self, X, reset=False)
-        return [np.hstack([x] + [apply_window(x, w) for w in self.windows_]) for x in sequences]
+        return [self._stack(x) for x in validate_sequences(self, X, reset=False)]
+
+    def _stack(self, x):
+        """One validated sequence with its dynamic features appended."""
+        return np.hstack([x] + [apply_window(x, w) for w in self.windows_])
 
     def get_feature_names_out(self, input_features=None):
         """Names of the output columns: ``name``, ``name_d1``, ``name_d2``, ...

@@ -186,29 +186,43 @@ class AudioFrontEnd:
         if last < 0:
             return self._silent_inputs()
         lo = max(0, first - self._back)
-        X = [self._static(lo, last)]
+        return self._transformed(self._static(lo, last))[first - lo :]
+
+    def _transformed(self, static):
+        """The transform steps over one utterance's features (no validation per frame)."""
+        x = static
         for step in self.transforms:
-            X = step.transform(X)
-        return X[0][first - lo :]
+            x = step._stack(x) if hasattr(step, "_stack") else step.transform([x])[0]
+        return x
 
     def _static(self, first, last):
-        """The audio features of frames ``first .. last``, the utterance cut at ``last``."""
-        lo = max(self._frame_offset, first - F0_HISTORY)
+        """The audio features of frames ``first .. last``, the utterance cut at ``last``.
+
+        The cepstra are computed over those frames (and the smoothing's reach before
+        them); the F0 over the last :data:`F0_HISTORY` frames, whose voiced frames its
+        interpolation reads.
+        """
         self._check_kept(first)
-        window = slice(lo - self._frame_offset, last + 1 - self._frame_offset)
-        frames = {name: values[..., window] for name, values in self._frames.items()}
-        peaks = frames.pop("peaks")[:, -1]
-        static = self.features._static_features(frames, self.settings, peaks=tuple(peaks))
-        return static[first - lo :]
+        features, offset = self.features, self._frame_offset
+        mel_peak, energy_peak = self._frames["peaks"][:, last - offset]
+        near = max(offset, first - features.smoothing // 2)
+        mel = self._frames["mel"][:, near - offset : last + 1 - offset]
+        mfcc = features._mfcc(mel, mel_peak)[first - near :]
+        far = max(offset, first - F0_HISTORY)
+        pitch = {
+            name: self._frames[name][far - offset : last + 1 - offset]
+            for name in ("energy", "f0", "aperiodicity")
+        }
+        log_f0, voicing = features._yin_log_f0(pitch, self.settings, energy_peak)
+        log_energy = np.log(pitch["energy"] + _ENERGY_FLOOR)
+        rows = slice(first - far, None)
+        return features._stack_columns(mfcc, log_energy[rows], log_f0[rows], voicing[rows])
 
     def _silent_inputs(self):
         features, settings = self.features, self.settings
         energy, mel = features._frame_spectra(np.zeros(settings["n_fft"], np.float32), settings)
         frames = {"energy": energy, "mel": mel, "f0": np.zeros(1), "aperiodicity": np.ones(1)}
-        X = [features._static_features(frames, settings, peaks=(1.0, 1.0))]
-        for step in self.transforms:
-            X = step.transform(X)
-        return X[0]
+        return self._transformed(features._static_features(frames, settings, peaks=(1.0, 1.0)))
 
     def _check_kept(self, first):
         if first < self._frame_offset:

@@ -4,6 +4,7 @@ import math
 from numbers import Integral, Real
 
 import numpy as np
+from sklearn import config_context
 from sklearn.pipeline import Pipeline
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
@@ -216,7 +217,10 @@ class HeadMotionStream:
         frames = np.arange(self.n_emitted, self.n_emitted + len(cuts))
         if not len(cuts):
             return np.zeros((0, self._n_outputs))
-        poses = self._generator.poses(self._frontend, frames, cuts)
+        # Inputs are checked once, in push: scikit-learn's checks of every frame's
+        # scaler call would cost more than the model.
+        with config_context(assume_finite=True, skip_parameter_validation=True):
+            poses = self._generator.poses(self._frontend, frames, cuts)
         self.n_emitted += len(cuts)
         self._frontend.release(self.n_emitted)
         return poses

@@ -2,8 +2,13 @@
 
 import io
 import json
+import os
+import signal
 import socket
+import sys
 import threading
+import time
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -123,3 +128,43 @@ def test_predict_to_a_file_refuses_what_does_not_fit(model_and_speech, tmp_path,
     assert main([*wrong, "--format", "livelink", "--trust-pickle"]) == 1
     assert "--format livelink does not write .bvh" in capsys.readouterr().err
     assert not list(tmp_path.glob("x.*"))
+
+
+class FakeMicrophone:
+    """sounddevice's InputStream, playing a recording into the callback, then Ctrl-C."""
+
+    speech = None
+
+    def __init__(self, *, samplerate, channels, dtype, blocksize, callback):
+        assert channels == 1 and dtype == "float32"
+        self.blocksize, self.callback = blocksize, callback
+
+    def _play(self):
+        for k, start in enumerate(range(0, len(self.speech), self.blocksize)):
+            block = self.speech[start : start + self.blocksize, None]
+            status = SimpleNamespace(input_overflow=(k == 3))  # one block dropped
+            self.callback(block, len(block), None, status)
+        time.sleep(0.2)
+        os.kill(os.getpid(), signal.SIGINT)  # the user presses Ctrl-C
+
+    def __enter__(self):
+        self.thread = threading.Thread(target=self._play)
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.thread.join()
+
+
+def test_the_microphone_streams_until_ctrl_c(model_and_speech, capsys, monkeypatch):
+    system, model, speech = model_and_speech
+    FakeMicrophone.speech = soundfile.read(speech, dtype="float32")[0]
+    monkeypatch.setitem(sys.modules, "sounddevice", SimpleNamespace(InputStream=FakeMicrophone))
+    argv = ["stream", str(model), "--microphone", "--trust-pickle", "--seed", "4"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    poses = np.array(
+        [[r["pitch"], r["yaw"], r["roll"]] for r in map(json.loads, captured.out.splitlines())]
+    )
+    np.testing.assert_allclose(poses, expected_poses(system, speech, 4), atol=1e-5)
+    assert "listening" in captured.err and "1 audio blocks dropped" in captured.err
