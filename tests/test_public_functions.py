@@ -28,6 +28,7 @@ PUBLIC_MODULES = [
     "sklearn_headmotion.labelling",
     "sklearn_headmotion.metrics",
     "sklearn_headmotion.models",
+    "sklearn_headmotion.streaming",
     "sklearn_headmotion.systems",
     "sklearn_headmotion.utils",
     "sklearn_headmotion.visualization",

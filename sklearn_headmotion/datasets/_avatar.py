@@ -24,6 +24,7 @@ from ._io import _atomic_open, _check_angles
 __all__ = ["head_quaternions", "vmc_quaternions", "write_gltf", "write_live_link_csv"]
 
 
+@validate_params({"head": ["array-like"]}, prefer_skip_nested_validation=True)
 def head_quaternions(head):
     """Unit quaternions ``(x, y, z, w)`` of poses in the package's (and glTF's) frame.
 
@@ -36,11 +37,12 @@ def head_quaternions(head):
     -------
     ndarray of shape (n_frames, 4)
     """
-    pitch, yaw, roll = np.asarray(head, dtype=float).T
+    pitch, yaw, roll = _check_angles(head, "head_quaternions").T
     angles = np.column_stack([yaw, pitch, roll])
     return Rotation.from_euler("YXZ", angles, degrees=True).as_quat()
 
 
+@validate_params({"head": ["array-like"]}, prefer_skip_nested_validation=True)
 def vmc_quaternions(head):
     """Unit quaternions ``(x, y, z, w)`` of poses in Unity's axes, as VMC sends them.
 
