@@ -17,13 +17,16 @@ percentile of the head speed, the posture drift, and the lag and height of the p
 the speed/log-energy cross-correlation. Target: every one within 20% of the real
 clips' value (skipped when the clips are not there).
 
-Run: python benchmarks/bench_corpus.py (about 2 minutes on 2 cores)
+The generation time is the median of 3 runs, with one BLAS thread.
+
+Run: python benchmarks/bench_corpus.py (about 2 minutes on 2 cores); ``--quick``: 10
+sentences, no calibration check.
 """
 
-import time
 import warnings
 
 import numpy as np
+from _bench import benchmark_parser, median_seconds, quick_note, verdict
 from _real_clips import FRAME_RATE, load_real_clips, motion_statistics
 
 from sklearn_headmotion import (
@@ -65,13 +68,14 @@ def calibration(corpus):
 
 
 def main():
-    start = time.perf_counter()
-    corpus = make_talking_head_corpus(random_state=0)
-    elapsed = time.perf_counter() - start
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
+    size = {"n_utterances": 10} if quick else {}
+    elapsed, corpus = median_seconds(lambda: make_talking_head_corpus(random_state=0, **size))
     seconds = sum(len(a) for a in corpus.audio) / corpus.sr
     print(
         f"generated {len(corpus.audio)} sentences ({seconds / 60:.1f} min of audio) in "
-        f"{elapsed:.1f} s (target about 10 s: {'met' if elapsed < 10 else 'NOT met'})"
+        f"{elapsed:.1f} s, median of 3 (target about 10 s: {verdict(elapsed < 10)})"
     )
     head, speech = corpus.head, corpus.head_from_speech
     rest_mean = np.concatenate([h - s for h, s in zip(head, speech)]).mean(axis=0)
@@ -89,7 +93,8 @@ def main():
         warnings.simplefilter("ignore")
         mse = sequence_mse(head, mean_pose, scale=scale)
         print(f"{'mean pose':36s}{mse:20.3f}{'undefined':>11s}")
-    calibration(corpus)
+    if not quick:
+        calibration(corpus)
 
 
 if __name__ == "__main__":

@@ -4,16 +4,14 @@ Targets: the default AudioFeatures runs at least 300 times faster than real time
 core, and costs at most 10 times librosa's bare MFCC of the same signal. The pYIN variant's
 speed is printed for users choosing between the two F0 trackers.
 
-Run: python benchmarks/bench_features.py [--seconds 60] [--repeats 5]
+Run: python benchmarks/bench_features.py [--seconds 60] [--repeats 5] [--quick]
 """
 
-import argparse
-import statistics
-import time
 from pathlib import Path
 
 import librosa
 import numpy as np
+from _bench import benchmark_parser, median_seconds, quick_note, verdict
 from threadpoolctl import threadpool_limits
 
 from sklearn_headmotion import AudioFeatures
@@ -33,19 +31,17 @@ def speech_signal(seconds):
 
 def median_time(func, repeats):
     func()  # warm-up: imports, filter banks, caches
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return median_seconds(func, repeats=repeats)[0]
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
+    quick_note(args.quick)
+    if args.quick:
+        args.seconds = 5.0
     y = speech_signal(args.seconds)
 
     with threadpool_limits(limits=1):  # one core: BLAS and FFT threads off
@@ -58,7 +54,7 @@ def main():
         default = median_time(lambda: AudioFeatures(sr=SR).fit_transform([y]), args.repeats)
         pyin = median_time(
             lambda: AudioFeatures(sr=SR, f0_method="pyin").fit_transform([y]),
-            max(1, args.repeats // 2),
+            max(3, args.repeats // 2),
         )
 
     print(f"signal: {args.seconds:.0f} s of speech at {SR} Hz, one core, median of runs")
@@ -71,8 +67,8 @@ def main():
         print(f"{name:32s}{t:10.3f}{args.seconds / t:14.0f}{t / bare:14.1f}")
     realtime_ok = args.seconds / default >= 300
     ratio_ok = default / bare <= 10
-    print(f"target >= 300x real time: {'met' if realtime_ok else 'NOT met'}")
-    print(f"target <= 10x bare MFCC: {'met' if ratio_ok else 'NOT met'}")
+    print(f"target >= 300x real time: {verdict(realtime_ok)}")
+    print(f"target <= 10x bare MFCC: {verdict(ratio_ok)}")
 
 
 if __name__ == "__main__":

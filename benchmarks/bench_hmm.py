@@ -12,11 +12,13 @@ the same run.
 Targets: training under 2 minutes on 2 cores; synthesis at least 1000 times faster than
 real time; 3-component mixtures at most 3 times the single-Gaussian training time.
 
-Run: python benchmarks/bench_hmm.py
+Run: python benchmarks/bench_hmm.py (``--quick``: 12 utterances, 2 EM iterations)
 """
 
 import time
 import warnings
+
+from _bench import benchmark_parser, median_seconds, quick_note, verdict
 
 from sklearn_headmotion import (
     AudioFeatures,
@@ -28,50 +30,55 @@ from sklearn_headmotion import (
 )
 
 
+def _fit(model, X, y):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # hmmlearn's convergence chatter
+        return model.fit(X, y)
+
+
 def main():
-    corpus = make_talking_head_corpus(random_state=0)
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
+    n_utterances, n_train = (12, 9) if quick else (163, 133)
+    corpus = make_talking_head_corpus(n_utterances=n_utterances, random_state=0)
     start = time.perf_counter()
     X = DeltaStacker(order=2).fit_transform(
         AudioFeatures(sr=corpus.sr, n_jobs=2).fit_transform(corpus.audio)
     )
     print(f"features: {time.perf_counter() - start:.1f} s for {len(X)} utterances")
     y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
-    X_train, y_train, X_test = X[:133], y[:133], X[133:]
-    test_seconds = sum(len(a) for a in corpus.audio[133:]) / corpus.sr
+    X_train, y_train, X_test = X[:n_train], y[:n_train], X[n_train:]
+    test_seconds = sum(len(a) for a in corpus.audio[n_train:]) / corpus.sr
     n_frames = sum(len(x) for x in X_train)
-    print(f"training set: 133 utterances, {n_frames} frames; test audio: {test_seconds:.0f} s")
+    print(
+        f"training set: {n_train} utterances, {n_frames} frames; test audio: "
+        f"{test_seconds:.0f} s; medians of 3 runs (synthesis with one BLAS thread)"
+    )
+    settings = {"max_iter": 2} if quick else {}
     print(f"{'scheme':>8s}{'train s':>10s}{'synthesis s':>14s}{'x real time':>13s}")
     for name, labeller in [
         ("graf4", HeadMotionLabeller(scheme="graf4")),
         ("fine6", HeadMotionLabeller(scheme="fine6")),
         ("kmeans8", HeadMotionLabeller(scheme="kmeans", n_clusters=8, random_state=0)),
     ]:
-        model = TrajectoryHMMRegressor(labeller=labeller, n_jobs=2, random_state=0)
-        start = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # hmmlearn's convergence chatter
-            model.fit(X_train, y_train)
-        train = time.perf_counter() - start
+        model = TrajectoryHMMRegressor(labeller=labeller, n_jobs=2, random_state=0, **settings)
+        # Two jobs: their workers run one BLAS thread each (the package's budget).
+        train, model = median_seconds(lambda m=model: _fit(m, X_train, y_train), threads=None)
         model.predict(X_test[:1])  # warm-up
-        start = time.perf_counter()
-        model.predict(X_test)
-        synthesis = time.perf_counter() - start
+        synthesis, _ = median_seconds(lambda m=model: m.predict(X_test))
         print(f"{name:>8s}{train:10.1f}{synthesis:14.3f}{test_seconds / synthesis:13.0f}")
         print(
-            f"{'':8s}targets: training < 120 s {'met' if train < 120 else 'NOT met'}, "
-            f">= 1000x real time {'met' if test_seconds / synthesis >= 1000 else 'NOT met'}"
+            f"{'':8s}targets: training < 120 s {verdict(train < 120)}, "
+            f">= 1000x real time {verdict(test_seconds / synthesis >= 1000)}"
         )
         if name == "graf4":
             single = train
-    mixture = TrajectoryHMMRegressor(n_mix=3, n_jobs=2, random_state=0)
-    start = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        mixture.fit(X_train, y_train)
-    ratio = (time.perf_counter() - start) / single
+    mixture = TrajectoryHMMRegressor(n_mix=3, n_jobs=2, random_state=0, **settings)
+    seconds, _ = median_seconds(lambda: _fit(mixture, X_train, y_train), threads=None)
+    ratio = seconds / single
     print(
         f"graf4 with n_mix=3: {ratio:.2f} times the n_mix=1 training time "
-        f"(target <= 3: {'met' if ratio <= 3 else 'NOT met'})"
+        f"(target <= 3: {verdict(ratio <= 3)})"
     )
 
 

@@ -7,12 +7,11 @@ at 100 frames/s against the true per-frame patterns, and the confusion matrix.
 
 Targets: graf4 agreement at least 70%, fine6 at least 60%.
 
-Run: python benchmarks/bench_labeller.py [--seed 1] [--utterances 163]
+Run: python benchmarks/bench_labeller.py [--seed 1] [--utterances 163] [--quick]
 """
 
-import argparse
-
 import numpy as np
+from _bench import benchmark_parser, quick_note, verdict
 from sklearn.metrics import cohen_kappa_score, confusion_matrix
 
 from sklearn_headmotion import HeadMotionLabeller, Resampler, make_talking_head_corpus
@@ -32,15 +31,18 @@ def evaluate(corpus, scheme):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--utterances", type=int, default=163)
     args = parser.parse_args()
+    quick_note(args.quick)
+    if args.quick:
+        args.utterances = 12
     corpus = make_talking_head_corpus(n_utterances=args.utterances, random_state=args.seed)
     print(f"corpus: {args.utterances} utterances, random_state={args.seed}")
     for scheme in ("graf4", "fine6"):
         agreement, kappa, confusion, classes = evaluate(corpus, scheme)
-        met = "met" if agreement >= TARGETS[scheme] else "NOT met"
+        met = verdict(agreement >= TARGETS[scheme])
         print(
             f"\n{scheme}: frame agreement {agreement:.1%}, Cohen's kappa {kappa:.3f} "
             f"(target >= {TARGETS[scheme]:.0%}: {met})"

@@ -10,9 +10,10 @@ utterances, the objective both minimize); then, for partial_fit, the same networ
 trained chunk by chunk (four chunks of training utterances per epoch, as from a cache of
 a corpus larger than memory) for as many epochs as Adam's fit ran.
 
-Target: Adam's best validation loss at most SCG's.
+Target: Adam's best validation loss at most SCG's. The times (one run each, one BLAS
+thread) are for information, not targets.
 
-Run: python benchmarks/bench_minibatch.py
+Run: python benchmarks/bench_minibatch.py (``--quick``: 14 sentences, 5 epochs)
 """
 
 import sys
@@ -20,6 +21,7 @@ import time
 import warnings
 
 import numpy as np
+from _bench import benchmark_parser, median_seconds, quick_note
 from sklearn.exceptions import ConvergenceWarning
 
 from sklearn_headmotion import MLPHeadRegressor, make_talking_head_corpus
@@ -33,7 +35,10 @@ def validation_loss(model, X, y):
 
 
 def main():
-    corpus = make_talking_head_corpus(random_state=0)
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
+    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 14} if quick else {}))
+    settings = {"max_iter": 5} if quick else {}
     data = split_features(corpus, random_state=0)
     X, y = data.X_train, data.y_train
     # The held-out utterances early stopping uses (the same split for every solver).
@@ -45,12 +50,10 @@ def main():
     print(f"{len(X)} training utterances, {sum(len(x) for x in X)} frames; {n_valid} held out")
     losses = {}
     for solver in ("scg", "adam"):
-        model = MLPHeadRegressor(solver=solver, random_state=0)
-        start = time.perf_counter()
+        model = MLPHeadRegressor(solver=solver, random_state=0, **settings)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
-            model.fit(X, y)
-        seconds = time.perf_counter() - start
+            seconds, _ = median_seconds(lambda m=model: m.fit(X, y), repeats=1)
         losses[solver] = validation_loss(model, X_valid, y_valid)
         print(
             f"{solver:5s}: {model.n_iter_:4d} epochs in {seconds:6.1f} s "
@@ -61,7 +64,7 @@ def main():
             adam_epochs = model.n_iter_
     train = np.sort(order[n_valid:])
     chunks = np.array_split(train, 4)
-    model = MLPHeadRegressor(solver="adam", random_state=0)
+    model = MLPHeadRegressor(solver="adam", random_state=0, **settings)
     start = time.perf_counter()
     best = np.inf
     for _ in range(adam_epochs):
@@ -78,7 +81,7 @@ def main():
         f"Adam's validation loss {losses['adam']:.5f} against SCG's {losses['scg']:.5f} "
         f"(target: at most SCG's): {'met' if met else 'NOT met'}"
     )
-    return 0 if met else 1
+    return 0 if met or quick else 1  # a quick run checks that it runs
 
 
 if __name__ == "__main__":

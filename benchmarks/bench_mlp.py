@@ -18,19 +18,20 @@ under 10 minutes on 2 cores.
 The data are synthetic: 42 correlated, smoothly varying features (like stacked audio
 features) and 3 targets that depend on them nonlinearly, plus noise.
 
-Run: python benchmarks/bench_mlp.py [--frames 160000] [--full]
+Run: python benchmarks/bench_mlp.py [--frames 160000] [--full] [--quick]
 """
 
-import argparse
 import time
 import tracemalloc
 import warnings
 
 import numpy as np
+from _bench import REPEATS, benchmark_parser, median_seconds, quick_note
 from scipy.ndimage import uniform_filter1d
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neural_network import MLPRegressor
 from sklearn.preprocessing import StandardScaler
+from threadpoolctl import threadpool_limits
 
 from sklearn_headmotion import MLPHeadRegressor
 from sklearn_headmotion.models import scg_minimize
@@ -54,11 +55,9 @@ def sklearn_baseline(X, y):
         max_iter=200,
         random_state=0,
     )
-    start = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model.fit(X, y)
-    elapsed = time.perf_counter() - start
+        elapsed, _ = median_seconds(lambda: model.fit(X, y))
     data_loss = 0.5 * np.mean((model.predict(X) - y) ** 2)
     return elapsed, data_loss, model.n_iter_
 
@@ -92,11 +91,10 @@ def scg_time_to_loss(X, y, target, max_iter=3000):
 
 def epoch_time(X, y, epochs):
     model = MLPHeadRegressor(max_iter=epochs, early_stopping=False, tol=0.0, random_state=0)
-    start = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model.fit(X, y)
-    return (time.perf_counter() - start) / model.n_iter_, model
+        seconds, _ = median_seconds(lambda: model.fit(X, y))
+    return seconds / model.n_iter_, model
 
 
 def peak_memory(X, y):
@@ -110,20 +108,28 @@ def peak_memory(X, y):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--frames", type=int, default=160_000)
     parser.add_argument("--epochs", type=int, default=30, help="epochs timed for the projection")
     parser.add_argument("--full", action="store_true", help="run all 3000 epochs")
     args = parser.parse_args()
+    quick_note(args.quick)
+    if args.quick:
+        args.frames, args.epochs = 4000, 3
     X, y = make_data(args.frames)
-    print(f"data: {args.frames} frames x {X.shape[1]} inputs -> {y.shape[1]} outputs")
+    print(
+        f"data: {args.frames} frames x {X.shape[1]} inputs -> {y.shape[1]} outputs; one BLAS "
+        f"thread, medians of {REPEATS} runs"
+    )
 
     sk_time, sk_loss, sk_iter = sklearn_baseline(X, y)
     print(
         f"sklearn MLPRegressor lbfgs ({sk_iter} iterations): {sk_time:.1f} s, "
         f"training loss {sk_loss:.5f}"
     )
-    ours = scg_time_to_loss(X, y, sk_loss)
+    with threadpool_limits(1):
+        runs = [scg_time_to_loss(X, y, sk_loss) for _ in range(REPEATS)]
+    ours = sorted(runs, key=lambda run: run["time"])[len(runs) // 2]  # the median run
     status = "NOT reached" if ours.get("failed") else "reached"
     print(f"SCG {status} loss {ours['loss']:.5f} in {ours['epochs']} epochs, {ours['time']:.1f} s")
     ratio = ours["time"] / sk_time

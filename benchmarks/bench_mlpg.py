@@ -6,15 +6,15 @@ solve of the same normal equations (scipy.linalg.solve, positive definite) at T 
 1e4 frames, then the banded solver alone at 1e5 and 1e6 frames. The banded time should
 grow linearly with T. Target: at least 5 million frame-dimensions per second.
 
-Run: python benchmarks/bench_mlpg.py
+Run: python benchmarks/bench_mlpg.py (``--quick``: 1e3 and 3e3 frames)
 """
 
 import sys
-import time
 from functools import partial
 from pathlib import Path
 
 import numpy as np
+from _bench import REPEATS, benchmark_parser, median_seconds, quick_note, verdict
 
 from sklearn_headmotion import mlpg
 
@@ -31,43 +31,40 @@ def random_statistics(n_frames, seed=0):
     return means, variances
 
 
-def best_time(func, repeats):
+def median_time(func, repeats=REPEATS):
     func()  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return min(times)
+    return median_seconds(func, repeats=repeats)[0]
 
 
 def main():
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
+    sizes = (1_000, 3_000) if quick else (1_000, 10_000, 100_000, 1_000_000)
+    print(f"one BLAS thread, medians of {REPEATS} runs")
     print(
         f"{'frames':>9s}{'banded s':>12s}{'dense s':>12s}{'dense/banded':>14s}"
         f"{'M frame-dims/s':>16s}"
     )
     rates = []
-    for n_frames in (1_000, 10_000, 100_000, 1_000_000):
+    for n_frames in sizes:
         means, variances = random_statistics(n_frames)
-        banded = best_time(partial(mlpg, means, variances), 5 if n_frames < 1e6 else 3)
+        banded = median_time(partial(mlpg, means, variances))
         rate = n_frames * N_DIMS / banded / 1e6
         rates.append(rate)
         if n_frames <= 10_000:
-            start = time.perf_counter()
-            reference = dense_mlpg(means, variances)
-            dense = time.perf_counter() - start
+            dense, reference = median_seconds(partial(dense_mlpg, means, variances))
             np.testing.assert_allclose(mlpg(means, variances), reference, atol=1e-8)
             print(f"{n_frames:9d}{banded:12.4f}{dense:12.4f}{dense / banded:14.0f}{rate:16.1f}")
         else:
             print(f"{n_frames:9d}{banded:12.4f}{'-':>12s}{'-':>14s}{rate:16.1f}")
     print(
-        f"throughput at 1e6 frames: {rates[-1]:.1f} M frame-dims/s "
-        f"(target >= 5: {'met' if rates[-1] >= 5 else 'NOT met'})"
+        f"throughput at {sizes[-1]:.0e} frames: {rates[-1]:.1f} M frame-dims/s "
+        f"(target at 1e6 >= 5: {verdict(rates[-1] >= 5)})"
     )
-    global_variance_rows()
+    global_variance_rows(sizes[:3])
 
 
-def global_variance_rows():
+def global_variance_rows(sizes):
     """GV generation against plain MLPG on the same statistics (smooth means).
 
     The GV target is three times the plain trajectory's variance (the model asks for
@@ -76,19 +73,21 @@ def global_variance_rows():
     print(f"\n{'frames':>9s}{'plain s':>12s}{'GV s':>12s}{'GV/plain':>10s}")
     rng = np.random.default_rng(0)
     ratio = None
-    for n_frames in (1_000, 10_000, 100_000):
+    for n_frames in sizes:
         means = np.cumsum(rng.normal(size=(n_frames, 3 * N_DIMS)), axis=0) * 0.1
         means[:, N_DIMS:] = rng.normal(size=(n_frames, 2 * N_DIMS)) * 0.01
         variances = np.column_stack(
             [np.full((n_frames, N_DIMS), 4.0), np.full((n_frames, 2 * N_DIMS), 0.01)]
         )
-        plain = best_time(partial(mlpg, means, variances), 5)
+        plain = median_time(partial(mlpg, means, variances))
         target = 3.0 * mlpg(means, variances).var(axis=0)
-        gv = best_time(partial(mlpg, means, variances, gv_mean=target), 5)
+        gv = median_time(partial(mlpg, means, variances, gv_mean=target))
         ratio = gv / plain
         print(f"{n_frames:9d}{plain:12.4f}{gv:12.4f}{ratio:10.1f}")
-    verdict = "met" if ratio <= 5 else "NOT met"
-    print(f"GV at 1e5 frames: {ratio:.1f} x plain (target <= 5: {verdict})")
+    print(
+        f"GV at {sizes[-1]:.0e} frames: {ratio:.1f} x plain "
+        f"(target at 1e5 <= 5: {verdict(ratio <= 5)})"
+    )
 
 
 if __name__ == "__main__":

@@ -25,14 +25,16 @@ smooth random motion's; angle synchrony above smooth random motion's beyond the 
 interval; two takes differ (standard deviation of their difference at least half the
 truth's).
 
-Run: ``python benchmarks/bench_motion.py`` (about 8 minutes on 2 cores).
+Run: ``python benchmarks/bench_motion.py`` (about 8 minutes on 2 cores; ``--quick``: a
+small synthetic corpus and three real speakers' folds, with the systems' small
+settings).
 """
 
-import argparse
 import time
 import warnings
 
 import numpy as np
+from _bench import benchmark_parser, quick_note, verdict
 from _real_clips import load_real_clips
 from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.model_selection import LeaveOneGroupOut
@@ -110,13 +112,17 @@ def _table(title, rows, truth):
 
 
 def _verdict(label, value, ok, indent="  "):
-    print(f"{indent}{label}: {value} -> {'met' if ok else 'NOT met'}")
+    print(f"{indent}{label}: {value} -> {verdict(ok)}")
     return ok
+
+
+#: ``--quick``: small inputs and the systems' small settings.
+QUICK = False
 
 
 def _fit_predict(name, X_train, y_train, X_test):
     """Predictions of one system, and its sampled takes where it has them."""
-    model = make_system(name, random_state=0, n_jobs=2).fit(X_train, y_train)
+    model = make_system(name, random_state=0, n_jobs=2, quick=QUICK).fit(X_train, y_train)
     out = {name: model.predict(X_test)}
     for seed in SAMPLED.get(name, ()):
         out[f"{name} take {seed}"] = [t[0] for t in model.sample(X_test, random_state=seed)]
@@ -124,7 +130,7 @@ def _fit_predict(name, X_train, y_train, X_test):
 
 
 def synthetic_part():
-    corpus = make_talking_head_corpus(random_state=0)
+    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if QUICK else {}))
     data = split_features(corpus, n_jobs=2)
     scale = np.concatenate(data.y_train).std(axis=0)
     energy = [x[:, PAPER_ENERGY_COLUMN] for x in data.X_test]
@@ -137,7 +143,8 @@ def synthetic_part():
         "beat": beat_alignment(timing[0], data.y_test),
         "lag": speech_motion_lag(data.y_test, energy).peak_lag,
     }
-    _table("Synthetic corpus, default split (133 train / 30 test sentences)", rows, truth)
+    n_train, n_test = len(data.X_train), len(data.X_test)
+    _table(f"Synthetic corpus, default split ({n_train} train / {n_test} test)", rows, truth)
     nat, smooth = rows["natural"], rows["random-smooth"]
     print("Targets:")
     return [
@@ -169,9 +176,10 @@ def _leave_one_speaker_out(real):
     """Every system's predictions of every clip, from the other speakers' clips."""
     predictions = {}
     seconds = {}
+    folds = list(LeaveOneGroupOut().split(real.X, groups=real.speakers))
     for name in REAL_SYSTEMS:
         start = time.perf_counter()
-        for train, test in LeaveOneGroupOut().split(real.X, groups=real.speakers):
+        for train, test in folds[:3] if QUICK else folds:
             fold = _fit_predict(
                 name,
                 [real.X[i] for i in train],
@@ -254,6 +262,14 @@ def real_part():
         return []
     print(f"\nReal clips: leave-one-speaker-out over {len(set(real.speakers))} speakers")
     predictions = _leave_one_speaker_out(real)
+    if QUICK:  # only the clips the three folds predicted
+        scored = [i for i, p in enumerate(predictions["natural"]) if p is not None]
+        predictions = {k: [p[i] for i in scored] for k, p in predictions.items()}
+        real.update(
+            audio=[real.audio[i] for i in scored],
+            head=[real.head[i] for i in scored],
+            energy=[real.energy[i] for i in scored],
+        )
     head = real.head
     scale = np.concatenate(head).std(axis=0)
     timing = (speech_onsets(real.audio, sr=real.sr), real.energy)
@@ -290,9 +306,12 @@ def real_part():
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    global QUICK
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--part", choices=("synthetic", "real", "both"), default="both")
     args = parser.parse_args()
+    QUICK = args.quick
+    quick_note(QUICK)
     warnings.simplefilter("ignore", UndefinedMetricWarning)
     verdicts = []
     if args.part in ("synthetic", "both"):

@@ -19,7 +19,8 @@ The chosen settings (42 features) are the defaults of ``make_system("hmm-graf4")
 its siblings (``sklearn_headmotion/systems/_registry.py``). The same selection and test run again
 with the voicing-aware F0 (``make_features(include_voicing=True)`` and
 ``paper_voicing_columns()``: F0 unobserved in unvoiced frames, the voicing probability a
-stream of its own). Run this script to reproduce them (about 20 minutes on 2 cores).
+stream of its own). Run this script to reproduce them (about 20 minutes on 2 cores;
+``--quick``: 24 sentences, two grid points, in about a minute).
 """
 
 import itertools
@@ -27,6 +28,7 @@ import time
 import warnings
 
 import numpy as np
+from _bench import benchmark_parser, quick_note, verdict
 from sklearn.model_selection import KFold
 from sklearn.utils import Bunch
 
@@ -47,6 +49,8 @@ AUDIO_WEIGHTS = (1.0, 0.3, 0.1, 0.03)
 STREAMS = ((1, 1, 1), (0.2, 1, 1), (0, 1, 1), (0.1, 1, 3), (0, 1, 3), (0.05, 0.5, 2))
 # With the voicing column: (mfcc, energy, f0, voicing).
 VOICED_STREAMS = ((0, 1, 1, 1), (0, 1, 3, 1), (0.05, 1, 2, 1), (0, 1, 1, 0.3), (0, 1, 2, 2))
+#: ``--quick``: 24 sentences, the systems' small settings and a grid of two points.
+QUICK = False
 
 
 def _scores(model, X, y, train_labels):
@@ -70,7 +74,7 @@ def _stream_weights(streams):
 
 
 def _model(name, voiced, **params):
-    model = make_system(name, random_state=0, n_jobs=2).set_params(**params)
+    model = make_system(name, random_state=0, n_jobs=2, quick=QUICK).set_params(**params)
     return model.set_params(**paper_voicing_columns()) if voiced else model
 
 
@@ -112,8 +116,14 @@ def _test(name, chosen, data, voiced):
 
 
 def main():
+    global QUICK, N_MIX, AUDIO_WEIGHTS, STREAMS, VOICED_STREAMS
+    QUICK = benchmark_parser(__doc__).parse_args().quick
+    quick_note(QUICK)
+    if QUICK:
+        N_MIX, AUDIO_WEIGHTS = (1,), (0.3,)
+        STREAMS, VOICED_STREAMS = STREAMS[:2], VOICED_STREAMS[:2]
     warnings.simplefilter("ignore")
-    corpus = make_talking_head_corpus(random_state=0)
+    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 24} if QUICK else {}))
     voiced = split_features(corpus, include_voicing=True, n_jobs=2)
     variants = {
         "42 features": (_without_voicing(voiced), False),
@@ -171,7 +181,7 @@ def main():
     print("Targets (the named systems, 42 features):")
     verdicts = []
     for label, value, ok in checks:
-        print(f"  {label}: {value} -> {'met' if ok else 'NOT met'}")
+        print(f"  {label}: {value} -> {verdict(ok)}")
         verdicts.append(ok)
     print(f"\n{sum(verdicts)} of {len(verdicts)} targets met.")
 

@@ -5,55 +5,68 @@ soundtrack, with the process pinned to one core: one panel (the target) and thre
 by side (true, MLP, HMM, as a comparison clip shows). Prints the seconds taken and the
 ratio of the clip's duration to them (above 1 is faster than real time).
 
-Target: one panel at least as fast as real time (ratio >= 1).
+Each time is the median of 3 renders. Target: one panel at least 3 times faster than
+real time on one core.
 
-Run: python benchmarks/bench_render.py   (needs the 'video' extra)
+Run: python benchmarks/bench_render.py   (needs the 'video' extra; ``--quick``: a 1 s clip)
 """
 
 import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+from _bench import benchmark_parser, median_seconds, quick_note, verdict
 
 from sklearn_headmotion.visualization import render_head_motion
 
 DURATION, FRAME_RATE, SIZE, SR = 10.0, 25, 320, 16000
 
 
-def motion(seed):
+#: One panel must render this many times faster than real time.
+TARGET = 3.0
+
+
+def motion(seed, duration):
     rng = np.random.default_rng(seed)
-    t = np.arange(int(DURATION * FRAME_RATE)) / FRAME_RATE
+    t = np.arange(int(duration * FRAME_RATE)) / FRAME_RATE
     freqs = rng.uniform(0.1, 0.8, size=3)
     return np.column_stack([a * np.sin(2 * np.pi * f * t) for a, f in zip([8, 15, 5], freqs)])
 
 
 def main():
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
+    duration = 1.0 if quick else DURATION
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    audio = (0.1 * np.sin(2 * np.pi * 200 * np.arange(int(DURATION * SR)) / SR)).astype(np.float32)
+    samples = np.arange(int(duration * SR)) / SR
+    audio = (0.1 * np.sin(2 * np.pi * 200 * samples)).astype(np.float32)
     met = True
     with tempfile.TemporaryDirectory() as folder:
         for name, tracks in (
-            ("one panel", {"true": motion(0)}),
-            ("three panels", {"true": motion(0), "MLP": motion(1), "HMM": motion(2)}),
+            ("one panel", {"true": motion(0, duration)}),
+            ("three panels", {f"head {k}": motion(k, duration) for k in range(3)}),
         ):
             path = Path(folder) / "clip.mp4"
-            start = time.perf_counter()
-            render_head_motion(tracks, path, FRAME_RATE, audio=audio, sr=SR, size=SIZE)
-            seconds = time.perf_counter() - start
-            ratio = DURATION / seconds
-            verdict = ""
+
+            def render(tracks=tracks, path=path):
+                render_head_motion(
+                    tracks, path, FRAME_RATE, audio=audio, sr=SR, size=SIZE, overwrite=True
+                )
+
+            seconds, _ = median_seconds(render)
+            ratio = duration / seconds
+            note = ""
             if name == "one panel":
-                met = ratio >= 1.0
-                verdict = f" (target >= 1): {'met' if met else 'NOT met'}"
+                met = ratio >= TARGET
+                note = f" (target >= {TARGET:g}): {verdict(met)}"
             print(
-                f"{name:12s}: {DURATION:.0f} s clip rendered in {seconds:.2f} s, "
-                f"{ratio:.2f}x real time, {path.stat().st_size / 1e6:.2f} MB{verdict}"
+                f"{name:12s}: {duration:.0f} s clip rendered in {seconds:.2f} s (median of 3), "
+                f"{ratio:.2f}x real time, {path.stat().st_size / 1e6:.2f} MB{note}"
             )
-    return 0 if met else 1
+    return 0 if met or quick else 1
 
 
 if __name__ == "__main__":

@@ -12,7 +12,10 @@ no parallelism); for each stage the wall time and the peak of memory allocated d
 - MLP epoch: one epoch of mini-batch Adam (partial_fit) over every frame;
 - prediction: the MLP and the HMM predicting every utterance.
 
-The slope of log(cost) against log(hours) is fitted over the sizes; then the stages are
+Every stage runs 3 times at every size: its time is the median, its peak memory the
+largest. The slope of log(cost) against log(hours) is fitted over the sizes for each of
+the 3 runs; the median slope is the target's figure and the range of the 3 its spread.
+Then the stages are
 projected to 100 hours on N workers (features and prediction split by utterance, HMM
 training by class; with the fitted slope, or linearly where it is below 1), stated as a
 projection.
@@ -21,10 +24,10 @@ A small corpus is run first and not reported (one-time costs: imports, compiled 
 
 Targets: every slope <= 1.1; every stage's peak memory <= 2x the features' size.
 
-Run: python benchmarks/bench_scale.py [--hours 0.25 0.5 1 2] [--workers 16]
+Run: python benchmarks/bench_scale.py [--hours 0.25 0.5 1 2] [--workers 16] [--quick]
+(``--quick``: corpora of 0.01-0.04 hours).
 """
 
-import argparse
 import gc
 import sys
 import time
@@ -32,6 +35,7 @@ import tracemalloc
 import warnings
 
 import numpy as np
+from _bench import REPEATS, benchmark_parser, quick_note, verdict
 from sklearn.exceptions import ConvergenceWarning
 from threadpoolctl import threadpool_limits
 
@@ -48,16 +52,18 @@ SENTENCE_SECONDS = 12.5  # the corpus's mean sentence length (10-15 s)
 STAGES = ("features", "labeller", "HMM EM iteration", "MLP epoch", "prediction")
 
 
-def measure(function):
-    """Run ``function``; return its result, the seconds and the peak bytes allocated."""
-    gc.collect()
-    tracemalloc.start()
-    start = time.perf_counter()
-    result = function()
-    seconds = time.perf_counter() - start
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return result, seconds, peak
+def measure(function, repeats=REPEATS):
+    """Run ``function`` ``repeats`` times: its last result, each run's seconds, the peak bytes."""
+    times, peak = [], 0
+    for _ in range(repeats):
+        gc.collect()
+        tracemalloc.start()
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+        peak = max(peak, tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    return result, np.array(times), peak
 
 
 def run_size(hours, seed):
@@ -87,39 +93,45 @@ def slope(hours, values):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--hours", type=float, nargs="+", default=[0.25, 0.5, 1.0, 2.0])
     parser.add_argument("--workers", type=int, default=16)
     args = parser.parse_args()
+    quick_note(args.quick)
+    if args.quick:
+        args.hours = [0.01, 0.02, 0.04]
     warnings.simplefilter("ignore", ConvergenceWarning)
     threadpool_limits(1)  # one process, one thread: the cost of the work, not of the machine
     # A small run first, not reported: imports, librosa's compiled kernels and caches
     # would otherwise count in the first size's time and memory.
-    run_size(0.02, seed=99)
+    run_size(0.005 if args.quick else 0.02, seed=99)
     rows = []
     for k, hours in enumerate(args.hours):
         audio_hours, n_frames, feature_bytes, out = run_size(hours, seed=k)
         rows.append((audio_hours, n_frames, feature_bytes, out))
         cells = "  ".join(
-            f"{stage} {out[stage][0]:7.2f} s {out[stage][1] / feature_bytes:4.2f}x"
+            f"{stage} {np.median(out[stage][0]):7.2f} s {out[stage][1] / feature_bytes:4.2f}x"
             for stage in STAGES
         )
         size = f"{audio_hours:5.2f} h, {n_frames:8d} frames, {feature_bytes / 1e6:6.1f} MB"
         print(f"{size}: {cells}")
     measured = np.array([r[0] for r in rows])
     print(
-        f"\n{'stage':18s} {'slope':>6s} {'peak/features':>14s}  target slope <= 1.1, memory <= 2x"
+        f"\n{'stage':18s} {'slope':>6s} {'spread':>13s} {'peak/features':>14s}  "
+        "target: median slope <= 1.1, memory <= 2x"
     )
     met_all = True
     slopes = {}
     for stage in STAGES:
-        seconds = [r[3][stage][0] for r in rows]
+        runs = np.array([r[3][stage][0] for r in rows])  # sizes x repeats
         ratios = [r[3][stage][1] / r[2] for r in rows]
-        slopes[stage] = slope(measured, seconds)
+        each = [slope(measured, runs[:, k]) for k in range(runs.shape[1])]
+        slopes[stage] = float(np.median(each))
         met = slopes[stage] <= 1.1 and max(ratios) <= 2.0
         met_all &= met
+        spread = f"[{min(each):.2f}, {max(each):.2f}]"
         print(
-            f"{stage:18s} {slopes[stage]:6.2f} {max(ratios):13.2f}x  {'met' if met else 'NOT met'}"
+            f"{stage:18s} {slopes[stage]:6.2f} {spread:>13s} {max(ratios):13.2f}x  {verdict(met)}"
         )
     largest = rows[-1]
     scale = 100.0 / largest[0]
@@ -130,7 +142,7 @@ def main():
     )
     split_by = {"features": None, "prediction": None, "HMM EM iteration": 4}
     for stage in STAGES:
-        one = largest[3][stage][0] * scale ** max(slopes[stage], 1.0)
+        one = np.median(largest[3][stage][0]) * scale ** max(slopes[stage], 1.0)
         parallel = split_by.get(stage, 1)
         workers = args.workers if parallel is None else min(args.workers, parallel)
         how = "by utterance" if parallel is None else "by class" if parallel > 1 else "serial"
@@ -143,8 +155,8 @@ def main():
         f"  features of 100 h: {features_100h / 1e9:.1f} GB (float64): train from "
         "cached_features in chunks (MLP partial_fit) when that exceeds memory"
     )
-    print(f"\nall targets: {'met' if met_all else 'NOT met'}")
-    return 0 if met_all else 1
+    print(f"\nall targets: {verdict(met_all)}")
+    return 0 if met_all or args.quick else 1
 
 
 if __name__ == "__main__":

@@ -21,11 +21,11 @@ Run: ``python benchmarks/bench_stream.py`` (about 5 minutes on 2 cores);
 ``--quick`` for a small synthetic run (compute and latency only).
 """
 
-import argparse
 import os
 import time
 
 import numpy as np
+from _bench import REPEATS, benchmark_parser, median_seconds, quick_note, verdict
 from _real_clips import load_real_clips
 from sklearn.pipeline import Pipeline
 from sklearn.utils import Bunch
@@ -63,18 +63,20 @@ def streamed(system, speech, *, lookahead=0.3, seed=0, chunk=CHUNK, timings=None
 
 
 def compute_part(systems, recordings, sr):
-    print("\n1. Compute per 20 ms chunk, one core, one BLAS thread")
+    print(f"\n1. Compute per 20 ms chunk, one core, one BLAS thread, median of {REPEATS} runs")
     seconds = sum(len(r) for r in recordings) / sr
     print(f"   {len(recordings)} recordings, {seconds:.0f} s of speech")
-    verdict = True
+    all_met = True
     with threadpool_limits(1):
         for name, system in systems.items():
-            timings = []
-            for speech in recordings:
-                streamed(system, speech, timings=timings)
-            began = time.perf_counter()
-            system.predict(recordings)
-            offline = time.perf_counter() - began
+            runs = []
+            for _ in range(REPEATS):
+                timings = []
+                for speech in recordings:
+                    streamed(system, speech, timings=timings)
+                runs.append(timings)
+            timings = sorted(runs, key=sum)[len(runs) // 2]  # the median run
+            offline, _ = median_seconds(lambda s=system: s.predict(recordings))
             share = sum(timings) / seconds
             chunk_ms = 1000 * np.array(timings)
             line = (
@@ -85,10 +87,10 @@ def compute_part(systems, recordings, sr):
             )
             if name == "natural":
                 ok = share <= COMPUTE_TARGET
-                verdict &= ok
-                line += f"  -> target <= {100 * COMPUTE_TARGET:.0f}%: {'met' if ok else 'NOT met'}"
+                all_met &= ok
+                line += f"  -> target <= {100 * COMPUTE_TARGET:.0f}%: {verdict(ok)}"
             print(line, flush=True)
-    return verdict
+    return all_met
 
 
 def _emission_delays(system, speech, lookahead):
@@ -127,20 +129,20 @@ def latency_part(system, speech):
     print("\n2. Latency (10 ms chunks; a click in noise, 1 ms chunks)")
     header = f"{'look-ahead':>10s} {'expected':>9s} {'every pose':>18s}"
     print(f"   {header} {'first pose a click changes':>28s}")
-    verdict = True
+    all_met = True
     for lookahead in LOOKAHEADS:
         expected = lookahead + 1 / system.frame_rate
         delays = _emission_delays(system, speech, lookahead)
         click, after_click = _click_delay(system, lookahead)
         ok = np.allclose(delays, expected, atol=1e-9) and abs(click - expected) < 1e-3
-        verdict &= ok
+        all_met &= ok
         print(
             f"   {1000 * lookahead:8.0f} ms {1000 * expected:6.0f} ms "
             f"{1000 * delays.min():7.1f}-{1000 * delays.max():5.1f} ms "
             f"{1000 * click:9.1f} ms ({1000 * after_click:.1f} ms after the click) "
-            f"-> {'met' if ok else 'NOT met'}"
+            f"-> {verdict(ok)}"
         )
-    return verdict
+    return all_met
 
 
 def _interval(metric, y, pred, scale=None):
@@ -194,9 +196,8 @@ def _audio(recordings):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="small synthetic run")
-    args = parser.parse_args()
+    args = benchmark_parser(__doc__).parse_args()
+    quick_note(args.quick)
     print(f"CPUs: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
     corpus = make_talking_head_corpus(
         n_utterances=12 if args.quick else 40, duration=(5, 8), random_state=0

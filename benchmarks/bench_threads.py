@@ -7,15 +7,18 @@ most 0.65 of one job's time. Inside the package's parallel loops every worker us
 BLAS thread (``sklearn_headmotion/utils/_parallel.py``), so two workers do not start
 four threads on two cores.
 
-Run: ``python benchmarks/bench_threads.py`` (about 6 minutes on 2 cores).
+Each is the median of 3 runs (1 with ``--quick``, which runs ``compare --quick``).
+
+Run: ``python benchmarks/bench_threads.py`` (about 18 minutes on 2 cores).
 """
 
-import argparse
 import os
 import subprocess
 import sys
 import tempfile
 import time
+
+from _bench import REPEATS, benchmark_parser, median_seconds, quick_note, verdict
 
 TARGET = 0.65
 
@@ -30,20 +33,24 @@ def _compare_seconds(n_jobs, quick, folder):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="the small comparison")
-    args = parser.parse_args()
+    args = benchmark_parser(__doc__).parse_args()
+    quick_note(args.quick)
     print(f"CPUs: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
+    repeats = 1 if args.quick else REPEATS
     with tempfile.TemporaryDirectory() as folder:
-        one = _compare_seconds(1, args.quick, folder)
-        two = _compare_seconds(2, args.quick, folder)
+        # Each run is a fresh process: BLAS threads are the package's own choice there.
+        one, _ = median_seconds(
+            lambda: _compare_seconds(1, args.quick, folder), repeats=repeats, threads=None
+        )
+        two, _ = median_seconds(
+            lambda: _compare_seconds(2, args.quick, folder), repeats=repeats, threads=None
+        )
     ratio = two / one
     print(
         f"compare{' --quick' if args.quick else ''}: --n-jobs 1 {one:.0f} s (baseline), "
         f"--n-jobs 2 {two:.0f} s"
     )
-    verdict = "met" if ratio <= TARGET else "NOT met"
-    print(f"ratio {ratio:.2f} (target <= {TARGET}) -> {verdict}")
+    print(f"ratio {ratio:.2f} (target <= {TARGET}) -> {verdict(ratio <= TARGET)}")
 
 
 if __name__ == "__main__":

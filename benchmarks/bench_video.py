@@ -7,20 +7,21 @@ per angle; the mean over clips is printed with a bootstrap interval over clips. 
 base is checked by the lag (frames) that maximizes the cross-correlation of each clip's
 centered yaw+pitch+roll, within +-3 frames. Speed: frames tracked per second with the
 process pinned to one core (decoding, face mesh, rigid fit), against the videos' own 25
-frames per second.
+frames per second; each clip is read 3 times and its median time counted.
 
 Targets: mean correlation >= 0.8 for yaw and roll, >= 0.7 for pitch; best lag within +-1
 frame on every clip; extraction >= 2x real time on one core.
 
-Run: python benchmarks/bench_video.py   (needs the 'video' extra and ../shared)
+Run: python benchmarks/bench_video.py   (needs the 'video' extra and ../shared;
+``--quick``: 2 clips)
 """
 
 import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+from _bench import benchmark_parser, median_seconds, quick_note, verdict
 from scipy.stats import bootstrap
 
 from sklearn_headmotion.datasets import read_video
@@ -41,18 +42,20 @@ def best_lag(ours, reference):
 
 
 def main():
+    quick = benchmark_parser(__doc__).parse_args().quick
+    quick_note(quick)
     if not REFERENCE.is_dir():
         print(f"{REFERENCE} not found: nothing to measure.")
         return 0
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    clips = sorted(REFERENCE.glob("*.mp4"))
+    clips = sorted(REFERENCE.glob("*.mp4"))[: 2 if quick else None]
     correlations, lags, n_frames, seconds = [], [], 0, 0.0
     print(f"{'clip':34s} {'pitch':>6s} {'yaw':>6s} {'roll':>6s} {'lag':>4s}")
     for clip in clips:
-        start = time.perf_counter()
-        ours = read_video(clip, with_audio=False).head
-        seconds += time.perf_counter() - start
+        clip_seconds, video = median_seconds(lambda c=clip: read_video(c, with_audio=False))
+        seconds += clip_seconds
+        ours = video.head
         reference = np.loadtxt(clip.with_suffix(".csv"), delimiter=",", skiprows=1)[:, 1:]
         if len(reference) != len(ours):
             print(f"{clip.name}: {len(ours)} frames, the reference has {len(reference)}")
@@ -76,20 +79,20 @@ def main():
         met_all &= met
         print(
             f"{angle:5s}: mean per-clip r = {mean:.3f} [{low:.3f}, {high:.3f}] "
-            f"(target >= {target}): {'met' if met else 'NOT met'}"
+            f"(target >= {target}): {verdict(met)}"
         )
     in_step = all(abs(lag) <= 1 for lag in lags)
     print(
         f"time base: best lag per clip {sorted(set(lags))} frames (target within +-1): "
-        f"{'met' if in_step else 'NOT met'}"
+        f"{verdict(in_step)}"
     )
     speed = n_frames / seconds
     ratio = speed / 25.0
     print(
         f"speed on one core: {speed:.0f} frames/s, {ratio:.1f}x the videos' 25 fps "
-        f"(target >= 2x real time): {'met' if ratio >= 2 else 'NOT met'}"
+        f"(target >= 2x real time): {verdict(ratio >= 2)}"
     )
-    return 0 if met_all and in_step and ratio >= 2 else 1
+    return 0 if (met_all and in_step and ratio >= 2) or quick else 1
 
 
 if __name__ == "__main__":

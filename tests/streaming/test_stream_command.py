@@ -156,10 +156,14 @@ class FakeMicrophone:
         self.thread.join()
 
 
-def test_the_microphone_streams_until_ctrl_c(model_and_speech, capsys, monkeypatch):
+def test_the_microphone_streams_until_ctrl_c(model_and_speech, capsys, monkeypatch, request):
     system, model, speech = model_and_speech
     FakeMicrophone.speech = soundfile.read(speech, dtype="float32")[0]
     monkeypatch.setitem(sys.modules, "sounddevice", SimpleNamespace(InputStream=FakeMicrophone))
+    # Ctrl-C raises KeyboardInterrupt, also where the shell started the tests with SIGINT
+    # ignored (a background job).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
     argv = ["stream", str(model), "--microphone", "--trust-pickle", "--seed", "4"]
     assert main(argv) == 0
     captured = capsys.readouterr()
