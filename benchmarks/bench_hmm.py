@@ -9,8 +9,13 @@ parameter generation on the test set as a multiple of the test audio's duration.
 Then, for graf4, the training time with 3 Gaussians per state against 1 Gaussian in
 the same run.
 
+Last, one EM iteration of a class HMM with 3 Gaussians per state (7 states, the training
+features cut into segments of 50-150 frames, as class segments are) against stock
+hmmlearn ``GMMHMM`` on the same data from the same start, in the same run.
+
 Targets: training under 2 minutes on 2 cores; synthesis at least 1000 times faster than
-real time; 3-component mixtures at most 3 times the single-Gaussian training time.
+real time; 3-component mixtures at most 3 times the single-Gaussian training time; an
+EM iteration at most 0.25 of stock GMMHMM's.
 
 Run: python benchmarks/bench_hmm.py (``--quick``: 12 utterances, 2 EM iterations)
 """
@@ -18,6 +23,7 @@ Run: python benchmarks/bench_hmm.py (``--quick``: 12 utterances, 2 EM iterations
 import time
 import warnings
 
+import numpy as np
 from _bench import benchmark_parser, median_seconds, quick_note, verdict
 
 from sklearn_headmotion import (
@@ -34,6 +40,39 @@ def _fit(model, X, y):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # hmmlearn's convergence chatter
         return model.fit(X, y)
+
+
+def em_iteration_ratio(X_train, quick):
+    """Seconds per EM iteration of FastGMMHMM and of stock GMMHMM, same data and start."""
+    from hmmlearn import hmm
+
+    from sklearn_headmotion.models import _hmm_engine
+
+    rng = np.random.default_rng(0)
+    frames = np.vstack(X_train[: 20 if quick else 60])
+    cuts = np.cumsum(rng.integers(50, 151, size=len(frames) // 50))
+    cuts = cuts[cuts < len(frames)]
+    lengths = np.diff(np.concatenate([[0], cuts, [len(frames)]]))
+    n_iter = 3 if quick else 5
+
+    def fit():
+        model = _hmm_engine.train_class(frames, lengths, 7, 3, n_iter, -np.inf, 1e-3, 0, 0)
+        return model.monitor_.iter
+
+    fast, iterations = median_seconds(fit)
+    original = _hmm_engine.FastGMMHMM
+    try:
+        _hmm_engine.FastGMMHMM = hmm.GMMHMM
+        stock, stock_iterations = median_seconds(fit)
+    finally:
+        _hmm_engine.FastGMMHMM = original
+    per_fast, per_stock = fast / iterations, stock / stock_iterations
+    print(
+        f"\nEM iteration, 3 Gaussians x 7 states, {len(frames)} frames in {len(lengths)} "
+        f"segments: {1000 * per_fast:.0f} ms against stock GMMHMM's {1000 * per_stock:.0f} ms "
+        f"(baseline): ratio {per_fast / per_stock:.2f} (target <= 0.25: "
+        f"{verdict(per_fast / per_stock <= 0.25)})"
+    )
 
 
 def main():
@@ -80,6 +119,7 @@ def main():
         f"graf4 with n_mix=3: {ratio:.2f} times the n_mix=1 training time "
         f"(target <= 3: {verdict(ratio <= 3)})"
     )
+    em_iteration_ratio(X_train, quick)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import copy
 import logging
 
 import numpy as np
-from hmmlearn import hmm
+from hmmlearn import _hmmc, hmm
 from scipy.special import logsumexp
 
 
@@ -333,6 +333,48 @@ class FastGMMHMM(hmm.GMMHMM):
         # no data; floor the variances as GaussianHMM does with min_covar.
         self.covars_ = np.maximum(self.covars_, self.min_covar)
 
+    def _do_estep(self, X, lengths):
+        """The E-step over all sequences at once, but the forward-backward recursions.
+
+        hmmlearn's runs sequence by sequence: the densities, two log-sum-exps and the
+        statistics' products once per sequence (thousands per fit). Here the densities,
+        the mixture log-sum-exp, the state posteriors and the emission statistics are
+        computed once over the frames of every sequence; only hmmlearn's compiled
+        forward, backward and transition sums run per sequence. The same EM.
+        """
+        if self.implementation != "log":
+            return super()._do_estep(X, lengths)
+        stats = self._initialize_sufficient_statistics()
+        log_dens = self._component_log_densities(X)
+        with np.errstate(under="ignore"):
+            log_frameprob = logsumexp(log_dens, axis=-1)
+        bounds = np.concatenate([[0], np.cumsum(lengths)])
+        fwdlattice, bwdlattice = np.empty_like(log_frameprob), np.empty_like(log_frameprob)
+        log_prob = 0.0
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            frames = log_frameprob[start:stop]
+            sequence_log_prob, fwdlattice[start:stop] = _hmmc.forward_log(
+                self.startprob_, self.transmat_, frames
+            )
+            bwdlattice[start:stop] = _hmmc.backward_log(self.startprob_, self.transmat_, frames)
+            log_prob += sequence_log_prob
+        log_gamma = fwdlattice + bwdlattice
+        with np.errstate(under="ignore"):
+            log_gamma -= logsumexp(log_gamma, axis=1, keepdims=True)
+            posteriors = np.exp(log_gamma)
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            rows = slice(start, stop)
+            self._accumulate_sufficient_statistics_log(
+                stats=stats,
+                X=X[rows],
+                lattice=log_frameprob[rows],
+                posteriors=posteriors[rows],
+                fwdlattice=fwdlattice[rows],
+                bwdlattice=bwdlattice[rows],
+            )
+        self._accumulate_emissions(stats, X, posteriors)
+        return stats, log_prob
+
     def _accumulate_sufficient_statistics(
         self, stats, X, lattice, post_comp, fwdlattice, bwdlattice
     ):
@@ -350,6 +392,10 @@ class FastGMMHMM(hmm.GMMHMM):
             fwdlattice=fwdlattice,
             bwdlattice=bwdlattice,
         )
+        self._accumulate_emissions(stats, X, post_comp)
+
+    def _accumulate_emissions(self, stats, X, post_comp):
+        """The mixture weights', means' and variances' statistics of frames ``X``."""
         log_dens = self._component_log_densities(X)
         with np.errstate(under="ignore", invalid="ignore"):
             post_mix = np.exp(log_dens - logsumexp(log_dens, axis=-1, keepdims=True))
