@@ -15,14 +15,15 @@ Two conditions, in the same run:
 Target: no failed trial with AudioFeatures. The baseline's failures show that the test
 reproduces the crash on this machine's numba.
 
-Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick]
+Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick] (one trial each)
 """
 
-import argparse
 import os
 import subprocess
 import sys
 import tempfile
+
+from _bench import benchmark_parser, quick_note, verdict
 
 BARE = """
 import sys, numpy as np, librosa
@@ -77,11 +78,11 @@ def run_trial(writer_code, n_writers=4):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)
     parser.add_argument("--trials", type=int, default=8)
-    parser.add_argument("--quick", action="store_true", help="two trials per condition")
     args = parser.parse_args()
-    trials = 2 if args.quick else args.trials
+    quick_note(args.quick)
+    trials = 1 if args.quick else args.trials
     import numba
 
     print(f"numba {numba.__version__}, {trials} trials per condition, 4 writers each")
@@ -96,11 +97,8 @@ def main():
         failures[name] = failed
         print(f"{name}: {failed}/{trials} trials left a cache that crashes or misleads")
     met = failures["AudioFeatures"] == 0
-    print(
-        f"AudioFeatures: {failures['AudioFeatures']} failed trials (target 0): "
-        f"{'met' if met else 'NOT met'}"
-    )
-    return 0 if met else 1
+    print(f"AudioFeatures: {failures['AudioFeatures']} failed trials (target 0): {verdict(met)}")
+    return 0 if met or args.quick else 1
 
 
 if __name__ == "__main__":

@@ -110,14 +110,16 @@ def test_each_pose_comes_out_lookahead_plus_one_frame_after_its_time(systems, co
 
 
 def test_the_first_pose_that_depends_on_a_sound_comes_one_latency_after_it(systems, corpus):
-    system, sr, hop = systems["mlp-paper"], corpus.sr, 160
+    # natural: every pose standardizes the loudness by what has been heard, so the
+    # first pose emitted after a click has been heard depends on it.
+    system, sr, hop = systems["natural"], corpus.sr, 160
     quiet = 1e-3 * np.random.default_rng(0).standard_normal(sr).astype(np.float32)
     click = quiet.copy()
     at = 6000
     click[at : at + 80] = 0.8
     runs = []
     for speech in (quiet, click):
-        stream = HeadMotionStream(system, lookahead=0.2)
+        stream = HeadMotionStream(system, lookahead=0.2, random_state=0)
         poses, emitted_at = [], []
         for start in range(0, len(speech), 16):  # 1 ms chunks
             out = stream.push(speech[start : start + 16])
