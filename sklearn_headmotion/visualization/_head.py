@@ -76,7 +76,10 @@ class HeadRenderer:
         """Where rays along -z meet one ellipsoid: pixel box and depth (-inf: missed)."""
         m = matrix if moving else np.eye(3)
         world_centre = m @ np.asarray(centre)
-        rows, cols = self._box(world_centre, max(radii))
+        # The silhouette's exact half-extents along x and y: the norms of the rows of
+        # the ellipsoid's axes scaled by their radii.
+        reach = np.linalg.norm(m[:2] * np.asarray(radii), axis=1)
+        rows, cols = self._box(world_centre, reach)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return None
         # The ray (x, y, z) - t e_z in the ellipsoid's frame, scaled to the unit sphere:
@@ -104,9 +107,10 @@ class HeadRenderer:
         return normal / (np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12)
 
     def _box(self, centre, reach):
+        """Pixel rows and columns of the box around ``centre`` +- ``reach`` (x, y)."""
         half = self.size / 2
-        col = (centre[0] + np.array([-reach, reach])) / self._pixel + half
-        row = (-centre[1] + np.array([-reach, reach])) / self._pixel + half
+        col = (centre[0] + np.array([-reach[0], reach[0]])) / self._pixel + half
+        row = (-centre[1] + np.array([-reach[1], reach[1]])) / self._pixel + half
         clip = lambda v: int(np.clip(v, 0, self.size))  # noqa: E731
         return slice(clip(row[0]), clip(row[1] + 1)), slice(clip(col[0]), clip(col[1] + 1))
 
