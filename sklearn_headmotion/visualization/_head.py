@@ -71,6 +71,7 @@ class HeadRenderer:
         self._x = coords[None, :].astype(np.float32)  # image columns: camera x
         self._y = coords[::-1, None].astype(np.float32)  # image rows, top first: camera y
         self._pixel = pixel
+        self._still = {}  # depths of the parts that do not move, computed once
 
     def _depth(self, matrix, centre, radii, moving):
         """Where rays along -z meet one ellipsoid: pixel box and depth (-inf: missed)."""
@@ -138,7 +139,13 @@ class HeadRenderer:
         depth = np.full((self.size, self.size), -np.inf, dtype=np.float32)
         ids = np.full((self.size, self.size), -1, dtype=np.int8)
         for k, (_, centre, radii, _, moving) in enumerate(parts):
-            hit = self._depth(matrix, centre, radii, moving)
+            if moving:
+                hit = self._depth(matrix, centre, radii, moving)
+            else:  # a part that does not move with the head looks the same every frame
+                key = (tuple(centre), tuple(radii))
+                if key not in self._still:
+                    self._still[key] = self._depth(matrix, centre, radii, moving)
+                hit = self._still[key]
             if hit is None:
                 continue
             rows, cols, d = hit
