@@ -71,16 +71,12 @@ class HeadRenderer:
         self._x = coords[None, :].astype(np.float32)  # image columns: camera x
         self._y = coords[::-1, None].astype(np.float32)  # image rows, top first: camera y
         self._pixel = pixel
-        self._still = {}  # depths of the parts that do not move, computed once
 
     def _depth(self, matrix, centre, radii, moving):
         """Where rays along -z meet one ellipsoid: pixel box and depth (-inf: missed)."""
         m = matrix if moving else np.eye(3)
         world_centre = m @ np.asarray(centre)
-        # The silhouette's exact half-extents along x and y: the norms of the rows of
-        # the ellipsoid's axes scaled by their radii.
-        reach = np.linalg.norm(m[:2] * np.asarray(radii), axis=1)
-        rows, cols = self._box(world_centre, reach)
+        rows, cols = self._box(world_centre, max(radii))
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return None
         # The ray (x, y, z) - t e_z in the ellipsoid's frame, scaled to the unit sphere:
@@ -108,10 +104,9 @@ class HeadRenderer:
         return normal / (np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12)
 
     def _box(self, centre, reach):
-        """Pixel rows and columns of the box around ``centre`` +- ``reach`` (x, y)."""
         half = self.size / 2
-        col = (centre[0] + np.array([-reach[0], reach[0]])) / self._pixel + half
-        row = (-centre[1] + np.array([-reach[1], reach[1]])) / self._pixel + half
+        col = (centre[0] + np.array([-reach, reach])) / self._pixel + half
+        row = (-centre[1] + np.array([-reach, reach])) / self._pixel + half
         clip = lambda v: int(np.clip(v, 0, self.size))  # noqa: E731
         return slice(clip(row[0]), clip(row[1] + 1)), slice(clip(col[0]), clip(col[1] + 1))
 
@@ -137,40 +132,25 @@ class HeadRenderer:
         matrix = head_rotation(angles).as_matrix()[0]
         parts = _with_mouth(float(np.clip(mouth_open, 0.0, 1.0)))
         depth = np.full((self.size, self.size), -np.inf, dtype=np.float32)
-        ids = np.full((self.size, self.size), -1, dtype=np.int8)
+        ids = np.full((self.size, self.size), -1)
         for k, (_, centre, radii, _, moving) in enumerate(parts):
-            if moving:
-                hit = self._depth(matrix, centre, radii, moving)
-            else:  # a part that does not move with the head looks the same every frame
-                key = (tuple(centre), tuple(radii))
-                if key not in self._still:
-                    self._still[key] = self._depth(matrix, centre, radii, moving)
-                hit = self._still[key]
+            hit = self._depth(matrix, centre, radii, moving)
             if hit is None:
                 continue
             rows, cols, d = hit
-            box_depth, box_ids = depth[rows, cols], ids[rows, cols]  # views: set in place
-            nearer = d > box_depth
-            box_depth[nearer] = d[nearer]
-            box_ids[nearer] = k
-        # Shading in one pass over the visible pixels: the normal of an ellipsoid with
-        # axes ``m`` and radii ``r`` at point ``p`` is ``m diag(1/r^2) m^T (p - centre)``.
-        found = ids >= 0
-        k = ids[found]
-        centres, shapes = [], []
-        for _, centre, radii, _, moving in parts:
-            m = matrix if moving else np.eye(3)
-            centres.append(m @ np.asarray(centre))
-            shapes.append((m / np.asarray(radii, dtype=float) ** 2) @ m.T)
-        rows, cols = np.nonzero(found)
-        point = np.column_stack([self._x[0, cols], self._y[rows, 0], depth[found]])
-        normal = np.einsum("nij,nj->ni", np.array(shapes)[k], point - np.array(centres)[k])
-        normal /= np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12
-        shade = (0.35 + 0.65 * np.clip(normal @ _LIGHT, 0, 1)).astype(np.float32)
+            nearer = d > depth[rows, cols]
+            depth[rows, cols] = np.where(nearer, d, depth[rows, cols])
+            ids[rows, cols] = np.where(nearer, k, ids[rows, cols])
+        shade = np.zeros((self.size, self.size), dtype=np.float32)
+        grid_x = np.broadcast_to(self._x, depth.shape)
+        grid_y = np.broadcast_to(self._y, depth.shape)
+        for k in np.unique(ids[ids >= 0]):
+            mask = ids == k
+            normal = self._normals(matrix, parts[k], grid_x[mask], grid_y[mask], depth[mask])
+            shade[mask] = 0.35 + 0.65 * np.clip(normal @ _LIGHT, 0, 1)
         palette = np.array([p[3] for p in _PARTS], dtype=float)
-        image = np.empty((self.size * self.size, 3), dtype=np.uint8)
-        image[:] = _BACKGROUND
-        image[rows * self.size + cols] = np.clip(palette[k] * shade[:, None], 0, 255)
-        image = image.reshape(self.size, self.size, 3)
-        ids = ids.astype(int)
+        image = np.empty((self.size, self.size, 3), dtype=np.uint8)
+        found = ids >= 0
+        image[~found] = _BACKGROUND
+        image[found] = np.clip(palette[ids[found]] * shade[found, None], 0, 255).astype(np.uint8)
         return (image, ids) if part_ids else image
