@@ -30,12 +30,18 @@ def head_quaternions(head):
 
     Parameters
     ----------
-    head : ndarray of shape (n_frames, 3)
+    head : array-like of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
 
     Returns
     -------
     ndarray of shape (n_frames, 4)
+        The rotation ``R_y(yaw) R_x(pitch) R_z(roll)`` of every pose.
+
+    Examples
+    --------
+    >>> head_quaternions([[90.0, 0.0, 0.0]]).round(4)  # a nod: about +X
+    array([[0.7071, 0.    , 0.    , 0.7071]])
     """
     pitch, yaw, roll = _check_angles(head, "head_quaternions").T
     angles = np.column_stack([yaw, pitch, roll])
@@ -54,12 +60,17 @@ def vmc_quaternions(head):
 
     Parameters
     ----------
-    head : ndarray of shape (n_frames, 3)
-        Pitch, yaw, roll in degrees.
+    head : array-like of shape (n_frames, 3)
+        The package's pitch, yaw, roll in degrees.
 
     Returns
     -------
     ndarray of shape (n_frames, 4)
+        For the ``/VMC/Ext/Bone/Pos`` messages of the head bone.
+
+    See Also
+    --------
+    head_quaternions : The same rotations in the package's axes.
     """
     return head_quaternions(head) * np.array([1.0, -1.0, -1.0, 1.0])
 
