@@ -17,8 +17,8 @@ REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "rea
 FRAME_RATE = 100
 
 
-def load_real_clips(n_jobs=2):
-    """The 20 real clips: features, head angles at 100 frames/s, speakers.
+def load_real_clips(n_jobs=2, max_clips=None):
+    """The 20 real clips (or the first ``max_clips``): features, head angles, speakers.
 
     Angles are centred per clip (their offsets are not calibrated); the clips' 25 or
     30 frames/s are resampled to 100.
@@ -38,6 +38,7 @@ def load_real_clips(n_jobs=2):
         head += Resampler(source_rate=25, target_rate=FRAME_RATE).fit_transform(corpus.head)
         speakers += [f"{folder}/{s}" for s in corpus.speakers]
         sr = corpus.sr
+    audio, head, speakers = audio[:max_clips], head[:max_clips], speakers[:max_clips]
     X = make_features(sr=sr, n_jobs=n_jobs).fit_transform(audio)
     energy = [x[:, PAPER_ENERGY_COLUMN] for x in X]
     return Bunch(audio=audio, sr=sr, X=X, head=head, speakers=np.array(speakers), energy=energy)

@@ -26,8 +26,8 @@ interval; two takes differ (standard deviation of their difference at least half
 truth's).
 
 Run: ``python benchmarks/bench_motion.py`` (about 8 minutes on 2 cores; ``--quick``: a
-small synthetic corpus and three real speakers' folds, with the systems' small
-settings).
+small synthetic corpus and the first 6 real clips, three of their speakers' folds, with
+the systems' small settings).
 """
 
 import time
@@ -256,7 +256,7 @@ def _real_targets(label, row, pred, rows, predictions, truth, head, indent="  ")
 
 
 def real_part():
-    real = load_real_clips()
+    real = load_real_clips(max_clips=6 if QUICK else None)
     if real is None:
         print("\nThe real development clips are not here: the real-recording part is skipped.")
         return []

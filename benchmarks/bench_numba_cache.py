@@ -15,7 +15,8 @@ Two conditions, in the same run:
 Target: no failed trial with AudioFeatures. The baseline's failures show that the test
 reproduces the crash on this machine's numba.
 
-Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick] (one trial each)
+Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick] (one trial, with
+AudioFeatures only)
 """
 
 import os
@@ -79,7 +80,7 @@ def run_trial(writer_code, n_writers=4):
 
 def main():
     parser = benchmark_parser(__doc__)
-    parser.add_argument("--trials", type=int, default=8)
+    parser.add_argument("--trials", type=int, default=8)  # --quick: one, AudioFeatures only
     args = parser.parse_args()
     quick_note(args.quick)
     trials = 1 if args.quick else args.trials
@@ -87,7 +88,8 @@ def main():
 
     print(f"numba {numba.__version__}, {trials} trials per condition, 4 writers each")
     failures = {}
-    for name, code in (("bare librosa", BARE), ("AudioFeatures", PACKAGE)):
+    conditions = (("bare librosa", BARE), ("AudioFeatures", PACKAGE))
+    for name, code in conditions[1:] if args.quick else conditions:  # quick: the target's
         failed = 0
         for k in range(trials):
             code_k, last = run_trial(code)
