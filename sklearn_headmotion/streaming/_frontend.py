@@ -134,6 +134,7 @@ class AudioFrontEnd:
         return segment
 
     def _analyse(self, stop):
+        """Analyse frames ``n_frames .. stop - 1`` (energy; mel bands, F0 and peaks)."""
         first = self.n_frames
         if stop <= first:
             return

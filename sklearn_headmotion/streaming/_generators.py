@@ -37,11 +37,13 @@ class RunningMoments:
         self.n, self.total, self.squares = 0, 0.0, 0.0
 
     def add(self, value):
+        """Commit one value (a frame whose value is final)."""
         self.n += 1
         self.total += value
         self.squares += value * value
 
     def mean_std(self, provisional):
+        """Mean and standard deviation of the committed values and ``provisional``."""
         n = self.n + len(provisional)
         mean = (self.total + provisional.sum()) / n
         variance = (self.squares + np.dot(provisional, provisional)) / n - mean * mean
@@ -62,15 +64,13 @@ class _Loudness:
         self.moments = RunningMoments()
 
     def window(self, frontend, first, cut):
-        """``z`` for frames ``first .. cut`` (committed frames before ``t`` included).
-
-        Returns the loudness and the smoothed energy (before standardization).
-        """
+        """The smoothed log energy of frames ``first .. cut``, the recording cut there."""
         lo = max(0, first - self.radius)
         energy = gaussian_filter1d(frontend.energy(lo, cut), self.sigma, mode="nearest")
         return energy[first - lo :]
 
     def standardize(self, smoothed, provisional_from):
+        """``z`` of the smoothed energy, rows from ``provisional_from`` not committed yet."""
         mean, spread = self.moments.mean_std(smoothed[provisional_from:])
         if spread <= 1e-9 * max(1.0, abs(mean)):
             return np.zeros(len(smoothed))
@@ -91,6 +91,7 @@ class TimedMotionGenerator:
         self.history = -self.low + 1 + _smoothing_radius(_LOUDNESS_SMOOTHING * fr)
 
     def start(self, rng):
+        """Begin a take: its posture, then the burn-in, drawn from ``rng`` as offline."""
         model = self.model
         self.rng = rng
         self.posture = rng.standard_normal(model.n_outputs_) * model.posture_std_
@@ -123,6 +124,7 @@ class TimedMotionGenerator:
         return direction / length**model.speed_regularity_
 
     def _integrate(self, velocity):
+        """The angles: the velocity integrated with the pull back, the filters' state kept."""
         model = self.model
         out = np.empty_like(velocity)
         for d in range(model.n_outputs_):
@@ -154,6 +156,7 @@ class TimedMotionGenerator:
         return float(np.exp(model.contrast_ * np.clip(score, -_LOUDNESS_CLIP, _LOUDNESS_CLIP)))
 
     def poses(self, frontend, frames, cuts):
+        """The poses of ``frames``, frame ``t`` read up to frame ``cuts[i]``."""
         model = self.model
         gains = np.array([self.intensity(frontend, t, c) for t, c in zip(frames, cuts)])
         motion = np.zeros((len(frames), model.n_outputs_))
@@ -182,6 +185,7 @@ class EnergyTimedGenerator:
         self.state = None
 
     def gain(self, frontend, t, cut):
+        """The innovation gain of frame ``t``: the loudness ``lead`` ahead, normalized."""
         if cut < 0:
             return 1.0
         first = max(0, min(t + self.shift, t, cut))
