@@ -12,7 +12,7 @@ end) see the utterance heard so far, which is what a stream can know.
 import numpy as np
 
 from ..features import ContextWindow, DeltaStacker, FrameWise
-from ..features._audio import _ENERGY_FLOOR, _check_waveform, _pcm_to_float
+from ..features._audio import _ENERGY_FLOOR, _check_waveform
 from ..features._numba_cache import librosa_first_use
 
 #: Frames of analyses kept before the oldest frame a model still reads: the F0 of an
@@ -100,14 +100,10 @@ class AudioFrontEnd:
 
     def check_chunk(self, chunk, where):
         """One chunk of audio as float32 samples, checked as offline waveforms are."""
-        y = np.asarray(chunk)
-        if y.ndim != 1:
-            raise ValueError(f"{where} has shape {y.shape}; a chunk is 1-D mono audio.")
-        if y.size == 0:
+        if np.ndim(chunk) == 1 and np.size(chunk) == 0:
             return np.zeros(0, dtype=np.float32)
-        if y.dtype.kind in "iu":
-            y = _pcm_to_float(y)
-        return _check_waveform(y, where=where, sr=self.features.sr, min_samples=0)
+        # The offline checks: 1-D, numeric, finite, integer PCM scaled, floats in range.
+        return _check_waveform(chunk, where=where, sr=self.features.sr, min_samples=0)
 
     def push(self, samples):
         """Add samples; analyse every frame whose windows are now complete."""
