@@ -8,6 +8,7 @@ Progress and warnings go to standard error.
 
 import json
 import queue
+import signal
 import sys
 import time
 
@@ -50,7 +51,11 @@ def raw_chunks(stream, dtype, chunk):
 
 
 def microphone_chunks(sr, chunk):
-    """Chunks from the default microphone, with the number of overflows since the last."""
+    """Chunks from the default microphone, with the number of overflows since the last.
+
+    Ctrl-C stops the capture between two chunks rather than inside one, and the audio
+    captured before it is still yielded: every word heard gets its poses.
+    """
     try:
         import sounddevice
     except (ImportError, OSError) as err:  # OSError: the PortAudio library is missing
@@ -63,12 +68,38 @@ def microphone_chunks(sr, chunk):
     def heard(data, frames, when, status):
         blocks.put((data[:, 0].copy(), int(bool(status.input_overflow))))
 
-    with sounddevice.InputStream(
-        samplerate=sr, channels=1, dtype="float32", blocksize=chunk, callback=heard
+    with (
+        _CtrlC() as ctrl_c,
+        sounddevice.InputStream(
+            samplerate=sr, channels=1, dtype="float32", blocksize=chunk, callback=heard
+        ),
     ):
         print("listening: Ctrl-C ends the utterance and the stream", file=sys.stderr)
-        while True:
-            yield blocks.get()
+        while not ctrl_c.pressed:
+            try:
+                yield blocks.get(timeout=0.05)
+            except queue.Empty:
+                continue
+    while not blocks.empty():  # captured before the capture stopped
+        yield blocks.get_nowait()
+
+
+class _CtrlC:
+    """Ctrl-C (SIGINT) as a flag, unless the process was started with SIGINT ignored."""
+
+    def __enter__(self):
+        self.pressed = False
+        self.previous = signal.getsignal(signal.SIGINT)
+        if self.previous is not signal.SIG_IGN:
+            signal.signal(signal.SIGINT, self._press)
+        return self
+
+    def _press(self, signum, frame):
+        self.pressed = True
+
+    def __exit__(self, *exc):
+        if self.previous is not signal.SIG_IGN:
+            signal.signal(signal.SIGINT, self.previous)
 
 
 class PoseWriter:

@@ -7,7 +7,6 @@ import signal
 import socket
 import sys
 import threading
-import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -144,8 +143,9 @@ class FakeMicrophone:
             block = self.speech[start : start + self.blocksize, None]
             status = SimpleNamespace(input_overflow=(k == 3))  # one block dropped
             self.callback(block, len(block), None, status)
-        time.sleep(0.2)
-        os.kill(os.getpid(), signal.SIGINT)  # the user presses Ctrl-C
+        # The user presses Ctrl-C at once, long before the stream has caught up: what was
+        # captured before still gets its poses.
+        os.kill(os.getpid(), signal.SIGINT)
 
     def __enter__(self):
         self.thread = threading.Thread(target=self._play)
@@ -160,8 +160,8 @@ def test_the_microphone_streams_until_ctrl_c(model_and_speech, capsys, monkeypat
     system, model, speech = model_and_speech
     FakeMicrophone.speech = soundfile.read(speech, dtype="float32")[0]
     monkeypatch.setitem(sys.modules, "sounddevice", SimpleNamespace(InputStream=FakeMicrophone))
-    # Ctrl-C raises KeyboardInterrupt, also where the shell started the tests with SIGINT
-    # ignored (a background job).
+    # The stream honours Ctrl-C unless SIGINT is ignored, as where a shell started the
+    # tests as a background job; the test wants it honoured.
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
     argv = ["stream", str(model), "--microphone", "--trust-pickle", "--seed", "4"]
