@@ -20,7 +20,7 @@ from .._sequences import (
     validate_fit_sequences,
     validate_sequences,
 )
-from ..features import DeltaStacker
+from ..features import ContextWindow, DeltaStacker
 from ._adam import Adam, adam_epoch
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
@@ -28,7 +28,14 @@ from ._mlpg import (
     generate_trajectory,
     global_variance_statistics,
 )
-from ._network import ACTIVATIONS, Network, fit_scaler, scaled
+from ._network import (
+    ACTIVATIONS,
+    ContextFrames,
+    ContextNetwork,
+    Network,
+    fit_scaler,
+    scaled,
+)
 from ._sampling import TrajectorySamplingMixin
 from ._scg import scg_minimize
 
@@ -114,6 +121,23 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         as in DNN speech synthesis. Sequence mode only.
     {global_variance_doc}
         It needs ``output="trajectory"``.
+    context_width : int, default=0
+        Context frames read on each side of every frame (sequence mode only): the
+        network's inputs at frame ``t`` are the features of frames ``t + k *
+        context_step`` for ``k = -context_width .. context_width``, the first and last
+        frames repeated outside the utterance, as after a
+        :class:`~sklearn_headmotion.ContextWindow` with these settings (and with the same
+        weights, the same predictions to float tolerance). The first layer sums over the
+        offsets, so the stacked inputs are never built: training holds the features
+        once. 0 reads each frame alone (the paper).
+    context_step : int, default=5
+        Frames between two context frames; at 100 frames/s, ``context_width=5`` and the
+        default step see 250 ms either side.
+    context_components : int or None, default=None
+        Reduce each frame to this many principal components of the standardized
+        training features before its context is read (fitted on the training frames),
+        which divides the cost of the first layer by ``n_features / context_components``.
+        None reads the features themselves.
 
     Attributes
     ----------
@@ -186,6 +210,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "output": [StrOptions({"angles", "trajectory"})],
         "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
+        "context_width": [Interval(Integral, 0, None, closed="left")],
+        "context_step": [Interval(Integral, 1, None, closed="left")],
+        "context_components": [Interval(Integral, 1, None, closed="left"), None],
     }
 
     def __init__(
@@ -210,6 +237,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         output="angles",
         global_variance=None,
         gv_weight=1.0,
+        context_width=0,
+        context_step=5,
+        context_components=None,
     ):
         self.hidden_layer_size = hidden_layer_size
         self.activation = activation
@@ -230,6 +260,9 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.output = output
         self.global_variance = global_variance
         self.gv_weight = gv_weight
+        self.context_width = context_width
+        self.context_step = context_step
+        self.context_components = context_components
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -273,10 +306,10 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             if valid is not None:
                 X_valid, y_valid = X[valid], y[valid]
         network = self._start_network(X_train, y_train, n_outputs, y_1d)
-        Xs, ys = scaled(self._x_scaler, X_train), scaled(self._y_scaler, y_train)
+        Xs, ys = self._network_inputs(X_train), scaled(self._y_scaler, y_train)
         validation = None
         if valid is not None:
-            validation = (scaled(self._x_scaler, X_valid), scaled(self._y_scaler, y_valid))
+            validation = (self._network_inputs(X_valid), scaled(self._y_scaler, y_valid))
         theta = self._train(network, network.init_params(rng), Xs, ys, validation, rng)
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
@@ -335,7 +368,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         theta = network.pack(
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
-        Xs, ys = scaled(self._x_scaler, X_train), scaled(self._y_scaler, y_train)
+        Xs, ys = self._network_inputs(X_train), scaled(self._y_scaler, y_train)
         loss = adam_epoch(
             network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
         )
@@ -372,13 +405,24 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         if is_sequence_collection(X):
             X, y = validate_fit_sequences(self, X, y, reset=reset)
             return list(X), list(y), False
-        if self.output == "trajectory":
-            raise ValueError(
-                'output="trajectory" generates whole utterances: give X and y as '
-                "lists of sequences, one per utterance, not a frame matrix."
-            )
+        self._check_frame_mode("X and y as lists")
         X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True)
         return X, y.reshape(len(y), -1).astype(np.float64), y.ndim == 1
+
+    def _check_frame_mode(self, given):
+        """A ValueError for frame-mode data when the settings need whole utterances."""
+        for needs, why in (
+            (self.output == "trajectory", 'output="trajectory" generates whole utterances'),
+            (self._reads_context(), "the context of a frame is read in its utterance"),
+        ):
+            if needs:
+                raise ValueError(
+                    f"{why}: give {given} of sequences, one per utterance, not a frame "
+                    "matrix."
+                )
+
+    def _reads_context(self):
+        return self.context_width > 0 or self.context_components is not None
 
     def _start_network(self, X_train, y_train, n_outputs, y_1d):
         """Scaling fitted on the training frames and a network of the right shape.
@@ -388,13 +432,88 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         """
         self._y_1d = y_1d
         self.n_outputs_ = n_outputs
-        self._x_scaler = fit_scaler(self._make_scaler(), X_train)
         self._y_scaler = fit_scaler(self._make_scaler(), y_train)
         n_targets = y_train[0].shape[1] if isinstance(y_train, list) else y_train.shape[1]
-        self._network = Network(
-            self.n_features_in_, self.hidden_layer_size, n_targets, self.activation, self.alpha
+        if not self._reads_context():
+            self._x_scaler = fit_scaler(self._make_scaler(), X_train)
+            self._network = Network(
+                self.n_features_in_,
+                self.hidden_layer_size,
+                n_targets,
+                self.activation,
+                self.alpha,
+            )
+            return self._network
+        self._fit_projection(X_train)
+        window = ContextWindow(width=self.context_width, step=self.context_step)
+        self._context_offsets = window.fit(X_train[:1]).offsets_
+        # The scaling of every stacked column, fitted one utterance's context at a time.
+        stacked = (window._stack(self._project(x)) for x in X_train)
+        self._x_scaler = fit_scaler(self._make_scaler(), stacked)
+        n_columns = len(self._context_offsets) * self._n_reduced
+        shift = self._x_scaler.transform(np.zeros((1, n_columns)))[0]
+        scale = self._x_scaler.transform(np.ones((1, n_columns)))[0] - shift
+        scale = scale.reshape(len(self._context_offsets), -1)
+        shift = shift.reshape(scale.shape)
+        # The frames are stored scaled as the centre offset's columns (well within
+        # float32's range); the other offsets' scalings are relative to it.
+        centre = self.context_width
+        self._frame_scaling = (scale[centre], shift[centre])
+        relative = scale / scale[centre]
+        self._network = ContextNetwork(
+            self._n_reduced,
+            self.hidden_layer_size,
+            n_targets,
+            self.activation,
+            self.alpha,
+            scale=relative,
+            shift=shift - relative * shift[centre],
         )
         return self._network
+
+    def _fit_projection(self, X):
+        """Principal axes of the standardized training frames (``context_components``)."""
+        self._n_reduced = self.n_features_in_
+        self._projection = None
+        if self.context_components is None:
+            return
+        if self.context_components > self.n_features_in_:
+            raise ValueError(
+                f"context_components={self.context_components} is more than the "
+                f"{self.n_features_in_} input features."
+            )
+        # Moments utterance by utterance: no concatenated copy of the frames.
+        n = sum(len(x) for x in X)
+        mean = sum(x.sum(axis=0) for x in X) / n
+        std = np.sqrt(sum(np.square(x - mean).sum(axis=0) for x in X) / n)
+        std[std < 1e-12] = 1.0  # a constant feature adds nothing, and no NaN
+        covariance = sum(((x - mean) / std).T @ ((x - mean) / std) for x in X) / n
+        _, vectors = np.linalg.eigh(covariance)
+        axes = vectors[:, ::-1][:, : self.context_components]
+        # A sign per axis that does not depend on the eigensolver: largest loading > 0.
+        axes *= np.sign(axes[np.argmax(np.abs(axes), axis=0), np.arange(axes.shape[1])])
+        self._projection = (mean, std, axes)
+        self._n_reduced = self.context_components
+
+    def _project(self, x):
+        if self._projection is None:
+            return x
+        mean, std, axes = self._projection
+        return ((x - mean) / std) @ axes
+
+    def _network_inputs(self, X, dtype=np.float32):
+        """What the network reads for a list of utterances (or a frame matrix).
+
+        Without context: the scaled frames as one matrix. With context: the frames
+        projected, scaled and edge-padded (:class:`ContextFrames`).
+        """
+        if not self._reads_context():
+            if isinstance(X, np.ndarray):
+                return self._x_scaler.transform(X).astype(dtype)
+            return scaled(self._x_scaler, X)
+        scale, shift = self._frame_scaling
+        parts = [(self._project(x) * scale + shift).astype(dtype) for x in X]
+        return ContextFrames(parts, self._context_offsets)
 
     def _start_partial_fit(self, X_train, y_train, n_outputs, y_1d):
         """Scaling, weights and optimizer of a network that partial_fit starts."""
@@ -562,11 +681,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             if self.output == "angles":
                 return outputs
             return [self._generate(out) for out in outputs]
-        if self.output == "trajectory":
-            raise ValueError(
-                'output="trajectory" generates whole utterances: give X as a list of '
-                "sequences, one per utterance."
-            )
+        self._check_frame_mode("X as a list")
         frames = validate_data(self, X, reset=False)
         out = self._predict_frames(frames)
         return out[:, 0] if self._y_1d else out
@@ -592,7 +707,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
 
     def _predict_frames(self, frames):
         # float64 here: predictions must not depend on how frames are batched.
-        Xs = self._x_scaler.transform(frames).astype(np.float64)
+        Xs = self._network_inputs([frames] if self._reads_context() else frames, np.float64)
         theta = self._network.pack(
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )

@@ -159,3 +159,145 @@ def scaled(scaler, data):
         out[start : start + len(part)] = scaler.transform(part)
         start += len(part)
     return out
+
+
+class ContextFrames:
+    """Utterances' frames, each edge padded, so that every context offset is a view.
+
+    The input a context network reads at frame ``t`` of an utterance is its frames
+    ``t + offset`` for every offset, the first and last frames repeated outside it (as
+    :class:`~sklearn_headmotion.ContextWindow` does). Here each utterance is stored once,
+    with ``reach`` copies of its first and last frames around it, so that the frames at
+    one offset for a run of consecutive frames are a slice: the stacked context (``len
+    (offsets)`` times wider) is never built for all frames.
+
+    Parameters
+    ----------
+    parts : list of ndarray of shape (n_frames_i, n_features)
+        The utterances' frames, in order; their dtype is kept.
+    offsets : ndarray of int
+        The context offsets, in the order of the network's input blocks.
+    """
+
+    def __init__(self, parts, offsets):
+        self.offsets = np.asarray(offsets, dtype=np.intp)
+        self.reach = int(np.max(np.abs(self.offsets))) if len(self.offsets) else 0
+        self.lengths = np.array([len(part) for part in parts], dtype=np.intp)
+        n_padded = int(self.lengths.sum()) + 2 * self.reach * len(parts)
+        self.padded = np.empty((n_padded, parts[0].shape[1]), dtype=parts[0].dtype)
+        self.starts = np.empty(len(parts), dtype=np.intp)  # first real frame of each
+        row = 0
+        for i, part in enumerate(parts):
+            self.padded[row : row + self.reach] = part[0]
+            row += self.reach
+            self.starts[i] = row
+            self.padded[row : row + len(part)] = part
+            row += len(part)
+            self.padded[row : row + self.reach] = part[-1]
+            row += self.reach
+        self.dtype = self.padded.dtype
+
+    def __len__(self):
+        return int(self.lengths.sum())
+
+    def blocks(self, block_frames):
+        """``(first, start, n)``: frames ``first ..`` of the concatenation, padded row
+        ``start``, ``n`` frames; no block crosses an utterance."""
+        first = 0
+        for start, length in zip(self.starts, self.lengths):
+            for step in range(0, length, block_frames):
+                n = min(block_frames, length - step)
+                yield first + step, start + step, n
+            first += length
+
+    def __getitem__(self, frames):
+        """The stacked context of some frames (indices into the concatenation)."""
+        frames = np.asarray(frames, dtype=np.intp)
+        ends = np.cumsum(self.lengths)
+        utterance = np.searchsorted(ends, frames, side="right")
+        rows = self.starts[utterance] + frames - (ends - self.lengths)[utterance]
+        return self.padded[rows[:, None] + self.offsets[None, :]].reshape(len(frames), -1)
+
+
+class ContextNetwork(Network):
+    """:class:`Network` whose input is the context of every frame, never stacked.
+
+    The first layer is a sum over offsets of the frames at that offset times the
+    offset's block of weights, with each input column scaled on the way (``scale`` and
+    ``shift``, of shape (n_offsets, n_features): the stacked column of offset ``k`` and
+    feature ``j`` is ``scale[k, j] * x[t + offset_k, j] + shift[k, j]``). The parameters,
+    their layout and the arithmetic are those of a :class:`Network` on the stacked,
+    scaled columns, so both give the same loss and gradients to float tolerance. Given a
+    stacked matrix (mini-batches, ``ContextFrames[rows]``) it works as that Network.
+    """
+
+    def __init__(self, n_features, n_hidden, n_out, activation, alpha, scale, shift):
+        self.scale, self.shift = np.asarray(scale), np.asarray(shift)
+        self.n_offsets = len(self.scale)
+        super().__init__(self.n_offsets * n_features, n_hidden, n_out, activation, alpha)
+
+    def _first_layer(self, W1, b1, dtype):
+        """Per-offset weights acting on the unscaled frames, and the bias they add."""
+        blocks = W1.reshape(self.n_offsets, -1, W1.shape[1])
+        weights = (self.scale[:, :, None] * blocks).astype(dtype)
+        bias = (b1 + np.einsum("kj,kjh->h", self.shift, blocks)).astype(dtype)
+        return weights, bias
+
+    def _stacked(self, X):
+        """The scaled stacked columns of rows gathered from ContextFrames."""
+        return (X * self.scale.ravel() + self.shift.ravel()).astype(X.dtype)
+
+    def _hidden(self, weights, bias, X, start, n):
+        hidden = np.empty((n, weights.shape[2]), dtype=X.dtype)
+        hidden[:] = bias
+        for k, offset in enumerate(X.offsets):
+            hidden += X.padded[start + offset : start + offset + n] @ weights[k]
+        return hidden
+
+    def forward(self, theta, X):
+        if not isinstance(X, ContextFrames):
+            return super().forward(theta, self._stacked(X))
+        W1, b1, W2, b2 = self.unpack(theta, dtype=np.float64)
+        weights, bias = self._first_layer(W1, b1, X.dtype)
+        hidden = np.empty((len(X), W1.shape[1]), dtype=X.dtype)
+        for first, start, n in X.blocks(_BLOCK_FRAMES):
+            block = self._hidden(weights, bias, X, start, n)
+            hidden[first : first + n] = self.activation(block, out=block)
+        return hidden, hidden @ W2.astype(X.dtype) + b2.astype(X.dtype)
+
+    def loss_and_grad(self, theta, X, Y):
+        if not isinstance(X, ContextFrames):
+            return super().loss_and_grad(theta, self._stacked(X), Y)
+        W1, b1, W2, b2 = self.unpack(theta, dtype=np.float64)
+        weights, bias = self._first_layer(W1, b1, X.dtype)
+        W2 = W2.astype(X.dtype)
+        b2 = b2.astype(X.dtype)
+        scale = X.dtype.type(1.0 / Y.size)
+        weight_grads = np.zeros(weights.shape)
+        bias_grad, grad_W2, grad_b2 = np.zeros(len(b1)), np.zeros(W2.shape), np.zeros(len(b2))
+        sse = 0.0
+        for first, start, n in X.blocks(_BLOCK_FRAMES):
+            hidden = self._hidden(weights, bias, X, start, n)
+            hidden = self.activation(hidden, out=hidden)
+            error = hidden @ W2
+            error += b2
+            error -= Y[first : first + n]
+            sse += float(np.vdot(error, error))
+            error *= scale  # now d_out
+            grad_W2 += hidden.T @ error
+            grad_b2 += error.sum(axis=0)
+            d_hidden = error @ W2.T
+            d_hidden *= self.derivative(hidden, out=hidden)
+            for k, offset in enumerate(X.offsets):
+                weight_grads[k] += X.padded[start + offset : start + offset + n].T @ d_hidden
+            bias_grad += d_hidden.sum(axis=0)
+        # Back through the scaling: d(scale * W) / dW and the shift's share of the bias.
+        grad_W1 = self.scale[:, :, None] * weight_grads + self.shift[:, :, None] * bias_grad
+        n = len(X)
+        grads = [
+            grad_W1.reshape(W1.shape) + (self.alpha / n) * W1,
+            bias_grad,
+            grad_W2 + (self.alpha / n) * W2,
+            grad_b2,
+        ]
+        return self._objective(theta, sse, Y.size), self.pack(grads)

@@ -259,8 +259,10 @@ class NetworkGenerator:
             )
         self.model = model
         self.trajectory = model.output == "trajectory"
-        self.history = MLPG_HISTORY if self.trajectory else 0
-        self.reach = 0  # the inputs' own reach is the front end's
+        self.mlpg_history = MLPG_HISTORY if self.trajectory else 0
+        #: Frames the network's own context reads either side (``context_width``).
+        self.reach = model.context_width * model.context_step if model._reads_context() else 0
+        self.history = self.mlpg_history + self.reach
 
     def start(self, rng):
         pass
@@ -269,29 +271,30 @@ class NetworkGenerator:
         model = self.model
         out = []
         for t, cut in zip(frames, cuts):
-            first = max(0, t - self.history)
+            first = max(0, t - self.mlpg_history)
             last = max(cut, t)
-            X = self._held_inputs(frontend, first, cut, last)
+            means = self._held_predictions(frontend, first, cut, last)
             if not self.trajectory:
-                out.append(model._predict_frames(X[t - first : t - first + 1])[0])
+                out.append(means[t - first])
                 continue
-            means = model._predict_frames(X)
             variances = np.broadcast_to(model.residual_variance_, means.shape)
             out.append(mlpg(means, variances)[t - first])
         return np.array(out).reshape(len(frames), -1)
 
-    @staticmethod
-    def _held_inputs(frontend, first, cut, last):
-        """Inputs of frames ``first .. last``; past ``cut`` the newest frame's, held."""
-        if cut < 0:
-            X = frontend.inputs(0, -1)
-            lo = first
-        else:
-            lo = min(first, cut)
-            X = frontend.inputs(lo, cut)
-        if len(X) < last - lo + 1:
-            X = np.vstack([X, np.repeat(X[-1:], last - lo + 1 - len(X), axis=0)])
-        return X[first - lo :]
+    def _held_predictions(self, frontend, first, cut, last):
+        """Network outputs of frames ``first .. last``; past ``cut`` the newest frame's.
+
+        The network's own context reads ``reach`` frames before ``first`` (from the
+        utterance's start, whose edge rule applies there) and ends at ``cut``, the newest
+        frame heard, whose edge rule applies as for a recording ending there.
+        """
+        lo = max(0, min(first, cut) - self.reach)
+        X = frontend.inputs(0, -1) if cut < 0 else frontend.inputs(lo, cut)
+        lo = first if cut < 0 else lo
+        out = self.model._predict_frames(X)
+        if len(out) < last - lo + 1:
+            out = np.vstack([out, np.repeat(out[-1:], last - lo + 1 - len(out), axis=0)])
+        return out[first - lo : last - lo + 1]
 
 
 def make_generator(model):

@@ -20,7 +20,7 @@ SKOPS_SUFFIX = ".skops"
 #: The types, beyond those skops trusts itself, that the package's model files hold:
 #: what ``headmotion train`` writes for every named system (and the alternatives of
 #: their parameters: single- and multi-Gaussian HMM states, the network's other
-#: activations).
+#: activations), and a ContextWindow before the network, as older files of mlp-context.
 #: ``tests/systems/test_model_files.py`` checks the list against what is written.
 TRUSTED_TYPES = frozenset(
     {
@@ -35,6 +35,7 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.models._hmm_engine.CompositeHMM",
         "sklearn_headmotion.models._hmm_engine.FastGMMHMM",
         "sklearn_headmotion.models._mlp.MLPHeadRegressor",
+        "sklearn_headmotion.models._network.ContextNetwork",
         "sklearn_headmotion.models._network.Network",
         "sklearn_headmotion.models._network._logistic",
         "sklearn_headmotion.models._network._logistic_derivative",

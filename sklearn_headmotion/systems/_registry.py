@@ -15,7 +15,7 @@ import numpy as np
 from sklearn.pipeline import make_pipeline
 
 from .._compat import Interval, StrOptions, validate_params
-from ..features import AudioFeatures, ContextWindow, DeltaStacker
+from ..features import AudioFeatures, DeltaStacker
 from ..labelling import HeadMotionLabeller
 from ..models import (
     EnergyTimedRegressor,
@@ -83,11 +83,13 @@ def _mlp_paper(random_state, n_jobs, quick):
 def _mlp_context(random_state, n_jobs, quick):
     """The network with 250 ms of context either side, generating trajectories."""
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
-    return make_pipeline(
-        ContextWindow(width=5, step=5),
-        MLPHeadRegressor(
-            output="trajectory", n_iter_no_change=20, random_state=random_state, **settings
-        ),
+    return MLPHeadRegressor(
+        output="trajectory",
+        context_width=5,
+        context_step=5,
+        n_iter_no_change=20,
+        random_state=random_state,
+        **settings,
     )
 
 

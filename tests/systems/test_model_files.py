@@ -4,9 +4,9 @@ import warnings
 
 import numpy as np
 import pytest
-from sklearn.pipeline import Pipeline
+from sklearn.pipeline import Pipeline, make_pipeline
 
-from sklearn_headmotion import Resampler, make_features, make_system
+from sklearn_headmotion import ContextWindow, Resampler, make_features, make_system
 from sklearn_headmotion.systems import SYSTEMS, TrainedSystem, load_model, train_system
 from sklearn_headmotion.systems._model_files import TRUSTED_TYPES
 
@@ -45,6 +45,10 @@ def test_the_trust_list_is_exactly_what_the_package_writes(tiny_corpus, tmp_path
         mlp = make_system("mlp-paper", random_state=0, quick=True)
         mlp.set_params(activation=activation, max_iter=2)
         written |= _written_types(mlp, tiny_corpus, tmp_path, activation)
+    # A context stacked before the network (as mlp-context was built before the network
+    # read its context itself).
+    stacked = make_pipeline(ContextWindow(width=1, step=1), make_system("mlp-paper", quick=True))
+    written |= _written_types(stacked, tiny_corpus, tmp_path, "stacked")
     assert written <= TRUSTED_TYPES, f"written but not trusted: {written - TRUSTED_TYPES}"
     assert written >= TRUSTED_TYPES, f"trusted but never written: {TRUSTED_TYPES - written}"
     assert not any(name.endswith(".") or name.endswith("*") for name in TRUSTED_TYPES)
