@@ -12,6 +12,10 @@ import subprocess
 import tempfile
 import time
 
+#: Set by CI once it has installed Chromium and Node.js: from then on a missing browser
+#: or npm fails the browser tests instead of skipping them (as on a user's machine).
+REQUIRE_BROWSER = bool(os.environ.get("HEADMOTION_REQUIRE_BROWSER"))
+
 
 def find_chromium():
     """Path of a Chromium or Chrome executable, or None."""

@@ -2,7 +2,6 @@
 
 import csv
 import json
-import os
 import re
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import soundfile
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.visualization import make_rating_kit, mean_opinion_scores
 
-from .browser import Chromium, find_chromium
+from .browser import REQUIRE_BROWSER, Chromium, find_chromium
 
 pytest.importorskip("av")
 
@@ -175,9 +174,9 @@ def test_kit_refuses_bad_input_and_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-# CI installs Chromium, so there a missing browser fails instead of skipping.
+# Where CI has installed Chromium, a missing browser fails instead of skipping.
 @pytest.mark.skipif(
-    find_chromium() is None and not os.environ.get("CI"), reason="no Chromium installed"
+    find_chromium() is None and not REQUIRE_BROWSER, reason="no Chromium installed"
 )
 def test_page_plays_scores_and_downloads_what_results_read(kit, tmp_path, capsys):
     key = _key(kit)

@@ -10,6 +10,7 @@ import soundfile
 from joblib import delayed
 from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin
+from threadpoolctl import threadpool_limits
 
 from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
@@ -496,7 +497,10 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         jobs = (
             delayed(self._features_one)(x, f"X[{i}]", settings) for i, x in enumerate(elements)
         )
-        return run_parallel(jobs, n_jobs=self.n_jobs, verbose=self.verbose)
+        # One BLAS thread, as in a worker: the float32 sums, so the features, do not
+        # depend on n_jobs (the matrices are too small for threads to pay anyway).
+        with threadpool_limits(limits=1):
+            return run_parallel(jobs, n_jobs=self.n_jobs, verbose=self.verbose)
 
     def _analysis_settings(self):
         if self.fmin >= self.fmax:

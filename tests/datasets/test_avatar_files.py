@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 from sklearn_headmotion.datasets import head_quaternions, write_gltf, write_live_link_csv
 from sklearn_headmotion.datasets._avatar import LIVE_LINK_HEADER, live_link_timecode
 
-from ..browser import Chromium, find_chromium
+from ..browser import REQUIRE_BROWSER, Chromium, find_chromium
 
 #: The npm packages the browser test installs for itself (pinned).
 NPM_PACKAGES = ("three@0.187.0", "gltf-validator@2.0.0-dev.3.10")
@@ -80,7 +80,7 @@ def npm_packages(tmp_path_factory):
     """A folder with the pinned three.js and Khronos glTF-Validator from the npm registry."""
     npm = shutil.which("npm")
     if npm is None:
-        if os.environ.get("CI"):
+        if REQUIRE_BROWSER:
             pytest.fail("npm is missing: CI installs Node.js to open the glTF in three.js")
         pytest.skip("no npm: the glTF is not opened in three.js here")
     folder = tmp_path_factory.mktemp("npm")
@@ -92,7 +92,7 @@ def npm_packages(tmp_path_factory):
     )
     if result.returncode != 0:
         message = f"npm install failed: {result.stderr[-500:]}"
-        if os.environ.get("CI"):
+        if REQUIRE_BROWSER:
             pytest.fail(message)
         pytest.skip(message)
     return folder
@@ -118,7 +118,7 @@ def test_the_khronos_validator_finds_no_error(tmp_path, track, npm_packages):
 
 
 @pytest.mark.skipif(
-    find_chromium() is None and not os.environ.get("CI"), reason="no Chromium installed"
+    find_chromium() is None and not REQUIRE_BROWSER, reason="no Chromium installed"
 )
 def test_three_js_opens_the_animation_with_its_duration_and_rotations(
     tmp_path, track, npm_packages
