@@ -111,7 +111,7 @@ def speed_part(quick):
         f"1. Speed and memory: {len(X)} utterances, {n_frames} frames x 42 features "
         f"({features / 2**20:.0f} MiB); SCG epochs, medians of {REPEATS}, one BLAS thread"
     )
-    epochs = 3 if quick else EPOCHS
+    epochs = 10 if quick else EPOCHS
     rows = [("stacked ContextWindow + network (before)", lambda **c: stacked_pipeline(quick, **c))]
     for n in CANDIDATES:
         label = "own context, all 42 features" if n is None else f"own context, {n} components"
@@ -190,9 +190,9 @@ def real_accuracy(quick):
             mse, real.head, predictions[n], y_pred_reference=predictions[None], random_state=0
         )
         cca = canonical_correlation(real.head, predictions[n])
-        results[n] = (result.value, result.difference_low, cca)
+        results[n] = (result.estimate, result.difference_low, cca)
         print(
-            f"  components {n or 'all':>4}: standardized MSE {result.value:.4f} (difference "
+            f"  components {n or 'all':>4}: standardized MSE {result.estimate:.4f} (difference "
             f"{result.difference:+.4f} [{result.difference_low:+.4f}, "
             f"{result.difference_high:+.4f}]), CCA {cca:.4f}",
             flush=True,

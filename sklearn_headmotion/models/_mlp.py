@@ -417,8 +417,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         ):
             if needs:
                 raise ValueError(
-                    f"{why}: give {given} of sequences, one per utterance, not a frame "
-                    "matrix."
+                    f"{why}: give {given} of sequences, one per utterance, not a frame matrix."
                 )
 
     def _reads_context(self):
@@ -461,7 +460,6 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self._frame_scaling = (scale[centre], shift[centre])
         relative = scale / scale[centre]
         self._network = ContextNetwork(
-            self._n_reduced,
             self.hidden_layer_size,
             n_targets,
             self.activation,

@@ -89,8 +89,27 @@ class Network:
 
     def forward(self, theta, X):
         W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
-        hidden = self.activation(X @ W1 + b1)
+        W1, b1 = self._input_layer(W1, b1, X.dtype)
+        hidden = np.empty((len(X), len(b1)), dtype=X.dtype)
+        for first, xb in self._input_blocks(X, len(X)):
+            block = hidden[first : first + len(xb)]
+            np.matmul(xb, W1, out=block)
+            block += b1
+            self.activation(block, out=block)
         return hidden, hidden @ W2 + b2
+
+    def _input_blocks(self, X, block_frames):
+        """``(first, block)``: the network's inputs of frames ``first ..``, in blocks."""
+        for first in range(0, len(X), block_frames):
+            yield first, X[first : first + block_frames]
+
+    def _input_layer(self, W1, b1, dtype):
+        """The first layer's weights and bias as they act on the input blocks."""
+        return W1, b1
+
+    def _input_layer_grads(self, grad_W1, grad_b1):
+        """Gradients of the first layer from those of :meth:`_input_layer`'s weights."""
+        return grad_W1, grad_b1
 
     def loss(self, theta, X, Y):
         _, out = self.forward(theta, X)
@@ -104,13 +123,14 @@ class Network:
         element-wise pass runs on cached data instead of streaming the whole set.
         """
         W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
+        W1x, b1x = self._input_layer(W1, b1, X.dtype)
         scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
-        grads = [np.zeros(shape) for shape in self.shapes]
+        grads = [np.zeros(W1x.shape), np.zeros(b1x.shape), np.zeros(W2.shape), np.zeros(b2.shape)]
         sse = 0.0
-        for start in range(0, len(X), _BLOCK_FRAMES):
-            xb, yb = X[start : start + _BLOCK_FRAMES], Y[start : start + _BLOCK_FRAMES]
-            hidden = xb @ W1
-            hidden += b1
+        for start, xb in self._input_blocks(X, _BLOCK_FRAMES):
+            yb = Y[start : start + len(xb)]
+            hidden = xb @ W1x
+            hidden += b1x
             hidden = self.activation(hidden, out=hidden)
             error = hidden @ W2
             error += b2
@@ -123,6 +143,7 @@ class Network:
             d_hidden *= self.derivative(hidden, out=hidden)
             grads[0] += xb.T @ d_hidden
             grads[1] += d_hidden.sum(axis=0)
+        grads[0], grads[1] = self._input_layer_grads(grads[0], grads[1])
         n = len(X)
         grads[0] += (self.alpha / n) * W1
         grads[2] += (self.alpha / n) * W2
@@ -220,84 +241,45 @@ class ContextFrames:
 
 
 class ContextNetwork(Network):
-    """:class:`Network` whose input is the context of every frame, never stacked.
+    """:class:`Network` whose input is the context of every frame, stacked block by block.
 
-    The first layer is a sum over offsets of the frames at that offset times the
-    offset's block of weights, with each input column scaled on the way (``scale`` and
-    ``shift``, of shape (n_offsets, n_features): the stacked column of offset ``k`` and
-    feature ``j`` is ``scale[k, j] * x[t + offset_k, j] + shift[k, j]``). The parameters,
-    their layout and the arithmetic are those of a :class:`Network` on the stacked,
-    scaled columns, so both give the same loss and gradients to float tolerance. Given a
-    stacked matrix (mini-batches, ``ContextFrames[rows]``) it works as that Network.
+    The inputs are :class:`ContextFrames`: the stacked context of a block of frames (as
+    many as stay in cache) is copied together from the stored frames when the block is
+    reached and dropped after it, so memory holds the frames once, and the first layer
+    stays one matrix product per block. Each stacked column is scaled on the way
+    (``scale`` and ``shift``, of shape (n_offsets, n_features): the column of offset
+    ``k`` and feature ``j`` is ``scale[k, j] * x[t + offset_k, j] + shift[k, j]``), by
+    folding the scaling into the first layer's weights. The parameters, their layout and
+    the arithmetic are those of a :class:`Network` on the stacked, scaled columns, so both
+    give the same loss and gradients to float tolerance. Given a stacked matrix
+    (mini-batches, ``ContextFrames[rows]``), it reads it as such blocks.
     """
 
-    def __init__(self, n_features, n_hidden, n_out, activation, alpha, scale, shift):
-        self.scale, self.shift = np.asarray(scale), np.asarray(shift)
-        self.n_offsets = len(self.scale)
-        super().__init__(self.n_offsets * n_features, n_hidden, n_out, activation, alpha)
+    def __init__(self, n_hidden, n_out, activation, alpha, scale, shift):
+        self.scale = np.asarray(scale, dtype=np.float64).ravel()
+        self.shift = np.asarray(shift, dtype=np.float64).ravel()
+        super().__init__(len(self.scale), n_hidden, n_out, activation, alpha)
 
-    def _first_layer(self, W1, b1, dtype):
-        """Per-offset weights acting on the unscaled frames, and the bias they add."""
-        blocks = W1.reshape(self.n_offsets, -1, W1.shape[1])
-        weights = (self.scale[:, :, None] * blocks).astype(dtype)
-        bias = (b1 + np.einsum("kj,kjh->h", self.shift, blocks)).astype(dtype)
-        return weights, bias
-
-    def _stacked(self, X):
-        """The scaled stacked columns of rows gathered from ContextFrames."""
-        return (X * self.scale.ravel() + self.shift.ravel()).astype(X.dtype)
-
-    def _hidden(self, weights, bias, X, start, n):
-        hidden = np.empty((n, weights.shape[2]), dtype=X.dtype)
-        hidden[:] = bias
-        for k, offset in enumerate(X.offsets):
-            hidden += X.padded[start + offset : start + offset + n] @ weights[k]
-        return hidden
-
-    def forward(self, theta, X):
+    def _input_blocks(self, X, block_frames):
         if not isinstance(X, ContextFrames):
-            return super().forward(theta, self._stacked(X))
-        W1, b1, W2, b2 = self.unpack(theta, dtype=np.float64)
-        weights, bias = self._first_layer(W1, b1, X.dtype)
-        hidden = np.empty((len(X), W1.shape[1]), dtype=X.dtype)
-        for first, start, n in X.blocks(_BLOCK_FRAMES):
-            block = self._hidden(weights, bias, X, start, n)
-            hidden[first : first + n] = self.activation(block, out=block)
-        return hidden, hidden @ W2.astype(X.dtype) + b2.astype(X.dtype)
-
-    def loss_and_grad(self, theta, X, Y):
-        if not isinstance(X, ContextFrames):
-            return super().loss_and_grad(theta, self._stacked(X), Y)
-        W1, b1, W2, b2 = self.unpack(theta, dtype=np.float64)
-        weights, bias = self._first_layer(W1, b1, X.dtype)
-        W2 = W2.astype(X.dtype)
-        b2 = b2.astype(X.dtype)
-        scale = X.dtype.type(1.0 / Y.size)
-        weight_grads = np.zeros(weights.shape)
-        bias_grad, grad_W2, grad_b2 = np.zeros(len(b1)), np.zeros(W2.shape), np.zeros(len(b2))
-        sse = 0.0
-        for first, start, n in X.blocks(_BLOCK_FRAMES):
-            hidden = self._hidden(weights, bias, X, start, n)
-            hidden = self.activation(hidden, out=hidden)
-            error = hidden @ W2
-            error += b2
-            error -= Y[first : first + n]
-            sse += float(np.vdot(error, error))
-            error *= scale  # now d_out
-            grad_W2 += hidden.T @ error
-            grad_b2 += error.sum(axis=0)
-            d_hidden = error @ W2.T
-            d_hidden *= self.derivative(hidden, out=hidden)
+            yield from super()._input_blocks(X, block_frames)
+            return
+        n_features = X.padded.shape[1]
+        block_frames = min(block_frames, _BLOCK_FRAMES)  # a block, not a stacked recording
+        buffer = np.empty((min(block_frames, max(X.lengths)), len(self.scale)), X.dtype)
+        for first, start, n in X.blocks(block_frames):
+            block = buffer[:n]
             for k, offset in enumerate(X.offsets):
-                weight_grads[k] += X.padded[start + offset : start + offset + n].T @ d_hidden
-            bias_grad += d_hidden.sum(axis=0)
-        # Back through the scaling: d(scale * W) / dW and the shift's share of the bias.
-        grad_W1 = self.scale[:, :, None] * weight_grads + self.shift[:, :, None] * bias_grad
-        n = len(X)
-        grads = [
-            grad_W1.reshape(W1.shape) + (self.alpha / n) * W1,
-            bias_grad,
-            grad_W2 + (self.alpha / n) * W2,
-            grad_b2,
-        ]
-        return self._objective(theta, sse, Y.size), self.pack(grads)
+                columns = slice(k * n_features, (k + 1) * n_features)
+                block[:, columns] = X.padded[start + offset : start + offset + n]
+            yield first, block
+
+    def _input_layer(self, W1, b1, dtype):
+        W1 = np.asarray(W1, dtype=np.float64)
+        weights = self.scale[:, None] * W1
+        bias = b1 + self.shift @ W1
+        return weights.astype(dtype), bias.astype(dtype)
+
+    def _input_layer_grads(self, grad_W1, grad_b1):
+        # Back through the scaling, and through the shift's share of the bias.
+        return self.scale[:, None] * grad_W1 + self.shift[:, None] * grad_b1, grad_b1

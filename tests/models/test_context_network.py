@@ -29,7 +29,7 @@ def test_loss_gradient_and_outputs_equal_those_of_the_stacked_network(dtype, tol
     stacked = np.vstack([window._stack(x) for x in X]) * scale.ravel() + shift.ravel()
     Y = rng.normal(size=(len(stacked), 3))
     network = Network(n_offsets * 5, 6, 3, "tanh", alpha=0.1)
-    context_network = ContextNetwork(5, 6, 3, "tanh", 0.1, scale, shift)
+    context_network = ContextNetwork(6, 3, "tanh", 0.1, scale, shift)
     theta = network.init_params(np.random.RandomState(0))
     frames = ContextFrames([x.astype(dtype) for x in X], window.offsets_)
     loss, grad = network.loss_and_grad(theta, stacked.astype(dtype), Y.astype(dtype))
