@@ -510,8 +510,12 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 return self._x_scaler.transform(X).astype(dtype)
             return scaled(self._x_scaler, X)
         scale, shift = self._frame_scaling
-        parts = [(self._project(x) * scale + shift).astype(dtype) for x in X]
-        return ContextFrames(parts, self._context_offsets)
+        return ContextFrames(
+            X,
+            self._context_offsets,
+            transform=lambda x: self._project(x) * scale + shift,
+            dtype=dtype,
+        )
 
     def _start_partial_fit(self, X_train, y_train, n_outputs, y_1d):
         """Scaling, weights and optimizer of a network that partial_fit starts."""

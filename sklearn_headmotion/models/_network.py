@@ -194,21 +194,29 @@ class ContextFrames:
 
     Parameters
     ----------
-    parts : list of ndarray of shape (n_frames_i, n_features)
-        The utterances' frames, in order; their dtype is kept.
+    parts : list of ndarray of shape (n_frames_i, n_features_i)
+        The utterances' frames, in order.
     offsets : ndarray of int
         The context offsets, in the order of the network's input blocks.
+    transform : callable, default=None
+        Applied to every part as it is stored (``transform(part) -> (n_frames_i,
+        n_features)``), so that the transformed parts are never all held at once.
+    dtype : dtype, default=None
+        The stored frames' dtype; that of the (transformed) first part by default.
     """
 
-    def __init__(self, parts, offsets):
+    def __init__(self, parts, offsets, *, transform=None, dtype=None):
         self.offsets = np.asarray(offsets, dtype=np.intp)
         self.reach = int(np.max(np.abs(self.offsets))) if len(self.offsets) else 0
         self.lengths = np.array([len(part) for part in parts], dtype=np.intp)
+        transform = transform if transform is not None else np.asarray
+        first = transform(parts[0][:1])
         n_padded = int(self.lengths.sum()) + 2 * self.reach * len(parts)
-        self.padded = np.empty((n_padded, parts[0].shape[1]), dtype=parts[0].dtype)
+        self.padded = np.empty((n_padded, first.shape[1]), dtype=dtype or first.dtype)
         self.starts = np.empty(len(parts), dtype=np.intp)  # first real frame of each
         row = 0
         for i, part in enumerate(parts):
+            part = transform(part)
             self.padded[row : row + self.reach] = part[0]
             row += self.reach
             self.starts[i] = row
