@@ -147,9 +147,10 @@ def synthetic_accuracy(quick):
     X, y = data.X_train, data.y_train
     scale = np.concatenate(y).std(axis=0)
     speakers = np.asarray(corpus.speakers)[data.train]
-    n_groups = len(set(speakers))
-    splitter = GroupKFold(n_splits=3) if n_groups >= 3 else KFold(3, shuffle=True, random_state=0)
-    folds = list(splitter.split(X, groups=speakers))
+    if len(set(speakers)) >= 3:  # by speaker where there are enough of them
+        folds = list(GroupKFold(n_splits=3).split(X, groups=speakers))
+    else:
+        folds = list(KFold(3, shuffle=True, random_state=0).split(X))
     print(f"2a. Synthetic corpus: 3-fold cross-validation in the {len(X)} training sentences")
     results = {}
     for n in CANDIDATES:

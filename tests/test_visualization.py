@@ -111,3 +111,50 @@ def test_the_jaw_opens_with_the_speech_the_same_for_every_panel():
     assert not np.array_equal(frames[0], frames[-1])  # it moved
     with pytest.raises(ValueError, match="one value per frame"):
         list(head_motion_frames(still, size=64, mouth=opening[:-1]))
+
+
+def _reference_pixel(matrix, parts, x, y):
+    """One pixel ray-cast the plain way, in float64: the nearest part hit and its shade."""
+    from sklearn_headmotion.visualization._head import _LIGHT
+
+    best, found = -np.inf, (-1, 1.0)
+    for k, (_, centre, radii, _, moving) in enumerate(parts):
+        m = matrix if moving else np.eye(3)
+        radii = np.asarray(radii, dtype=float)
+        # Points (x, y, z) with |m^T (p - m c) / r| = 1: a quadratic in z.
+        origin = m.T @ (np.array([x, y, 0.0]) - m @ np.asarray(centre)) / radii
+        direction = m.T @ np.array([0.0, 0.0, 1.0]) / radii
+        a, b = direction @ direction, 2 * origin @ direction
+        disc = b * b - 4 * a * (origin @ origin - 1)
+        if disc < 0:
+            continue
+        z = (-b + np.sqrt(disc)) / (2 * a)  # the larger z: the side facing the camera
+        if z > best:
+            u = origin + z * direction
+            normal = m @ (u / radii)
+            cosine = normal @ _LIGHT / np.linalg.norm(normal)
+            best, found = z, (k, 0.35 + 0.65 * np.clip(cosine, 0, 1))
+    return found
+
+
+@pytest.mark.parametrize("angles, mouth", [([0, 0, 0], 0.0), ([12, -25, 8], 0.6)])
+def test_every_pixel_is_the_plain_ray_cast(angles, mouth):
+    from sklearn_headmotion.visualization._head import (
+        _BACKGROUND,
+        _PARTS,
+        _with_mouth,
+        head_rotation,
+    )
+
+    renderer = HeadRenderer(40)
+    image, ids = renderer.render(angles, mouth_open=mouth, part_ids=True)
+    matrix = head_rotation(angles).as_matrix()[0]
+    parts = _with_mouth(mouth)
+    for row in range(40):
+        for col in range(40):
+            x, y = renderer._x[0, col], renderer._y[row, 0]
+            k, shade = _reference_pixel(matrix, parts, float(x), float(y))
+            assert ids[row, col] == k, (row, col)
+            color = _BACKGROUND if k < 0 else np.asarray(_PARTS[k][3]) * shade
+            # float32 shading: within one level of 255 of the float64 reference.
+            assert np.all(np.abs(image[row, col] - np.floor(color)) <= 1), (row, col)

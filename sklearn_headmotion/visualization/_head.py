@@ -72,16 +72,23 @@ class HeadRenderer:
         self._y = coords[::-1, None].astype(np.float32)  # image rows, top first: camera y
         self._pixel = pixel
 
-    def _depth(self, matrix, centre, radii, moving):
-        """Where rays along -z meet one ellipsoid: pixel box and depth (-inf: missed)."""
+    def _hit(self, matrix, centre, radii, moving):
+        """Where rays along -z meet one ellipsoid, and its shade there.
+
+        Returns the pixel box, the depth of the nearer intersection (-inf: missed) and
+        the Lambert shade of the surface there, or None when the box is off the image.
+        """
         m = matrix if moving else np.eye(3)
+        radii = np.asarray(radii)
         world_centre = m @ np.asarray(centre)
-        rows, cols = self._box(world_centre, max(radii))
+        # The image extent of the rotated ellipsoid: the norms of the rows of m diag(r).
+        reach = np.linalg.norm(m * radii, axis=1)
+        rows, cols = self._box(world_centre, reach)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return None
         # The ray (x, y, z) - t e_z in the ellipsoid's frame, scaled to the unit sphere:
         # |base + t d|^2 = 1.
-        inv = (m.T / np.asarray(radii)[:, None]).astype(np.float32)
+        inv = (m.T / radii[:, None]).astype(np.float32)
         x = self._x[:, cols] - np.float32(world_centre[0])
         y = self._y[rows, :] - np.float32(world_centre[1])
         d = -inv[:, 2]
@@ -92,21 +99,20 @@ class HeadRenderer:
         disc = half_b * half_b - a * c
         t = (-half_b - np.sqrt(np.maximum(disc, 0))) / a
         depth = np.where(disc >= 0, np.float32(world_centre[2]) - t, -np.inf)
-        return rows, cols, depth
-
-    def _normals(self, matrix, part, x, y, depth):
-        """Unit surface normals (camera axes) of ``part`` at visible points."""
-        _, centre, radii, _, moving = part
-        m = matrix if moving else np.eye(3)
-        point = np.column_stack([x, y, depth]) - m @ np.asarray(centre)
-        local = point @ m  # camera -> part axes
-        normal = (local / np.asarray(radii) ** 2) @ m.T
-        return normal / (np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12)
+        # The normal at the unit-sphere point u is m (u / r): its cosine with the light
+        # is (u / r) . (m^T light) / |u / r|.
+        scaled = [(base[k] + t * d[k]) / np.float32(radii[k]) for k in range(3)]
+        light = (m.T @ _LIGHT).astype(np.float32)
+        cosine = scaled[0] * light[0] + scaled[1] * light[1] + scaled[2] * light[2]
+        length = np.sqrt(scaled[0] ** 2 + scaled[1] ** 2 + scaled[2] ** 2) + np.float32(1e-12)
+        shade = np.float32(0.35) + np.float32(0.65) * np.clip(cosine / length, 0, 1)
+        return rows, cols, depth, shade
 
     def _box(self, centre, reach):
+        """Rows and columns of the pixels within ``reach`` (x, y: cm) of ``centre``."""
         half = self.size / 2
-        col = (centre[0] + np.array([-reach, reach])) / self._pixel + half
-        row = (-centre[1] + np.array([-reach, reach])) / self._pixel + half
+        col = (centre[0] + np.array([-reach[0], reach[0]])) / self._pixel + half
+        row = (-centre[1] + np.array([-reach[1], reach[1]])) / self._pixel + half
         clip = lambda v: int(np.clip(v, 0, self.size))  # noqa: E731
         return slice(clip(row[0]), clip(row[1] + 1)), slice(clip(col[0]), clip(col[1] + 1))
 
@@ -132,25 +138,19 @@ class HeadRenderer:
         matrix = head_rotation(angles).as_matrix()[0]
         parts = _with_mouth(float(np.clip(mouth_open, 0.0, 1.0)))
         depth = np.full((self.size, self.size), -np.inf, dtype=np.float32)
-        ids = np.full((self.size, self.size), -1)
+        ids = np.full((self.size, self.size), -1, dtype=np.int8)
+        shade = np.ones((self.size, self.size), dtype=np.float32)  # background: its color
         for k, (_, centre, radii, _, moving) in enumerate(parts):
-            hit = self._depth(matrix, centre, radii, moving)
+            hit = self._hit(matrix, centre, radii, moving)
             if hit is None:
                 continue
-            rows, cols, d = hit
+            rows, cols, d, s = hit
             nearer = d > depth[rows, cols]
-            depth[rows, cols] = np.where(nearer, d, depth[rows, cols])
-            ids[rows, cols] = np.where(nearer, k, ids[rows, cols])
-        shade = np.zeros((self.size, self.size), dtype=np.float32)
-        grid_x = np.broadcast_to(self._x, depth.shape)
-        grid_y = np.broadcast_to(self._y, depth.shape)
-        for k in np.unique(ids[ids >= 0]):
-            mask = ids == k
-            normal = self._normals(matrix, parts[k], grid_x[mask], grid_y[mask], depth[mask])
-            shade[mask] = 0.35 + 0.65 * np.clip(normal @ _LIGHT, 0, 1)
-        palette = np.array([p[3] for p in _PARTS], dtype=float)
-        image = np.empty((self.size, self.size, 3), dtype=np.uint8)
-        found = ids >= 0
-        image[~found] = _BACKGROUND
-        image[found] = np.clip(palette[ids[found]] * shade[found, None], 0, 255).astype(np.uint8)
-        return (image, ids) if part_ids else image
+            np.copyto(depth[rows, cols], d, where=nearer)
+            np.copyto(ids[rows, cols], np.int8(k), where=nearer)
+            np.copyto(shade[rows, cols], s, where=nearer)
+        # Index 0 of the palette is the background (ids -1).
+        palette = np.array([_BACKGROUND, *(p[3] for p in _PARTS)], dtype=np.float32)
+        colors = palette[ids.astype(np.intp) + 1] * shade[:, :, None]
+        image = np.clip(colors, 0, 255).astype(np.uint8)
+        return (image, ids.astype(int)) if part_ids else image
