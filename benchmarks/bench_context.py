@@ -13,15 +13,15 @@ once, and can first reduce every frame to a few principal components
    (E - 1), medians of 3 runs, one BLAS thread) and the peak memory of a fit
    (tracemalloc) over the features' own size.
 2. Accuracy, to choose the number of components by measurement: standardized MSE and
-   canonical correlation (CCA) of every candidate,
+   canonical correlation (CCA) of every candidate, with the 95% bootstrap intervals of
+   their paired differences from the full context,
    a. by 3-fold cross-validation inside the 133 training sentences of the synthetic
       corpus (its test sentences are never used);
-   b. on the real development clips (../shared/data/real_dev/), leave one speaker out,
-      with the 95% bootstrap interval of the paired difference from the full context.
+   b. on the real development clips (../shared/data/real_dev/), leave one speaker out.
 
-   The rule: the fewest components whose cross-validated MSE is within 2% of the full
-   context's, and whose real-clip MSE is not above the full context's beyond its
-   interval. The package's ``mlp-context`` uses the number this chose.
+   The rule: the fewest components that cost no accuracy in either part, neither a
+   higher MSE nor a lower CCA than the full context's beyond the paired 95% interval.
+   The package's ``mlp-context`` uses the number this chose.
 
 Targets, for ``mlp-context`` as ``make_system`` builds it: peak memory of training at
 most 2x the features, and an epoch at most 0.6x the stacked pipeline's.
@@ -128,10 +128,6 @@ def speed_part(quick):
     return figures, base
 
 
-def _scores(y, predictions, scale):
-    return sequence_mse(y, predictions, scale=scale), canonical_correlation(y, predictions)
-
-
 def _cross_validated(model, X, y, folds):
     predictions = [None] * len(X)
     for train, test in folds:
@@ -141,29 +137,54 @@ def _cross_validated(model, X, y, folds):
     return predictions
 
 
+def compare_candidates(X, y, folds, quick):
+    """Every candidate's held-out MSE and CCA, with paired intervals against all features.
+
+    Returns
+    -------
+    dict
+        ``{n_components: {"mse": Bunch, "cca": Bunch}}`` from
+        :func:`~sklearn_headmotion.bootstrap_interval` (the full context is ``None``).
+    """
+    scale = np.concatenate(y).std(axis=0)
+
+    def mse(y_true, y_pred):
+        return sequence_mse(y_true, y_pred, scale=scale)
+
+    predictions, results = {}, {}
+    for n in CANDIDATES:
+        start = time.perf_counter()
+        predictions[n] = _cross_validated(with_components(n, quick), X, y, folds)
+        seconds = time.perf_counter() - start
+        results[n] = {
+            name: bootstrap_interval(
+                metric, y, predictions[n], y_pred_reference=predictions[None], random_state=0
+            )
+            for name, metric in (("mse", mse), ("cca", canonical_correlation))
+        }
+        figures = ", ".join(
+            f"{name.upper()} {r.estimate:.4f} ({r.difference:+.4f} [{r.difference_low:+.4f}, "
+            f"{r.difference_high:+.4f}])"
+            for name, r in results[n].items()
+        )
+        print(f"  components {n or 'all':>4}: {figures} ({seconds:.0f} s)", flush=True)
+    return results
+
+
 def synthetic_accuracy(quick):
     corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if quick else {}))
     data = split_features(corpus, n_jobs=2)  # its test sentences are never used here
     X, y = data.X_train, data.y_train
-    scale = np.concatenate(y).std(axis=0)
     speakers = np.asarray(corpus.speakers)[data.train]
     if len(set(speakers)) >= 3:  # by speaker where there are enough of them
         folds = list(GroupKFold(n_splits=3).split(X, groups=speakers))
     else:
         folds = list(KFold(3, shuffle=True, random_state=0).split(X))
-    print(f"2a. Synthetic corpus: 3-fold cross-validation in the {len(X)} training sentences")
-    results = {}
-    for n in CANDIDATES:
-        start = time.perf_counter()
-        predictions = _cross_validated(with_components(n, quick), X, y, folds)
-        results[n] = _scores(y, predictions, scale)
-        seconds = time.perf_counter() - start
-        print(
-            f"  components {n or 'all':>4}: standardized MSE {results[n][0]:.4f}, CCA "
-            f"{results[n][1]:.4f} ({seconds:.0f} s)",
-            flush=True,
-        )
-    return results
+    print(
+        f"2a. Synthetic corpus: 3-fold cross-validation in the {len(X)} training sentences; "
+        "differences from all features, 95% paired bootstrap intervals over sentences"
+    )
+    return compare_candidates(X, y, folds, quick)
 
 
 def real_accuracy(quick):
@@ -172,41 +193,22 @@ def real_accuracy(quick):
         print("2b. Real clips: ../shared/data/real_dev/ is not here; skipped")
         return None
     folds = list(LeaveOneGroupOut().split(real.X, groups=real.speakers))
-    scale = np.concatenate(real.head).std(axis=0)
     print(
-        f"2b. Real clips: {len(real.X)} clips, leave one speaker out "
-        f"({len(folds)} folds); differences from all features, 95% bootstrap intervals"
+        f"2b. Real clips: {len(real.X)} clips, leave one speaker out ({len(folds)} folds); "
+        "differences from all features, 95% paired bootstrap intervals over clips"
     )
-    predictions = {
-        n: _cross_validated(with_components(n, quick), real.X, real.head, folds)
-        for n in CANDIDATES
-    }
+    return compare_candidates(real.X, real.head, folds, quick)
 
-    def mse(y_true, y_pred):
-        return sequence_mse(y_true, y_pred, scale=scale)
 
-    results = {}
-    for n in CANDIDATES:
-        result = bootstrap_interval(
-            mse, real.head, predictions[n], y_pred_reference=predictions[None], random_state=0
-        )
-        cca = canonical_correlation(real.head, predictions[n])
-        results[n] = (result.estimate, result.difference_low, cca)
-        print(
-            f"  components {n or 'all':>4}: standardized MSE {result.estimate:.4f} (difference "
-            f"{result.difference:+.4f} [{result.difference_low:+.4f}, "
-            f"{result.difference_high:+.4f}]), CCA {cca:.4f}",
-            flush=True,
-        )
-    return results
+def costs_no_accuracy(results):
+    """Neither MSE higher nor CCA lower than the full context's beyond the interval."""
+    return results["mse"].difference_low <= 0 and results["cca"].difference_high >= 0
 
 
 def chosen_components(synthetic, real):
-    """The fewest components that cost no accuracy by the rule of the docstring."""
-    full = synthetic[None][0]
+    """The fewest components that cost no accuracy in either part (the docstring's rule)."""
     for n in sorted(n for n in CANDIDATES if n is not None):
-        within = synthetic[n][0] <= 1.02 * full
-        if within and (real is None or real[n][1] <= 0):  # not worse beyond the interval
+        if costs_no_accuracy(synthetic[n]) and (real is None or costs_no_accuracy(real[n])):
             return n
     return None
 
