@@ -119,3 +119,15 @@ def test_context_settings_get_clear_errors():
         MLPHeadRegressor(context_components=9).fit(X, y)
     with pytest.raises(ValueError, match="context_step"):
         MLPHeadRegressor(context_width=1, context_step=0).fit(X, y)
+
+
+def test_partial_fit_reads_the_context_of_its_chunks():
+    X, y = _utterances(lengths=(120, 80, 150, 60, 90, 110, 70))
+    model = MLPHeadRegressor(
+        solver="adam", hidden_layer_size=6, context_width=2, context_step=4, random_state=0
+    )
+    for _ in range(30):
+        model.partial_fit(X[:4], y[:4])
+    assert model.coefs_[0].shape == (5 * 5, 6)
+    assert model.loss_curve_[-1] < 0.7 * model.loss_curve_[0]
+    assert [p.shape for p in model.predict(X[4:])] == [x[:, :3].shape for x in X[4:]]
