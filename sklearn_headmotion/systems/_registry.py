@@ -81,12 +81,20 @@ def _mlp_paper(random_state, n_jobs, quick):
 
 
 def _mlp_context(random_state, n_jobs, quick):
-    """The network with 250 ms of context either side, generating trajectories."""
+    """The network with 250 ms of context either side, generating trajectories.
+
+    It reads 12 principal components of each frame's 42 features: the fewest that cost
+    no accuracy against all 42 (neither a higher MSE nor a lower CCA beyond the paired
+    95% interval), by cross-validation inside the synthetic corpus's training sentences
+    and leave-one-speaker-out on the real development clips, and 0.43 of the epoch's
+    time (``benchmarks/bench_context.py``).
+    """
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
     return MLPHeadRegressor(
         output="trajectory",
         context_width=5,
         context_step=5,
+        context_components=12,
         n_iter_no_change=20,
         random_state=random_state,
         **settings,
@@ -144,8 +152,8 @@ _SPECS = (
     SystemSpec(
         "mlp-context",
         "MLP + context (lowest MSE)",
-        "the network with +-250 ms of context, predicting angles and their deltas, "
-        "trajectory by MLPG: the configuration with the lowest MSE",
+        "the network with +-250 ms of context (12 principal components of the features), "
+        "predicting angles and their deltas, trajectory by MLPG: the lowest MSE",
         _mlp_context,
     ),
     SystemSpec(
