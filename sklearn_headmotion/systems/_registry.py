@@ -86,7 +86,7 @@ def _mlp_context(random_state, n_jobs, quick):
     It reads 12 principal components of each frame's 42 features: the fewest that cost
     no accuracy against all 42 (neither a higher MSE nor a lower CCA beyond the paired
     95% interval), by cross-validation inside the synthetic corpus's training sentences
-    and leave-one-speaker-out on the real development clips, and 0.43 of the epoch's
+    and leave-one-speaker-out on the real development clips, and 0.43-0.46 of the epoch's
     time (``benchmarks/bench_context.py``).
     """
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
