@@ -10,11 +10,10 @@ import soundfile
 from joblib import delayed
 from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin
-from threadpoolctl import threadpool_limits
 
 from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
-from ..utils._parallel import run_parallel
+from ..utils._parallel import one_blas_thread, run_parallel
 from ._numba_cache import librosa_first_use
 
 # Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
@@ -478,6 +477,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         self.n_features_out_ = len(self.get_feature_names_out())
         return self
 
+    @one_blas_thread  # the same features whatever n_jobs is
     def transform(self, X):
         """Compute the features of every utterance.
 
@@ -497,10 +497,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         jobs = (
             delayed(self._features_one)(x, f"X[{i}]", settings) for i, x in enumerate(elements)
         )
-        # One BLAS thread, as in a worker: the float32 sums, so the features, do not
-        # depend on n_jobs (the matrices are too small for threads to pay anyway).
-        with threadpool_limits(limits=1):
-            return run_parallel(jobs, n_jobs=self.n_jobs, verbose=self.verbose)
+        return run_parallel(jobs, n_jobs=self.n_jobs, verbose=self.verbose)
 
     def _analysis_settings(self):
         if self.fmin >= self.fmax:

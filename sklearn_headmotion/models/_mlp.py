@@ -21,6 +21,7 @@ from .._sequences import (
     validate_sequences,
 )
 from ..features import ContextWindow, DeltaStacker
+from ..utils._parallel import one_blas_thread
 from ._adam import Adam, adam_epoch
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
@@ -265,6 +266,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.context_components = context_components
 
     @_fit_context(prefer_skip_nested_validation=True)
+    @one_blas_thread
     def fit(self, X, y):
         """Train the network.
 
@@ -323,6 +325,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
 
     @available_if(_uses_minibatches)
     @_fit_context(prefer_skip_nested_validation=True)
+    @one_blas_thread
     def partial_fit(self, X, y):
         """Train for one epoch of Adam on a chunk of the data, as scikit-learn's MLPs do.
 
@@ -659,6 +662,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             message = str(result.message)
         return result.x, result.nit, message
 
+    @one_blas_thread
     def predict(self, X):
         """Predict head angles frame by frame.
 
@@ -688,6 +692,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         out = self._predict_frames(frames)
         return out[:, 0] if self._y_1d else out
 
+    @one_blas_thread
     def _trajectory_statistics(self, X):
         """Per utterance, the predicted means and residual variances of its features."""
         outputs = [self._predict_frames(x) for x in validate_sequences(self, X, reset=False)]

@@ -8,10 +8,29 @@ joblib) runs under ``threadpool_limits(1)``, and so does the parent while it wai
 ``n_jobs=None`` (and 1) leaves everything as the libraries set it.
 """
 
+import functools
+
 from joblib import Parallel
 from threadpoolctl import threadpool_limits
 
-__all__ = ["run_parallel"]
+__all__ = ["one_blas_thread", "run_parallel"]
+
+
+def one_blas_thread(method):
+    """Run ``method`` with BLAS (and OpenMP) limited to one thread.
+
+    For the steps whose float32 sums would otherwise depend on the number of BLAS
+    threads (a product split across threads is summed in another order): with one
+    thread they give the same result in the parent, in a joblib worker and on a Dask
+    cluster. Their matrices are too small for BLAS threads to pay anyway.
+    """
+
+    @functools.wraps(method)
+    def limited(*args, **kwargs):
+        with threadpool_limits(limits=1):
+            return method(*args, **kwargs)
+
+    return limited
 
 
 class _OneThread:
