@@ -53,6 +53,8 @@ from sklearn_headmotion import (
 from sklearn_headmotion.comparison import split_features
 
 CANDIDATES = [None, 24, 16, 12, 8]
+#: With ``--quick``: all features and the package's choice only.
+QUICK_CANDIDATES = [None, 12]
 EPOCHS = 6
 
 
@@ -214,10 +216,13 @@ def chosen_components(synthetic, real):
 
 
 def main():
+    global CANDIDATES
     parser = benchmark_parser(__doc__)
     parser.add_argument("--skip-accuracy", action="store_true", help="part 1 only")
     args = parser.parse_args()
     quick_note(args.quick)
+    if args.quick:
+        CANDIDATES = QUICK_CANDIDATES
     figures, base = speed_part(args.quick)
     if not args.skip_accuracy:
         choice = chosen_components(synthetic_accuracy(args.quick), real_accuracy(args.quick))
