@@ -35,8 +35,8 @@ def build_parser():
             "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
             "classes), the BP network, the speech-timed avatar system and the baselines on "
             "one train/test split; write report.md, results.csv, results.json and figures. "
-            "The default synthetic corpus takes about 3 minutes on an otherwise idle "
-            "2-core machine with --n-jobs 2 (3 min 2 s, measured 2026-12-17)."
+            "The default synthetic corpus takes about 4 minutes on an otherwise idle "
+            "2-core machine with --n-jobs 2 (3 min 50 s, measured 2026-12-17)."
         ),
     )
     compare.add_argument(
