@@ -446,6 +446,11 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
                 self.alpha,
             )
             return self._network
+        self._network = self._start_context_network(X_train, n_targets)
+        return self._network
+
+    def _start_context_network(self, X_train, n_targets):
+        """The network reading its own context, its inputs' scaling fitted as stacked."""
         self._fit_projection(X_train)
         window = ContextWindow(width=self.context_width, step=self.context_step)
         self._context_offsets = window.fit(X_train[:1]).offsets_
@@ -462,7 +467,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         centre = self.context_width
         self._frame_scaling = (scale[centre], shift[centre])
         relative = scale / scale[centre]
-        self._network = ContextNetwork(
+        return ContextNetwork(
             self.hidden_layer_size,
             n_targets,
             self.activation,
@@ -470,7 +475,6 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             scale=relative,
             shift=shift - relative * shift[centre],
         )
-        return self._network
 
     def _fit_projection(self, X):
         """Principal axes of the standardized training frames (``context_components``)."""
@@ -488,7 +492,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         mean = sum(x.sum(axis=0) for x in X) / n
         std = np.sqrt(sum(np.square(x - mean).sum(axis=0) for x in X) / n)
         std[std < 1e-12] = 1.0  # a constant feature adds nothing, and no NaN
-        covariance = sum(((x - mean) / std).T @ ((x - mean) / std) for x in X) / n
+        standardized = ((x - mean) / std for x in X)
+        covariance = sum(z.T @ z for z in standardized) / n
         _, vectors = np.linalg.eigh(covariance)
         axes = vectors[:, ::-1][:, : self.context_components]
         # A sign per axis that does not depend on the eigensolver: largest loading > 0.

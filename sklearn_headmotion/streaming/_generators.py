@@ -273,7 +273,8 @@ class NetworkGenerator:
         for t, cut in zip(frames, cuts):
             first = max(0, t - self.mlpg_history)
             last = max(cut, t)
-            means = self._held_predictions(frontend, first, cut, last)
+            # Angles need frame t alone; a trajectory the whole MLPG window.
+            means = self._held_predictions(frontend, first, cut, last if self.trajectory else t)
             if not self.trajectory:
                 out.append(means[t - first])
                 continue
@@ -291,7 +292,8 @@ class NetworkGenerator:
         lo = max(0, min(first, cut) - self.reach)
         X = frontend.inputs(0, -1) if cut < 0 else frontend.inputs(lo, cut)
         lo = first if cut < 0 else lo
-        out = self.model._predict_frames(X)
+        # Frames past last's context change nothing: they are not predicted.
+        out = self.model._predict_frames(X[: last - lo + 1 + self.reach])
         if len(out) < last - lo + 1:
             out = np.vstack([out, np.repeat(out[-1:], last - lo + 1 - len(out), axis=0)])
         return out[first - lo : last - lo + 1]
