@@ -1,16 +1,19 @@
 """Processes that compile librosa's numba code at once, then one that loads the cache.
 
 Each trial starts with an empty numba cache (its own ``NUMBA_CACHE_DIR``), runs four
-processes at once that compute F0 with YIN and pYIN in two different orders (as the
-comparison's workers and a user's program do), then a fifth process that loads the
-cache and runs ``librosa.pyin`` on a 150 Hz tone. A trial fails when that process
-crashes (a segmentation fault: the cache's index and code came from different
-processes) or finds the wrong F0.
+processes at once that compute F0 with YIN and pYIN and the speech's onsets, in two
+different orders and on float32 then float64 waveforms or the other way round (later
+calls in the same process with new argument types, as the comparison's workers and a
+user's program do), then a fifth process that loads the cache and runs bare librosa's
+``onset.onset_detect`` (float32 and float64) and ``pyin`` on a 150 Hz tone. A trial
+fails when that process crashes (a segmentation fault: the cache's index and code came
+from different processes) or finds the wrong F0.
 
 Two conditions, in the same run:
 - ``bare librosa``: the four processes call librosa directly (the baseline);
-- ``AudioFeatures``: they compute the package's features, whose first use of librosa
-  in each process holds an inter-process lock (``features/_numba_cache.py``).
+- ``AudioFeatures``: they compute the package's features and onsets, whose default
+  path runs no numba-compiled code and whose every pYIN call holds an inter-process
+  lock (``features/_numba_cache.py``).
 
 Target: no failed trial with AudioFeatures. The baseline's failures show that the test
 reproduces the crash on this machine's numba.
@@ -28,27 +31,37 @@ from _bench import benchmark_parser, quick_note, verdict
 
 BARE = """
 import sys, numpy as np, librosa
-y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000).astype(np.float32)
-if sys.argv[1] == "a":
-    librosa.feature.mfcc(y=y, sr=16000); librosa.yin(y, fmin=60, fmax=400, sr=16000)
-    librosa.pyin(y, fmin=60, fmax=400, sr=16000)
-else:
-    librosa.pyin(y, fmin=60, fmax=400, sr=16000); librosa.yin(y, fmin=60, fmax=400, sr=16000)
+y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000)
+first = sys.argv[1] == "a"
+for dtype in (np.float32, np.float64) if first else (np.float64, np.float32):
+    x = y.astype(dtype)
+    if first:
+        librosa.feature.mfcc(y=x, sr=16000); librosa.yin(x, fmin=60, fmax=400, sr=16000)
+        librosa.pyin(x, fmin=60, fmax=400, sr=16000); librosa.onset.onset_detect(y=x, sr=16000)
+    else:
+        librosa.onset.onset_detect(y=x, sr=16000); librosa.pyin(x, fmin=60, fmax=400, sr=16000)
+        librosa.yin(x, fmin=60, fmax=400, sr=16000)
 """
 
 PACKAGE = """
 import sys, numpy as np
 from sklearn_headmotion import AudioFeatures
+from sklearn_headmotion.metrics import speech_onsets
 y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000)
-for method in (("yin", "pyin") if sys.argv[1] == "a" else ("pyin", "yin")):
-    AudioFeatures(f0_method=method).fit_transform([y])
+first = sys.argv[1] == "a"
+for dtype in (np.float32, np.float64) if first else (np.float64, np.float32):
+    for method in ("yin", "pyin") if first else ("pyin", "yin"):
+        AudioFeatures(f0_method=method).fit_transform([y.astype(dtype)])
+    speech_onsets([y.astype(dtype)])
 """
 
 LOADER = """
 import numpy as np, librosa
 t = np.arange(16000) / 16000
-y = (0.5 * np.sin(2 * np.pi * 150 * t)).astype(np.float32)
-f0, _, _ = librosa.pyin(y, fmin=60, fmax=400, sr=16000)
+y = 0.5 * np.sin(2 * np.pi * 150 * t) * (t % 0.5 < 0.25)
+for dtype in (np.float32, np.float64):
+    assert len(librosa.onset.onset_detect(y=y.astype(dtype), sr=16000)) >= 1
+f0, _, _ = librosa.pyin(y.astype(np.float32), fmin=60, fmax=400, sr=16000)
 assert abs(np.nanmedian(f0) - 150) < 5, np.nanmedian(f0)
 """
 

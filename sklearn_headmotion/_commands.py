@@ -13,7 +13,7 @@ import os
 import sys
 from pathlib import Path
 
-from ._files import check_not_an_input, check_output_directory, check_output_folder
+from ._files import OutputFolder, check_output_file
 from ._progress import one_step
 
 
@@ -89,7 +89,6 @@ def compare(args):
 
     if args.corpus and not Path(args.corpus).is_dir():
         raise CommandError(f"corpus folder not found: {args.corpus}")
-    check_output_directory(args.out)
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = _corpus(args)[0] if args.corpus else None
     with cluster(args.scheduler):
@@ -111,15 +110,14 @@ def train(args):
     from .datasets import make_talking_head_corpus
     from .systems import train_system
 
-    if os.path.isdir(args.output):
-        raise CommandError(f"-o names a folder, not a model file: {args.output}")
-    check_output_folder(args.output)
-    if os.path.exists(args.output) and not args.overwrite:
-        raise FileExistsError(f"{args.output} exists; pass --overwrite to replace it")
     if args.corpus:
-        corpus, inputs = _corpus(args)
-        check_not_an_input(args.output, inputs)
+        if not Path(args.corpus).is_dir():
+            raise CommandError(f"corpus folder not found: {args.corpus}")
+        inputs = [str(p) for p in Path(args.corpus).iterdir()]
+        check_output_file(args.output, inputs, overwrite=args.overwrite)
+        corpus = _corpus(args)[0]
     else:
+        check_output_file(args.output, (), overwrite=args.overwrite)
         corpus = make_talking_head_corpus(random_state=0)
     message = f"training {args.model} on {len(corpus.audio)} utterances"
     with cluster(args.scheduler), one_step(message, enabled=not args.quiet):
@@ -155,7 +153,7 @@ _PREDICT_FORMATS = {
 
 
 def _predict_outputs(args):
-    """``{output file: recording}`` and the format: a folder, or one file named by -o."""
+    """``{output file: recording}``, the format, and whether -o names one file."""
     suffix = Path(args.output).suffix.lower()
     to_file = suffix in {".csv", ".bvh", ".glb"} and not os.path.isdir(args.output)
     if to_file:
@@ -167,7 +165,7 @@ def _predict_outputs(args):
                 f"-o {args.output} names one file but {len(args.audio)} recordings were "
                 "given; give a folder"
             )
-        return {args.output: args.audio[0]}, output_format
+        return {args.output: args.audio[0]}, output_format, True
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CommandError(f"-o names a file, not a folder: {args.output}")
     output_format = args.format or "csv"
@@ -180,7 +178,7 @@ def _predict_outputs(args):
                 "into different folders"
             )
         outputs[out] = path
-    return outputs, output_format
+    return outputs, output_format, False
 
 
 def predict(args):
@@ -193,24 +191,27 @@ def predict(args):
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
-    outputs, output_format = _predict_outputs(args)
-    for out in outputs:
-        check_not_an_input(out, [*args.audio, args.model])
-        if os.path.exists(out) and not args.overwrite:
-            raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    folder = os.path.dirname(next(iter(outputs))) or "."
-    check_output_directory(folder)
+    outputs, output_format, to_file = _predict_outputs(args)
+    inputs = [*args.audio, args.model]
+    folder = None
+    if to_file:
+        check_output_file(args.output, inputs, overwrite=args.overwrite)
+    else:
+        folder = OutputFolder(args.output, overwrite=args.overwrite, inputs=inputs)
+        folder.check([os.path.basename(out) for out in outputs])
     system = load_system(args.model, args.trust_pickle)
     if args.seed is not None:
         system.check_takes()
     if args.motion_scale is not None:
         system.set_motion_scale(args.motion_scale)
-    os.makedirs(folder, exist_ok=True)
     write = getattr(datasets, _PREDICT_FORMATS[output_format][0])
     for out, path in outputs.items():
         with one_step(f"predicting {path}", enabled=not args.quiet):
             head = _predicted(system, path, args)
-        write(out, head, args.frame_rate, overwrite=args.overwrite)
+        if folder is None:
+            write(out, head, args.frame_rate, overwrite=args.overwrite)
+        else:
+            write(folder.claim(os.path.basename(out)), head, args.frame_rate, overwrite=True)
         print(f"wrote {out}")
     return 0
 
@@ -243,11 +244,8 @@ def _progress_bar(video, done, total):
 def extract(args):
     from .datasets import extract_corpus
 
-    check_output_directory(args.output)
     if args.no_audio and args.split_at_pauses:
         raise CommandError("--split-at-pauses finds the pauses in the speech: not with --no-audio")
-    for video in args.videos:
-        check_not_an_input(os.path.join(args.output, f"{Path(video).stem}.csv"), args.videos)
     reports = extract_corpus(
         args.videos,
         args.output,
@@ -304,13 +302,6 @@ def _centred(tracks, keep_offsets):
     return {title: track - track.mean(axis=0) for title, track in tracks.items()}
 
 
-def _check_clip_output(args, inputs):
-    check_output_folder(args.output)
-    check_not_an_input(args.output, inputs)
-    if os.path.exists(args.output) and not args.overwrite:
-        raise FileExistsError(f"{args.output} exists; pass --overwrite to replace it")
-
-
 def render(args):
     from .visualization import render_head_motion
 
@@ -327,7 +318,8 @@ def render(args):
     titles = args.title or [Path(path).stem for _, path in sources]
     if len(titles) != len(sources):
         raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
-    _check_clip_output(args, [p for _, p in sources] + ([args.audio] if args.audio else []))
+    inputs = [p for _, p in sources] + ([args.audio] if args.audio else [])
+    check_output_file(args.output, inputs, overwrite=args.overwrite)
     tracks = {}
     for title, (kind, path) in zip(titles, sources):
         if kind == "model":
@@ -378,7 +370,10 @@ def rating_kit(args):
     missing = [p for p in args.audio if not os.path.isfile(p)]
     if missing:
         raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
-    _check_clip_output(args, args.audio)
+    from .visualization._rating import KIT_FILES
+
+    inputs = [*args.audio, *(spec.partition("=")[2] for spec in args.system)]
+    OutputFolder(args.output, overwrite=args.overwrite, inputs=inputs).check(KIT_FILES)
     systems = dict(
         _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle, args.pose_rate)
         for spec in args.system

@@ -10,12 +10,21 @@ refuses to write over a file that the same call reads.
 """
 
 import contextlib
+import json
 import os
 import re
 import secrets
 import shutil
 
-__all__ = ["atomic_output", "check_not_an_input", "check_output_directory", "check_output_folder"]
+__all__ = [
+    "MANIFEST_NAME",
+    "OutputFolder",
+    "atomic_output",
+    "check_not_an_input",
+    "check_output_directory",
+    "check_output_file",
+    "check_output_folder",
+]
 
 
 def _temporary_name(path):
@@ -118,6 +127,35 @@ def check_not_an_input(output, inputs):
             )
 
 
+def check_output_file(path, inputs=(), *, overwrite=False):
+    """Refuse, before any work, a file that cannot be written, the first reason first.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file about to be written.
+    inputs : iterable of str or path-like, default=()
+        The files the call reads.
+    overwrite : bool, default=False
+        Whether an existing file (not an input) may be replaced.
+
+    Raises
+    ------
+    ValueError
+        ``path`` is a folder or one of ``inputs``.
+    FileExistsError
+        ``path`` exists and ``overwrite`` is False.
+    """
+    if os.path.isdir(path):
+        raise ValueError(f"{os.fspath(path)} is a folder; name a file to write.")
+    check_output_folder(path)
+    check_not_an_input(path, inputs)
+    if os.path.lexists(path) and not overwrite:
+        raise FileExistsError(
+            f"{os.fspath(path)} exists; it is not replaced without --overwrite (overwrite=True)"
+        )
+
+
 @contextlib.contextmanager
 def atomic_output(path, *, overwrite=False, directory=False):
     """Write ``path`` whole or not at all, through a unique temporary name.
@@ -165,3 +203,242 @@ def atomic_output(path, *, overwrite=False, directory=False):
     except BaseException:
         _remove(temporary)
         raise
+
+
+#: The file in a folder the package writes that lists what it wrote there.
+MANIFEST_NAME = ".headmotion-manifest.json"
+#: The names of :func:`atomic_output`'s temporaries.
+_TEMPORARY = re.compile(r"^\..+\.\d+-[0-9a-f]{12}\.partial$")
+_MANIFEST_FORMAT = "sklearn_headmotion output folder"
+
+
+@contextlib.contextmanager
+def _folder_lock(folder):
+    """Hold an exclusive lock on ``folder`` itself (no lock file in the user's folder)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on the platforms CI runs
+        yield
+        return
+    descriptor = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(descriptor, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(descriptor)
+
+
+def _is_same_or_ancestor(folder, path):
+    """Whether ``folder`` is ``path`` or one of the folders that contain it."""
+    folder, path = os.path.realpath(folder), os.path.realpath(path)
+    return path == folder or path.startswith(folder.rstrip(os.sep) + os.sep)
+
+
+class OutputFolder:
+    """A folder that a command writes files into, keeping a manifest of what it wrote.
+
+    The rules, checked when it is created (before any work) and for every name written:
+
+    - a folder that does not exist is created; an empty one is taken; either gets a
+      manifest (``.headmotion-manifest.json``) listing every file the package writes in
+      it;
+    - a folder that holds files but no manifest was not made by the package and is
+      refused, even with ``overwrite``: nothing in it is ever replaced or deleted;
+    - the current folder and the folders that contain it are refused;
+    - a name is written only where nothing exists, or, with ``overwrite``, over a file
+      (or a sub-folder whose every file) the manifest lists; other files, and the
+      call's own inputs wherever they lie, are never replaced.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The folder.
+    overwrite : bool, default=False
+        Replace what the package wrote in the folder before.
+    inputs : iterable of str or path-like, default=()
+        The files the call reads: never written over.
+
+    Raises
+    ------
+    ValueError
+        The folder is a file, is the current folder or contains it, or is not the
+        package's (files but no manifest).
+    PermissionError
+        The folder cannot be written.
+    """
+
+    def __init__(self, path, *, overwrite=False, inputs=()):
+        self.path = os.fspath(path)
+        self.overwrite = overwrite
+        self.inputs = [os.fspath(p) for p in inputs]
+        if _is_same_or_ancestor(self.path, os.getcwd()):
+            raise ValueError(
+                f"{self.path!r} is the current folder or contains it: the package writes "
+                "only into a folder of its own; name a new folder."
+            )
+        if os.path.lexists(self.path) and not os.path.isdir(self.path):
+            raise ValueError(f"{self.path!r} exists and is not a folder.")
+        check_output_directory(self.path)
+        if os.path.isdir(self.path):
+            self._check_is_ours()
+
+    @property
+    def manifest_path(self):
+        """Where the manifest is."""
+        return os.path.join(self.path, MANIFEST_NAME)
+
+    def _entries(self):
+        """The folder's entries but the manifest and the package's own temporaries."""
+        return [e for e in os.listdir(self.path) if e != MANIFEST_NAME and not _TEMPORARY.match(e)]
+
+    def _check_is_ours(self):
+        entries = self._entries()
+        if entries and not os.path.isfile(self.manifest_path):
+            shown = ", ".join(sorted(entries)[:3]) + (", ..." if len(entries) > 3 else "")
+            raise ValueError(
+                f"{self.path!r} holds files ({shown}) that this package did not write (it "
+                f"has no {MANIFEST_NAME}): it is never written into, even with "
+                "--overwrite, so that nothing in it is lost; name a new or empty folder."
+            )
+        self._read_manifest()
+
+    def _read_manifest(self):
+        if not os.path.isfile(self.manifest_path):
+            return set()
+        try:
+            with open(self.manifest_path, encoding="utf-8") as handle:
+                document = json.load(handle)
+            files = document["files"]
+            if document.get("format") != _MANIFEST_FORMAT or not isinstance(files, list):
+                raise ValueError
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise ValueError(
+                f"{self.manifest_path!r} is not this package's manifest of the folder (or is "
+                "damaged): the folder is not written into; name a new folder."
+            ) from err
+        return {str(f) for f in files}
+
+    def _write_manifest(self, files):
+        document = {"format": _MANIFEST_FORMAT, "files": sorted(files)}
+        with (
+            atomic_output(self.manifest_path, overwrite=True) as temporary,
+            open(temporary, "w", encoding="utf-8") as handle,
+        ):
+            json.dump(document, handle, indent=1)
+            handle.write("\n")
+
+    def _files_under(self, relative):
+        """The files under the sub-folder ``relative``, relative to the folder."""
+        root = os.path.join(self.path, relative)
+        return {
+            os.path.relpath(os.path.join(where, name), self.path).replace(os.sep, "/")
+            for where, folders, names in os.walk(root)
+            for name in names + [f for f in folders if os.path.islink(os.path.join(where, f))]
+        }
+
+    def check(self, names, *, overwrite=None):
+        """Refuse, before any work, names that cannot be written.
+
+        Parameters
+        ----------
+        names : iterable of str
+            Names relative to the folder (``"report.md"``, ``"rating"``).
+        overwrite : bool, default=None
+            Whether the package's own files may be replaced (None: the folder's
+            ``overwrite``); an index the package keeps up to date passes True.
+
+        Raises
+        ------
+        ValueError
+            A name is one of the call's inputs, or exists and was not written by the
+            package.
+        FileExistsError
+            A name exists, the package wrote it, and ``overwrite`` is False.
+        """
+        listed = self._read_manifest()
+        for name in names:
+            target = os.path.join(self.path, name)
+            for source in self.inputs:
+                if _is_same_or_ancestor(target, source):
+                    raise ValueError(
+                        f"{target} is (or holds) {source}, an input of this command; it is "
+                        "never written over: choose another output folder."
+                    )
+            if not os.path.lexists(target):
+                continue
+            if os.path.isdir(target) and not os.path.islink(target):
+                foreign = sorted(self._files_under(name) - listed)
+                owned = name.replace(os.sep, "/") + "/" in listed
+            else:
+                foreign = [] if name.replace(os.sep, "/") in listed else [name]
+                owned = not foreign
+            if foreign or not owned:
+                shown = ", ".join(os.path.join(self.path, f) for f in (foreign or [name])[:3])
+                raise ValueError(
+                    f"{shown} was not written by this package: it is never replaced, even "
+                    "with --overwrite; move it away or choose another output folder."
+                )
+            if not (self.overwrite if overwrite is None else overwrite):
+                raise FileExistsError(
+                    f"{target} exists; it is not replaced without --overwrite (overwrite=True)"
+                )
+
+    def _record(self, relatives):
+        os.makedirs(self.path, exist_ok=True)
+        with _folder_lock(self.path):
+            self._check_is_ours()
+            self._write_manifest(self._read_manifest() | set(relatives))
+
+    def claim(self, name, *, overwrite=None):
+        """Check ``name`` and record it in the manifest; the caller then writes it.
+
+        The file must then be written whole (an atomic write with ``overwrite=True``):
+        the manifest records it first, so a file the package wrote is always listed.
+
+        Parameters
+        ----------
+        name : str
+            A file name relative to the folder.
+        overwrite : bool, default=None
+            As :meth:`check`'s.
+
+        Returns
+        -------
+        str
+            Its path.
+        """
+        self.check([name], overwrite=overwrite)
+        self._record([name.replace(os.sep, "/")])
+        return os.path.join(self.path, name)
+
+    @contextlib.contextmanager
+    def new_folder(self, name):
+        """Write the sub-folder ``name`` whole: the old one stays until the new is complete.
+
+        Yields
+        ------
+        str
+            A temporary folder to fill; it replaces ``name`` in two renames when the
+            block succeeds, and is removed when it fails.
+        """
+        self.check([name])
+        created = not os.path.isdir(self.path)
+        self._record([])
+        target = os.path.join(self.path, name)
+        try:
+            with atomic_output(target, overwrite=True, directory=True) as temporary:
+                yield temporary
+                root = os.path.relpath(temporary, self.path)
+                inside = {f"{name}/" + os.path.relpath(f, root) for f in self._files_under(root)}
+                self._record({f"{name}/", *(f.replace(os.sep, "/") for f in inside)})
+        except BaseException:
+            if created:
+                self._remove_if_unused()
+            raise
+
+    def _remove_if_unused(self):
+        """Remove the folder this call created if nothing but its manifest is in it."""
+        with contextlib.suppress(OSError):
+            if not self._entries() and set(os.listdir(self.path)) <= {MANIFEST_NAME}:
+                os.remove(self.manifest_path)
+                os.rmdir(self.path)

@@ -16,6 +16,7 @@ from sklearn_headmotion.datasets import (
     read_head_csv,
     write_head_csv,
 )
+from tests.shared_data import REAL_DEV, needs_real_dev
 
 
 def test_version(capsys):
@@ -117,10 +118,11 @@ def test_natural_predicts_at_a_chosen_motion_scale(corpus_dir, tmp_path):
 
 def test_predict_errors(corpus_dir, tmp_path, capsys):
     wav = str(sorted(corpus_dir.glob("*.wav"))[0])
-    assert main(["predict", str(tmp_path / "none.joblib"), wav, "-o", str(tmp_path)]) == 1
+    out = str(tmp_path / "out")
+    assert main(["predict", str(tmp_path / "none.joblib"), wav, "-o", out]) == 1
     assert "model file not found" in capsys.readouterr().err
     joblib.dump({"something": "else"}, tmp_path / "other.joblib")
-    trusted = ["-o", str(tmp_path), "--trust-pickle"]
+    trusted = ["-o", out, "--trust-pickle"]
     assert main(["predict", str(tmp_path / "other.joblib"), wav, *trusted]) == 1
     assert "is not a sklearn_headmotion model file" in capsys.readouterr().err
     (tmp_path / "garbage.joblib").write_bytes(b"not a pickle")
@@ -130,7 +132,7 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert (
         main(["train", "--corpus", str(corpus_dir), "--model", "mlp-paper", "-o", str(model)]) == 0
     )
-    assert main(["predict", str(model), "missing.wav", "-o", str(tmp_path)]) == 1
+    assert main(["predict", str(model), "missing.wav", "-o", out]) == 1
     assert "audio file(s) not found: missing.wav" in capsys.readouterr().err
     takes_dir = tmp_path / "takes"
     assert main(["predict", str(model), wav, "-o", str(takes_dir), "--seed", "3"]) == 1
@@ -143,7 +145,7 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert not takes_dir.exists()
     broken = tmp_path / "broken.wav"
     broken.write_bytes(b"RIFF but not really")
-    assert main(["predict", str(model), str(broken), "-o", str(tmp_path)]) == 1
+    assert main(["predict", str(model), str(broken), "-o", out]) == 1
     assert "Cannot read audio file" in capsys.readouterr().err
     argv = ["compare", "--corpus", str(tmp_path / "nowhere"), "--out", str(tmp_path / "r")]
     assert main(argv) == 1
@@ -321,13 +323,7 @@ def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path,
     assert len(calls) == 1  # one model, three sentences
 
 
-REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
-needs_real_clips = pytest.mark.skipif(
-    not REAL_DEV.is_dir(), reason="the real development clips are not here"
-)
-
-
-@needs_real_clips
+@needs_real_dev
 def test_train_on_real_clips_of_mixed_frame_rates_centered(tmp_path, capsys):
     model = tmp_path / "m.skops"
     argv = ["train", "--corpus", str(REAL_DEV / "hdtf_clips"), "--model", "mean-pose"]
@@ -340,7 +336,7 @@ def test_train_on_real_clips_of_mixed_frame_rates_centered(tmp_path, capsys):
     assert "frame_rate" in capsys.readouterr().err
 
 
-@needs_real_clips
+@needs_real_dev
 @pytest.mark.slow
 def test_train_on_three_real_clips_turns_early_stopping_off(tmp_path, capsys):
     folder = tmp_path / "three"
@@ -354,7 +350,7 @@ def test_train_on_three_real_clips_turns_early_stopping_off(tmp_path, capsys):
         assert main([*argv, "-o", str(tmp_path / "m.skops")]) == 0
 
 
-@needs_real_clips
+@needs_real_dev
 def test_render_centres_every_real_track_unless_asked_to_keep_offsets(
     tmp_path, monkeypatch, capsys
 ):
@@ -401,7 +397,7 @@ def test_pose_rate_overrides_an_openface_file_with_wrong_timestamps(tmp_path, mo
     assert "--pose-rate must be a positive number" in capsys.readouterr().err
 
 
-@needs_real_clips
+@needs_real_dev
 def test_pose_rate_on_a_corpus_folder_of_real_clips(tmp_path, capsys):
     model = tmp_path / "m.skops"
     argv = ["train", "--corpus", str(REAL_DEV / "cnn_anchor"), "--model", "mean-pose"]

@@ -51,9 +51,11 @@ def test_predict_into_the_corpus_folder_keeps_the_recorded_pose(corpus_copy, tmp
     wav = sorted(corpus_copy.glob("*.wav"))[0]
     pose = wav.with_suffix(".csv")
     before = pose.read_bytes()
-    assert main(["predict", str(model), str(wav), "-o", str(corpus_copy)]) == 1
-    assert f"{pose} exists" in capsys.readouterr().err
-    assert pose.read_bytes() == before
+    for extra in ([], ["--overwrite"]):
+        assert main(["predict", str(model), str(wav), "-o", str(corpus_copy), *extra]) == 1
+        err = capsys.readouterr().err
+        assert f"'{corpus_copy}' holds files" in err and "did not write" in err
+        assert pose.read_bytes() == before
 
 
 def test_a_users_partial_files_are_never_removed(corpus_dir, tmp_path):

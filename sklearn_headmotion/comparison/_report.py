@@ -8,7 +8,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import validate_params
-from .._files import atomic_output, check_output_directory
+from .._files import OutputFolder, atomic_output
 from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise, system_label
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
@@ -172,29 +172,31 @@ REPORT_FILES = ("results.csv", "results.json", "pitch_curves.png", "scores.png",
     {"out_dir": [str, os.PathLike], "overwrite": ["boolean"]}, prefer_skip_nested_validation=True
 )
 def check_report_folder(out_dir, *, overwrite=False):
-    """Refuse, before any work, a folder whose report files exist (without ``overwrite``).
+    """Refuse, before any work, a folder the report cannot be written in.
 
     Parameters
     ----------
     out_dir : str or path-like
         The report's folder.
     overwrite : bool, default=False
-        Allow replacing the report files.
+        Allow replacing the report files that the package wrote there before.
+
+    Returns
+    -------
+    OutputFolder
+        The folder, checked (see the page on model files and your recordings).
 
     Raises
     ------
     FileExistsError
         A report file exists and ``overwrite`` is False.
+    ValueError
+        The folder holds files but was not written by the package, or a report name
+        there is a file the package did not write.
     """
-    existing = [os.path.join(out_dir, n) for n in REPORT_FILES]
-    existing = [p for p in existing if os.path.lexists(p)]
-    if existing and not overwrite:
-        raise FileExistsError(
-            f"{', '.join(existing)} exist(s); a report is not replaced without --overwrite "
-            "(overwrite=True): choose another --out"
-        )
-    if os.path.isdir(out_dir):  # a missing one is created with its parents
-        check_output_directory(out_dir)
+    folder = OutputFolder(out_dir, overwrite=overwrite)
+    folder.check(REPORT_FILES)
+    return folder
 
 
 def _write_atomically(path, text):
@@ -226,22 +228,23 @@ def write_report(result, out_dir, *, overwrite=False):
     out_dir : str or path-like
         Output folder (created if needed).
     overwrite : bool, default=False
-        Replace report files that exist in ``out_dir``; without it they are an error
-        (checked before anything is written). Other files in the folder are left alone.
+        Replace the report files that the package wrote in ``out_dir`` before; without
+        it they are an error (checked before anything is written). Other files in the
+        folder are never touched, and a non-empty folder the package did not write is
+        refused.
 
     Returns
     -------
     list of str
         Paths written.
     """
-    check_report_folder(out_dir, overwrite=overwrite)
-    os.makedirs(out_dir, exist_ok=True)
+    folder = check_report_folder(out_dir, overwrite=overwrite)
     csv_rows = [_csv_row(row) for row in result.rows]
     columns = list(csv_rows[0])
     lines = [",".join(columns)] + [
         ",".join("" if r[c] is None else str(r[c]) for c in columns) for r in csv_rows
     ]
-    written = [os.path.join(out_dir, "results.csv"), os.path.join(out_dir, "results.json")]
+    written = [folder.claim("results.csv"), folder.claim("results.json")]
     _write_atomically(written[0], "\n".join(lines) + "\n")
     document = {
         "settings": result.settings,
@@ -251,9 +254,9 @@ def write_report(result, out_dir, *, overwrite=False):
         "results": result.rows,
     }
     _write_atomically(written[1], json.dumps(document, indent=2) + "\n")
-    figures = _figures(result, out_dir)
+    figures = _figures(result, folder)
     written += figures
-    written.append(os.path.join(out_dir, "report.md"))
+    written.append(folder.claim("report.md"))
     _write_atomically(written[-1], _report_text(result, figures))
     return written
 
@@ -329,11 +332,11 @@ def _pyplot():
     return plt
 
 
-def _figures(result, out_dir):
+def _figures(result, folder):
     plt = _pyplot()
     if plt is None:
         return []
-    return [_pitch_figure(plt, result, out_dir), _scores_figure(plt, result, out_dir)]
+    return [_pitch_figure(plt, result, folder), _scores_figure(plt, result, folder)]
 
 
 def _save(plt, fig, path):
@@ -343,7 +346,7 @@ def _save(plt, fig, path):
     return path
 
 
-def _pitch_figure(plt, result, out_dir):
+def _pitch_figure(plt, result, folder):
     from ..systems import FRAME_RATE
 
     names = [row["system"] for row in result.rows]
@@ -363,10 +366,10 @@ def _pitch_figure(plt, result, out_dir):
         ax.set_xlabel("time (s)")
     fig.suptitle(f"Pitch of test sentence {result.test_ids[0]}: true and predicted", fontsize=11)
     fig.tight_layout()
-    return _save(plt, fig, os.path.join(out_dir, "pitch_curves.png"))
+    return _save(plt, fig, folder.claim("pitch_curves.png"))
 
 
-def _scores_figure(plt, result, out_dir):
+def _scores_figure(plt, result, folder):
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), sharey=True)
     for ax, (figure, label, ideal) in zip(
         axes,
@@ -404,4 +407,4 @@ def _scores_figure(plt, result, out_dir):
         fontsize=10,
     )
     fig.tight_layout()
-    return _save(plt, fig, os.path.join(out_dir, "scores.png"))
+    return _save(plt, fig, folder.claim("scores.png"))

@@ -9,7 +9,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import Interval, validate_params
-from .._files import atomic_output
+from .._files import OutputFolder, atomic_output
 from .._sequences import runs
 from ._io import _atomic_open, write_head_csv
 from ._video import long_gap_error, read_video_audio, track_head
@@ -92,16 +92,16 @@ def pause_cuts(usable, silent, frame_rate, *, min_duration, max_duration, min_pa
     return [(a, b) for a, b in segments if np.mean(~silent[a:b]) >= _MIN_SPEECH_SHARE]
 
 
-def _write_wav(path, audio, sr, overwrite):
+def _write_wav(path, audio, sr):
     import soundfile
 
-    with atomic_output(path, overwrite=overwrite) as temporary:
+    with atomic_output(path, overwrite=True) as temporary:
         soundfile.write(temporary, audio, sr, format="WAV", subtype="PCM_16")
 
 
 def _write_speakers(folder, speakers):
     """Add ``utterance_id, speaker`` rows to the folder's ``speakers.csv``."""
-    path = folder / "speakers.csv"
+    path = Path(folder.claim("speakers.csv", overwrite=True))  # the package's own index
     rows = {}
     if path.exists():
         with open(path, newline="") as handle:
@@ -235,8 +235,10 @@ def extract_corpus(
         for videos without a sound track or when the speech comes from elsewhere; it
         cannot split at pauses, which are found in the speech.
     overwrite : bool, default=False
-        Replace existing ``<id>.wav`` and ``<id>.csv`` files (``speakers.csv`` is
-        always merged with the new rows).
+        Replace ``<id>.wav`` and ``<id>.csv`` files that the package wrote in
+        ``directory`` before (``speakers.csv`` is always merged with the new rows).
+        Other files are never touched, and a non-empty folder that the package did not
+        write (it keeps a manifest of what it writes) is refused even with it.
 
     Returns
     -------
@@ -273,10 +275,7 @@ def extract_corpus(
     missing = [os.fspath(v) for v in videos if not v.is_file()]
     if missing:
         raise FileNotFoundError(f"Video file(s) not found: {missing}.")
-    folder = Path(directory)
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"{os.fspath(folder)!r} is a file, not a folder.")
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = OutputFolder(directory, overwrite=overwrite, inputs=videos)
     durations = dict(min_duration=min_duration, max_duration=max_duration, min_pause=min_pause)
     reports = []
     for video in videos:
@@ -296,7 +295,7 @@ def extract_corpus(
             if split_at_pauses
             else [video.stem]
         )
-        _write_utterances(folder, ids, found, sr, overwrite)
+        _write_utterances(folder, ids, found, sr)
         _write_speakers(folder, dict.fromkeys(ids, video.stem))
         reports.append(
             Bunch(
@@ -308,25 +307,21 @@ def extract_corpus(
     return reports
 
 
-def _write_utterances(folder, ids, found, sr, overwrite):
-    """Write every utterance of one video, or (on any error) none of them."""
-    targets = [(folder / f"{uid}.wav", folder / f"{uid}.csv") for uid in ids]
+def _write_utterances(folder, ids, found, sr):
+    """Write every utterance of one video into ``folder``, or (on any error) none of them."""
+    names = [(f"{uid}.wav", f"{uid}.csv") for uid in ids]
     if found.audio is None:  # pose only
-        targets = [(None, pose) for _, pose in targets]
-    existing = [os.fspath(p) for pair in targets for p in pair if p is not None and p.exists()]
-    if existing and not overwrite:
-        raise FileExistsError(
-            f"{', '.join(existing)} exist(s); not replaced without --overwrite (overwrite=True)"
-        )
+        names = [(None, pose) for _, pose in names]
+    folder.check([n for pair in names for n in pair if n is not None])
     written = []
     try:
-        for (wav, pose), (a, b), (sa, sb) in zip(targets, found.segments, found.samples):
+        for (wav, pose), (a, b), (sa, sb) in zip(names, found.segments, found.samples):
             if wav is not None:
-                _write_wav(wav, found.audio[sa:sb], sr, overwrite)
-                written.append(wav)
-            write_head_csv(pose, found.head[a:b], found.frame_rate, overwrite=overwrite)
-            written.append(pose)
+                written.append(folder.claim(wav))
+                _write_wav(written[-1], found.audio[sa:sb], sr)
+            written.append(folder.claim(pose))
+            write_head_csv(written[-1], found.head[a:b], found.frame_rate, overwrite=True)
     except BaseException:
         for path in written:
-            path.unlink(missing_ok=True)
+            Path(path).unlink(missing_ok=True)
         raise

@@ -3,7 +3,6 @@
 import os
 from numbers import Integral, Real
 
-import librosa
 import numpy as np
 import scipy.fft
 import soundfile
@@ -14,7 +13,8 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
 from ..utils._parallel import one_blas_thread, run_parallel
-from ._numba_cache import librosa_first_use
+from . import _spectral
+from ._numba_cache import numba_cache_lock
 
 # Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
 _F0_BLOCK_FRAMES = 1024
@@ -63,6 +63,17 @@ def n_feature_frames(n_samples, sr, frame_rate=100.0):
     return 1 + int(n_samples) // _hop_length(sr, frame_rate)
 
 
+def _pyin(y, **options):
+    """``librosa.pyin``, the one numba-compiled function the features can reach.
+
+    Every call holds the inter-process lock of numba's cache (see ``_numba_cache``).
+    """
+    with numba_cache_lock():
+        import librosa
+
+        return librosa.pyin(y, **options)
+
+
 def _hop_length(sr, frame_rate):
     hop = sr / frame_rate
     if abs(hop - round(hop)) > 1e-9:
@@ -81,8 +92,8 @@ def read_audio(path, sr):
     """Read an audio file as a mono float waveform at ``sr``.
 
     Multi-channel files are averaged to mono, as :func:`librosa.load` does; integer PCM is
-    scaled to [-1, 1) by soundfile; a file at another rate is resampled with
-    :func:`librosa.resample`.
+    scaled to [-1, 1) by soundfile; a file at another rate is resampled as
+    :func:`librosa.resample` does by default (soxr's high quality).
 
     Parameters
     ----------
@@ -105,8 +116,7 @@ def read_audio(path, sr):
     # A mono file's one column is the waveform (no averaged copy of a long recording).
     y = data[:, 0] if data.shape[1] == 1 else data.mean(axis=1)
     if file_sr != sr:
-        with librosa_first_use("resample"):
-            y = librosa.resample(y, orig_sr=file_sr, target_sr=sr)
+        y = _spectral.resample(y, file_sr, sr)
     return y
 
 
@@ -175,8 +185,7 @@ def _centered_segments(y, frame_length, hop, n_frames, block_frames=None):
 
 
 def _mel_basis(sr, n_fft, n_mels):
-    with librosa_first_use("filters"):
-        return librosa.filters.mel(sr=sr, n_fft=n_fft, n_mels=n_mels)
+    return _spectral.mel_filterbank(sr, n_fft, n_mels)
 
 
 def _check_waveform(x, *, where, sr, min_samples):
@@ -332,8 +341,11 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
       lowest F0); a frame is voiced when its aperiodicity is below
       ``voicing_threshold`` and its energy is within ``silence_db`` of the utterance's
       loudest frame (and above -80 dBFS). ``"pyin"`` uses :func:`librosa.pyin` and its
-      voicing decision (slower; HMM-smoothed). Voiced log F0 is median-filtered over 3
-      frames; unvoiced frames get log F0 interpolated linearly from the neighboring
+      voicing decision (slower; HMM-smoothed). The default analysis is NumPy and
+      SciPy only (librosa's definitions, checked against librosa by the tests); pyin
+      is compiled by numba, and every pyin call holds an inter-process lock so that
+      processes running at once never write numba's on-disk cache together. Voiced
+      log F0 is median-filtered over 3 frames; unvoiced frames get log F0 interpolated linearly from the neighboring
       voiced frames, held flat before the first and after the last voiced frame. An
       utterance without any voiced frame gets the constant ``log(sqrt(fmin * fmax))``.
       Never NaN or -inf.
@@ -533,10 +545,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
 
     def _features_one(self, x, where, settings):
         y = _check_waveform(x, where=where, sr=self.sr, min_samples=settings["win_length"])
-        # The first utterance of each process compiles librosa's numba code: see
-        # _numba_cache for why that must not happen in several processes at once.
-        with librosa_first_use(("features", self.f0_method)):
-            return self._waveform_features(y, settings)
+        return self._waveform_features(y, settings)
 
     def _waveform_features(self, y, settings):
         hop = settings["hop"]
@@ -550,7 +559,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             block = slice(start, start + len(block_energy))
             energy[block], mel[:, block] = block_energy, block_mel
         if self.f0_method == "pyin":
-            f0, voiced, probability = librosa.pyin(
+            f0, voiced, probability = _pyin(
                 y,
                 fmin=self.fmin,
                 fmax=self.fmax,
@@ -583,24 +592,16 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         :func:`_centered_segments` cuts it.
         """
         n_fft = settings["n_fft"]
-        stft = librosa.stft(
-            segment,
-            n_fft=n_fft,
-            hop_length=settings["hop"],
-            win_length=settings["win_length"],
-            window="hann",
-            center=False,
+        power = _spectral.power_spectrogram(
+            segment, n_fft=n_fft, hop_length=settings["hop"], win_length=settings["win_length"]
         )
-        power = stft.real**2 + stft.imag**2
         # Parseval over the one-sided spectrum: the energy of the windowed frame.
         energy = (2.0 * power.sum(axis=0) - power[0] - power[-1]) / n_fft
         return energy, settings["mel_basis"] @ power
 
     def _frame_pitch(self, segment, settings):
         """YIN F0 and aperiodicity of the frames of ``segment``, as :meth:`_frame_spectra`."""
-        frames = librosa.util.frame(
-            segment, frame_length=settings["f0_frame_length"], hop_length=settings["hop"]
-        ).T
+        frames = _spectral.frame_signal(segment, settings["f0_frame_length"], settings["hop"])
         return _yin(frames, self.sr, self.fmin, self.fmax)
 
     def _static_features(self, frames, settings, peaks=None):
@@ -644,7 +645,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         # librosa.power_to_db's top_db): near-empty bands would otherwise make the
         # cepstra follow quantization noise.
         log_mel = np.log(np.maximum(mel, max(mel_peak * _MEL_DYNAMIC_RANGE, 1e-10)))
-        mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=self.n_mfcc + 1)[1:].T
+        mfcc = _spectral.mfcc_from_log_mel(log_mel, self.n_mfcc + 1)[1:].T
         if self.smoothing > 1:
             mfcc = uniform_filter1d(mfcc, size=self.smoothing, axis=0, mode="nearest")
         return mfcc

@@ -1,21 +1,22 @@
 """Safe use of numba's on-disk cache of librosa's compiled functions across processes.
 
 librosa compiles its numba functions with ``cache=True``: the machine code goes to
-``__pycache__/*.nbi`` (an index) and ``*.nbc`` (the code) beside librosa's sources. A
-compiled function calls the functions it uses by symbol names that include a counter of
-the process that compiled them, so the names differ between processes that imported
-librosa's modules in different orders. numba writes each file atomically, but not the
-set of files: when several processes compile at once on an empty cache, the index of
-one function and the code it links to can come from different processes. Every process
-that loads that cache afterwards crashes with a segmentation fault inside librosa (seen
-in ``librosa.pyin``, with numba 0.67 and 0.68). ``benchmarks/bench_numba_cache.py``
-reproduces it.
+``__pycache__/*.nbi`` (an index) and ``*.nbc`` (the code) beside librosa's sources, or
+under ``NUMBA_CACHE_DIR``. Functions with explicit signatures compile as their module
+is imported, the others at their first call with each new argument type, at any time
+in a process. A compiled function calls the functions it uses by symbol names that
+include a counter of the process that compiled them. numba writes each file
+atomically, but not the set of files: when several processes compile at once, the
+index of one function and the code it links to can come from different processes, and
+every process that loads that cache afterwards crashes with a segmentation fault inside
+librosa (seen in ``librosa.pyin`` and ``librosa.onset.onset_detect``, numba 0.67 and
+0.68). ``benchmarks/bench_numba_cache.py`` reproduces it.
 
-The fix here: the first use of librosa in each process (for each code path) runs under
-an inter-process lock, so only one process at a time compiles and writes the cache, and
-every later process loads a cache written whole by one process. After its first call
-a process has its code in memory and writes nothing more, so later calls run unlocked
-and in parallel.
+So the package's default path imports no librosa module that numba compiles (its own
+spectral analysis, YIN and onset detection, ``features/_spectral.py``), and the one
+librosa function it still offers, ``pyin`` (``AudioFeatures(f0_method="pyin")``), runs
+every call under an inter-process file lock: a compile that a call may trigger, at its
+first use or later with another argument type, never overlaps another process's.
 """
 
 import contextlib
@@ -29,25 +30,37 @@ try:  # POSIX; on Windows the guard only serialises the threads of one process
 except ImportError:  # pragma: no cover - not on the platforms CI runs
     fcntl = None
 
-__all__ = ["librosa_first_use"]
+__all__ = ["numba_cache_lock"]
 
-_compiled_here = set()
-_thread_lock = threading.Lock()
+_thread_lock = threading.RLock()
+_held = [False]  # whether the thread holding _thread_lock holds the file lock
 
 
 def _lock_path():
     """One lock file per librosa installation and numba cache folder."""
-    import librosa
+    import importlib.util
 
-    where = f"{os.path.realpath(librosa.__file__)}|{os.environ.get('NUMBA_CACHE_DIR', '')}"
+    spec = importlib.util.find_spec("librosa")
+    origin = spec.origin if spec is not None else ""
+    where = f"{os.path.realpath(origin)}|{os.environ.get('NUMBA_CACHE_DIR', '')}"
     digest = hashlib.sha1(where.encode()).hexdigest()[:16]
     return os.path.join(tempfile.gettempdir(), f"sklearn_headmotion-numba-{digest}.lock")
 
 
 @contextlib.contextmanager
-def _interprocess_lock():
+def numba_cache_lock():
+    """Hold the inter-process lock of numba's cache of librosa for the block.
+
+    Every call into librosa code that numba compiles goes inside this block; the lock
+    is re-entrant within a thread.
+
+    Yields
+    ------
+    None
+        Inside the block, librosa may compile and write numba's cache.
+    """
     with _thread_lock:
-        if fcntl is None:  # pragma: no cover
+        if fcntl is None or _held[0]:  # nested in this thread: the lock is held already
             yield
             return
         try:
@@ -57,30 +70,9 @@ def _interprocess_lock():
             return
         with handle:
             fcntl.flock(handle, fcntl.LOCK_EX)
+            _held[0] = True
             try:
                 yield
             finally:
+                _held[0] = False
                 fcntl.flock(handle, fcntl.LOCK_UN)
-
-
-@contextlib.contextmanager
-def librosa_first_use(path):
-    """Run the first use of a librosa code path in this process under a cache lock.
-
-    Parameters
-    ----------
-    path : hashable
-        Names the code path (e.g. the F0 method), so that a path that compiles other
-        functions takes the lock on its own first use too.
-
-    Yields
-    ------
-    None
-        Inside the block, librosa may compile and write numba's cache.
-    """
-    if path in _compiled_here:
-        yield
-        return
-    with _interprocess_lock():
-        yield
-        _compiled_here.add(path)

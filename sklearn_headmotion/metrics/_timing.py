@@ -211,7 +211,7 @@ def beat_alignment(onsets, y, *, frame_rate=100.0, sigma=0.1, smoothing=0.05, av
     As used for speech- and music-driven motion (AIST++, EMAGE, KDTalker): motion beats
     are the local minima of the head's speed (Gaussian-smoothed, ``smoothing`` seconds:
     the moments the head stops or turns back), speech beats are onsets (e.g.
-    :func:`speech_onsets`, ``librosa.onset``), and the score of an utterance is the mean
+    :func:`speech_onsets`, as ``librosa.onset``), and the score of an utterance is the mean
     over its speech beats of ``exp(-d**2 / (2 sigma**2))``, ``d`` the time to the
     nearest motion beat. Compute it for the true motion too: its own score is the
     reference, not 1.
@@ -272,7 +272,12 @@ def beat_alignment(onsets, y, *, frame_rate=100.0, sigma=0.1, smoothing=0.05, av
     prefer_skip_nested_validation=True,
 )
 def speech_onsets(audio, *, sr=16000):
-    """Onset times (s) of every utterance's speech, by ``librosa.onset.onset_detect``.
+    """Onset times (s) of every utterance's speech, as ``librosa.onset.onset_detect``.
+
+    librosa's defaults (spectral flux of a 128-band mel spectrogram in dB, 2048-sample
+    FFT, 512-sample hop, its peak picking, no backtracking), computed with NumPy and
+    SciPy so that no numba-compiled code runs (equal to librosa's onsets on the real
+    development clips; ``tests/features/test_spectral.py``).
 
     Parameters
     ----------
@@ -286,19 +291,9 @@ def speech_onsets(audio, *, sr=16000):
     list of ndarray
         Onset times in seconds, for :func:`beat_alignment`.
     """
-    import librosa
+    from ..features._spectral import onset_times
 
-    from ..features._numba_cache import librosa_first_use
-
-    out = []
-    for y in audio:
-        with librosa_first_use("onsets"):
-            out.append(
-                librosa.onset.onset_detect(
-                    y=np.asarray(y, dtype=np.float32), sr=sr, units="time", backtrack=False
-                )
-            )
-    return out
+    return [onset_times(np.asarray(y, dtype=np.float32), sr) for y in audio]
 
 
 @validate_params(

@@ -13,7 +13,6 @@ import numpy as np
 
 from ..features import ContextWindow, DeltaStacker, FrameWise
 from ..features._audio import _ENERGY_FLOOR, _check_waveform
-from ..features._numba_cache import librosa_first_use
 
 #: Frames of analyses kept before the oldest frame a model still reads: the F0 of an
 #: unvoiced gap is interpolated from a voiced frame at most this far back.
@@ -75,10 +74,9 @@ class AudioFrontEnd:
         self._back = sum(transform_reach(step) for step in self.transforms)
         self._keep = history + self._back + (0 if self.energy_only else F0_HISTORY) + 1
         self.reset()
-        # The first analysis loads (and may compile) librosa's code: done here, so that
-        # the first chunk of a live stream is not late.
-        with librosa_first_use(("features", "yin")):
-            self._silent_inputs()
+        # The first analysis warms up the code and its caches: done here, so that the
+        # first chunk of a live stream is not late.
+        self._silent_inputs()
 
     def reset(self):
         """Forget the utterance: the next sample is its first."""

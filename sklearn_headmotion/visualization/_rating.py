@@ -14,12 +14,14 @@ from scipy import stats
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, StrOptions, validate_params
-from .._files import atomic_output
+from .._files import OutputFolder, atomic_output
 from ._render import render_head_motion
 
 KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")
 #: Optional key column: the clip a repeated clip (an attention check) repeats.
 REPEAT_COLUMN = "repeat_of"
+#: What a kit writes in its folder (the rest of the folder is never touched).
+KIT_FILES = ("key.csv", "rating")
 #: Name of the still-head low anchor's system in a kit.
 STILL_ANCHOR = "anchor (still head)"
 #: Largest difference between the two scores of a repeated clip that passes the check.
@@ -131,7 +133,11 @@ def make_rating_kit(
         two scores of each repeated clip are within one point, and leaves the repeats
         out of the mean scores.
     overwrite : bool, default=False
-        Replace an existing kit folder (the whole folder).
+        Replace a kit that the package wrote in ``directory`` before: its ``key.csv``
+        and ``rating/`` folder, each written whole before it replaces the old one.
+        Other files in the folder are never touched, and a non-empty folder that the
+        package did not write (no manifest, see the page on model files and your
+        recordings) is refused even with it.
 
     Returns
     -------
@@ -149,13 +155,8 @@ def make_rating_kit(
     if pairs and len(systems) < 2:
         raise ValueError("Pairwise preferences need at least two systems.")
     target = Path(directory)
-    if target.exists() and not target.is_dir():
-        raise ValueError(f"{os.fspath(target)!r} exists and is not a folder.")
-    if target.exists() and any(target.iterdir()) and not overwrite:
-        raise FileExistsError(
-            f"{os.fspath(target)!r} exists and is not empty; it is not replaced without "
-            "--overwrite (overwrite=True)."
-        )
+    folder = OutputFolder(target, overwrite=overwrite, inputs=audio)
+    folder.check(KIT_FILES)
     rng = check_random_state(random_state)
     jobs = [(s, k) for s in systems for k in range(len(audio))]
     order = rng.permutation(len(jobs))
@@ -180,24 +181,26 @@ def make_rating_kit(
     kit_id = digest.hexdigest()[:12]
     originals = [row for row in key if REPEAT_COLUMN not in row]
     kit_pairs = _kit_pairs(originals, systems, rng) if pairs else []
-    with atomic_output(target, overwrite=True, directory=True) as temporary:
-        partial = Path(temporary)
-        (partial / "rating" / "clips").mkdir(parents=True)
+    # The kit's own entries, each written whole before any replaces the old one: the
+    # rating folder (clips and page), then the key.
+    with folder.new_folder("rating") as partial:
+        (Path(partial) / "clips").mkdir()
         for row in key:
             system, k = row["_job"]
             render_head_motion(
                 {"": systems[system][k]},
-                partial / "rating" / "clips" / row["clip"],
+                Path(partial) / "clips" / row["clip"],
                 frame_rate,
                 audio=audio[k],
                 size=size,
             )
-        _write_key(partial / "key.csv", kit_id, key)
         page = {"kit_id": kit_id, "clips": [r["clip"] for r in key], "pairs": kit_pairs}
         page["scale"] = list(SCALE)
         template = resources.files(__package__).joinpath("_rating_page.html").read_text()
         html = template.replace("__KIT_JSON__", json.dumps(page).replace("</", "<\\/"))
-        (partial / "rating" / "index.html").write_text(html, encoding="utf-8")
+        (Path(partial) / "index.html").write_text(html, encoding="utf-8")
+        with atomic_output(folder.claim("key.csv"), overwrite=True) as key_file:
+            _write_key(key_file, kit_id, key)
     return Bunch(
         page=target / "rating" / "index.html",
         key=target / "key.csv",

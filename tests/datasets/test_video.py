@@ -122,7 +122,7 @@ def test_bad_videos_are_named_and_leave_nothing(tmp_path, make, message):
     out = tmp_path / "out"
     with pytest.raises(ValueError, match=rf"bad\.mp4.*{message}|{message}.*bad\.mp4"):
         extract_corpus([video], out)
-    assert list(out.iterdir()) == []
+    assert not out.exists() or list(out.iterdir()) == []
 
 
 def test_truncated_video_is_an_error_naming_it(tmp_path):
@@ -185,16 +185,32 @@ def test_variable_frame_rate_video_comes_back_on_a_constant_grid(tmp_path):
 def test_extract_never_replaces_a_recording_without_overwrite(talking_video, tmp_path, capsys):
     path, _, _, _ = talking_video
     out = tmp_path / "corpus"
+    argv = ["extract", str(path), "-o", str(out), "--split-at-pauses", "--quiet"]
+    assert main(argv) == 0
+    written = out / f"{path.stem}_000.csv"
+    before = written.read_bytes()
+    (out / "notes.txt").write_text("mine\n")
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"{written.with_suffix(".wav")} exists" in err and "--overwrite" in err
+    assert "Traceback" not in err
+    assert main([*argv, "--overwrite"]) == 0
+    assert written.read_bytes() == before  # the same video, the same pose
+    assert (out / "notes.txt").read_text() == "mine\n"
+
+
+def test_extract_never_takes_over_a_users_folder(talking_video, tmp_path, capsys):
+    path, _, _, _ = talking_video
+    out = tmp_path / "corpus"
     out.mkdir()
     existing = out / f"{path.stem}_000.csv"
     existing.write_text("my own pose\n")
-    argv = ["extract", str(path), "-o", str(out), "--split-at-pauses"]
-    assert main(argv) == 1
-    err = capsys.readouterr().err
-    assert f"{existing}" in err and "--overwrite" in err and "Traceback" not in err
-    assert existing.read_text() == "my own pose\n"
-    assert main([*argv, "--overwrite"]) == 0
-    assert existing.read_text().startswith("time_s,")
+    for extra in ([], ["--overwrite"]):
+        assert main(["extract", str(path), "-o", str(out), "--split-at-pauses", *extra]) == 1
+        err = capsys.readouterr().err
+        assert str(out) in err and "did not write" in err and "Traceback" not in err
+        assert existing.read_text() == "my own pose\n"
+        assert sorted(p.name for p in out.iterdir()) == [existing.name]
 
 
 def _silent_copy(path, n_frames=40):

@@ -1,5 +1,4 @@
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +14,7 @@ from sklearn_headmotion import (
     make_talking_head_corpus,
     synchrony_above_chance,
 )
+from tests.shared_data import REAL_DEV, needs_real_dev
 
 
 @pytest.fixture(scope="module")
@@ -106,10 +106,7 @@ def test_angle_correlation_per_angle():
         assert angle_correlation(y, y, multioutput="uniform_average") == pytest.approx(1.0)
 
 
-REAL_DEV = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real_dev"
-
-
-@pytest.mark.skipif(not REAL_DEV.is_dir(), reason="the real development clips are not here")
+@needs_real_dev
 def test_unrelated_motion_scores_zero_on_real_recordings():
     from sklearn_headmotion import load_corpus
 

@@ -15,8 +15,7 @@ from sklearn_headmotion.metrics import (
     speech_onsets,
     speed_synchrony,
 )
-
-REAL_DEV = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real_dev"
+from tests.shared_data import REAL_DEV, needs_real_dev
 
 
 def _smooth_random_synchrony(motion, n_seeds=5):
@@ -130,7 +129,7 @@ def test_motion_diversity():
         motion_diversity([takes[:1]])
 
 
-@pytest.mark.skipif(not REAL_DEV.is_dir(), reason="the real development clips are not here")
+@needs_real_dev
 def test_on_real_recordings_head_speed_follows_the_voice_and_the_null_holds():
     from sklearn_headmotion import AudioFeatures, Resampler, load_corpus
 
