@@ -47,3 +47,13 @@ def corpus_dir(tmp_path_factory, small_corpus):
         soundfile.write(folder / f"{uid}.wav", audio, small_corpus.sr)
         write_head_csv(folder / f"{uid}.csv", head, small_corpus.frame_rate)
     return folder
+
+
+@pytest.fixture
+def corpus_copy(tmp_path, corpus_dir):
+    """A writable copy of the shared corpus folder."""
+    folder = tmp_path / "corp"
+    folder.mkdir()
+    for path in corpus_dir.iterdir():
+        (folder / path.name).write_bytes(path.read_bytes())
+    return folder

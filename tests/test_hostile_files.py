@@ -20,16 +20,6 @@ from sklearn_headmotion.datasets import load_corpus, read_bvh, read_head_csv, wr
 from sklearn_headmotion.features import cached_features
 
 
-@pytest.fixture
-def corpus_copy(tmp_path, corpus_dir):
-    """A writable copy of the shared corpus folder."""
-    folder = tmp_path / "corp"
-    folder.mkdir()
-    for path in corpus_dir.iterdir():
-        (folder / path.name).write_bytes(path.read_bytes())
-    return folder
-
-
 # --------------------------------------------------------------- the user's files
 def test_train_never_writes_over_a_recording(corpus_copy, capsys):
     wav = sorted(corpus_copy.glob("*.wav"))[0]
@@ -38,8 +28,19 @@ def test_train_never_writes_over_a_recording(corpus_copy, capsys):
         argv = ["train", "--corpus", str(corpus_copy), "--model", "mean-pose", "-o", str(wav)]
         assert main(argv + extra) == 1
         err = capsys.readouterr().err
-        assert wav.name in err and "Traceback" not in err
+        # The reason that holds with --overwrite too comes first: an input, not "exists".
+        assert f"{wav} is also an input" in err and "exists" not in err
+        assert "Traceback" not in err
     assert wav.read_bytes() == before
+
+
+def test_only_answers_files_without_answers_are_an_error(tmp_path):
+    from sklearn_headmotion.visualization import mean_opinion_scores
+
+    key = _kit_key(tmp_path)
+    empty = _answers(tmp_path / "empty.csv", [])
+    with pytest.warns(UserWarning), pytest.raises(ValueError, match="No answers in .*empty.csv"):
+        mean_opinion_scores(key, [empty])
 
 
 def test_predict_into_the_corpus_folder_keeps_the_recorded_pose(corpus_copy, tmp_path, capsys):
@@ -163,7 +164,8 @@ def test_one_answer_per_rater_and_question(tmp_path):
     )
     b = _answers(tmp_path / "b.csv", [("ann", "score", "clip_002.mp4", "", "2")])
     empty = _answers(tmp_path / "empty.csv", [])
-    results = mean_opinion_scores(key, [a, a, b, empty])
+    with pytest.warns(UserWarning, match="empty.csv' has the answer columns but no answers"):
+        results = mean_opinion_scores(key, [a, a, b, empty])
     assert results.n_raters == 1  # one rater's two files, a header-only file: no rater
     assert {r["system"]: r["n_ratings"] for r in results.scores} == {"A": 1, "A|x": 1}
     table = format_rating_results(results)

@@ -5,6 +5,7 @@ import hashlib
 import itertools
 import json
 import os
+import warnings
 from importlib import resources
 from numbers import Integral, Real
 from pathlib import Path
@@ -266,6 +267,13 @@ def _read_answers(path, kit_id, clips, answered):
     """
     rows = _read_rows(path, ANSWER_COLUMNS, "Answers file")
     name = os.fspath(path)
+    if not rows:
+        warnings.warn(
+            f"{name!r} has the answer columns but no answers (a page downloaded before any "
+            "answer?): it is left out, and counts no rater.",
+            UserWarning,
+            stacklevel=3,
+        )
     for line, row in enumerate(rows, start=2):
         where = f"{name!r}, line {line}"
         rater = row["rater"].strip()
@@ -418,6 +426,9 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95, exclude_failing=
     answered = {}
     for path in answers:
         _read_answers(path, kit_id, clips, answered)
+    if not answered:
+        shown = ", ".join(repr(os.fspath(p)) for p in answers)
+        raise ValueError(f"No answers in {shown}: nothing to score.")
     raters = _rater_checks(answered, clips)
     failing = {r["rater"] for r in raters if r["attention_passed"] is False}
     for row in raters:

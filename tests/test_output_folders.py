@@ -1,0 +1,221 @@
+"""Folders the commands write: only the package's own files are ever replaced.
+
+Every writer of a folder (the rating kit, the comparison's report, predictions into a
+folder, extracted corpora in ``tests/datasets/test_video.py``) keeps a manifest of what
+it wrote; it never deletes or replaces a file it did not write or one of its inputs,
+and refuses a non-empty folder it did not write, the current folder and its parents.
+"""
+
+import json
+import os
+
+import pytest
+
+from sklearn_headmotion._files import MANIFEST_NAME, OutputFolder
+from sklearn_headmotion.cli import main
+
+
+def _user_files(folder):
+    """A user's own files in ``folder``: a text file and one in a sub-folder."""
+    (folder / "sub").mkdir(parents=True, exist_ok=True)
+    (folder / "thesis.txt").write_text("years of work\n")
+    (folder / "sub" / "data.csv").write_text("a,b\n1,2\n")
+
+
+def _assert_user_files_kept(folder):
+    assert (folder / "thesis.txt").read_text() == "years of work\n"
+    assert (folder / "sub" / "data.csv").read_text() == "a,b\n1,2\n"
+
+
+@pytest.fixture(scope="module")
+def mean_model(corpus_dir, tmp_path_factory):
+    model = tmp_path_factory.mktemp("model") / "mean.skops"
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
+    assert main([*argv, "--quiet"]) == 0
+    return model
+
+
+# ------------------------------------------------------------------- the rules
+def test_a_new_or_empty_folder_gets_a_manifest_of_what_was_written(tmp_path):
+    for folder in (tmp_path / "new", tmp_path / "empty"):
+        if folder.name == "empty":
+            folder.mkdir()
+        out = OutputFolder(folder)
+        path = out.claim("a.csv")
+        with open(path, "w") as handle:
+            handle.write("x\n")
+        manifest = json.loads((folder / MANIFEST_NAME).read_text())
+        assert manifest["files"] == ["a.csv"]
+
+
+def test_a_folder_the_package_did_not_write_is_refused_even_with_overwrite(tmp_path):
+    _user_files(tmp_path / "mine")
+    for overwrite in (False, True):
+        with pytest.raises(ValueError, match=r"'.*mine' holds files \(sub, thesis.txt\)"):
+            OutputFolder(tmp_path / "mine", overwrite=overwrite)
+    _assert_user_files_kept(tmp_path / "mine")
+
+
+def test_the_current_folder_and_its_parents_are_refused(tmp_path, monkeypatch):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    for name in (".", "..", str(tmp_path), os.sep):
+        with pytest.raises(ValueError, match="is the current folder or contains it"):
+            OutputFolder(name, overwrite=True)
+
+
+def test_only_listed_files_are_replaced_and_only_with_overwrite(tmp_path):
+    folder = OutputFolder(tmp_path / "out")
+    folder.claim("b.csv")
+    (tmp_path / "out" / "b.csv").write_text("the package's\n")
+    (tmp_path / "out" / "a.csv").write_text("mine\n")  # not claimed: the user's
+    with pytest.raises(ValueError, match="a.csv was not written by this package"):
+        OutputFolder(tmp_path / "out", overwrite=True).claim("a.csv")
+    with pytest.raises(FileExistsError, match="b.csv exists; it is not replaced without"):
+        OutputFolder(tmp_path / "out").claim("b.csv")
+    OutputFolder(tmp_path / "out", overwrite=True).claim("b.csv")
+    assert (tmp_path / "out" / "a.csv").read_text() == "mine\n"
+
+
+def test_an_input_inside_the_folder_is_never_claimed(tmp_path):
+    folder = OutputFolder(tmp_path / "out")
+    folder.claim("speech.wav")
+    (tmp_path / "out" / "speech.wav").write_bytes(b"RIFF")
+    again = OutputFolder(tmp_path / "out", overwrite=True, inputs=[tmp_path / "out/speech.wav"])
+    with pytest.raises(ValueError, match="speech.wav, an input of this command"):
+        again.claim("speech.wav")
+
+
+def test_a_sub_folder_is_replaced_whole_only_when_every_file_in_it_is_the_packages(tmp_path):
+    folder = OutputFolder(tmp_path / "out")
+    with folder.new_folder("clips") as partial:
+        (tmp_path / "out" / os.path.basename(partial) / "c.mp4").write_bytes(b"v1")
+    assert (tmp_path / "out" / "clips" / "c.mp4").read_bytes() == b"v1"
+    with OutputFolder(tmp_path / "out", overwrite=True).new_folder("clips") as partial:
+        (tmp_path / "out" / os.path.basename(partial) / "c.mp4").write_bytes(b"v2")
+    assert (tmp_path / "out" / "clips" / "c.mp4").read_bytes() == b"v2"
+    (tmp_path / "out" / "clips" / "notes.txt").write_text("mine\n")
+    with pytest.raises(ValueError, match="notes.txt was not written by this package"):
+        OutputFolder(tmp_path / "out", overwrite=True).check(["clips"])
+    assert (tmp_path / "out" / "clips" / "notes.txt").read_text() == "mine\n"
+
+
+def test_a_failed_sub_folder_keeps_the_old_one_and_a_new_folder_is_removed(tmp_path):
+    with pytest.raises(RuntimeError), OutputFolder(tmp_path / "new").new_folder("clips"):
+        raise RuntimeError("the renderer failed")
+    assert not (tmp_path / "new").exists()
+    with OutputFolder(tmp_path / "out").new_folder("clips") as partial:
+        (tmp_path / "out" / os.path.basename(partial) / "c.mp4").write_bytes(b"old")
+    folder = OutputFolder(tmp_path / "out", overwrite=True)
+    with pytest.raises(RuntimeError), folder.new_folder("clips") as partial:
+        (tmp_path / "out" / os.path.basename(partial) / "c.mp4").write_bytes(b"half")
+        raise RuntimeError("the renderer failed")
+    assert (tmp_path / "out" / "clips" / "c.mp4").read_bytes() == b"old"
+    assert sorted(os.listdir(tmp_path / "out")) == [MANIFEST_NAME, "clips"]
+
+
+def test_a_damaged_manifest_is_refused(tmp_path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / MANIFEST_NAME).write_text("{not json")
+    with pytest.raises(ValueError, match="is not this package's manifest"):
+        OutputFolder(tmp_path / "out", overwrite=True)
+
+
+# ----------------------------------------------------------------- each writer
+def test_rating_kit_overwrite_keeps_the_users_files_and_inputs(
+    corpus_dir, mean_model, tmp_path, capsys
+):
+    pytest.importorskip("av")
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    kit = tmp_path / "kit"
+    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--size", "32", "--quiet"]
+    assert main([*argv, "-o", str(kit)]) == 0
+    _user_files(kit)
+    assert main([*argv, "-o", str(kit)]) == 1
+    assert "not replaced without --overwrite" in capsys.readouterr().err
+    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
+    _assert_user_files_kept(kit)
+    assert (kit / "key.csv").is_file() and (kit / "rating" / "index.html").is_file()
+    # The kit's speech inside the kit folder is an input: kept when the kit is replaced.
+    inside = kit / wav.name
+    inside.write_bytes(wav.read_bytes())
+    argv[1] = str(inside)
+    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
+    assert inside.read_bytes() == wav.read_bytes()
+
+
+def test_rating_kit_into_the_users_corpus_deletes_nothing(corpus_copy, mean_model, capsys):
+    pytest.importorskip("av")
+    before = {p.name: p.read_bytes() for p in corpus_copy.iterdir()}
+    wav = sorted(corpus_copy.glob("*.wav"))[0]
+    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--system"]
+    argv += [f"rec={corpus_copy}", "--size", "32", "-o", str(corpus_copy), "--overwrite"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"'{corpus_copy}' holds files" in err and "Traceback" not in err
+    assert {p.name: p.read_bytes() for p in corpus_copy.iterdir()} == before
+
+
+@pytest.mark.parametrize("name", [".", ".."])
+def test_writers_refuse_the_current_folder_and_its_parent(
+    corpus_dir, mean_model, tmp_path, monkeypatch, capsys, name
+):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    commands = [
+        ["predict", str(mean_model), wav, "-o", name],
+        ["rating-kit", wav, "--system", f"m={mean_model}", "-o", name],
+        ["compare", "--quick", "--out", name],
+    ]
+    for argv in commands:
+        assert main([*argv, "--overwrite"]) == 1
+        assert "is the current folder or contains it" in capsys.readouterr().err
+    assert list(work.iterdir()) == []
+
+
+def test_predict_into_a_folder_keeps_the_users_files_and_inputs(
+    corpus_dir, mean_model, tmp_path, capsys
+):
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    out = tmp_path / "out"
+    argv = ["predict", str(mean_model), str(wav), "-o", str(out), "--quiet"]
+    assert main(argv) == 0
+    _user_files(out)
+    assert main([*argv, "--overwrite"]) == 0
+    _assert_user_files_kept(out)
+    users_pose = out / "other.csv"
+    users_pose.write_text("mine\n")
+    speech = out / "other.wav"  # the user's speech, and pose of the same name, inside out/
+    speech.write_bytes(wav.read_bytes())
+    assert main(["predict", str(mean_model), str(speech), "-o", str(out), "--overwrite"]) == 1
+    assert "other.csv was not written by this package" in capsys.readouterr().err
+    assert users_pose.read_text() == "mine\n" and speech.read_bytes() == wav.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def quick_result(corpus_dir):
+    from sklearn_headmotion.comparison import run_comparison
+    from sklearn_headmotion.datasets import load_corpus
+
+    return run_comparison(load_corpus(corpus_dir), quick=True, verbose=0)
+
+
+def test_the_report_keeps_the_users_files(quick_result, tmp_path):
+    from sklearn_headmotion.comparison import REPORT_FILES, write_report
+
+    out = tmp_path / "results"
+    write_report(quick_result, out)
+    _user_files(out)
+    with pytest.raises(FileExistsError, match="not replaced without --overwrite"):
+        write_report(quick_result, out)
+    written = write_report(quick_result, out, overwrite=True)
+    assert sorted(os.path.basename(p) for p in written) == sorted(REPORT_FILES)
+    _assert_user_files_kept(out)
+    _user_files(tmp_path / "mine")
+    with pytest.raises(ValueError, match="holds files"):
+        write_report(quick_result, tmp_path / "mine", overwrite=True)
+    _assert_user_files_kept(tmp_path / "mine")
+    assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["sub", "thesis.txt"]
