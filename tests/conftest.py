@@ -9,6 +9,7 @@ import pytest
 import soundfile
 
 from sklearn_headmotion import make_talking_head_corpus
+from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import write_head_csv
 
 
@@ -57,3 +58,12 @@ def corpus_copy(tmp_path, corpus_dir):
     for path in corpus_dir.iterdir():
         (folder / path.name).write_bytes(path.read_bytes())
     return folder
+
+
+@pytest.fixture(scope="session")
+def mean_model(corpus_dir, tmp_path_factory):
+    """A mean-pose model file trained on ``corpus_dir``."""
+    model = tmp_path_factory.mktemp("model") / "mean.skops"
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
+    assert main([*argv, "--quiet"]) == 0
+    return model

@@ -18,6 +18,7 @@ from sklearn_headmotion import ContextWindow, FrameWise, Resampler
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import load_corpus, read_bvh, read_head_csv, write_head_csv
 from sklearn_headmotion.features import cached_features
+from tests.test_output_folders import _assert_user_files_kept, _user_files
 
 
 # --------------------------------------------------------------- the user's files
@@ -41,6 +42,40 @@ def test_only_answers_files_without_answers_are_an_error(tmp_path):
     empty = _answers(tmp_path / "empty.csv", [])
     with pytest.warns(UserWarning), pytest.raises(ValueError, match="No answers in .*empty.csv"):
         mean_opinion_scores(key, [empty])
+
+
+def test_rating_kit_overwrite_keeps_the_users_files_and_inputs(
+    corpus_dir, mean_model, tmp_path, capsys
+):
+    pytest.importorskip("av")
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    kit = tmp_path / "kit"
+    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--size", "32", "--quiet"]
+    assert main([*argv, "-o", str(kit)]) == 0
+    _user_files(kit)
+    assert main([*argv, "-o", str(kit)]) == 1
+    assert "not replaced without --overwrite" in capsys.readouterr().err
+    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
+    _assert_user_files_kept(kit)
+    assert (kit / "key.csv").is_file() and (kit / "rating" / "index.html").is_file()
+    # The kit's speech inside the kit folder is an input: kept when the kit is replaced.
+    inside = kit / wav.name
+    inside.write_bytes(wav.read_bytes())
+    argv[1] = str(inside)
+    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
+    assert inside.read_bytes() == wav.read_bytes()
+
+
+def test_rating_kit_into_the_users_corpus_deletes_nothing(corpus_copy, mean_model, capsys):
+    pytest.importorskip("av")
+    before = {p.name: p.read_bytes() for p in corpus_copy.iterdir()}
+    wav = sorted(corpus_copy.glob("*.wav"))[0]
+    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--system"]
+    argv += [f"rec={corpus_copy}", "--size", "32", "-o", str(corpus_copy), "--overwrite"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"'{corpus_copy}' holds files" in err and "Traceback" not in err
+    assert {p.name: p.read_bytes() for p in corpus_copy.iterdir()} == before
 
 
 def test_predict_into_the_corpus_folder_keeps_the_recorded_pose(corpus_copy, tmp_path, capsys):

@@ -27,14 +27,6 @@ def _assert_user_files_kept(folder):
     assert (folder / "sub" / "data.csv").read_text() == "a,b\n1,2\n"
 
 
-@pytest.fixture(scope="module")
-def mean_model(corpus_dir, tmp_path_factory):
-    model = tmp_path_factory.mktemp("model") / "mean.skops"
-    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
-    assert main([*argv, "--quiet"]) == 0
-    return model
-
-
 # ------------------------------------------------------------------- the rules
 def test_a_new_or_empty_folder_gets_a_manifest_of_what_was_written(tmp_path):
     for folder in (tmp_path / "new", tmp_path / "empty"):
@@ -123,40 +115,6 @@ def test_a_damaged_manifest_is_refused(tmp_path):
 
 
 # ----------------------------------------------------------------- each writer
-def test_rating_kit_overwrite_keeps_the_users_files_and_inputs(
-    corpus_dir, mean_model, tmp_path, capsys
-):
-    pytest.importorskip("av")
-    wav = sorted(corpus_dir.glob("*.wav"))[0]
-    kit = tmp_path / "kit"
-    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--size", "32", "--quiet"]
-    assert main([*argv, "-o", str(kit)]) == 0
-    _user_files(kit)
-    assert main([*argv, "-o", str(kit)]) == 1
-    assert "not replaced without --overwrite" in capsys.readouterr().err
-    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
-    _assert_user_files_kept(kit)
-    assert (kit / "key.csv").is_file() and (kit / "rating" / "index.html").is_file()
-    # The kit's speech inside the kit folder is an input: kept when the kit is replaced.
-    inside = kit / wav.name
-    inside.write_bytes(wav.read_bytes())
-    argv[1] = str(inside)
-    assert main([*argv, "-o", str(kit), "--overwrite"]) == 0
-    assert inside.read_bytes() == wav.read_bytes()
-
-
-def test_rating_kit_into_the_users_corpus_deletes_nothing(corpus_copy, mean_model, capsys):
-    pytest.importorskip("av")
-    before = {p.name: p.read_bytes() for p in corpus_copy.iterdir()}
-    wav = sorted(corpus_copy.glob("*.wav"))[0]
-    argv = ["rating-kit", str(wav), "--system", f"m={mean_model}", "--system"]
-    argv += [f"rec={corpus_copy}", "--size", "32", "-o", str(corpus_copy), "--overwrite"]
-    assert main(argv) == 1
-    err = capsys.readouterr().err
-    assert f"'{corpus_copy}' holds files" in err and "Traceback" not in err
-    assert {p.name: p.read_bytes() for p in corpus_copy.iterdir()} == before
-
-
 @pytest.mark.parametrize("name", [".", ".."])
 def test_writers_refuse_the_current_folder_and_its_parent(
     corpus_dir, mean_model, tmp_path, monkeypatch, capsys, name

@@ -192,7 +192,7 @@ def test_extract_never_replaces_a_recording_without_overwrite(talking_video, tmp
     (out / "notes.txt").write_text("mine\n")
     assert main(argv) == 1
     err = capsys.readouterr().err
-    assert f"{written.with_suffix(".wav")} exists" in err and "--overwrite" in err
+    assert f"{written.with_suffix('.wav')} exists" in err and "--overwrite" in err
     assert "Traceback" not in err
     assert main([*argv, "--overwrite"]) == 0
     assert written.read_bytes() == before  # the same video, the same pose
