@@ -346,9 +346,9 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
       is compiled by numba, and every pyin call holds an inter-process lock so that
       processes running at once never write numba's on-disk cache together. Voiced
       log F0 is median-filtered over 3 frames; unvoiced frames get log F0
-      interpolated linearly from the neighboring voiced frames, held flat before the first and after the last voiced frame. An
-      utterance without any voiced frame gets the constant ``log(sqrt(fmin * fmax))``.
-      Never NaN or -inf.
+      interpolated linearly from the neighboring voiced frames, held flat before the
+      first and after the last voiced frame. An utterance without any voiced frame
+      gets the constant ``log(sqrt(fmin * fmax))``. Never NaN or -inf.
     - ``voicing`` (optional last column): the voicing probability, ``1 - aperiodicity``
       for YIN, pYIN's voiced probability for pyin.
 
