@@ -51,11 +51,16 @@ from .models import (
 )
 from .streaming import HeadMotionStream
 from .systems import (
+    PRETRAINED,
     SYSTEMS,
+    TrainedSystem,
+    load_model,
+    load_pretrained,
     make_features,
     make_system,
     paper_stream_weights,
     paper_voicing_columns,
+    train_system,
 )
 
 __all__ = [
@@ -69,8 +74,10 @@ __all__ = [
     "MLPHeadRegressor",
     "RandomHeadRegressor",
     "Resampler",
+    "PRETRAINED",
     "SYSTEMS",
     "TimedMotionRegressor",
+    "TrainedSystem",
     "TrajectoryHMMRegressor",
     "__version__",
     "acceleration_distance_scorer",
@@ -90,6 +97,8 @@ __all__ = [
     "jerk_ratio",
     "jerk_scorer",
     "load_corpus",
+    "load_model",
+    "load_pretrained",
     "make_features",
     "make_system",
     "make_talking_head_corpus",
@@ -111,4 +120,5 @@ __all__ = [
     "standardized_mse_scorer",
     "synchrony_above_chance",
     "synchrony_scorer",
+    "train_system",
 ]

@@ -312,7 +312,7 @@ def test_rating_kit_from_a_model_and_recorded_motion(
 
 def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path, monkeypatch):
     pytest.importorskip("av")
-    import sklearn_headmotion._commands as commands
+    import sklearn_headmotion.cli._rating_commands as commands
 
     calls = []
     real = commands.load_system

@@ -6,8 +6,11 @@
   :func:`load_model`): a fitted pipeline from speech to head motion with its sample
   rate and frame rate, saved to and loaded from model files with the trust rules of
   ``_model_files``. The command line, the comparison and the rating kit use it.
+- The built-in models of real speech (:data:`PRETRAINED`, :func:`load_pretrained`):
+  small fitted systems shipped as JSON (``_pretrained``).
 """
 
+from ._pretrained import PRETRAINED, load_pretrained
 from ._registry import (
     FRAME_RATE,
     REGISTRY,
@@ -22,6 +25,8 @@ from ._trained import MODEL_FORMAT, TrainedSystem, load_model, train_system
 
 __all__ = [
     "MODEL_FORMAT",
+    "PRETRAINED",
+    "load_pretrained",
     "TrainedSystem",
     "load_model",
     "train_system",

@@ -279,12 +279,15 @@ class TrainedSystem:
     prefer_skip_nested_validation=True,
 )
 def load_model(path, *, trust_pickle=False):
-    """Read a model file: :meth:`TrainedSystem.load`.
+    """Read a model file (:meth:`TrainedSystem.load`), or a built-in model by name.
 
     Parameters
     ----------
     path : str or path-like
-        A ``.skops`` file, or (with ``trust_pickle``) a joblib pickle.
+        A ``.skops`` file, or (with ``trust_pickle``) a joblib pickle; or the name of a
+        built-in model (``"natural"``, ``"energy-timed"``:
+        :func:`~sklearn_headmotion.load_pretrained`). A file that exists wins over a
+        name.
     trust_pickle : bool, default=False
         Read a pickle, which runs code as it loads: only for files you made.
 
@@ -292,7 +295,21 @@ def load_model(path, *, trust_pickle=False):
     -------
     TrainedSystem
         The system.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` is neither a file nor a built-in model; the message lists those.
     """
+    from ._pretrained import PRETRAINED, load_pretrained
+
+    if not os.path.exists(path):
+        if os.fspath(path) in PRETRAINED:
+            return load_pretrained(os.fspath(path))
+        raise FileNotFoundError(
+            f"model file not found: {os.fspath(path)} (nor is it a built-in model: "
+            f"{', '.join(PRETRAINED)})"
+        )
     return TrainedSystem.load(path, trust_pickle=trust_pickle)
 
 

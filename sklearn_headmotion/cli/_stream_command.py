@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 
-from ._commands import CommandError, load_system
+from . import _options as options
+from ._common import CommandError, load_system
 
 #: Seconds between two progress lines, and between two warnings of late poses.
 _REPORT_EVERY = 2.0
@@ -23,9 +24,78 @@ _REPORT_EVERY = 2.0
 RAW_FORMATS = {"s16le": np.dtype("<i2"), "f32le": np.dtype("<f4")}
 
 
+def add_command(commands):
+    stream_parser = commands.add_parser(
+        "stream",
+        help="stream head motion from speech as it is spoken (live avatars)",
+        description=(
+            "Predict head motion while speech comes in: from a file (at real-time pace "
+            "with --realtime), from raw PCM on standard input ('-', e.g. arecord -f "
+            "S16_LE -r 16000 -c 1 -t raw | headmotion stream model.skops -), or from the "
+            "microphone (the 'microphone' extra). Poses go to standard output as JSON "
+            "lines or CSV as soon as they are final, a fixed latency (the look-ahead plus "
+            "one frame) after their time, and to avatar software over VMC with --vmc. "
+            "Systems that stream: natural, energy-timed, mlp-paper, mlp-context and the "
+            "random baselines."
+        ),
+    )
+    stream_parser.add_argument("model", help=options.MODEL_HELP)
+    stream_parser.add_argument(
+        "audio",
+        nargs="?",
+        help="speech file, or '-' for raw mono PCM at the model's rate on standard input",
+    )
+    stream_parser.add_argument(
+        "--microphone", action="store_true", help="listen to the default microphone"
+    )
+    stream_parser.add_argument(
+        "--realtime", action="store_true", help="read a file at the pace it would be spoken"
+    )
+    stream_parser.add_argument(
+        "--raw-format",
+        choices=sorted(RAW_FORMATS),
+        default="s16le",
+        help="sample format of raw PCM on standard input (default: %(default)s)",
+    )
+    stream_parser.add_argument(
+        "--lookahead",
+        type=float,
+        default=0.3,
+        metavar="S",
+        help="seconds of speech heard past a pose before it is sent (default: %(default)s)",
+    )
+    stream_parser.add_argument(
+        "--chunk-ms",
+        type=int,
+        default=20,
+        metavar="MS",
+        help="milliseconds of audio per step (default: %(default)s)",
+    )
+    stream_parser.add_argument(
+        "--output-format",
+        choices=("jsonl", "csv", "none"),
+        default="jsonl",
+        help="poses on standard output (default: %(default)s)",
+    )
+    stream_parser.add_argument(
+        "--vmc",
+        nargs="?",
+        const="127.0.0.1:39539",
+        metavar="HOST:PORT",
+        help="also send the head bone's rotation over the VMC protocol (OSC over UDP; "
+        "the 'avatar' extra) to HOST:PORT (default when given alone: 127.0.0.1:39539)",
+    )
+    stream_parser.add_argument(
+        "--seed", type=int, default=None, metavar="N", help="seed of the takes (sampling systems)"
+    )
+    options.add_trust_pickle_option(stream_parser)
+    options.add_quiet_option(stream_parser)
+    stream_parser.set_defaults(func=stream)
+
+
 def file_chunks(path, sr, chunk):
     """A speech file, read and resampled to ``sr``, in chunks of ``chunk`` samples."""
-    from .features import read_audio
+    from ..features import read_audio
 
     speech = read_audio(path, sr)
     for start in range(0, len(speech), chunk):
@@ -182,8 +252,8 @@ class Pacer:
 
 
 def stream(args):
-    from .streaming import HeadMotionStream, VMCSender
-    from .streaming._vmc import parse_address
+    from ..streaming import HeadMotionStream, VMCSender
+    from ..streaming._vmc import parse_address
 
     sources = [args.audio is not None, args.microphone]
     if sum(sources) != 1:

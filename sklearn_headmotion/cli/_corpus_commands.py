@@ -1,0 +1,126 @@
+"""``headmotion compare`` and ``headmotion train``: the commands that read a corpus."""
+
+from pathlib import Path
+
+from .._files import check_output_file
+from .._progress import one_step
+from ..systems import SYSTEMS
+from ..systems._registry import describe_systems
+from . import _options as options
+from ._common import CommandError, cluster, corpus_of
+
+
+def add_commands(commands):
+    """Add ``compare`` and ``train`` to the sub-command parsers."""
+    compare_parser = commands.add_parser(
+        "compare",
+        help="reproduce the paper's comparison of systems",
+        description=(
+            "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
+            "classes), the BP network, the speech-timed avatar system and the baselines on "
+            "one train/test split; write report.md, results.csv, results.json and figures. "
+            "The default synthetic corpus takes about 4 minutes on an otherwise idle "
+            "2-core machine with --n-jobs 2 (3 min 50 s, measured 2026-12-17)."
+        ),
+    )
+    compare_parser.add_argument(
+        "--corpus",
+        metavar="DIR",
+        help="corpus folder (see load_corpus); default: the synthetic corpus",
+    )
+    compare_parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="small corpus and few iterations (29 s on an idle 2-core machine with --n-jobs 2)",
+    )
+    compare_parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default="headmotion_results",
+        help="output folder (default: %(default)s)",
+    )
+    compare_parser.add_argument(
+        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
+    )
+    compare_parser.add_argument(
+        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
+    )
+    options.add_scheduler_option(compare_parser)
+    options.add_corpus_options(compare_parser)
+    options.add_overwrite_option(compare_parser)
+    options.add_quiet_option(compare_parser)
+    compare_parser.set_defaults(func=compare)
+
+    train_parser = commands.add_parser("train", help="train a model and save it")
+    train_parser.add_argument(
+        "--corpus", metavar="DIR", help="corpus folder; default: the synthetic corpus"
+    )
+    train_parser.add_argument(
+        "--model",
+        choices=list(SYSTEMS),
+        required=True,
+        help="named system: " + "; ".join(describe_systems()),
+    )
+    train_parser.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="FILE",
+        help=(
+            "model file to write: NAME.skops for a file others can load safely (needs "
+            "the 'secure' extra), any other name for a joblib pickle (load only your own)"
+        ),
+    )
+    train_parser.add_argument(
+        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
+    )
+    train_parser.add_argument("--random-state", type=int, default=0, metavar="N")
+    options.add_scheduler_option(train_parser)
+    options.add_corpus_options(train_parser)
+    options.add_overwrite_option(train_parser)
+    options.add_quiet_option(train_parser)
+    train_parser.set_defaults(func=train)
+
+
+def compare(args):
+    from ..comparison import check_report_folder, format_table, run_comparison, write_report
+
+    if args.corpus and not Path(args.corpus).is_dir():
+        raise CommandError(f"corpus folder not found: {args.corpus}")
+    check_report_folder(args.out, overwrite=args.overwrite)
+    corpus = corpus_of(args)[0] if args.corpus else None
+    with cluster(args.scheduler):
+        result = run_comparison(
+            corpus,
+            quick=args.quick,
+            n_jobs=args.n_jobs,
+            random_state=args.random_state,
+            verbose=0 if args.quiet else 1,
+        )
+    print(format_table(result))
+    print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
+    for path in write_report(result, args.out, overwrite=args.overwrite):
+        print(f"wrote {path}")
+    return 0
+
+
+def train(args):
+    from ..datasets import make_talking_head_corpus
+    from ..systems import train_system
+
+    if args.corpus:
+        if not Path(args.corpus).is_dir():
+            raise CommandError(f"corpus folder not found: {args.corpus}")
+        inputs = [str(p) for p in Path(args.corpus).iterdir()]
+        check_output_file(args.output, inputs, overwrite=args.overwrite)
+        corpus = corpus_of(args)[0]
+    else:
+        check_output_file(args.output, (), overwrite=args.overwrite)
+        corpus = make_talking_head_corpus(random_state=0)
+    message = f"training {args.model} on {len(corpus.audio)} utterances"
+    with cluster(args.scheduler), one_step(message, enabled=not args.quiet):
+        system = train_system(
+            args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
+        )
+    print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
+    return 0

@@ -1,0 +1,59 @@
+"""The ``headmotion`` command's parser and entry point."""
+
+import argparse
+import sys
+
+from .._version import __version__
+from . import _corpus_commands, _predict_command, _rating_commands, _stream_command, _video_command
+from ._common import CommandError
+
+
+def build_parser():
+    """Build the argument parser of the ``headmotion`` command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser, with one sub-command per task.
+    """
+    parser = argparse.ArgumentParser(
+        prog="headmotion",
+        description=(
+            "Speech-driven head motion synthesis: predict head rotation (pitch, yaw, "
+            "roll) from speech with trajectory HMMs or a neural network."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _corpus_commands.add_commands(commands)
+    _predict_command.add_command(commands)
+    _stream_command.add_command(commands)
+    _video_command.add_command(commands)
+    _rating_commands.add_commands(commands)
+    return parser
+
+
+def main(argv=None):
+    """Run the ``headmotion`` command.
+
+    Parameters
+    ----------
+    argv : list of str, default=None
+        Arguments without the program name; ``sys.argv[1:]`` by default.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 1 on an error reported to the user.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    try:
+        return args.func(args)
+    except (CommandError, ValueError, OSError, ImportError) as err:
+        # Every error the package raises for bad input names the problem: one line.
+        print(f"headmotion: error: {err}", file=sys.stderr)
+        return 1

@@ -1,0 +1,87 @@
+"""Options shared by several ``headmotion`` sub-commands."""
+
+
+def add_corpus_options(command):
+    """load_corpus's options for a command that reads a corpus folder."""
+    command.add_argument(
+        "--frame-rate",
+        type=float,
+        default=None,
+        metavar="R",
+        help="resample every pose file to R frames per second (default: the files' own "
+        "rate; with mixed rates, the highest)",
+    )
+    command.add_argument(
+        "--center",
+        choices=("utterance",),
+        default=None,
+        help="subtract each utterance's mean pose (for trackers whose offsets are not "
+        "calibrated, such as video-based ones)",
+    )
+    add_pose_rate_option(command)
+
+
+def add_pose_rate_option(command):
+    command.add_argument(
+        "--pose-rate",
+        type=float,
+        default=None,
+        metavar="R",
+        help="the pose files' own frame rate, overriding their timestamps or header "
+        "(for OpenFace files whose timestamps are wrong)",
+    )
+
+
+def add_quiet_option(command):
+    command.add_argument(
+        "--quiet", action="store_true", help="no progress lines on stderr (errors still show)"
+    )
+
+
+def add_overwrite_option(command):
+    command.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace output files that exist (never the command's own inputs)",
+    )
+
+
+def add_trust_pickle_option(command):
+    command.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="read model files that are not .skops: pickles run code as they load, so "
+        "only for files you made yourself",
+    )
+
+
+def add_scheduler_option(command):
+    command.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the parallel work on the Dask cluster whose scheduler is at ADDRESS "
+        "(e.g. tcp://10.0.0.5:8786; needs the 'cluster' extra); results are the same",
+    )
+
+
+def add_clip_options(command):
+    command.add_argument(
+        "--frame-rate", type=float, default=25.0, help="frames per second (default: 25)"
+    )
+    command.add_argument(
+        "--size", type=int, default=320, help="pixels of each head's square (default: 320)"
+    )
+    add_pose_rate_option(command)
+    command.add_argument(
+        "--keep-offsets",
+        action="store_true",
+        help="keep every track's mean pose (by default each track is centred on its own "
+        "mean, so that a tracker's offset does not give a system away)",
+    )
+
+
+#: How a model is named on the command line.
+MODEL_HELP = (
+    "a model file written by 'headmotion train' (.skops; a pickle needs --trust-pickle), "
+    "or a built-in model of real speech: natural, energy-timed (a file of that name wins)"
+)

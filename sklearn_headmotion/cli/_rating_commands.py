@@ -1,0 +1,219 @@
+"""``headmotion render``, ``rating-kit`` and ``rating-results``: watching and rating motion."""
+
+import os
+from pathlib import Path
+
+from .._files import OutputFolder, check_output_file
+from .._progress import one_step
+from . import _options as options
+from ._common import (
+    CommandError,
+    centred,
+    check_durations,
+    check_frame_rate,
+    load_system,
+    read_motion_file,
+)
+
+
+def add_commands(commands):
+    """The sub-commands that render motion and run a rating test."""
+    render_parser = commands.add_parser(
+        "render",
+        help="render head motion as an animated head with its speech (MP4 or GIF)",
+        description=(
+            "Render tracks side by side: a trained model's prediction for --audio and/or "
+            "motion files (CSV, OpenFace CSV, BVH), resampled to --frame-rate. MP4 carries the "
+            "speech as its soundtrack; GIF is silent."
+        ),
+    )
+    render_parser.add_argument(
+        "-o", "--output", required=True, metavar="FILE", help=".mp4 or .gif"
+    )
+    render_parser.add_argument(
+        "--audio", metavar="WAV", help="the speech (soundtrack; --model's input)"
+    )
+    render_parser.add_argument(
+        "--model",
+        action="append",
+        default=[],
+        metavar="MODEL",
+        help=options.MODEL_HELP + "; repeatable",
+    )
+    render_parser.add_argument(
+        "--motion", action="append", default=[], metavar="FILE", help="pose file (repeatable)"
+    )
+    render_parser.add_argument(
+        "--title", action="append", metavar="TEXT", help="panel titles, models first"
+    )
+    options.add_clip_options(render_parser)
+    options.add_quiet_option(render_parser)
+    options.add_overwrite_option(render_parser)
+    options.add_trust_pickle_option(render_parser)
+    render_parser.set_defaults(func=render)
+
+    kit = commands.add_parser(
+        "rating-kit",
+        help="write a blind rating test (clips, a web page, a hidden key)",
+        description=(
+            "Render every sentence for every system as a blind clip and write OUT/rating/ "
+            "(index.html and clips/, for raters) and OUT/key.csv (keep it back)."
+        ),
+    )
+    kit.add_argument("audio", nargs="+", metavar="WAV", help="the sentences' speech")
+    kit.add_argument(
+        "--system",
+        action="append",
+        required=True,
+        metavar="NAME=PATH",
+        help="a system: a model file or built-in model (natural, energy-timed), or a "
+        "folder of <sentence>.csv/.bvh motion files (e.g. the recorded motion); repeatable",
+    )
+    kit.add_argument("-o", "--output", required=True, metavar="DIR", help="kit folder")
+    kit.add_argument("--pairs", action="store_true", help="add A/B preference questions")
+    kit.add_argument(
+        "--anchor",
+        choices=("still",),
+        default=None,
+        help="add a low anchor: a still head, rated like the systems (a hidden reference "
+        "is the recorded motion given as a --system)",
+    )
+    kit.add_argument(
+        "--repeats",
+        type=int,
+        default=0,
+        metavar="N",
+        help="attention checks: N clips shown twice; rating-results reports whether each "
+        "rater scored them alike",
+    )
+    options.add_clip_options(kit)
+    kit.add_argument("--random-state", type=int, default=0, metavar="N")
+    options.add_overwrite_option(kit)
+    options.add_trust_pickle_option(kit)
+    options.add_quiet_option(kit)
+    kit.set_defaults(func=rating_kit)
+
+    results = commands.add_parser(
+        "rating-results",
+        help="mean opinion scores and preferences from a rating test's answers",
+    )
+    results.add_argument("key", help="the kit's key.csv")
+    results.add_argument("answers", nargs="+", help="answers files downloaded by raters")
+    results.add_argument(
+        "--exclude-failing",
+        action="store_true",
+        help="leave out the raters who failed an attention check",
+    )
+    results.set_defaults(func=rating_results)
+
+
+def render(args):
+    from ..visualization import render_head_motion
+
+    check_frame_rate(args.frame_rate)
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
+    if not args.model and not args.motion:
+        raise CommandError("give at least one --model or --motion to render")
+    if args.model and not args.audio:
+        raise CommandError("--model predicts from speech: give --audio too")
+    if args.audio and not os.path.isfile(args.audio):
+        raise CommandError(f"audio file not found: {args.audio}")
+    sources = [*(("model", m) for m in args.model), *(("motion", m) for m in args.motion)]
+    titles = args.title or [Path(path).stem for _, path in sources]
+    if len(titles) != len(sources):
+        raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
+    inputs = [p for _, p in sources] + ([args.audio] if args.audio else [])
+    check_output_file(args.output, inputs, overwrite=args.overwrite)
+    tracks = {}
+    for title, (kind, path) in zip(titles, sources):
+        if kind == "model":
+            system = load_system(path, args.trust_pickle)
+            tracks[title] = system.predict(args.audio, frame_rate=args.frame_rate)
+        else:
+            tracks[title] = read_motion_file(path, args.frame_rate, args.pose_rate)
+    tracks = centred(check_durations(tracks, args.frame_rate), args.keep_offsets)
+    with one_step(f"rendering {len(tracks)} track(s)", enabled=not args.quiet):
+        n = render_head_motion(
+            tracks,
+            args.output,
+            args.frame_rate,
+            audio=args.audio,
+            size=args.size,
+            overwrite=args.overwrite,
+        )
+    print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
+    return 0
+
+
+def _system_tracks(spec, audio, frame_rate, trust_pickle, pose_rate=None):
+    """``NAME=MODEL`` predicts each sentence; ``NAME=DIR`` reads ``DIR/<sentence>.*``."""
+    name, sep, path = spec.partition("=")
+    if not sep or not name or not path:
+        raise CommandError(f"--system needs NAME=MODEL_FILE or NAME=MOTION_DIR, got {spec!r}")
+    if os.path.isdir(path):
+        tracks = []
+        for speech in audio:
+            stem = Path(speech).stem
+            found = [
+                p for p in sorted(Path(path).glob(f"{stem}.*")) if p.suffix in (".csv", ".bvh")
+            ]
+            if not found:
+                raise CommandError(f"{path} has no {stem}.csv or {stem}.bvh for system {name!r}")
+            tracks.append(read_motion_file(str(found[0]), frame_rate, pose_rate))
+        return name, tracks
+    system = load_system(path, trust_pickle)  # once for all sentences
+    return name, [system.predict(speech, frame_rate=frame_rate) for speech in audio]
+
+
+def rating_kit(args):
+    from ..visualization import make_rating_kit
+
+    check_frame_rate(args.frame_rate)
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
+    missing = [p for p in args.audio if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    from ..visualization._rating import KIT_FILES
+
+    inputs = [*args.audio, *(spec.partition("=")[2] for spec in args.system)]
+    OutputFolder(args.output, overwrite=args.overwrite, inputs=inputs).check(KIT_FILES)
+    systems = dict(
+        _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle, args.pose_rate)
+        for spec in args.system
+    )
+    if len(systems) != len(args.system):
+        raise CommandError("two --system share a name")
+    for k in range(len(args.audio)):
+        sentence = check_durations({n: t[k] for n, t in systems.items()}, args.frame_rate)
+        sentence = centred(sentence, args.keep_offsets)
+        for name in systems:
+            systems[name][k] = sentence[name]
+    message = f"rendering {len(args.audio)} sentences x {len(systems)} systems"
+    with one_step(message, enabled=not args.quiet):
+        kit = make_rating_kit(
+            systems,
+            args.audio,
+            args.output,
+            frame_rate=args.frame_rate,
+            pairs=args.pairs,
+            size=args.size,
+            random_state=args.random_state,
+            anchor=args.anchor,
+            repeats=args.repeats,
+            overwrite=args.overwrite,
+        )
+    print(
+        f"wrote {kit.n_clips} clips and {kit.n_pairs} pairs (kit {kit.kit_id}): give raters "
+        f"the folder {kit.page.parent}; keep {kit.key} back"
+    )
+    return 0
+
+
+def rating_results(args):
+    from ..visualization import format_rating_results, mean_opinion_scores
+
+    results = mean_opinion_scores(args.key, args.answers, exclude_failing=args.exclude_failing)
+    print(format_rating_results(results))
+    return 0
