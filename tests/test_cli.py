@@ -333,7 +333,7 @@ def test_train_on_real_clips_of_mixed_frame_rates_centered(tmp_path, capsys):
     assert main([*argv, "--frame-rate", "25", "-o", str(model), "--overwrite"]) == 0
     assert "resampled" not in capsys.readouterr().err
     assert main([*argv, "--frame-rate", "-1", "-o", str(model), "--overwrite"]) == 1
-    assert "frame_rate" in capsys.readouterr().err
+    assert "--frame-rate must be a positive number" in capsys.readouterr().err
 
 
 @needs_real_dev

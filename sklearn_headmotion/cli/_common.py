@@ -31,51 +31,58 @@ def cluster(scheduler):
         raise CommandError(str(err)) from err
 
 
-def _highest_pose_rate(folder):
-    """The highest frame rate among a folder's pose files (their own timestamps)."""
-    from ..datasets._corpus import _POSE_SUFFIXES, _pose_reader
+def corpus_options(args):
+    """``load_corpus``'s options from a command's corpus flags."""
+    if args.pose_rate is not None:
+        check_frame_rate(args.pose_rate, "--pose-rate")
+    if args.frame_rate is not None:
+        check_frame_rate(args.frame_rate)
+    return {
+        "frame_rate": args.frame_rate,
+        "center": args.center,
+        "pose_rate": args.pose_rate,
+        "layout": args.layout,
+        "recursive": args.recursive,
+        "preset": args.preset,
+    }
 
-    rates = [
-        _pose_reader(p)[1]
-        for p in sorted(Path(folder).iterdir())
-        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv" and p.is_file()
-    ]
-    return max(rates), sorted(set(rates))
 
+def corpus_files(args):
+    """The audio and pose files of ``--corpus`` (the command's inputs), found cheaply."""
+    from ..datasets._corpus import corpus_layout
 
-def load_corpus_folder(folder, frame_rate=None, center=None, pose_rate=None):
-    """The corpus in ``folder``, and the files it holds.
-
-    ``frame_rate``, ``center`` and ``pose_rate`` are ``load_corpus``'s. Without a frame
-    rate, a folder
-    whose pose files have different rates is resampled to the highest of them, and the
-    command says so.
-    """
-    from ..datasets import load_corpus
-
-    if not Path(folder).is_dir():
-        raise CommandError(f"corpus folder not found: {folder}")
-    files = [str(p) for p in Path(folder).iterdir()]
-    options = {"path": folder, "center": center, "pose_rate": pose_rate}
-    try:
-        return load_corpus(**options, frame_rate=frame_rate), files
-    except ValueError as err:
-        if frame_rate is not None or "different frame rates" not in str(err):
-            raise
-    highest, rates = _highest_pose_rate(folder)
-    shown = ", ".join(f"{r:g}" for r in rates)
-    print(
-        f"the pose files have frame rates {shown}: all are resampled to {highest:g} "
-        "frames/s (choose another with --frame-rate)",
-        file=sys.stderr,
-    )
-    return load_corpus(**options, frame_rate=highest), files
+    if not Path(args.corpus).is_dir():
+        raise CommandError(f"corpus folder not found: {args.corpus}")
+    options = corpus_options(args)
+    found = corpus_layout(args.corpus, options["layout"], options["recursive"], args.preset)
+    return [str(p) for _, audio, pose, _ in found for p in (audio, pose)]
 
 
 def corpus_of(args):
-    if args.pose_rate is not None:
-        check_frame_rate(args.pose_rate, "--pose-rate")
-    return load_corpus_folder(args.corpus, args.frame_rate, args.center, args.pose_rate)
+    """The corpus of ``--corpus`` with the command's options.
+
+    Without ``--frame-rate``, a corpus whose pose files have different rates is
+    resampled to the highest of them, and the command says so.
+    """
+    from ..datasets import load_corpus
+    from ..datasets._corpus import MixedFrameRatesError
+
+    if not Path(args.corpus).is_dir():
+        raise CommandError(f"corpus folder not found: {args.corpus}")
+    options = corpus_options(args)
+    try:
+        return load_corpus(args.corpus, **options)
+    except MixedFrameRatesError as err:
+        if options["frame_rate"] is not None:
+            raise
+        rates = sorted(set(err.rates))
+    shown = ", ".join(f"{r:g}" for r in rates)
+    print(
+        f"the pose files have frame rates {shown}: all are resampled to {rates[-1]:g} "
+        "frames/s (choose another with --frame-rate)",
+        file=sys.stderr,
+    )
+    return load_corpus(args.corpus, **{**options, "frame_rate": rates[-1]})
 
 
 def load_system(path, trust_pickle):

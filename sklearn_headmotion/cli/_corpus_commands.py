@@ -7,7 +7,7 @@ from .._progress import one_step
 from ..systems import SYSTEMS
 from ..systems._registry import describe_systems
 from . import _options as options
-from ._common import CommandError, cluster, corpus_of
+from ._common import CommandError, cluster, corpus_files, corpus_of
 
 
 def add_commands(commands):
@@ -88,7 +88,7 @@ def compare(args):
     if args.corpus and not Path(args.corpus).is_dir():
         raise CommandError(f"corpus folder not found: {args.corpus}")
     check_report_folder(args.out, overwrite=args.overwrite)
-    corpus = corpus_of(args)[0] if args.corpus else None
+    corpus = corpus_of(args) if args.corpus else None
     with cluster(args.scheduler):
         result = run_comparison(
             corpus,
@@ -109,11 +109,8 @@ def train(args):
     from ..systems import train_system
 
     if args.corpus:
-        if not Path(args.corpus).is_dir():
-            raise CommandError(f"corpus folder not found: {args.corpus}")
-        inputs = [str(p) for p in Path(args.corpus).iterdir()]
-        check_output_file(args.output, inputs, overwrite=args.overwrite)
-        corpus = corpus_of(args)[0]
+        check_output_file(args.output, corpus_files(args), overwrite=args.overwrite)
+        corpus = corpus_of(args)
     else:
         check_output_file(args.output, (), overwrite=args.overwrite)
         corpus = make_talking_head_corpus(random_state=0)

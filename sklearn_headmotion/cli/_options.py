@@ -18,6 +18,23 @@ def add_corpus_options(command):
         help="subtract each utterance's mean pose (for trackers whose offsets are not "
         "calibrated, such as video-based ones)",
     )
+    command.add_argument(
+        "--layout",
+        choices=("auto", "flat", "sibling", "speakers"),
+        default="auto",
+        help="where the files are: flat (<id>.wav beside <id>.csv|.bvh), sibling (wav/ "
+        "beside bvh/, pose_csv/ or csv/, as GENEA), speakers (a sub-folder per speaker, as "
+        "BEAT); auto (default) where only one fits",
+    )
+    command.add_argument(
+        "--recursive", action="store_true", help="also read the folders below, at any depth"
+    )
+    command.add_argument(
+        "--preset",
+        choices=("beat", "genea", "zeggs"),
+        default=None,
+        help="a corpus's conventions: its layout, head joint and chain",
+    )
     add_pose_rate_option(command)
 
 

@@ -1,6 +1,5 @@
 """Loading a folder of recordings: audio files paired with head-motion files."""
 
-import csv
 import functools
 import os
 import warnings
@@ -15,21 +14,55 @@ from .._sequences import LazyRecordings
 from ..features._audio import audio_length, read_audio
 from ..features._resample import Resampler
 from ._io import read_bvh, read_head_csv, read_openface_csv, read_text_lines
+from ._layouts import CORPUS_PRESETS, LAYOUTS, find_utterances, speaker_array
 
 __all__ = ["load_corpus"]
 
-_AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
-_POSE_SUFFIXES = (".csv", ".bvh")
+
+class MixedFrameRatesError(ValueError):
+    """The pose files of a corpus have different frame rates (``rates``, per file)."""
+
+    def __init__(self, message, rates):
+        super().__init__(message)
+        self.rates = rates
+
+
+def _conventions(preset, layout, **given):
+    """The layout and BVH settings: the defaults, a preset's, then those given."""
+    conventions = {"layout": "auto", "joint": "Head", "relative_to": None, "up_axis": "y"}
+    conventions.update(CORPUS_PRESETS.get(preset, {}))
+    conventions.update({k: v for k, v in given.items() if v is not None})
+    if layout != "auto":
+        conventions["layout"] = layout
+    return conventions
+
+
+def corpus_layout(path, layout="auto", recursive=False, preset=None):
+    """The utterances ``(id, audio, pose, speaker)`` of a corpus folder, nothing read."""
+    conventions = _conventions(preset, layout)
+    return find_utterances(Path(path), layout=conventions["layout"], recursive=recursive)[0]
 
 
 def _pose_reader(
-    path, pose_format="auto", joint="Head", min_confidence=0.8, max_gap=0.2, pose_rate=None
+    path,
+    pose_format="auto",
+    joint="Head",
+    min_confidence=0.8,
+    max_gap=0.2,
+    pose_rate=None,
+    relative_to=None,
+    up_axis="y",
 ):
     """Read one pose file; returns angles, frame rate and interpolated gaps.
 
     ``pose_rate`` overrides the file's own rate (OpenFace timestamps, CSV times, BVH
     ``Frame Time``): frame ``i`` is then at ``i / pose_rate``.
     """
+    if pose_format == "iemocap":
+        from ._iemocap import read_iemocap_head
+
+        angles, frame_rate, _ = read_iemocap_head(path)
+        return angles, float(pose_rate or frame_rate), []
     fmt = pose_format
     if fmt == "auto":
         if path.suffix.lower() == ".bvh":
@@ -42,24 +75,11 @@ def _pose_reader(
         return read_openface_csv(
             path, min_confidence=min_confidence, max_gap=max_gap, frame_rate=pose_rate
         )
-    angles, frame_rate = read_bvh(path, joint=joint) if fmt == "bvh" else read_head_csv(path)
+    if fmt == "bvh":
+        angles, frame_rate = read_bvh(path, joint=joint, relative_to=relative_to, up_axis=up_axis)
+    else:
+        angles, frame_rate = read_head_csv(path)
     return angles, float(pose_rate or frame_rate), []
-
-
-def _read_speakers(folder, ids):
-    path = folder / "speakers.csv"
-    if not path.exists():
-        return np.array(["speaker0"] * len(ids))
-    rows = list(csv.DictReader(read_text_lines(path, "Speakers file")))
-    if rows and not {"utterance_id", "speaker"} <= set(rows[0]):
-        raise ValueError(f"{os.fspath(path)!r} needs the columns utterance_id and speaker.")
-    mapping = {row["utterance_id"].strip(): row["speaker"].strip() for row in rows}
-    missing = [i for i in ids if i not in mapping]
-    if missing:
-        raise ValueError(
-            f"{os.fspath(path)!r} has no speaker for {len(missing)} utterance(s): {missing[:10]}."
-        )
-    return np.array([mapping[i] for i in ids])
 
 
 @validate_params(
@@ -68,7 +88,12 @@ def _read_speakers(folder, ids):
         "sr": [Interval(Integral, 1, None, closed="left")],
         "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
         "pose_format": [StrOptions({"auto", "csv", "openface", "bvh"})],
-        "joint": [str],
+        "joint": [str, None],
+        "relative_to": [str, None],
+        "up_axis": [StrOptions({"y", "z"}), None],
+        "layout": [StrOptions({"auto", *LAYOUTS})],
+        "recursive": ["boolean"],
+        "preset": [StrOptions(set(CORPUS_PRESETS)), None],
         "center": [StrOptions({"utterance"}), None],
         "min_confidence": [Interval(Real, 0, 1, closed="both")],
         "max_gap": [Interval(Real, 0, None, closed="left"), None],
@@ -85,7 +110,7 @@ def load_corpus(
     sr=16000,
     frame_rate=None,
     pose_format="auto",
-    joint="Head",
+    joint=None,
     center=None,
     min_confidence=0.8,
     max_gap=0.2,
@@ -93,17 +118,28 @@ def load_corpus(
     on_unpaired="raise",
     lazy=False,
     pose_rate=None,
+    layout="auto",
+    recursive=False,
+    preset=None,
+    relative_to=None,
+    up_axis=None,
 ):
     """Load a folder of speech recordings with the speaker's head motion.
 
     The folder holds pairs ``<id>.wav`` (or ``.flac``, ``.ogg``) and ``<id>.csv`` (or
     ``<id>.bvh``), and optionally ``speakers.csv`` with columns ``utterance_id,
-    speaker``. Pose files are our CSV (``time_s, pitch_deg, yaw_deg, roll_deg``),
-    OpenFace 2.x CSV (recognized by its ``pose_Rx`` column) or BVH; see
-    :func:`read_head_csv`, :func:`read_openface_csv` and :func:`read_bvh` for their
-    conversions into the package's convention (degrees, [pitch, yaw, roll], pitch > 0
-    nose down, yaw > 0 nose to the subject's left, roll > 0 top of the head to the
-    subject's right).
+    speaker``, in one of three layouts (``layout``): ``"flat"``, all in one folder (with
+    ``recursive=True``, in any folder below it too: ids are then the paths below the
+    root, and a folder without ``speakers.csv`` is one speaker named by its path);
+    ``"sibling"``, ``wav/<id>.wav`` beside ``bvh/<id>.bvh``, ``pose_csv/<id>.csv`` or
+    ``csv/<id>.csv`` (as the GENEA Challenge 2022 and 2023 folders); ``"speakers"``, one
+    sub-folder per speaker, named by it (as BEAT). ``preset`` sets a corpus's own
+    conventions (see the documentation's Corpora page). Pose files are our CSV
+    (``time_s, pitch_deg, yaw_deg, roll_deg``), OpenFace 2.x CSV (recognized by its
+    ``pose_Rx`` column) or BVH; see :func:`read_head_csv`, :func:`read_openface_csv`
+    and :func:`read_bvh` for their conversions into the package's convention (degrees,
+    [pitch, yaw, roll], pitch > 0 nose down, yaw > 0 nose to the subject's left, roll > 0
+    top of the head to the subject's right).
 
     Alignment: frame ``i`` of a pose file lies at ``i / frame_rate`` from the start of its
     audio. When the audio lasts longer or shorter than the pose track
@@ -127,8 +163,8 @@ def load_corpus(
         clips from different cameras (25 and 30 frames/s) load together.
     pose_format : {"auto", "csv", "openface", "bvh"}, default="auto"
         Format of the pose files; ``"auto"`` decides per file.
-    joint : str, default="Head"
-        BVH joint carrying the head rotation.
+    joint : str, default=None
+        BVH joint carrying the head rotation: ``"Head"``, or the preset's.
     center : {None, "utterance"}, default=None
         ``"utterance"`` subtracts each utterance's mean pose (a camera or posture offset
         that speech cannot predict); the offsets are returned in ``offsets``.
@@ -152,6 +188,25 @@ def load_corpus(
         The pose files' frame rate, overriding what they say (OpenFace timestamps, CSV
         times, BVH ``Frame Time``): for files whose timestamps are wrong, such as an
         OpenFace CSV stepping by 0.001 s. ``frame_rate`` still sets the rate returned.
+    layout : {"auto", "flat", "sibling", "speakers"}, default="auto"
+        Where the files are (above). ``"auto"`` decides from the folder's top level
+        where exactly one layout fits (audio files at the top: flat; ``wav/`` beside a
+        pose folder: sibling; only sub-folders with audio and no ``speakers.csv``:
+        speakers) and is an error naming the layouts where none or several do; a
+        preset's layout is used when ``layout`` is ``"auto"``.
+    recursive : bool, default=False
+        Also read files in the folders below, at any depth (within each speaker's
+        folder, or each of a sibling layout's folders).
+    preset : {"beat", "genea", "zeggs"}, default=None
+        A corpus's conventions as defaults: its layout, head joint and the joint it is
+        read relative to (BEAT: speakers, ``Head`` from ``Spine3``; GENEA: sibling,
+        ``b_head`` from ``b_spine3``; ZEGGS: flat, ``Head`` from ``Spine3``); ``joint``,
+        ``relative_to`` and ``up_axis`` given explicitly win.
+    relative_to : str, default=None
+        BVH: an ancestor of ``joint``; the rotations of the joints between are composed
+        into the head's (:func:`read_bvh`). None: the preset's, or ``joint`` alone.
+    up_axis : {"y", "z"}, default=None
+        BVH skeletons' up axis (:func:`read_bvh`); None: the preset's, or ``"y"``.
 
     Returns
     -------
@@ -165,66 +220,49 @@ def load_corpus(
     folder = Path(path)
     if not folder.is_dir():
         raise FileNotFoundError(f"Corpus folder not found: {os.fspath(path)!r}.")
-    if pose_format not in ("auto", "csv", "openface", "bvh"):
-        raise ValueError(f"pose_format must be auto, csv, openface or bvh, got {pose_format!r}.")
-    if center not in (None, "utterance"):
-        raise ValueError(f"center must be None or 'utterance', got {center!r}.")
-    if on_unpaired not in ("raise", "warn"):
-        raise ValueError(f"on_unpaired must be 'raise' or 'warn', got {on_unpaired!r}.")
-
-    pose_files, audio_by_stem = {}, {}
-    for p in sorted(folder.iterdir()):
-        if p.is_dir():
-            continue  # a folder named like a data file (sub.wav) is not one
-        if p.suffix.lower() in _POSE_SUFFIXES + _AUDIO_SUFFIXES and not p.is_file():
-            raise ValueError(
-                f"{os.fspath(p)!r} is not a regular file (a pipe or a device?); the "
-                "corpus's pose and audio files must be."
-            )
-        if p.suffix.lower() in _POSE_SUFFIXES and p.name != "speakers.csv":
-            if p.stem in pose_files:
-                raise ValueError(
-                    f"{os.fspath(folder)!r} has two pose files for {p.stem!r}: "
-                    f"{pose_files[p.stem].name} and {p.name}; keep one."
-                )
-            pose_files[p.stem] = p
-        elif p.suffix.lower() in _AUDIO_SUFFIXES:
-            if p.stem in audio_by_stem:
-                raise ValueError(
-                    f"{os.fspath(folder)!r} has two audio files for {p.stem!r}: "
-                    f"{audio_by_stem[p.stem].name} and {p.name}; keep one."
-                )
-            audio_by_stem[p.stem] = p
-    audio_files = audio_by_stem
-    no_pose = sorted(set(audio_files) - set(pose_files))
-    no_audio = sorted(set(pose_files) - set(audio_files))
+    conventions = _conventions(
+        preset, layout, joint=joint, relative_to=relative_to, up_axis=up_axis
+    )
+    found, (no_pose, no_audio), layout = find_utterances(
+        folder, layout=conventions.pop("layout"), recursive=recursive
+    )
     if no_pose or no_audio:
         message = (
             f"Unpaired files in {os.fspath(folder)!r}: audio without pose "
-            f"{[audio_files[s].name for s in no_pose]}, pose without audio "
-            f"{[pose_files[s].name for s in no_audio]}."
+            f"{[p.name for p in no_pose]}, pose without audio {[p.name for p in no_audio]}."
         )
         if on_unpaired == "raise":
             raise ValueError(message + " Pass on_unpaired='warn' to skip them.")
         warnings.warn(message + " They are skipped.", UserWarning, stacklevel=2)
-    ids = sorted(set(audio_files) & set(pose_files))
-    if not ids:
-        raise ValueError(f"{os.fspath(folder)!r} holds no paired audio and pose files.")
-
+    if not found:
+        raise ValueError(
+            f"{os.fspath(folder)!r} holds no paired audio and pose files ({layout} layout"
+            f"{', recursive' if recursive else ''})."
+        )
     settings = dict(
         sr=sr,
         frame_rate=frame_rate,
         pose_format=pose_format,
-        joint=joint,
         min_confidence=min_confidence,
         max_gap=max_gap,
         duration_tolerance=duration_tolerance,
         center=center,
         pose_rate=pose_rate,
+        **conventions,
     )
-    files = [(audio_files[u], pose_files[u]) for u in ids]
+    return load_utterances(found, settings, lazy=lazy, where=os.fspath(folder))
+
+
+def load_utterances(found, settings, *, lazy, where):
+    """The corpus Bunch of ``found`` utterances ``(id, audio, pose, speaker)``.
+
+    ``settings`` are :func:`_load_utterance`'s; ``where`` names the corpus in messages.
+    """
+    ids = [u[0] for u in found]
+    files = [(u[1], u[2]) for u in found]
+    speakers = speaker_array(found)
     if lazy:
-        return _lazy_corpus(folder, ids, files, settings)
+        return _lazy_corpus(where, ids, files, speakers, settings)
     audio, head, gaps, rates, offsets = [], [], [], {}, []
     for uid, pair in zip(ids, files):
         wave, angles, file_gaps, rate, offset = _load_utterance((uid, *pair), **settings)
@@ -236,25 +274,26 @@ def load_corpus(
 
     fps_values = np.array(list(rates.values()))
     if np.ptp(fps_values) > 1e-3 * fps_values.max():
-        listing = ", ".join(f"{pose_files[u].name}: {rates[u]:g}" for u in ids)
-        raise ValueError(
+        listing = ", ".join(f"{pose.name}: {rates[u]:g}" for u, (_, pose) in zip(ids, files))
+        raise MixedFrameRatesError(
             f"The pose files have different frame rates ({listing}). Pass "
-            "frame_rate=R to resample every file to R frames per second."
+            "frame_rate=R to resample every file to R frames per second.",
+            rates=list(rates.values()),
         )
-    offsets = np.array(offsets) if center == "utterance" else None
+    frame_rate = settings["frame_rate"]
     return Bunch(
         audio=audio,
-        sr=sr,
+        sr=settings["sr"],
         head=head,
         frame_rate=float(frame_rate)
         if frame_rate is not None
         else float(np.round(fps_values.mean(), 6)),
-        speakers=_read_speakers(folder, ids),
+        speakers=speakers,
         utterance_ids=np.array(ids),
-        offsets=offsets,
+        offsets=np.array(offsets) if settings["center"] == "utterance" else None,
         gaps=gaps,
         files=files,
-        DESCR=f"Corpus loaded from {os.fspath(folder)!r}: {len(ids)} utterances.",
+        DESCR=f"Corpus loaded from {where!r}: {len(ids)} utterances.",
     )
 
 
@@ -270,6 +309,8 @@ def _load_utterance(
     duration_tolerance,
     center,
     pose_rate=None,
+    relative_to=None,
+    up_axis="y",
     read_wave=True,
 ):
     """Read, resample, align and center one utterance: ``item`` is (id, audio, pose).
@@ -279,7 +320,7 @@ def _load_utterance(
     """
     uid, audio_path, pose_path = item
     angles, file_fps, file_gaps = _pose_reader(
-        pose_path, pose_format, joint, min_confidence, max_gap, pose_rate
+        pose_path, pose_format, joint, min_confidence, max_gap, pose_rate, relative_to, up_axis
     )
     if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
         angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform([angles])[0]
@@ -312,7 +353,7 @@ def _lazy_head(item, **settings):
     return _load_utterance(item, read_wave=False, **settings)[1]
 
 
-def _lazy_corpus(folder, ids, files, settings):
+def _lazy_corpus(where, ids, files, speakers, settings):
     """The corpus with audio and head motion read from the files when indexed."""
     if settings["frame_rate"] is None:
         raise ValueError(
@@ -325,10 +366,10 @@ def _lazy_corpus(folder, ids, files, settings):
         sr=settings["sr"],
         head=LazyRecordings(functools.partial(_lazy_head, **settings), items),
         frame_rate=float(settings["frame_rate"]),
-        speakers=_read_speakers(folder, ids),
+        speakers=speakers,
         utterance_ids=np.array(ids),
         offsets=None,
         gaps=None,
         files=files,
-        DESCR=f"Corpus in {os.fspath(folder)!r}, read when needed: {len(ids)} utterances.",
+        DESCR=f"Corpus in {where!r}, read when needed: {len(ids)} utterances.",
     )

@@ -15,7 +15,7 @@ from numbers import Real
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .._compat import Interval, validate_params
+from .._compat import Interval, StrOptions, validate_params
 from .._files import atomic_output
 from .._sequences import runs
 
@@ -456,11 +456,21 @@ def _pitch_yaw_roll(rotation):
     return np.column_stack([pitch, yaw, roll])
 
 
+#: A Z-up skeleton facing -Y (Blender's convention) in the package's Y-up frame facing
+#: +Z: x stays x (the character's left), y becomes -z, z becomes y.
+_Z_UP_TO_Y_UP = Rotation.from_matrix([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
 @validate_params(
-    {"path": [str, os.PathLike], "joint": [str], "relative_to": [str, None]},
+    {
+        "path": [str, os.PathLike],
+        "joint": [str],
+        "relative_to": [str, None],
+        "up_axis": [StrOptions({"y", "z"})],
+    },
     prefer_skip_nested_validation=True,
 )
-def read_bvh(path, *, joint="Head", relative_to=None):
+def read_bvh(path, *, joint="Head", relative_to=None, up_axis="y"):
     """Read the rotation of a head joint of a BVH file, alone or down a chain of joints.
 
     Conversion: BVH is Y-up and right-handed with the character facing +Z, so its left
@@ -469,7 +479,10 @@ def read_bvh(path, *, joint="Head", relative_to=None):
     head to its right (roll). Each joint's Euler channels are composed in the order they
     are listed (BVH's intrinsic convention), and the result is decomposed as intrinsic
     yaw-pitch-roll, ``R = R_y(yaw) R_x(pitch) R_z(roll)`` (the decomposition of every
-    reader of the package).
+    reader of the package). A Z-up skeleton (``up_axis="z"``, as Blender and some
+    motion-capture exports write them) faces -Y with its left at +X; its rotations are
+    re-expressed in the Y-up frame first (``R' = C R C^T``, ``C`` taking +Z to +Y and -Y
+    to +Z), so a nod is a pitch whichever way up the file was written.
 
     Parameters
     ----------
@@ -484,6 +497,9 @@ def read_bvh(path, *, joint="Head", relative_to=None):
         into one rotation of the head relative to that ancestor. On real skeletons the
         neck carries much of the head's motion. None reads ``joint`` alone, relative to
         its parent.
+    up_axis : {"y", "z"}, default="y"
+        The skeleton's up axis: ``"y"`` (BVH's own convention; BEAT, GENEA, ZEGGS) or
+        ``"z"`` (facing -Y).
 
     Returns
     -------
@@ -512,6 +528,8 @@ def read_bvh(path, *, joint="Head", relative_to=None):
             else Rotation.identity(len(motion))
         )
         rotation = local if rotation is None else rotation * local
+    if up_axis == "z":
+        rotation = _Z_UP_TO_Y_UP * rotation * _Z_UP_TO_Y_UP.inv()
     return _pitch_yaw_roll(rotation), snap_frame_rate(1.0 / frame_time)
 
 
