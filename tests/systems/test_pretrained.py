@@ -62,7 +62,9 @@ def test_a_file_wins_over_a_name_and_a_misspelt_name_lists_them(tmp_path, monkey
     assert load_model("natural").name == "natural"
     monkeypatch.chdir(tmp_path)
     load_pretrained("energy-timed").save(tmp_path / "natural", overwrite=False)  # a pickle
-    with pytest.raises(ValueError, match="natural is not a .skops file, so it is read as a pickle"):
+    with pytest.raises(
+        ValueError, match="natural is not a .skops file, so it is read as a pickle"
+    ):
         load_model("natural")  # the file of that name, not the built-in model
 
 

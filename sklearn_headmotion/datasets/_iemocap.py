@@ -1,0 +1,275 @@
+"""IEMOCAP's head motion (``MOCAP_head``) and the loader of its speaking actors' sentences.
+
+IEMOCAP (Busso et al. 2008, "IEMOCAP: interactive emotional dyadic motion capture
+database", Language Resources and Evaluation 42) has five sessions of two actors. In
+each dialog only one actor wears the motion-capture markers: the letter after the
+session number in the dialog's name (``Ses01F_impro01``: the female actor; ``Ses01M_``:
+the male one). A sentence's id ends in the speaker's letter and a number
+(``Ses01F_impro01_F000``, ``Ses01F_script01_1_M003``), so only sentences whose speaker
+wore the markers carry the speaker's own head motion; the other actor's carry the
+listener's, and are left out.
+"""
+
+import os
+import re
+import warnings
+from numbers import Integral, Real
+from pathlib import Path
+
+import numpy as np
+
+from .._compat import Interval, StrOptions, validate_params
+from ._io import read_text_lines, snap_frame_rate
+
+__all__ = ["load_iemocap", "read_iemocap_head"]
+
+#: The columns of a ``MOCAP_head`` file, as its header names them.
+IEMOCAP_COLUMNS = ("Frame#", "Time", "pitch", "roll", "yaw", "tra_x", "tra_y", "tra_z")
+_DIALOG = re.compile(r"^Ses(\d{2})([FM])_")
+_SENTENCE = re.compile(r"_([FM])\d{3}$")
+
+
+def _is_number(token):
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+@validate_params({"path": [str, os.PathLike]}, prefer_skip_nested_validation=True)
+def read_iemocap_head(path):
+    """Read one IEMOCAP ``MOCAP_head`` file: head angles, frame rate and translation.
+
+    The file (``sentences/MOCAP_head/<dialog>/<sentence>.txt``) has header lines, the
+    first naming the columns ``Frame# Time pitch roll yaw tra_x tra_y tra_z``
+    (whitespace-separated; IEMOCAP's ``README.txt``), then one row per motion-capture
+    frame at 120 frames/s: the frame number, its time in seconds, the head's rotation in
+    degrees and its translation in millimetres, both relative to the head's reference
+    pose. Conversion: the columns are reordered to the package's [pitch, yaw, roll],
+    signs kept; the frame rate comes from the ``Time`` column (snapped to a nominal rate
+    within 0.1%, so 120 frames/s). Check the signs once with a known nod or turn, as for
+    any tracker; ``center="utterance"`` in :func:`load_iemocap` removes the offsets.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``MOCAP_head`` text file.
+
+    Returns
+    -------
+    angles : ndarray of shape (n_frames, 3)
+        Pitch, yaw, roll in degrees.
+    frame_rate : float
+        Frames per second, from the ``Time`` column.
+    translation : ndarray of shape (n_frames, 3)
+        ``tra_x, tra_y, tra_z`` in millimetres.
+
+    Raises
+    ------
+    ValueError
+        No header naming the columns, a row with another number of values (its line
+        named), non-numeric or non-finite values, fewer than 2 frames, or times that do
+        not increase.
+    """
+    lines = read_text_lines(path, "IEMOCAP head-motion file")
+    header, rows = None, []
+    for number, line in enumerate(lines, start=1):
+        tokens = line.split()
+        if not tokens:
+            continue
+        if not _is_number(tokens[0]):
+            if header is None and rows:
+                raise ValueError(f"{os.fspath(path)!r}, line {number}: text among the data.")
+            if header is None and {"pitch", "roll", "yaw"} <= set(tokens):
+                header = tokens
+            continue
+        if header is None:
+            raise ValueError(
+                f"{os.fspath(path)!r}: no header line naming the columns "
+                f"({' '.join(IEMOCAP_COLUMNS)}) before the data at line {number}."
+            )
+        if len(tokens) != len(header):
+            raise ValueError(
+                f"{os.fspath(path)!r}, line {number}: {len(tokens)} values, but the header "
+                f"names {len(header)} columns."
+            )
+        rows.append((number, tokens))
+    if header is None:
+        raise ValueError(f"{os.fspath(path)!r} is not an IEMOCAP MOCAP_head file (no header).")
+    if len(rows) < 2:
+        raise ValueError(f"{os.fspath(path)!r} has {len(rows)} frame(s); at least 2 are needed.")
+    missing = [c for c in IEMOCAP_COLUMNS[1:] if c not in header]
+    if missing:
+        raise ValueError(f"{os.fspath(path)!r}: the header lacks the column(s) {missing}.")
+    try:
+        table = np.array([[float(t) for t in tokens] for _, tokens in rows])
+    except ValueError as err:
+        raise ValueError(f"{os.fspath(path)!r}: a value is not a number ({err}).") from None
+    if not np.all(np.isfinite(table)):
+        line = rows[int(np.flatnonzero(~np.isfinite(table).all(axis=1))[0])][0]
+        raise ValueError(f"{os.fspath(path)!r}, line {line}: NaN or infinite values.")
+    column = {name: table[:, header.index(name)] for name in IEMOCAP_COLUMNS[1:]}
+    steps = np.diff(column["Time"])
+    if np.any(steps <= 0):
+        line = rows[int(np.flatnonzero(steps <= 0)[0]) + 1][0]
+        raise ValueError(f"{os.fspath(path)!r}, line {line}: the times do not increase.")
+    frame_rate = snap_frame_rate((len(steps)) / (column["Time"][-1] - column["Time"][0]))
+    angles = np.column_stack([column["pitch"], column["yaw"], column["roll"]])
+    translation = np.column_stack([column["tra_x"], column["tra_y"], column["tra_z"]])
+    return angles, frame_rate, translation
+
+
+def _marker_actor(dialog, where):
+    match = _DIALOG.match(dialog)
+    if not match:
+        raise ValueError(
+            f"{where}: cannot tell from the dialog name {dialog!r} which actor wore the "
+            "markers (IEMOCAP names dialogs Ses<NN><F|M>_...); it is not guessed."
+        )
+    return match.group(2)
+
+
+def _session_folders(root, sessions):
+    found = sorted(p for p in root.glob("Session*") if p.is_dir())
+    if sessions is not None:
+        wanted = {f"Session{int(s)}" for s in sessions}
+        found = [p for p in found if p.name in wanted]
+        missing = sorted(wanted - {p.name for p in found})
+        if missing:
+            raise FileNotFoundError(f"{os.fspath(root)!r} has no {', '.join(missing)}.")
+    if not found:
+        raise FileNotFoundError(
+            f"{os.fspath(root)!r} holds no Session1..Session5 folder: not IEMOCAP's root "
+            "(IEMOCAP_full_release)."
+        )
+    return found
+
+
+def _speaking_sentences(session):
+    """``(id, wav, motion file or None, speaker)`` of the marker-wearing actors' sentences."""
+    wav_root = session / "sentences" / "wav"
+    motion_root = session / "sentences" / "MOCAP_head"
+    if not wav_root.is_dir():
+        raise FileNotFoundError(f"{os.fspath(wav_root)!r} not found: an incomplete session?")
+    found = []
+    for dialog in sorted(p for p in wav_root.iterdir() if p.is_dir()):
+        actor = _marker_actor(dialog.name, os.fspath(dialog))
+        number = _DIALOG.match(dialog.name).group(1)
+        for wav in sorted(dialog.glob("*.wav")):
+            speaker = _SENTENCE.search(wav.stem)
+            if speaker is None:
+                raise ValueError(
+                    f"{os.fspath(wav)!r}: the sentence id does not end in _F### or _M###, "
+                    "so its speaker is unknown."
+                )
+            if speaker.group(1) != actor:
+                continue  # the listener wore the markers: not this speaker's head
+            motion = motion_root / dialog.name / f"{wav.stem}.txt"
+            found.append(
+                (wav.stem, wav, motion if motion.is_file() else None, f"Ses{number}{actor}")
+            )
+    return found
+
+
+@validate_params(
+    {
+        "root": [str, os.PathLike],
+        "sessions": ["array-like", None],
+        "sr": [Interval(Integral, 1, None, closed="left")],
+        "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
+        "center": [StrOptions({"utterance"}), None],
+        "duration_tolerance": [Interval(Real, 0, None, closed="left")],
+        "on_unpaired": [StrOptions({"raise", "warn"})],
+        "lazy": ["boolean"],
+        "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
+        "with_translation": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def load_iemocap(
+    root,
+    *,
+    sessions=None,
+    sr=16000,
+    frame_rate=None,
+    center=None,
+    duration_tolerance=0.2,
+    on_unpaired="raise",
+    lazy=False,
+    pose_rate=None,
+    with_translation=False,
+):
+    """Load IEMOCAP's sentences with the speaker's own head motion.
+
+    Reads ``Session<k>/sentences/wav/<dialog>/<sentence>.wav`` with
+    ``Session<k>/sentences/MOCAP_head/<dialog>/<sentence>.txt`` (:func:`read_iemocap_head`)
+    under IEMOCAP's root (``IEMOCAP_full_release``), keeping only the sentences spoken
+    by the actor who wore the markers in that dialog (see the module's notes): the
+    other actor's sentences carry the listener's head, and a loader that kept them
+    would be silently wrong. Speakers are the ten actors, ``Ses01F`` .. ``Ses05M``, the
+    groups for cross-validation by speaker.
+
+    Parameters
+    ----------
+    root : str or path-like
+        IEMOCAP's root folder, holding ``Session1`` .. ``Session5``.
+    sessions : list of int, default=None
+        The sessions to read (1-5); None reads all.
+    sr, frame_rate, center, duration_tolerance, lazy, pose_rate
+        As :func:`load_corpus`'s; the motion is at 120 frames/s unless ``frame_rate``
+        resamples it.
+    on_unpaired : {"raise", "warn"}, default="raise"
+        A speaking sentence without its ``MOCAP_head`` file (IEMOCAP lacks a few): an
+        error naming them all, or a warning naming them and skipping them.
+    with_translation : bool, default=False
+        Also return the head's translation (mm) in ``translation``, one
+        (n_frames_i, 3) array per sentence at the file's own rate (not resampled, not
+        centred, not trimmed). Not with ``lazy``.
+
+    Returns
+    -------
+    corpus : sklearn.utils.Bunch
+        :func:`load_corpus`'s fields (and ``translation`` if asked).
+
+    Raises
+    ------
+    ValueError
+        A dialog whose marker-wearing actor cannot be told from its name, a sentence
+        whose speaker is unknown, a motion file that cannot be read or is shorter than
+        its audio (named).
+    """
+    from ._corpus import load_utterances
+
+    root = Path(root)
+    found = [
+        u for session in _session_folders(root, sessions) for u in _speaking_sentences(session)
+    ]
+    missing = [wav for _, wav, motion, _ in found if motion is None]
+    if missing:
+        message = f"{len(missing)} speaking sentence(s) without a MOCAP_head file: " + ", ".join(
+            os.fspath(p) for p in missing[:10]
+        )
+        if on_unpaired == "raise":
+            raise ValueError(message + ". Pass on_unpaired='warn' to skip them.")
+        warnings.warn(message + ". They are skipped.", UserWarning, stacklevel=2)
+    found = [u for u in found if u[2] is not None]
+    if not found:
+        raise ValueError(f"{os.fspath(root)!r} holds no speaking sentence with head motion.")
+    if with_translation and lazy:
+        raise ValueError("with_translation=True reads every motion file now: not with lazy.")
+    settings = dict(
+        sr=sr,
+        frame_rate=frame_rate,
+        pose_format="iemocap",
+        joint="Head",
+        min_confidence=0.0,
+        max_gap=None,
+        duration_tolerance=duration_tolerance,
+        center=center,
+        pose_rate=pose_rate,
+    )
+    corpus = load_utterances(found, settings, lazy=lazy, where=os.fspath(root))
+    if with_translation:
+        corpus.translation = [read_iemocap_head(motion)[2] for _, _, motion, _ in found]
+    return corpus
