@@ -31,9 +31,10 @@ def add_corpus_options(command):
     )
     command.add_argument(
         "--preset",
-        choices=("beat", "genea", "zeggs"),
+        choices=("beat", "genea", "zeggs", "iemocap"),
         default=None,
-        help="a corpus's conventions: its layout, head joint and chain",
+        help="a corpus's conventions: its layout, head joint and chain; iemocap reads "
+        "IEMOCAP's root (only the marker-wearing actor's sentences)",
     )
     add_pose_rate_option(command)
 

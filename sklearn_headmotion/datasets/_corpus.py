@@ -39,6 +39,10 @@ def _conventions(preset, layout, **given):
 
 def corpus_layout(path, layout="auto", recursive=False, preset=None):
     """The utterances ``(id, audio, pose, speaker)`` of a corpus folder, nothing read."""
+    if preset == "iemocap":
+        from ._iemocap import iemocap_sentences
+
+        return [u for u in iemocap_sentences(Path(path)) if u[2] is not None]
     conventions = _conventions(preset, layout)
     return find_utterances(Path(path), layout=conventions["layout"], recursive=recursive)[0]
 
@@ -93,7 +97,7 @@ def _pose_reader(
         "up_axis": [StrOptions({"y", "z"}), None],
         "layout": [StrOptions({"auto", *LAYOUTS})],
         "recursive": ["boolean"],
-        "preset": [StrOptions(set(CORPUS_PRESETS)), None],
+        "preset": [StrOptions({*CORPUS_PRESETS, "iemocap"}), None],
         "center": [StrOptions({"utterance"}), None],
         "min_confidence": [Interval(Real, 0, 1, closed="both")],
         "max_gap": [Interval(Real, 0, None, closed="left"), None],
@@ -197,11 +201,12 @@ def load_corpus(
     recursive : bool, default=False
         Also read files in the folders below, at any depth (within each speaker's
         folder, or each of a sibling layout's folders).
-    preset : {"beat", "genea", "zeggs"}, default=None
+    preset : {"beat", "genea", "zeggs", "iemocap"}, default=None
         A corpus's conventions as defaults: its layout, head joint and the joint it is
         read relative to (BEAT: speakers, ``Head`` from ``Spine3``; GENEA: sibling,
         ``b_head`` from ``b_spine3``; ZEGGS: flat, ``Head`` from ``Spine3``); ``joint``,
-        ``relative_to`` and ``up_axis`` given explicitly win.
+        ``relative_to`` and ``up_axis`` given explicitly win. ``"iemocap"`` reads
+        IEMOCAP's root with :func:`load_iemocap` (its layout options do not apply).
     relative_to : str, default=None
         BVH: an ancestor of ``joint``; the rotations of the joints between are composed
         into the head's (:func:`read_bvh`). None: the preset's, or ``joint`` alone.
@@ -220,6 +225,12 @@ def load_corpus(
     folder = Path(path)
     if not folder.is_dir():
         raise FileNotFoundError(f"Corpus folder not found: {os.fspath(path)!r}.")
+    if preset == "iemocap":
+        from ._iemocap import load_iemocap
+
+        options = dict(frame_rate=frame_rate, center=center, pose_rate=pose_rate)
+        options.update(duration_tolerance=duration_tolerance, on_unpaired=on_unpaired)
+        return load_iemocap(folder, sr=sr, lazy=lazy, **options)
     conventions = _conventions(
         preset, layout, joint=joint, relative_to=relative_to, up_axis=up_axis
     )

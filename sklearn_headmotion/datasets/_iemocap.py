@@ -172,6 +172,13 @@ def _speaking_sentences(session):
     return found
 
 
+def iemocap_sentences(root, sessions=None):
+    """``(id, wav, motion file or None, speaker)`` of every session's speaking sentences."""
+    return [
+        u for session in _session_folders(root, sessions) for u in _speaking_sentences(session)
+    ]
+
+
 @validate_params(
     {
         "root": [str, os.PathLike],

@@ -245,3 +245,14 @@ def test_iemocap_a_dialog_whose_actor_is_unknown_is_an_error(tmp_path):
         load_iemocap(tmp_path / "Session1")
     with pytest.raises(FileNotFoundError, match="has no Session3"):
         load_iemocap(root, sessions=[3])
+
+
+def test_iemocap_from_load_corpus_and_the_command_line(tmp_path, capsys):
+    from sklearn_headmotion.cli import main
+
+    root = _iemocap(tmp_path / "IEMOCAP_full_release")
+    corpus = load_corpus(root, preset="iemocap", frame_rate=25)
+    assert list(corpus.speakers) == ["Ses01F", "Ses01F", "Ses01M"]
+    argv = ["train", "--corpus", str(root), "--preset", "iemocap", "--model", "mean-pose"]
+    assert main([*argv, "--frame-rate", "25", "-o", str(tmp_path / "m.skops"), "--quiet"]) == 0
+    assert "wrote" in capsys.readouterr().out
