@@ -20,8 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from sklearn.utils import Bunch
 
-from sklearn_headmotion import HeadMotionStream, make_talking_head_corpus
-from sklearn_headmotion.systems import train_system
+from sklearn_headmotion import HeadMotionStream, make_talking_head_corpus, train_system
 
 corpus = make_talking_head_corpus(n_utterances=13, duration=(6, 8), random_state=0)
 train = Bunch(

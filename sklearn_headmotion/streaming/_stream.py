@@ -57,7 +57,7 @@ class HeadMotionStream:
     Parameters
     ----------
     system : TrainedSystem or Pipeline
-        A trained system (:func:`~sklearn_headmotion.systems.train_system`,
+        A trained system (:func:`~sklearn_headmotion.train_system`,
         :func:`~sklearn_headmotion.load_model`), or a fitted pipeline whose first step
         is :class:`~sklearn_headmotion.AudioFeatures` (then give ``sr`` and
         ``frame_rate``). Systems that stream: ``"natural"``, ``"energy-timed"``,
@@ -97,7 +97,7 @@ class HeadMotionStream:
     --------
     >>> import numpy as np
     >>> from sklearn_headmotion import HeadMotionStream, make_talking_head_corpus
-    >>> from sklearn_headmotion.systems import train_system
+    >>> from sklearn_headmotion import train_system
     >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(3, 4), random_state=0)
     >>> stream = HeadMotionStream(train_system("mean-pose", corpus), lookahead=0.1)
     >>> speech = corpus.audio[0]

@@ -68,7 +68,7 @@ class TrainedSystem:
     Examples
     --------
     >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> from sklearn_headmotion.systems import train_system
+    >>> from sklearn_headmotion import train_system
     >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(3, 4), random_state=0)
     >>> system = train_system("mean-pose", corpus)
     >>> [motion.shape for motion in system.predict(corpus.audio[:2], frame_rate=25)]
