@@ -5,9 +5,7 @@ from collections.abc import Iterator
 from numbers import Integral, Real
 
 import numpy as np
-import scipy.optimize
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -38,7 +36,7 @@ from ._network import (
     scaled,
 )
 from ._sampling import TrajectorySamplingMixin
-from ._scg import scg_minimize
+from ._training import train_network
 
 
 def _uses_minibatches(estimator):
@@ -312,7 +310,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         validation = None
         if valid is not None:
             validation = (self._network_inputs(X_valid), scaled(self._y_scaler, y_valid))
-        theta = self._train(network, network.init_params(rng), Xs, ys, validation, rng)
+        theta = train_network(self, network, network.init_params(rng), Xs, ys, validation, rng)
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self._network = network
@@ -561,111 +559,6 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             return np.arange(n), None
         order = rng.permutation(n)
         return np.sort(order[n_valid:]), np.sort(order[:n_valid])
-
-    def _train(self, network, theta0, X, Y, validation, rng):
-        self.loss_curve_ = []
-        self.validation_scores_ = [] if validation is not None else None
-        best = {"score": -np.inf, "theta": theta0, "fails": 0}
-        if validation is not None:
-            X_valid, y_valid = validation
-            valid_ss = float(np.sum(np.square(y_valid - y_valid.mean(axis=0), dtype=np.float64)))
-        every = max(1, 100 // self.verbose) if self.verbose else 0
-
-        def after_epoch(theta, iteration, loss):
-            self.loss_curve_.append(loss)
-            message = f"epoch {iteration}: loss {loss:.6g}"
-            stop = False
-            if validation is not None:
-                _, out = network.forward(theta, X_valid)
-                residual = float(np.sum(np.square(out - y_valid, dtype=np.float64)))
-                score = 1.0 - residual / valid_ss if valid_ss > 0 else -residual
-                self.validation_scores_.append(score)
-                message += f", validation R2 {score:.4f}"
-                if score > best["score"]:
-                    best.update(score=score, theta=np.array(theta, copy=True), fails=0)
-                else:
-                    best["fails"] += 1
-                    stop = best["fails"] >= self.n_iter_no_change
-            if every and iteration % every == 0:
-                print(message)
-            return stop
-
-        if self.solver == "scg":
-            result = scg_minimize(
-                lambda t: network.loss_and_grad(t, X, Y),
-                theta0,
-                grad=lambda t: network.grad(t, X, Y),
-                max_iter=self.max_iter,
-                min_grad=self.tol,
-                sigma=self.scg_sigma,
-                lambda_init=self.scg_lambda,
-                callback=after_epoch,
-            )
-            theta, self.n_iter_, self.stop_reason_ = result.x, result.n_iter, result.message
-        elif self.solver == "adam":
-            theta, self.n_iter_, self.stop_reason_ = self._adam(
-                network, theta0, X, Y, after_epoch, rng
-            )
-        else:
-            theta, self.n_iter_, self.stop_reason_ = self._lbfgs(
-                network, theta0, X, Y, after_epoch
-            )
-        if validation is not None and best["score"] > -np.inf:
-            theta = best["theta"]
-            self.best_validation_score_ = best["score"]
-        else:
-            self.best_validation_score_ = None
-        if self.stop_reason_.startswith("maximum"):
-            warnings.warn(
-                f"MLPHeadRegressor stopped after max_iter={self.max_iter} epochs without "
-                "meeting a stopping rule.",
-                ConvergenceWarning,
-                stacklevel=3,
-            )
-        return theta
-
-    def _adam(self, network, theta0, X, Y, after_epoch, rng):
-        theta = np.array(theta0, dtype=np.float64)
-        self._optimizer = Adam(network.n_params, self.learning_rate_init)
-        best_loss, fails = np.inf, 0
-        for epoch in range(1, self.max_iter + 1):
-            loss = adam_epoch(
-                network.loss_and_grad, theta, X, Y, self._optimizer, self.batch_size, rng
-            )
-            if after_epoch(theta, epoch, loss):
-                return theta, epoch, "validation score did not improve"
-            if not self.early_stopping:
-                fails = 0 if loss < best_loss - self.tol else fails + 1
-                best_loss = min(best_loss, loss)
-                if fails >= self.n_iter_no_change:
-                    return theta, epoch, "training loss did not improve by tol"
-        return theta, self.max_iter, f"maximum number of epochs ({self.max_iter}) reached"
-
-    def _lbfgs(self, network, theta0, X, Y, after_epoch):
-        state = {"iteration": 0, "theta": theta0, "stopped": False}
-
-        def callback(intermediate_result):
-            state["iteration"] += 1
-            state["theta"] = intermediate_result.x
-            if after_epoch(intermediate_result.x, state["iteration"], intermediate_result.fun):
-                state["stopped"] = True
-                raise StopIteration
-
-        result = scipy.optimize.minimize(
-            lambda t: network.loss_and_grad(t, X, Y),
-            theta0,
-            jac=True,
-            method="L-BFGS-B",
-            callback=callback,
-            options={"maxiter": self.max_iter, "gtol": self.tol, "maxfun": 2 * self.max_iter},
-        )
-        if state["stopped"]:
-            return state["theta"], state["iteration"], "stopped by callback"
-        if result.nit >= self.max_iter:
-            message = f"maximum number of iterations ({self.max_iter}) reached"
-        else:
-            message = str(result.message)
-        return result.x, result.nit, message
 
     @one_blas_thread
     def predict(self, X):
