@@ -16,6 +16,14 @@ from ._common import (
 )
 
 
+def add_rendering_options(command):
+    """The options of every command that renders clips: size, rate, files, progress."""
+    options.add_clip_options(command)
+    options.add_overwrite_option(command)
+    options.add_trust_pickle_option(command)
+    options.add_quiet_option(command)
+
+
 def add_commands(commands):
     """The sub-commands that render motion and run a rating test."""
     render_parser = commands.add_parser(
@@ -46,10 +54,7 @@ def add_commands(commands):
     render_parser.add_argument(
         "--title", action="append", metavar="TEXT", help="panel titles, models first"
     )
-    options.add_clip_options(render_parser)
-    options.add_quiet_option(render_parser)
-    options.add_overwrite_option(render_parser)
-    options.add_trust_pickle_option(render_parser)
+    add_rendering_options(render_parser)
     render_parser.set_defaults(func=render)
 
     kit = commands.add_parser(
@@ -86,11 +91,8 @@ def add_commands(commands):
         help="attention checks: N clips shown twice; rating-results reports whether each "
         "rater scored them alike",
     )
-    options.add_clip_options(kit)
     kit.add_argument("--random-state", type=int, default=0, metavar="N")
-    options.add_overwrite_option(kit)
-    options.add_trust_pickle_option(kit)
-    options.add_quiet_option(kit)
+    add_rendering_options(kit)
     kit.set_defaults(func=rating_kit)
 
     results = commands.add_parser(
