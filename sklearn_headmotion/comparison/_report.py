@@ -39,6 +39,8 @@ FIGURES = (
     "speed_distance",
     "acceleration_distance",
     "jerk",
+    "spectrum_distance",
+    "coupling_distance",
 )
 
 
@@ -118,14 +120,16 @@ def _details_table(result):
     lines = [
         "| system | speed synchrony | beat alignment | speed-energy lag (s) | MSE (deg²) "
         "| global CCA | pitch r | yaw r | roll r | acceleration distance | jerk ratio "
-        "| seconds |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| spectrum distance | coupling distance | seconds |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     if result.rows:
         truth = result.rows[0]
         lines.append(
             f"| recorded motion | - | {_fmt(truth['beat_alignment_truth'])} "
-            f"| {_fmt(truth['speed_energy_lag_truth'], 2)} | - | - | - | - | - | - | - | - |"
+            f"| {_fmt(truth['speed_energy_lag_truth'], 2)} | - | - | - | - | - | - | - "
+            f"| {_fmt(truth['spectrum_distance_truth'], 2)} (split half) "
+            f"| {_fmt(truth['coupling_distance_truth'], 2)} (split half) | - |"
         )
     for row in result.rows:
         lines.append(
@@ -134,7 +138,8 @@ def _details_table(result):
             f"| {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
             f"| {_fmt(row['pitch_r'])} | {_fmt(row['yaw_r'])} | {_fmt(row['roll_r'])} "
             f"| {_with_ci(row, 'acceleration_distance', 2)} | {_with_ci(row, 'jerk', 2)} "
-            f"| {_fmt(row['seconds'], 1)} |"
+            f"| {_with_ci(row, 'spectrum_distance', 2)} "
+            f"| {_with_ci(row, 'coupling_distance', 2)} | {_fmt(row['seconds'], 1)} |"
         )
     return "\n".join(lines)
 
@@ -157,6 +162,8 @@ def _csv_row(row):
         "beat_alignment_truth",
         "speed_energy_lag",
         "speed_energy_lag_truth",
+        "spectrum_distance_truth",
+        "coupling_distance_truth",
     ):
         values[key] = row[key]
     values["cca_undefined_utterances"] = row["cca_undefined_utterances"]
@@ -302,7 +309,10 @@ def _report_text(result, figures):
         "reference) and the lag of the peak of the speed-energy cross-correlation "
         "(positive: the head moves before the voice). Then global CCA over pooled frames, "
         "per-angle correlation, acceleration histogram distance and jerk ratio against "
-        "the truth's:",
+        "the truth's; rhythm: the L1 distance of the normalised velocity spectra (Welch, "
+        "0-10 Hz) and the mean difference of the angles' pairwise velocity correlations, "
+        "whose floors are the recorded motion's own figures between two halves of the "
+        "test sentences:",
         "",
         _details_table(result),
         "",

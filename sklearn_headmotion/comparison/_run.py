@@ -23,7 +23,14 @@ from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate, speech_onsets
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
-from ._scoring import REFERENCES, oracle_name, score_system, system_label, timing_figures
+from ._scoring import (
+    REFERENCES,
+    oracle_name,
+    rhythm_floors,
+    score_system,
+    system_label,
+    timing_figures,
+)
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
 
@@ -215,6 +222,7 @@ def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_sta
         raise ValueError(f"the comparison's references {missing} were not run")
     scale = np.concatenate(data.y_train).std(axis=0)
     truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
+    floors = rhythm_floors(data.y_test, random_state=random_state)
     rows = []
     for name, pred in predictions.items():
         row = {"system": name, "label": system_label(name)}
@@ -232,6 +240,7 @@ def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_sta
         row.update(timing_figures(pred, *timing))
         row["beat_alignment_truth"] = truth["beat_alignment"]
         row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
+        row.update(floors)
         row.update(extras[name])
         rows.append(row)
     return rows

@@ -11,6 +11,7 @@ from ..metrics import (
     acceleration_histogram_distance,
     amplitude_ratio,
     angle_correlation,
+    angle_coupling_distance,
     beat_alignment,
     bootstrap_interval,
     canonical_correlation,
@@ -20,7 +21,9 @@ from ..metrics import (
     speech_motion_lag,
     speed_histogram_distance,
     speed_synchrony,
+    split_half_distance,
     synchrony_above_chance,
+    velocity_spectrum_distance,
 )
 from ..systems import FRAME_RATE, SYSTEMS
 
@@ -74,6 +77,34 @@ def _metrics(scale):
         "speed_distance": speed_histogram_distance,
         "acceleration_distance": acceleration_histogram_distance,
         "jerk": jerk_ratio,
+        "spectrum_distance": functools.partial(velocity_spectrum_distance, frame_rate=FRAME_RATE),
+        "coupling_distance": functools.partial(angle_coupling_distance, frame_rate=FRAME_RATE),
+    }
+
+
+def rhythm_floors(y_test, *, random_state):
+    """The truth's own split-half rhythm figures: the floors of the rhythm distances.
+
+    Parameters
+    ----------
+    y_test : list of ndarray
+        True test trajectories at 100 frames/s.
+    random_state : int
+        Seeds the halvings.
+
+    Returns
+    -------
+    dict
+        ``spectrum_distance_truth`` and ``coupling_distance_truth``.
+    """
+    return {
+        f"{figure}_truth": split_half_distance(
+            y_test, metric=metric, frame_rate=FRAME_RATE, random_state=random_state
+        )
+        for figure, metric in (
+            ("spectrum_distance", "velocity_spectrum_distance"),
+            ("coupling_distance", "angle_coupling_distance"),
+        )
     }
 
 

@@ -8,7 +8,8 @@ and a scorer for ``scoring=``:
   per-utterance :func:`canonical_correlation`, with :func:`cca_chance_level`);
 - does it move like a person: :func:`amplitude_ratio`,
   :func:`speed_histogram_distance`, :func:`acceleration_histogram_distance`,
-  :func:`jerk_ratio`;
+  :func:`jerk_ratio`, and with a person's rhythm: :func:`velocity_spectrum_distance`,
+  :func:`angle_coupling_distance` (floors: :func:`split_half_distance`);
 - does it move when the speech says so (timing, apart from direction):
   :func:`speed_synchrony`, :func:`beat_alignment` (with :func:`speech_onsets`),
   :func:`speech_motion_lag`, and for sampled takes :func:`motion_diversity`;
@@ -29,6 +30,7 @@ from ._naturalness import (
     jerk_ratio,
     speed_histogram_distance,
 )
+from ._rhythm import angle_coupling_distance, split_half_distance, velocity_spectrum_distance
 from ._sequence_metrics import (
     canonical_correlation,
     cca_scorer,
@@ -79,6 +81,10 @@ speed_distance_scorer = make_scorer(speed_histogram_distance, greater_is_better=
 acceleration_distance_scorer = make_scorer(
     acceleration_histogram_distance, greater_is_better=False
 )
+#: Scorer: negated velocity-spectrum distance at 100 frames/s (0 is the truth's rhythm).
+velocity_spectrum_scorer = make_scorer(velocity_spectrum_distance, greater_is_better=False)
+#: Scorer: negated angle-coupling distance (0 is the truth's coupling of the angles).
+angle_coupling_scorer = make_scorer(angle_coupling_distance, greater_is_better=False)
 #: Scorer: negated ``|log jerk_ratio|``.
 jerk_scorer = make_scorer(_log_ratio_error(jerk_ratio), greater_is_better=False)
 
@@ -130,6 +136,8 @@ __all__ = [
     "amplitude_ratio",
     "amplitude_scorer",
     "angle_correlation",
+    "angle_coupling_distance",
+    "angle_coupling_scorer",
     "bootstrap_interval",
     "canonical_correlation",
     "cca_chance_level",
@@ -146,6 +154,9 @@ __all__ = [
     "sequence_mse",
     "speed_distance_scorer",
     "speed_histogram_distance",
+    "split_half_distance",
     "synchrony_above_chance",
     "synchrony_scorer",
+    "velocity_spectrum_distance",
+    "velocity_spectrum_scorer",
 ]
