@@ -13,7 +13,9 @@ Columns: speed synchrony (the head's speed against the truth's, above chance) an
 synchrony (``synchrony_above_chance``), each with its 95% bootstrap interval over
 utterances; beat alignment with the speech onsets (the recorded motion's own score on
 the first line); the lag of the peak of head speed against log energy (s; positive: the
-head leads); amplitude ratio; speed-histogram distance; standardized MSE. ``natural``
+head leads); amplitude ratio; speed-histogram distance; standardized MSE; the rhythm:
+velocity-spectrum and angle-coupling distances (the recorded motion's own split-half
+figures on the first line, their floors). ``natural``
 is scored as ``predict`` returns it and as two more takes from ``sample`` (random_state
 0 and 1); the HMM system as its MLPG trajectory and as a sampled take.
 
@@ -23,7 +25,9 @@ beat alignment closer to the truth's than smooth random motion's is; peak lag wi
 100 ms of the truth's; amplitude ratio in [0.8, 1.2]; speed-histogram distance at most
 smooth random motion's; angle synchrony above smooth random motion's beyond the paired
 interval; two takes differ (standard deviation of their difference at least half the
-truth's).
+truth's); and the rhythm: spectrum distance at most 1.5x the truth's split-half floor
+and below energy-timed's and smooth random motion's beyond the paired interval,
+coupling distance below smooth random motion's.
 
 Run: ``python benchmarks/bench_motion.py`` (about 8 minutes on 2 cores; ``--quick``: a
 small synthetic corpus and the first 6 real clips, three of their speakers' folds, with
@@ -41,6 +45,7 @@ from sklearn.model_selection import LeaveOneGroupOut
 
 from sklearn_headmotion import (
     amplitude_ratio,
+    angle_coupling_distance,
     beat_alignment,
     bootstrap_interval,
     make_system,
@@ -50,7 +55,9 @@ from sklearn_headmotion import (
     speech_onsets,
     speed_histogram_distance,
     speed_synchrony,
+    split_half_distance,
     synchrony_above_chance,
+    velocity_spectrum_distance,
 )
 from sklearn_headmotion.comparison import split_features
 from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
@@ -92,6 +99,19 @@ def _figures(y, pred, timing, scale):
         "amplitude": amplitude_ratio(y, pred),
         "speed_distance": speed_histogram_distance(y, pred),
         "mse": sequence_mse(y, pred, scale=scale),
+        "spectrum": velocity_spectrum_distance(y, pred),
+        "coupling": angle_coupling_distance(y, pred),
+    }
+
+
+def _truth_figures(y, timing):
+    """The recorded motion's own beat alignment and lag, and its split-half rhythm."""
+    onsets, energy = timing
+    return {
+        "beat": beat_alignment(onsets, y),
+        "lag": speech_motion_lag(y, energy).peak_lag,
+        "spectrum": split_half_distance(y, random_state=0),
+        "coupling": split_half_distance(y, metric="angle_coupling_distance", random_state=0),
     }
 
 
@@ -99,15 +119,21 @@ def _table(title, rows, truth):
     print(f"\n{title}")
     print(
         f"{'system':22s} {'speed synchrony':>24s} {'angle synchrony':>24s} {'beat':>6s} "
-        f"{'lag s':>6s} {'ampl.':>6s} {'speed d.':>8s} {'std MSE':>8s}"
+        f"{'lag s':>6s} {'ampl.':>6s} {'speed d.':>8s} {'std MSE':>8s} {'spectrum':>8s} "
+        f"{'coupling':>8s}"
     )
-    print(f"{'recorded motion':22s} {'':>24s} {'':>24s} {truth['beat']:6.3f} {truth['lag']:+6.2f}")
+    print(
+        f"{'recorded motion':22s} {'':>24s} {'':>24s} {truth['beat']:6.3f} {truth['lag']:+6.2f} "
+        f"{'':>6s} {'':>8s} {'':>8s} {truth['spectrum']:8.3f} {truth['coupling']:8.3f} "
+        "(split half)"
+    )
     for name, r in rows.items():
         print(
             f"{name:22s} {r['speed']:+7.3f} [{r['speed_ci'][0]:+.3f}, {r['speed_ci'][1]:+.3f}] "
             f"{r['sync']:+7.3f} [{r['sync_ci'][0]:+.3f}, {r['sync_ci'][1]:+.3f}] "
             f"{r['beat']:6.3f} {r['lag']:+6.2f} {r['amplitude']:6.2f} "
-            f"{r['speed_distance']:8.3f} {r['mse']:8.3f}"
+            f"{r['speed_distance']:8.3f} {r['mse']:8.3f} {r['spectrum']:8.3f} "
+            f"{r['coupling']:8.3f}"
         )
 
 
@@ -139,10 +165,7 @@ def synthetic_part():
     for name in SYNTHETIC_SYSTEMS:
         predictions.update(_fit_predict(name, data.X_train, data.y_train, data.X_test))
     rows = {k: _figures(data.y_test, p, timing, scale) for k, p in predictions.items()}
-    truth = {
-        "beat": beat_alignment(timing[0], data.y_test),
-        "lag": speech_motion_lag(data.y_test, energy).peak_lag,
-    }
+    truth = _truth_figures(data.y_test, timing)
     n_train, n_test = len(data.X_train), len(data.X_test)
     _table(f"Synthetic corpus, default split ({n_train} train / {n_test} test)", rows, truth)
     nat, smooth = rows["natural"], rows["random-smooth"]
@@ -255,6 +278,40 @@ def _real_targets(label, row, pred, rows, predictions, truth, head, indent="  ")
     ]
 
 
+def _rhythm_targets(rows, predictions, truth, head):
+    """The rhythm targets of ``natural`` on the real clips."""
+    nat = rows["natural"]
+    verdicts = [
+        _verdict(
+            f"natural: velocity-spectrum distance at most 1.5x the truth's split-half floor "
+            f"({truth['spectrum']:.3f})",
+            f"{nat['spectrum']:.3f} ({nat['spectrum'] / truth['spectrum']:.2f}x)",
+            nat["spectrum"] <= 1.5 * truth["spectrum"],
+        )
+    ]
+    for reference in ("energy-timed", "random-smooth"):
+        diff = _paired(
+            velocity_spectrum_distance, head, predictions["natural"], predictions[reference]
+        )
+        verdicts.append(
+            _verdict(
+                f"natural: spectrum distance below {reference}'s "
+                f"({rows[reference]['spectrum']:.3f}) beyond the paired interval",
+                f"difference {diff[0]:+.3f} [{diff[1]:+.3f}, {diff[2]:+.3f}]",
+                diff[2] < 0,
+            )
+        )
+    verdicts.append(
+        _verdict(
+            f"natural: angle-coupling distance below smooth random motion's "
+            f"({rows['random-smooth']['coupling']:.3f}; floor {truth['coupling']:.3f})",
+            f"{nat['coupling']:.3f}",
+            nat["coupling"] < rows["random-smooth"]["coupling"],
+        )
+    )
+    return verdicts
+
+
 def real_part():
     real = load_real_clips(max_clips=6 if QUICK else None)
     if real is None:
@@ -274,10 +331,7 @@ def real_part():
     scale = np.concatenate(head).std(axis=0)
     timing = (speech_onsets(real.audio, sr=real.sr), real.energy)
     rows = {k: _figures(head, p, timing, scale) for k, p in predictions.items()}
-    truth = {
-        "beat": beat_alignment(timing[0], head),
-        "lag": speech_motion_lag(head, real.energy).peak_lag,
-    }
+    truth = _truth_figures(head, timing)
     _table(f"Real clips ({len(head)} clips), leave-one-speaker-out", rows, truth)
     print("Targets:")
     verdicts = _real_targets(
@@ -293,6 +347,7 @@ def real_part():
             difference >= 0.5 * np.concatenate(head).std(),
         )
     )
+    verdicts += _rhythm_targets(rows, predictions, truth, head)
     for seed in SAMPLED["natural"]:
         key = f"natural take {seed}"
         print(f"  {key}:")

@@ -52,6 +52,9 @@ _CALIBRATION_FRAMES = 30000
 #: click cannot make the head jump.
 _LOUDNESS_CLIP = 3.0
 
+#: Longest memory (s) of the autoregression of the velocity (``rhythm="ar"``).
+_LONGEST_RHYTHM = 0.5
+
 
 @validate_params(
     {
@@ -243,6 +246,70 @@ def _bisect(ratio, target, low, high, *, log=True, n_steps=14):
     return back((low + high) / 2)
 
 
+def _lagged(velocities, order):
+    """Rows ``v[t-1] .. v[t-order]`` and targets ``v[t]`` of every utterance, stacked."""
+    rows, targets = [], []
+    for v in velocities:
+        if len(v) > order:
+            rows.append(np.column_stack([v[order - k - 1 : len(v) - k - 1] for k in range(order)]))
+            targets.append(v[order:])
+    return np.vstack(rows), np.concatenate(targets)
+
+
+def fit_velocity_rhythm(y, max_order):
+    """An autoregression of each angle's velocity, its order chosen by BIC.
+
+    The velocity is the frame difference. For each angle the coefficients of orders 1
+    .. ``max_order`` are fitted by least squares on all utterances (each utterance's
+    own lags only) and the order with the lowest Bayesian information criterion is
+    kept, stable (every root of its polynomial inside the unit circle) or the next
+    lower stable one. The residuals' covariance couples the angles.
+
+    Parameters
+    ----------
+    y : list of ndarray of shape (n_frames_i, n_angles)
+        Training motion.
+    max_order : int
+        Largest order tried.
+
+    Returns
+    -------
+    coef : ndarray of shape (n_angles, max_order)
+        ``v[t] = sum_k coef[:, k] * v[t - 1 - k] + innovation``; zeros past each order.
+    mixing : ndarray of shape (n_angles, n_angles)
+        Lower Cholesky factor of the innovations' covariance, scaled to unit trace.
+    """
+    velocities = [np.diff(seq, axis=0) for seq in y]
+    usable = [v for v in velocities if len(v) > max_order]
+    if not usable:
+        raise ValueError(
+            f"The rhythm needs utterances longer than {max_order + 1} frames; the longest "
+            f"has {max(len(v) for v in velocities) + 1}."
+        )
+    n_angles = y[0].shape[1]
+    coef = np.zeros((n_angles, max_order))
+    residuals = []
+    for d in range(n_angles):
+        best = None
+        for order in range(1, max_order + 1):
+            rows, targets = _lagged([v[:, d] for v in usable], order)
+            a, *_ = np.linalg.lstsq(rows, targets, rcond=None)
+            residual = targets - rows @ a
+            variance = max(float(np.mean(residual**2)), 1e-24)
+            stable = np.all(np.abs(np.roots(np.r_[1.0, -a])) < 1.0)
+            bic = len(targets) * np.log(variance) + order * np.log(len(targets))
+            if stable and (best is None or bic < best[0]):
+                best = (bic, a)
+        a = best[1] if best is not None else np.zeros(1)
+        coef[d, : len(a)] = a
+    rows_per_angle = [_lagged([v[:, d] for v in usable], max_order) for d in range(n_angles)]
+    for d, (rows, targets) in enumerate(rows_per_angle):
+        residuals.append(targets - rows @ coef[d])
+    covariance = np.cov(np.column_stack(residuals).T) + 1e-12 * np.eye(n_angles)
+    mixing = np.linalg.cholesky(covariance / np.trace(covariance))
+    return coef, mixing
+
+
 class TimedMotionRegressor(
     TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
 ):
@@ -256,20 +323,26 @@ class TimedMotionRegressor(
       from 100 ms before to 400 ms after each frame: the head leads the voice); the
       prediction, standardized per utterance, sets the speed
       ``speed_scale_ * exp(contrast_ * z[t]) / intensity_mean_``;
-    - **direction**: a smooth random 3-D velocity (Gaussian noise smoothed over
-      ``direction_smoothing_`` seconds, weighted per angle as the training motion's frame
-      steps are), so every take moves its own way; ``speed_regularity_`` sets how much of
-      the velocity's own length is kept (0: a Gaussian velocity, 1: the speed is exactly
-      the intensity);
+    - **direction and rhythm**: with ``rhythm="ar"`` (the default), each angle's
+      velocity is an autoregression fitted to the training motion's velocity (its order
+      by BIC, at most 200 ms of memory), driven by innovations that the intensity scales
+      and that are correlated across angles as the training residuals are: the takes
+      have the training motion's velocity spectrum (a person's nods and turns swing at
+      0.8-2.3 Hz) and its coupling of the angles, and every take moves its own way. With
+      ``rhythm="smooth"`` (the earlier model) the velocity is Gaussian noise smoothed
+      over ``direction_smoothing_`` seconds, weighted per angle as the training motion's
+      frame steps are, and ``speed_regularity_`` sets how much of its own length is
+      kept;
     - **posture**: the angles integrate the velocity with a slow pull back to the mean
       posture (``leak_`` per angle, per frame), and each take starts from a posture drawn
       from the spread of the training utterances' mean postures.
 
     ``fit`` learns all of it from the training utterances only: the ridge penalty by
     cross-validation over whole utterances; the contrast as the spread of the training
-    motion's log speed; then, on takes of the training speech, the direction smoothing,
-    the regularity, the pull and the scale that give those takes the training motion's
-    acceleration per speed, spread of frame speeds, amplitude per angle and mean speed.
+    motion's log speed; the autoregression of the velocity; then, on takes of the
+    training speech, the pull and the scale that give those takes the training motion's
+    amplitude per angle and mean speed (with ``rhythm="smooth"`` also the direction
+    smoothing and the regularity, from its acceleration per speed and speed spread).
     So the amplitude comes from the model, not from rescaling an average; ``predict``
     is one take, not a mean, and scores a mean-squared error near twice the motion's
     variance by design (use ``"mlp-context"`` for the lowest MSE).
@@ -289,6 +362,10 @@ class TimedMotionRegressor(
     motion_scale : float, default=1.0
         Multiplies the motion (speed and amplitude) of every take; 1 is the training
         motion's, 0 the still posture. It acts at generation: no refit needed.
+    rhythm : {"ar", "smooth"}, default="ar"
+        How the velocity moves between the intensity's beats: an autoregression fitted
+        to the training velocity (its spectrum and the angles' coupling), or smoothed
+        noise with one time constant (flat spectrum to several Hz: a trembling head).
     frame_rate : float, default=100.0
         Frames per second of ``X`` and ``y``.
     random_state : int, RandomState instance or None, default=None
@@ -310,10 +387,19 @@ class TimedMotionRegressor(
         Mean speed of a take, degrees per frame.
     leak_ : ndarray of shape (n_outputs,)
         Pull back to the posture per frame, per angle.
-    direction_smoothing_ : float
-        Standard deviation (s) of the Gaussian smoothing the direction noise.
-    speed_regularity_ : float
-        In [0, 1]; see above.
+    rhythm_coef_ : ndarray of shape (n_outputs, n_lags) or None
+        Autoregression of each angle's velocity (``rhythm="ar"``), zeros past its order.
+    rhythm_mixing_ : ndarray of shape (n_outputs, n_outputs) or None
+        Lower Cholesky factor of the innovations' covariance (unit trace).
+    rhythm_delay_ : int
+        Frames by which the autoregression's speed follows its innovations' scale (the
+        centroid of its squared impulse response; 0 with ``rhythm="smooth"``): the
+        intensity model predicts the speed that many frames ahead.
+    direction_smoothing_ : float or None
+        Standard deviation (s) of the Gaussian smoothing the direction noise
+        (``rhythm="smooth"``).
+    speed_regularity_ : float or None
+        In [0, 1] (``rhythm="smooth"``); see above.
     axis_weights_ : ndarray of shape (n_outputs,)
         Share of the motion per angle (unit norm).
     mean_ : ndarray of shape (n_outputs,)
@@ -347,6 +433,7 @@ class TimedMotionRegressor(
         "intensity_window": [tuple, list],
         "contrast": [StrOptions({"auto"}), Interval(Real, 0, None, closed="left")],
         "motion_scale": [Interval(Real, 0, None, closed="left")],
+        "rhythm": [StrOptions({"ar", "smooth"})],
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "random_state": ["random_state"],
     }
@@ -358,6 +445,7 @@ class TimedMotionRegressor(
         intensity_window=(-0.1, 0.4),
         contrast="auto",
         motion_scale=1.0,
+        rhythm="ar",
         frame_rate=100.0,
         random_state=None,
     ):
@@ -365,8 +453,14 @@ class TimedMotionRegressor(
         self.intensity_window = intensity_window
         self.contrast = contrast
         self.motion_scale = motion_scale
+        self.rhythm = rhythm
         self.frame_rate = frame_rate
         self.random_state = random_state
+
+    def __setstate__(self, state):
+        # Model files written before ``rhythm`` existed hold the smoothed-noise model.
+        state.setdefault("rhythm", "smooth")
+        super().__setstate__(state)
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -409,6 +503,12 @@ class TimedMotionRegressor(
         weights = np.array([len(seq) for seq in y], dtype=np.float64)
         self.mean_ = np.average(means, axis=0, weights=weights)
         self.posture_std_ = np.sqrt(np.average((means - self.mean_) ** 2, axis=0, weights=weights))
+        self.rhythm_coef_ = self.rhythm_mixing_ = None
+        self.rhythm_delay_ = 0
+        if self.rhythm == "ar":
+            max_order = max(1, int(round(_LONGEST_RHYTHM * self.frame_rate)))
+            self.rhythm_coef_, self.rhythm_mixing_ = fit_velocity_rhythm(y, max_order)
+            self.rhythm_delay_ = rhythm_delay(self.rhythm_coef_, self.rhythm_mixing_)
         contexts = self._learn_intensity(X, y)
         steps = np.concatenate([np.diff(seq, axis=0) for seq in y])
         spread = steps.std(axis=0)
@@ -418,8 +518,10 @@ class TimedMotionRegressor(
         self.intensity_mean_ = float(np.mean(np.concatenate(intensity)))
         generation, self.speed_scale_ = self._calibrate(intensity, y, rng)
         self.leak_ = generation["leak"]
-        self.direction_smoothing_ = generation["smoothing"] / self.frame_rate
-        self.speed_regularity_ = generation["regularity"]
+        self.direction_smoothing_ = self.speed_regularity_ = None
+        if self.rhythm == "smooth":
+            self.direction_smoothing_ = generation["smoothing"] / self.frame_rate
+            self.speed_regularity_ = generation["regularity"]
         return self
 
     def _loudness_context(self, x):
@@ -448,7 +550,13 @@ class TimedMotionRegressor(
         the same. Returns every utterance's loudness context, for the calibration.
         """
         features = [self._loudness_context(x) for x in X]
-        targets = self._log_speed(y)
+        # The autoregression answers a change of its innovations' scale some frames
+        # later (its rhythm delay): the intensity predicts the speed that far ahead.
+        delay = self.rhythm_delay_
+        targets = [
+            np.concatenate([t[delay:], np.full(min(delay, len(t)), t[-1])])[: len(t)]
+            for t in self._log_speed(y)
+        ]
         n_utterances = len(features)
         self.contrast_ = (
             float(np.concatenate(targets).std()) if self.contrast == "auto" else self.contrast
@@ -495,6 +603,20 @@ class TimedMotionRegressor(
         leak = generation["leak"]
         n_burn = self._burn_in_frames(leak)
         n_frames = n_burn + len(intensity)
+        gain = np.concatenate([np.full(n_burn, self.intensity_mean_), intensity])
+        gain = gain / self.intensity_mean_
+        if self.rhythm == "ar":
+            noise = rng.standard_normal((n_frames, self.n_outputs_))
+            velocity, _ = rhythm_velocity(self, noise, gain)
+        else:
+            velocity = gain[:, None] * self._smoothed_directions(n_frames, rng, generation)
+        angles = np.column_stack(
+            [lfilter([1.0], [1.0, leak[d] - 1.0], velocity[:, d]) for d in range(self.n_outputs_)]
+        )
+        return angles[n_burn:]
+
+    def _smoothed_directions(self, n_frames, rng, generation):
+        """``rhythm="smooth"``: Gaussian-smoothed noise, its length partly normalized."""
         # The noise runs past the end by the filter's radius, so that the last frames
         # are smoothed as every other (not mirrored), as a stream generates them.
         tail = int(4.0 * generation["smoothing"] + 0.5)
@@ -504,13 +626,7 @@ class TimedMotionRegressor(
         # |direction| ** (1 - regularity) is the speed's own random part: 1 gives a speed
         # that is exactly the intensity, 0 a Gaussian velocity's chi-distributed speed.
         length = np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
-        direction /= length ** generation["regularity"]
-        gain = np.concatenate([np.full(n_burn, self.intensity_mean_), intensity])
-        velocity = gain[:, None] / self.intensity_mean_ * direction
-        angles = np.column_stack(
-            [lfilter([1.0], [1.0, leak[d] - 1.0], velocity[:, d]) for d in range(self.n_outputs_)]
-        )
-        return angles[n_burn:]
+        return direction / length ** generation["regularity"]
 
     @staticmethod
     def _burn_in_frames(leak):
@@ -535,6 +651,8 @@ class TimedMotionRegressor(
             "regularity": steps.std() / speed,
             "leak": _amplitude(y) / speed,
         }
+        if self.rhythm == "ar":  # the autoregression has the velocity's own dynamics
+            targets = {"leak": targets["leak"]}
         # Several takes of short training sets: one take's amplitude varies by +-20%.
         n_copies = int(min(np.ceil(_CALIBRATION_FRAMES / sum(map(len, intensity))), 8))
         intensity = intensity * n_copies
@@ -563,8 +681,9 @@ class TimedMotionRegressor(
                 True,
             ),
         }
-        for _ in range(3):  # nearly independent settings: a few alternations converge
-            for name, ratio in ratios.items():
+        for _ in range(3 if len(targets) > 1 else 1):  # a few alternations converge
+            for name in targets:
+                ratio = ratios[name]
                 low, high, log = bounds[name]
                 found = _bisect(
                     lambda v, n=name, r=ratio: np.atleast_1d(r(takes(**{n: _unwrap(n, v)}))),
@@ -580,13 +699,72 @@ class TimedMotionRegressor(
         posture = rng.standard_normal(self.n_outputs_) * self.posture_std_
         motion = np.zeros((len(x), self.n_outputs_))
         if self.speed_scale_ > 0:
-            generation = {
-                "leak": self.leak_,
-                "smoothing": self.direction_smoothing_ * self.frame_rate,
-                "regularity": self.speed_regularity_,
-            }
+            generation = {"leak": self.leak_}
+            if self.rhythm == "smooth":
+                generation["smoothing"] = self.direction_smoothing_ * self.frame_rate
+                generation["regularity"] = self.speed_regularity_
             motion = self.speed_scale_ * self._motion(self._intensity(x), rng, generation)
         return self.mean_ + self.motion_scale * (posture + motion)
+
+
+def rhythm_delay(coef, mixing, n_frames=400):
+    """Frames by which an autoregression's variance follows its innovations' scale.
+
+    The centroid of the squared impulse response of each angle's filter, averaged over
+    angles weighted by their innovations' variance, rounded.
+
+    Parameters
+    ----------
+    coef : ndarray of shape (n_angles, n_lags)
+        As :func:`fit_velocity_rhythm` returns.
+    mixing : ndarray of shape (n_angles, n_angles)
+        Its innovations' Cholesky factor.
+    n_frames : int, default=400
+        Length of the impulse responses.
+
+    Returns
+    -------
+    int
+    """
+    impulse = np.zeros(n_frames)
+    impulse[0] = 1.0
+    weights = np.sum(mixing**2, axis=1)
+    centroids = []
+    for a in coef:
+        energy = lfilter([1.0], np.r_[1.0, -a], impulse) ** 2
+        centroids.append(np.sum(np.arange(n_frames) * energy) / np.sum(energy))
+    return int(round(np.average(centroids, weights=weights)))
+
+
+def rhythm_velocity(model, noise, gain, state=None):
+    """The autoregressive velocity of ``rhythm="ar"`` for innovations ``noise``.
+
+    Parameters
+    ----------
+    model : TimedMotionRegressor
+        Fitted, with ``rhythm="ar"``.
+    noise : ndarray of shape (n_frames, n_outputs)
+        Standard normal draws, one row per frame.
+    gain : ndarray of shape (n_frames,)
+        The intensity over its mean: scales each frame's innovation.
+    state : list of ndarray, default=None
+        The filters' state after the previous frames (a stream's); None starts at rest.
+
+    Returns
+    -------
+    velocity : ndarray of shape (n_frames, n_outputs)
+    state : list of ndarray
+        The filters' state after the last frame.
+    """
+    innovations = (noise @ model.rhythm_mixing_.T) * gain[:, None]
+    n_lags = model.rhythm_coef_.shape[1]
+    state = [np.zeros(n_lags) for _ in range(model.n_outputs_)] if state is None else state
+    velocity = np.empty_like(innovations)
+    for d in range(model.n_outputs_):
+        velocity[:, d], state[d] = lfilter(
+            [1.0], np.r_[1.0, -model.rhythm_coef_[d]], innovations[:, d], zi=state[d]
+        )
+    return velocity, state
 
 
 def _unwrap(name, values):

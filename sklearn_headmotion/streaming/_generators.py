@@ -19,7 +19,7 @@ from ..models import (
     TimedMotionRegressor,
 )
 from ..models._mlpg import mlpg
-from ..models._timed import _LOUDNESS_CLIP, _WINDOW_STEP
+from ..models._timed import _LOUDNESS_CLIP, _WINDOW_STEP, rhythm_velocity
 
 #: Frames before the current one over which the network's trajectory is generated
 #: (fixed-lag MLPG): the solution at a frame depends on frames this far away by less
@@ -101,13 +101,18 @@ class TimedMotionGenerator:
         self.moving = model.speed_scale_ > 0
         if not self.moving:
             return
+        self.n_burn = model._burn_in_frames(model.leak_)
+        self.state = [np.zeros(1) for _ in range(model.n_outputs_)]
+        if model.rhythm == "ar":
+            # The burn-in at mean intensity, as offline: innovations drawn frame by frame.
+            noise = rng.standard_normal((self.n_burn, model.n_outputs_))
+            burn, self.rhythm_state = rhythm_velocity(model, noise, np.ones(self.n_burn))
+            self._integrate(burn)
+            return
         sigma = model.direction_smoothing_ * model.frame_rate
         self.sigma, self.radius = sigma, _smoothing_radius(sigma)
-        self.n_burn = model._burn_in_frames(model.leak_)
         self.noise = rng.standard_normal((self.n_burn + self.radius, model.n_outputs_))
-        burn = self._directions(0, self.n_burn)
-        self.state = [np.zeros(1) for _ in range(model.n_outputs_)]
-        self._integrate(burn)
+        self._integrate(self._directions(0, self.n_burn))
 
     def _directions(self, first, stop):
         """Normalized direction of absolute frames ``first .. stop - 1`` (burn-in first)."""
@@ -161,9 +166,15 @@ class TimedMotionGenerator:
         gains = np.array([self.intensity(frontend, t, c) for t, c in zip(frames, cuts)])
         motion = np.zeros((len(frames), model.n_outputs_))
         if self.moving and len(frames):
-            first = self.n_burn + frames[0]
-            direction = self._directions(first, first + len(frames))
-            velocity = (gains / model.intensity_mean_)[:, None] * direction
+            gains = gains / model.intensity_mean_
+            if model.rhythm == "ar":
+                noise = self.rng.standard_normal((len(frames), model.n_outputs_))
+                velocity, self.rhythm_state = rhythm_velocity(
+                    model, noise, gains, self.rhythm_state
+                )
+            else:
+                first = self.n_burn + frames[0]
+                velocity = gains[:, None] * self._directions(first, first + len(frames))
             motion = model.speed_scale_ * self._integrate(velocity)
         return model.mean_ + model.motion_scale * (self.posture + motion)
 

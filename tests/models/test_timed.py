@@ -108,8 +108,10 @@ def test_the_intensity_model_learns_that_the_head_leads(timed_data):
         )
         for lead in leads
     ]
-    # the predicted intensity follows the loudness about LEAD seconds ahead
-    assert abs(leads[int(np.argmax(correlation))] - LEAD) <= 0.1
+    # the predicted intensity follows the loudness about LEAD seconds ahead, plus the
+    # frames by which the velocity's autoregression answers its intensity
+    expected = LEAD + model.rhythm_delay_ / FRAME_RATE
+    assert abs(leads[int(np.argmax(correlation))] - expected) <= 0.1
     assert max(correlation) > 0.8
     assert model.contrast_ > 0
 
@@ -198,3 +200,57 @@ def test_a_motion_scale_set_after_fit_is_checked(timed_data):
             model.sample(X[8:9])
     finally:
         model.set_params(motion_scale=1.0)
+
+
+def _nodding_corpus(n_utterances=10, n_frames=1000, random_state=0):
+    """Heads whose velocity swings at about 1.5 Hz (nods), its size following the voice."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(random_state)
+    radius, angle = 0.97, 2 * np.pi * 1.5 / FRAME_RATE
+    resonator = [1.0, -2 * radius * np.cos(angle), radius**2]
+    X, y = [], []
+    for _ in range(n_utterances):
+        energy = gaussian_filter1d(rng.normal(size=n_frames), 15) * 20
+        gain = np.exp(energy / energy.std())
+        velocity = lfilter(
+            [1.0], resonator, gain[:, None] * rng.normal(size=(n_frames, 3)), axis=0
+        )
+        X.append(energy[:, None])
+        y.append(np.cumsum(0.02 * velocity, axis=0))
+    return X, y
+
+
+def test_the_velocity_has_the_training_motions_rhythm():
+    from sklearn_headmotion import angle_coupling_distance, velocity_spectrum_distance
+
+    X, y = _nodding_corpus()
+    ar = TimedMotionRegressor(energy_column=0, random_state=0).fit(X[:6], y[:6])
+    smooth = clone_with(ar, rhythm="smooth").fit(X[:6], y[:6])
+    assert ar.rhythm_coef_.shape == (3, 50) and smooth.rhythm_coef_ is None
+    assert ar.direction_smoothing_ is None and smooth.rhythm_delay_ == 0
+    ar_distance = velocity_spectrum_distance(y[6:], ar.predict(X[6:]))
+    smooth_distance = velocity_spectrum_distance(y[6:], smooth.predict(X[6:]))
+    assert ar_distance < 0.6 * smooth_distance
+    assert angle_coupling_distance(y[6:], ar.predict(X[6:])) < 0.2
+
+
+def test_a_model_file_of_the_smoothed_noise_model_still_loads(timed_data):
+    import pickle
+
+    X, y, _ = timed_data
+    old = TimedMotionRegressor(energy_column=0, rhythm="smooth", random_state=0).fit(X[:8], y[:8])
+    expected = old.predict(X[8:9])[0]
+    state = old.__getstate__()
+    for key in ("rhythm", "rhythm_coef_", "rhythm_mixing_", "rhythm_delay_"):
+        state.pop(key)  # as written before the rhythm existed
+    restored = TimedMotionRegressor.__new__(TimedMotionRegressor)
+    restored.__setstate__(pickle.loads(pickle.dumps(state)))
+    assert restored.get_params()["rhythm"] == "smooth"
+    np.testing.assert_array_equal(restored.predict(X[8:9])[0], expected)
+
+
+def clone_with(model, **params):
+    from sklearn.base import clone
+
+    return clone(model).set_params(**params)
