@@ -260,10 +260,11 @@ def fit_velocity_rhythm(y, max_order):
     """An autoregression of each angle's velocity, its order chosen by BIC.
 
     The velocity is the frame difference. For each angle the coefficients of orders 1
-    .. ``max_order`` are fitted by least squares on all utterances (each utterance's
-    own lags only) and the order with the lowest Bayesian information criterion is
-    kept, stable (every root of its polynomial inside the unit circle) or the next
-    lower stable one. The residuals' covariance couples the angles.
+    .. ``max_order`` are fitted by least squares on the same frames of every utterance
+    (from its ``max_order``-th velocity on, each utterance's own lags only; one Gram
+    matrix serves every order), and the order with the lowest Bayesian information
+    criterion among the stable ones (every root of the polynomial inside the unit
+    circle) is kept. The residuals' covariance couples the angles.
 
     Parameters
     ----------
@@ -290,20 +291,23 @@ def fit_velocity_rhythm(y, max_order):
     coef = np.zeros((n_angles, max_order))
     residuals = []
     for d in range(n_angles):
+        rows, targets = _lagged([v[:, d] for v in usable], max_order)
+        gram, moment, energy, n = rows.T @ rows, rows.T @ targets, targets @ targets, len(targets)
         best = None
         for order in range(1, max_order + 1):
-            rows, targets = _lagged([v[:, d] for v in usable], order)
-            a, *_ = np.linalg.lstsq(rows, targets, rcond=None)
-            residual = targets - rows @ a
-            variance = max(float(np.mean(residual**2)), 1e-24)
+            try:
+                a = np.linalg.solve(gram[:order, :order], moment[:order])
+            except np.linalg.LinAlgError:
+                continue  # a still angle: its lags are all zero
+            variance = max(
+                (energy - 2 * a @ moment[:order] + a @ gram[:order, :order] @ a) / n, 1e-24
+            )
             stable = np.all(np.abs(np.roots(np.r_[1.0, -a])) < 1.0)
-            bic = len(targets) * np.log(variance) + order * np.log(len(targets))
+            bic = n * np.log(variance) + order * np.log(n)
             if stable and (best is None or bic < best[0]):
                 best = (bic, a)
-        a = best[1] if best is not None else np.zeros(1)
-        coef[d, : len(a)] = a
-    rows_per_angle = [_lagged([v[:, d] for v in usable], max_order) for d in range(n_angles)]
-    for d, (rows, targets) in enumerate(rows_per_angle):
+        if best is not None:
+            coef[d, : len(best[1])] = best[1]
         residuals.append(targets - rows @ coef[d])
     covariance = np.cov(np.column_stack(residuals).T) + 1e-12 * np.eye(n_angles)
     mixing = np.linalg.cholesky(covariance / np.trace(covariance))
