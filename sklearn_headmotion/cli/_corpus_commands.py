@@ -19,8 +19,8 @@ def add_commands(commands):
             "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
             "classes), the BP network, the speech-timed avatar system and the baselines on "
             "one train/test split; write report.md, results.csv, results.json and figures. "
-            "The default synthetic corpus takes about 4 minutes on an otherwise idle "
-            "2-core machine with --n-jobs 2 (3 min 50 s, measured 2026-12-17)."
+            "The default synthetic corpus takes about 3 minutes on an otherwise idle "
+            "2-core machine with --n-jobs 2 (2 min 36 s, measured 2026-12-21)."
         ),
     )
     compare_parser.add_argument(
@@ -31,7 +31,7 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--quick",
         action="store_true",
-        help="small corpus and few iterations (29 s on an idle 2-core machine with --n-jobs 2)",
+        help="small corpus and few iterations (23 s on an idle 2-core machine with --n-jobs 2)",
     )
     compare_parser.add_argument(
         "--out",
