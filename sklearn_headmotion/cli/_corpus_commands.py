@@ -1,5 +1,6 @@
-"""``headmotion compare`` and ``headmotion train``: the commands that read a corpus."""
+"""``headmotion compare``, ``train`` and ``adapt``: the commands that read a corpus."""
 
+import math
 from pathlib import Path
 
 from .._files import check_output_file
@@ -7,7 +8,7 @@ from .._progress import one_step
 from ..systems import SYSTEMS
 from ..systems._registry import describe_systems
 from . import _options as options
-from ._common import CommandError, cluster, corpus_files, corpus_of
+from ._common import CommandError, cluster, corpus_files, corpus_of, load_system
 
 
 def add_commands(commands):
@@ -81,6 +82,37 @@ def add_commands(commands):
     options.add_quiet_option(train_parser)
     train_parser.set_defaults(func=train)
 
+    adapt_parser = commands.add_parser(
+        "adapt",
+        help="adapt a model to one speaker from a corpus of their speech and head pose",
+        description=(
+            "Move a trained model (a file or a built-in model) towards the speaker of "
+            "--corpus: every fitted quantity is shrunk from the model's towards the "
+            "speaker's own fit, the more the longer the corpus (20-60 s adapt well; under "
+            "5 s of speech is refused). Systems that adapt: natural."
+        ),
+    )
+    adapt_parser.add_argument("model", help=options.MODEL_HELP)
+    adapt_parser.add_argument(
+        "--corpus", metavar="DIR", required=True, help="the speaker's corpus folder"
+    )
+    adapt_parser.add_argument(
+        "-o", "--output", required=True, metavar="FILE", help="model file to write (.skops)"
+    )
+    adapt_parser.add_argument(
+        "--prior-seconds",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="the model's weight, in seconds of the speaker's data (default: %(default)s)",
+    )
+    adapt_parser.add_argument("--random-state", type=int, default=0, metavar="N")
+    options.add_corpus_options(adapt_parser)
+    options.add_overwrite_option(adapt_parser)
+    options.add_trust_pickle_option(adapt_parser)
+    options.add_quiet_option(adapt_parser)
+    adapt_parser.set_defaults(func=adapt)
+
 
 def compare(args):
     from ..comparison import check_report_folder, format_table, run_comparison, write_report
@@ -120,4 +152,23 @@ def train(args):
             args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
         )
     print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
+    return 0
+
+
+def adapt(args):
+    prior = args.prior_seconds
+    if not (math.isfinite(prior) and prior >= 0):
+        raise CommandError(f"--prior-seconds must be a number of seconds >= 0, got {prior}")
+    check_output_file(args.output, [*corpus_files(args), args.model], overwrite=args.overwrite)
+    system = load_system(args.model, args.trust_pickle)
+    corpus = corpus_of(args)
+    message = f"adapting {system.name} to {len(corpus.audio)} utterances"
+    with one_step(message, enabled=not args.quiet):
+        adapted = system.adapt(corpus, prior_seconds=prior, random_state=args.random_state)
+    model = adapted.pipeline.steps[-1][1]
+    print(
+        f"adapted on {model.adaptation_seconds_:.1f} s (the speaker's weight "
+        f"{model.adaptation_weight_:.2f})"
+    )
+    print(f"wrote {adapted.save(args.output, overwrite=args.overwrite)}")
     return 0

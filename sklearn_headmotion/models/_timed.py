@@ -389,6 +389,12 @@ class TimedMotionRegressor(
         Mean of ``exp(contrast_ * z)`` over the training frames.
     speed_scale_ : float
         Mean speed of a take, degrees per frame.
+    training_speed_ : float
+        Mean frame speed (degrees per frame) of the training motion.
+    amplitude_per_speed_ : ndarray of shape (n_outputs,) or None
+        Amplitude of every angle of the training motion over its mean speed (None for
+        heads that never move): with ``training_speed_``, what the takes are calibrated
+        to, and what :meth:`adapt` shrinks towards.
     leak_ : ndarray of shape (n_outputs,)
         Pull back to the posture per frame, per angle.
     rhythm_coef_ : ndarray of shape (n_outputs, n_lags) or None
@@ -520,13 +526,70 @@ class TimedMotionRegressor(
         self.axis_weights_ = spread / norm if norm > 0 else np.full(self.n_outputs_, 1.0)
         intensity = [self._intensity(x, context) for x, context in zip(X, contexts)]
         self.intensity_mean_ = float(np.mean(np.concatenate(intensity)))
-        generation, self.speed_scale_ = self._calibrate(intensity, y, rng)
+        self.training_speed_, targets = self.calibration_targets(y)
+        self.amplitude_per_speed_ = None if targets is None else targets["leak"]
+        generation, self.speed_scale_ = self._calibrate(
+            intensity, (self.training_speed_, targets), rng
+        )
         self.leak_ = generation["leak"]
         self.direction_smoothing_ = self.speed_regularity_ = None
         if self.rhythm == "smooth":
             self.direction_smoothing_ = generation["smoothing"] / self.frame_rate
             self.speed_regularity_ = generation["regularity"]
         return self
+
+    def adapt(self, X, y, *, prior_seconds=30.0, random_state=None):
+        """A new model moved towards one speaker: this fitted model is the prior.
+
+        Fits the speaker's own model on ``X`` and ``y``, then shrinks every fitted
+        quantity towards this model's: the intensity model's coefficients and contrast,
+        the rhythm (each angle's autoregression and the innovations' covariance), the
+        posture and its drift, the amplitude per angle and the mean speed, each
+        ``w * speaker + (1 - w) * prior`` with ``w = n / (n + prior_seconds)``, ``n`` the
+        seconds of ``y``. The takes are then calibrated on the adaptation speech to the
+        shrunk amplitude and speed. With little data the model stays near the prior;
+        with minutes of it, near the speaker's own fit. This model is not changed.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            The speaker's audio features, as this model was fitted on.
+        y : list of array-like of shape (n_frames_i, n_outputs)
+            The speaker's head motion at ``frame_rate``, in degrees.
+        prior_seconds : float, default=30.0
+            The prior's strength, in seconds of adaptation data: 30 s of the speaker
+            weigh as much as the prior.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the speaker's fit, the calibration and the adapted model's takes.
+
+        Returns
+        -------
+        TimedMotionRegressor
+            The adapted model, with ``adaptation_seconds_`` and ``adaptation_weight_``.
+
+        Raises
+        ------
+        ValueError
+            Under 5 s of speech, an utterance shorter than the rhythm's memory, other
+            features or angles than the model's, or a model with ``rhythm="smooth"``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn_headmotion import TimedMotionRegressor
+        >>> rng = np.random.default_rng(0)
+        >>> X = [rng.normal(size=(1000, 1)) for _ in range(6)]
+        >>> y = [np.cumsum(rng.normal(size=(1000, 3)), axis=0) * 0.05 for _ in range(6)]
+        >>> prior = TimedMotionRegressor(energy_column=0, random_state=0).fit(X[:4], y[:4])
+        >>> me = prior.adapt(X[4:], [2 * h for h in y[4:]], random_state=0)
+        >>> round(me.adaptation_weight_, 2)  # 20 s of data against a prior of 30 s
+        0.4
+        """
+        from ._adaptation import adapt_timed_motion
+
+        return adapt_timed_motion(
+            self, X, y, prior_seconds=prior_seconds, random_state=random_state
+        )
 
     def _loudness_context(self, x):
         """Loudness and its rate of change at the offsets of ``intensity_window``."""
@@ -637,26 +700,37 @@ class TimedMotionRegressor(
         """Frames generated before a take: three of the slowest pull's time constants."""
         return int(np.ceil(3.0 / leak.min()))
 
-    def _calibrate(self, intensity, y, rng):
-        """Generation settings that give takes of the training speech the training motion.
+    def calibration_targets(self, y):
+        """The training motion's mean frame speed and the ratios the takes must match.
 
-        Matched on the training utterances, with the same draws at every trial: the
-        acceleration per speed (direction smoothing), the spread of the frame speeds
-        relative to their mean (regularity), the amplitude per speed of every angle (the
-        pull back to the posture), then the mean speed itself (the scale).
+        Returns the speed (degrees per frame) and a dict: ``leak`` (amplitude per speed
+        of every angle) and, with ``rhythm="smooth"``, ``smoothing`` (acceleration per
+        speed) and ``regularity`` (spread of the frame speeds per mean); None for heads
+        that never move.
         """
         steps = _frame_steps(y, 1)
-        speed = steps.mean()
+        speed = float(steps.mean())
+        if speed <= 1e-12:
+            return speed, None
+        targets = {"leak": _amplitude(y) / speed}
+        if self.rhythm == "smooth":  # the autoregression has the velocity's own dynamics
+            targets["smoothing"] = _frame_steps(y, 2).mean() / speed
+            targets["regularity"] = steps.std() / speed
+        return speed, targets
+
+    def _calibrate(self, intensity, goal, rng):
+        """Generation settings that give takes of the training speech the training motion.
+
+        ``goal`` is :meth:`calibration_targets`' pair. Matched on the training
+        utterances, with the same draws at every trial: the acceleration per speed
+        (direction smoothing), the spread of the frame speeds relative to their mean
+        (regularity), the amplitude per speed of every angle (the pull back to the
+        posture), then the mean speed itself (the scale).
+        """
+        speed, targets = goal
         generation = {"leak": np.full(self.n_outputs_, 0.01), "smoothing": 3.0, "regularity": 0.5}
-        if speed <= 1e-12:  # the training heads never move
+        if targets is None:  # the training heads never move
             return generation, 0.0
-        targets = {
-            "smoothing": _frame_steps(y, 2).mean() / speed,
-            "regularity": steps.std() / speed,
-            "leak": _amplitude(y) / speed,
-        }
-        if self.rhythm == "ar":  # the autoregression has the velocity's own dynamics
-            targets = {"leak": targets["leak"]}
         # Several takes of short training sets: one take's amplitude varies by +-20%.
         n_copies = int(min(np.ceil(_CALIBRATION_FRAMES / sum(map(len, intensity))), 8))
         intensity = intensity * n_copies

@@ -1,5 +1,6 @@
 """A trained system: a fitted pipeline from speech to head motion, with its rates."""
 
+import copy
 import math
 import os
 from numbers import Integral, Real
@@ -174,6 +175,59 @@ class TrainedSystem:
             )
         last.set_params(motion_scale=motion_scale)._validate_params()
         return self
+
+    def adapt(self, corpus, *, prior_seconds=30.0, random_state=0):
+        """A new system moved towards the speaker of ``corpus``; this one is the prior.
+
+        The system's model adapts (:meth:`TimedMotionRegressor.adapt
+        <sklearn_headmotion.TimedMotionRegressor.adapt>`): ``"natural"`` can, the paper's
+        HMMs, the networks and the baselines cannot. 20-60 s of the speaker's speech with
+        tracked head pose adapt well; under 5 s is an error.
+
+        Parameters
+        ----------
+        corpus : Bunch
+            ``audio`` (waveforms at ``sr``, or files), ``head`` and ``frame_rate``, as
+            from :func:`~sklearn_headmotion.load_corpus`.
+        prior_seconds : float, default=30.0
+            The prior's strength, in seconds of adaptation data.
+        random_state : int, RandomState instance or None, default=0
+            Seeds the adaptation.
+
+        Returns
+        -------
+        TrainedSystem
+            The adapted system (this one is unchanged).
+
+        Raises
+        ------
+        ValueError
+            The system cannot adapt (the message names those that can), or the corpus
+            is too short or does not match the system (named).
+        """
+        steps, last = _final_steps(self.pipeline)
+        if not hasattr(last, "adapt"):
+            able = [name for name in REGISTRY if hasattr(make_system(name), "adapt")]
+            raise ValueError(
+                f"the system {self.name!r} ({type(last).__name__}) cannot adapt to a speaker; "
+                f"the systems that can: {', '.join(able)}"
+            )
+        X = corpus.audio
+        for step in steps:
+            X = step.transform(X)
+        resampler = Resampler(source_rate=corpus.frame_rate, target_rate=self.frame_rate)
+        adapted = last.adapt(
+            X,
+            resampler.fit_transform(corpus.head),
+            prior_seconds=prior_seconds,
+            random_state=random_state,
+        )
+        pipeline = copy.deepcopy(self.pipeline)
+        inner = pipeline
+        while isinstance(inner.steps[-1][1], Pipeline):
+            inner = inner.steps[-1][1]
+        inner.steps[-1] = (inner.steps[-1][0], adapted)
+        return TrainedSystem(pipeline, name=self.name, sr=self.sr, frame_rate=self.frame_rate)
 
     def check_takes(self):
         """Raise a ValueError naming the system if it cannot draw takes (:meth:`sample`)."""
