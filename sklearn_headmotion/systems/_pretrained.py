@@ -120,6 +120,18 @@ def _decode(data, where):
     raise ValueError(f"{where}: an object with keys {sorted(data)} is not part of a model.")
 
 
+def _library_versions():
+    """The versions of the libraries whose arithmetic the fitted numbers depend on."""
+    import scipy
+    import sklearn
+
+    return {
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "scikit-learn": sklearn.__version__,
+    }
+
+
 def pretrained_document(system, *, data):
     """The JSON document of a built-in model.
 
@@ -137,6 +149,7 @@ def pretrained_document(system, *, data):
     return {
         "format": PRETRAINED_FORMAT,
         "version": __version__,
+        "built_with": _library_versions(),
         "model": system.name,
         "sr": system.sr,
         "frame_rate": system.frame_rate,

@@ -121,6 +121,13 @@ def _assert_same(shipped, rebuilt, where="model"):
 
 @needs_real_dev
 def test_the_shipped_parameters_are_what_the_build_script_gives():
+    from sklearn_headmotion.systems._pretrained import _library_versions
+
+    built_with = _shipped("natural")["built_with"]
+    if built_with != _library_versions():
+        # Other versions sum floats in other orders; the order the rhythm's information
+        # criterion picks may then differ: the rebuild is checked where it was built.
+        pytest.skip(f"built with {built_with}, here {_library_versions()}")
     systems, data = build_pretrained(REAL_DEV)
     for name, system in systems.items():
         rebuilt = json.loads(json.dumps(pretrained_document(system, data=data)))
