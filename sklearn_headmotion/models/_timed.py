@@ -34,6 +34,10 @@ __all__ = ["EnergyTimedRegressor", "TimedMotionRegressor"]
 
 #: Column of the log energy in :func:`~sklearn_headmotion.make_features` output.
 PAPER_ENERGY_COLUMN = 12
+#: Column of the log F0 (unvoiced frames interpolated) in that output.
+PAPER_F0_COLUMN = 13
+#: Cues beyond loudness that the intensity model may read (``intensity_cues``).
+INTENSITY_CUES = ("pitch", "pauses", "features")
 
 #: Spacing (s) of the loudness context that predicts the head's speed.
 _WINDOW_STEP = 0.05
@@ -114,6 +118,12 @@ def loudness(x, *, column, frame_rate, smoothing=0.05, lead=0.0):
     shift = int(round(lead * frame_rate))
     index = np.clip(np.arange(len(x)) + shift, 0, len(x) - 1)
     return z[index]
+
+
+def _standardized_change(z):
+    """``|dz/dt|`` per frame, standardized over the utterance."""
+    change = np.abs(np.gradient(z)) if len(z) > 1 else np.zeros(len(z))
+    return (change - change.mean()) / max(change.std(), 1e-9)
 
 
 def _check_energy_column(estimator, n_features):
@@ -366,6 +376,15 @@ class TimedMotionRegressor(
     motion_scale : float, default=1.0
         Multiplies the motion (speed and amplitude) of every take; 1 is the training
         motion's, 0 the still posture. It acts at generation: no refit needed.
+    intensity_cues : tuple of str, default=None
+        Cues beyond loudness for the intensity model: any of ``"pitch"`` (log F0 and
+        its rate of change over the window), ``"pauses"`` (quiet stretches over the
+        window) and ``"features"`` (every feature column at the frame). None: the
+        loudness alone, which nested cross-validation over speakers chose on the real
+        development clips (``benchmarks/bench_cues.py``). Streaming reads the loudness
+        alone.
+    f0_column : int, default=13
+        Column of ``X`` holding the log F0 (for ``"pitch"``).
     rhythm : {"ar", "smooth"}, default="ar"
         How the velocity moves between the intensity's beats: an autoregression fitted
         to the training velocity (its spectrum and the angles' coupling), or smoothed
@@ -444,6 +463,8 @@ class TimedMotionRegressor(
         "contrast": [StrOptions({"auto"}), Interval(Real, 0, None, closed="left")],
         "motion_scale": [Interval(Real, 0, None, closed="left")],
         "rhythm": [StrOptions({"ar", "smooth"})],
+        "intensity_cues": [tuple, list, None],
+        "f0_column": [Integral],
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "random_state": ["random_state"],
     }
@@ -456,10 +477,14 @@ class TimedMotionRegressor(
         contrast="auto",
         motion_scale=1.0,
         rhythm="ar",
+        intensity_cues=None,
+        f0_column=PAPER_F0_COLUMN,
         frame_rate=100.0,
         random_state=None,
     ):
         self.energy_column = energy_column
+        self.intensity_cues = intensity_cues
+        self.f0_column = f0_column
         self.intensity_window = intensity_window
         self.contrast = contrast
         self.motion_scale = motion_scale
@@ -468,8 +493,11 @@ class TimedMotionRegressor(
         self.random_state = random_state
 
     def __setstate__(self, state):
-        # Model files written before ``rhythm`` existed hold the smoothed-noise model.
+        # Model files written before ``rhythm`` existed hold the smoothed-noise model,
+        # and those before ``intensity_cues`` read the loudness alone.
         state.setdefault("rhythm", "smooth")
+        state.setdefault("intensity_cues", None)
+        state.setdefault("f0_column", PAPER_F0_COLUMN)
         super().__setstate__(state)
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -490,6 +518,18 @@ class TimedMotionRegressor(
         """
         X, y = validate_fit_sequences(self, X, y)
         _check_energy_column(self, self.n_features_in_)
+        unknown = sorted(set(self.intensity_cues or ()) - set(INTENSITY_CUES))
+        if unknown:
+            raise ValueError(
+                f"intensity_cues {unknown} are not cues; choose from {list(INTENSITY_CUES)}."
+            )
+        if "pitch" in (self.intensity_cues or ()) and not (
+            -self.n_features_in_ <= self.f0_column < self.n_features_in_
+        ):
+            raise ValueError(
+                f"f0_column={self.f0_column} is not a column of X, which has "
+                f"{self.n_features_in_} features."
+            )
         window = self.intensity_window
         if (
             len(window) != 2
@@ -592,14 +632,30 @@ class TimedMotionRegressor(
         )
 
     def _loudness_context(self, x):
-        """Loudness and its rate of change at the offsets of ``intensity_window``."""
+        """Loudness and its rate of change at the offsets of ``intensity_window``.
+
+        With ``intensity_cues``, then: the standardized log F0 and its rate of change
+        (``"pitch"``), a pause indicator (``"pauses"``: the loudness more than one
+        standard deviation below its mean, smoothed over 100 ms) at the same offsets,
+        and every feature column standardized per utterance at the frame itself
+        (``"features"``).
+        """
         z = loudness(x, column=self.energy_column, frame_rate=self.frame_rate)
-        change = np.abs(np.gradient(z))
-        change = (change - change.mean()) / max(change.std(), 1e-9)
         low, high = (int(round(t * self.frame_rate)) for t in self.intensity_window)
         offsets = np.arange(low, high + 1, max(int(round(_WINDOW_STEP * self.frame_rate)), 1))
         index = np.clip(np.arange(len(x))[:, None] + offsets, 0, len(x) - 1)
-        return np.hstack([z[index], change[index]])
+        blocks = [z[index], _standardized_change(z)[index]]
+        cues = self.intensity_cues or ()
+        if "pitch" in cues:
+            pitch = loudness(x, column=self.f0_column, frame_rate=self.frame_rate)
+            blocks += [pitch[index], _standardized_change(pitch)[index]]
+        if "pauses" in cues:
+            quiet = gaussian_filter1d((z < -1.0).astype(float), 0.1 * self.frame_rate)
+            blocks.append(quiet[index])
+        if "features" in cues:
+            spread = np.maximum(x.std(axis=0), 1e-9)
+            blocks.append(np.clip((x - x.mean(axis=0)) / spread, -_LOUDNESS_CLIP, _LOUDNESS_CLIP))
+        return np.hstack(blocks)
 
     def _log_speed(self, y):
         """Each utterance's log head speed, centred and scaled to unit variance."""

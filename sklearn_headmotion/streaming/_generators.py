@@ -81,6 +81,12 @@ class TimedMotionGenerator:
     """:class:`~sklearn_headmotion.TimedMotionRegressor`'s takes, frame by frame."""
 
     def __init__(self, model):
+        if getattr(model, "intensity_cues", None):
+            raise ValueError(
+                f"a stream reads the loudness alone; this model's intensity also reads "
+                f"{list(model.intensity_cues)} (intensity_cues): fit it with "
+                "intensity_cues=None to stream it."
+            )
         self.model = model
         fr = model.frame_rate
         low, high = (int(round(t * fr)) for t in model.intensity_window)

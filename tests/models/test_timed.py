@@ -254,3 +254,31 @@ def clone_with(model, **params):
     from sklearn.base import clone
 
     return clone(model).set_params(**params)
+
+
+def test_cues_beyond_loudness_widen_the_intensity_model():
+    X, y = _nodding_corpus(n_utterances=6)
+    X = [np.column_stack([x, np.cumsum(np.ones(len(x)))]) for x in X]  # a pitch column
+    base = TimedMotionRegressor(energy_column=0, random_state=0).fit(X, y)
+    wide = TimedMotionRegressor(
+        energy_column=0,
+        f0_column=1,
+        intensity_cues=("pitch", "pauses", "features"),
+        random_state=0,
+    ).fit(X, y)
+    n_offsets = len(base.intensity_coef_) // 2
+    assert len(wide.intensity_coef_) == 2 * n_offsets + 2 * n_offsets + n_offsets + 2
+    assert wide.predict(X[:1])[0].shape == y[0].shape
+    with pytest.raises(ValueError, match=r"intensity_cues \['rate'\] are not cues"):
+        TimedMotionRegressor(energy_column=0, intensity_cues=("rate",)).fit(X, y)
+    with pytest.raises(ValueError, match="f0_column=7 is not a column of X"):
+        TimedMotionRegressor(energy_column=0, f0_column=7, intensity_cues=("pitch",)).fit(X, y)
+
+
+def test_a_model_with_cues_beyond_loudness_does_not_stream():
+    from sklearn_headmotion.streaming._generators import TimedMotionGenerator
+
+    X, y = _nodding_corpus(n_utterances=4)
+    model = TimedMotionRegressor(energy_column=0, intensity_cues=("pauses",)).fit(X, y)
+    with pytest.raises(ValueError, match=r"a stream reads the loudness alone.*\['pauses'\]"):
+        TimedMotionGenerator(model)
