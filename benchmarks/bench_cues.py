@@ -27,7 +27,7 @@ from _real_clips import load_real_clips
 from sklearn.model_selection import LeaveOneGroupOut
 
 from sklearn_headmotion import TimedMotionRegressor, bootstrap_interval, speed_synchrony
-from sklearn_headmotion.models._timed import fit_velocity_rhythm, rhythm_delay
+from sklearn_headmotion.models._rhythm import fit_velocity_rhythm, max_rhythm_order, rhythm_delay
 
 CANDIDATES = {
     "loudness": None,
@@ -40,7 +40,7 @@ CANDIDATES = {
 def _intensity_model(cues, X, y):
     """The intensity model alone (no generation): what the ceiling needs, quickly."""
     model = TimedMotionRegressor(intensity_cues=cues, random_state=0)
-    model.rhythm_delay_ = rhythm_delay(*fit_velocity_rhythm(y, 50))
+    model.rhythm_delay_ = rhythm_delay(*fit_velocity_rhythm(y, max_rhythm_order(100.0)))
     model._learn_intensity(X, y)
     return model
 

@@ -20,7 +20,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
 from .._sequences import validate_fit_sequences
-from ._timed import rhythm_delay
+from ._rhythm import rhythm_delay
 
 __all__ = ["MIN_ADAPTATION_SECONDS", "adapt_timed_motion"]
 

@@ -29,6 +29,7 @@ from .._sequences import (
 )
 from ..metrics._timing import head_speed
 from ._random import TakesMixin, ar1_motion, learn_motion_statistics
+from ._rhythm import fit_velocity_rhythm, max_rhythm_order, rhythm_delay, rhythm_velocity
 
 __all__ = ["EnergyTimedRegressor", "TimedMotionRegressor"]
 
@@ -55,9 +56,6 @@ _CALIBRATION_FRAMES = 30000
 #: Loudness beyond this many standard deviations of its utterance is clipped, so one
 #: click cannot make the head jump.
 _LOUDNESS_CLIP = 3.0
-
-#: Longest memory (s) of the autoregression of the velocity (``rhythm="ar"``).
-_LONGEST_RHYTHM = 0.5
 
 
 @validate_params(
@@ -254,74 +252,6 @@ def _bisect(ratio, target, low, high, *, log=True, n_steps=14):
         above = ratio(back(middle)) > target
         low, high = np.where(above, middle, low), np.where(above, high, middle)
     return back((low + high) / 2)
-
-
-def _lagged(velocities, order):
-    """Rows ``v[t-1] .. v[t-order]`` and targets ``v[t]`` of every utterance, stacked."""
-    rows, targets = [], []
-    for v in velocities:
-        if len(v) > order:
-            rows.append(np.column_stack([v[order - k - 1 : len(v) - k - 1] for k in range(order)]))
-            targets.append(v[order:])
-    return np.vstack(rows), np.concatenate(targets)
-
-
-def fit_velocity_rhythm(y, max_order):
-    """An autoregression of each angle's velocity, its order chosen by BIC.
-
-    The velocity is the frame difference. For each angle the coefficients of orders 1
-    .. ``max_order`` are fitted by least squares on the same frames of every utterance
-    (from its ``max_order``-th velocity on, each utterance's own lags only; one Gram
-    matrix serves every order), and the order with the lowest Bayesian information
-    criterion among the stable ones (every root of the polynomial inside the unit
-    circle) is kept. The residuals' covariance couples the angles.
-
-    Parameters
-    ----------
-    y : list of ndarray of shape (n_frames_i, n_angles)
-        Training motion.
-    max_order : int
-        Largest order tried.
-
-    Returns
-    -------
-    coef : ndarray of shape (n_angles, max_order)
-        ``v[t] = sum_k coef[:, k] * v[t - 1 - k] + innovation``; zeros past each order.
-    mixing : ndarray of shape (n_angles, n_angles)
-        Lower Cholesky factor of the innovations' covariance, scaled to unit trace.
-    """
-    velocities = [np.diff(seq, axis=0) for seq in y]
-    usable = [v for v in velocities if len(v) > max_order]
-    if not usable:
-        raise ValueError(
-            f"The rhythm needs utterances longer than {max_order + 1} frames; the longest "
-            f"has {max(len(v) for v in velocities) + 1}."
-        )
-    n_angles = y[0].shape[1]
-    coef = np.zeros((n_angles, max_order))
-    residuals = []
-    for d in range(n_angles):
-        rows, targets = _lagged([v[:, d] for v in usable], max_order)
-        gram, moment, energy, n = rows.T @ rows, rows.T @ targets, targets @ targets, len(targets)
-        best = None
-        for order in range(1, max_order + 1):
-            try:
-                a = np.linalg.solve(gram[:order, :order], moment[:order])
-            except np.linalg.LinAlgError:
-                continue  # a still angle: its lags are all zero
-            variance = max(
-                (energy - 2 * a @ moment[:order] + a @ gram[:order, :order] @ a) / n, 1e-24
-            )
-            stable = np.all(np.abs(np.roots(np.r_[1.0, -a])) < 1.0)
-            bic = n * np.log(variance) + order * np.log(n)
-            if stable and (best is None or bic < best[0]):
-                best = (bic, a)
-        if best is not None:
-            coef[d, : len(best[1])] = best[1]
-        residuals.append(targets - rows @ coef[d])
-    covariance = np.cov(np.column_stack(residuals).T) + 1e-12 * np.eye(n_angles)
-    mixing = np.linalg.cholesky(covariance / np.trace(covariance))
-    return coef, mixing
 
 
 class TimedMotionRegressor(
@@ -556,8 +486,9 @@ class TimedMotionRegressor(
         self.rhythm_coef_ = self.rhythm_mixing_ = None
         self.rhythm_delay_ = 0
         if self.rhythm == "ar":
-            max_order = max(1, int(round(_LONGEST_RHYTHM * self.frame_rate)))
-            self.rhythm_coef_, self.rhythm_mixing_ = fit_velocity_rhythm(y, max_order)
+            self.rhythm_coef_, self.rhythm_mixing_ = fit_velocity_rhythm(
+                y, max_rhythm_order(self.frame_rate)
+            )
             self.rhythm_delay_ = rhythm_delay(self.rhythm_coef_, self.rhythm_mixing_)
         contexts = self._learn_intensity(X, y)
         steps = np.concatenate([np.diff(seq, axis=0) for seq in y])
@@ -839,66 +770,6 @@ class TimedMotionRegressor(
                 generation["regularity"] = self.speed_regularity_
             motion = self.speed_scale_ * self._motion(self._intensity(x), rng, generation)
         return self.mean_ + self.motion_scale * (posture + motion)
-
-
-def rhythm_delay(coef, mixing, n_frames=400):
-    """Frames by which an autoregression's variance follows its innovations' scale.
-
-    The centroid of the squared impulse response of each angle's filter, averaged over
-    angles weighted by their innovations' variance, rounded.
-
-    Parameters
-    ----------
-    coef : ndarray of shape (n_angles, n_lags)
-        As :func:`fit_velocity_rhythm` returns.
-    mixing : ndarray of shape (n_angles, n_angles)
-        Its innovations' Cholesky factor.
-    n_frames : int, default=400
-        Length of the impulse responses.
-
-    Returns
-    -------
-    int
-    """
-    impulse = np.zeros(n_frames)
-    impulse[0] = 1.0
-    weights = np.sum(mixing**2, axis=1)
-    centroids = []
-    for a in coef:
-        energy = lfilter([1.0], np.r_[1.0, -a], impulse) ** 2
-        centroids.append(np.sum(np.arange(n_frames) * energy) / np.sum(energy))
-    return int(round(np.average(centroids, weights=weights)))
-
-
-def rhythm_velocity(model, noise, gain, state=None):
-    """The autoregressive velocity of ``rhythm="ar"`` for innovations ``noise``.
-
-    Parameters
-    ----------
-    model : TimedMotionRegressor
-        Fitted, with ``rhythm="ar"``.
-    noise : ndarray of shape (n_frames, n_outputs)
-        Standard normal draws, one row per frame.
-    gain : ndarray of shape (n_frames,)
-        The intensity over its mean: scales each frame's innovation.
-    state : list of ndarray, default=None
-        The filters' state after the previous frames (a stream's); None starts at rest.
-
-    Returns
-    -------
-    velocity : ndarray of shape (n_frames, n_outputs)
-    state : list of ndarray
-        The filters' state after the last frame.
-    """
-    innovations = (noise @ model.rhythm_mixing_.T) * gain[:, None]
-    n_lags = model.rhythm_coef_.shape[1]
-    state = [np.zeros(n_lags) for _ in range(model.n_outputs_)] if state is None else state
-    velocity = np.empty_like(innovations)
-    for d in range(model.n_outputs_):
-        velocity[:, d], state[d] = lfilter(
-            [1.0], np.r_[1.0, -model.rhythm_coef_[d]], innovations[:, d], zi=state[d]
-        )
-    return velocity, state
 
 
 def _unwrap(name, values):

@@ -19,7 +19,8 @@ from ..models import (
     TimedMotionRegressor,
 )
 from ..models._mlpg import mlpg
-from ..models._timed import _LOUDNESS_CLIP, _WINDOW_STEP, rhythm_velocity
+from ..models._rhythm import rhythm_velocity
+from ..models._timed import _LOUDNESS_CLIP, _WINDOW_STEP
 
 #: Frames before the current one over which the network's trajectory is generated
 #: (fixed-lag MLPG): the solution at a frame depends on frames this far away by less
