@@ -32,11 +32,11 @@ from sklearn_headmotion import (
     speed_synchrony,
     velocity_spectrum_distance,
 )
+from sklearn_headmotion.metrics import _log_ratio_error
 
-
-def amplitude_error(y_true, y_pred):
-    """``|log amplitude ratio|``: 0 for the truth's amplitude, as far for half as twice."""
-    return float(abs(np.log(max(amplitude_ratio(y_true, y_pred), 1e-12))))
+#: ``|log amplitude ratio|``: 0 for the truth's amplitude, as far for half as for twice
+#: (the metric of ``amplitude_scorer``).
+amplitude_error = _log_ratio_error(amplitude_ratio)
 
 
 #: Figure -> (metric, whether greater is better).
