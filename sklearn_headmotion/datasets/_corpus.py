@@ -206,7 +206,8 @@ def load_corpus(
         read relative to (BEAT: speakers, ``Head`` from ``Spine3``; GENEA: sibling,
         ``b_head`` from ``b_spine3``; ZEGGS: flat, ``Head`` from ``Spine3``); ``joint``,
         ``relative_to`` and ``up_axis`` given explicitly win. ``"iemocap"`` reads
-        IEMOCAP's root with :func:`load_iemocap` (its layout options do not apply).
+        IEMOCAP's root with :func:`load_iemocap` (giving a layout or BVH option with it is
+        an error).
     relative_to : str, default=None
         BVH: an ancestor of ``joint``; the rotations of the joints between are composed
         into the head's (:func:`read_bvh`). None: the preset's, or ``joint`` alone.
@@ -227,6 +228,15 @@ def load_corpus(
         raise FileNotFoundError(f"Corpus folder not found: {os.fspath(path)!r}.")
     if preset == "iemocap":
         from ._iemocap import load_iemocap
+
+        given = {"layout": layout != "auto", "recursive": recursive, "joint": joint}
+        given.update(relative_to=relative_to, up_axis=up_axis, pose_format=pose_format != "auto")
+        ignored = sorted(k for k, v in given.items() if v not in (None, False))
+        if ignored:
+            raise ValueError(
+                f"preset='iemocap' reads IEMOCAP's own layout and files; {ignored} do not "
+                "apply to it."
+            )
 
         options = dict(frame_rate=frame_rate, center=center, pose_rate=pose_rate)
         options.update(duration_tolerance=duration_tolerance, on_unpaired=on_unpaired)

@@ -253,6 +253,8 @@ def test_iemocap_from_load_corpus_and_the_command_line(tmp_path, capsys):
     root = _iemocap(tmp_path / "IEMOCAP_full_release")
     corpus = load_corpus(root, preset="iemocap", frame_rate=25)
     assert list(corpus.speakers) == ["Ses01F", "Ses01F", "Ses01M"]
+    with pytest.raises(ValueError, match=r"\['layout', 'recursive'\] do not apply"):
+        load_corpus(root, preset="iemocap", layout="flat", recursive=True)
     argv = ["train", "--corpus", str(root), "--preset", "iemocap", "--model", "mean-pose"]
     assert main([*argv, "--frame-rate", "25", "-o", str(tmp_path / "m.skops"), "--quiet"]) == 0
     assert "wrote" in capsys.readouterr().out
