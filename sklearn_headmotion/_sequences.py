@@ -10,7 +10,6 @@ from collections.abc import Sequence
 import numpy as np
 from sklearn.base import RegressorMixin
 from sklearn.metrics import r2_score
-from sklearn.utils.validation import check_array
 
 __all__ = [
     "MAX_LENGTH_MISMATCH",
@@ -175,30 +174,20 @@ def _check_one(x, *, where, ndim, min_frames, dtype, ensure_all_finite, copy):
         raise ValueError(f"{where} has {n_frames} frame(s); at least {min_frames} required.")
     if ndim == 2 and arr.shape[1] == 0:
         raise ValueError(f"{where} has 0 features; at least 1 required.")
-    if ensure_all_finite and arr.dtype.kind == "f":
+    if ensure_all_finite and arr.dtype.kind == "f" and not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr))
-        if len(bad):
-            position = ", column ".join(str(int(v)) for v in bad[0])
-            kind = "NaN" if np.isnan(arr[tuple(bad[0])]) else "an infinite value"
-            raise ValueError(
-                f"{where} contains {kind} at frame {position} "
-                f"({len(bad)} non-finite value(s) in all)."
-            )
-    try:
-        return check_array(
-            arr,
-            dtype=dtype,
-            ensure_2d=ndim == 2,
-            ensure_min_samples=0,  # counted above, with the sequence's name
-            ensure_all_finite=ensure_all_finite,
-            copy=copy,
-            input_name=where,
+        position = ", column ".join(str(int(v)) for v in bad[0])
+        kind = "NaN" if np.isnan(arr[tuple(bad[0])]) else "an infinite value"
+        raise ValueError(
+            f"{where} contains {kind} at frame {position} ({len(bad)} non-finite value(s) in all)."
         )
-    except ValueError as err:
-        message = str(err)
-        if where not in message:
-            message = f"{where}: {message}"
-        raise ValueError(message) from err
+    # Everything check_array would check is checked above, with the sequence's name; a
+    # plain conversion is all that is left (check_array costs more than most metrics).
+    if dtype is not None and not isinstance(dtype, (str, type, np.dtype)):
+        raise TypeError(f"dtype must be one dtype or None, got {dtype!r}.")
+    if copy:
+        return np.array(arr, dtype=dtype, order="C")
+    return np.asarray(arr, dtype=dtype)
 
 
 def check_sequences(

@@ -7,11 +7,14 @@
 
 import os
 import platform
+import tempfile
 import time
 from datetime import datetime, timezone
 from numbers import Integral
+from pathlib import Path
 
 import numpy as np
+from joblib import delayed, effective_n_jobs
 from sklearn.model_selection import GroupShuffleSplit
 from sklearn.utils import Bunch
 
@@ -23,6 +26,7 @@ from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate, speech_onsets
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
+from ..utils._parallel import WorkerDiedError, one_blas_thread, run_parallel, worker_death_errors
 from ._scoring import (
     REFERENCES,
     oracle_name,
@@ -182,26 +186,111 @@ def _comparison_corpus(corpus, quick, random_state):
     return make_talking_head_corpus(random_state=random_state), "synthetic"
 
 
+#: The compared systems, longest fit first, so that the longest does not start last on
+#: a busy worker. Seconds on the default corpus with one job (2-core machine,
+#: 2026-12-21): mlp-context 62, hmm-kmeans8 16, hmm-fine6 11, hmm-graf4 10, mlp-paper 6,
+#: natural 3, the others under a second.
+_LONGEST_FIRST = (
+    "mlp-context",
+    "hmm-kmeans8",
+    "hmm-fine6",
+    "hmm-graf4",
+    "mlp-paper",
+    "natural",
+    "energy-timed",
+    "random-smooth",
+    "random-uniform",
+    "mean-pose",
+)
+
+
+@one_blas_thread
+def _fit_system(name, model, data, markers):
+    """A worker's task: fit one system and predict the test utterances.
+
+    One BLAS thread wherever it runs (the parent, a worker, a Dask worker), so that the
+    figures do not depend on ``n_jobs``. ``markers`` is a folder where the task notes
+    that it started and finished, when the folder is on this machine: what names the
+    system of a worker that dies.
+    """
+    _mark(markers, name, "started")
+    start = time.perf_counter()
+    if isinstance(model, TrajectoryHMMRegressor):
+        prediction, oracle, rates, notes = _fit_hmm_system(name, model, data)
+    else:
+        prediction = model.fit(data.X_train, data.y_train).predict(data.X_test)
+        oracle, rates, notes = None, None, []
+    result = Bunch(
+        name=name,
+        model=model,
+        prediction=prediction,
+        oracle=oracle,
+        recognition=rates,
+        notes=notes,
+        seconds=time.perf_counter() - start,
+    )
+    _mark(markers, name, "finished")
+    return result
+
+
+def _mark(markers, name, event):
+    if markers is not None and os.path.isdir(markers):
+        Path(markers, f"{name}.{event}").touch()
+
+
+def _fitted_systems(data, *, quick, n_jobs, random_state, bar):
+    """Every compared system fitted in parallel workers, longest first; in report order."""
+    models = {
+        name: make_system(name, random_state=random_state, quick=quick) for name in _LONGEST_FIRST
+    }
+    workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(models))
+    results = {}
+    with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
+        tasks = (
+            delayed(_fit_system)(name, model, data, markers) for name, model in models.items()
+        )
+        with bar.working(f"training {len(models)} systems"):
+            try:
+                for result in run_parallel(tasks, n_jobs=workers, return_as="generator"):
+                    results[result.name] = result
+                    bar.step(SYSTEMS[result.name])
+            except worker_death_errors() as err:
+                raise _worker_died(err, markers, list(models)) from err
+    return [results[name] for name in COMPARED_SYSTEMS]
+
+
+def _worker_died(err, markers, names):
+    """The error for a worker that died, naming the systems it may have been fitting."""
+    running = [
+        name
+        for name in names
+        if Path(markers, f"{name}.started").exists()
+        and not Path(markers, f"{name}.finished").exists()
+    ]
+    if not running:  # a remote worker, which writes no marker here
+        running = [name for name in names if not Path(markers, f"{name}.finished").exists()]
+    which = running[0] if len(running) == 1 else "one of " + ", ".join(running)
+    reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    return WorkerDiedError(
+        f"The worker process fitting {which} died before it finished ({reason}). No report "
+        "was written. If it ran out of memory, run with fewer jobs (--n-jobs 1)."
+    )
+
+
 def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
     """Fit every compared system; their test predictions, keyed by system name."""
     fitted, predictions, extras, notes = {}, {}, {}, []
-    for name in COMPARED_SYSTEMS:
-        start = time.perf_counter()
-        rates = None
-        model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
-        with bar.working(f"training {SYSTEMS[name]}"):
-            if isinstance(model, TrajectoryHMMRegressor):
-                pred, oracle, rates, hmm_notes = _fit_hmm_system(name, model, data)
-                notes += hmm_notes
-                if oracle is not None:
-                    predictions[oracle_name(name)] = oracle
-                    extras[oracle_name(name)] = {"recognition": None, "seconds": None}
-            else:
-                pred = model.fit(data.X_train, data.y_train).predict(data.X_test)
-        predictions[name] = pred
-        extras[name] = {"recognition": rates, "seconds": time.perf_counter() - start}
-        fitted[name] = model
-        bar.step(SYSTEMS[name])
+    for result in _fitted_systems(
+        data, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
+    ):
+        name = result.name
+        predictions[name] = result.prediction
+        extras[name] = {"recognition": result.recognition, "seconds": result.seconds}
+        if result.oracle is not None:
+            predictions[oracle_name(name)] = result.oracle
+            extras[oracle_name(name)] = {"recognition": None, "seconds": None}
+        fitted[name] = result.model
+        notes += result.notes
     # Report order: each system followed by its true-label condition.
     order = [k for name in COMPARED_SYSTEMS for k in (name, oracle_name(name)) if k in predictions]
     return fitted, {k: predictions[k] for k in order}, extras, notes
@@ -216,34 +305,45 @@ def _timing_inputs(corpus, data):
 
 
 def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_state):
-    """One row of figures per system, paired with the references."""
+    """One row of figures per system, paired with the references; systems in parallel.
+
+    Every system's bootstrap draws the same resamples from ``random_state``, in its own
+    task, so the intervals do not depend on ``n_jobs``.
+    """
     missing = [ref for ref in REFERENCES if ref not in predictions]
     if missing:
         raise ValueError(f"the comparison's references {missing} were not run")
     scale = np.concatenate(data.y_train).std(axis=0)
     truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
     floors = rhythm_floors(data.y_test, random_state=random_state)
-    rows = []
-    for name, pred in predictions.items():
-        row = {"system": name, "label": system_label(name)}
-        row.update(
-            score_system(
-                data.y_test,
-                pred,
-                scale=scale,
-                references={ref: predictions[ref] for ref in REFERENCES if ref != name},
-                n_resamples=n_resamples,
-                n_jobs=n_jobs,
-                random_state=random_state,
-            )
+    tasks = (
+        delayed(_score_row)(
+            data.y_test,
+            pred,
+            timing,
+            scale=scale,
+            references={ref: predictions[ref] for ref in REFERENCES if ref != name},
+            n_resamples=n_resamples,
+            random_state=random_state,
         )
-        row.update(timing_figures(pred, *timing))
+        for name, pred in predictions.items()
+    )
+    workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(predictions))
+    rows = []
+    for name, figures in zip(predictions, run_parallel(tasks, n_jobs=workers)):
+        row = {"system": name, "label": system_label(name), **figures}
         row["beat_alignment_truth"] = truth["beat_alignment"]
         row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
         row.update(floors)
         row.update(extras[name])
         rows.append(row)
     return rows
+
+
+@one_blas_thread
+def _score_row(y_test, pred, timing, **scoring):
+    """A worker's task: one system's figures with their intervals, and its timing."""
+    return {**score_system(y_test, pred, **scoring), **timing_figures(pred, *timing)}
 
 
 def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state):

@@ -36,7 +36,7 @@ from ._network import (
     scaled,
 )
 from ._sampling import TrajectorySamplingMixin
-from ._training import train_network
+from ._training import n_threads, train_network
 
 
 def _uses_minibatches(estimator):
@@ -137,6 +137,13 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         training features before its context is read (fitted on the training frames),
         which divides the cost of the first layer by ``n_features / context_components``.
         None reads the features themselves.
+    n_jobs : int, default=None
+        Threads that compute the loss and gradient of an epoch (or mini-batch) over
+        fixed blocks of 4096 frames, each block's products on one BLAS thread; the
+        blocks' sums are added in block order, so the fit is the same, bit for bit,
+        for every ``n_jobs``. None means 1 unless in a joblib backend context, -1 all
+        cores (joblib's convention). It pays for full-batch training (``"scg"``,
+        ``"lbfgs"``) and Adam mini-batches of several blocks.
 
     Attributes
     ----------
@@ -212,6 +219,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "context_width": [Interval(Integral, 0, None, closed="left")],
         "context_step": [Interval(Integral, 1, None, closed="left")],
         "context_components": [Interval(Integral, 1, None, closed="left"), None],
+        "n_jobs": [Integral, None],
     }
 
     def __init__(
@@ -239,6 +247,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         context_width=0,
         context_step=5,
         context_components=None,
+        n_jobs=None,
     ):
         self.hidden_layer_size = hidden_layer_size
         self.activation = activation
@@ -262,6 +271,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.context_width = context_width
         self.context_step = context_step
         self.context_components = context_components
+        self.n_jobs = n_jobs
 
     @_fit_context(prefer_skip_nested_validation=True)
     @one_blas_thread
@@ -370,9 +380,10 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
         Xs, ys = self._network_inputs(X_train), scaled(self._y_scaler, y_train)
-        loss = adam_epoch(
-            network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
-        )
+        with network.threads(n_threads(self.n_jobs)):
+            loss = adam_epoch(
+                network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
+            )
         W1, b1, W2, b2 = network.unpack(theta, dtype=np.float64)
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self.loss_curve_.append(loss)
@@ -616,7 +627,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         theta = self._network.pack(
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
-        _, out = self._network.forward(theta, Xs)
+        out = self._network.forward(theta, Xs)
         return self._y_scaler.inverse_transform(out)
 
     def score(self, X, y, sample_weight=None):

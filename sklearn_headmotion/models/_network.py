@@ -4,6 +4,9 @@ The numerics only (parameters packed in one vector for the optimizers, float32 m
 products); the estimator and its training loop are in ``_mlp.py``.
 """
 
+import contextlib
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 
@@ -49,7 +52,8 @@ ACTIVATIONS = {
 }
 
 
-# Frames per block in the gradient computation: a block's activations fit in cache.
+# Frames per block in the gradient computation: a block's activations fit in cache. The
+# blocks do not depend on the number of threads, so neither does the sum over them.
 _BLOCK_FRAMES = 4096
 
 
@@ -60,6 +64,12 @@ class Network:
     (the mean over frames and outputs, as scikit-learn's MLPRegressor), with weights, not
     biases, regularised. Arithmetic runs in the dtype of ``X`` (the regressor trains in
     float32, which halves the cost; the objective is accumulated in float64).
+
+    The frames are processed in fixed blocks of ``_BLOCK_FRAMES``. Inside
+    :meth:`threads`, the blocks run on a pool of threads (NumPy's products release the
+    interpreter lock), each block's sums are kept, and they are added in block order:
+    the loss and gradient are the same bits for any number of threads, as long as each
+    product runs on one BLAS thread (the estimator's ``fit`` sees to that).
     """
 
     def __init__(self, n_in, n_hidden, n_out, activation, alpha):
@@ -87,21 +97,42 @@ class Network:
             arrays.append(random_state.uniform(-bound, bound, fan_out))
         return self.pack(arrays)
 
-    def forward(self, theta, X):
-        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
-        W1, b1 = self._input_layer(W1, b1, X.dtype)
-        hidden = np.empty((len(X), len(b1)), dtype=X.dtype)
-        for first, xb in self._input_blocks(X, len(X)):
-            block = hidden[first : first + len(xb)]
-            np.matmul(xb, W1, out=block)
-            block += b1
-            self.activation(block, out=block)
-        return hidden, hidden @ W2 + b2
+    @contextlib.contextmanager
+    def threads(self, n_threads):
+        """Within the block, compute the blocks on ``n_threads`` threads (1: in turn)."""
+        if n_threads <= 1:
+            yield self
+            return
+        with ThreadPoolExecutor(max_workers=n_threads) as pool:
+            self._pool = pool
+            try:
+                yield self
+            finally:
+                del self._pool  # the fitted network is pickled with the model
 
-    def _input_blocks(self, X, block_frames):
-        """``(first, block)``: the network's inputs of frames ``first ..``, in blocks."""
-        for first in range(0, len(X), block_frames):
-            yield first, X[first : first + block_frames]
+    def _map_blocks(self, function, X):
+        """``function(first, block)`` of every block of ``X``, in block order."""
+        spans = list(self._block_spans(X))
+
+        def run(span):
+            return function(*self._block_input(X, span))
+
+        pool = getattr(self, "_pool", None)
+        if pool is None or len(spans) < 2:
+            return map(run, spans)
+        return pool.map(run, spans)
+
+    def _block_spans(self, X):
+        """What :meth:`_block_input` needs to build each block of ``X``, in order."""
+        return (
+            (first, min(_BLOCK_FRAMES, len(X) - first))
+            for first in range(0, len(X), _BLOCK_FRAMES)
+        )
+
+    def _block_input(self, X, span):
+        """``(first, block)``: the network's inputs of frames ``first ..`` of one block."""
+        first, n = span
+        return first, X[first : first + n]
 
     def _input_layer(self, W1, b1, dtype):
         """The first layer's weights and bias as they act on the input blocks."""
@@ -111,38 +142,58 @@ class Network:
         """Gradients of the first layer from those of :meth:`_input_layer`'s weights."""
         return grad_W1, grad_b1
 
+    def forward(self, theta, X):
+        """The network's outputs for the frames of ``X``."""
+        W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
+        W1, b1 = self._input_layer(W1, b1, X.dtype)
+        out = np.empty((len(X), len(b2)), dtype=X.dtype)
+
+        def block_output(first, xb):
+            hidden = xb @ W1
+            hidden += b1
+            hidden = self.activation(hidden, out=hidden)
+            np.matmul(hidden, W2, out=out[first : first + len(xb)])
+
+        for _ in self._map_blocks(block_output, X):
+            pass
+        out += b2
+        return out
+
     def loss(self, theta, X, Y):
-        _, out = self.forward(theta, X)
+        out = self.forward(theta, X)
         return self._objective(theta, float(np.sum(np.square(out - Y, dtype=np.float64))), Y.size)
 
     def loss_and_grad(self, theta, X, Y):
         """Objective and gradient, computed in blocks of frames that stay in cache.
 
         A block's hidden activations (``_BLOCK_FRAMES x n_hidden``) are reused in place
-        for the derivative, so memory beyond the data is one block, and each
-        element-wise pass runs on cached data instead of streaming the whole set.
+        for the derivative, and each element-wise pass runs on cached data instead of
+        streaming the whole set. The blocks' sums are added in block order.
         """
         W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
         W1x, b1x = self._input_layer(W1, b1, X.dtype)
         scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
-        grads = [np.zeros(W1x.shape), np.zeros(b1x.shape), np.zeros(W2.shape), np.zeros(b2.shape)]
-        sse = 0.0
-        for start, xb in self._input_blocks(X, _BLOCK_FRAMES):
-            yb = Y[start : start + len(xb)]
+
+        def block_sums(first, xb):
             hidden = xb @ W1x
             hidden += b1x
             hidden = self.activation(hidden, out=hidden)
             error = hidden @ W2
             error += b2
-            error -= yb
-            sse += float(np.vdot(error, error))
+            error -= Y[first : first + len(xb)]
+            sse = float(np.vdot(error, error))
             error *= scale  # now d_out
-            grads[2] += hidden.T @ error
-            grads[3] += error.sum(axis=0)
+            grad_W2, grad_b2 = hidden.T @ error, error.sum(axis=0)
             d_hidden = error @ W2.T
             d_hidden *= self.derivative(hidden, out=hidden)
-            grads[0] += xb.T @ d_hidden
-            grads[1] += d_hidden.sum(axis=0)
+            return sse, (xb.T @ d_hidden, d_hidden.sum(axis=0), grad_W2, grad_b2)
+
+        grads = [np.zeros(W1x.shape), np.zeros(b1x.shape), np.zeros(W2.shape), np.zeros(b2.shape)]
+        sse = 0.0
+        for block_sse, block_grads in self._map_blocks(block_sums, X):
+            sse += block_sse
+            for total, part in zip(grads, block_grads):
+                total += part
         grads[0], grads[1] = self._input_layer_grads(grads[0], grads[1])
         n = len(X)
         grads[0] += (self.alpha / n) * W1
@@ -268,19 +319,22 @@ class ContextNetwork(Network):
         self.shift = np.asarray(shift, dtype=np.float64).ravel()
         super().__init__(len(self.scale), n_hidden, n_out, activation, alpha)
 
-    def _input_blocks(self, X, block_frames):
+    def _block_spans(self, X):
         if not isinstance(X, ContextFrames):
-            yield from super()._input_blocks(X, block_frames)
-            return
+            return super()._block_spans(X)
+        return X.blocks(_BLOCK_FRAMES)
+
+    def _block_input(self, X, span):
+        if not isinstance(X, ContextFrames):
+            return super()._block_input(X, span)
+        first, start, n = span
         n_features = X.padded.shape[1]
-        block_frames = min(block_frames, _BLOCK_FRAMES)  # a block, not a stacked recording
-        buffer = np.empty((min(block_frames, max(X.lengths)), len(self.scale)), X.dtype)
-        for first, start, n in X.blocks(block_frames):
-            block = buffer[:n]
-            for k, offset in enumerate(X.offsets):
-                columns = slice(k * n_features, (k + 1) * n_features)
-                block[:, columns] = X.padded[start + offset : start + offset + n]
-            yield first, block
+        # A block of its own per call: blocks may be built on several threads at once.
+        block = np.empty((n, len(self.scale)), X.dtype)
+        for k, offset in enumerate(X.offsets):
+            columns = slice(k * n_features, (k + 1) * n_features)
+            block[:, columns] = X.padded[start + offset : start + offset + n]
+        return first, block
 
     def _input_layer(self, W1, b1, dtype):
         W1 = np.asarray(W1, dtype=np.float64)

@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import scipy.optimize
+from joblib import effective_n_jobs
 from sklearn.exceptions import ConvergenceWarning
 
 from ._adam import Adam, adam_epoch
@@ -23,17 +24,43 @@ def train_network(estimator, network, theta0, X, Y, validation, rng):
     estimator.loss_curve_ = []
     estimator.validation_scores_ = [] if validation is not None else None
     best = {"score": -np.inf, "theta": theta0, "fails": 0}
+    every = max(1, 100 // estimator.verbose) if estimator.verbose else 0
+    with network.threads(n_threads(estimator.n_jobs)):
+        theta = _run_solver(estimator, network, theta0, X, Y, validation, rng, best, every)
+    if validation is not None and best["score"] > -np.inf:
+        theta = best["theta"]
+        estimator.best_validation_score_ = best["score"]
+    else:
+        estimator.best_validation_score_ = None
+    if estimator.stop_reason_.startswith("maximum"):
+        warnings.warn(
+            f"MLPHeadRegressor stopped after max_iter={estimator.max_iter} epochs without "
+            "meeting a stopping rule.",
+            ConvergenceWarning,
+            stacklevel=3,
+        )
+    return theta
+
+
+def n_threads(n_jobs):
+    """The threads that ``n_jobs`` asks for, by joblib's convention; 0 is an error."""
+    if n_jobs == 0:
+        raise ValueError("n_jobs=0 asks for no thread at all: use None, 1, 2, ... or -1.")
+    return effective_n_jobs(n_jobs)
+
+
+def _run_solver(estimator, network, theta0, X, Y, validation, rng, best, every):
+    """The solver's epochs, each followed by the validation check; the last parameters."""
     if validation is not None:
         X_valid, y_valid = validation
         valid_ss = float(np.sum(np.square(y_valid - y_valid.mean(axis=0), dtype=np.float64)))
-    every = max(1, 100 // estimator.verbose) if estimator.verbose else 0
 
     def after_epoch(theta, iteration, loss):
         estimator.loss_curve_.append(loss)
         message = f"epoch {iteration}: loss {loss:.6g}"
         stop = False
         if validation is not None:
-            _, out = network.forward(theta, X_valid)
+            out = network.forward(theta, X_valid)
             residual = float(np.sum(np.square(out - y_valid, dtype=np.float64)))
             score = 1.0 - residual / valid_ss if valid_ss > 0 else -residual
             estimator.validation_scores_.append(score)
@@ -66,18 +93,6 @@ def train_network(estimator, network, theta0, X, Y, validation, rng):
     else:
         theta, estimator.n_iter_, estimator.stop_reason_ = _lbfgs(
             estimator, network, theta0, X, Y, after_epoch
-        )
-    if validation is not None and best["score"] > -np.inf:
-        theta = best["theta"]
-        estimator.best_validation_score_ = best["score"]
-    else:
-        estimator.best_validation_score_ = None
-    if estimator.stop_reason_.startswith("maximum"):
-        warnings.warn(
-            f"MLPHeadRegressor stopped after max_iter={estimator.max_iter} epochs without "
-            "meeting a stopping rule.",
-            ConvergenceWarning,
-            stacklevel=3,
         )
     return theta
 

@@ -9,11 +9,30 @@ joblib) runs under ``threadpool_limits(1)``, and so does the parent while it wai
 """
 
 import functools
+import sys
+from concurrent.futures.process import BrokenProcessPool
 
 from joblib import Parallel
 from threadpoolctl import threadpool_limits
 
-__all__ = ["one_blas_thread", "run_parallel"]
+__all__ = ["WorkerDiedError", "one_blas_thread", "run_parallel", "worker_death_errors"]
+
+
+class WorkerDiedError(ChildProcessError):
+    """A worker process died (killed, out of memory) before its task returned."""
+
+
+def worker_death_errors():
+    """The exceptions by which joblib's backends report a worker that died.
+
+    loky's and multiprocessing's broken pools, and Dask's ``KilledWorker`` when
+    ``distributed`` is in use (it is not imported for this).
+    """
+    errors = [BrokenProcessPool]
+    scheduler = sys.modules.get("distributed.scheduler")
+    if scheduler is not None and hasattr(scheduler, "KilledWorker"):
+        errors.append(scheduler.KilledWorker)
+    return tuple(errors)
 
 
 def one_blas_thread(method):
@@ -44,7 +63,7 @@ class _OneThread:
             return self.function(*args, **kwargs)
 
 
-def run_parallel(tasks, *, n_jobs=None, verbose=0):
+def run_parallel(tasks, *, n_jobs=None, verbose=0, return_as="list"):
     """Run joblib ``delayed`` tasks, one BLAS thread per worker when ``n_jobs`` is set.
 
     Parameters
@@ -56,15 +75,21 @@ def run_parallel(tasks, *, n_jobs=None, verbose=0):
         every task, and the parent while the workers run, uses one BLAS thread.
     verbose : int, default=0
         joblib's ``verbose``.
+    return_as : {"list", "generator"}, default="list"
+        ``"generator"`` yields each result as soon as it and those before it are done.
 
     Returns
     -------
-    list
+    list or generator
         The tasks' results, in order.
     """
-    if n_jobs is None or n_jobs == 1:
-        return Parallel(n_jobs=n_jobs, verbose=verbose)(tasks)
-    with threadpool_limits(limits=1):
-        return Parallel(n_jobs=n_jobs, verbose=verbose)(
-            (_OneThread(function), args, kwargs) for function, args, kwargs in tasks
-        )
+    results = _results_in_order(tasks, n_jobs, verbose)
+    return results if return_as == "generator" else list(results)
+
+
+def _results_in_order(tasks, n_jobs, verbose):
+    limits = None if n_jobs is None or n_jobs == 1 else 1  # None: as the libraries set it
+    with threadpool_limits(limits=limits):
+        if limits is not None:
+            tasks = ((_OneThread(function), args, kwargs) for function, args, kwargs in tasks)
+        yield from Parallel(n_jobs=n_jobs, verbose=verbose, return_as="generator")(tasks)

@@ -36,8 +36,8 @@ def test_loss_gradient_and_outputs_equal_those_of_the_stacked_network(dtype, tol
     context_loss, context_grad = context_network.loss_and_grad(theta, frames, Y.astype(dtype))
     assert context_loss == pytest.approx(loss, rel=tolerance)
     np.testing.assert_allclose(context_grad, grad, rtol=tolerance, atol=tolerance * 1e-2)
-    _, out = network.forward(theta, stacked.astype(dtype))
-    context_out = context_network.forward(theta, frames)[1]
+    out = network.forward(theta, stacked.astype(dtype))
+    context_out = context_network.forward(theta, frames)
     np.testing.assert_allclose(
         context_out, out, rtol=tolerance, atol=tolerance * np.abs(out).max()
     )
