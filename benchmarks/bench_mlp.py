@@ -10,7 +10,13 @@ On about 160,000 frames x 42 inputs (the paper's training-set size: 133 sentence
    Glorot start) takes to reach that loss;
 3. the time per epoch of ``MLPHeadRegressor`` itself and the projected time of a full
    3000-epoch run (``--full`` runs it instead of projecting);
-4. peak memory of a fit on half and on all of the frames (it should double, not more).
+4. peak memory of a fit on half and on all of the frames (it should double, not more);
+5. the physical limit: the floating-point work of an epoch (the five matrix products of
+   each of its two gradient evaluations) over its time, in GFLOP/s, against the same
+   products timed alone as NumPy float32 matmuls of the same shapes on one thread (the
+   floor of an epoch on one core), and a large square matmul (the core's GEMM peak);
+6. the epoch with ``n_jobs=2`` (its blocks on two threads) against ``n_jobs=1``, and
+   whether the two fits are the same bits.
 
 Targets: SCG reaches the loss in at most half of scikit-learn's time; 3000 epochs take
 under 10 minutes on 2 cores.
@@ -34,7 +40,7 @@ from sklearn.preprocessing import StandardScaler
 from threadpoolctl import threadpool_limits
 
 from sklearn_headmotion import MLPHeadRegressor
-from sklearn_headmotion.models import scg_minimize
+from sklearn_headmotion.models import _network, scg_minimize
 from sklearn_headmotion.models._network import Network
 
 
@@ -89,11 +95,13 @@ def scg_time_to_loss(X, y, target, max_iter=3000):
     return reached
 
 
-def epoch_time(X, y, epochs):
-    model = MLPHeadRegressor(max_iter=epochs, early_stopping=False, tol=0.0, random_state=0)
+def epoch_time(X, y, epochs, n_jobs=None, repeats=REPEATS):
+    model = MLPHeadRegressor(
+        max_iter=epochs, early_stopping=False, tol=0.0, random_state=0, n_jobs=n_jobs
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        seconds, _ = median_seconds(lambda: model.fit(X, y))
+        seconds, _ = median_seconds(lambda: model.fit(X, y), repeats=repeats)
     return seconds / model.n_iter_, model
 
 
@@ -105,6 +113,64 @@ def peak_memory(X, y):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     return peak
+
+
+def _gradient_products(n_in, n_hidden, n_out):
+    """The shapes (m, k, n) of one block's matrix products in a gradient evaluation."""
+    block = _network._BLOCK_FRAMES
+    return [
+        (block, n_in, n_hidden),  # hidden = x @ W1
+        (block, n_hidden, n_out),  # output = hidden @ W2
+        (n_hidden, block, n_out),  # grad W2 = hidden.T @ error
+        (block, n_out, n_hidden),  # d_hidden = error @ W2.T
+        (n_in, block, n_hidden),  # grad W1 = x.T @ d_hidden
+    ]
+
+
+def _matmul_seconds(m, k, n, repeats=20):
+    """Median time of one float32 (m, k) @ (k, n) product on one thread."""
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(m, k)).astype(np.float32)
+    b = rng.normal(size=(k, n)).astype(np.float32)
+    out = np.empty((m, n), dtype=np.float32)
+    times = []
+    with threadpool_limits(1):
+        for _ in range(repeats):
+            start = time.perf_counter()
+            np.matmul(a, b, out=out)
+            times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def physical_limit(per_epoch, n_frames, n_in, n_hidden=80, n_out=3):
+    """Print the epoch's GFLOP/s against single-thread GEMM of its shapes and a square one."""
+    products = _gradient_products(n_in, n_hidden, n_out)
+    blocks = n_frames / _network._BLOCK_FRAMES
+    evaluations = 2  # SCG evaluates the gradient at the new point and at its sigma step
+    flops = evaluations * blocks * sum(2 * m * k * n for m, k, n in products)
+    floor = evaluations * blocks * sum(_matmul_seconds(*shape) for shape in products)
+    square = _matmul_seconds(1024, 1024, 1024, repeats=5)
+    print(
+        f"epoch: {flops / 1e9:.2f} GFLOP in {per_epoch * 1000:.0f} ms = "
+        f"{flops / per_epoch / 1e9:.1f} GFLOP/s; its products alone (float32 matmul of the "
+        f"same shapes, one thread): {floor * 1000:.0f} ms = {flops / floor / 1e9:.1f} GFLOP/s "
+        f"(the epoch takes {per_epoch / floor:.2f}x its floor)"
+    )
+    print(
+        f"single-thread float32 GEMM peak (1024^3): {2 * 1024**3 / square / 1e9:.1f} GFLOP/s; "
+        f"the epoch runs at {flops / per_epoch / (2 * 1024**3 / square):.0%} of it"
+    )
+
+
+def threaded_epoch(X, y, epochs, per_epoch_one):
+    """Print the epoch on two threads against one, and whether the fits are the same bits."""
+    per_epoch_two, two = epoch_time(X, y, epochs, n_jobs=2)
+    _, one = epoch_time(X, y, epochs, repeats=1)
+    same = all(np.array_equal(a, b) for a, b in zip(one.coefs_, two.coefs_))
+    print(
+        f"MLPHeadRegressor n_jobs=2: {per_epoch_two * 1000:.0f} ms per epoch, "
+        f"{per_epoch_two / per_epoch_one:.2f}x n_jobs=1; the same weights bit for bit: {same}"
+    )
 
 
 def main():
@@ -147,6 +213,9 @@ def main():
         f"{total / 60:.1f} min ({label}; target < 10 min: "
         f"{'met' if total < 600 else 'NOT met'})"
     )
+
+    physical_limit(per_epoch, len(X), X.shape[1])
+    threaded_epoch(X, y, epochs, per_epoch)
 
     half, full = peak_memory(X[: len(X) // 2], y[: len(y) // 2]), peak_memory(X, y)
     print(

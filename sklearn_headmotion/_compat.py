@@ -7,12 +7,19 @@ only one to change. Everything here is what the package uses, under its own name
 from sklearn.base import _fit_context
 from sklearn.utils import _safe_indexing
 from sklearn.utils._available_if import available_if
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions, validate_params
+from sklearn.utils._param_validation import (
+    HasMethods,
+    Interval,
+    Options,
+    StrOptions,
+    validate_params,
+)
 from sklearn.utils.validation import _num_samples
 
 __all__ = [
     "HasMethods",
     "Interval",
+    "Options",
     "StrOptions",
     "_fit_context",
     "_num_samples",

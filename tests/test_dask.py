@@ -88,5 +88,6 @@ def test_compare_quick_on_the_cluster_matches_the_local_run(scheduler, tmp_path,
 
 def test_an_address_without_a_scheduler_is_a_clear_error(capsys):
     argv = ["compare", "--quick", "--scheduler", "tcp://127.0.0.1:9", "--out", "unused"]
+    argv += ["--scheduler-timeout", "1"]
     assert main(argv) == 1
     assert "tcp://127.0.0.1:9" in capsys.readouterr().err

@@ -16,7 +16,7 @@ class CommandError(Exception):
 
 
 @contextlib.contextmanager
-def cluster(scheduler):
+def cluster(scheduler, timeout=20.0):
     """joblib's work on the Dask cluster at ``scheduler`` (nothing changes without one)."""
     if scheduler is None:
         yield
@@ -24,7 +24,7 @@ def cluster(scheduler):
     from ..utils import dask_backend
 
     try:
-        with dask_backend(scheduler) as client:
+        with dask_backend(scheduler, timeout=timeout) as client:
             print(f"running on the Dask cluster at {scheduler} ({client})", file=sys.stderr)
             yield
     except (ImportError, OSError) as err:

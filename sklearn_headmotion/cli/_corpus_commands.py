@@ -40,8 +40,10 @@ def add_commands(commands):
         default="headmotion_results",
         help="output folder (default: %(default)s)",
     )
-    compare_parser.add_argument(
-        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
+    options.add_jobs_option(
+        compare_parser,
+        "worker processes, -1 for one per core (default: one); the figures are the same "
+        "for any number",
     )
     compare_parser.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
@@ -72,9 +74,7 @@ def add_commands(commands):
             "the 'secure' extra), any other name for a joblib pickle (load only your own)"
         ),
     )
-    train_parser.add_argument(
-        "--n-jobs", type=int, default=None, metavar="N", help="parallel jobs (default: one)"
-    )
+    options.add_jobs_option(train_parser, "parallel jobs, -1 for one per core (default: one)")
     train_parser.add_argument("--random-state", type=int, default=0, metavar="N")
     options.add_scheduler_option(train_parser)
     options.add_corpus_options(train_parser)
@@ -121,7 +121,7 @@ def compare(args):
         raise CommandError(f"corpus folder not found: {args.corpus}")
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = corpus_of(args) if args.corpus else None
-    with cluster(args.scheduler):
+    with cluster(args.scheduler, args.scheduler_timeout):
         result = run_comparison(
             corpus,
             quick=args.quick,
@@ -147,7 +147,10 @@ def train(args):
         check_output_file(args.output, (), overwrite=args.overwrite)
         corpus = make_talking_head_corpus(random_state=0)
     message = f"training {args.model} on {len(corpus.audio)} utterances"
-    with cluster(args.scheduler), one_step(message, enabled=not args.quiet):
+    with (
+        cluster(args.scheduler, args.scheduler_timeout),
+        one_step(message, enabled=not args.quiet),
+    ):
         system = train_system(
             args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
         )

@@ -4,6 +4,7 @@ import argparse
 import sys
 
 from .._version import __version__
+from ..utils._parallel import worker_death_errors
 from . import _corpus_commands, _predict_command, _rating_commands, _stream_command, _video_command
 from ._common import CommandError
 
@@ -56,4 +57,9 @@ def main(argv=None):
     except (CommandError, ValueError, OSError, ImportError) as err:
         # Every error the package raises for bad input names the problem: one line.
         print(f"headmotion: error: {err}", file=sys.stderr)
+        return 1
+    except worker_death_errors() as err:
+        # A worker died outside the comparison's systems (features, scores): joblib's
+        # message, which says what may have killed it.
+        print(f"headmotion: error: a worker process died: {err}", file=sys.stderr)
         return 1

@@ -1,5 +1,7 @@
 """Options shared by several ``headmotion`` sub-commands."""
 
+import argparse
+
 
 def add_corpus_options(command):
     """load_corpus's options for a command that reads a corpus folder."""
@@ -80,6 +82,30 @@ def add_scheduler_option(command):
         help="run the parallel work on the Dask cluster whose scheduler is at ADDRESS "
         "(e.g. tcp://10.0.0.5:8786; needs the 'cluster' extra); results are the same",
     )
+    command.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=20.0,
+        metavar="S",
+        help="seconds to wait for the scheduler to answer (default: %(default)s)",
+    )
+
+
+def jobs_count(text):
+    """``--n-jobs``: a positive count, or -1 for one job per core."""
+    try:
+        n_jobs = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of jobs") from None
+    if n_jobs < 1 and n_jobs != -1:
+        raise argparse.ArgumentTypeError(
+            f"{n_jobs} jobs: give a positive count, or -1 for one job per core"
+        )
+    return n_jobs
+
+
+def add_jobs_option(command, help):
+    command.add_argument("--n-jobs", type=jobs_count, default=None, metavar="N", help=help)
 
 
 def add_clip_options(command):

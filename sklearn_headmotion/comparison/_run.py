@@ -24,12 +24,20 @@ from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
 from ..metrics import cca_chance_level, recognition_rate, speech_onsets
+from ..metrics._bootstrap import resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
-from ..utils._parallel import WorkerDiedError, one_blas_thread, run_parallel, worker_death_errors
+from ..utils._parallel import (
+    N_JOBS,
+    WorkerDiedError,
+    one_blas_thread,
+    run_parallel,
+    worker_death_errors,
+)
 from ._scoring import (
     REFERENCES,
     oracle_name,
+    resampled_figures,
     rhythm_floors,
     score_system,
     system_label,
@@ -269,8 +277,10 @@ def _worker_died(err, markers, names):
     ]
     if not running:  # a remote worker, which writes no marker here
         running = [name for name in names if not Path(markers, f"{name}.finished").exists()]
-    which = running[0] if len(running) == 1 else "one of " + ", ".join(running)
-    reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    # With several workers busy, which of them died cannot be told: loky kills the
+    # others as soon as one dies. Then all the systems in progress are named.
+    which = " or ".join([", ".join(running[:-1]), running[-1]] if len(running) > 1 else running)
+    reason = str(err).strip().split(". ")[0].rstrip(".") or type(err).__name__
     return WorkerDiedError(
         f"The worker process fitting {which} died before it finished ({reason}). No report "
         "was written. If it ran out of memory, run with fewer jobs (--n-jobs 1)."
@@ -305,33 +315,32 @@ def _timing_inputs(corpus, data):
 
 
 def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_state):
-    """One row of figures per system, paired with the references; systems in parallel.
+    """One row of figures per system, paired with the references.
 
-    Every system's bootstrap draws the same resamples from ``random_state``, in its own
-    task, so the intervals do not depend on ``n_jobs``.
+    Every system's figures are resampled once, in a task of its own (in parallel), on
+    the same resamples drawn from ``random_state``, and then paired with the
+    references' in the parent: the intervals do not depend on ``n_jobs``.
     """
     missing = [ref for ref in REFERENCES if ref not in predictions]
     if missing:
         raise ValueError(f"the comparison's references {missing} were not run")
     scale = np.concatenate(data.y_train).std(axis=0)
-    truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
-    floors = rhythm_floors(data.y_test, random_state=random_state)
+    indices = resampling_indices(len(data.y_test), n_resamples, random_state)
     tasks = (
-        delayed(_score_row)(
-            data.y_test,
-            pred,
-            timing,
-            scale=scale,
-            references={ref: predictions[ref] for ref in REFERENCES if ref != name},
-            n_resamples=n_resamples,
-            random_state=random_state,
-        )
-        for name, pred in predictions.items()
+        delayed(_resampled_system)(data.y_test, pred, timing, scale=scale, indices=indices)
+        for pred in predictions.values()
     )
     workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(predictions))
+    resampled = dict(zip(predictions, run_parallel(tasks, n_jobs=workers)))
+    truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
+    floors = rhythm_floors(data.y_test, random_state=random_state)
     rows = []
-    for name, figures in zip(predictions, run_parallel(tasks, n_jobs=workers)):
-        row = {"system": name, "label": system_label(name), **figures}
+    for name, pred in predictions.items():
+        figures, timing_row = resampled[name]
+        references = {ref: resampled[ref][0] for ref in REFERENCES if ref != name}
+        row = {"system": name, "label": system_label(name)}
+        row.update(score_system(data.y_test, pred, figures, references))
+        row.update(timing_row)
         row["beat_alignment_truth"] = truth["beat_alignment"]
         row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
         row.update(floors)
@@ -341,9 +350,11 @@ def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_sta
 
 
 @one_blas_thread
-def _score_row(y_test, pred, timing, **scoring):
-    """A worker's task: one system's figures with their intervals, and its timing."""
-    return {**score_system(y_test, pred, **scoring), **timing_figures(pred, *timing)}
+def _resampled_system(y_test, pred, timing, *, scale, indices):
+    """A worker's task: one system's resampled figures, and its timing figures."""
+    return resampled_figures(y_test, pred, scale=scale, indices=indices), timing_figures(
+        pred, *timing
+    )
 
 
 def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state):
@@ -383,7 +394,7 @@ def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state)
         "corpus": [Bunch, None],
         "quick": ["boolean"],
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
     },
@@ -416,8 +427,12 @@ def run_comparison(
     n_resamples : int, default=1000
         Bootstrap resamples of the test utterances behind every interval.
     n_jobs : int, default=None
-        Parallel jobs for the features, the HMM training and the bootstrap (None: one,
-        unless in a joblib backend context).
+        Worker processes (-1: one per core) for the features, then the systems (fitted
+        side by side, longest first, each on one BLAS thread) and then their scores.
+        None: one, unless in a joblib backend context (a Dask cluster). The figures are
+        the same for every ``n_jobs`` and backend. A worker that dies (killed, out of
+        memory) raises :class:`~sklearn_headmotion.utils.WorkerDiedError` naming the
+        system it was fitting.
     random_state : int, default=0
         Seed of the corpus, the models and the speaker split.
     verbose : int, default=1

@@ -13,7 +13,6 @@ from ..metrics import (
     angle_correlation,
     angle_coupling_distance,
     beat_alignment,
-    bootstrap_interval,
     canonical_correlation,
     global_canonical_correlation,
     jerk_ratio,
@@ -25,6 +24,7 @@ from ..metrics import (
     synchrony_above_chance,
     velocity_spectrum_distance,
 )
+from ..metrics._bootstrap import percentile_interval, resampled_metric
 from ..systems import FRAME_RATE, SYSTEMS
 
 
@@ -112,8 +112,12 @@ def _constant_utterances(pred):
     return sum(bool(np.all(np.ptp(p, axis=0) == 0)) for p in pred)
 
 
-def score_system(y_test, pred, *, scale, references, n_resamples, random_state, n_jobs=None):
-    """All figures of one system, each with its interval and its paired differences.
+def resampled_figures(y_test, pred, *, scale, indices):
+    """Every figure of one system on all test utterances and on each bootstrap resample.
+
+    Computed once per system (a task of its own in the comparison), then paired with
+    every reference's in :func:`score_system`: the resamples ``indices`` are the same
+    for all systems.
 
     Parameters
     ----------
@@ -123,15 +127,37 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state, 
         The system's predictions of them.
     scale : ndarray of shape (n_angles,)
         Training standard deviation per angle (for the standardized MSE).
+    indices : ndarray of shape (n_resamples, n_utterances)
+        The utterances of every resample
+        (:func:`~sklearn_headmotion.metrics._bootstrap.resampling_indices`).
+
+    Returns
+    -------
+    dict
+        Figure name -> ``(estimate, resampled values)``.
+    """
+    with warnings.catch_warnings():
+        # Constant predictions (the mean pose) are counted and reported, not warned.
+        warnings.simplefilter("ignore", UndefinedMetricWarning)
+        return {
+            name: resampled_metric(metric, y_test, pred, indices)
+            for name, metric in _metrics(scale).items()
+        }
+
+
+def score_system(y_test, pred, figures, references):
+    """All figures of one system, each with its interval and its paired differences.
+
+    Parameters
+    ----------
+    y_test : list of ndarray
+        True test trajectories.
+    pred : list of ndarray
+        The system's predictions of them.
+    figures : dict
+        The system's :func:`resampled_figures`.
     references : dict
-        Reference name -> its predictions, for the paired differences.
-    n_resamples : int
-        Bootstrap resamples.
-    random_state : int
-        Seed of the resampling; the same for every system, so that all intervals and
-        differences use the same resamples of the test utterances.
-    n_jobs : int, default=None
-        Parallel jobs of the bootstrap.
+        Reference name -> its :func:`resampled_figures` (on the same resamples).
 
     Returns
     -------
@@ -141,39 +167,21 @@ def score_system(y_test, pred, *, scale, references, n_resamples, random_state, 
         figure -> [difference, low, high]).
     """
     row = {}
+    for name, (estimate, resampled) in figures.items():
+        row[name], row[f"{name}_ci"] = estimate, list(percentile_interval(resampled))
     with warnings.catch_warnings():
-        # Constant predictions (the mean pose) are counted and reported, not warned.
         warnings.simplefilter("ignore", UndefinedMetricWarning)
-        for name, metric in _metrics(scale).items():
-            result = bootstrap_interval(
-                metric,
-                y_test,
-                pred,
-                n_resamples=n_resamples,
-                random_state=random_state,
-                n_jobs=n_jobs,
-            )
-            row[name], row[f"{name}_ci"] = result.estimate, [result.low, result.high]
         for angle, r in zip(("pitch_r", "yaw_r", "roll_r"), angle_correlation(y_test, pred)):
             row[angle] = float(r)
-        row["differences"] = {}
-        for ref_name, ref_pred in references.items():
-            row["differences"][ref_name] = {}
-            for name in COMPARED_FIGURES:
-                result = bootstrap_interval(
-                    _metrics(scale)[name],
-                    y_test,
-                    pred,
-                    y_pred_reference=ref_pred,
-                    n_jobs=n_jobs,
-                    n_resamples=n_resamples,
-                    random_state=random_state,
-                )
-                row["differences"][ref_name][name] = [
-                    result.difference,
-                    result.difference_low,
-                    result.difference_high,
-                ]
+    row["differences"] = {}
+    for ref_name, reference in references.items():
+        row["differences"][ref_name] = {}
+        for name in COMPARED_FIGURES:
+            (estimate, resampled), (ref_estimate, ref_resampled) = figures[name], reference[name]
+            row["differences"][ref_name][name] = [
+                float(estimate - ref_estimate),
+                *percentile_interval(resampled - ref_resampled),
+            ]
     row["cca_undefined_utterances"] = _constant_utterances(pred)
     if row["cca_undefined_utterances"] == len(pred):
         row["cca"], row["cca_ci"] = None, None

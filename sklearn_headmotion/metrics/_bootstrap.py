@@ -154,18 +154,50 @@ def bootstrap_interval(
     for name, p in zip(("y_pred", "y_pred_reference"), predictions):
         if len(p) != len(y_true):
             raise ValueError(f"{name} has {len(p)} utterances but y_true has {len(y_true)}.")
-    rng = check_random_state(random_state)
-    indices = rng.randint(0, len(y_true), size=(n_resamples, len(y_true)))
+    indices = resampling_indices(len(y_true), n_resamples, random_state)
     full, resampled = _resampled_values(metric, y_true, predictions, indices, n_jobs)
-    tail = 100 * (1 - confidence_level) / 2
-    low, high = np.percentile(resampled[:, 0], [tail, 100 - tail])
-    result = Bunch(estimate=float(full[0]), low=float(low), high=float(high))
+    low, high = percentile_interval(resampled[:, 0], confidence_level)
+    result = Bunch(estimate=float(full[0]), low=low, high=high)
     if y_pred_reference is not None:
-        diff = resampled[:, 0] - resampled[:, 1]
-        d_low, d_high = np.percentile(diff, [tail, 100 - tail])
+        d_low, d_high = percentile_interval(resampled[:, 0] - resampled[:, 1], confidence_level)
         result.update(
-            difference=float(full[0] - full[1]),
-            difference_low=float(d_low),
-            difference_high=float(d_high),
+            difference=float(full[0] - full[1]), difference_low=d_low, difference_high=d_high
         )
     return result
+
+
+def resampling_indices(n_utterances, n_resamples, random_state):
+    """The utterances every bootstrap resample draws (row r: resample r).
+
+    Drawn as :func:`bootstrap_interval` draws them, so that figures resampled apart
+    with the same seed pair up with its intervals.
+    """
+    rng = check_random_state(random_state)
+    return rng.randint(0, n_utterances, size=(n_resamples, n_utterances))
+
+
+def resampled_metric(metric, y_true, y_pred, indices):
+    """A metric on all utterances and on each resample of ``indices``.
+
+    For a figure reused in several intervals and paired differences (the comparison's),
+    computed once: the interval is :func:`percentile_interval` of the resampled values,
+    and a paired difference that of the difference of two systems' values on the same
+    ``indices``.
+
+    Returns
+    -------
+    estimate : float
+    resampled : ndarray of shape (n_resamples,)
+    """
+    y_true = check_sequences(y_true, input_name="y_true")
+    full, resampled = _resampled_values(
+        metric, y_true, [check_sequences(y_pred, input_name="y_pred")], indices
+    )
+    return float(full[0]), resampled[:, 0]
+
+
+def percentile_interval(values, confidence_level=0.95):
+    """The central ``confidence_level`` percentile interval of resampled values."""
+    tail = 100 * (1 - confidence_level) / 2
+    low, high = np.percentile(values, [tail, 100 - tail])
+    return float(low), float(high)

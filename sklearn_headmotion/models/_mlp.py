@@ -19,7 +19,7 @@ from .._sequences import (
     validate_sequences,
 )
 from ..features import ContextWindow, DeltaStacker
-from ..utils._parallel import one_blas_thread
+from ..utils._parallel import N_JOBS, one_blas_thread
 from ._adam import Adam, adam_epoch
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
@@ -219,7 +219,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         "context_width": [Interval(Integral, 0, None, closed="left")],
         "context_step": [Interval(Integral, 1, None, closed="left")],
         "context_components": [Interval(Integral, 1, None, closed="left"), None],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
     }
 
     def __init__(

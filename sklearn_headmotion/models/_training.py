@@ -43,9 +43,7 @@ def train_network(estimator, network, theta0, X, Y, validation, rng):
 
 
 def n_threads(n_jobs):
-    """The threads that ``n_jobs`` asks for, by joblib's convention; 0 is an error."""
-    if n_jobs == 0:
-        raise ValueError("n_jobs=0 asks for no thread at all: use None, 1, 2, ... or -1.")
+    """The threads that ``n_jobs`` asks for, by joblib's convention."""
     return effective_n_jobs(n_jobs)
 
 

@@ -77,7 +77,7 @@ def _hmm(scheme, n_clusters=None):
 
 def _mlp_paper(random_state, n_jobs, quick):
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
-    return MLPHeadRegressor(random_state=random_state, **settings)
+    return MLPHeadRegressor(random_state=random_state, n_jobs=n_jobs, **settings)
 
 
 def _mlp_context(random_state, n_jobs, quick):
@@ -97,6 +97,7 @@ def _mlp_context(random_state, n_jobs, quick):
         context_components=12,
         n_iter_no_change=20,
         random_state=random_state,
+        n_jobs=n_jobs,
         **settings,
     )
 
@@ -224,7 +225,8 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     random_state : int, RandomState instance or None, default=None
         Seed of every random choice of the system.
     n_jobs : int, default=None
-        Parallel jobs where the system has them.
+        Parallel jobs where the system has them (the HMMs train their classes in
+        processes, the networks compute their epochs on threads).
     quick : bool, default=False
         Small settings for a fast check (fewer states, iterations and units).
 

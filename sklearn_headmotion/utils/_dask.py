@@ -1,7 +1,7 @@
 """Running the package's parallel work on a Dask cluster through joblib's Dask backend."""
 
 import contextlib
-from numbers import Integral
+from numbers import Integral, Real
 
 from .._compat import Interval, validate_params
 
@@ -23,10 +23,11 @@ def _distributed():
         "scheduler": [str, None],
         "n_workers": [Interval(Integral, 1, None, closed="left")],
         "threads_per_worker": [Interval(Integral, 1, None, closed="left")],
+        "timeout": [Interval(Real, 0, None, closed="neither")],
     },
     prefer_skip_nested_validation=True,
 )
-def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1):
+def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1, timeout=20.0):
     """Run every joblib-parallel step of the package on a Dask cluster.
 
     Inside the ``with`` block, joblib sends its tasks to the cluster's workers, so
@@ -50,6 +51,8 @@ def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1):
         Worker processes of the local cluster (ignored with ``scheduler``).
     threads_per_worker : int, default=1
         Threads per local worker: 1 suits the package's NumPy-heavy tasks.
+    timeout : float, default=20.0
+        Seconds to wait for the scheduler at ``scheduler`` to answer.
 
     Returns
     -------
@@ -63,11 +66,11 @@ def dask_backend(scheduler=None, *, n_workers=2, threads_per_worker=1):
     >>> with dask_backend("tcp://scheduler:8786") as client:  # doctest: +SKIP
     ...     search.fit(X, y, groups=speakers)
     """
-    return _on_dask(scheduler, n_workers, threads_per_worker)
+    return _on_dask(scheduler, n_workers, threads_per_worker, timeout)
 
 
 @contextlib.contextmanager
-def _on_dask(scheduler, n_workers, threads_per_worker):
+def _on_dask(scheduler, n_workers, threads_per_worker, timeout):
     distributed = _distributed()
     import joblib
 
@@ -84,7 +87,7 @@ def _on_dask(scheduler, n_workers, threads_per_worker):
             client = stack.enter_context(distributed.Client(cluster))
         else:
             try:
-                client = stack.enter_context(distributed.Client(scheduler, timeout="20s"))
+                client = stack.enter_context(distributed.Client(scheduler, timeout=f"{timeout}s"))
             except OSError as err:
                 raise OSError(f"No Dask scheduler answers at {scheduler!r} ({err}).") from err
         stack.enter_context(joblib.parallel_config(backend="dask", n_jobs=-1))

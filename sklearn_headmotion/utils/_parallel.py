@@ -11,11 +11,25 @@ joblib) runs under ``threadpool_limits(1)``, and so does the parent while it wai
 import functools
 import sys
 from concurrent.futures.process import BrokenProcessPool
+from numbers import Integral
 
 from joblib import Parallel
 from threadpoolctl import threadpool_limits
 
-__all__ = ["WorkerDiedError", "one_blas_thread", "run_parallel", "worker_death_errors"]
+from .._compat import Interval, Options
+
+__all__ = [
+    "N_JOBS",
+    "WorkerDiedError",
+    "one_blas_thread",
+    "run_parallel",
+    "worker_death_errors",
+]
+
+#: The ``n_jobs`` a parameter validation accepts: None, a positive count, or -1 (one per
+#: core). joblib's other negative counts (-2: all cores but one) are refused, since
+#: "-3 jobs" reads as a mistake more often than as a wish.
+N_JOBS = [Interval(Integral, 1, None, closed="left"), Options(Integral, {-1}), None]
 
 
 class WorkerDiedError(ChildProcessError):

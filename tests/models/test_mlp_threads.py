@@ -78,7 +78,8 @@ def test_partial_fit_on_threads_is_the_same_bits():
     np.testing.assert_array_equal(fitted[0], fitted[1])
 
 
-def test_zero_jobs_is_an_error_naming_it():
+def test_zero_or_minus_two_jobs_is_an_error_naming_it():
     X, y = _long_utterances()
-    with pytest.raises(ValueError, match="n_jobs=0"):
-        MLPHeadRegressor(max_iter=2, n_jobs=0).fit(X[:2], y[:2])
+    for n_jobs in (0, -2):
+        with pytest.raises(ValueError, match=f"'n_jobs' parameter .* Got {n_jobs} instead"):
+            MLPHeadRegressor(max_iter=2, n_jobs=n_jobs).fit(X[:2], y[:2])

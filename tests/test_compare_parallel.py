@@ -1,0 +1,118 @@
+"""The comparison's systems side by side: the same figures for any n_jobs, clear failures."""
+
+import json
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion import RandomHeadRegressor, make_talking_head_corpus
+from sklearn_headmotion.cli import main
+from sklearn_headmotion.comparison import COMPARED_SYSTEMS, _run, run_comparison
+from sklearn_headmotion.utils import WorkerDiedError
+
+
+@pytest.fixture(scope="module")
+def small_corpus():
+    return make_talking_head_corpus(n_utterances=10, duration=(3.0, 4.0), random_state=3)
+
+
+def _figures(result):
+    """Every figure of every row, without the wall times."""
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in result.rows]
+
+
+def test_the_figures_do_not_depend_on_n_jobs(small_corpus):
+    kwargs = {"quick": True, "n_resamples": 50, "verbose": 0}
+    one = run_comparison(small_corpus, n_jobs=1, **kwargs)
+    two = run_comparison(small_corpus, n_jobs=2, **kwargs)
+    assert _figures(one) == _figures(two)
+    assert list(one.predictions) == list(two.predictions)
+    for name in one.predictions:
+        for a, b in zip(one.predictions[name], two.predictions[name]):
+            np.testing.assert_array_equal(a, b, err_msg=name)
+    assert one.notes == two.notes and one.settings["mlp"] == two.settings["mlp"]
+
+
+def test_the_longest_systems_are_scheduled_first():
+    assert sorted(_run._LONGEST_FIRST) == sorted(COMPARED_SYSTEMS)
+    assert _run._LONGEST_FIRST[0] == "mlp-context"
+
+
+class _DiesInFit(RandomHeadRegressor):
+    """A baseline whose fit kills the process fitting it, as the OOM killer would."""
+
+    def fit(self, X, y):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _with_a_dying_system(monkeypatch, dying):
+    build = _run.make_system
+
+    def make_system(name, **kwargs):
+        return _DiesInFit() if name == dying else build(name, **kwargs)
+
+    monkeypatch.setattr(_run, "make_system", make_system)
+
+
+def test_a_worker_that_dies_is_an_error_naming_its_system(small_corpus, monkeypatch):
+    _with_a_dying_system(monkeypatch, "mlp-paper")
+    with pytest.raises(WorkerDiedError, match="fitting (.* or )?mlp-paper( or .*)? died"):
+        run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=2, verbose=0)
+
+
+def test_the_command_reports_a_dead_worker_and_writes_no_report(
+    small_corpus, monkeypatch, tmp_path, capsys
+):
+    _with_a_dying_system(monkeypatch, "mean-pose")
+    monkeypatch.setattr(_run, "make_talking_head_corpus", lambda **kwargs: small_corpus)
+    out = tmp_path / "report"
+    assert main(["compare", "--quick", "--n-jobs", "2", "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "mean-pose" in err and "died" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("n_jobs", ["0", "-2", "two"])
+def test_a_count_of_jobs_that_is_not_one_is_refused_before_any_work(n_jobs, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["compare", "--quick", "--n-jobs", n_jobs, "--out", str(tmp_path / "r")])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--n-jobs" in err and n_jobs in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_run_comparison_refuses_zero_and_minus_two_jobs(small_corpus):
+    for n_jobs in (0, -2):
+        with pytest.raises(ValueError, match=f"'n_jobs' parameter .* Got {n_jobs} instead"):
+            run_comparison(small_corpus, quick=True, n_jobs=n_jobs, verbose=0)
+
+
+def test_more_jobs_than_systems_use_one_worker_per_system(small_corpus, monkeypatch):
+    seen = []
+    run_parallel = _run.run_parallel
+
+    def recording(tasks, *, n_jobs=None, **kwargs):
+        seen.append(n_jobs)
+        return run_parallel(tasks, n_jobs=1, **kwargs)
+
+    monkeypatch.setattr(_run, "run_parallel", recording)
+    run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=64, verbose=0)
+    assert seen[0] == len(COMPARED_SYSTEMS)
+
+
+@pytest.mark.slow
+def test_compare_quick_with_one_and_two_jobs_writes_the_same_results(tmp_path):
+    for n_jobs in ("1", "2"):
+        argv = ["compare", "--quick", "--n-jobs", n_jobs, "--quiet"]
+        assert main([*argv, "--out", str(tmp_path / n_jobs)]) == 0
+    results = [json.loads((tmp_path / n / "results.json").read_text()) for n in ("1", "2")]
+    rows = [
+        [{k: v for k, v in r.items() if k != "seconds"} for r in res["results"]] for res in results
+    ]
+    assert rows[0] == rows[1]
+    # The report's first table (the paper's figures) too; the later one has wall times.
+    tables = [(tmp_path / n / "report.md").read_text().split("\n\n")[2] for n in ("1", "2")]
+    assert tables[0] == tables[1] and tables[0].count("|") > 50
