@@ -117,7 +117,7 @@ def peak_memory(X, y):
 
 def _gradient_products(n_in, n_hidden, n_out):
     """The shapes (m, k, n) of one block's matrix products in a gradient evaluation."""
-    block = _network._BLOCK_FRAMES
+    block = _network.block_frames(n_in)
     return [
         (block, n_in, n_hidden),  # hidden = x @ W1
         (block, n_hidden, n_out),  # output = hidden @ W2
@@ -145,7 +145,7 @@ def _matmul_seconds(m, k, n, repeats=20):
 def physical_limit(per_epoch, n_frames, n_in, n_hidden=80, n_out=3):
     """Print the epoch's GFLOP/s against single-thread GEMM of its shapes and a square one."""
     products = _gradient_products(n_in, n_hidden, n_out)
-    blocks = n_frames / _network._BLOCK_FRAMES
+    blocks = n_frames / _network.block_frames(n_in)
     evaluations = 2  # SCG evaluates the gradient at the new point and at its sigma step
     flops = evaluations * blocks * sum(2 * m * k * n for m, k, n in products)
     floor = evaluations * blocks * sum(_matmul_seconds(*shape) for shape in products)

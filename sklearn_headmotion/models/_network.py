@@ -5,6 +5,7 @@ products); the estimator and its training loop are in ``_mlp.py``.
 """
 
 import contextlib
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -52,9 +53,34 @@ ACTIVATIONS = {
 }
 
 
-# Frames per block in the gradient computation: a block's activations fit in cache. The
-# blocks do not depend on the number of threads, so neither does the sum over them.
+# Frames per block in the gradient computation: at most 4096, and fewer for wide inputs,
+# so that a block's inputs (at most _BLOCK_BYTES of float32) and activations stay in a
+# core's cache (measured on 2 MB of L2: 1024 frames of 132 columns train 7% faster than
+# 2048 and 25% faster than 4096). The blocks depend on the network's shape only, not on
+# the number of threads, so neither does the sum over them.
 _BLOCK_FRAMES = 4096
+_BLOCK_BYTES = 4096 * 42 * 4
+
+
+def block_frames(n_columns):
+    """Frames per block for inputs of ``n_columns`` columns: a power of two, 256-4096."""
+    fitting = _BLOCK_BYTES // (4 * max(1, n_columns))
+    return int(min(_BLOCK_FRAMES, max(256, 2 ** int(np.log2(max(1, fitting))))))
+
+
+# Each thread's block arrays, allocated once and reused: fresh ones for every block cost
+# page faults, which serialise threads on the process's memory map.
+_WORKSPACE = threading.local()
+
+
+def _workspace(name, n_rows, n_columns, dtype):
+    """This thread's reusable ``(n_rows, n_columns)`` array called ``name``."""
+    buffers = _WORKSPACE.__dict__.setdefault("buffers", {})
+    key = (name, n_columns, np.dtype(dtype))
+    buffer = buffers.get(key)
+    if buffer is None or len(buffer) < n_rows:
+        buffer = buffers[key] = np.empty((n_rows, n_columns), dtype)
+    return buffer[:n_rows]
 
 
 class Network:
@@ -65,7 +91,7 @@ class Network:
     biases, regularised. Arithmetic runs in the dtype of ``X`` (the regressor trains in
     float32, which halves the cost; the objective is accumulated in float64).
 
-    The frames are processed in fixed blocks of ``_BLOCK_FRAMES``. Inside
+    The frames are processed in fixed blocks (:func:`block_frames`). Inside
     :meth:`threads`, the blocks run on a pool of threads (NumPy's products release the
     interpreter lock), each block's sums are kept, and they are added in block order:
     the loss and gradient are the same bits for any number of threads, as long as each
@@ -124,10 +150,8 @@ class Network:
 
     def _block_spans(self, X):
         """What :meth:`_block_input` needs to build each block of ``X``, in order."""
-        return (
-            (first, min(_BLOCK_FRAMES, len(X) - first))
-            for first in range(0, len(X), _BLOCK_FRAMES)
-        )
+        size = block_frames(self.shapes[0][0])
+        return ((first, min(size, len(X) - first)) for first in range(0, len(X), size))
 
     def _block_input(self, X, span):
         """``(first, block)``: the network's inputs of frames ``first ..`` of one block."""
@@ -149,7 +173,7 @@ class Network:
         out = np.empty((len(X), len(b2)), dtype=X.dtype)
 
         def block_output(first, xb):
-            hidden = xb @ W1
+            hidden = np.matmul(xb, W1, out=_workspace("hidden", len(xb), len(b1), xb.dtype))
             hidden += b1
             hidden = self.activation(hidden, out=hidden)
             np.matmul(hidden, W2, out=out[first : first + len(xb)])
@@ -166,7 +190,7 @@ class Network:
     def loss_and_grad(self, theta, X, Y):
         """Objective and gradient, computed in blocks of frames that stay in cache.
 
-        A block's hidden activations (``_BLOCK_FRAMES x n_hidden``) are reused in place
+        A block's hidden activations (``block_frames x n_hidden``) are reused in place
         for the derivative, and each element-wise pass runs on cached data instead of
         streaming the whole set. The blocks' sums are added in block order.
         """
@@ -175,16 +199,17 @@ class Network:
         scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
 
         def block_sums(first, xb):
-            hidden = xb @ W1x
+            n, dtype = len(xb), xb.dtype
+            hidden = np.matmul(xb, W1x, out=_workspace("hidden", n, len(b1x), dtype))
             hidden += b1x
             hidden = self.activation(hidden, out=hidden)
-            error = hidden @ W2
+            error = np.matmul(hidden, W2, out=_workspace("error", n, len(b2), dtype))
             error += b2
             error -= Y[first : first + len(xb)]
             sse = float(np.vdot(error, error))
             error *= scale  # now d_out
             grad_W2, grad_b2 = hidden.T @ error, error.sum(axis=0)
-            d_hidden = error @ W2.T
+            d_hidden = np.matmul(error, W2.T, out=_workspace("d_hidden", n, len(b1x), dtype))
             d_hidden *= self.derivative(hidden, out=hidden)
             return sse, (xb.T @ d_hidden, d_hidden.sum(axis=0), grad_W2, grad_b2)
 
@@ -281,14 +306,25 @@ class ContextFrames:
         return int(self.lengths.sum())
 
     def blocks(self, block_frames):
-        """``(first, start, n)``: frames ``first ..`` of the concatenation, padded row
-        ``start``, ``n`` frames; no block crosses an utterance."""
-        first = 0
+        """``(first, runs)``: frames ``first ..`` of the concatenation, ``block_frames`` at
+        a time (the last block may be shorter), as runs ``(padded row, n)`` of ``n``
+        frames within one utterance each.
+
+        Blocks run across utterances: many short utterances make a few full blocks, so
+        the per-block costs (Python, the threads' hand-over) stay few.
+        """
+        first, runs, size = 0, [], 0
         for start, length in zip(self.starts, self.lengths):
-            for step in range(0, length, block_frames):
-                n = min(block_frames, length - step)
-                yield first + step, start + step, n
-            first += length
+            step = 0
+            while step < length:
+                n = min(block_frames - size, length - step)
+                runs.append((start + step, n))
+                size, step = size + n, step + n
+                if size == block_frames:
+                    yield first, runs
+                    first, runs, size = first + size, [], 0
+        if runs:
+            yield first, runs
 
     def __getitem__(self, frames):
         """The stacked context of some frames (indices into the concatenation)."""
@@ -322,18 +358,21 @@ class ContextNetwork(Network):
     def _block_spans(self, X):
         if not isinstance(X, ContextFrames):
             return super()._block_spans(X)
-        return X.blocks(_BLOCK_FRAMES)
+        return X.blocks(block_frames(len(self.scale)))
 
     def _block_input(self, X, span):
         if not isinstance(X, ContextFrames):
             return super()._block_input(X, span)
-        first, start, n = span
+        first, runs = span
         n_features = X.padded.shape[1]
-        # A block of its own per call: blocks may be built on several threads at once.
-        block = np.empty((n, len(self.scale)), X.dtype)
-        for k, offset in enumerate(X.offsets):
-            columns = slice(k * n_features, (k + 1) * n_features)
-            block[:, columns] = X.padded[start + offset : start + offset + n]
+        # The thread's own block: blocks may be built on several threads at once.
+        block = _workspace("context", sum(n for _, n in runs), len(self.scale), X.dtype)
+        row = 0
+        for start, n in runs:
+            for k, offset in enumerate(X.offsets):
+                columns = slice(k * n_features, (k + 1) * n_features)
+                block[row : row + n, columns] = X.padded[start + offset : start + offset + n]
+            row += n
         return first, block
 
     def _input_layer(self, W1, b1, dtype):
