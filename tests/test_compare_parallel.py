@@ -9,7 +9,7 @@ import pytest
 
 from sklearn_headmotion import RandomHeadRegressor, make_talking_head_corpus
 from sklearn_headmotion.cli import main
-from sklearn_headmotion.comparison import COMPARED_SYSTEMS, _run, run_comparison
+from sklearn_headmotion.comparison import COMPARED_SYSTEMS, _run, _systems, run_comparison
 from sklearn_headmotion.utils import WorkerDiedError
 
 
@@ -36,8 +36,8 @@ def test_the_figures_do_not_depend_on_n_jobs(small_corpus):
 
 
 def test_the_longest_systems_are_scheduled_first():
-    assert sorted(_run._LONGEST_FIRST) == sorted(COMPARED_SYSTEMS)
-    assert _run._LONGEST_FIRST[0] == "mlp-context"
+    assert sorted(_systems.LONGEST_FIRST) == sorted(COMPARED_SYSTEMS)
+    assert _systems.LONGEST_FIRST[0] == "mlp-context"
 
 
 class _DiesInFit(RandomHeadRegressor):
@@ -48,12 +48,12 @@ class _DiesInFit(RandomHeadRegressor):
 
 
 def _with_a_dying_system(monkeypatch, dying):
-    build = _run.make_system
+    build = _systems.make_system
 
     def make_system(name, **kwargs):
         return _DiesInFit() if name == dying else build(name, **kwargs)
 
-    monkeypatch.setattr(_run, "make_system", make_system)
+    monkeypatch.setattr(_systems, "make_system", make_system)
 
 
 def test_a_worker_that_dies_is_an_error_naming_its_system(small_corpus, monkeypatch):
@@ -92,13 +92,13 @@ def test_run_comparison_refuses_zero_and_minus_two_jobs(small_corpus):
 
 def test_more_jobs_than_systems_use_one_worker_per_system(small_corpus, monkeypatch):
     seen = []
-    run_parallel = _run.run_parallel
+    run_parallel = _systems.run_parallel
 
     def recording(tasks, *, n_jobs=None, **kwargs):
         seen.append(n_jobs)
         return run_parallel(tasks, n_jobs=1, **kwargs)
 
-    monkeypatch.setattr(_run, "run_parallel", recording)
+    monkeypatch.setattr(_systems, "run_parallel", recording)
     run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=64, verbose=0)
     assert seen[0] == len(COMPARED_SYSTEMS)
 

@@ -7,14 +7,11 @@
 
 import os
 import platform
-import tempfile
 import time
 from datetime import datetime, timezone
 from numbers import Integral
-from pathlib import Path
 
 import numpy as np
-from joblib import delayed, effective_n_jobs
 from sklearn.model_selection import GroupShuffleSplit
 from sklearn.utils import Bunch
 
@@ -23,26 +20,19 @@ from .._progress import Progress
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
-from ..metrics import cca_chance_level, recognition_rate, speech_onsets
+from ..metrics import cca_chance_level, speech_onsets
 from ..metrics._bootstrap import resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
-from ..systems import FRAME_RATE, SYSTEMS, make_features, make_system
-from ..utils._parallel import (
-    N_JOBS,
-    WorkerDiedError,
-    one_blas_thread,
-    run_parallel,
-    worker_death_errors,
-)
+from ..systems import FRAME_RATE, make_features
+from ..utils._parallel import N_JOBS
 from ._scoring import (
     REFERENCES,
-    oracle_name,
-    resampled_figures,
     rhythm_floors,
     score_system,
     system_label,
     timing_figures,
 )
+from ._systems import fit_systems
 
 __all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
 
@@ -149,37 +139,6 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
     )
 
 
-def _fit_hmm_system(name, model, data):
-    """Fit one HMM system: its recognized and oracle predictions, recognition, notes."""
-    model.fit(data.X_train, data.y_train)
-    label = SYSTEMS[name]
-    notes = []
-    if model.dropped_classes_:
-        notes.append(f"{label}: classes {model.dropped_classes_} had no training segment.")
-    if model.skipped_segments_:
-        notes.append(
-            f"{label}: segments shorter than n_states left out of training: "
-            f"{model.skipped_segments_} (class: count)."
-        )
-    true_labels = model.motion_labels(data.y_test)
-    recognised = model.recognize(data.X_test)
-    rates = {
-        score: recognition_rate(true_labels, recognised, score=score)
-        for score in ("accuracy", "kappa", "balanced_accuracy")
-    }
-    # The recognizer that always answers the commonest training class: what to beat.
-    train_frames = np.concatenate(model.motion_labels(data.y_train))
-    commonest = np.bincount(train_frames).argmax()
-    rates["commonest_class"] = str(model.classes_[commonest])
-    rates["commonest_class_accuracy"] = float(np.mean(np.concatenate(true_labels) == commonest))
-    try:
-        oracle = model.predict(data.X_test, labels=true_labels)
-    except ValueError as err:
-        oracle = None
-        notes.append(f"{label} (true labels): not run: {err}")
-    return model.predict(data.X_test), oracle, rates, notes
-
-
 def _comparison_corpus(corpus, quick, random_state):
     """The corpus to compare on, and where it came from."""
     if corpus is not None:
@@ -194,167 +153,46 @@ def _comparison_corpus(corpus, quick, random_state):
     return make_talking_head_corpus(random_state=random_state), "synthetic"
 
 
-#: The compared systems, longest fit first, so that the longest does not start last on
-#: a busy worker. Seconds on the default corpus with one job (2-core machine,
-#: 2026-12-21): mlp-context 62, hmm-kmeans8 16, hmm-fine6 11, hmm-graf4 10, mlp-paper 6,
-#: natural 3, the others under a second.
-_LONGEST_FIRST = (
-    "mlp-context",
-    "hmm-kmeans8",
-    "hmm-fine6",
-    "hmm-graf4",
-    "mlp-paper",
-    "natural",
-    "energy-timed",
-    "random-smooth",
-    "random-uniform",
-    "mean-pose",
-)
+def _scoring_inputs(corpus, data, *, n_resamples, random_state):
+    """What every system's figures need: the MSE scale, the resamples, the timing inputs.
 
-
-@one_blas_thread
-def _fit_system(name, model, data, markers):
-    """A worker's task: fit one system and predict the test utterances.
-
-    One BLAS thread wherever it runs (the parent, a worker, a Dask worker), so that the
-    figures do not depend on ``n_jobs``. ``markers`` is a folder where the task notes
-    that it started and finished, when the folder is on this machine: what names the
-    system of a worker that dies.
+    The bootstrap resamples are drawn once, from ``random_state``, and shared by every
+    system: the paired differences pair the same resamples, whatever ran where.
     """
-    _mark(markers, name, "started")
-    start = time.perf_counter()
-    if isinstance(model, TrajectoryHMMRegressor):
-        prediction, oracle, rates, notes = _fit_hmm_system(name, model, data)
-    else:
-        prediction = model.fit(data.X_train, data.y_train).predict(data.X_test)
-        oracle, rates, notes = None, None, []
-    result = Bunch(
-        name=name,
-        model=model,
-        prediction=prediction,
-        oracle=oracle,
-        recognition=rates,
-        notes=notes,
-        seconds=time.perf_counter() - start,
-    )
-    _mark(markers, name, "finished")
-    return result
-
-
-def _mark(markers, name, event):
-    if markers is not None and os.path.isdir(markers):
-        Path(markers, f"{name}.{event}").touch()
-
-
-def _fitted_systems(data, *, quick, n_jobs, random_state, bar):
-    """Every compared system fitted in parallel workers, longest first; in report order."""
-    models = {
-        name: make_system(name, random_state=random_state, quick=quick) for name in _LONGEST_FIRST
-    }
-    workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(models))
-    results = {}
-    with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
-        tasks = (
-            delayed(_fit_system)(name, model, data, markers) for name, model in models.items()
-        )
-        with bar.working(f"training {len(models)} systems"):
-            try:
-                for result in run_parallel(tasks, n_jobs=workers, return_as="generator"):
-                    results[result.name] = result
-                    bar.step(SYSTEMS[result.name])
-            except worker_death_errors() as err:
-                raise _worker_died(err, markers, list(models)) from err
-    return [results[name] for name in COMPARED_SYSTEMS]
-
-
-def _worker_died(err, markers, names):
-    """The error for a worker that died, naming the systems it may have been fitting."""
-    running = [
-        name
-        for name in names
-        if Path(markers, f"{name}.started").exists()
-        and not Path(markers, f"{name}.finished").exists()
-    ]
-    if not running:  # a remote worker, which writes no marker here
-        running = [name for name in names if not Path(markers, f"{name}.finished").exists()]
-    # With several workers busy, which of them died cannot be told: loky kills the
-    # others as soon as one dies. Then all the systems in progress are named.
-    which = " or ".join([", ".join(running[:-1]), running[-1]] if len(running) > 1 else running)
-    reason = str(err).strip().split(". ")[0].rstrip(".") or type(err).__name__
-    return WorkerDiedError(
-        f"The worker process fitting {which} died before it finished ({reason}). No report "
-        "was written. If it ran out of memory, run with fewer jobs (--n-jobs 1)."
-    )
-
-
-def _fit_and_predict(data, *, quick, n_jobs, random_state, bar):
-    """Fit every compared system; their test predictions, keyed by system name."""
-    fitted, predictions, extras, notes = {}, {}, {}, []
-    for result in _fitted_systems(
-        data, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
-    ):
-        name = result.name
-        predictions[name] = result.prediction
-        extras[name] = {"recognition": result.recognition, "seconds": result.seconds}
-        if result.oracle is not None:
-            predictions[oracle_name(name)] = result.oracle
-            extras[oracle_name(name)] = {"recognition": None, "seconds": None}
-        fitted[name] = result.model
-        notes += result.notes
-    # Report order: each system followed by its true-label condition.
-    order = [k for name in COMPARED_SYSTEMS for k in (name, oracle_name(name)) if k in predictions]
-    return fitted, {k: predictions[k] for k in order}, extras, notes
-
-
-def _timing_inputs(corpus, data):
-    """The test utterances' speech onsets and log energy (100 frames/s)."""
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
     energy = [x[:, names.index("log_energy")] for x in data.X_test]
     onsets = speech_onsets([corpus.audio[i] for i in data.test], sr=corpus.sr)
-    return onsets, energy
+    return Bunch(
+        scale=np.concatenate(data.y_train).std(axis=0),
+        indices=resampling_indices(len(data.y_test), n_resamples, random_state),
+        timing=(onsets, energy),
+    )
 
 
-def _score(predictions, extras, data, timing, *, n_resamples, n_jobs, random_state):
-    """One row of figures per system, paired with the references.
-
-    Every system's figures are resampled once, in a task of its own (in parallel), on
-    the same resamples drawn from ``random_state``, and then paired with the
-    references' in the parent: the intervals do not depend on ``n_jobs``.
-    """
-    missing = [ref for ref in REFERENCES if ref not in predictions]
+def _rows(systems, data, scoring, *, random_state):
+    """One row of figures per system and condition, paired with the references."""
+    figures = {key: value for system in systems for key, value in system.figures.items()}
+    missing = [ref for ref in REFERENCES if ref not in figures]
     if missing:
         raise ValueError(f"the comparison's references {missing} were not run")
-    scale = np.concatenate(data.y_train).std(axis=0)
-    indices = resampling_indices(len(data.y_test), n_resamples, random_state)
-    tasks = (
-        delayed(_resampled_system)(data.y_test, pred, timing, scale=scale, indices=indices)
-        for pred in predictions.values()
-    )
-    workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(predictions))
-    resampled = dict(zip(predictions, run_parallel(tasks, n_jobs=workers)))
-    truth = timing_figures(data.y_test, *timing)  # the recorded motion's own
+    truth = timing_figures(data.y_test, *scoring.timing)  # the recorded motion's own
     floors = rhythm_floors(data.y_test, random_state=random_state)
     rows = []
-    for name, pred in predictions.items():
-        figures, timing_row = resampled[name]
-        references = {ref: resampled[ref][0] for ref in REFERENCES if ref != name}
-        row = {"system": name, "label": system_label(name)}
-        row.update(score_system(data.y_test, pred, figures, references))
-        row.update(timing_row)
-        row["beat_alignment_truth"] = truth["beat_alignment"]
-        row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
-        row.update(floors)
-        row.update(extras[name])
-        rows.append(row)
+    for system in systems:
+        for condition, pred in system.conditions.items():
+            resampled, timing_row = figures[condition]
+            references = {ref: figures[ref][0] for ref in REFERENCES if ref != condition}
+            row = {"system": condition, "label": system_label(condition)}
+            row.update(score_system(data.y_test, pred, resampled, references))
+            row.update(timing_row)
+            row["beat_alignment_truth"] = truth["beat_alignment"]
+            row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
+            row.update(floors)
+            own = condition == system.name
+            row["recognition"] = system.recognition if own else None
+            row["seconds"] = system.seconds if own else None
+            rows.append(row)
     return rows
-
-
-@one_blas_thread
-def _resampled_system(y_test, pred, timing, *, scale, indices):
-    """A worker's task: one system's resampled figures, and its timing figures."""
-    return resampled_figures(y_test, pred, scale=scale, indices=indices), timing_figures(
-        pred, *timing
-    )
 
 
 def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state):
@@ -458,34 +296,35 @@ def run_comparison(
         data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
     features_seconds = time.perf_counter() - start
     bar.step(f"audio features of {len(data.train) + len(data.test)} utterances")
-    fitted, predictions, extras, notes = _fit_and_predict(
-        data, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
+    scoring = _scoring_inputs(corpus, data, n_resamples=n_resamples, random_state=random_state)
+    systems = fit_systems(
+        COMPARED_SYSTEMS,
+        data,
+        scoring,
+        quick=quick,
+        n_jobs=n_jobs,
+        random_state=random_state,
+        bar=bar,
     )
     with bar.working("scoring"):
-        rows = _score(
-            predictions,
-            extras,
-            data,
-            _timing_inputs(corpus, data),
-            n_resamples=n_resamples,
-            n_jobs=n_jobs,
-            random_state=random_state,
-        )
+        rows = _rows(systems, data, scoring, random_state=random_state)
     bar.step("scores with bootstrap intervals")
     timings = {"features": features_seconds}
-    timings.update({name: extras[name]["seconds"] for name in COMPARED_SYSTEMS})
+    timings.update({system.name: system.seconds for system in systems})
     return Bunch(
         rows=rows,
-        predictions=predictions,
+        predictions={
+            condition: pred for system in systems for condition, pred in system.conditions.items()
+        },
         y_test=data.y_test,
         test_ids=[str(corpus.utterance_ids[i]) for i in data.test],
         cca_chance=cca_chance_level(data.y_test),
-        notes=notes,
+        notes=[note for system in systems for note in system.notes],
         settings=_settings(
             corpus,
             source,
             data,
-            fitted,
+            {system.name: system.model for system in systems},
             quick=quick,
             n_resamples=n_resamples,
             random_state=random_state,
