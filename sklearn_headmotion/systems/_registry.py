@@ -87,7 +87,11 @@ def _mlp_context(random_state, n_jobs, quick):
     no accuracy against all 42 (neither a higher MSE nor a lower CCA beyond the paired
     95% interval), by cross-validation inside the synthetic corpus's training sentences
     and leave-one-speaker-out on the real development clips, and 0.43-0.46 of the epoch's
-    time (``benchmarks/bench_context.py``).
+    time (``benchmarks/bench_context.py``). It stops after 15 epochs without a better
+    validation score: the shortest patience of 20, 15 and 10 that costs no accuracy by
+    the same rule and data (``benchmarks/bench_stopping.py``, 2026-12-21: 181 epochs
+    instead of 229 in the synthetic folds; 10 lowered the real clips' CCA by 0.017
+    [0.004, 0.031]).
     """
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
     return MLPHeadRegressor(
@@ -95,7 +99,7 @@ def _mlp_context(random_state, n_jobs, quick):
         context_width=5,
         context_step=5,
         context_components=12,
-        n_iter_no_change=20,
+        n_iter_no_change=15,
         random_state=random_state,
         n_jobs=n_jobs,
         **settings,
