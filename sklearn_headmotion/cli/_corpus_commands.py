@@ -20,8 +20,9 @@ def add_commands(commands):
             "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
             "classes), the BP network, the speech-timed avatar system and the baselines on "
             "one train/test split; write report.md, results.csv, results.json and figures. "
-            "The default synthetic corpus takes about 3 minutes on an otherwise idle "
-            "2-core machine with --n-jobs 2 (2 min 36 s, measured 2026-12-21)."
+            "The default synthetic corpus takes about a minute on an otherwise idle "
+            "2-core machine with --n-jobs 2 (67 s, 120 s with one job; medians of 3, "
+            "2026-12-21)."
         ),
     )
     compare_parser.add_argument(
@@ -32,7 +33,7 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--quick",
         action="store_true",
-        help="small corpus and few iterations (23 s on an idle 2-core machine with --n-jobs 2)",
+        help="small corpus and few iterations (8.5 s on an idle 2-core machine with --n-jobs 2)",
     )
     compare_parser.add_argument(
         "--out",
