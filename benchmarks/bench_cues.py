@@ -81,7 +81,7 @@ def main():
     parser = benchmark_parser(__doc__)
     args = parser.parse_args()
     quick_note(args.quick)
-    real = load_real_clips(max_clips=8 if args.quick else None)
+    real = load_real_clips(max_clips=5 if args.quick else None)
     if real is None:
         print("The real development clips are not here: nothing to measure.")
         return 0

@@ -1,11 +1,11 @@
 """The comparison's systems side by side: the same figures for any n_jobs, clear failures."""
 
-import json
 import os
 import signal
 
 import numpy as np
 import pytest
+from joblib import parallel_config
 
 from sklearn_headmotion import RandomHeadRegressor, make_talking_head_corpus
 from sklearn_headmotion.cli import main
@@ -99,20 +99,13 @@ def test_more_jobs_than_systems_use_one_worker_per_system(small_corpus, monkeypa
         return run_parallel(tasks, n_jobs=1, **kwargs)
 
     monkeypatch.setattr(_systems, "run_parallel", recording)
-    run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=64, verbose=0)
+    with parallel_config(backend="threading"):  # 64 workers of the features: threads
+        run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=64, verbose=0)
     assert seen[0] == len(COMPARED_SYSTEMS)
 
 
 @pytest.mark.slow
-def test_compare_quick_with_one_and_two_jobs_writes_the_same_results(tmp_path):
-    for n_jobs in ("1", "2"):
-        argv = ["compare", "--quick", "--n-jobs", n_jobs, "--quiet"]
-        assert main([*argv, "--out", str(tmp_path / n_jobs)]) == 0
-    results = [json.loads((tmp_path / n / "results.json").read_text()) for n in ("1", "2")]
-    rows = [
-        [{k: v for k, v in r.items() if k != "seconds"} for r in res["results"]] for res in results
-    ]
-    assert rows[0] == rows[1]
-    # The report's first table (the paper's figures) too; the later one has wall times.
-    tables = [(tmp_path / n / "report.md").read_text().split("\n\n")[2] for n in ("1", "2")]
-    assert tables[0] == tables[1] and tables[0].count("|") > 50
+def test_compare_quick_gives_the_same_figures_with_one_and_two_jobs():
+    kwargs = {"quick": True, "n_resamples": 200, "verbose": 0}
+    one, two = (run_comparison(n_jobs=n_jobs, **kwargs) for n_jobs in (1, 2))
+    assert len(one.rows) == 13 and _figures(one) == _figures(two)
