@@ -14,6 +14,8 @@ from threadpoolctl import threadpool_limits
 
 #: Timed runs of every measurement; the median is reported.
 REPEATS = 3
+# Set by quick_note: a quick run times everything once (its figures test nothing).
+_quick = False
 
 
 def benchmark_parser(doc):
@@ -32,7 +34,9 @@ def median_seconds(function, *, repeats=REPEATS, threads=1):
     """Median wall time of ``repeats`` calls of ``function()``, and the last result.
 
     BLAS is limited to ``threads`` threads while it runs (None: the library's default).
+    A quick run (:func:`quick_note`) calls ``function`` once.
     """
+    repeats = 1 if _quick else repeats
     times = []
     with threadpool_limits(threads):
         for _ in range(repeats):
@@ -48,6 +52,8 @@ def verdict(ok):
 
 
 def quick_note(quick):
-    """A line saying that a quick run's figures are not the targets'."""
+    """A line saying that a quick run's figures are not the targets'; quick timings once."""
+    global _quick
+    _quick = bool(quick)
     if quick:
         print("(quick run: small inputs; the figures do not test the targets)")
