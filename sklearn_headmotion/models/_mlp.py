@@ -5,6 +5,7 @@ from collections.abc import Iterator
 from numbers import Integral, Real
 
 import numpy as np
+from joblib import effective_n_jobs
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from sklearn.utils import check_random_state
@@ -36,7 +37,7 @@ from ._network import (
     scaled,
 )
 from ._sampling import TrajectorySamplingMixin
-from ._training import n_threads, train_network
+from ._training import train_network
 
 
 def _uses_minibatches(estimator):
@@ -380,7 +381,7 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             [self.coefs_[0], self.intercepts_[0], self.coefs_[1], self.intercepts_[1]]
         )
         Xs, ys = self._network_inputs(X_train), scaled(self._y_scaler, y_train)
-        with network.threads(n_threads(self.n_jobs)):
+        with network.threads(effective_n_jobs(self.n_jobs)):
             loss = adam_epoch(
                 network.loss_and_grad, theta, Xs, ys, self._optimizer, self.batch_size, self._rng
             )

@@ -25,7 +25,7 @@ def train_network(estimator, network, theta0, X, Y, validation, rng):
     estimator.validation_scores_ = [] if validation is not None else None
     best = {"score": -np.inf, "theta": theta0, "fails": 0}
     every = max(1, 100 // estimator.verbose) if estimator.verbose else 0
-    with network.threads(n_threads(estimator.n_jobs)):
+    with network.threads(effective_n_jobs(estimator.n_jobs)):
         theta = _run_solver(estimator, network, theta0, X, Y, validation, rng, best, every)
     if validation is not None and best["score"] > -np.inf:
         theta = best["theta"]
@@ -40,11 +40,6 @@ def train_network(estimator, network, theta0, X, Y, validation, rng):
             stacklevel=3,
         )
     return theta
-
-
-def n_threads(n_jobs):
-    """The threads that ``n_jobs`` asks for, by joblib's convention."""
-    return effective_n_jobs(n_jobs)
 
 
 def _run_solver(estimator, network, theta0, X, Y, validation, rng, best, every):
