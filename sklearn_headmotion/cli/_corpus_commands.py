@@ -1,5 +1,6 @@
-"""``headmotion compare``, ``train`` and ``adapt``: the commands that read a corpus."""
+"""``headmotion compare``, ``score``, ``train`` and ``adapt``: the commands that read a corpus."""
 
+import argparse
 import math
 from pathlib import Path
 
@@ -12,17 +13,20 @@ from ._common import CommandError, cluster, corpus_files, corpus_of, load_system
 
 
 def add_commands(commands):
-    """Add ``compare`` and ``train`` to the sub-command parsers."""
+    """Add ``compare``, ``score``, ``train`` and ``adapt`` to the sub-command parsers."""
     compare_parser = commands.add_parser(
         "compare",
         help="reproduce the paper's comparison of systems",
         description=(
             "Train and score trajectory HMMs (graf4, fine6, kmeans8; recognized and true "
-            "classes), the BP network, the speech-timed avatar system and the baselines on "
-            "one train/test split; write report.md, results.csv, results.json and figures. "
-            "The default synthetic corpus takes about a minute on an otherwise idle "
-            "2-core machine with --n-jobs 2 (67 s, 120 s with one job; medians of 3, "
-            "2026-12-21)."
+            "classes), the BP network, the speech-timed avatar system, the built-in model "
+            "(as shipped and adapted) and the baselines; write report.md, results.csv, "
+            "results.json, utterances.csv and figures. The embedded corpus uses the "
+            "paper's split (133/30); a --corpus is cross-validated: folds of whole "
+            "speakers with 3 or more speakers, of contiguous utterances otherwise, every "
+            "utterance scored once. The default synthetic corpus takes about a minute on "
+            "an otherwise idle 2-core machine with --n-jobs 2 (67 s, 120 s with one job; "
+            "medians of 3, 2026-12-21)."
         ),
     )
     compare_parser.add_argument(
@@ -49,11 +53,45 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
     )
+    add_evaluation_options(compare_parser)
+    add_predictions_option(compare_parser, required=False)
     options.add_scheduler_option(compare_parser)
     options.add_corpus_options(compare_parser)
     options.add_overwrite_option(compare_parser)
     options.add_quiet_option(compare_parser)
     compare_parser.set_defaults(func=compare)
+
+    score_parser = commands.add_parser(
+        "score",
+        help="score other systems' predictions of a corpus (trains none of the models)",
+        description=(
+            "Score prediction files (one per utterance, named by its id: .csv as "
+            "'headmotion predict' writes, OpenFace CSV or .bvh; any frame rate) against a "
+            "corpus with every figure of 'compare': speed synchrony, synchrony above "
+            "chance, naturalness, rhythm, the paper's MSE/CCA, intervals and paired "
+            "differences from the references (the mean pose, smooth random motion, the "
+            "energy-timed rule: statistics of each fold's training utterances)."
+        ),
+    )
+    score_parser.add_argument(
+        "--truth", metavar="DIR", required=True, help="the corpus folder (see load_corpus)"
+    )
+    add_predictions_option(score_parser, required=True)
+    score_parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default="headmotion_scores",
+        help="output folder (default: %(default)s)",
+    )
+    add_evaluation_options(score_parser)
+    options.add_jobs_option(score_parser, "worker processes, -1 for one per core (default: one)")
+    score_parser.add_argument(
+        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
+    )
+    options.add_corpus_options(score_parser)
+    options.add_overwrite_option(score_parser)
+    options.add_quiet_option(score_parser)
+    score_parser.set_defaults(func=score)
 
     train_parser = commands.add_parser("train", help="train a model and save it")
     train_parser.add_argument(
@@ -115,26 +153,143 @@ def add_commands(commands):
     adapt_parser.set_defaults(func=adapt)
 
 
+def add_evaluation_options(command):
+    """How a corpus is split: cross-validation folds, or the paper's single split."""
+    command.add_argument(
+        "--folds",
+        type=folds_count,
+        default=None,
+        metavar="K",
+        help="cross-validation folds: a number (default: 5, fewer for fewer speakers or "
+        "utterances), or 'speakers' for one speaker per fold (3 or more speakers)",
+    )
+    command.add_argument(
+        "--split",
+        action="store_true",
+        help="one train/test split instead of cross-validation (the paper's: the last "
+        "30/163 of one speaker's utterances, or whole speakers held out)",
+    )
+
+
+def folds_count(text):
+    """``--folds``: a whole number of at least 2, or ``speakers``."""
+    if text == "speakers":
+        return text
+    try:
+        folds = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is neither a number of folds nor 'speakers'"
+        ) from None
+    if folds < 2:
+        raise argparse.ArgumentTypeError(f"{folds} folds: give 2 or more, or 'speakers'")
+    return folds
+
+
+def add_predictions_option(command, *, required):
+    command.add_argument(
+        "--predictions",
+        action="append",
+        default=[],
+        required=required,
+        metavar="NAME=DIR",
+        help="another system's predictions to score beside the others: DIR holds one file "
+        "per utterance, named by its id (<id>.csv as 'headmotion predict' writes, "
+        "OpenFace CSV or <id>.bvh; any frame rate, resampled to the truth's; --center "
+        "applies to them too); repeat for several systems",
+    )
+
+
+def prediction_folders(values):
+    """``{name: folder}`` from ``--predictions NAME=DIR`` values."""
+    folders = {}
+    for value in values:
+        name, sep, folder = value.partition("=")
+        name = name.strip()
+        if not sep or not name or not folder:
+            raise CommandError(f"--predictions takes NAME=DIR, got {value!r}")
+        if name in folders:
+            raise CommandError(
+                f"--predictions: the name {name!r} is given twice ({folders[name]} and "
+                f"{folder}); give each system its own name"
+            )
+        folders[name] = folder
+    return folders
+
+
+def _read_predictions(args, corpus, folders):
+    from ..comparison import read_predictions
+
+    return {
+        name: read_predictions(folder, corpus, center=args.center, name=name)
+        for name, folder in folders.items()
+    }
+
+
+def _evaluation(args):
+    if args.split and args.folds is not None:
+        raise CommandError("--split and --folds exclude each other: one split has no folds")
+    return "split" if args.split else "auto"
+
+
+def _report(result, args):
+    from ..comparison import format_table, write_report
+
+    print(format_table(result))
+    print(
+        f"\n{result.settings['evaluation_description']}; intervals over "
+        f"{result.settings['n_interval_units']} {result.settings['intervals_over']}."
+    )
+    print(f"CCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
+    for path in write_report(result, args.out, overwrite=args.overwrite):
+        print(f"wrote {path}")
+    return 0
+
+
 def compare(args):
-    from ..comparison import check_report_folder, format_table, run_comparison, write_report
+    from ..comparison import check_report_folder, run_comparison
 
     if args.corpus and not Path(args.corpus).is_dir():
         raise CommandError(f"corpus folder not found: {args.corpus}")
+    evaluation = _evaluation(args)
+    folders = prediction_folders(args.predictions)
+    if folders and not args.corpus:
+        raise CommandError("--predictions needs --corpus: the predictions of its utterances")
     check_report_folder(args.out, overwrite=args.overwrite)
     corpus = corpus_of(args) if args.corpus else None
+    predictions = _read_predictions(args, corpus, folders) if folders else None
     with cluster(args.scheduler, args.scheduler_timeout):
         result = run_comparison(
             corpus,
+            predictions=predictions,
+            evaluation=evaluation,
+            folds=args.folds,
             quick=args.quick,
             n_jobs=args.n_jobs,
             random_state=args.random_state,
             verbose=0 if args.quiet else 1,
         )
-    print(format_table(result))
-    print(f"\nCCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
-    for path in write_report(result, args.out, overwrite=args.overwrite):
-        print(f"wrote {path}")
-    return 0
+    return _report(result, args)
+
+
+def score(args):
+    from ..comparison import check_report_folder, score_predictions
+
+    args.corpus = args.truth
+    evaluation = _evaluation(args)
+    folders = prediction_folders(args.predictions)
+    check_report_folder(args.out, overwrite=args.overwrite)
+    corpus = corpus_of(args)
+    result = score_predictions(
+        corpus,
+        _read_predictions(args, corpus, folders),
+        evaluation="split" if evaluation == "split" else "cross-validation",
+        folds=args.folds,
+        n_jobs=args.n_jobs,
+        random_state=args.random_state,
+        verbose=0 if args.quiet else 1,
+    )
+    return _report(result, args)
 
 
 def train(args):

@@ -1,5 +1,6 @@
 """The comparison's report: tables, CSV, JSON and figures."""
 
+import csv
 import json
 import os
 import sys
@@ -77,9 +78,14 @@ def _recognition(row):
     )
 
 
+def _claims(result):
+    """Whether the report claims differences beyond noise (not from a handful)."""
+    return result.settings.get("beyond_noise_claimed", True)
+
+
 @validate_params({"result": [Bunch]}, prefer_skip_nested_validation=True)
 def format_table(result):
-    """The main results as a Markdown table: synchrony, naturalness, the paper's scores.
+    """The main results as a Markdown table: timing, synchrony, naturalness, the paper's.
 
     Parameters
     ----------
@@ -90,30 +96,71 @@ def format_table(result):
     -------
     str
         Markdown table with 95% bootstrap intervals (and, for the default synthetic
-        corpus, the paper's figures alongside).
+        corpus, the paper's figures alongside). A row that could not be run says why.
     """
-    # The paper's figures belong to its setting: the default synthetic corpus.
-    paper_setting = result.settings["corpus"] == "synthetic" and not result.settings["quick"]
-    header = (
-        "| system | synchrony above chance | amplitude | speed distance | MSE (standardized) "
-        "| CCA | beyond noise | recognition |"
+    s = result.settings
+    # The paper's figures belong to its setting: the default synthetic corpus, split.
+    paper_setting = (
+        s["corpus"] == "synthetic" and not s["quick"] and s.get("evaluation") == "split"
     )
-    rule = "|---|---:|---:|---:|---:|---:|---|---|"
+    header = (
+        "| system | speed synchrony | synchrony above chance | amplitude | speed distance "
+        "| MSE (standardized) | CCA | beyond noise | recognition |"
+    )
+    rule = "|---|---:|---:|---:|---:|---:|---:|---|---|"
     lines = [
         header + (" paper MSE / CCA |" if paper_setting else ""),
         rule + ("---:|" if paper_setting else ""),
     ]
     for row in result.rows:
-        line = (
-            f"| {row['label']} | {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
-            f"| {_with_ci(row, 'speed_distance', 2)} | {_with_ci(row, 'mse_standardised')} "
-            f"| {_with_ci(row, 'cca')} | {_marks(row)} | {_recognition(row)} |"
-        )
+        if row.get("omitted"):
+            line = f"| {row['label']} | {row['omitted']} | - | - | - | - | - | - | - |"
+        else:
+            marks = _marks(row) if _claims(result) else "not claimed"
+            line = (
+                f"| {row['label']} | {_with_ci(row, 'speed_synchrony')} "
+                f"| {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
+                f"| {_with_ci(row, 'speed_distance', 2)} | {_with_ci(row, 'mse_standardised')} "
+                f"| {_with_ci(row, 'cca')} | {marks} | {_recognition(row)} |"
+            )
         if paper_setting:
             paper = PAPER_TABLE.get(row["system"])
             line += f" {paper[0]:.4f} / {paper[1]:.4f} |" if paper else " - |"
         lines.append(line)
     return "\n".join(lines)
+
+
+def _group_table(result):
+    """Speed synchrony per speaker (or per fold, for one speaker), with intervals."""
+    by_speaker = result.settings["n_scored_speakers"] > 1
+    key, entries = ("speaker", result.per_speaker) if by_speaker else ("fold", result.per_fold)
+    systems = [n for n in _group_systems(result)]
+    labels = {row["system"]: row["label"] for row in result.rows}
+    lines = [
+        f"| {key} | utterances | " + " | ".join(labels[n] for n in systems) + " |",
+        "|---|---:|" + "---:|" * len(systems),
+    ]
+    for entry in entries:
+        cells = []
+        for name in systems:
+            figure = entry.get(name)
+            if figure is None:
+                cells.append("-")
+            elif figure["ci"] is None:
+                cells.append(f"{figure['value']:.3f}")
+            else:
+                low, high = figure["ci"]
+                cells.append(f"{figure['value']:.3f} [{low:.3f}, {high:.3f}]")
+        lines.append(f"| {entry[key]} | {entry['n_utterances']} | " + " | ".join(cells) + " |")
+    return key, "\n".join(lines)
+
+
+def _group_systems(result):
+    entries = result.per_speaker or result.per_fold
+    return [n for n in dict.fromkeys(k for e in entries for k in e) if n not in _GROUP_KEYS]
+
+
+_GROUP_KEYS = ("speaker", "fold", "n_utterances")
 
 
 def _details_table(result):
@@ -123,8 +170,9 @@ def _details_table(result):
         "| spectrum distance | coupling distance | seconds |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    if result.rows:
-        truth = result.rows[0]
+    measured = [row for row in result.rows if not row.get("omitted")]
+    if measured:
+        truth = measured[0]
         lines.append(
             f"| recorded motion | - | {_fmt(truth['beat_alignment_truth'])} "
             f"| {_fmt(truth['speed_energy_lag_truth'], 2)} | - | - | - | - | - | - | - "
@@ -132,6 +180,8 @@ def _details_table(result):
             f"| {_fmt(truth['coupling_distance_truth'], 2)} (split half) | - |"
         )
     for row in result.rows:
+        if row.get("omitted"):
+            continue
         lines.append(
             f"| {row['label']} | {_with_ci(row, 'speed_synchrony')} "
             f"| {_fmt(row['beat_alignment'])} | {_fmt(row['speed_energy_lag'], 2)} "
@@ -145,18 +195,19 @@ def _details_table(result):
 
 
 def _csv_row(row):
-    values = {"system": row["system"], "label": row["label"]}
+    values = {"system": row["system"], "label": row["label"], "omitted": row.get("omitted")}
     for name in FIGURES:
         ci = row.get(f"{name}_ci") or [None, None]
         values.update({name: row.get(name), f"{name}_low": ci[0], f"{name}_high": ci[1]})
-    values.update({k: row[k] for k in ("pitch_r", "yaw_r", "roll_r")})
+    values.update({k: row.get(k) for k in ("pitch_r", "yaw_r", "roll_r")})
     rates = row.get("recognition") or {}
     for key in ("accuracy", "kappa", "balanced_accuracy", "commonest_class_accuracy"):
         values[f"recognition_{key}"] = rates.get(key)
     for ref in REFERENCES:
         for figure in COMPARED_FIGURES:
             key = f"{figure}_vs_{ref.replace('-', '_')}"
-            values[key] = beyond_noise(row, ref, figure) if ref != row["system"] else None
+            compared = ref != row["system"] and not row.get("omitted")
+            values[key] = beyond_noise(row, ref, figure) if compared else None
     for key in (
         "beat_alignment",
         "beat_alignment_truth",
@@ -165,14 +216,22 @@ def _csv_row(row):
         "spectrum_distance_truth",
         "coupling_distance_truth",
     ):
-        values[key] = row[key]
-    values["cca_undefined_utterances"] = row["cca_undefined_utterances"]
+        values[key] = row.get(key)
+    values["cca_undefined_utterances"] = row.get("cca_undefined_utterances")
     values["seconds"] = row["seconds"]
     return values
 
 
 #: The files :func:`write_report` writes into its folder (figures need matplotlib).
-REPORT_FILES = ("results.csv", "results.json", "pitch_curves.png", "scores.png", "report.md")
+REPORT_FILES = (
+    "results.csv",
+    "results.json",
+    "utterances.csv",
+    "pitch_curves.png",
+    "scores.png",
+    "speed_synchrony_per_speaker.png",
+    "report.md",
+)
 
 
 @validate_params(
@@ -246,26 +305,35 @@ def write_report(result, out_dir, *, overwrite=False):
         Paths written.
     """
     folder = check_report_folder(out_dir, overwrite=overwrite)
-    csv_rows = [_csv_row(row) for row in result.rows]
-    columns = list(csv_rows[0])
-    lines = [",".join(columns)] + [
-        ",".join("" if r[c] is None else str(r[c]) for c in columns) for r in csv_rows
-    ]
-    written = [folder.claim("results.csv"), folder.claim("results.json")]
-    _write_atomically(written[0], "\n".join(lines) + "\n")
+    written = [folder.claim(name) for name in ("results.csv", "results.json", "utterances.csv")]
+    _write_csv(written[0], [_csv_row(row) for row in result.rows])
     document = {
         "settings": result.settings,
         "cca_chance": result.cca_chance,
         "timings": result.timings,
         "notes": result.notes,
         "results": result.rows,
+        "per_speaker": result.per_speaker,
+        "per_fold": result.per_fold,
     }
     _write_atomically(written[1], json.dumps(document, indent=2) + "\n")
+    _write_csv(written[2], result.per_utterance)
     figures = _figures(result, folder)
     written += figures
     written.append(folder.claim("report.md"))
     _write_atomically(written[-1], _report_text(result, figures))
     return written
+
+
+def _write_csv(path, rows):
+    """A table (list of dicts with the same keys) as CSV, whole or not at all."""
+    with (
+        atomic_output(path, overwrite=True) as temporary,
+        open(temporary, "w", encoding="utf-8", newline="") as handle,
+    ):
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]) if rows else [])
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 _HOW_TO_READ = """\
@@ -285,19 +353,53 @@ and the accuracy of always answering the commonest training class.
 """
 
 
+def _evaluation_text(s):
+    """How the corpus was split and what the intervals rest on, for the report."""
+    described = s.get("evaluation_description", "one train/test split")
+    units, n_units = s.get("intervals_over", "utterances"), s.get("n_interval_units", s["n_test"])
+    text = [
+        f"Corpus: {s['corpus']}, {s['n_utterances']} utterances, {s['n_speakers']} "
+        f"speaker(s); {described}"
+        f"{' (quick settings)' if s['quick'] else ''}. {s['n_test']} utterances of "
+        f"{s.get('n_scored_speakers', 1)} speaker(s) are scored, each predicted by models "
+        "that never saw it. Head motion and features at "
+        f"{s['frame_rate']:.0f} frames/s; intervals from {s['n_resamples']} bootstrap "
+        f"resamples of the {n_units} scored {units}"
+        + (" (whole speakers, with all their utterances)" if units == "speakers" else "")
+        + "; paired differences on the same resamples."
+    ]
+    if not s.get("beyond_noise_claimed", True):
+        text.append(
+            f"The intervals rest on {n_units} {units}: too few to claim a difference "
+            "beyond noise, so none is claimed (the paired intervals are in results.json)."
+        )
+    return " ".join(text)
+
+
 def _report_text(result, figures):
     s = result.settings
+    mlp = s.get("mlp")
+    models = []
+    if "hmm" in s:
+        models.append(
+            f"HMMs: {s['hmm']['n_states']} states, at most {s['hmm']['max_iter']} EM iterations."
+        )
+    if mlp:
+        models.append(
+            f"BP network: {mlp['hidden_layer_size']} tanh units, {mlp['epochs_run']} epochs "
+            "of SCG" + (" (first fold)." if len(mlp["epochs_run_per_fold"]) > 1 else ".")
+        )
+    if "builtin-natural-adapted" in {row["system"] for row in result.rows}:
+        models.append(
+            "The built-in natural model: as shipped (never trained on this corpus), and "
+            "adapted on each fold's training utterances only."
+        )
     text = [
         "# Speech-driven head motion: comparison of systems",
         "",
         f"Run {s['date']} on {s['machine']}, sklearn_headmotion {s['version']}.",
-        f"Corpus: {s['corpus']}, {s['n_utterances']} utterances, {s['n_speakers']} speaker(s); "
-        f"{s['n_train']} for training, {s['n_test']} for testing"
-        f"{' (quick settings)' if s['quick'] else ''}. Head motion and features at "
-        f"{s['frame_rate']:.0f} frames/s; intervals from {s['n_resamples']} resamples.",
-        f"HMMs: {s['hmm']['n_states']} states, at most {s['hmm']['max_iter']} EM iterations. "
-        f"BP network: {s['mlp']['hidden_layer_size']} tanh units, {s['mlp']['epochs_run']} "
-        "epochs of SCG.",
+        _evaluation_text(s),
+        " ".join(models),
         "",
         format_table(result),
         "",
@@ -321,6 +423,15 @@ def _report_text(result, figures):
         "is comparable.",
         "",
     ]
+    if result.per_speaker or result.per_fold:
+        key, table = _group_table(result)
+        text += [
+            f"Speed synchrony per {key} (the mean over its utterances; the interval "
+            "resamples them, none for one utterance):",
+            "",
+            table,
+            "",
+        ]
     if result.notes:
         text += ["Notes from training:", ""] + [f"- {note}" for note in result.notes] + [""]
     for fig in figures:
@@ -346,7 +457,11 @@ def _figures(result, folder):
     plt = _pyplot()
     if plt is None:
         return []
-    return [_pitch_figure(plt, result, folder), _scores_figure(plt, result, folder)]
+    return [
+        _pitch_figure(plt, result, folder),
+        _scores_figure(plt, result, folder),
+        _group_figure(plt, result, folder),
+    ]
 
 
 def _save(plt, fig, path):
@@ -359,7 +474,7 @@ def _save(plt, fig, path):
 def _pitch_figure(plt, result, folder):
     from ..systems import FRAME_RATE
 
-    names = [row["system"] for row in result.rows]
+    names = [row["system"] for row in result.rows if not row.get("omitted")]
     true = result.y_test[0]
     t = np.arange(len(true)) / FRAME_RATE
     n_rows = int(np.ceil(len(names) / 2))
@@ -390,7 +505,7 @@ def _scores_figure(plt, result, folder):
     ):
         # Amplitude on a log axis (half and twice are as far from 1); a still head at 0.03.
         floor = 0.03 if figure == "amplitude" else -np.inf
-        for k, row in enumerate(result.rows):
+        for k, row in enumerate(r for r in result.rows if not r.get("omitted")):
             x, y = max(row[figure], floor), row["synchrony"]
             (xl, xh), (yl, yh) = np.maximum(row[f"{figure}_ci"], floor), row["synchrony_ci"]
             ax.errorbar(
@@ -418,3 +533,42 @@ def _scores_figure(plt, result, folder):
     )
     fig.tight_layout()
     return _save(plt, fig, folder.claim("scores.png"))
+
+
+def _group_figure(plt, result, folder):
+    """Speed synchrony per speaker (or fold) with intervals, a marker per system."""
+    by_speaker = result.settings["n_scored_speakers"] > 1
+    key, entries = ("speaker", result.per_speaker) if by_speaker else ("fold", result.per_fold)
+    systems = _group_systems(result)
+    labels = {row["system"]: row["label"] for row in result.rows}
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(entries) + 3), 4.8))
+    width = 0.8 / max(len(systems), 1)
+    for j, name in enumerate(systems):
+        x, y, low, high = [], [], [], []
+        for i, entry in enumerate(entries):
+            figure = entry.get(name)
+            if figure is None:
+                continue
+            x.append(i - 0.4 + width * (j + 0.5))
+            y.append(figure["value"])
+            ci = figure["ci"] or [figure["value"]] * 2
+            low.append(figure["value"] - ci[0])
+            high.append(ci[1] - figure["value"])
+        ax.errorbar(
+            x,
+            y,
+            yerr=[low, high],
+            fmt="o",
+            ms=4,
+            capsize=2,
+            color=f"C{j % 10}",
+            label=labels[name],
+        )
+    ax.axhline(0.0, color="k", lw=0.8, ls="--")
+    ax.set_xticks(range(len(entries)))
+    ax.set_xticklabels([str(e[key]) for e in entries], rotation=45, ha="right", fontsize=7)
+    ax.set_ylabel("speed synchrony (0: unrelated to the speech)")
+    ax.set_title(f"Speed synchrony per {key}, 95% intervals over its utterances", fontsize=10)
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return _save(plt, fig, folder.claim("speed_synchrony_per_speaker.png"))

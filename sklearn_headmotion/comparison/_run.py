@@ -1,8 +1,10 @@
 """The paper's comparison: trajectory HMMs over three class schemes, the BP network, baselines.
 
-:func:`run_comparison` trains and scores every system on one train/test split of a corpus;
+:func:`run_comparison` trains and scores every system on the paper's split of the
+embedded corpus, or cross-validated on a corpus of one's own (:mod:`._folds`), beside
+the built-in model and any other system's predictions (:func:`score_predictions`);
 :func:`write_report` writes the table (Markdown, CSV, JSON) and the figures. The
-``headmotion compare`` command runs both.
+``headmotion compare`` and ``headmotion score`` commands run both.
 """
 
 import os
@@ -12,32 +14,43 @@ from datetime import datetime, timezone
 from numbers import Integral
 
 import numpy as np
-from sklearn.model_selection import GroupShuffleSplit
 from sklearn.utils import Bunch
 
-from .._compat import Interval, validate_params
+from .._compat import Interval, StrOptions, validate_params
 from .._progress import Progress
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
+from ..features._spectral import resample
 from ..metrics import cca_chance_level, speech_onsets
-from ..metrics._bootstrap import resampling_indices
+from ..metrics._bootstrap import percentile_interval, resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
-from ..systems import FRAME_RATE, make_features
+from ..systems import FRAME_RATE, SYSTEMS, make_features
 from ..utils._parallel import N_JOBS
+from ._folds import comparison_folds, split_corpus
 from ._scoring import (
+    BUILTIN_ROWS,
     REFERENCES,
+    per_utterance_figures,
     rhythm_floors,
     score_system,
     system_label,
     timing_figures,
 )
-from ._systems import fit_systems
+from ._systems import fit_systems, score_predictions_rows
 
-__all__ = ["COMPARED_SYSTEMS", "run_comparison", "split_corpus", "split_features"]
+__all__ = [
+    "COMPARED_SYSTEMS",
+    "MAIN_SYSTEMS",
+    "run_comparison",
+    "score_predictions",
+    "split_corpus",
+    "split_features",
+]
 
 
-#: The systems compared, in the order of the report (names of :func:`make_system`).
+#: The systems compared, in the order of the report (names of :func:`make_system`, and
+#: the built-in model of real speech as shipped and adapted).
 COMPARED_SYSTEMS = (
     "hmm-graf4",
     "hmm-fine6",
@@ -45,51 +58,25 @@ COMPARED_SYSTEMS = (
     "mlp-paper",
     "mlp-context",
     "natural",
+    "builtin-natural",
+    "builtin-natural-adapted",
     "energy-timed",
     "random-uniform",
     "random-smooth",
     "mean-pose",
 )
-# Test share of the paper's split: 30 of 163 sentences.
-_TEST_SHARE = 30 / 163
-
-
-@validate_params(
-    {"corpus": [Bunch], "random_state": ["random_state"]}, prefer_skip_nested_validation=True
+#: The systems of the per-speaker table and figure (with any scored predictions).
+MAIN_SYSTEMS = (
+    "mlp-context",
+    "natural",
+    "builtin-natural",
+    "builtin-natural-adapted",
+    "energy-timed",
+    "random-smooth",
 )
-def split_corpus(corpus, random_state=0):
-    """Train and test utterance indices: the paper's fixed split, or by speaker.
-
-    With one speaker the last ``round(n * 30 / 163)`` utterances (at least two) are the
-    test set (for the default corpus: utterances 133-162, the paper's 133/30 split). With several
-    speakers, whole speakers are held out (about the same share of utterances), so no
-    test speaker is seen in training.
-
-    Parameters
-    ----------
-    corpus : Bunch
-        With ``audio`` and ``speakers``.
-    random_state : int, default=0
-        Seeds the speaker split.
-
-    Returns
-    -------
-    train, test : ndarray of int
-        Utterance indices.
-    """
-    n = len(corpus.audio)
-    if n < 6:
-        raise ValueError(
-            f"The corpus has {n} utterances; a train/test comparison needs at least 6 "
-            "(two to test, with intervals over them, and four to train)."
-        )
-    speakers = np.asarray(corpus.speakers)
-    if len(np.unique(speakers)) == 1:
-        n_test = max(2, int(round(n * _TEST_SHARE)))
-        return np.arange(n - n_test), np.arange(n - n_test, n)
-    splitter = GroupShuffleSplit(n_splits=1, test_size=_TEST_SHARE, random_state=random_state)
-    train, test = next(splitter.split(np.zeros(n), groups=speakers))
-    return np.sort(train), np.sort(test)
+#: Fewest resampled units (speakers or utterances) from which "beyond noise" is claimed:
+#: a percentile bootstrap over a handful of recordings is too narrow to trust.
+MIN_UNITS_FOR_CLAIMS = 10
 
 
 @validate_params(
@@ -102,7 +89,7 @@ def split_corpus(corpus, random_state=0):
     prefer_skip_nested_validation=True,
 )
 def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0):
-    """The comparison's data: features and head motion at 100 frames/s, split.
+    """The paper's split of a corpus: features and head motion at 100 frames/s.
 
     Parameters
     ----------
@@ -125,10 +112,7 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
         frames/s) and the utterance indices ``train``, ``test``.
     """
     train, test = split_corpus(corpus, random_state=random_state)
-    X = make_features(sr=corpus.sr, include_voicing=include_voicing, n_jobs=n_jobs).fit_transform(
-        corpus.audio
-    )
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    X, y = _features_and_motion(corpus, include_voicing=include_voicing, n_jobs=n_jobs)
     return Bunch(
         X_train=[X[i] for i in train],
         y_train=[y[i] for i in train],
@@ -137,6 +121,30 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
         train=train,
         test=test,
     )
+
+
+def _features_and_motion(corpus, *, include_voicing=False, n_jobs=None):
+    """Every utterance's features and head motion, both at 100 frames/s."""
+    X = make_features(sr=corpus.sr, include_voicing=include_voicing, n_jobs=n_jobs).fit_transform(
+        corpus.audio
+    )
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    return X, y
+
+
+def _builtin_features(corpus, n_jobs):
+    """The built-in model's own features where they are not the comparison's, else None."""
+    from ..systems import load_pretrained
+
+    builtin = load_pretrained("natural")
+    ours = make_features(sr=corpus.sr).get_params(deep=True)
+    theirs = builtin.pipeline[:-1].get_params(deep=True)
+    if all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs")):
+        return None
+    audio = [
+        resample(np.asarray(a, dtype=np.float32), corpus.sr, builtin.sr) for a in corpus.audio
+    ]
+    return builtin.pipeline[:-1].transform(audio)
 
 
 def _comparison_corpus(corpus, quick, random_state):
@@ -153,37 +161,74 @@ def _comparison_corpus(corpus, quick, random_state):
     return make_talking_head_corpus(random_state=random_state), "synthetic"
 
 
-def _scoring_inputs(corpus, data, *, n_resamples, random_state):
+def comparison_data(corpus, *, evaluation, folds, builtin, n_jobs, random_state):
+    """Features and motion of every utterance (computed once), the folds, the scored.
+
+    Returns
+    -------
+    Bunch
+        ``X``, ``y`` (every utterance, 100 frames/s), ``X_builtin`` (the built-in
+        model's own features where they differ from ``X``, else None), and the fields
+        of :func:`~sklearn_headmotion.comparison.comparison_folds`.
+    """
+    data = comparison_folds(corpus, evaluation=evaluation, folds=folds, random_state=random_state)
+    data.X, data.y = _features_and_motion(corpus, n_jobs=n_jobs)
+    data.X_builtin = _builtin_features(corpus, n_jobs) if builtin else None
+    return data
+
+
+def _scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     """What every system's figures need: the MSE scale, the resamples, the timing inputs.
 
     The bootstrap resamples are drawn once, from ``random_state``, and shared by every
-    system: the paired differences pair the same resamples, whatever ran where.
+    system: the paired differences pair the same resamples, whatever ran where. They
+    resample speakers where three or more are scored, utterances otherwise.
     """
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
-    energy = [x[:, names.index("log_energy")] for x in data.X_test]
-    onsets = speech_onsets([corpus.audio[i] for i in data.test], sr=corpus.sr)
+    scored = data.scored
+    y = [data.y[i] for i in scored]
+    energy = [data.X[i][:, names.index("log_energy")] for i in scored]
+    onsets = speech_onsets([corpus.audio[i] for i in scored], sr=corpus.sr)
+    # The split standardises by its training motion; cross-validation by every
+    # utterance's, the same scale for every fold.
+    scale_from = data.folds[0][0] if evaluation == "split" else scored
+    speakers = np.asarray(corpus.speakers)[scored]
     return Bunch(
-        scale=np.concatenate(data.y_train).std(axis=0),
-        indices=resampling_indices(len(data.y_test), n_resamples, random_state),
+        y=y,
+        scale=np.concatenate([data.y[i] for i in scale_from]).std(axis=0),
+        indices=resampling_indices(
+            len(scored), n_resamples, random_state, groups=speakers if data.clustered else None
+        ),
         timing=(onsets, energy),
     )
 
 
-def _rows(systems, data, scoring, *, random_state):
+def _omitted_row(condition, reason):
+    return {
+        "system": condition,
+        "label": system_label(condition),
+        "omitted": reason,
+        "differences": {},
+        "recognition": None,
+        "seconds": None,
+    }
+
+
+def _rows(systems, scoring, *, random_state):
     """One row of figures per system and condition, paired with the references."""
     figures = {key: value for system in systems for key, value in system.figures.items()}
     missing = [ref for ref in REFERENCES if ref not in figures]
     if missing:
         raise ValueError(f"the comparison's references {missing} were not run")
-    truth = timing_figures(data.y_test, *scoring.timing)  # the recorded motion's own
-    floors = rhythm_floors(data.y_test, random_state=random_state)
+    truth = timing_figures(scoring.y, *scoring.timing)  # the recorded motion's own
+    floors = rhythm_floors(scoring.y, random_state=random_state)
     rows = []
     for system in systems:
         for condition, pred in system.conditions.items():
             resampled, timing_row = figures[condition]
             references = {ref: figures[ref][0] for ref in REFERENCES if ref != condition}
             row = {"system": condition, "label": system_label(condition)}
-            row.update(score_system(data.y_test, pred, resampled, references))
+            row.update(score_system(scoring.y, pred, resampled, references))
             row.update(timing_row)
             row["beat_alignment_truth"] = truth["beat_alignment"]
             row["speed_energy_lag_truth"] = truth["speed_energy_lag"]
@@ -192,18 +237,78 @@ def _rows(systems, data, scoring, *, random_state):
             row["recognition"] = system.recognition if own else None
             row["seconds"] = system.seconds if own else None
             rows.append(row)
+        rows += [_omitted_row(c, reason) for c, reason in system.omitted.items()]
     return rows
 
 
-def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state):
-    """What the comparison ran: corpus, split, model settings, version, machine."""
-    train, test = data.train, data.test
+def _per_utterance(systems, scoring, data, corpus):
+    """The main figures of every scored utterance and system, as table rows."""
+    ids = np.asarray(corpus.utterance_ids)[data.scored]
+    speakers = np.asarray(corpus.speakers)[data.scored]
+    table = []
+    for system in systems:
+        for condition, pred in system.conditions.items():
+            values = per_utterance_figures(scoring.y, pred, scale=scoring.scale)
+            for k, (uid, speaker, fold) in enumerate(zip(ids, speakers, data.fold_of)):
+                row = {"utterance": str(uid), "speaker": str(speaker), "fold": int(fold) + 1}
+                row["system"] = condition
+                row.update({name: float(v[k]) for name, v in values.items()})
+                table.append(row)
+    return table
+
+
+def _per_group(per_utterance, key, systems, *, n_resamples, random_state):
+    """Speed synchrony of ``systems`` per speaker (or fold), with intervals.
+
+    Each group's figure is the mean of its utterances' speed synchrony; its interval
+    resamples those utterances (none from one utterance).
+    """
+    rng = np.random.RandomState(random_state)
+    groups = list(dict.fromkeys(row[key] for row in per_utterance))
+    table = []
+    for group in groups:
+        entry = {key: group}
+        for system in systems:
+            values = np.array(
+                [
+                    r["speed_synchrony"]
+                    for r in per_utterance
+                    if r[key] == group and r["system"] == system
+                ]
+            )
+            if len(values) == 0:
+                continue
+            ci = None
+            if len(values) > 1:
+                draws = rng.randint(0, len(values), size=(n_resamples, len(values)))
+                ci = list(percentile_interval(values[draws].mean(axis=1)))
+            entry[system] = {"value": float(values.mean()), "ci": ci, "n": len(values)}
+        entry["n_utterances"] = max(v["n"] for k, v in entry.items() if isinstance(v, dict))
+        table.append(entry)
+    return table
+
+
+def _settings(corpus, source, data, models, *, quick, n_resamples, random_state, evaluation):
+    """What the comparison ran: corpus, folds, model settings, version, machine."""
+    ids = np.asarray(corpus.utterance_ids)
+    speakers = np.asarray(corpus.speakers)
+    n_units = len(np.unique(speakers[data.scored])) if data.clustered else len(data.scored)
     settings = {
         "corpus": source,
-        "n_utterances": len(train) + len(test),
-        "n_train": len(train),
-        "n_test": len(test),
-        "n_speakers": int(len(np.unique(corpus.speakers))),
+        "evaluation": evaluation,
+        "evaluation_description": data.description,
+        "folds": [
+            {"train": [str(u) for u in ids[train]], "test": [str(u) for u in ids[test]]}
+            for train, test in data.folds
+        ],
+        "n_utterances": len(ids),
+        "n_train": int(np.mean([len(train) for train, _ in data.folds])),
+        "n_test": len(data.scored),
+        "n_speakers": int(len(np.unique(speakers))),
+        "n_scored_speakers": int(len(np.unique(speakers[data.scored]))),
+        "intervals_over": "speakers" if data.clustered else "utterances",
+        "n_interval_units": int(n_units),
+        "beyond_noise_claimed": bool(n_units >= MIN_UNITS_FOR_CLAIMS),
         "quick": quick,
         "random_state": random_state,
         "n_resamples": n_resamples,
@@ -213,23 +318,69 @@ def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state)
         "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, "
         f"Python {platform.python_version()}",
     }
-    for name, model in fitted.items():
-        if isinstance(model, TrajectoryHMMRegressor) and "hmm" not in settings:
-            settings["hmm"] = {k: model.get_params()[k] for k in ("n_states", "max_iter")}
-        if isinstance(model, MLPHeadRegressor) and "mlp" not in settings:
+    for name, fitted in models.items():
+        first = fitted[0] if fitted else None
+        if isinstance(first, TrajectoryHMMRegressor) and "hmm" not in settings:
+            settings["hmm"] = {k: first.get_params()[k] for k in ("n_states", "max_iter")}
+        if isinstance(first, MLPHeadRegressor) and "mlp" not in settings:
             settings["mlp"] = {
                 "system": name,
-                "hidden_layer_size": model.hidden_layer_size,
-                "max_iter": model.max_iter,
-                "epochs_run": int(model.n_iter_),
-                "stop_reason": model.stop_reason_,
+                "hidden_layer_size": first.hidden_layer_size,
+                "max_iter": first.max_iter,
+                "epochs_run": int(first.n_iter_),
+                "epochs_run_per_fold": [int(m.n_iter_) for m in fitted],
+                "stop_reason": first.stop_reason_,
             }
     return settings
+
+
+def _external_predictions(predictions, corpus, data, names):
+    """Other systems' predictions of the scored utterances at 100 frames/s.
+
+    Each prediction (at the corpus's frame rate, one per utterance) is resampled as
+    the truth is; a prediction a frame or a few longer than the truth is cut to it,
+    a shorter one holds its last pose (:func:`read_predictions` has checked that the
+    durations agree within 0.1 s).
+    """
+    if not predictions:
+        return {}
+    taken = sorted(set(predictions) & {*names, *(f"{n}:true-labels" for n in names)})
+    if taken:
+        raise ValueError(
+            f"The prediction name(s) {taken} are names of compared systems; choose others."
+        )
+    resampler = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE)
+    external = {}
+    for name, motion in predictions.items():
+        if len(motion) != len(corpus.audio):
+            raise ValueError(
+                f"The predictions {name!r} hold {len(motion)} utterances; the corpus has "
+                f"{len(corpus.audio)}."
+            )
+        chosen = resampler.fit_transform([np.asarray(motion[i], dtype=float) for i in data.scored])
+        fitted = []
+        for i, pred in zip(data.scored, chosen):
+            n = len(data.y[i])
+            if len(pred) < n:
+                pred = np.vstack([pred, np.repeat(pred[-1:], n - len(pred), axis=0)])
+            fitted.append(pred[:n])
+        external[name] = fitted
+    return external
+
+
+def _evaluation(evaluation, corpus):
+    if evaluation != "auto":
+        return evaluation
+    return "split" if corpus is None else "cross-validation"
 
 
 @validate_params(
     {
         "corpus": [Bunch, None],
+        "systems": ["array-like", None],
+        "predictions": [dict, None],
+        "evaluation": [StrOptions({"auto", "split", "cross-validation"})],
+        "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
         "quick": ["boolean"],
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
         "n_jobs": N_JOBS,
@@ -239,18 +390,37 @@ def _settings(corpus, source, data, fitted, *, quick, n_resamples, random_state)
     prefer_skip_nested_validation=True,
 )
 def run_comparison(
-    corpus=None, *, quick=False, n_resamples=1000, n_jobs=None, random_state=0, verbose=1
+    corpus=None,
+    *,
+    systems=None,
+    predictions=None,
+    evaluation="auto",
+    folds=None,
+    quick=False,
+    n_resamples=1000,
+    n_jobs=None,
+    random_state=0,
+    verbose=1,
 ):
-    """Train and score the paper's systems on one train/test split.
+    """Train and score the paper's systems, the built-in model and others' predictions.
 
     Systems (built by :func:`~sklearn_headmotion.make_system`): trajectory HMMs over
     graf4, fine6 and K-means (8 clusters) classes, each with recognized classes and
     with the true classes of the test sentences (labeled by the same labeller from
-    their true motion: the oracle condition); the BP network; random head motion
-    (uniform within the training range, the paper's baseline, and smooth random motion
-    with the training statistics); the constant mean pose. Features: the paper's 42
-    audio dimensions at 100 frames/s; head motion resampled to 100 frames/s. The steps
-    read as the experiment: corpus, features, fit and predict, score.
+    their true motion: the oracle condition); the BP network; the speech-timed
+    ``natural`` system; the built-in ``natural`` model of real speech as shipped
+    (``builtin-natural``, never trained on the corpus) and adapted on each fold's
+    training utterances (``builtin-natural-adapted``); random head motion (uniform
+    within the training range, the paper's baseline, and smooth random motion with the
+    training statistics); the constant mean pose. Features: the paper's 42 audio
+    dimensions at 100 frames/s, computed once; head motion resampled to 100 frames/s.
+
+    On the embedded corpus the comparison uses the paper's split (133 sentences for
+    training, 30 for testing); on a corpus of one's own it cross-validates
+    (:func:`~sklearn_headmotion.comparison.comparison_folds`): folds of whole speakers
+    with three or more speakers, of contiguous utterances otherwise, every utterance
+    predicted once by models that never saw it. Intervals resample speakers where three
+    or more are scored, utterances otherwise; paired differences use the same resamples.
 
     Parameters
     ----------
@@ -259,20 +429,34 @@ def run_comparison(
         (as from :func:`~sklearn_headmotion.datasets.load_corpus`); None generates the
         default synthetic corpus (``make_talking_head_corpus(random_state=random_state)``),
         or a small one with ``quick``.
+    systems : list of str, default=None
+        The systems to train (:data:`COMPARED_SYSTEMS` by default); must include the
+        references ``mean-pose``, ``random-smooth`` and ``energy-timed``.
+    predictions : dict of str to list of ndarray, default=None
+        Other systems' predictions to score beside them: name -> one (n_frames_i, 3)
+        trajectory per corpus utterance, at the corpus's ``frame_rate`` (see
+        :func:`~sklearn_headmotion.comparison.read_predictions`).
+    evaluation : {"auto", "split", "cross-validation"}, default="auto"
+        ``"auto"``: the paper's split for the embedded corpus, cross-validation for a
+        corpus given.
+    folds : int >= 2, "speakers" or None, default=None
+        Cross-validation's folds: None for 5 (fewer where the corpus has fewer
+        speakers or utterances), ``"speakers"`` for one speaker per fold.
     quick : bool, default=False
         Small settings for a fast check: with no corpus given, 40 utterances of 4-6 s;
         the systems' ``quick`` settings (see :func:`~sklearn_headmotion.make_system`).
     n_resamples : int, default=1000
-        Bootstrap resamples of the test utterances behind every interval.
+        Bootstrap resamples behind every interval.
     n_jobs : int, default=None
-        Worker processes (-1: one per core) for the features, then the systems (fitted
-        side by side, longest first, each on one BLAS thread) and then their scores.
-        None: one, unless in a joblib backend context (a Dask cluster). The figures are
-        the same for every ``n_jobs`` and backend. A worker that dies (killed, out of
-        memory) raises :class:`~sklearn_headmotion.utils.WorkerDiedError` naming the
-        system it was fitting.
+        Worker processes (-1: one per core) for the features, then the systems' folds
+        (fitted side by side, longest first, each on one BLAS thread) and then their
+        scores. None: one, unless in a joblib backend context (a Dask cluster). The
+        figures are the same for every ``n_jobs`` and backend. A worker that dies
+        (killed, out of memory) raises
+        :class:`~sklearn_headmotion.utils.WorkerDiedError` naming the system it was
+        fitting.
     random_state : int, default=0
-        Seed of the corpus, the models and the speaker split.
+        Seed of the corpus, the models, the speaker split and the resamples.
     verbose : int, default=1
         Above 0, print progress to stderr (a bar on a terminal, a line per step
         otherwise); 0 is silent.
@@ -281,53 +465,165 @@ def run_comparison(
     -------
     result : Bunch
         ``rows`` (one dict of figures per system, keyed by ``system``, the name of
-        :data:`~sklearn_headmotion.SYSTEMS` or ``<name>:true-labels`` for the oracle
-        condition, with its report ``label``: every metric with its 95% interval, the
-        paired differences from the references, the recognition scores beside the
-        commonest-class baseline), ``predictions`` (system name -> list of test
-        trajectories at 100 frames/s), ``y_test``, ``test_ids``, ``cca_chance``,
-        ``notes`` (e.g. classes dropped for lack of training segments), ``settings``
-        and ``timings`` (by system name, and ``features``).
+        :data:`~sklearn_headmotion.SYSTEMS`, a built-in row, a name of ``predictions``
+        or ``<name>:true-labels`` for the oracle condition, with its report ``label``:
+        every metric with its 95% interval, the paired differences from the
+        references, the recognition scores beside the commonest-class baseline; a row
+        that could not be run has ``omitted``, the reason), ``predictions`` (system
+        name -> list of scored trajectories at 100 frames/s), ``y_test`` (the scored
+        utterances' true motion), ``test_ids``, ``test_speakers``, ``per_utterance``
+        (utterance, speaker, fold, system and its main figures), ``per_speaker`` and
+        ``per_fold`` (speed synchrony of :data:`MAIN_SYSTEMS` and the predictions, with
+        intervals), ``cca_chance``, ``notes`` (e.g. classes dropped for lack of
+        training segments), ``settings`` (``evaluation``, ``folds`` with their
+        utterance ids, what the intervals resample, ...) and ``timings`` (by system
+        name, and ``features``).
     """
-    bar = Progress(len(COMPARED_SYSTEMS) + 2, enabled=verbose > 0)
+    names = list(COMPARED_SYSTEMS if systems is None else systems)
+    unknown = [n for n in names if n not in SYSTEMS and n not in BUILTIN_ROWS]
+    if unknown:
+        raise ValueError(
+            f"Unknown systems {unknown}; the systems are {[*SYSTEMS, *BUILTIN_ROWS]}."
+        )
+    missing = [ref for ref in REFERENCES if ref not in names]
+    if missing:
+        raise ValueError(f"The systems must include the references {missing}.")
+    evaluation = _evaluation(evaluation, corpus)
+    bar = Progress(len(names) + 2, enabled=verbose > 0)
     corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
     with bar.working("audio features"):
-        data = split_features(corpus, n_jobs=n_jobs, random_state=random_state)
+        data = comparison_data(
+            corpus,
+            evaluation=evaluation,
+            folds=folds,
+            builtin=any(n in BUILTIN_ROWS for n in names),
+            n_jobs=n_jobs,
+            random_state=random_state,
+        )
     features_seconds = time.perf_counter() - start
-    bar.step(f"audio features of {len(data.train) + len(data.test)} utterances")
-    scoring = _scoring_inputs(corpus, data, n_resamples=n_resamples, random_state=random_state)
-    systems = fit_systems(
-        COMPARED_SYSTEMS,
-        data,
-        scoring,
-        quick=quick,
-        n_jobs=n_jobs,
-        random_state=random_state,
-        bar=bar,
+    bar.step(f"audio features of {len(data.X)} utterances")
+    external = _external_predictions(predictions, corpus, data, names)
+    scoring = _scoring_inputs(
+        corpus, data, evaluation=evaluation, n_resamples=n_resamples, random_state=random_state
+    )
+    fitted = fit_systems(
+        names, data, scoring, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
     )
     with bar.working("scoring"):
-        rows = _rows(systems, data, scoring, random_state=random_state)
+        fitted += score_predictions_rows(external, scoring, n_jobs=n_jobs)
+        rows = _rows(fitted, scoring, random_state=random_state)
+        per_utterance = _per_utterance(fitted, scoring, data, corpus)
     bar.step("scores with bootstrap intervals")
+    main = [n for n in (*MAIN_SYSTEMS, *external) if any(r["system"] == n for r in rows)]
+    groups = {"n_resamples": n_resamples, "random_state": random_state}
     timings = {"features": features_seconds}
-    timings.update({system.name: system.seconds for system in systems})
+    timings.update({system.name: system.seconds for system in fitted if system.seconds})
     return Bunch(
         rows=rows,
         predictions={
-            condition: pred for system in systems for condition, pred in system.conditions.items()
+            condition: pred for system in fitted for condition, pred in system.conditions.items()
         },
-        y_test=data.y_test,
-        test_ids=[str(corpus.utterance_ids[i]) for i in data.test],
-        cca_chance=cca_chance_level(data.y_test),
-        notes=[note for system in systems for note in system.notes],
+        y_test=scoring.y,
+        test_ids=[str(corpus.utterance_ids[i]) for i in data.scored],
+        test_speakers=[str(corpus.speakers[i]) for i in data.scored],
+        per_utterance=per_utterance,
+        per_speaker=_per_group(per_utterance, "speaker", main, **groups),
+        per_fold=_per_group(per_utterance, "fold", main, **groups),
+        cca_chance=cca_chance_level(scoring.y),
+        notes=[note for system in fitted for note in system.notes],
         settings=_settings(
             corpus,
             source,
             data,
-            {system.name: system.model for system in systems},
+            {system.name: system.models for system in fitted},
             quick=quick,
             n_resamples=n_resamples,
             random_state=random_state,
+            evaluation=evaluation,
         ),
         timings=timings,
+    )
+
+
+@validate_params(
+    {
+        "corpus": [Bunch],
+        "predictions": [dict],
+        "evaluation": [StrOptions({"split", "cross-validation"})],
+        "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
+        "n_resamples": [Interval(Integral, 1, None, closed="left")],
+        "n_jobs": N_JOBS,
+        "random_state": ["random_state"],
+        "verbose": ["verbose"],
+    },
+    prefer_skip_nested_validation=True,
+)
+def score_predictions(
+    corpus,
+    predictions,
+    *,
+    evaluation="cross-validation",
+    folds=None,
+    n_resamples=1000,
+    n_jobs=None,
+    random_state=0,
+    verbose=0,
+):
+    """Score other systems' predictions of a corpus with every figure of the comparison.
+
+    No model of the package is trained: the predictions are scored against the
+    corpus's true motion with the comparison's metrics, chance levels, intervals and
+    paired differences. The differences need the three references (the mean pose,
+    smooth random motion, the energy-timed rule); they are simple statistics of the
+    training utterances, fitted per fold of ``evaluation`` in about a second.
+
+    Parameters
+    ----------
+    corpus : Bunch
+        The truth, as from :func:`~sklearn_headmotion.datasets.load_corpus`.
+    predictions : dict of str to list of ndarray
+        Name -> one (n_frames_i, 3) trajectory per corpus utterance, in degrees, at
+        the corpus's ``frame_rate`` (:func:`~sklearn_headmotion.comparison.read_predictions`
+        reads them from folders).
+    evaluation, folds
+        How the references are fitted and which utterances are scored (see
+        :func:`run_comparison`); with cross-validation every utterance is scored.
+    n_resamples : int, default=1000
+        Bootstrap resamples behind every interval.
+    n_jobs : int, default=None
+        Worker processes.
+    random_state : int, default=0
+        Seed of the references and the resamples.
+    verbose : int, default=0
+        Above 0, progress on stderr.
+
+    Returns
+    -------
+    Bunch
+        As :func:`run_comparison`'s, with a row per name of ``predictions`` beside the
+        references'.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> from sklearn_headmotion.comparison import score_predictions
+    >>> corpus = make_talking_head_corpus(n_utterances=6, duration=(3, 4), random_state=0)
+    >>> result = score_predictions(corpus, {"truth": corpus.head}, n_resamples=50)
+    >>> row = next(r for r in result.rows if r["system"] == "truth")
+    >>> round(row["speed_synchrony"], 2) > 0.9
+    True
+    """
+    if not predictions:
+        raise ValueError("No predictions to score: give at least one name -> trajectories.")
+    return run_comparison(
+        corpus,
+        systems=list(REFERENCES),
+        predictions=predictions,
+        evaluation=evaluation,
+        folds=folds,
+        n_resamples=n_resamples,
+        n_jobs=n_jobs,
+        random_state=random_state,
+        verbose=verbose,
     )

@@ -33,6 +33,13 @@ def oracle_name(name):
     return f"{name}:true-labels"
 
 
+#: The rows of the built-in model of real speech, and their labels.
+BUILTIN_ROWS = {
+    "builtin-natural": "built-in natural (as shipped)",
+    "builtin-natural-adapted": "built-in natural (adapted)",
+}
+
+
 @validate_params({"name": [str]}, prefer_skip_nested_validation=True)
 def system_label(name):
     """The label of a compared system (or of its true-label condition) in reports.
@@ -40,16 +47,18 @@ def system_label(name):
     Parameters
     ----------
     name : str
-        A name of :data:`~sklearn_headmotion.SYSTEMS`, or ``<name>:true-labels``.
+        A name of :data:`~sklearn_headmotion.SYSTEMS`, ``<name>:true-labels``, a
+        built-in row (``"builtin-natural"``, ``"builtin-natural-adapted"``) or the name
+        of scored predictions (its own label).
 
     Returns
     -------
     str
         E.g. ``"graf4 (true labels)"`` for ``"hmm-graf4:true-labels"``.
     """
-    if name.endswith(":true-labels"):
+    if name.endswith(":true-labels") and name.rsplit(":", 1)[0] in SYSTEMS:
         return f"{SYSTEMS[name.rsplit(':', 1)[0]]} (true labels)"
-    return SYSTEMS[name]
+    return SYSTEMS.get(name) or BUILTIN_ROWS.get(name) or name
 
 
 #: Systems every other one is compared with, paired, utterance by utterance.
@@ -142,6 +151,25 @@ def resampled_figures(y_test, pred, *, scale, indices):
         return {
             name: resampled_metric(metric, y_test, pred, indices)
             for name, metric in _metrics(scale).items()
+        }
+
+
+#: The figures of the per-utterance table, each computed utterance by utterance.
+PER_UTTERANCE_FIGURES = ("speed_synchrony", "synchrony", "cca", "mse_standardised")
+
+
+def per_utterance_figures(y_test, pred, *, scale):
+    """The main figures of every utterance: figure name -> array (one per utterance).
+
+    Speed synchrony's chance level of each utterance comes from the other scored
+    utterances, as in the table; a constant prediction's CCA is 0.
+    """
+    metrics = _metrics(scale)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UndefinedMetricWarning)
+        return {
+            name: np.asarray(metrics[name](y_test, pred, average=False), dtype=float)
+            for name in PER_UTTERANCE_FIGURES
         }
 
 

@@ -47,7 +47,9 @@ def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
         per_utt = np.array(
             [np.asarray(metric(y_true, p, average=False), dtype=float) for p in predictions]
         )
-        return per_utt.mean(axis=1), (weights @ per_utt.T) / n
+        # A resample of whole speakers holds as many utterances as they have.
+        counts = weights.sum(axis=1, keepdims=True)
+        return per_utt.mean(axis=1), (weights @ per_utt.T) / counts
     pooled = getattr(func, "_pooled", None)
     if pooled is not None:
         # A pooled metric of the package: per-utterance sums, resampled by weights.
@@ -77,6 +79,7 @@ def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
         "confidence_level": [Interval(Real, 0, 1, closed="neither")],
         "random_state": ["random_state"],
         "n_jobs": [Integral, None],
+        "groups": ["array-like", None],
     },
     prefer_skip_nested_validation=True,
 )
@@ -90,6 +93,7 @@ def bootstrap_interval(
     confidence_level=0.95,
     random_state=None,
     n_jobs=None,
+    groups=None,
 ):
     """Percentile bootstrap interval of a metric over test utterances, paired.
 
@@ -108,6 +112,11 @@ def bootstrap_interval(
     moments), so a resample costs one addition; any other metric is recomputed on every
     resample.
 
+    With ``groups`` (the speaker of each utterance) the bootstrap resamples speakers,
+    with replacement, and each drawn speaker brings all of their utterances (a cluster
+    bootstrap): utterances of one speaker are not independent, and an interval over
+    them alone is too narrow for a claim about other speakers.
+
     Parameters
     ----------
     metric : callable
@@ -125,6 +134,9 @@ def bootstrap_interval(
     n_jobs : int, default=None
         Resamples computed in parallel, for metrics that are recomputed on every
         resample (per-utterance and pooled metrics need no workers).
+    groups : array-like of shape (n_utterances,), default=None
+        The cluster (speaker) of every utterance: resample clusters instead of
+        utterances. At least two clusters.
 
     Returns
     -------
@@ -154,7 +166,15 @@ def bootstrap_interval(
     for name, p in zip(("y_pred", "y_pred_reference"), predictions):
         if len(p) != len(y_true):
             raise ValueError(f"{name} has {len(p)} utterances but y_true has {len(y_true)}.")
-    indices = resampling_indices(len(y_true), n_resamples, random_state)
+    if groups is not None:
+        groups = np.asarray(groups)
+        if groups.shape != (len(y_true),):
+            raise ValueError(
+                f"groups has shape {groups.shape} but there are {len(y_true)} utterances."
+            )
+        if len(np.unique(groups)) < 2:
+            raise ValueError("A bootstrap over groups needs at least two groups.")
+    indices = resampling_indices(len(y_true), n_resamples, random_state, groups=groups)
     full, resampled = _resampled_values(metric, y_true, predictions, indices, n_jobs)
     low, high = percentile_interval(resampled[:, 0], confidence_level)
     result = Bunch(estimate=float(full[0]), low=low, high=high)
@@ -166,14 +186,22 @@ def bootstrap_interval(
     return result
 
 
-def resampling_indices(n_utterances, n_resamples, random_state):
+def resampling_indices(n_utterances, n_resamples, random_state, *, groups=None):
     """The utterances every bootstrap resample draws (row r: resample r).
 
     Drawn as :func:`bootstrap_interval` draws them, so that figures resampled apart
-    with the same seed pair up with its intervals.
+    with the same seed pair up with its intervals. With ``groups`` (one label per
+    utterance), each resample draws as many groups as there are, with replacement, and
+    holds every utterance of each group drawn: a list of index arrays of different
+    lengths (groups in sorted order, utterances in their order).
     """
     rng = check_random_state(random_state)
-    return rng.randint(0, n_utterances, size=(n_resamples, n_utterances))
+    if groups is None:
+        return rng.randint(0, n_utterances, size=(n_resamples, n_utterances))
+    labels, members = np.unique(np.asarray(groups), return_inverse=True)
+    clusters = [np.flatnonzero(members == k) for k in range(len(labels))]
+    drawn = rng.randint(0, len(clusters), size=(n_resamples, len(clusters)))
+    return [np.concatenate([clusters[k] for k in row]) for row in drawn]
 
 
 def resampled_metric(metric, y_true, y_pred, indices):
