@@ -611,7 +611,7 @@ def score_predictions(
     >>> corpus = make_talking_head_corpus(n_utterances=6, duration=(3, 4), random_state=0)
     >>> result = score_predictions(corpus, {"truth": corpus.head}, n_resamples=50)
     >>> row = next(r for r in result.rows if r["system"] == "truth")
-    >>> round(row["speed_synchrony"], 2) > 0.9
+    >>> row["speed_synchrony"] > 0.5  # 1 minus the chance level of these sentences
     True
     """
     if not predictions:

@@ -13,7 +13,13 @@ from .._compat import Interval, StrOptions, validate_params
 from .._sequences import LazyRecordings
 from ..features._audio import audio_length, read_audio
 from ..features._resample import Resampler
-from ._io import read_bvh, read_head_csv, read_openface_csv, read_text_lines
+from ._io import (
+    POSE_TABLE_COLUMNS,
+    read_bvh,
+    read_head_csv,
+    read_openface_csv,
+    read_text_lines,
+)
 from ._layouts import CORPUS_PRESETS, LAYOUTS, find_utterances, speaker_array
 
 __all__ = ["load_corpus"]
@@ -29,7 +35,7 @@ class MixedFrameRatesError(ValueError):
 
 def _conventions(preset, layout, **given):
     """The layout and BVH settings: the defaults, a preset's, then those given."""
-    conventions = {"layout": "auto", "joint": "Head", "relative_to": None, "up_axis": "y"}
+    conventions = {"layout": "auto", "joint": "Head", "relative_to": None, "up_axis": None}
     conventions.update(CORPUS_PRESETS.get(preset, {}))
     conventions.update({k: v for k, v in given.items() if v is not None})
     if layout != "auto":
@@ -55,7 +61,7 @@ def _pose_reader(
     max_gap=0.2,
     pose_rate=None,
     relative_to=None,
-    up_axis="y",
+    up_axis=None,
 ):
     """Read one pose file; returns angles, frame rate and interpolated gaps.
 
@@ -212,7 +218,10 @@ def load_corpus(
         BVH: an ancestor of ``joint``; the rotations of the joints between are composed
         into the head's (:func:`read_bvh`). None: the preset's, or ``joint`` alone.
     up_axis : {"y", "z"}, default=None
-        BVH skeletons' up axis (:func:`read_bvh`); None: the preset's, or ``"y"``.
+        BVH skeletons' up axis (:func:`read_bvh`); None follows each skeleton (the axis
+        its spine and neck offsets run along; ``"y"`` where they say nothing), so a
+        corpus converted to Z-up loads right; an axis given that a file's skeleton
+        contradicts is an error naming it.
 
     Returns
     -------
@@ -248,9 +257,16 @@ def load_corpus(
         folder, layout=conventions.pop("layout"), recursive=recursive
     )
     if no_pose or no_audio:
+        not_pose = [p.with_suffix(".csv").name for p in no_pose if p.with_suffix(".csv").is_file()]
         message = (
             f"Unpaired files in {os.fspath(folder)!r}: audio without pose "
             f"{[p.name for p in no_pose]}, pose without audio {[p.name for p in no_audio]}."
+            + (
+                f" ({', '.join(not_pose[:5])}: not pose tables, no column "
+                f"{' or '.join(POSE_TABLE_COLUMNS[:3])} or OpenFace pose_R*.)"
+                if not_pose
+                else ""
+            )
         )
         if on_unpaired == "raise":
             raise ValueError(message + " Pass on_unpaired='warn' to skip them.")
@@ -331,7 +347,7 @@ def _load_utterance(
     center,
     pose_rate=None,
     relative_to=None,
-    up_axis="y",
+    up_axis=None,
     read_wave=True,
 ):
     """Read, resample, align and center one utterance: ``item`` is (id, audio, pose).

@@ -43,7 +43,9 @@ def read_iemocap_head(path):
 
     The file (``sentences/MOCAP_head/<dialog>/<sentence>.txt``) has header lines, the
     first naming the columns ``Frame# Time pitch roll yaw tra_x tra_y tra_z``
-    (whitespace-separated; IEMOCAP's ``README.txt``), then one row per motion-capture
+    (whitespace-separated; IEMOCAP's ``README.txt``); a second header line under it, as
+    some releases have (text, or values that do not fill the columns), is skipped, as
+    other readers skip two lines. Then one row per motion-capture
     frame at 120 frames/s: the frame number, its time in seconds, the head's rotation in
     degrees and its translation in millimetres, both relative to the head's reference
     pose. Conversion: the columns are reordered to the package's [pitch, yaw, roll],
@@ -73,16 +75,21 @@ def read_iemocap_head(path):
         not increase.
     """
     lines = read_text_lines(path, "IEMOCAP head-motion file")
-    header, rows = None, []
+    header, rows, after_header = None, [], False
     for number, line in enumerate(lines, start=1):
         tokens = line.split()
         if not tokens:
             continue
+        second_header_line, after_header = after_header, False
         if not _is_number(tokens[0]):
             if header is None and rows:
                 raise ValueError(f"{os.fspath(path)!r}, line {number}: text among the data.")
             if header is None and {"pitch", "roll", "yaw"} <= set(tokens):
-                header = tokens
+                header, after_header = tokens, True
+            continue
+        if second_header_line and len(tokens) != len(header):
+            # The line under the column names, before the frames, in files that have one
+            # (units or counts, as other readers skip it): a header line, not a frame.
             continue
         if header is None:
             raise ValueError(

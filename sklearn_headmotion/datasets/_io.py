@@ -10,6 +10,7 @@ the nose axis).
 import contextlib
 import csv
 import os
+import warnings
 from numbers import Real
 
 import numpy as np
@@ -46,6 +47,22 @@ def read_text_lines(path, what="Pose file"):
             f"{os.fspath(path)!r} is not UTF-8 text (byte {err.start}: "
             f"{err.object[err.start : err.start + 1]!r}); save it as UTF-8."
         ) from None
+
+
+#: Columns of which one marks a CSV as a pose table (the package's, OpenFace's).
+POSE_TABLE_COLUMNS = ("pitch_deg", "yaw_deg", "roll_deg", "pose_Rx", "pose_Ry", "pose_Rz")
+
+
+def is_pose_table(path):
+    """True if the CSV's header names a head-pose column (ours or OpenFace's).
+
+    Corpora keep other tables beside their takes (BEAT's per-take ``.csv`` labels,
+    GENEA's ``metadata.csv``); those never count as pose files.
+    """
+    with open(path, encoding="utf-8-sig", errors="replace") as handle:
+        header = handle.readline()
+    names = {name.strip() for name in header.split(",")}
+    return any(column in names for column in POSE_TABLE_COLUMNS)
 
 
 def _read_table(path):
@@ -320,6 +337,7 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None)
 def _parse_bvh(path):
     tokens_by_line = [line.split() for line in read_text_lines(path, "BVH file")]
     joints, parents, stack, channel_count = {}, {}, [], 0
+    offsets, children = {}, {}
     line_no = 0
     for line_no, tokens in enumerate(tokens_by_line):
         if not tokens:
@@ -333,9 +351,13 @@ def _parse_bvh(path):
                     "joint names must be unique to say which one is the head."
                 )
             parents[name] = next((j for j in reversed(stack) if j is not None), None)
+            children.setdefault(parents[name], []).append(name)
             stack.append(name)
         elif key == "END":
             stack.append(None)
+            children.setdefault(next((j for j in reversed(stack) if j), None), []).append(None)
+        elif key == "OFFSET" and stack:
+            offsets[_offset_key(stack)] = _offset(tokens, path, line_no)
         elif key == "}":
             if not stack:
                 raise ValueError(f"{os.fspath(path)!r}, line {line_no + 1}: unbalanced '}}'.")
@@ -412,7 +434,69 @@ def _parse_bvh(path):
         raise ValueError(
             f"{os.fspath(path)!r} declares {header['frames']} frames but has {len(motion)}."
         )
-    return joints, parents, motion, header["frame_time"]
+    skeleton = {"offsets": offsets, "children": children}
+    return joints, parents, motion, header["frame_time"], skeleton
+
+
+def _offset_key(stack):
+    """A joint's name, or ``(parent, "end")`` for the End Site of ``parent``."""
+    if stack[-1] is not None:
+        return stack[-1]
+    return (next((j for j in reversed(stack) if j is not None), None), "end")
+
+
+def _offset(tokens, path, line_no):
+    try:
+        return np.array([float(v) for v in tokens[1:4]])
+    except ValueError:
+        raise ValueError(
+            f"{os.fspath(path)!r}, line {line_no + 1}: OFFSET needs three numbers, got "
+            f"{' '.join(tokens)!r}."
+        ) from None
+
+
+def _dominant_axis(vector, share=0.7):
+    """``"x"``, ``"y"`` or ``"z"`` if that axis holds ``share`` of ``vector``'s length."""
+    norm = np.linalg.norm(vector)
+    if not norm > 0:
+        return None
+    k = int(np.argmax(np.abs(vector)))
+    return "xyz"[k] if abs(vector[k]) >= share * norm else None
+
+
+def _skeleton_up_axis(parents, skeleton, head):
+    """The up axis the offsets from the root to ``head`` run along, or None.
+
+    A standing skeleton's spine and neck point up: their offsets, summed from the root's
+    child down to the head, lie along the skeleton's up axis.
+    """
+    chain, name = [], head
+    while parents.get(name) is not None:
+        chain.append(name)
+        name = parents[name]
+    offsets = [skeleton["offsets"][j] for j in chain if j in skeleton["offsets"]]
+    return _dominant_axis(np.sum(offsets, axis=0)) if offsets else None
+
+
+def _head_bone_axis(skeleton, head):
+    """The axis the head's bone (towards its first child or End Site) lies along."""
+    child = (skeleton["children"].get(head) or [None])[0]
+    offset = skeleton["offsets"].get(child if child is not None else (head, "end"))
+    return None if offset is None else _dominant_axis(offset, share=0.9)
+
+
+def _check_up_axis(path, parents, skeleton, head, up_axis):
+    """The up axis to read with: the skeleton's when not given; a mismatch refused."""
+    found = _skeleton_up_axis(parents, skeleton, head)
+    if up_axis is None:
+        return found if found in ("y", "z") else "y"
+    if found in ("y", "z") and found != up_axis:
+        raise ValueError(
+            f"{os.fspath(path)!r}: its spine and neck run along {found.upper()} (a "
+            f"{found.upper()}-up skeleton), but up_axis={up_axis!r} was given; read it with "
+            f"up_axis={found!r}, or leave up_axis unset to follow the skeleton."
+        )
+    return up_axis
 
 
 def _find_joint(path, joints, name, what="joint"):
@@ -466,11 +550,11 @@ _Z_UP_TO_Y_UP = Rotation.from_matrix([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1
         "path": [str, os.PathLike],
         "joint": [str],
         "relative_to": [str, None],
-        "up_axis": [StrOptions({"y", "z"})],
+        "up_axis": [StrOptions({"y", "z"}), None],
     },
     prefer_skip_nested_validation=True,
 )
-def read_bvh(path, *, joint="Head", relative_to=None, up_axis="y"):
+def read_bvh(path, *, joint="Head", relative_to=None, up_axis=None):
     """Read the rotation of a head joint of a BVH file, alone or down a chain of joints.
 
     Conversion: BVH is Y-up and right-handed with the character facing +Z, so its left
@@ -497,9 +581,17 @@ def read_bvh(path, *, joint="Head", relative_to=None, up_axis="y"):
         into one rotation of the head relative to that ancestor. On real skeletons the
         neck carries much of the head's motion. None reads ``joint`` alone, relative to
         its parent.
-    up_axis : {"y", "z"}, default="y"
+    up_axis : {"y", "z"} or None, default=None
         The skeleton's up axis: ``"y"`` (BVH's own convention; BEAT, GENEA, ZEGGS) or
-        ``"z"`` (facing -Y).
+        ``"z"`` (facing -Y). None follows the skeleton: the axis its joint offsets from
+        the root to ``joint`` (spine and neck) run along, ``"y"`` where they say
+        nothing. An axis given that the offsets contradict is an error naming both.
+
+    Warns
+    -----
+    UserWarning
+        The head joint's bone lies along X: a rotation about X twists that bone, so
+        the pitch may not be a nod.
 
     Returns
     -------
@@ -508,8 +600,17 @@ def read_bvh(path, *, joint="Head", relative_to=None, up_axis="y"):
     frame_rate : float
         ``1 / Frame Time``, snapped to a nominal rate within 0.1%.
     """
-    joints, parents, motion, frame_time = _parse_bvh(path)
+    joints, parents, motion, frame_time, skeleton = _parse_bvh(path)
     head = _find_joint(path, joints, joint)
+    up_axis = _check_up_axis(path, parents, skeleton, head, up_axis)
+    if _head_bone_axis(skeleton, head) == "x":
+        warnings.warn(
+            f"{os.fspath(path)!r}: the bone of {head!r} lies along X, so a rotation about X "
+            "is a twist of that bone, not a nod: check that the pitch is the head's nod "
+            "(or read another joint).",
+            UserWarning,
+            stacklevel=2,
+        )
     chain = [head]
     if relative_to is not None:
         ancestor = _find_joint(path, {j: None for j in parents}, relative_to, "ancestor")

@@ -9,7 +9,8 @@ file and a speaker:
   speaker named by its path);
 - ``"sibling"``: ``wav/<id>.wav`` beside ``bvh/<id>.bvh``, ``pose_csv/<id>.csv`` or
   ``csv/<id>.csv`` (the GENEA Challenge 2022 and 2023 ``trn``/``val`` folders, and their
-  ``main-agent``/``interloctr`` folders);
+  ``main-agent``/``interloctr`` folders; a 2023 split's folder reads its ``main-agent/``),
+  speakers from its ``speakers.csv`` or else the split's GENEA ``metadata.csv``;
 - ``"speakers"``: one sub-folder per speaker, named by it, each flat (BEAT).
 """
 
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import read_text_lines
+from ._io import is_pose_table, read_text_lines
 
 __all__ = ["CORPUS_PRESETS", "LAYOUTS", "find_utterances"]
 
@@ -31,18 +32,20 @@ SIBLING_POSE_FOLDERS = ("bvh", "pose_csv", "csv")
 
 #: The corpora's own conventions, as ``load_corpus(..., preset=NAME)`` defaults. Each
 #: reads the head joint relative to the upper spine, so that the neck's rotation (which
-#: carries much of a real head's motion) is part of it.
+#: carries much of a real head's motion) is part of it. The up axis is left to each
+#: file's skeleton (the corpora are Y-up as distributed; a take converted to Z-up is
+#: read as Z-up, see :func:`~sklearn_headmotion.datasets.read_bvh`).
 CORPUS_PRESETS = {
     # BEAT (Liu et al. 2022, ECCV): beat_english_v0.2.1/<speaker>/<id>.wav and <id>.bvh,
     # Vicon motion capture at 120 frames/s, Y-up; Hips, Spine..Spine3, Neck, Neck1, Head.
-    "beat": {"layout": "speakers", "joint": "Head", "relative_to": "Spine3", "up_axis": "y"},
+    "beat": {"layout": "speakers", "joint": "Head", "relative_to": "Spine3", "up_axis": None},
     # GENEA Challenge 2022/2023 (Talking With Hands 16.2M, Lee et al. 2019):
     # trn/wav/ and trn/bvh/ (2023: trn/main-agent/ and trn/interloctr/), 30 frames/s,
     # Y-up; b_spine3, b_neck0, b_head.
-    "genea": {"layout": "sibling", "joint": "b_head", "relative_to": "b_spine3", "up_axis": "y"},
+    "genea": {"layout": "sibling", "joint": "b_head", "relative_to": "b_spine3", "up_axis": None},
     # ZEGGS (Ghorbani et al. 2023): data/clean/<id>.wav and <id>.bvh of one speaker,
     # 60 frames/s, Y-up; Spine3, Neck, Neck1, Head.
-    "zeggs": {"layout": "flat", "joint": "Head", "relative_to": "Spine3", "up_axis": "y"},
+    "zeggs": {"layout": "flat", "joint": "Head", "relative_to": "Spine3", "up_axis": None},
 }
 
 
@@ -58,8 +61,8 @@ def _data_files(folder):
                 f"{os.fspath(p)!r} is not a regular file (a pipe or a device?); the "
                 "corpus's pose and audio files must be."
             )
-        if p.name == "speakers.csv":
-            continue
+        if p.name == "speakers.csv" or (suffix == ".csv" and not is_pose_table(p)):
+            continue  # BEAT's labels, GENEA's metadata: tables that are not pose
         kind, found = ("audio", audio) if suffix in AUDIO_SUFFIXES else ("pose", pose)
         if p.stem in found:
             raise ValueError(
@@ -139,7 +142,69 @@ def _sibling_pose_folder(root):
     return found[0] if found else None
 
 
+#: GENEA 2023's two sides of a conversation; a split folder holds one of each.
+GENEA_AGENTS = ("main-agent", "interloctr")
+
+
+def _sibling_root(root):
+    """The folder holding ``wav/`` and the pose folder: ``root`` or its ``main-agent/``.
+
+    GENEA 2023's ``trn/`` holds ``main-agent/`` and ``interloctr/``, each a sibling
+    layout: the split's folder reads the main agent, never the interlocutor.
+    """
+    if (root / "wav").is_dir() or not (root / GENEA_AGENTS[0] / "wav").is_dir():
+        return root
+    return root / GENEA_AGENTS[0]
+
+
+def _genea_metadata(root):
+    """The split's ``metadata.csv`` for a sibling root, and which agent it is, or None."""
+    if root.name in GENEA_AGENTS and (root.parent / "metadata.csv").is_file():
+        return root.parent / "metadata.csv", root.name
+    if (root / "metadata.csv").is_file():
+        return root / "metadata.csv", GENEA_AGENTS[0]
+    return None
+
+
+def _metadata_speakers(path, agent, stems):
+    """Speakers of ``stems`` from a GENEA split's ``metadata.csv``.
+
+    GENEA 2023 (Kucherenko et al. 2023; the dataset's README, Zenodo
+    10.5281/zenodo.8199132): a header ``prefix, main-agent_id, main-agent_has_fingers,
+    interloctr_id, interloctr_has_fingers`` and files ``<prefix>_main-agent.wav``; the
+    speaker is the agent's ``_id`` column. GENEA 2022 (Yoon et al. 2022; Zenodo
+    10.5281/zenodo.6998230): rows ``<prefix>, <finger flag>, <speaker id>`` without a
+    header and files ``<prefix>.wav``; the speaker is the last column.
+    """
+    rows = [row for row in csv.reader(read_text_lines(path, "Metadata file")) if row]
+    header = [name.strip() for name in rows[0]] if rows else []
+    column = f"{agent}_id"
+    if "prefix" in header:
+        if column not in header:
+            raise ValueError(
+                f"{os.fspath(path)!r} has no column {column!r} for the {agent}'s speakers; "
+                f"it has {header}."
+            )
+        index, rows = header.index(column), rows[1:]
+    else:
+        index = -1
+    mapping = {row[0].strip(): row[index].strip() for row in rows}
+    speakers, missing = [], []
+    for stem in stems:
+        prefix = stem[: -len(agent) - 1] if stem.endswith(f"_{agent}") else stem
+        if prefix in mapping:
+            speakers.append(mapping[prefix])
+        else:
+            missing.append(stem)
+    if missing:
+        raise ValueError(
+            f"{os.fspath(path)!r} has no row for {len(missing)} recording(s): {missing[:10]}."
+        )
+    return speakers
+
+
 def _sibling(root, recursive):
+    root = _sibling_root(root)
     pose_folder = _sibling_pose_folder(root)
     if not (root / "wav").is_dir() or pose_folder is None:
         raise ValueError(
@@ -149,7 +214,11 @@ def _sibling(root, recursive):
     pairs, unpaired = _pairs(
         _folders(root / "wav", recursive), _folders(root / pose_folder, recursive)
     )
-    speakers = _speakers_file(root, [stem for stem, _, _ in pairs])
+    stems = [stem for stem, _, _ in pairs]
+    speakers = _speakers_file(root, stems)
+    metadata = _genea_metadata(root)
+    if speakers is None and metadata is not None:
+        speakers = _metadata_speakers(*metadata, stems)
     return [
         (stem, audio, pose, "speaker0" if speakers is None else speakers[k])
         for k, (stem, audio, pose) in enumerate(pairs)
@@ -176,8 +245,9 @@ def _has_audio(folder):
 def _guess_layout(root):
     """The one layout that ``root``'s top level fits, or an error naming what was tried."""
     top_audio = _has_audio(root)
-    sibling = (root / "wav").is_dir() and _sibling_pose_folder(root) is not None
-    subfolders = _speaker_folders(root)
+    sibling_root = _sibling_root(root)
+    sibling = (sibling_root / "wav").is_dir() and _sibling_pose_folder(sibling_root) is not None
+    subfolders = [f for f in _speaker_folders(root) if not (sibling and f.name in GENEA_AGENTS)]
     with_audio = [f for f in subfolders if _has_audio(f)]
     indexed = [f.name for f in with_audio if (f / "speakers.csv").exists()]
     fits = [

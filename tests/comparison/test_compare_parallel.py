@@ -90,7 +90,7 @@ def test_run_comparison_refuses_zero_and_minus_two_jobs(small_corpus):
             run_comparison(small_corpus, quick=True, n_jobs=n_jobs, verbose=0)
 
 
-def test_more_jobs_than_systems_use_one_worker_per_system(small_corpus, monkeypatch):
+def test_more_jobs_than_tasks_use_one_worker_per_task(small_corpus, monkeypatch):
     seen = []
     run_parallel = _systems.run_parallel
 
@@ -100,12 +100,14 @@ def test_more_jobs_than_systems_use_one_worker_per_system(small_corpus, monkeypa
 
     monkeypatch.setattr(_systems, "run_parallel", recording)
     with parallel_config(backend="threading"):  # 64 workers of the features: threads
-        run_comparison(small_corpus, quick=True, n_resamples=20, n_jobs=64, verbose=0)
-    assert seen[0] == len(COMPARED_SYSTEMS)
+        run_comparison(
+            small_corpus, evaluation="split", quick=True, n_resamples=20, n_jobs=64, verbose=0
+        )
+    assert seen[0] == len(COMPARED_SYSTEMS)  # one fold: a task per system
 
 
 @pytest.mark.slow
 def test_compare_quick_gives_the_same_figures_with_one_and_two_jobs():
     kwargs = {"quick": True, "n_resamples": 200, "verbose": 0}
     one, two = (run_comparison(n_jobs=n_jobs, **kwargs) for n_jobs in (1, 2))
-    assert len(one.rows) == 13 and _figures(one) == _figures(two)
+    assert len(one.rows) == 15 and _figures(one) == _figures(two)
