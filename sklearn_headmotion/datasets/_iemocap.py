@@ -44,8 +44,8 @@ def read_iemocap_head(path):
     The file (``sentences/MOCAP_head/<dialog>/<sentence>.txt``) has header lines, the
     first naming the columns ``Frame# Time pitch roll yaw tra_x tra_y tra_z``
     (whitespace-separated; IEMOCAP's ``README.txt``); a second header line under it, as
-    some releases have (text, or values that do not fill the columns), is skipped, as
-    other readers skip two lines. Then one row per motion-capture
+    some releases have (text, or one or two values), is skipped, as other readers skip
+    two lines. Then one row per motion-capture
     frame at 120 frames/s: the frame number, its time in seconds, the head's rotation in
     degrees and its translation in millimetres, both relative to the head's reference
     pose. Conversion: the columns are reordered to the package's [pitch, yaw, roll],
@@ -87,9 +87,10 @@ def read_iemocap_head(path):
             if header is None and {"pitch", "roll", "yaw"} <= set(tokens):
                 header, after_header = tokens, True
             continue
-        if second_header_line and len(tokens) != len(header):
+        if second_header_line and len(tokens) < 3:
             # The line under the column names, before the frames, in files that have one
-            # (units or counts, as other readers skip it): a header line, not a frame.
+            # (a count, as other readers skip it): too short to be a frame (number, time,
+            # angles), so a header line. A longer short row is a frame cut short: an error.
             continue
         if header is None:
             raise ValueError(

@@ -192,6 +192,7 @@ def _metadata_speakers(path, agent, stems):
     speakers, missing = [], []
     for stem in stems:
         prefix = stem[: -len(agent) - 1] if stem.endswith(f"_{agent}") else stem
+        prefix = stem if stem in mapping else prefix
         if prefix in mapping:
             speakers.append(mapping[prefix])
         else:

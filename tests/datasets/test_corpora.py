@@ -23,11 +23,12 @@ def _wav(path, seconds):
     soundfile.write(path, 0.1 * np.sin(2 * np.pi * 150 * t), SR)
 
 
-def _bvh(path, chain, rotations, frame_rate, order="ZXY"):
+def _bvh(path, chain, rotations, frame_rate, order="ZXY", offset="0 10 0", end="0 5 0"):
     """A BVH file whose joints ``chain`` (root first) rotate by ``rotations[joint]``.
 
     ``rotations[joint]`` is an (n_frames, 3) array of the X, Y, Z angles in degrees,
-    written as the channels of ``order``.
+    written as the channels of ``order``; every joint's ``OFFSET`` is ``offset`` (up
+    along Y by default) and the End Site's ``end``.
     """
     n_frames = len(next(iter(rotations.values())))
     lines, indent = ["HIERARCHY"], ""
@@ -36,10 +37,10 @@ def _bvh(path, chain, rotations, frame_rate, order="ZXY"):
         channels = (["Xposition", "Yposition", "Zposition"] if k == 0 else []) + [
             f"{axis}rotation" for axis in order
         ]
-        lines += [f"{indent}{kind} {joint}", f"{indent}{{", f"{indent}  OFFSET 0 10 0"]
+        lines += [f"{indent}{kind} {joint}", f"{indent}{{", f"{indent}  OFFSET {offset}"]
         lines.append(f"{indent}  CHANNELS {len(channels)} {' '.join(channels)}")
         indent += "  "
-    lines += [f"{indent}End Site", f"{indent}{{", f"{indent}  OFFSET 0 5 0", f"{indent}}}"]
+    lines += [f"{indent}End Site", f"{indent}{{", f"{indent}  OFFSET {end}", f"{indent}}}"]
     for _ in chain:
         indent = indent[:-2]
         lines.append(f"{indent}}}")
@@ -84,6 +85,30 @@ def test_beat_one_folder_per_speaker_with_its_preset(tmp_path):
     np.testing.assert_allclose(np.ptp(head_alone.head[0][:, 0]), 10.0, atol=0.1)
 
 
+def test_beat_label_files_beside_each_take_are_not_pose(tmp_path):
+    # BEAT's documented tree (Liu et al. 2022; the dataset's README in PantoMatrix/BEAT):
+    # beat_english_v0.2.1/<speaker>/<take>.bvh and .wav, with the take's facial
+    # blendshapes (.json), word alignment (.TextGrid), transcript (.txt) and its
+    # semantic and emotion labels (.csv) beside them.
+    root = tmp_path / "beat_english_v0.2.1"
+    _beat(root, n_per_speaker=1)
+    for take in root.glob("*/*.bvh"):
+        take.with_suffix(".csv").write_text("0.00,1.20,beat,deictic,0.5\n1.20,2.00,none,,0\n")
+        take.with_suffix(".json").write_text('{"names": [], "frames": []}')
+        take.with_suffix(".TextGrid").write_text('File type = "ooTextFile"\n')
+        take.with_suffix(".txt").write_text("hello there\n")
+    corpus = load_corpus(root, preset="beat")
+    assert list(corpus.utterance_ids) == ["1_wayne_0_1_1", "2_wayne_0_1_1"]
+    assert all(pose.suffix == ".bvh" for _, pose in corpus.files)
+
+
+def test_a_csv_that_is_not_a_pose_table_is_named_when_it_leaves_audio_unpaired(tmp_path):
+    _wav(tmp_path / "a.wav", 1.0)
+    (tmp_path / "a.csv").write_text("start,end,label\n0,1,x\n")
+    with pytest.raises(ValueError, match="audio without pose.*a.csv: not pose tables"):
+        load_corpus(tmp_path)
+
+
 def _genea(folder, n=2):
     chain = ["body_world", "b_root", "b_spine0", "b_spine3", "b_neck0", "b_head"]
     for k in range(n):
@@ -100,6 +125,48 @@ def test_genea_wav_beside_bvh_with_its_preset(tmp_path):
     np.testing.assert_allclose(np.ptp(corpus.head[0][:, 0]), 20.0, atol=0.2)
     auto = load_corpus(tmp_path / "trn" / "main-agent", joint="b_head")
     assert list(auto.utterance_ids) == list(corpus.utterance_ids)  # auto: sibling
+
+
+def _genea_2023(trn, actors=((3, 7), (5, 7), (3, 9))):
+    """A GENEA 2023 split as distributed (Kucherenko et al. 2023; the dataset's README,
+    Zenodo 10.5281/zenodo.8199132): trn/metadata.csv, trn/main-agent/{bvh,wav,tsv}/ and
+    trn/interloctr/{bvh,wav,tsv}/, files <prefix>_main-agent.* and <prefix>_interloctr.*."""
+    chain = ["body_world", "b_root", "b_spine0", "b_spine3", "b_neck0", "b_head"]
+    rows = ["prefix,main-agent_id,main-agent_has_fingers,interloctr_id,interloctr_has_fingers"]
+    for k, (main_agent, other) in enumerate(actors):
+        prefix = f"trn_2023_v0_{k:03d}"
+        rows.append(f"{prefix},{main_agent},True,{other},False")
+        for agent in ("main-agent", "interloctr"):
+            _wav(trn / agent / "wav" / f"{prefix}_{agent}.wav", 3.0)
+            motion = {"b_head": _nod(91, 10.0 if agent == "main-agent" else 2.0)}
+            _bvh(trn / agent / "bvh" / f"{prefix}_{agent}.bvh", chain, motion, 30, order="XYZ")
+            (trn / agent / "tsv").mkdir(exist_ok=True)
+            (trn / agent / "tsv" / f"{prefix}_{agent}.tsv").write_text("0.0\t0.5\thello\n")
+    (trn / "metadata.csv").write_text("\n".join(rows) + "\n")
+
+
+def test_genea_2023_speakers_come_from_the_splits_metadata(tmp_path):
+    _genea_2023(tmp_path / "trn")
+    for folder in (tmp_path / "trn", tmp_path / "trn" / "main-agent"):
+        corpus = load_corpus(folder, preset="genea")
+        assert list(corpus.speakers) == ["3", "5", "3"]
+        assert all("main-agent" in uid for uid in corpus.utterance_ids)  # no interlocutor
+        np.testing.assert_allclose(np.ptp(corpus.head[0][:, 0]), 20.0, atol=0.2)
+    other = load_corpus(tmp_path / "trn" / "interloctr", preset="genea")
+    assert list(other.speakers) == ["7", "7", "9"]
+    auto = load_corpus(tmp_path / "trn", joint="b_head")
+    assert list(auto.speakers) == ["3", "5", "3"]
+
+
+def test_genea_2022_speakers_come_from_the_splits_metadata(tmp_path):
+    # GENEA 2022 (Yoon et al. 2022; Zenodo 10.5281/zenodo.6998230): trn/{bvh,wav,tsv}/
+    # and trn/metadata.csv rows "<prefix>,<finger flag>,<speaker id>" without a header.
+    trn = tmp_path / "trn"
+    _genea(trn, n=3)
+    stems = sorted(p.stem for p in (trn / "wav").iterdir())
+    rows = [f"{stem},finger_incl,{k % 2 + 1}" for k, stem in enumerate(stems)]
+    (trn / "metadata.csv").write_text("\n".join(rows) + "\n")
+    assert list(load_corpus(trn, preset="genea").speakers) == ["1", "2", "1"]
 
 
 def test_zeggs_flat_with_its_preset(tmp_path):
@@ -148,18 +215,48 @@ def test_a_z_up_skeleton_nods_in_pitch(tmp_path):
     n = 50
     nod = _nod(n)
     _bvh(tmp_path / "y_up.bvh", ["Hips", "Head"], {"Head": nod}, 30)
-    # Z-up, facing -Y: the left-right axis is still X, so a nod is still an X rotation;
-    # a turn is about Z instead of Y.
-    _bvh(tmp_path / "z_up.bvh", ["Hips", "Head"], {"Head": nod}, 30)
+    # Z-up, facing -Y: the spine runs along Z; the left-right axis is still X, so a nod
+    # is still an X rotation; a turn is about Z instead of Y.
+    z_up_bones = {"offset": "0 0 10", "end": "0 0 5"}
+    _bvh(tmp_path / "z_up.bvh", ["Hips", "Head"], {"Head": nod}, 30, **z_up_bones)
     turn = np.zeros((n, 3))
     turn[:, 2] = nod[:, 0]
-    _bvh(tmp_path / "z_up_turn.bvh", ["Hips", "Head"], {"Head": turn}, 30)
+    _bvh(tmp_path / "z_up_turn.bvh", ["Hips", "Head"], {"Head": turn}, 30, **z_up_bones)
     y_up, _ = read_bvh(tmp_path / "y_up.bvh")
     z_up, _ = read_bvh(tmp_path / "z_up.bvh", up_axis="z")
     np.testing.assert_allclose(z_up, y_up, atol=1e-9)
     turned, _ = read_bvh(tmp_path / "z_up_turn.bvh", up_axis="z")
     np.testing.assert_allclose(turned[:, 1], nod[:, 0], atol=1e-6)  # yaw
     np.testing.assert_allclose(turned[:, [0, 2]], 0.0, atol=1e-6)
+    # Unset, the up axis follows the skeleton's offsets; a contradicting one is refused.
+    detected, _ = read_bvh(tmp_path / "z_up_turn.bvh")
+    np.testing.assert_allclose(detected, turned)
+    with pytest.raises(ValueError, match="a Z-up skeleton.*up_axis='y' was given.*up_axis='z'"):
+        read_bvh(tmp_path / "z_up_turn.bvh", up_axis="y")
+
+
+def test_a_beat_take_converted_to_z_up_loads_as_z_up_with_the_preset(tmp_path):
+    chain = ["Hips", "Spine", "Spine1", "Spine2", "Spine3", "Neck", "Neck1", "Head"]
+    turn = np.zeros((241, 3))
+    turn[:, 2] = _nod(241)[:, 0]  # about Z: a turn in a Z-up skeleton
+    _wav(tmp_path / "1" / "1_wayne_0_1_1.wav", 2.0)
+    _bvh(
+        tmp_path / "1" / "1_wayne_0_1_1.bvh",
+        chain,
+        {"Head": turn},
+        120,
+        offset="0 0 10",
+        end="0 0 5",
+    )
+    corpus = load_corpus(tmp_path, preset="beat")
+    np.testing.assert_allclose(np.ptp(corpus.head[0][:, 1]), 20.0, atol=0.1)  # yaw
+    np.testing.assert_allclose(corpus.head[0][:, [0, 2]], 0.0, atol=1e-6)
+
+
+def test_a_head_bone_along_x_warns_that_x_is_a_twist(tmp_path):
+    _bvh(tmp_path / "x.bvh", ["Hips", "Head"], {"Head": _nod(20)}, 30, end="5 0 0")
+    with pytest.warns(UserWarning, match="lies along X.*twist"):
+        read_bvh(tmp_path / "x.bvh")
 
 
 @pytest.mark.parametrize("order", ["ZXY", "XYZ", "YXZ"])
@@ -194,6 +291,20 @@ def _iemocap(root, sentences=None):
             _wav(session / "wav" / dialog / f"{uid}.wav", 1.0)
             _iemocap_motion(session / "MOCAP_head" / dialog / f"{uid}.txt", 121)
     return root
+
+
+def test_iemocap_a_second_header_line_of_values_is_skipped(tmp_path):
+    path = tmp_path / "s.txt"
+    _iemocap_motion(path, 121, header_lines=1)
+    lines = path.read_text().splitlines()
+    lines.insert(1, "121 8")  # under the column names: a count, not a frame
+    path.write_text("\n".join(lines) + "\n")
+    angles, rate, _ = read_iemocap_head(path)
+    assert angles.shape == (121, 3) and rate == 120.0
+    text = path.read_text().replace("121 8\n", "")
+    path.write_text(text.replace("\n2 ", "\n2 0.1\n2 ", 1))  # a short row among the frames
+    with pytest.raises(ValueError, match="line 3: 2 values, but the header names 8"):
+        read_iemocap_head(path)
 
 
 def test_iemocap_keeps_only_the_marker_wearing_speaker(tmp_path):
