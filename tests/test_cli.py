@@ -48,9 +48,10 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 13 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
+    assert len(systems) == 15 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
     assert results["results"][1]["label"] == "graf4 (true labels)"
-    assert results["settings"]["n_test"] == 2 and results["settings"]["corpus"] == "folder"
+    assert results["settings"]["n_test"] == 10 and results["settings"]["corpus"] == "folder"
+    assert results["settings"]["evaluation"] == "cross-validation"  # every utterance scored
     assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
     rows = {row["system"]: row for row in results["results"]}
     for row in rows.values():

@@ -257,7 +257,10 @@ def _cca_from_moments(total, context):
     wa, wb = _whitener(cov_aa), _whitener(cov_bb)
     if wa.shape[1] == 0 or wb.shape[1] == 0:
         return 0.0
-    return float(min(np.linalg.svd(wa.T @ cov_ab @ wb, compute_uv=False)[0], 1.0))
+    rho = min(np.linalg.svd(wa.T @ cov_ab @ wb, compute_uv=False)[0], 1.0)
+    # LAPACK's last bits depend on where its workspace lies in memory, which differs from
+    # process to process: rounded, the figure is the same in a worker and in the parent.
+    return round(float(rho), 12)
 
 
 # How the bootstrap evaluates the global CCA from per-utterance moments.
