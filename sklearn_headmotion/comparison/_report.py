@@ -130,6 +130,34 @@ def format_table(result):
     return "\n".join(lines)
 
 
+def _adaptation_text(result):
+    """What adapting the built-in model changed, paired, as a paragraph (or nothing)."""
+    rows = {row["system"]: row for row in result.rows}
+    adapted = rows.get("builtin-natural-adapted")
+    if adapted is None or adapted.get("omitted"):
+        return []
+    pairs = [
+        (ref, label)
+        for ref, label in (
+            ("builtin-natural", "as shipped"),
+            ("energy-timed", "the energy-timed rule"),
+        )
+        if ref in adapted["differences"]
+    ]
+    shown = [
+        "{:+.3f} [{:+.3f}, {:+.3f}] against {}".format(
+            *adapted["differences"][ref]["speed_synchrony"], label
+        )
+        for ref, label in pairs
+    ]
+    units = f"{result.settings['n_interval_units']} {result.settings['intervals_over']}"
+    return [
+        f"Adapting the built-in model on each fold's training utterances: speed synchrony "
+        f"{'; '.join(shown)} (paired differences, 95% intervals over {units}).",
+        "",
+    ]
+
+
 def _group_table(result):
     """Speed synchrony per speaker (or per fold, for one speaker), with intervals."""
     by_speaker = result.settings["n_scored_speakers"] > 1
@@ -403,6 +431,7 @@ def _report_text(result, figures):
         "",
         format_table(result),
         "",
+        *_adaptation_text(result),
         _HOW_TO_READ.format(chance=_fmt(result.cca_chance)),
         "More figures. Timing, whatever the direction: speed synchrony (the correlation "
         "of the predicted and the true head speed minus its chance level against the "

@@ -30,6 +30,7 @@ from ..utils._parallel import N_JOBS
 from ._folds import comparison_folds, split_corpus
 from ._scoring import (
     BUILTIN_ROWS,
+    PAIRED_WITH,
     REFERENCES,
     per_utterance_figures,
     rhythm_floors,
@@ -227,6 +228,8 @@ def _rows(systems, scoring, *, random_state):
         for condition, pred in system.conditions.items():
             resampled, timing_row = figures[condition]
             references = {ref: figures[ref][0] for ref in REFERENCES if ref != condition}
+            if PAIRED_WITH.get(condition) in figures:
+                references[PAIRED_WITH[condition]] = figures[PAIRED_WITH[condition]][0]
             row = {"system": condition, "label": system_label(condition)}
             row.update(score_system(scoring.y, pred, resampled, references))
             row.update(timing_row)

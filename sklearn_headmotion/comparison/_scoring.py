@@ -64,6 +64,10 @@ def system_label(name):
 #: Systems every other one is compared with, paired, utterance by utterance.
 REFERENCES = ("mean-pose", "random-smooth", "energy-timed")
 
+#: Rows also paired with another row than the references: the adapted built-in model
+#: with the built-in model as shipped (what adaptation changed).
+PAIRED_WITH = {"builtin-natural-adapted": "builtin-natural"}
+
 #: Figures compared with the references, and whether greater is better.
 COMPARED_FIGURES = {
     "speed_synchrony": True,
