@@ -86,6 +86,21 @@ def test_compare_quick_on_the_cluster_matches_the_local_run(scheduler, tmp_path,
     assert _scores(tmp_path / "local") == _scores(tmp_path / "dask")
 
 
+def test_a_cross_validated_comparison_on_the_cluster_matches_the_local_run(scheduler, corpus):
+    from sklearn_headmotion.comparison import run_comparison
+
+    kwargs = {"quick": True, "n_resamples": 50, "verbose": 0}
+    kwargs["systems"] = ["mlp-paper", "natural", "mean-pose", "random-smooth", "energy-timed"]
+    local = run_comparison(corpus, **kwargs)
+    with dask_backend(scheduler):
+        on_cluster = run_comparison(corpus, **kwargs)
+    assert local.settings["evaluation"] == "cross-validation"
+    assert len(local.settings["folds"]) == 3  # grouped by the 3 speakers
+    figures = [{k: v for k, v in r.items() if k != "seconds"} for r in local.rows]
+    assert figures == [{k: v for k, v in r.items() if k != "seconds"} for r in on_cluster.rows]
+    assert local.per_utterance == on_cluster.per_utterance
+
+
 def test_an_address_without_a_scheduler_is_a_clear_error(capsys):
     argv = ["compare", "--quick", "--scheduler", "tcp://127.0.0.1:9", "--out", "unused"]
     argv += ["--scheduler-timeout", "1"]
