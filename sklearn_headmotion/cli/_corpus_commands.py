@@ -47,8 +47,8 @@ def add_commands(commands):
     )
     options.add_jobs_option(
         compare_parser,
-        "worker processes, -1 for one per core (default: one); the figures are the same "
-        "for any number",
+        "worker processes, -1 for every core, -2 all but one (default: one); the figures "
+        "are the same for any number",
     )
     compare_parser.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
@@ -84,7 +84,9 @@ def add_commands(commands):
         help="output folder (default: %(default)s)",
     )
     add_evaluation_options(score_parser)
-    options.add_jobs_option(score_parser, "worker processes, -1 for one per core (default: one)")
+    options.add_jobs_option(
+        score_parser, "worker processes, -1 for every core, -2 all but one (default: one)"
+    )
     score_parser.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
     )
@@ -113,7 +115,9 @@ def add_commands(commands):
             "the 'secure' extra), any other name for a joblib pickle (load only your own)"
         ),
     )
-    options.add_jobs_option(train_parser, "parallel jobs, -1 for one per core (default: one)")
+    options.add_jobs_option(
+        train_parser, "parallel jobs, -1 for every core, -2 all but one (default: one)"
+    )
     train_parser.add_argument("--random-state", type=int, default=0, metavar="N")
     options.add_scheduler_option(train_parser)
     options.add_corpus_options(train_parser)

@@ -92,14 +92,14 @@ def add_scheduler_option(command):
 
 
 def jobs_count(text):
-    """``--n-jobs``: a positive count, or -1 for one job per core."""
+    """``--n-jobs``: as joblib reads it: a count, -1 for every core, -2 all but one..."""
     try:
         n_jobs = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of jobs") from None
-    if n_jobs < 1 and n_jobs != -1:
+    if n_jobs == 0:
         raise argparse.ArgumentTypeError(
-            f"{n_jobs} jobs: give a positive count, or -1 for one job per core"
+            "0 jobs: give a positive count, or -1 for every core, -2 for all cores but one"
         )
     return n_jobs
 

@@ -84,7 +84,7 @@ MIN_UNITS_FOR_CLAIMS = 10
     {
         "corpus": [Bunch],
         "include_voicing": ["boolean"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "random_state": ["random_state"],
     },
     prefer_skip_nested_validation=True,
@@ -451,11 +451,11 @@ def run_comparison(
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
     n_jobs : int, default=None
-        Worker processes (-1: one per core) for the features, then the systems' folds
-        (fitted side by side, longest first, each on one BLAS thread) and then their
-        scores. None: one, unless in a joblib backend context (a Dask cluster). The
-        figures are the same for every ``n_jobs`` and backend. A worker that dies
-        (killed, out of memory) raises
+        Worker processes (-1: every core, -2: all but one, as joblib) for the features,
+        then the systems' folds (fitted side by side, longest first, each on one BLAS
+        thread) and then their scores. None: one, unless in a joblib backend context
+        (a Dask cluster). The figures are the same for every ``n_jobs`` and backend. A
+        worker that dies (killed, out of memory) raises
         :class:`~sklearn_headmotion.utils.WorkerDiedError` naming the system it was
         fitting.
     random_state : int, default=0

@@ -12,7 +12,7 @@ from sklearn.base import BaseEstimator, TransformerMixin
 
 from .._compat import Interval, StrOptions, _fit_context, validate_params
 from .._sequences import LazyRecordings
-from ..utils._parallel import one_blas_thread, run_parallel
+from ..utils._parallel import N_JOBS, one_blas_thread, run_parallel
 from . import _spectral
 from ._numba_cache import numba_cache_lock
 
@@ -423,7 +423,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         "voicing_threshold": [Interval(Real, 0, 1, closed="both")],
         "silence_db": [Interval(Real, 0, None, closed="left")],
         "include_voicing": ["boolean"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "verbose": ["verbose"],
     }
 

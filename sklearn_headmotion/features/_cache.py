@@ -17,7 +17,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._compat import HasMethods, validate_params
 from .._files import atomic_output
 from .._sequences import LazyRecordings
-from ..utils._parallel import run_parallel
+from ..utils._parallel import N_JOBS, run_parallel
 from ._audio import AudioFeatures
 from ._context import ContextWindow
 from ._deltas import DeltaStacker
@@ -131,7 +131,7 @@ def _one(X, i):
         "transformer": [HasMethods(["transform"])],
         "X": ["array-like", LazyRecordings],
         "directory": [str, os.PathLike],
-        "n_jobs": [int, None],
+        "n_jobs": N_JOBS,
         "verbose": ["verbose"],
     },
     prefer_skip_nested_validation=True,

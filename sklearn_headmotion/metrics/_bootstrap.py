@@ -10,7 +10,7 @@ from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
 from .._sequences import check_sequences
-from ..utils._parallel import run_parallel
+from ..utils._parallel import N_JOBS, run_parallel
 from ._sequence_metrics import _paired_sequences
 
 __all__ = ["bootstrap_interval"]
@@ -78,7 +78,7 @@ def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
         "confidence_level": [Interval(Real, 0, 1, closed="neither")],
         "random_state": ["random_state"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "groups": ["array-like", None],
     },
     prefer_skip_nested_validation=True,

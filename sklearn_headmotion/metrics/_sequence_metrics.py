@@ -7,7 +7,7 @@ lengths differ by at most two frames are trimmed to the shorter one (see
 """
 
 import warnings
-from numbers import Integral, Real
+from numbers import Real
 
 import numpy as np
 from joblib import delayed
@@ -25,7 +25,7 @@ from .._compat import (
     validate_params,
 )
 from .._sequences import align_lengths, check_label_sequences, check_sequences
-from ..utils._parallel import run_parallel
+from ..utils._parallel import N_JOBS, run_parallel
 
 __all__ = [
     "canonical_correlation",
@@ -316,7 +316,7 @@ def _fit_and_predict(estimator, X, y, train, test, params, method):
         "y": ["array-like", None],
         "groups": ["array-like", None],
         "cv": ["cv_object"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "verbose": ["verbose"],
         "params": [dict, None],
         "method": [str],

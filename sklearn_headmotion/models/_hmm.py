@@ -22,7 +22,7 @@ from .._sequences import (
 )
 from ..features._windows import HTS_WINDOWS, apply_window
 from ..labelling import HeadMotionLabeller
-from ..utils._parallel import run_parallel
+from ..utils._parallel import N_JOBS, run_parallel
 from ._hmm_engine import (
     CompositeHMM,
     FastGMMHMM,
@@ -210,7 +210,7 @@ class TrajectoryHMMRegressor(
         "global_variance": [StrOptions(set(GLOBAL_VARIANCE_METHODS)), None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
         "drop_empty_classes": ["boolean"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
     }

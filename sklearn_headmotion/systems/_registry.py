@@ -25,6 +25,7 @@ from ..models import (
     TrajectoryHMMRegressor,
 )
 from ..models._timed import PAPER_ENERGY_COLUMN
+from ..utils._parallel import N_JOBS
 
 __all__ = [
     "FRAME_RATE",
@@ -207,7 +208,7 @@ SYSTEMS = {name: spec.label for name, spec in REGISTRY.items()}
     {
         "name": [StrOptions(set(REGISTRY))],
         "random_state": ["random_state"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "quick": ["boolean"],
     },
     prefer_skip_nested_validation=True,
@@ -253,7 +254,7 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     {
         "sr": [Interval(Integral, 1, None, closed="left")],
         "include_voicing": ["boolean"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
     },
     prefer_skip_nested_validation=True,
 )

@@ -12,6 +12,7 @@ from sklearn.utils import Bunch, check_random_state
 from .._compat import StrOptions, validate_params
 from .._version import __version__
 from ..features import Resampler
+from ..utils._parallel import N_JOBS
 from ._model_files import read_model_file, write_model_file
 from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
 
@@ -372,7 +373,7 @@ def load_model(path, *, trust_pickle=False):
         "name": [StrOptions(set(REGISTRY))],
         "corpus": [Bunch],
         "random_state": ["random_state"],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS,
         "quick": ["boolean"],
     },
     prefer_skip_nested_validation=True,

@@ -16,7 +16,7 @@ from numbers import Integral
 from joblib import Parallel
 from threadpoolctl import threadpool_limits
 
-from .._compat import Interval, Options
+from .._compat import Interval
 
 __all__ = [
     "N_JOBS",
@@ -26,10 +26,14 @@ __all__ = [
     "worker_death_errors",
 ]
 
-#: The ``n_jobs`` a parameter validation accepts: None, a positive count, or -1 (one per
-#: core). joblib's other negative counts (-2: all cores but one) are refused, since
-#: "-3 jobs" reads as a mistake more often than as a wish.
-N_JOBS = [Interval(Integral, 1, None, closed="left"), Options(Integral, {-1}), None]
+#: The ``n_jobs`` a parameter validation accepts, as joblib and scikit-learn read it:
+#: None, a positive count, or a negative one counted from the cores (-1: every core, -2:
+#: all but one, ...); 0 is refused.
+N_JOBS = [
+    Interval(Integral, 1, None, closed="left"),
+    Interval(Integral, None, -1, closed="right"),
+    None,
+]
 
 
 class WorkerDiedError(ChildProcessError):

@@ -74,7 +74,7 @@ def test_the_command_reports_a_dead_worker_and_writes_no_report(
     assert not out.exists()
 
 
-@pytest.mark.parametrize("n_jobs", ["0", "-2", "two"])
+@pytest.mark.parametrize("n_jobs", ["0", "two"])
 def test_a_count_of_jobs_that_is_not_one_is_refused_before_any_work(n_jobs, tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["compare", "--quick", "--n-jobs", n_jobs, "--out", str(tmp_path / "r")])
@@ -84,10 +84,16 @@ def test_a_count_of_jobs_that_is_not_one_is_refused_before_any_work(n_jobs, tmp_
     assert not (tmp_path / "r").exists()
 
 
-def test_run_comparison_refuses_zero_and_minus_two_jobs(small_corpus):
-    for n_jobs in (0, -2):
-        with pytest.raises(ValueError, match=f"'n_jobs' parameter .* Got {n_jobs} instead"):
-            run_comparison(small_corpus, quick=True, n_jobs=n_jobs, verbose=0)
+def test_run_comparison_refuses_zero_jobs_and_counts_negative_ones_from_the_cores(
+    small_corpus,
+):
+    with pytest.raises(ValueError, match="'n_jobs' parameter .* Got 0 instead"):
+        run_comparison(small_corpus, quick=True, n_jobs=0, verbose=0)
+    references = ["mean-pose", "random-smooth", "energy-timed"]
+    kwargs = {"systems": references, "n_resamples": 20, "verbose": 0}
+    one = run_comparison(small_corpus, n_jobs=1, **kwargs)
+    for n_jobs in (-2, -5):  # joblib's: all cores but one; fewer than none is one
+        assert _figures(run_comparison(small_corpus, n_jobs=n_jobs, **kwargs)) == _figures(one)
 
 
 def test_more_jobs_than_tasks_use_one_worker_per_task(small_corpus, monkeypatch):

@@ -78,8 +78,12 @@ def test_partial_fit_on_threads_is_the_same_bits():
     np.testing.assert_array_equal(fitted[0], fitted[1])
 
 
-def test_zero_or_minus_two_jobs_is_an_error_naming_it():
+def test_zero_jobs_is_an_error_and_minus_two_is_all_cores_but_one():
     X, y = _long_utterances()
-    for n_jobs in (0, -2):
-        with pytest.raises(ValueError, match=f"'n_jobs' parameter .* Got {n_jobs} instead"):
-            MLPHeadRegressor(max_iter=2, n_jobs=n_jobs).fit(X[:2], y[:2])
+    with pytest.raises(ValueError, match="'n_jobs' parameter .* Got 0 instead"):
+        MLPHeadRegressor(max_iter=2, n_jobs=0).fit(X[:2], y[:2])
+    weights = [
+        MLPHeadRegressor(max_iter=2, n_jobs=n_jobs, random_state=0).fit(X[:2], y[:2]).coefs_[0]
+        for n_jobs in (1, -2)
+    ]
+    np.testing.assert_array_equal(*weights)  # the same bits for any number of threads
