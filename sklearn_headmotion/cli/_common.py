@@ -65,7 +65,7 @@ def corpus_of(args):
     resampled to the highest of them, and the command says so.
     """
     from ..datasets import load_corpus
-    from ..datasets._corpus import MixedFrameRatesError
+    from ..datasets._loading import MixedFrameRatesError
 
     if not Path(args.corpus).is_dir():
         raise CommandError(f"corpus folder not found: {args.corpus}")
@@ -105,12 +105,12 @@ def read_motion_file(path, frame_rate, pose_rate=None):
 
     ``pose_rate`` overrides the file's own rate (its timestamps or header).
     """
-    from ..datasets._corpus import _pose_reader
+    from ..datasets._loading import read_pose_file
     from ..features import Resampler
 
     if not os.path.isfile(path):
         raise CommandError(f"motion file not found: {path}")
-    angles, rate, _ = _pose_reader(Path(path), pose_rate=pose_rate)  # load_corpus's defaults
+    angles, rate, _ = read_pose_file(Path(path), pose_rate=pose_rate)  # load_corpus's defaults
     return Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([angles])[0]
 
 

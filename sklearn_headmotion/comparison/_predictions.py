@@ -9,6 +9,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import Interval, StrOptions, validate_params
+from ..datasets._loading import read_pose_file
 from ..features import Resampler
 
 __all__ = ["read_predictions"]
@@ -108,8 +109,6 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
     UserWarning
         Files in ``folder`` that belong to no utterance (named; they are not scored).
     """
-    from ..datasets._corpus import _pose_reader
-
     root = Path(folder)
     what = f"the predictions {name!r}" if name else "the predictions"
     if not root.is_dir():
@@ -136,7 +135,7 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
     motion = []
     for uid, truth in zip(ids, corpus.head):
         path = found[uid]
-        angles, rate, _ = _pose_reader(path, pose_rate=pose_rate)
+        angles, rate, _ = read_pose_file(path, pose_rate=pose_rate)
         seconds, true_seconds = (len(angles) - 1) / rate, (len(truth) - 1) / corpus.frame_rate
         if abs(seconds - true_seconds) > tolerance:
             raise ValueError(

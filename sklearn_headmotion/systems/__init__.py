@@ -2,14 +2,16 @@
 
 - The registry (:data:`SYSTEMS`, :func:`make_system`, :func:`make_features`): every
   configuration of the comparison, defined once, built by name.
-- The trained system (:class:`TrainedSystem`, :func:`train_system`,
-  :func:`load_model`): a fitted pipeline from speech to head motion with its sample
-  rate and frame rate, saved to and loaded from model files with the trust rules of
-  ``_model_files``. The command line, the comparison and the rating kit use it.
+- The trained system (:class:`TrainedSystem`, :func:`train_system`): a fitted pipeline
+  from speech to head motion with its sample rate and frame rate, saved to and loaded
+  from model files with the trust rules of ``_model_files``; :func:`load_model` (in
+  ``_load``) reads a model file or a built-in model by name. The command line, the
+  comparison and the rating kit use them.
 - The built-in models of real speech (:data:`PRETRAINED`, :func:`load_pretrained`):
   small fitted systems shipped as JSON (``_pretrained``).
 """
 
+from ._load import load_model
 from ._pretrained import PRETRAINED, load_pretrained
 from ._registry import (
     FRAME_RATE,
@@ -21,7 +23,7 @@ from ._registry import (
     paper_stream_weights,
     paper_voicing_columns,
 )
-from ._trained import MODEL_FORMAT, TrainedSystem, load_model, train_system
+from ._trained import MODEL_FORMAT, TrainedSystem, train_system
 
 __all__ = [
     "MODEL_FORMAT",

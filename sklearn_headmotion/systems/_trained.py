@@ -16,7 +16,7 @@ from ..utils._parallel import N_JOBS
 from ._model_files import read_model_file, write_model_file
 from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
 
-__all__ = ["MODEL_FORMAT", "TrainedSystem", "load_model", "train_system"]
+__all__ = ["MODEL_FORMAT", "TrainedSystem", "train_system"]
 
 #: The ``format`` field of the package's model files.
 MODEL_FORMAT = "sklearn_headmotion.model/1"
@@ -327,45 +327,6 @@ class TrainedSystem:
             )
         except ValueError as err:
             raise ValueError(f"{where}: {err}") from err
-
-
-@validate_params(
-    {"path": [str, os.PathLike], "trust_pickle": ["boolean"]},
-    prefer_skip_nested_validation=True,
-)
-def load_model(path, *, trust_pickle=False):
-    """Read a model file (:meth:`TrainedSystem.load`), or a built-in model by name.
-
-    Parameters
-    ----------
-    path : str or path-like
-        A ``.skops`` file, or (with ``trust_pickle``) a joblib pickle; or the name of a
-        built-in model (``"natural"``, ``"energy-timed"``:
-        :func:`~sklearn_headmotion.load_pretrained`). A file that exists wins over a
-        name.
-    trust_pickle : bool, default=False
-        Read a pickle, which runs code as it loads: only for files you made.
-
-    Returns
-    -------
-    TrainedSystem
-        The system.
-
-    Raises
-    ------
-    FileNotFoundError
-        ``path`` is neither a file nor a built-in model; the message lists those.
-    """
-    from ._pretrained import PRETRAINED, load_pretrained
-
-    if not os.path.exists(path):
-        if os.fspath(path) in PRETRAINED:
-            return load_pretrained(os.fspath(path))
-        raise FileNotFoundError(
-            f"model file not found: {os.fspath(path)} (nor is it a built-in model: "
-            f"{', '.join(PRETRAINED)})"
-        )
-    return TrainedSystem.load(path, trust_pickle=trust_pickle)
 
 
 @validate_params(

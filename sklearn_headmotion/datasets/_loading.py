@@ -1,0 +1,188 @@
+"""Reading a corpus's utterances: each pose file by its format, aligned with its audio.
+
+The one place that turns ``(id, audio, pose, speaker)`` into a corpus: every layout
+(:mod:`._layouts`), :func:`~sklearn_headmotion.load_corpus` and
+:func:`~sklearn_headmotion.datasets.load_iemocap` hand their utterances here.
+"""
+
+import functools
+
+import numpy as np
+from sklearn.utils import Bunch
+
+from .._sequences import LazyRecordings
+from ..features._audio import audio_length, read_audio
+from ..features._resample import Resampler
+from ._bvh import read_bvh
+from ._iemocap_head import read_iemocap_head
+from ._io import read_head_csv, read_openface_csv, read_text_lines
+from ._layouts import speaker_array
+
+__all__ = ["MixedFrameRatesError", "load_utterances", "read_pose_file"]
+
+
+class MixedFrameRatesError(ValueError):
+    """The pose files of a corpus have different frame rates (``rates``, per file)."""
+
+    def __init__(self, message, rates):
+        super().__init__(message)
+        self.rates = rates
+
+
+def read_pose_file(
+    path,
+    pose_format="auto",
+    joint="Head",
+    min_confidence=0.8,
+    max_gap=0.2,
+    pose_rate=None,
+    relative_to=None,
+    up_axis=None,
+):
+    """Read one pose file; returns angles, frame rate and interpolated gaps.
+
+    ``pose_rate`` overrides the file's own rate (OpenFace timestamps, CSV times, BVH
+    ``Frame Time``): frame ``i`` is then at ``i / pose_rate``.
+    """
+    if pose_format == "iemocap":
+        angles, frame_rate, _ = read_iemocap_head(path)
+        return angles, float(pose_rate or frame_rate), []
+    fmt = pose_format
+    if fmt == "auto":
+        if path.suffix.lower() == ".bvh":
+            fmt = "bvh"
+        else:
+            first = (read_text_lines(path) or [""])[0]
+            header = [name.strip() for name in first.split(",")]
+            fmt = "openface" if "pose_Rx" in header else "csv"
+    if fmt == "openface":
+        return read_openface_csv(
+            path, min_confidence=min_confidence, max_gap=max_gap, frame_rate=pose_rate
+        )
+    if fmt == "bvh":
+        angles, frame_rate = read_bvh(path, joint=joint, relative_to=relative_to, up_axis=up_axis)
+    else:
+        angles, frame_rate = read_head_csv(path)
+    return angles, float(pose_rate or frame_rate), []
+
+
+def load_utterances(found, settings, *, lazy, where):
+    """The corpus Bunch of ``found`` utterances ``(id, audio, pose, speaker)``.
+
+    ``settings`` are :func:`_load_utterance`'s; ``where`` names the corpus in messages.
+    """
+    ids = [u[0] for u in found]
+    files = [(u[1], u[2]) for u in found]
+    speakers = speaker_array(found)
+    if lazy:
+        return _lazy_corpus(where, ids, files, speakers, settings)
+    audio, head, gaps, rates, offsets = [], [], [], {}, []
+    for uid, pair in zip(ids, files):
+        wave, angles, file_gaps, rate, offset = _load_utterance((uid, *pair), **settings)
+        rates[uid] = rate
+        audio.append(wave)
+        head.append(angles)
+        gaps.append(file_gaps)
+        offsets.append(offset)
+
+    fps_values = np.array(list(rates.values()))
+    if np.ptp(fps_values) > 1e-3 * fps_values.max():
+        listing = ", ".join(f"{pose.name}: {rates[u]:g}" for u, (_, pose) in zip(ids, files))
+        raise MixedFrameRatesError(
+            f"The pose files have different frame rates ({listing}). Pass "
+            "frame_rate=R to resample every file to R frames per second.",
+            rates=list(rates.values()),
+        )
+    frame_rate = settings["frame_rate"]
+    return Bunch(
+        audio=audio,
+        sr=settings["sr"],
+        head=head,
+        frame_rate=float(frame_rate)
+        if frame_rate is not None
+        else float(np.round(fps_values.mean(), 6)),
+        speakers=speakers,
+        utterance_ids=np.array(ids),
+        offsets=np.array(offsets) if settings["center"] == "utterance" else None,
+        gaps=gaps,
+        files=files,
+        DESCR=f"Corpus loaded from {where!r}: {len(ids)} utterances.",
+    )
+
+
+def _load_utterance(
+    item,
+    *,
+    sr,
+    frame_rate,
+    pose_format,
+    joint,
+    min_confidence,
+    max_gap,
+    duration_tolerance,
+    center,
+    pose_rate=None,
+    relative_to=None,
+    up_axis=None,
+    read_wave=True,
+):
+    """Read, resample, align and center one utterance: ``item`` is (id, audio, pose).
+
+    With ``read_wave=False`` the audio's length comes from its header and the returned
+    waveform is None: the head motion alone, without decoding the audio.
+    """
+    uid, audio_path, pose_path = item
+    angles, file_fps, file_gaps = read_pose_file(
+        pose_path, pose_format, joint, min_confidence, max_gap, pose_rate, relative_to, up_axis
+    )
+    if frame_rate is not None and abs(file_fps - frame_rate) > 1e-3 * frame_rate:
+        angles = Resampler(source_rate=file_fps, target_rate=frame_rate).fit_transform([angles])[0]
+    rate = file_fps if frame_rate is None else float(frame_rate)
+    wave = read_audio(audio_path, sr) if read_wave else None
+    n_samples = len(wave) if read_wave else audio_length(audio_path, sr)
+    audio_seconds, pose_seconds = n_samples / sr, (len(angles) - 1) / rate
+    if abs(audio_seconds - pose_seconds) > duration_tolerance:
+        raise ValueError(
+            f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
+            f"{pose_seconds:.3f} s ({pose_path.name}); more than "
+            f"duration_tolerance={duration_tolerance} s apart."
+        )
+    n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
+    angles = angles[:n_frames]
+    if wave is not None:
+        wave = wave[: int(round((n_frames - 1) * sr / rate))]
+    offset = None
+    if center == "utterance":
+        offset = angles.mean(axis=0)
+        angles = angles - offset
+    return wave, angles, file_gaps, rate, offset
+
+
+def _lazy_audio(item, **settings):
+    return _load_utterance(item, **settings)[0]
+
+
+def _lazy_head(item, **settings):
+    return _load_utterance(item, read_wave=False, **settings)[1]
+
+
+def _lazy_corpus(where, ids, files, speakers, settings):
+    """The corpus with audio and head motion read from the files when indexed."""
+    if settings["frame_rate"] is None:
+        raise ValueError(
+            "lazy=True reads pose files only when needed, so their frame rate is not known "
+            "in advance: pass frame_rate=R (each file is resampled to R if it differs)."
+        )
+    items = [(uid, *pair) for uid, pair in zip(ids, files)]
+    return Bunch(
+        audio=LazyRecordings(functools.partial(_lazy_audio, **settings), items),
+        sr=settings["sr"],
+        head=LazyRecordings(functools.partial(_lazy_head, **settings), items),
+        frame_rate=float(settings["frame_rate"]),
+        speakers=speakers,
+        utterance_ids=np.array(ids),
+        offsets=None,
+        gaps=None,
+        files=files,
+        DESCR=f"Corpus in {where!r}, read when needed: {len(ids)} utterances.",
+    )

@@ -1,0 +1,51 @@
+"""Where a model comes from: a model file, or a built-in model by name.
+
+The one dispatch between the two (:func:`load_model`), which the command line, the
+stream and the rating kit use; ``_trained`` reads files and ``_pretrained`` the built-in
+models, and neither imports this module.
+"""
+
+import os
+
+from .._compat import validate_params
+from ._pretrained import PRETRAINED, load_pretrained
+from ._trained import TrainedSystem
+
+__all__ = ["load_model"]
+
+
+@validate_params(
+    {"path": [str, os.PathLike], "trust_pickle": ["boolean"]},
+    prefer_skip_nested_validation=True,
+)
+def load_model(path, *, trust_pickle=False):
+    """Read a model file (:meth:`TrainedSystem.load`), or a built-in model by name.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.skops`` file, or (with ``trust_pickle``) a joblib pickle; or the name of a
+        built-in model (``"natural"``, ``"energy-timed"``:
+        :func:`~sklearn_headmotion.load_pretrained`). A file that exists wins over a
+        name.
+    trust_pickle : bool, default=False
+        Read a pickle, which runs code as it loads: only for files you made.
+
+    Returns
+    -------
+    TrainedSystem
+        The system.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` is neither a file nor a built-in model; the message lists those.
+    """
+    if not os.path.exists(path):
+        if os.fspath(path) in PRETRAINED:
+            return load_pretrained(os.fspath(path))
+        raise FileNotFoundError(
+            f"model file not found: {os.fspath(path)} (nor is it a built-in model: "
+            f"{', '.join(PRETRAINED)})"
+        )
+    return TrainedSystem.load(path, trust_pickle=trust_pickle)
