@@ -11,7 +11,7 @@ from scipy.ndimage import gaussian_filter1d
 from sklearn.utils import Bunch
 
 from sklearn_headmotion import Resampler, head_speed, load_corpus, make_features, speech_motion_lag
-from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+from sklearn_headmotion.models._loudness import PAPER_ENERGY_COLUMN
 
 REAL_DEV = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "real_dev"
 FRAME_RATE = 100

@@ -36,7 +36,7 @@ from sklearn_headmotion import (
     make_talking_head_corpus,
     sequence_mse,
 )
-from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+from sklearn_headmotion.models._loudness import PAPER_ENERGY_COLUMN
 
 #: Largest relative difference from the real clips' value of a calibrated statistic.
 TOLERANCE = 0.2

@@ -60,7 +60,7 @@ from sklearn_headmotion import (
     velocity_spectrum_distance,
 )
 from sklearn_headmotion.comparison import split_features
-from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+from sklearn_headmotion.models._loudness import PAPER_ENERGY_COLUMN
 
 SYNTHETIC_SYSTEMS = ["mlp-context", "natural", "energy-timed", "hmm-graf4", "random-smooth"]
 REAL_SYSTEMS = [

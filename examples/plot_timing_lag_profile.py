@@ -36,7 +36,7 @@ from sklearn_headmotion import (
     speech_motion_lag,
 )
 from sklearn_headmotion.comparison import split_features, system_label
-from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+from sklearn_headmotion.models._loudness import PAPER_ENERGY_COLUMN
 from sklearn_headmotion.systems import FRAME_RATE
 
 corpus = make_talking_head_corpus(n_utterances=48, duration=(5.0, 7.0), random_state=0)

@@ -86,7 +86,7 @@ def test_pipeline_score_is_pooled_r2():
 
 def test_the_named_systems_read_the_log_energy_where_make_features_puts_it():
     from sklearn_headmotion import make_features, make_system
-    from sklearn_headmotion.models._timed import PAPER_ENERGY_COLUMN
+    from sklearn_headmotion.models._loudness import PAPER_ENERGY_COLUMN
 
     names = list(make_features().steps[0][1].get_feature_names_out())
     assert names.index("log_energy") == PAPER_ENERGY_COLUMN

@@ -18,9 +18,10 @@ from ..models import (
     RandomHeadRegressor,
     TimedMotionRegressor,
 )
+from ..models._loudness import _LOUDNESS_CLIP
 from ..models._mlpg import mlpg
 from ..models._rhythm import rhythm_velocity
-from ..models._timed import _LOUDNESS_CLIP, _WINDOW_STEP
+from ..models._timed_motion import _WINDOW_STEP
 
 #: Frames before the current one over which the network's trajectory is generated
 #: (fixed-lag MLPG): the solution at a frame depends on frames this far away by less

@@ -13,9 +13,21 @@ import os
 
 from .._files import atomic_output
 
-__all__ = ["SKOPS_SUFFIX", "TRUSTED_TYPES", "read_model_file", "write_model_file"]
+__all__ = ["SKOPS_SUFFIX", "TRUSTED_TYPES", "TYPE_ALIASES", "read_model_file", "write_model_file"]
 
 SKOPS_SUFFIX = ".skops"
+
+#: Type paths of classes that have moved, as model files written before the move name
+#: them -> where they are now (the old module keeps the names importable).
+TYPE_ALIASES = {
+    # 0.1.0.dev0: the rule and the learned timing model shared models/_timed.py.
+    "sklearn_headmotion.models._timed.EnergyTimedRegressor": (
+        "sklearn_headmotion.models._energy_timed.EnergyTimedRegressor"
+    ),
+    "sklearn_headmotion.models._timed.TimedMotionRegressor": (
+        "sklearn_headmotion.models._timed_motion.TimedMotionRegressor"
+    ),
+}
 
 #: The types, beyond those skops trusts itself, that the package's model files hold:
 #: what ``headmotion train`` writes for every named system (and the alternatives of
@@ -43,10 +55,11 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.models._network._relu_derivative",
         "sklearn_headmotion.models._network._tanh",
         "sklearn_headmotion.models._network._tanh_derivative",
-        "sklearn_headmotion.models._timed.EnergyTimedRegressor",
-        "sklearn_headmotion.models._timed.TimedMotionRegressor",
+        "sklearn_headmotion.models._energy_timed.EnergyTimedRegressor",
+        "sklearn_headmotion.models._timed_motion.TimedMotionRegressor",
         "sklearn_headmotion.models._random.RandomHeadRegressor",
     }
+    | set(TYPE_ALIASES)
 )
 
 

@@ -21,6 +21,7 @@ from sklearn.utils import Bunch
 from .._compat import validate_params
 from .._files import atomic_output
 from .._version import __version__
+from ._model_files import TYPE_ALIASES
 from ._trained import TrainedSystem, train_system
 
 __all__ = [
@@ -44,8 +45,8 @@ PRETRAINED_TYPES = frozenset(
         "sklearn.pipeline.Pipeline",
         "sklearn_headmotion.features._audio.AudioFeatures",
         "sklearn_headmotion.features._deltas.DeltaStacker",
-        "sklearn_headmotion.models._timed.EnergyTimedRegressor",
-        "sklearn_headmotion.models._timed.TimedMotionRegressor",
+        "sklearn_headmotion.models._energy_timed.EnergyTimedRegressor",
+        "sklearn_headmotion.models._timed_motion.TimedMotionRegressor",
     }
 )
 
@@ -101,7 +102,7 @@ def _decode(data, where):
             raise ValueError(f"{where}: an array of {values.size} values; not a built-in model.")
         return values.reshape(data["shape"])
     if "estimator" in data:
-        name = data["estimator"]
+        name = TYPE_ALIASES.get(data["estimator"], data["estimator"])  # a class that moved
         if name not in PRETRAINED_TYPES:
             raise ValueError(f"{where}: the type {name!r} is not built from a built-in model.")
         module, _, qualname = name.rpartition(".")

@@ -24,7 +24,7 @@ from ..models import (
     TimedMotionRegressor,
     TrajectoryHMMRegressor,
 )
-from ..models._timed import PAPER_ENERGY_COLUMN
+from ..models._loudness import PAPER_ENERGY_COLUMN
 from ..utils._parallel import N_JOBS
 
 __all__ = [

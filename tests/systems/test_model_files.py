@@ -1,6 +1,8 @@
 """Model files: the exact trust list, refused types, pickles only when asked."""
 
+import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,7 +10,7 @@ from sklearn.pipeline import Pipeline, make_pipeline
 
 from sklearn_headmotion import ContextWindow, Resampler, make_features, make_system
 from sklearn_headmotion.systems import SYSTEMS, TrainedSystem, load_model, train_system
-from sklearn_headmotion.systems._model_files import TRUSTED_TYPES
+from sklearn_headmotion.systems._model_files import TRUSTED_TYPES, TYPE_ALIASES
 
 sio = pytest.importorskip("skops.io")
 
@@ -50,7 +52,10 @@ def test_the_trust_list_is_exactly_what_the_package_writes(tiny_corpus, tmp_path
     stacked = make_pipeline(ContextWindow(width=1, step=1), make_system("mlp-paper", quick=True))
     written |= _written_types(stacked, tiny_corpus, tmp_path, "stacked")
     assert written <= TRUSTED_TYPES, f"written but not trusted: {written - TRUSTED_TYPES}"
-    assert written >= TRUSTED_TYPES, f"trusted but never written: {TRUSTED_TYPES - written}"
+    # Beyond what is written today, only the old paths of classes that moved.
+    unwritten = TRUSTED_TYPES - written
+    assert unwritten == set(TYPE_ALIASES), f"trusted but never written: {unwritten}"
+    assert set(TYPE_ALIASES.values()) <= written
     assert not any(name.endswith(".") or name.endswith("*") for name in TRUSTED_TYPES)
 
 
@@ -142,3 +147,38 @@ def test_not_a_model_file(tmp_path):
         load_model(path)
     with pytest.raises(FileNotFoundError, match="model file not found"):
         load_model(tmp_path / "none.skops")
+
+
+OLD_FILES = Path(__file__).resolve().parents[1] / "data" / "model_files_0.1.0.dev0"
+
+
+@pytest.mark.parametrize(
+    "name", ["natural.skops", "energy-timed.skops", "energy-timed.pkl", "builtin-natural.json"]
+)
+def test_model_files_of_0_1_0_dev0_load_and_predict_the_same_poses(name):
+    if name.endswith(".skops"):
+        pytest.importorskip("skops")
+    speech = OLD_FILES.parent / "arctic_a0007.wav"
+    expected = np.load(OLD_FILES / "poses.npz")[name]
+    if name.endswith(".json"):
+        from sklearn_headmotion.systems._pretrained import read_pretrained
+
+        document = json.loads((OLD_FILES / name).read_text())
+        assert "models._timed." in json.dumps(document)  # the old type path
+        system = read_pretrained(document, name)
+    else:
+        system = load_model(OLD_FILES / name, trust_pickle=name.endswith(".pkl"))
+    model = system.pipeline.steps[-1][1]
+    assert type(model).__module__ in (
+        "sklearn_headmotion.models._timed_motion",
+        "sklearn_headmotion.models._energy_timed",
+    )
+    np.testing.assert_array_equal(system.predict(speech), expected)
+
+
+def test_a_moved_type_is_trusted_only_by_its_exact_old_path():
+    from sklearn_headmotion.systems._model_files import TRUSTED_TYPES, TYPE_ALIASES
+
+    for old, new in TYPE_ALIASES.items():
+        assert old in TRUSTED_TYPES and new in TRUSTED_TYPES
+    assert "sklearn_headmotion.models._timed" not in TRUSTED_TYPES
