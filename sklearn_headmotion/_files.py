@@ -65,8 +65,29 @@ def remove_stale_temporaries(path):
                 _remove(os.path.join(folder, entry))
 
 
+def _missing_folders(folder, path):
+    """The nearest folder of ``folder`` (itself or an ancestor) that exists, and those
+    below it to create, outermost first; an ancestor that is a file is an error."""
+    missing, current = [], os.path.abspath(folder)
+    while not os.path.isdir(current):
+        if os.path.lexists(current):
+            raise NotADirectoryError(
+                f"{current} exists and is not a folder, so {os.fspath(path)} cannot be "
+                "written below it"
+            )
+        missing.append(current)
+        parent = os.path.dirname(current)
+        if parent == current:
+            break
+        current = parent
+    return current, missing[::-1]
+
+
 def check_output_folder(path):
-    """The folder that will hold ``path`` exists and can be written, or a clear error.
+    """The folder that will hold ``path`` can be made and written, or a clear error.
+
+    A folder that does not exist yet is created when the file is written, with its
+    missing parents (as ``mkdir -p``): the nearest folder that exists must be writable.
 
     Parameters
     ----------
@@ -75,18 +96,38 @@ def check_output_folder(path):
 
     Raises
     ------
-    FileNotFoundError
-        The folder does not exist.
+    NotADirectoryError
+        A folder on the way exists as a file.
     PermissionError
-        The folder cannot be written.
+        The folder, or the nearest existing one above it, cannot be written.
     """
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise FileNotFoundError(
-            f"the folder to write {os.fspath(path)} in does not exist: {folder}"
+    existing, _ = _missing_folders(os.path.dirname(os.path.abspath(path)), path)
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(
+            f"permission denied: cannot write in {existing} (to create {os.fspath(path)})"
         )
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise PermissionError(f"cannot write in {folder} (to create {os.fspath(path)})")
+
+
+def make_output_folders(folder):
+    """Create ``folder`` and its missing parents; return those created, outermost first."""
+    _, missing = _missing_folders(folder, folder)
+    created = []
+    for name in missing:
+        try:
+            os.mkdir(name)
+        except FileExistsError:
+            if not os.path.isdir(name):
+                raise
+        else:
+            created.append(name)
+    return created
+
+
+def remove_created_folders(created):
+    """Remove the folders :func:`make_output_folders` created, innermost first, if empty."""
+    for name in reversed(created):
+        with contextlib.suppress(OSError):
+            os.rmdir(name)
 
 
 def check_output_directory(folder):
@@ -100,7 +141,7 @@ def check_output_directory(folder):
     if not os.path.isdir(folder):
         check_output_folder(folder)  # its parent, where it will be created
     elif not os.access(folder, os.W_OK | os.X_OK):
-        raise PermissionError(f"cannot write in {os.fspath(folder)}")
+        raise PermissionError(f"permission denied: cannot write in {os.fspath(folder)}")
 
 
 def check_not_an_input(output, inputs):
@@ -186,6 +227,7 @@ def atomic_output(path, *, overwrite=False, directory=False):
             f"{path} exists; it is not replaced without --overwrite (overwrite=True)"
         )
     check_output_folder(path)
+    created = make_output_folders(os.path.dirname(os.path.abspath(path)))
     remove_stale_temporaries(path)
     temporary = _temporary_name(path)
     if directory:
@@ -202,6 +244,7 @@ def atomic_output(path, *, overwrite=False, directory=False):
             os.replace(temporary, path)
     except BaseException:
         _remove(temporary)
+        remove_created_folders(created)
         raise
 
 
@@ -239,12 +282,14 @@ class OutputFolder:
 
     The rules, checked when it is created (before any work) and for every name written:
 
-    - a folder that does not exist is created; an empty one is taken; either gets a
+    - a folder that does not exist is created with its missing parents (as ``mkdir
+      -p``; removed again if nothing is written); an empty one is taken; either gets a
       manifest (``.headmotion-manifest.json``) listing every file the package writes in
       it;
     - a folder that holds files but no manifest was not made by the package and is
       refused, even with ``overwrite``: nothing in it is ever replaced or deleted;
-    - the current folder and the folders that contain it are refused;
+    - the current folder and the folders that contain it are refused, and so is a
+      folder inside one of the call's input folders;
     - a name is written only where nothing exists, or, with ``overwrite``, over a file
       (or a sub-folder whose every file) the manifest lists; other files, and the
       call's own inputs wherever they lie, are never replaced.
@@ -256,7 +301,8 @@ class OutputFolder:
     overwrite : bool, default=False
         Replace what the package wrote in the folder before.
     inputs : iterable of str or path-like, default=()
-        The files the call reads: never written over.
+        The files the call reads (never written over) and the folders it reads (never
+        written into).
 
     Raises
     ------
@@ -271,6 +317,13 @@ class OutputFolder:
         self.path = os.fspath(path)
         self.overwrite = overwrite
         self.inputs = [os.fspath(p) for p in inputs]
+        self._created = []
+        for source in self.inputs:
+            if os.path.isdir(source) and _is_same_or_ancestor(source, self.path):
+                raise ValueError(
+                    f"{self.path!r} is inside {source!r}, an input of this command: the "
+                    "package never writes into its inputs; name a folder elsewhere."
+                )
         if _is_same_or_ancestor(self.path, os.getcwd()):
             raise ValueError(
                 f"{self.path!r} is the current folder or contains it: the package writes "
@@ -384,7 +437,7 @@ class OutputFolder:
                 )
 
     def _record(self, relatives):
-        os.makedirs(self.path, exist_ok=True)
+        self._created += make_output_folders(self.path)
         with _folder_lock(self.path):
             self._check_is_ours()
             self._write_manifest(self._read_manifest() | set(relatives))
@@ -422,7 +475,6 @@ class OutputFolder:
             block succeeds, and is removed when it fails.
         """
         self.check([name])
-        created = not os.path.isdir(self.path)
         self._record([])
         target = os.path.join(self.path, name)
         try:
@@ -432,13 +484,14 @@ class OutputFolder:
                 inside = {f"{name}/" + os.path.relpath(f, root) for f in self._files_under(root)}
                 self._record({f"{name}/", *(f.replace(os.sep, "/") for f in inside)})
         except BaseException:
-            if created:
-                self._remove_if_unused()
+            self.remove_if_unused()
             raise
 
-    def _remove_if_unused(self):
-        """Remove the folder this call created if nothing but its manifest is in it."""
+    def remove_if_unused(self):
+        """Remove the folders this call created if nothing but the manifest is in them."""
+        if not self._created:
+            return
         with contextlib.suppress(OSError):
             if not self._entries() and set(os.listdir(self.path)) <= {MANIFEST_NAME}:
                 os.remove(self.manifest_path)
-                os.rmdir(self.path)
+        remove_created_folders(self._created)

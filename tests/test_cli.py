@@ -168,10 +168,15 @@ def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, c
     assert not out.exists()
 
 
-def test_train_into_a_missing_folder_fails_before_training(tmp_path, capsys):
-    target = tmp_path / "nowhere" / "model.skops"
-    assert main(["train", "--model", "mean-pose", "-o", str(target)]) == 1
-    assert "does not exist" in capsys.readouterr().err
+def test_train_into_a_missing_folder_creates_it_and_a_file_on_the_way_is_named(
+    tmp_path, corpus_dir, capsys
+):
+    target = tmp_path / "nowhere" / "deeper" / "model.skops"
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "--quiet"]
+    assert main([*argv, "-o", str(target)]) == 0 and target.is_file()
+    (tmp_path / "a_file").write_text("x")
+    assert main([*argv, "-o", str(tmp_path / "a_file" / "model.skops")]) == 1
+    assert "a_file exists and is not a folder" in capsys.readouterr().err
 
 
 def test_module_entry_point_runs():

@@ -74,7 +74,9 @@ def test_rating_kit_into_the_users_corpus_deletes_nothing(corpus_copy, mean_mode
     argv += [f"rec={corpus_copy}", "--size", "32", "-o", str(corpus_copy), "--overwrite"]
     assert main(argv) == 1
     err = capsys.readouterr().err
-    assert f"'{corpus_copy}' holds files" in err and "Traceback" not in err
+    # The corpus is one of the kit's inputs (its recorded motion): never written into.
+    assert f"'{corpus_copy}' is inside" in err and "an input of this command" in err
+    assert "Traceback" not in err
     assert {p.name: p.read_bytes() for p in corpus_copy.iterdir()} == before
 
 

@@ -107,6 +107,34 @@ def test_a_failed_sub_folder_keeps_the_old_one_and_a_new_folder_is_removed(tmp_p
     assert sorted(os.listdir(tmp_path / "out")) == [MANIFEST_NAME, "clips"]
 
 
+def test_missing_parents_are_created_and_removed_again_when_nothing_is_written(tmp_path):
+    from sklearn_headmotion._files import atomic_output
+
+    with pytest.raises(RuntimeError), OutputFolder(tmp_path / "a" / "b").new_folder("clips"):
+        raise RuntimeError("the renderer failed")
+    assert os.listdir(tmp_path) == []
+    with pytest.raises(RuntimeError), atomic_output(tmp_path / "x" / "y" / "model.skops"):
+        raise RuntimeError("the model could not be written")
+    assert os.listdir(tmp_path) == []
+    with atomic_output(tmp_path / "x" / "y" / "model.skops") as temporary:
+        open(temporary, "w").close()
+    assert (tmp_path / "x" / "y" / "model.skops").is_file()
+
+
+def test_a_folder_inside_an_input_folder_is_refused(tmp_path, corpus_dir, capsys):
+    out = corpus_dir / "results"
+    argv = ["compare", "--corpus", str(corpus_dir), "--quick", "--out", str(out)]
+    assert main(argv) == 1
+    assert "is inside" in capsys.readouterr().err and not out.exists()
+
+
+def test_predict_into_missing_folders_creates_them(tmp_path, corpus_dir, mean_model):
+    wav = sorted(corpus_dir.glob("*.wav"))[0]
+    out = tmp_path / "a" / "b" / "c"
+    assert main(["predict", str(mean_model), str(wav), "-o", f"{out}/", "--quiet"]) == 0
+    assert (out / f"{wav.stem}.csv").is_file()
+
+
 def test_a_damaged_manifest_is_refused(tmp_path):
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / MANIFEST_NAME).write_text("{not json")
@@ -159,6 +187,13 @@ def quick_result(corpus_dir):
     from sklearn_headmotion.datasets import load_corpus
 
     return run_comparison(load_corpus(corpus_dir), quick=True, verbose=0)
+
+
+def test_the_report_creates_missing_parents(quick_result, tmp_path):
+    from sklearn_headmotion.comparison import write_report
+
+    write_report(quick_result, tmp_path / "x" / "y" / "z")
+    assert (tmp_path / "x" / "y" / "z" / "report.md").is_file()
 
 
 def test_the_report_keeps_the_users_files(quick_result, tmp_path):

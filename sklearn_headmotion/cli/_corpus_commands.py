@@ -259,7 +259,8 @@ def compare(args):
     folders = prediction_folders(args.predictions)
     if folders and not args.corpus:
         raise CommandError("--predictions needs --corpus: the predictions of its utterances")
-    check_report_folder(args.out, overwrite=args.overwrite)
+    inputs = [args.corpus, *folders.values()] if args.corpus else []
+    check_report_folder(args.out, overwrite=args.overwrite, inputs=inputs)
     corpus = corpus_of(args) if args.corpus else None
     predictions = _read_predictions(args, corpus, folders) if folders else None
     with cluster(args.scheduler, args.scheduler_timeout):
@@ -282,7 +283,7 @@ def score(args):
     args.corpus = args.truth
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)
-    check_report_folder(args.out, overwrite=args.overwrite)
+    check_report_folder(args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()])
     corpus = corpus_of(args)
     result = score_predictions(
         corpus,

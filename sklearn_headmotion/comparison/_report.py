@@ -263,9 +263,10 @@ REPORT_FILES = (
 
 
 @validate_params(
-    {"out_dir": [str, os.PathLike], "overwrite": ["boolean"]}, prefer_skip_nested_validation=True
+    {"out_dir": [str, os.PathLike], "overwrite": ["boolean"], "inputs": ["array-like"]},
+    prefer_skip_nested_validation=True,
 )
-def check_report_folder(out_dir, *, overwrite=False):
+def check_report_folder(out_dir, *, overwrite=False, inputs=()):
     """Refuse, before any work, a folder the report cannot be written in.
 
     Parameters
@@ -274,6 +275,9 @@ def check_report_folder(out_dir, *, overwrite=False):
         The report's folder.
     overwrite : bool, default=False
         Allow replacing the report files that the package wrote there before.
+    inputs : list of str or path-like, default=()
+        The folders and files the comparison reads (the corpus, predictions): the
+        report is never written into or over them.
 
     Returns
     -------
@@ -288,7 +292,7 @@ def check_report_folder(out_dir, *, overwrite=False):
         The folder holds files but was not written by the package, or a report name
         there is a file the package did not write.
     """
-    folder = OutputFolder(out_dir, overwrite=overwrite)
+    folder = OutputFolder(out_dir, overwrite=overwrite, inputs=inputs)
     folder.check(REPORT_FILES)
     return folder
 
