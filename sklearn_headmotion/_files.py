@@ -24,6 +24,7 @@ __all__ = [
     "check_output_directory",
     "check_output_file",
     "check_output_folder",
+    "raise_if_unreadable",
 ]
 
 
@@ -142,6 +143,37 @@ def check_output_directory(folder):
         check_output_folder(folder)  # its parent, where it will be created
     elif not os.access(folder, os.W_OK | os.X_OK):
         raise PermissionError(f"permission denied: cannot write in {os.fspath(folder)}")
+
+
+def raise_if_unreadable(path, what, *, folder=False):
+    """A ``PermissionError`` naming ``path`` if it exists but cannot be read; else nothing.
+
+    Called before a "not found" check, so that a file or folder this process may not
+    read (or reach: a folder above it cannot be searched) is named as a permission
+    problem, not as missing; a path that does not exist passes through.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The input.
+    what : str
+        What it is, for the message ("audio file", "corpus folder").
+    folder : bool, default=False
+        A folder must also be searchable.
+    """
+    try:
+        os.stat(path)
+    except PermissionError:
+        raise PermissionError(
+            f"permission denied: cannot reach {what} {os.fspath(path)} (a folder above it "
+            "cannot be searched by this user)"
+        ) from None
+    except (OSError, ValueError):
+        return
+    if not os.access(path, os.R_OK | (os.X_OK if folder else 0)):
+        raise PermissionError(
+            f"permission denied: {what} {os.fspath(path)} exists but this user cannot read it"
+        )
 
 
 def check_not_an_input(output, inputs):

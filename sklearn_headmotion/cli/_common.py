@@ -10,6 +10,8 @@ import os
 import sys
 from pathlib import Path
 
+from .._files import raise_if_unreadable
+
 
 class CommandError(Exception):
     """An error to report to the user without a traceback."""
@@ -29,6 +31,22 @@ def cluster(scheduler, timeout=20.0):
             yield
     except (ImportError, OSError) as err:
         raise CommandError(str(err)) from err
+
+
+def check_corpus_folder(path):
+    """``--corpus``: a folder that exists and can be read, or a clear error."""
+    raise_if_unreadable(path, "corpus folder", folder=True)
+    if not Path(path).is_dir():
+        raise CommandError(f"corpus folder not found: {path}")
+
+
+def check_audio_files(paths):
+    """Audio files given on the command line: readable files, or one clear error."""
+    for path in paths:
+        raise_if_unreadable(path, "audio file")
+    missing = [p for p in paths if not os.path.isfile(p)]
+    if missing:
+        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
 
 
 def corpus_options(args):
@@ -51,8 +69,7 @@ def corpus_files(args):
     """The audio and pose files of ``--corpus`` (the command's inputs), found cheaply."""
     from ..datasets._corpus import corpus_layout
 
-    if not Path(args.corpus).is_dir():
-        raise CommandError(f"corpus folder not found: {args.corpus}")
+    check_corpus_folder(args.corpus)
     options = corpus_options(args)
     found = corpus_layout(args.corpus, options["layout"], options["recursive"], args.preset)
     return [str(p) for _, audio, pose, _ in found for p in (audio, pose)]
@@ -67,8 +84,7 @@ def corpus_of(args):
     from ..datasets import load_corpus
     from ..datasets._loading import MixedFrameRatesError
 
-    if not Path(args.corpus).is_dir():
-        raise CommandError(f"corpus folder not found: {args.corpus}")
+    check_corpus_folder(args.corpus)
     options = corpus_options(args)
     try:
         return load_corpus(args.corpus, **options)
@@ -108,6 +124,7 @@ def read_motion_file(path, frame_rate, pose_rate=None):
     from ..datasets._loading import read_pose_file
     from ..features import Resampler
 
+    raise_if_unreadable(path, "motion file")
     if not os.path.isfile(path):
         raise CommandError(f"motion file not found: {path}")
     angles, rate, _ = read_pose_file(Path(path), pose_rate=pose_rate)  # load_corpus's defaults

@@ -2,14 +2,20 @@
 
 import argparse
 import math
-from pathlib import Path
 
 from .._files import check_output_file
 from .._progress import one_step
 from ..systems import SYSTEMS
 from ..systems._registry import describe_systems
 from . import _options as options
-from ._common import CommandError, cluster, corpus_files, corpus_of, load_system
+from ._common import (
+    CommandError,
+    check_corpus_folder,
+    cluster,
+    corpus_files,
+    corpus_of,
+    load_system,
+)
 
 
 def add_commands(commands):
@@ -253,8 +259,8 @@ def _report(result, args):
 def compare(args):
     from ..comparison import check_report_folder, run_comparison
 
-    if args.corpus and not Path(args.corpus).is_dir():
-        raise CommandError(f"corpus folder not found: {args.corpus}")
+    if args.corpus:
+        check_corpus_folder(args.corpus)
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)
     if folders and not args.corpus:

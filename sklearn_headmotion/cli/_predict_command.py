@@ -7,7 +7,7 @@ from pathlib import Path
 from .._files import OutputFolder, check_output_file
 from .._progress import one_step
 from . import _options as options
-from ._common import CommandError, check_frame_rate, load_system
+from ._common import CommandError, check_audio_files, check_frame_rate, load_system
 
 
 def add_command(commands):
@@ -123,9 +123,7 @@ def predict(args):
     scale = args.motion_scale
     if scale is not None and not (math.isfinite(scale) and scale >= 0):
         raise CommandError(f"--motion-scale must be a non-negative number, got {scale}")
-    missing = [p for p in args.audio if not os.path.isfile(p)]
-    if missing:
-        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    check_audio_files(args.audio)
     outputs, output_format, to_file = _predict_outputs(args)
     inputs = [*args.audio, args.model]
     folder = None

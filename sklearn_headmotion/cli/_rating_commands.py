@@ -3,12 +3,13 @@
 import os
 from pathlib import Path
 
-from .._files import OutputFolder, check_output_file
+from .._files import OutputFolder, check_output_file, raise_if_unreadable
 from .._progress import one_step
 from . import _options as options
 from ._common import (
     CommandError,
     centred,
+    check_audio_files,
     check_durations,
     check_frame_rate,
     load_system,
@@ -119,6 +120,8 @@ def render(args):
         raise CommandError("give at least one --model or --motion to render")
     if args.model and not args.audio:
         raise CommandError("--model predicts from speech: give --audio too")
+    if args.audio:
+        raise_if_unreadable(args.audio, "audio file")
     if args.audio and not os.path.isfile(args.audio):
         raise CommandError(f"audio file not found: {args.audio}")
     sources = [*(("model", m) for m in args.model), *(("motion", m) for m in args.motion)]
@@ -174,9 +177,7 @@ def rating_kit(args):
     check_frame_rate(args.frame_rate)
     if args.pose_rate is not None:
         check_frame_rate(args.pose_rate, "--pose-rate")
-    missing = [p for p in args.audio if not os.path.isfile(p)]
-    if missing:
-        raise CommandError(f"audio file(s) not found: {', '.join(missing)}")
+    check_audio_files(args.audio)
     from ..visualization._rating import KIT_FILES
 
     inputs = [*args.audio, *(spec.partition("=")[2] for spec in args.system)]

@@ -9,6 +9,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import Interval, StrOptions, validate_params
+from .._files import raise_if_unreadable
 from ..datasets._loading import read_pose_file
 from ..features import Resampler
 
@@ -111,6 +112,7 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
     """
     root = Path(folder)
     what = f"the predictions {name!r}" if name else "the predictions"
+    raise_if_unreadable(root, f"the folder of {what}", folder=True)
     if not root.is_dir():
         if root.exists():
             raise NotADirectoryError(f"{what}: {os.fspath(folder)!r} is not a folder.")

@@ -6,6 +6,7 @@ from numbers import Integral, Real
 from pathlib import Path
 
 from .._compat import Interval, StrOptions, validate_params
+from .._files import raise_if_unreadable
 from ._iemocap import iemocap_sentences, load_iemocap
 from ._io import POSE_TABLE_COLUMNS
 from ._layouts import CORPUS_PRESETS, LAYOUTS, find_utterances
@@ -173,6 +174,7 @@ def load_corpus(
         (audio, pose) paths) and ``DESCR``.
     """
     folder = Path(path)
+    raise_if_unreadable(folder, "corpus folder", folder=True)
     if not folder.is_dir():
         raise FileNotFoundError(f"Corpus folder not found: {os.fspath(path)!r}.")
     if preset == "iemocap":

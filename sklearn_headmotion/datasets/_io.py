@@ -16,7 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._compat import Interval, validate_params
-from .._files import atomic_output
+from .._files import atomic_output, raise_if_unreadable
 from .._sequences import runs
 
 __all__ = ["read_head_csv", "read_openface_csv", "write_head_csv"]
@@ -33,6 +33,7 @@ def read_text_lines(path, what="Pose file"):
     Only regular files are read: a FIFO or a device named like a data file would block
     or never end.
     """
+    raise_if_unreadable(path, what.lower())
     if os.path.exists(path) and not os.path.isfile(path):
         raise ValueError(f"{os.fspath(path)!r} is not a regular file; {what.lower()}s must be.")
     if not os.path.isfile(path):

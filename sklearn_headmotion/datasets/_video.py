@@ -17,6 +17,7 @@ from scipy.spatial.transform import Rotation
 from sklearn.utils import Bunch
 
 from .._compat import Interval, validate_params
+from .._files import raise_if_unreadable
 from .._sequences import runs
 from ._io import _pitch_yaw_roll, snap_frame_rate
 
@@ -104,6 +105,7 @@ def rigid_fit(landmarks, reference, weights):
 
 def _open_container(path):
     av = _import_video_backend("av")
+    raise_if_unreadable(path, "video file")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"Video file not found: {os.fspath(path)!r}.")
     try:

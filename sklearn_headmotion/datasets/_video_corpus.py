@@ -9,7 +9,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import Interval, validate_params
-from .._files import OutputFolder, atomic_output
+from .._files import OutputFolder, atomic_output, raise_if_unreadable
 from .._sequences import runs
 from ._io import _atomic_open, write_head_csv
 from ._video import long_gap_error, read_video_audio, track_head
@@ -272,6 +272,8 @@ def extract_corpus(
                 f"written as {video.stem}.*; rename one."
             )
         by_stem[video.stem] = video
+    for video in videos:
+        raise_if_unreadable(video, "video file")
     missing = [os.fspath(v) for v in videos if not v.is_file()]
     if missing:
         raise FileNotFoundError(f"Video file(s) not found: {missing}.")

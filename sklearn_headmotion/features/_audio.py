@@ -11,6 +11,7 @@ from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin
 
 from .._compat import Interval, StrOptions, _fit_context, validate_params
+from .._files import raise_if_unreadable
 from .._sequences import LazyRecordings
 from ..utils._parallel import N_JOBS, one_blas_thread, run_parallel
 from . import _spectral
@@ -107,6 +108,7 @@ def read_audio(path, sr):
     ndarray of shape (n_samples,) and dtype float32
         The waveform.
     """
+    raise_if_unreadable(path, "audio file")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
     try:
@@ -136,6 +138,7 @@ def audio_length(path, sr):
         The waveform's length at ``sr`` (librosa's resampling gives ``ceil(n * sr /
         file_sr)`` samples), without decoding the file.
     """
+    raise_if_unreadable(path, "audio file")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
     try:
@@ -482,6 +485,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         elements = _audio_collection(X)
         for i, x in enumerate([] if isinstance(elements, LazyRecordings) else elements):
             if isinstance(x, (str, os.PathLike)):
+                raise_if_unreadable(x, f"X[{i}]: audio file")
                 if not os.path.isfile(x):
                     raise FileNotFoundError(f"X[{i}]: audio file not found: {x!r}.")
             else:

@@ -8,6 +8,7 @@ models, and neither imports this module.
 import os
 
 from .._compat import validate_params
+from .._files import raise_if_unreadable
 from ._pretrained import PRETRAINED, load_pretrained
 from ._trained import TrainedSystem
 
@@ -41,6 +42,7 @@ def load_model(path, *, trust_pickle=False):
     FileNotFoundError
         ``path`` is neither a file nor a built-in model; the message lists those.
     """
+    raise_if_unreadable(path, "model file")
     if not os.path.exists(path):
         if os.fspath(path) in PRETRAINED:
             return load_pretrained(os.fspath(path))

@@ -15,7 +15,7 @@ from scipy import stats
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, StrOptions, validate_params
-from .._files import OutputFolder, atomic_output
+from .._files import OutputFolder, atomic_output, raise_if_unreadable
 from ._render import render_head_motion
 
 KEY_COLUMNS = ("kit_id", "clip", "system", "sentence")
@@ -43,6 +43,7 @@ def _check_systems(systems, audio):
                 "give one track per audio file, in the same order."
             )
     for path in audio:
+        raise_if_unreadable(path, "audio file")
         if not os.path.isfile(path):
             raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
     stems = [Path(p).stem for p in audio]
@@ -222,6 +223,7 @@ def _write_key(path, kit_id, key):
 
 
 def _read_rows(path, columns, what):
+    raise_if_unreadable(path, what.lower())
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{what} not found: {os.fspath(path)!r}.")
     try:
