@@ -13,7 +13,7 @@ from scipy.ndimage import gaussian_filter1d
 
 from .._compat import Interval, validate_params
 
-__all__ = ["PAPER_ENERGY_COLUMN", "PAPER_F0_COLUMN", "loudness"]
+__all__ = ["PAPER_ENERGY_COLUMN", "PAPER_F0_COLUMN", "loudness", "pause_indicator"]
 
 #: Column of the log energy in :func:`~sklearn_headmotion.make_features` output.
 PAPER_ENERGY_COLUMN = 12
@@ -98,3 +98,42 @@ def _check_energy_column(estimator, n_features):
             f"{n_features} features; give the column of the log energy "
             f"({PAPER_ENERGY_COLUMN} for make_features output)."
         )
+
+
+#: Time constant (s) of the pause indicator's causal smoothing.
+PAUSE_SMOOTHING = 0.1
+
+
+def pause_window(frame_rate):
+    """Frames of the pause indicator's causal kernel (the frame itself and those before)."""
+    return max(int(round(4 * PAUSE_SMOOTHING * frame_rate)), 1)
+
+
+def pause_indicator(z, frame_rate):
+    """How quiet the voice has just been: a causal, smoothed indicator of pauses.
+
+    ``z < -1`` (the loudness more than a standard deviation below its mean), averaged
+    over the frame and the :func:`pause_window` frames before it with exponentially
+    decaying weights (time constant :data:`PAUSE_SMOOTHING`); before the first frame
+    the first frame's value is repeated. Causal, so a stream computes it as offline
+    from the frames heard.
+
+    Parameters
+    ----------
+    z : ndarray of shape (n_frames,)
+        Standardized loudness (:func:`loudness`).
+    frame_rate : float
+        Frames per second.
+
+    Returns
+    -------
+    ndarray of shape (n_frames,)
+        In [0, 1].
+    """
+    quiet = (np.asarray(z) < -1.0).astype(float)
+    if len(quiet) == 0:
+        return quiet
+    k = pause_window(frame_rate)
+    weights = np.exp(-np.arange(k) / (PAUSE_SMOOTHING * frame_rate))
+    padded = np.concatenate([np.full(k - 1, quiet[0]), quiet])
+    return np.convolve(padded, weights / weights.sum(), mode="valid")

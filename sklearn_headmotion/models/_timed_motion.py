@@ -33,6 +33,7 @@ from ._loudness import (
     _check_energy_column,
     _standardized_change,
     loudness,
+    pause_indicator,
 )
 from ._random import TakesMixin
 from ._rhythm import fit_velocity_rhythm, max_rhythm_order, rhythm_delay, rhythm_velocity
@@ -397,7 +398,8 @@ class TimedMotionRegressor(
 
         With ``intensity_cues``, then: the standardized log F0 and its rate of change
         (``"pitch"``), a pause indicator (``"pauses"``: the loudness more than one
-        standard deviation below its mean, smoothed over 100 ms) at the same offsets,
+        standard deviation below its mean, smoothed causally over the last 100 ms:
+        :func:`~sklearn_headmotion.models._loudness.pause_indicator`) at the same offsets,
         and every feature column standardized per utterance at the frame itself
         (``"features"``).
         """
@@ -411,8 +413,7 @@ class TimedMotionRegressor(
             pitch = loudness(x, column=self.f0_column, frame_rate=self.frame_rate)
             blocks += [pitch[index], _standardized_change(pitch)[index]]
         if "pauses" in cues:
-            quiet = gaussian_filter1d((z < -1.0).astype(float), 0.1 * self.frame_rate)
-            blocks.append(quiet[index])
+            blocks.append(pause_indicator(z, self.frame_rate)[index])
         if "features" in cues:
             spread = np.maximum(x.std(axis=0), 1e-9)
             blocks.append(np.clip((x - x.mean(axis=0)) / spread, -_LOUDNESS_CLIP, _LOUDNESS_CLIP))

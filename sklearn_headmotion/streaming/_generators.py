@@ -18,7 +18,7 @@ from ..models import (
     RandomHeadRegressor,
     TimedMotionRegressor,
 )
-from ..models._loudness import _LOUDNESS_CLIP
+from ..models._loudness import _LOUDNESS_CLIP, pause_indicator, pause_window
 from ..models._mlpg import mlpg
 from ..models._rhythm import rhythm_velocity
 from ..models._timed_motion import _WINDOW_STEP
@@ -27,6 +27,9 @@ from ..models._timed_motion import _WINDOW_STEP
 #: (fixed-lag MLPG): the solution at a frame depends on frames this far away by less
 #: than the tests' tolerance.
 MLPG_HISTORY = 200
+
+#: The intensity cues a stream computes (causal, from the loudness it hears).
+STREAMED_CUES = ("pauses",)
 
 #: Standard deviation (s) of the loudness smoothing of the timed models.
 _LOUDNESS_SMOOTHING = 0.05
@@ -83,20 +86,26 @@ class TimedMotionGenerator:
     """:class:`~sklearn_headmotion.TimedMotionRegressor`'s takes, frame by frame."""
 
     def __init__(self, model):
-        if getattr(model, "intensity_cues", None):
+        cues = tuple(getattr(model, "intensity_cues", None) or ())
+        unstreamed = [cue for cue in cues if cue not in STREAMED_CUES]
+        if unstreamed:
             raise ValueError(
-                f"a stream reads the loudness alone; this model's intensity also reads "
-                f"{list(model.intensity_cues)} (intensity_cues): fit it with "
-                "intensity_cues=None to stream it."
+                f"a stream reads the loudness and its pauses; this model's intensity also "
+                f"reads {unstreamed} (intensity_cues): fit it with intensity_cues=None or "
+                "('pauses',) to stream it."
             )
         self.model = model
         fr = model.frame_rate
         low, high = (int(round(t * fr)) for t in model.intensity_window)
         self.offsets = np.arange(low, high + 1, max(int(round(_WINDOW_STEP * fr)), 1))
         self.low = min(low, 0)
+        #: Frames before a window the pause indicator reads (its causal kernel).
+        self.pause_frames = pause_window(fr) - 1 if "pauses" in cues else 0
         #: Frames after the current one the model reads (beyond: the utterance's edge).
         self.reach = max(high, 0) + _smoothing_radius(_LOUDNESS_SMOOTHING * fr) + 1
-        self.history = -self.low + 1 + _smoothing_radius(_LOUDNESS_SMOOTHING * fr)
+        self.history = (
+            -self.low + 1 + _smoothing_radius(_LOUDNESS_SMOOTHING * fr) + self.pause_frames
+        )
 
     def start(self, rng):
         """Begin a take: its posture, then the burn-in, drawn from ``rng`` as offline."""
@@ -152,14 +161,20 @@ class TimedMotionGenerator:
         if cut < 0:
             return 1.0
         first = max(0, min(t + self.low - 1, cut))
+        before = min(self.pause_frames, first)  # heard frames the pause kernel reads
         newest = min(t, cut) - first  # frame t, or the newest heard before it
-        smoothed = self.loudness.window(frontend, first, cut)
-        z = self.loudness.standardize(smoothed, newest)
+        smoothed = self.loudness.window(frontend, first - before, cut)
+        z = self.loudness.standardize(smoothed, newest + before)
+        quiet = pause_indicator(z, model.frame_rate)[before:] if self.pause_frames else None
+        smoothed, z = smoothed[before:], z[before:]
         change = np.abs(np.gradient(z)) if len(z) > 1 else np.zeros(1)
         mean, spread = self.change.mean_std(change[newest:])
         rows = np.arange(t, max(cut, t) + 1)
         index = np.clip(rows[:, None] + self.offsets, 0, cut) - first
-        context = np.hstack([z[index], (change[index] - mean) / max(spread, 1e-9)])
+        blocks = [z[index], (change[index] - mean) / max(spread, 1e-9)]
+        if quiet is not None:
+            blocks.append(quiet[index])
+        context = np.hstack(blocks)
         predicted = context @ model.intensity_coef_
         mean, spread = self.predicted.mean_std(predicted)
         score = (predicted[0] - mean) / spread if spread > 1e-12 else 0.0

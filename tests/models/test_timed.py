@@ -275,10 +275,14 @@ def test_cues_beyond_loudness_widen_the_intensity_model():
         TimedMotionRegressor(energy_column=0, f0_column=7, intensity_cues=("pitch",)).fit(X, y)
 
 
-def test_a_model_with_cues_beyond_loudness_does_not_stream():
+def test_a_model_with_cues_a_stream_cannot_compute_does_not_stream():
     from sklearn_headmotion.streaming._generators import TimedMotionGenerator
 
     X, y = _nodding_corpus(n_utterances=4)
-    model = TimedMotionRegressor(energy_column=0, intensity_cues=("pauses",)).fit(X, y)
-    with pytest.raises(ValueError, match=r"a stream reads the loudness alone.*\['pauses'\]"):
+    X = [np.column_stack([x, np.cumsum(np.ones(len(x)))]) for x in X]  # a pitch column
+    cues = ("pitch", "pauses")
+    model = TimedMotionRegressor(energy_column=0, f0_column=1, intensity_cues=cues).fit(X, y)
+    with pytest.raises(ValueError, match=r"loudness and its pauses.*\['pitch'\]"):
         TimedMotionGenerator(model)
+    pauses = TimedMotionRegressor(energy_column=0, intensity_cues=("pauses",)).fit(X, y)
+    assert TimedMotionGenerator(pauses).pause_frames > 0  # streamed

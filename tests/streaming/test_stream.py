@@ -10,7 +10,14 @@ from sklearn_headmotion.systems import train_system
 #: float32 spectra computed in batches of other sizes differ in the last bits.
 CHUNK_TOLERANCE = 1e-4
 
-STREAMING_SYSTEMS = ("natural", "energy-timed", "random-smooth", "mlp-paper", "mlp-context")
+STREAMING_SYSTEMS = (
+    "natural",
+    "natural-pauses",
+    "energy-timed",
+    "random-smooth",
+    "mlp-paper",
+    "mlp-context",
+)
 
 
 @pytest.fixture(scope="module")
@@ -18,9 +25,28 @@ def corpus():
     return make_talking_head_corpus(n_utterances=6, duration=(4, 5), random_state=2)
 
 
+def _natural_with_pauses(corpus):
+    """``natural`` whose intensity also reads the pause indicator (a streamed cue)."""
+    from sklearn.base import clone
+
+    from sklearn_headmotion import Resampler
+    from sklearn_headmotion.systems import TrainedSystem
+
+    pipeline = clone(train_system("natural", corpus, quick=True).pipeline)
+    pipeline.set_params(model__intensity_cues=("pauses",))
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+    pipeline.fit(corpus.audio, y)
+    return TrainedSystem(pipeline, name="natural", sr=corpus.sr)
+
+
 @pytest.fixture(scope="module")
 def systems(corpus):
-    return {name: train_system(name, corpus, quick=True) for name in STREAMING_SYSTEMS}
+    named = {name: train_system(name, corpus, quick=True) for name in STREAMING_SYSTEMS[2:]}
+    return {
+        "natural": train_system("natural", corpus, quick=True),
+        "natural-pauses": _natural_with_pauses(corpus),
+        **named,
+    }
 
 
 def stream_in_chunks(stream, speech, sizes):
