@@ -225,7 +225,7 @@ def check_output_file(path, inputs=(), *, overwrite=False):
     check_not_an_input(path, inputs)
     if os.path.lexists(path) and not overwrite:
         raise FileExistsError(
-            f"{os.fspath(path)} exists; it is not replaced without --overwrite (overwrite=True)"
+            f"{os.fspath(path)} exists; it is not replaced without overwrite=True"
         )
 
 
@@ -255,9 +255,7 @@ def atomic_output(path, *, overwrite=False, directory=False):
     """
     path = os.fspath(path)
     if os.path.lexists(path) and not overwrite:
-        raise FileExistsError(
-            f"{path} exists; it is not replaced without --overwrite (overwrite=True)"
-        )
+        raise FileExistsError(f"{path} exists; it is not replaced without overwrite=True")
     check_output_folder(path)
     created = make_output_folders(os.path.dirname(os.path.abspath(path)))
     remove_stale_temporaries(path)
@@ -383,7 +381,7 @@ class OutputFolder:
             raise ValueError(
                 f"{self.path!r} holds files ({shown}) that this package did not write (it "
                 f"has no {MANIFEST_NAME}): it is never written into, even with "
-                "--overwrite, so that nothing in it is lost; name a new or empty folder."
+                "overwrite=True, so that nothing in it is lost; name a new or empty folder."
             )
         self._read_manifest()
 
@@ -461,11 +459,11 @@ class OutputFolder:
                 shown = ", ".join(os.path.join(self.path, f) for f in (foreign or [name])[:3])
                 raise ValueError(
                     f"{shown} was not written by this package: it is never replaced, even "
-                    "with --overwrite; move it away or choose another output folder."
+                    "with overwrite=True; move it away or choose another output folder."
                 )
             if not (self.overwrite if overwrite is None else overwrite):
                 raise FileExistsError(
-                    f"{target} exists; it is not replaced without --overwrite (overwrite=True)"
+                    f"{target} exists; it is not replaced without overwrite=True"
                 )
 
     def _record(self, relatives):

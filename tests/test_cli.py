@@ -410,3 +410,28 @@ def test_pose_rate_on_a_corpus_folder_of_real_clips(tmp_path, capsys):
     assert main([*argv, "--pose-rate", "25", "-o", str(model)]) == 0
     assert main([*argv, "--pose-rate", "-3", "-o", str(tmp_path / "n.skops")]) == 1
     assert "--pose-rate must be a positive number" in capsys.readouterr().err
+
+
+def test_messages_name_the_flag_to_type_and_the_api_keeps_keywords(tmp_path, corpus_copy, capsys):
+    from sklearn_headmotion import load_corpus
+
+    (corpus_copy / "lonely.wav").write_bytes(next(corpus_copy.glob("*.wav")).read_bytes())
+    argv = ["train", "--corpus", str(corpus_copy), "--model", "mean-pose", "--quiet"]
+    assert main([*argv, "-o", str(tmp_path / "m.skops")]) == 1
+    err = capsys.readouterr().err
+    assert "Pass --skip-unpaired to skip them" in err and "on_unpaired" not in err
+    assert main([*argv, "--skip-unpaired", "-o", str(tmp_path / "m.skops")]) == 0
+    assert "headmotion: warning: Unpaired files" in capsys.readouterr().err
+    assert main([*argv, "--skip-unpaired", "-o", str(tmp_path / "m.skops")]) == 1
+    err = capsys.readouterr().err
+    assert "not replaced without --overwrite" in err and "overwrite=True" not in err
+    with pytest.raises(ValueError, match="Pass on_unpaired='warn'"):
+        load_corpus(corpus_copy)
+    nested = tmp_path / "nested"  # fits two layouts: audio at the top, and wav/ beside bvh/
+    (nested / "wav").mkdir(parents=True)
+    (nested / "bvh").mkdir()
+    (nested / "b.wav").write_bytes(b"")
+    assert main(["compare", "--corpus", str(nested), "--out", str(tmp_path / "r")]) == 1
+    err = capsys.readouterr().err
+    assert "--layout flat, --layout sibling or --layout speakers" in err
+    assert "--recursive" in err and "layout=" not in err

@@ -117,7 +117,7 @@ def test_a_users_kit_partial_folder_is_never_removed(corpus_dir, tmp_path):
     head, rate = read_head_csv(wav.with_suffix(".csv"))
     make_rating_kit({"rec": [head]}, [wav], tmp_path / "kit", frame_rate=rate, size=32)
     assert (users / "notes.txt").read_text() == "mine"
-    with pytest.raises(FileExistsError, match="not replaced without --overwrite"):
+    with pytest.raises(FileExistsError, match="not replaced without overwrite=True"):
         make_rating_kit({"rec": [head]}, [wav], tmp_path / "kit", frame_rate=rate, size=32)
 
 

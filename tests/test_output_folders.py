@@ -202,7 +202,7 @@ def test_the_report_keeps_the_users_files(quick_result, tmp_path):
     out = tmp_path / "results"
     write_report(quick_result, out)
     _user_files(out)
-    with pytest.raises(FileExistsError, match="not replaced without --overwrite"):
+    with pytest.raises(FileExistsError, match="not replaced without overwrite=True"):
         write_report(quick_result, out)
     written = write_report(quick_result, out, overwrite=True)
     assert sorted(os.path.basename(p) for p in written) == sorted(REPORT_FILES)

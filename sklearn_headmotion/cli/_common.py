@@ -62,6 +62,8 @@ def corpus_options(args):
         "layout": args.layout,
         "recursive": args.recursive,
         "preset": args.preset,
+        "on_unpaired": "warn" if args.skip_unpaired else "raise",
+        "up_axis": args.up_axis,
     }
 
 

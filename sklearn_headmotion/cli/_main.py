@@ -7,6 +7,7 @@ from .._version import __version__
 from ..utils._parallel import worker_death_errors
 from . import _corpus_commands, _predict_command, _rating_commands, _stream_command, _video_command
 from ._common import CommandError
+from ._messages import for_command_line, warnings_as_lines
 
 
 def build_parser():
@@ -53,10 +54,11 @@ def main(argv=None):
         parser.print_help()
         return 0
     try:
-        return args.func(args)
+        with warnings_as_lines():
+            return args.func(args)
     except (CommandError, ValueError, OSError, ImportError) as err:
         # Every error the package raises for bad input names the problem: one line.
-        print(f"headmotion: error: {err}", file=sys.stderr)
+        print(f"headmotion: error: {for_command_line(str(err))}", file=sys.stderr)
         return 1
     except worker_death_errors() as err:
         # A worker died outside the comparison's systems (features, scores): joblib's

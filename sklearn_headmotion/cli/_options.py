@@ -32,6 +32,18 @@ def add_corpus_options(command):
         "--recursive", action="store_true", help="also read the folders below, at any depth"
     )
     command.add_argument(
+        "--skip-unpaired",
+        action="store_true",
+        help="skip audio files without a pose file (and pose files without audio), each "
+        "named in a warning; by default they are an error",
+    )
+    command.add_argument(
+        "--up-axis",
+        choices=("y", "z"),
+        default=None,
+        help="BVH skeletons' up axis (default: each file's own, from its spine and neck)",
+    )
+    command.add_argument(
         "--preset",
         choices=("beat", "genea", "zeggs", "iemocap"),
         default=None,

@@ -63,7 +63,7 @@ def split_corpus(corpus, random_state=0):
         raise ValueError(
             f"The corpus has {n} utterances; a train/test split needs at least 6 "
             "(two to test, with intervals over them, and four to train): cross-validate "
-            "instead (evaluation='cross-validation', or compare without --split)."
+            "instead (evaluation='cross-validation')."
         )
     speakers = np.asarray(corpus.speakers)
     if len(np.unique(speakers)) == 1:

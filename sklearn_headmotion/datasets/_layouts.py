@@ -272,7 +272,7 @@ def _guess_layout(root):
         f"Cannot tell the layout of {os.fspath(root)!r}: tried flat (<id>.wav beside "
         "<id>.csv|.bvh), sibling (wav/ beside bvh/, pose_csv/ or csv/) and speakers (one "
         f"sub-folder per speaker); it {reason}. Found {found}. Pass layout='flat', "
-        "'sibling' or 'speakers' (and recursive=True for files at any depth)."
+        "layout='sibling' or layout='speakers' (and recursive=True for files at any depth)."
     )
 
 

@@ -144,7 +144,7 @@ def read_model_file(path, *, trust_pickle=False):
     if not trust_pickle:
         raise ValueError(
             f"{path} is not a .skops file, so it is read as a pickle, which can run any "
-            "code while it loads. Pass --trust-pickle (trust_pickle=True) only for a file "
+            "code while it loads. Pass trust_pickle=True only for a file "
             "you made yourself; files to share should be .skops (headmotion train -o "
             "NAME.skops)."
         )
