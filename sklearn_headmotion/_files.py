@@ -15,6 +15,8 @@ import os
 import re
 import secrets
 import shutil
+import signal
+import threading
 
 __all__ = [
     "MANIFEST_NAME",
@@ -229,6 +231,26 @@ def check_output_file(path, inputs=(), *, overwrite=False):
         )
 
 
+#: The files this process has written (whole), in order: what a command that is
+#: interrupted kept.
+WRITTEN = []
+
+
+@contextlib.contextmanager
+def _uninterrupted():
+    """Hold Ctrl-C (SIGINT) back while files are renamed or removed, then deliver it."""
+    blockable = hasattr(signal, "pthread_sigmask")
+    blockable = blockable and threading.current_thread() is threading.main_thread()
+    if not blockable:
+        yield
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 @contextlib.contextmanager
 def atomic_output(path, *, overwrite=False, directory=False):
     """Write ``path`` whole or not at all, through a unique temporary name.
@@ -264,17 +286,21 @@ def atomic_output(path, *, overwrite=False, directory=False):
         os.mkdir(temporary)
     try:
         yield temporary
-        if directory and os.path.isdir(path):
-            # A folder cannot be renamed over a full one: move the old one aside first.
-            old = _temporary_name(path)
-            os.replace(path, old)
-            os.replace(temporary, path)
-            _remove(old)
-        else:
-            os.replace(temporary, path)
+        with _uninterrupted():
+            if directory and os.path.isdir(path):
+                # A folder cannot be renamed over a full one: move the old one aside first.
+                old = _temporary_name(path)
+                os.replace(path, old)
+                os.replace(temporary, path)
+                _remove(old)
+            else:
+                os.replace(temporary, path)
+            if os.path.basename(path) != MANIFEST_NAME:
+                WRITTEN.append(path)
     except BaseException:
-        _remove(temporary)
-        remove_created_folders(created)
+        with _uninterrupted():  # a second Ctrl-C waits until the temporary is gone
+            _remove(temporary)
+            remove_created_folders(created)
         raise
 
 

@@ -148,3 +148,25 @@ def centred(tracks, keep_offsets):
     if keep_offsets:
         return tracks
     return {title: track - track.mean(axis=0) for title, track in tracks.items()}
+
+
+def takes_available(system):
+    """Whether ``system`` draws takes (samples) rather than predicting one motion."""
+    try:
+        system.check_takes()
+    except ValueError:
+        return False
+    return True
+
+
+def take_of(system, audio, seed, frame_rate):
+    """The motion a command shows for ``audio``: the take of ``seed`` (None: the default
+    seed) for a system that samples, its prediction otherwise (a seed is then an error)."""
+    from ._options import DEFAULT_SEED
+
+    if not takes_available(system):
+        if seed is not None:
+            system.check_takes()  # names the system and those that sample
+        return system.predict(audio, frame_rate=frame_rate)
+    seed = DEFAULT_SEED if seed is None else seed
+    return system.sample(audio, random_state=seed, frame_rate=frame_rate)[0]

@@ -1,8 +1,10 @@
 """The ``headmotion`` command's parser and entry point."""
 
 import argparse
+import signal
 import sys
 
+from .._files import WRITTEN
 from .._version import __version__
 from ..utils._parallel import worker_death_errors
 from . import _corpus_commands, _predict_command, _rating_commands, _stream_command, _video_command
@@ -53,6 +55,7 @@ def main(argv=None):
     if args.command is None:
         parser.print_help()
         return 0
+    written_before = len(WRITTEN)
     try:
         with warnings_as_lines():
             return args.func(args)
@@ -60,8 +63,24 @@ def main(argv=None):
         # Every error the package raises for bad input names the problem: one line.
         print(f"headmotion: error: {for_command_line(str(err))}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        # Ctrl-C: what was half-written is gone (every write is whole or nothing), the
+        # workers are ended; one line, and the shell's status for an interrupt. A second
+        # Ctrl-C while the process winds down changes nothing.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        print(f"headmotion: {_interrupted(written_before)}", file=sys.stderr)
+        return 130
     except worker_death_errors() as err:
         # A worker died outside the comparison's systems (features, scores): joblib's
         # message, which says what may have killed it.
         print(f"headmotion: error: a worker process died: {err}", file=sys.stderr)
         return 1
+
+
+def _interrupted(written_before):
+    """The line for a command interrupted by Ctrl-C: nothing written, or what was kept."""
+    kept = WRITTEN[written_before:]
+    if not kept:
+        return "interrupted; nothing written"
+    shown = ", ".join(kept[:3]) + (f" and {len(kept) - 3} more" if len(kept) > 3 else "")
+    return f"interrupted; kept {len(kept)} file(s) written whole before it: {shown}"

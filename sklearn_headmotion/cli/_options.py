@@ -141,3 +141,20 @@ MODEL_HELP = (
     "a model file written by 'headmotion train' (.skops; a pickle needs --trust-pickle), "
     "or a built-in model of real speech: natural, energy-timed (a file of that name wins)"
 )
+
+
+#: The seed of the take a command draws when none is given: the same speech gives the
+#: same take in ``predict``, ``stream`` and ``render``, whatever its file's encoding.
+DEFAULT_SEED = 0
+
+
+def add_seed_option(command):
+    command.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"the take to draw, for systems that sample (natural, energy-timed, the HMM "
+        f"systems, mlp-context): each seed moves its own way; the default, {DEFAULT_SEED}, "
+        "gives the same take of the same speech in predict, stream and render",
+    )

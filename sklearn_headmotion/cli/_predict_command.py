@@ -7,7 +7,7 @@ from pathlib import Path
 from .._files import OutputFolder, check_output_file
 from .._progress import one_step
 from . import _options as options
-from ._common import CommandError, check_audio_files, check_frame_rate, load_system
+from ._common import CommandError, check_audio_files, check_frame_rate, load_system, take_of
 
 
 def add_command(commands):
@@ -49,15 +49,7 @@ def add_command(commands):
         default=25.0,
         help="frame rate of the output (default: %(default)s)",
     )
-    predict_parser.add_argument(
-        "--seed",
-        type=int,
-        default=None,
-        metavar="N",
-        help="draw a take with this seed instead of the system's own (systems that "
-        "sample: natural, energy-timed, the HMM systems, mlp-context); each seed moves its "
-        "own way",
-    )
+    options.add_seed_option(predict_parser)
     predict_parser.add_argument(
         "--center",
         choices=("utterance",),
@@ -133,8 +125,6 @@ def predict(args):
         folder = OutputFolder(args.output, overwrite=args.overwrite, inputs=inputs)
         folder.check([os.path.basename(out) for out in outputs])
     system = load_system(args.model, args.trust_pickle)
-    if args.seed is not None:
-        system.check_takes()
     if args.motion_scale is not None:
         system.set_motion_scale(args.motion_scale)
     write = getattr(datasets, _PREDICT_FORMATS[output_format][0])
@@ -151,10 +141,7 @@ def predict(args):
 
 def _predicted(system, path, args):
     """One recording's motion as ``predict``'s options ask: a take, centred or not."""
-    if args.seed is None:
-        head = system.predict(path, frame_rate=args.frame_rate)
-    else:
-        head = system.sample(path, random_state=args.seed, frame_rate=args.frame_rate)[0]
+    head = take_of(system, path, args.seed, args.frame_rate)
     if args.center == "utterance":
         head = head - head.mean(axis=0)
     return head

@@ -1,7 +1,10 @@
 """``headmotion render``, ``rating-kit`` and ``rating-results``: watching and rating motion."""
 
 import os
+import sys
 from pathlib import Path
+
+import numpy as np
 
 from .._files import OutputFolder, check_output_file, raise_if_unreadable
 from .._progress import one_step
@@ -14,6 +17,8 @@ from ._common import (
     check_frame_rate,
     load_system,
     read_motion_file,
+    take_of,
+    takes_available,
 )
 
 
@@ -55,6 +60,7 @@ def add_commands(commands):
     render_parser.add_argument(
         "--title", action="append", metavar="TEXT", help="panel titles, models first"
     )
+    options.add_seed_option(render_parser)
     add_rendering_options(render_parser)
     render_parser.set_defaults(func=render)
 
@@ -130,13 +136,17 @@ def render(args):
         raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
     inputs = [p for _, p in sources] + ([args.audio] if args.audio else [])
     check_output_file(args.output, inputs, overwrite=args.overwrite)
+    given = {
+        title: read_motion_file(path, args.frame_rate, args.pose_rate)
+        for title, (kind, path) in zip(titles, sources)
+        if kind == "motion"
+    }
     tracks = {}
     for title, (kind, path) in zip(titles, sources):
         if kind == "model":
-            system = load_system(path, args.trust_pickle)
-            tracks[title] = system.predict(args.audio, frame_rate=args.frame_rate)
+            tracks[title] = _model_take(load_system(path, args.trust_pickle), title, given, args)
         else:
-            tracks[title] = read_motion_file(path, args.frame_rate, args.pose_rate)
+            tracks[title] = given[title]
     tracks = centred(check_durations(tracks, args.frame_rate), args.keep_offsets)
     with one_step(f"rendering {len(tracks)} track(s)", enabled=not args.quiet):
         n = render_head_motion(
@@ -149,6 +159,22 @@ def render(args):
         )
     print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
     return 0
+
+
+def _model_take(system, title, given, args):
+    """The model's take for ``--audio``; if a given motion is that very take (the output
+    of ``predict`` with the same seed), the next seed's, so that two takes are shown."""
+    seed = options.DEFAULT_SEED if args.seed is None else args.seed
+    take = take_of(system, args.audio, seed, args.frame_rate)
+    for name, motion in given.items():
+        n = min(len(motion), len(take))
+        if takes_available(system) and np.allclose(motion[:n], take[:n], atol=1e-3):
+            print(
+                f"{name} is {title}'s take of seed {seed}: drawing seed {seed + 1} beside it",
+                file=sys.stderr,
+            )
+            return take_of(system, args.audio, seed + 1, args.frame_rate)
+    return take
 
 
 def _system_tracks(spec, audio, frame_rate, trust_pickle, pose_rate=None):

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from ..features._audio_files import AUDIO_FORMATS
 from . import _options as options
 from ._common import CommandError, load_system
 
@@ -43,7 +44,16 @@ def add_command(commands):
     stream_parser.add_argument(
         "audio",
         nargs="?",
-        help="speech file, or '-' for raw mono PCM at the model's rate on standard input",
+        help="speech file (" + AUDIO_FORMATS + "), or '-' for raw mono PCM on standard "
+        "input (with --sr)",
+    )
+    stream_parser.add_argument(
+        "--sr",
+        type=int,
+        default=None,
+        metavar="HZ",
+        help="sample rate of raw PCM on standard input (required with '-': raw PCM has "
+        "no header to say it); resampled to the model's",
     )
     stream_parser.add_argument(
         "--microphone", action="store_true", help="listen to the default microphone"
@@ -85,9 +95,7 @@ def add_command(commands):
         help="also send the head bone's rotation over the VMC protocol (OSC over UDP; "
         "the 'avatar' extra) to HOST:PORT (default when given alone: 127.0.0.1:39539)",
     )
-    stream_parser.add_argument(
-        "--seed", type=int, default=None, metavar="N", help="seed of the takes (sampling systems)"
-    )
+    options.add_seed_option(stream_parser)
     options.add_trust_pickle_option(stream_parser)
     options.add_quiet_option(stream_parser)
     stream_parser.set_defaults(func=stream)
@@ -118,6 +126,21 @@ def raw_chunks(stream, dtype, chunk):
     whole = len(pending) - len(pending) % dtype.itemsize
     if whole:
         yield np.frombuffer(pending[:whole], dtype=dtype), 0
+
+
+def resampled_chunks(chunks, source_rate, target_rate):
+    """Chunks of PCM at ``source_rate`` as float32 at ``target_rate`` (soxr, streaming)."""
+    if source_rate == target_rate:
+        yield from chunks
+        return
+    import soxr
+
+    resampler = soxr.ResampleStream(source_rate, target_rate, 1, dtype="float32")
+    for samples, dropped in chunks:
+        if samples.dtype.kind == "i":
+            samples = samples.astype(np.float32) / np.float32(2 ** (8 * samples.itemsize - 1))
+        yield resampler.resample_chunk(samples.astype(np.float32), last=False), dropped
+    yield resampler.resample_chunk(np.zeros(0, np.float32), last=True), 0
 
 
 def microphone_chunks(sr, chunk):
@@ -263,13 +286,24 @@ def stream(args):
     if args.chunk_ms < 1:
         raise CommandError(f"--chunk-ms must be at least 1, got {args.chunk_ms}")
     system = load_system(args.model, args.trust_pickle)
-    speech_stream = HeadMotionStream(system, lookahead=args.lookahead, random_state=args.seed)
+    seed = options.DEFAULT_SEED if args.seed is None else args.seed
+    speech_stream = HeadMotionStream(system, lookahead=args.lookahead, random_state=seed)
     vmc = VMCSender(*parse_address(args.vmc)) if args.vmc else None
     chunk = max(1, int(round(args.chunk_ms * system.sr / 1000)))
     if args.microphone:
         chunks = microphone_chunks(system.sr, chunk)
     elif args.audio == "-":
-        chunks = raw_chunks(sys.stdin.buffer, RAW_FORMATS[args.raw_format], chunk)
+        if args.sr is None or args.sr < 1:
+            raise CommandError(
+                "raw PCM on standard input carries no sample rate: give it with --sr "
+                f"(e.g. --sr {system.sr}, the model's rate)"
+            )
+        raw = raw_chunks(
+            sys.stdin.buffer,
+            RAW_FORMATS[args.raw_format],
+            max(1, int(round(args.chunk_ms * args.sr / 1000))),
+        )
+        chunks = resampled_chunks(raw, args.sr, system.sr)
     else:
         chunks = file_chunks(args.audio, system.sr, chunk)
     writer = PoseWriter(args.output_format, system.frame_rate, vmc)

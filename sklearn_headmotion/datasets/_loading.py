@@ -11,7 +11,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._sequences import LazyRecordings
-from ..features._audio import audio_length, read_audio
+from ..features._audio_files import audio_length, read_audio
 from ..features._resample import Resampler
 from ._bvh import read_bvh
 from ._iemocap_head import read_iemocap_head

@@ -1,6 +1,7 @@
 """Sequence feature transformers: speech front end, deltas, context, frame rates, wrappers."""
 
-from ._audio import AudioFeatures, n_feature_frames, read_audio
+from ._audio import AudioFeatures, n_feature_frames
+from ._audio_files import read_audio
 from ._cache import cached_features
 from ._context import ContextWindow
 from ._deltas import DeltaStacker

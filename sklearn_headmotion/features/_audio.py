@@ -5,7 +5,6 @@ from numbers import Integral, Real
 
 import numpy as np
 import scipy.fft
-import soundfile
 from joblib import delayed
 from scipy.ndimage import median_filter, uniform_filter1d
 from sklearn.base import BaseEstimator, TransformerMixin
@@ -15,6 +14,7 @@ from .._files import raise_if_unreadable
 from .._sequences import LazyRecordings
 from ..utils._parallel import N_JOBS, one_blas_thread, run_parallel
 from . import _spectral
+from ._audio_files import read_audio
 from ._numba_cache import numba_cache_lock
 
 # Frames analyzed at once by the F0 tracker; bounds its memory on long recordings.
@@ -83,71 +83,6 @@ def _hop_length(sr, frame_rate):
             f"i / frame_rate exactly; sr={sr} and frame_rate={frame_rate} give {hop}."
         )
     return int(round(hop))
-
-
-@validate_params(
-    {"path": [str, os.PathLike], "sr": [Interval(Integral, 1, None, closed="left")]},
-    prefer_skip_nested_validation=True,
-)
-def read_audio(path, sr):
-    """Read an audio file as a mono float waveform at ``sr``.
-
-    Multi-channel files are averaged to mono, as :func:`librosa.load` does; integer PCM is
-    scaled to [-1, 1) by soundfile; a file at another rate is resampled as
-    :func:`librosa.resample` does by default (soxr's high quality).
-
-    Parameters
-    ----------
-    path : str or path-like
-        WAV, FLAC, OGG or any other format soundfile reads.
-    sr : int
-        Target sampling rate.
-
-    Returns
-    -------
-    ndarray of shape (n_samples,) and dtype float32
-        The waveform.
-    """
-    raise_if_unreadable(path, "audio file")
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
-    try:
-        data, file_sr = soundfile.read(path, dtype="float32", always_2d=True)
-    except (RuntimeError, soundfile.LibsndfileError) as err:
-        raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
-    # A mono file's one column is the waveform (no averaged copy of a long recording).
-    y = data[:, 0] if data.shape[1] == 1 else data.mean(axis=1)
-    if file_sr != sr:
-        y = _spectral.resample(y, file_sr, sr)
-    return y
-
-
-def audio_length(path, sr):
-    """Number of samples :func:`read_audio` returns for ``path``, from the header alone.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Audio file.
-    sr : int
-        Target sampling rate.
-
-    Returns
-    -------
-    int
-        The waveform's length at ``sr`` (librosa's resampling gives ``ceil(n * sr /
-        file_sr)`` samples), without decoding the file.
-    """
-    raise_if_unreadable(path, "audio file")
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"Audio file not found: {os.fspath(path)!r}.")
-    try:
-        info = soundfile.info(path)
-    except (RuntimeError, soundfile.LibsndfileError) as err:
-        raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
-    if info.samplerate == sr:
-        return int(info.frames)
-    return int(np.ceil(info.frames * sr / info.samplerate))
 
 
 def _pcm_to_float(x):

@@ -14,7 +14,7 @@ from sklearn_headmotion.datasets import (
     write_head_csv,
 )
 from sklearn_headmotion.features import cached_features
-from sklearn_headmotion.features._audio import audio_length, read_audio
+from sklearn_headmotion.features._audio_files import audio_length, read_audio
 
 
 @pytest.fixture(scope="module")

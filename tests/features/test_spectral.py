@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sklearn_headmotion.features import _spectral
-from sklearn_headmotion.features._audio import read_audio
+from sklearn_headmotion.features._audio_files import read_audio
 from tests.shared_data import REAL_DEV, needs_real_dev
 
 librosa = pytest.importorskip("librosa")

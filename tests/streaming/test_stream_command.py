@@ -54,13 +54,30 @@ def test_raw_pcm_on_standard_input_streams_as_csv(model_and_speech, capsys, monk
     pcm = soundfile.read(speech, dtype="int16")[0].tobytes()
     monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(pcm + b"\x01")))  # odd byte
     argv = ["stream", str(model), "-", "--trust-pickle", "--seed", "4", "--output-format", "csv"]
-    assert main(argv) == 0
+    assert main(argv) == 1  # raw PCM has no header: its rate must be given
+    assert "give it with --sr" in capsys.readouterr().err
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(pcm + b"\x01")))
+    assert main([*argv, "--sr", str(system.sr)]) == 0
     captured = capsys.readouterr()
     lines = captured.out.splitlines()
     assert lines[0] == "time_s,pitch_deg,yaw_deg,roll_deg"
     poses = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]])
     np.testing.assert_allclose(poses, expected_poses(system, speech, 4), atol=1e-5)
     assert "streamed 3." in captured.err and "latency 310 ms" in captured.err
+
+
+def test_raw_pcm_at_another_rate_is_resampled(model_and_speech, capsys, monkeypatch):
+    from sklearn_headmotion.features._spectral import resample
+
+    system, model, speech = model_and_speech
+    wave = soundfile.read(speech, dtype="float32")[0]
+    slow = (resample(wave, system.sr, 8000) * 32767).astype("<i2").tobytes()
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(slow)))
+    argv = ["stream", str(model), "-", "--sr", "8000", "--trust-pickle", "--quiet"]
+    assert main([*argv, "--output-format", "csv"]) == 0
+    n_poses = len(capsys.readouterr().out.splitlines()) - 1
+    seconds = len(wave) / system.sr
+    assert abs(n_poses / system.frame_rate - seconds) < 0.05  # not played at twice the speed
 
 
 def test_vmc_output_reaches_a_receiver(model_and_speech, capsys):

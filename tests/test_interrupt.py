@@ -1,0 +1,89 @@
+"""Ctrl-C in a command: one line, exit status 130, nothing half-written, workers ended."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def _children(pid):
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    fields = handle.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+def _interrupt(argv, cwd, *, after, again=None, until=None):
+    """Run ``headmotion ARGV``; Ctrl-C after ``after`` s (or once ``until()`` holds),
+    and again ``again`` s later; the exit status, stderr and the workers it had."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "sklearn_headmotion.cli", *argv],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # A shell's background job ignores SIGINT; a terminal's foreground one does not.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    start = time.monotonic()
+    while time.monotonic() - start < after and (until is None or not until()):
+        time.sleep(0.05)
+    workers = _children(process.pid)
+    process.send_signal(signal.SIGINT)
+    if again is not None:
+        time.sleep(again)
+        process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    return process.returncode, err, workers
+
+
+def _alive(pids):
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        alive = [p for p in pids if os.path.exists(f"/proc/{p}")]
+        if not alive:
+            return []
+        time.sleep(0.2)
+    return alive
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the workers from /proc")
+@pytest.mark.parametrize("again", [None, 0.05])
+def test_ctrl_c_in_compare_is_one_line_and_leaves_nothing(tmp_path, again):
+    argv = ["compare", "--quick", "--n-jobs", "2", "--out", "res", "--quiet"]
+    status, err, workers = _interrupt(argv, tmp_path, after=6, again=again)
+    assert status == 130, err
+    assert err.strip() == "headmotion: interrupted; nothing written"
+    assert os.listdir(tmp_path) == []  # no report, no half-written file
+    assert workers and _alive(workers) == []  # the worker processes ended
+
+
+def test_ctrl_c_in_predict_keeps_only_whole_files(tmp_path, corpus_dir, mean_model):
+    wavs = sorted(str(p) for p in corpus_dir.glob("*.wav"))
+    out = tmp_path / "out"
+
+    def some_written():
+        return out.is_dir() and any(p.suffix == ".csv" for p in out.iterdir())
+
+    argv = ["predict", str(mean_model), *wavs * 1, "-o", str(out), "--quiet"]
+    status, err, _ = _interrupt(argv, tmp_path, after=60, until=some_written)
+    assert status in (0, 130), err
+    if status == 130:
+        kept = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
+        assert err.startswith("headmotion: interrupted; kept") or "nothing written" in err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        for name in kept:  # every file there is whole
+            lines = (out / name).read_text().splitlines()
+            assert lines[0].startswith("time_s") and len(lines) > 10
+        assert not [p for p in out.iterdir() if p.name.endswith(".partial")]
