@@ -231,6 +231,14 @@ def check_output_file(path, inputs=(), *, overwrite=False):
         )
 
 
+#: Endings of the files the package reads or writes: a new output *folder* named so
+#: (``-o result.wav``) is a mistake for a file name, and refused.
+FILE_SUFFIXES = (
+    ".wav", ".flac", ".ogg", ".mp3", ".mp4", ".mov", ".mkv", ".webm", ".avi", ".gif",
+    ".csv", ".bvh", ".glb", ".gltf", ".json", ".skops", ".pkl", ".joblib", ".png", ".md",
+    ".txt", ".html",
+)  # fmt: skip
+
 #: The files this process has written (whole), in order: what a command that is
 #: interrupted kept.
 WRITTEN = []
@@ -387,6 +395,13 @@ class OutputFolder:
             )
         if os.path.lexists(self.path) and not os.path.isdir(self.path):
             raise ValueError(f"{self.path!r} exists and is not a folder.")
+        suffix = os.path.splitext(os.path.normpath(self.path))[1].lower()
+        if suffix in FILE_SUFFIXES and not os.path.isdir(self.path):
+            raise ValueError(
+                f"{self.path!r} would be a folder named like a {suffix} file: this output "
+                "is a folder; name it without a file extension (e.g. "
+                f"{os.path.splitext(os.path.normpath(self.path))[0]!r})."
+            )
         check_output_directory(self.path)
         if os.path.isdir(self.path):
             self._check_is_ours()

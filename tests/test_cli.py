@@ -211,6 +211,9 @@ def test_skops_model_files_round_trip_and_refuse_foreign_types(corpus_dir, tmp_p
 def test_pickled_models_load_only_with_trust_pickle(corpus_dir, tmp_path, capsys):
     model = tmp_path / "mean.joblib"
     train = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
+    assert main(train) == 1  # a pickle is written only when asked for
+    assert "Name it " in capsys.readouterr().err and not model.exists()
+    train.append("--trust-pickle")
     assert main(train) == 0
     assert main(train) == 1  # an existing model file is not replaced ...
     assert "--overwrite" in capsys.readouterr().err
@@ -435,3 +438,14 @@ def test_messages_name_the_flag_to_type_and_the_api_keeps_keywords(tmp_path, cor
     err = capsys.readouterr().err
     assert "--layout flat, --layout sibling or --layout speakers" in err
     assert "--recursive" in err and "layout=" not in err
+
+
+def test_a_folder_output_named_like_a_file_is_refused(tmp_path, mean_model, corpus_dir, capsys):
+    wav = str(sorted(corpus_dir.glob("*.wav"))[0])
+    out = tmp_path / "result.wav"
+    assert main(["predict", str(mean_model), wav, "-o", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "named like a .wav file" in err and "'" + str(tmp_path / "result") + "'" in err
+    assert not out.exists()
+    assert main(["compare", "--quick", "--out", str(tmp_path / "report.csv")]) == 1
+    assert "named like a .csv file" in capsys.readouterr().err

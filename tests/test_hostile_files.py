@@ -100,9 +100,8 @@ def test_a_users_partial_files_are_never_removed(corpus_dir, tmp_path):
     model = tmp_path / "m.joblib"
     users = tmp_path / "m.joblib.partial"
     users.write_text("mine")
-    assert (
-        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
-    )
+    argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
+    assert main([*argv, "--trust-pickle"]) == 0
     assert users.read_text() == "mine" and model.is_file()
 
 

@@ -2,6 +2,7 @@
 
 import argparse
 import math
+import os
 
 from .._files import check_output_file
 from .._progress import one_step
@@ -117,14 +118,15 @@ def add_commands(commands):
         required=True,
         metavar="FILE",
         help=(
-            "model file to write: NAME.skops for a file others can load safely (needs "
-            "the 'secure' extra), any other name for a joblib pickle (load only your own)"
+            "model file to write: NAME.skops, a file others can load safely (needs "
+            "the 'secure' extra); another name writes a joblib pickle, with --trust-pickle"
         ),
     )
     options.add_jobs_option(
         train_parser, "parallel jobs, -1 for every core, -2 all but one (default: one)"
     )
     train_parser.add_argument("--random-state", type=int, default=0, metavar="N")
+    options.add_write_pickle_option(train_parser)
     options.add_scheduler_option(train_parser)
     options.add_corpus_options(train_parser)
     options.add_overwrite_option(train_parser)
@@ -158,7 +160,12 @@ def add_commands(commands):
     adapt_parser.add_argument("--random-state", type=int, default=0, metavar="N")
     options.add_corpus_options(adapt_parser)
     options.add_overwrite_option(adapt_parser)
-    options.add_trust_pickle_option(adapt_parser)
+    adapt_parser.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="read a model that is a pickle, and write one when -o does not end in "
+        ".skops (pickles run code as they load: only files you made yourself)",
+    )
     options.add_quiet_option(adapt_parser)
     adapt_parser.set_defaults(func=adapt)
 
@@ -303,16 +310,26 @@ def score(args):
     return _report(result, args)
 
 
+def check_model_output(path, trust_pickle):
+    """A model file to write: ``.skops``, or a pickle only with ``--trust-pickle``."""
+    if str(path).endswith(".skops") or trust_pickle:
+        return
+    stem, suffix = os.path.splitext(str(path))
+    raise CommandError(
+        f"{path}: model files are written as .skops, which load safely anywhere; a "
+        f"{suffix or 'file without .skops'} would be a pickle, which runs code when it is "
+        f"loaded. Name it {stem}.skops, or pass --trust-pickle to write a pickle."
+    )
+
+
 def train(args):
     from ..datasets import make_talking_head_corpus
     from ..systems import train_system
 
-    if args.corpus:
-        check_output_file(args.output, corpus_files(args), overwrite=args.overwrite)
-        corpus = corpus_of(args)
-    else:
-        check_output_file(args.output, (), overwrite=args.overwrite)
-        corpus = make_talking_head_corpus(random_state=0)
+    inputs = corpus_files(args) if args.corpus else ()
+    check_output_file(args.output, inputs, overwrite=args.overwrite)
+    check_model_output(args.output, args.trust_pickle)
+    corpus = corpus_of(args) if args.corpus else make_talking_head_corpus(random_state=0)
     message = f"training {args.model} on {len(corpus.audio)} utterances"
     with (
         cluster(args.scheduler, args.scheduler_timeout),
@@ -330,6 +347,7 @@ def adapt(args):
     if not (math.isfinite(prior) and prior >= 0):
         raise CommandError(f"--prior-seconds must be a number of seconds >= 0, got {prior}")
     check_output_file(args.output, [*corpus_files(args), args.model], overwrite=args.overwrite)
+    check_model_output(args.output, args.trust_pickle)
     system = load_system(args.model, args.trust_pickle)
     corpus = corpus_of(args)
     message = f"adapting {system.name} to {len(corpus.audio)} utterances"

@@ -158,3 +158,13 @@ def add_seed_option(command):
         f"systems, mlp-context): each seed moves its own way; the default, {DEFAULT_SEED}, "
         "gives the same take of the same speech in predict, stream and render",
     )
+
+
+def add_write_pickle_option(command):
+    command.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="write a joblib pickle when the model file's name does not end in .skops "
+        "(a pickle runs code as it loads: only for yourself); without it such a name "
+        "is refused",
+    )

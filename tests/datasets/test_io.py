@@ -333,6 +333,9 @@ def test_writers_never_replace_a_file_unless_asked(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bvh", "a.csv"]  # no temporaries
 
 
-def test_writing_into_a_missing_folder_names_it(tmp_path):
-    with pytest.raises(FileNotFoundError, match="folder to write .*a.csv in does not exist"):
-        write_head_csv(tmp_path / "nowhere" / "a.csv", np.zeros((3, 3)), 25.0)
+def test_writing_into_a_missing_folder_creates_it_and_a_file_on_the_way_is_named(tmp_path):
+    write_head_csv(tmp_path / "nowhere" / "deeper" / "a.csv", np.zeros((3, 3)), 25.0)
+    assert (tmp_path / "nowhere" / "deeper" / "a.csv").is_file()
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(NotADirectoryError, match="file exists and is not a folder"):
+        write_head_csv(tmp_path / "file" / "a.csv", np.zeros((3, 3)), 25.0)
