@@ -6,6 +6,7 @@ from pathlib import Path
 
 from .._files import OutputFolder, check_output_file
 from .._progress import one_step
+from ..features._audio_files import AUDIO_FORMATS
 from . import _options as options
 from ._common import CommandError, check_audio_files, check_frame_rate, load_system, take_of
 
@@ -26,7 +27,7 @@ def add_command(commands):
         "model",
         help=options.MODEL_HELP,
     )
-    predict_parser.add_argument("audio", nargs="+", help="speech files (WAV, FLAC, OGG)")
+    predict_parser.add_argument("audio", nargs="+", help=f"speech files: {AUDIO_FORMATS}")
     predict_parser.add_argument(
         "-o",
         "--output",

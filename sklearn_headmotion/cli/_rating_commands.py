@@ -8,6 +8,7 @@ import numpy as np
 
 from .._files import OutputFolder, check_output_file, raise_if_unreadable
 from .._progress import one_step
+from ..features._audio_files import AUDIO_FORMATS
 from . import _options as options
 from ._common import (
     CommandError,
@@ -45,7 +46,9 @@ def add_commands(commands):
         "-o", "--output", required=True, metavar="FILE", help=".mp4 or .gif"
     )
     render_parser.add_argument(
-        "--audio", metavar="WAV", help="the speech (soundtrack; --model's input)"
+        "--audio",
+        metavar="FILE",
+        help="the speech (soundtrack; --model's input): " + AUDIO_FORMATS,
     )
     render_parser.add_argument(
         "--model",

@@ -51,8 +51,21 @@ def _named_tracks(tracks, titles):
     return [(title, track[:n_frames]) for title, track in named]
 
 
+def _pil():
+    try:
+        import PIL.Image
+        import PIL.ImageDraw
+        import PIL.ImageFont
+    except ImportError as err:
+        raise ImportError(
+            "Drawing the titles of rendered heads needs Pillow: pip install "
+            "'sklearn-headmotion[render]'."
+        ) from err
+    return PIL
+
+
 def _font(size):
-    from PIL import ImageFont
+    ImageFont = _pil().ImageFont
 
     try:
         return ImageFont.load_default(size=size)
@@ -62,7 +75,8 @@ def _font(size):
 
 def _title_band(titles, size):
     """The row of titles above the heads, drawn once."""
-    from PIL import Image, ImageDraw
+    pil = _pil()
+    Image, ImageDraw = pil.Image, pil.ImageDraw
 
     band = Image.new("RGB", (size * len(titles), _TITLE_HEIGHT), (255, 255, 255))
     draw = ImageDraw.Draw(band)

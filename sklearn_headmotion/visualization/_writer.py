@@ -14,7 +14,8 @@ def _av():
         import av
     except ImportError as err:
         raise ImportError(
-            "Writing video needs PyAV: pip install 'sklearn-headmotion[video]'."
+            "Writing video needs PyAV: pip install 'sklearn-headmotion[render]' (PyAV and "
+            "Pillow only; the 'video' extra adds the face tracker)."
         ) from err
     return av
 
