@@ -137,3 +137,13 @@ def test_messages_name_flags_not_keywords(tmp_path):
     for _ in range(2):
         status, _, err = headmotion("predict", "natural", SPEECH, "-o", "p.csv", cwd=tmp_path)
     assert status == 1 and "without --overwrite" in err and "overwrite=True" not in err
+
+
+def test_render_draws_the_models_next_take_beside_its_own_output(tmp_path):
+    pytest.importorskip("av")
+    status, _, err = headmotion("predict", "natural", SPEECH, "-o", "take.csv", cwd=tmp_path)
+    assert status == 0, err
+    argv = ["render", "--model", "natural", "--motion", "take.csv", "--audio", SPEECH]
+    status, _, err = headmotion(*argv, "-o", "both.mp4", "--size", "48", cwd=tmp_path)
+    assert status == 0, err
+    assert "take is natural's take of seed 0: drawing seed 1 beside it" in err
