@@ -14,7 +14,7 @@ intervals over clips, the choices of the nested CV, and the nested-CV system's s
 speed synchrony against the loudness alone (paired). What is shipped is what the choice
 says; there is no target.
 
-Run: ``python benchmarks/bench_cues.py`` (about 5 minutes on 2 cores; ``--quick``: the
+Run: ``python benchmarks/bench_cues.py`` (about 6 minutes on 2 cores; ``--quick``: the
 first 8 clips, two candidates).
 """
 
