@@ -140,10 +140,11 @@ class TimedMotionRegressor(
     intensity_cues : tuple of str, default=None
         Cues beyond loudness for the intensity model: any of ``"pitch"`` (log F0 and
         its rate of change over the window), ``"pauses"`` (quiet stretches over the
-        window, a causal indicator) and ``"features"`` (every feature column at the frame). None: the
-        loudness alone, which nested cross-validation over speakers chose on the real
-        development clips (``benchmarks/bench_cues.py``). A stream computes the loudness
-        and the pauses (causal); a model with the other cues does not stream.
+        window, a causal indicator) and ``"features"`` (every feature column at the
+        frame). None: the loudness alone, which nested cross-validation over speakers
+        chose on the real development clips (``benchmarks/bench_cues.py``). A stream
+        computes the loudness and the pauses; a model with the other cues does not
+        stream.
     f0_column : int, default=13
         Column of ``X`` holding the log F0 (for ``"pitch"``).
     rhythm : {"ar", "smooth"}, default="ar"
