@@ -152,7 +152,7 @@ def _adaptation_text(result):
     ]
     units = f"{result.settings['n_interval_units']} {result.settings['intervals_over']}"
     return [
-        f"Adapting the built-in model on each fold's training utterances: speed synchrony "
+        "Adapting the built-in model on the training utterances (of each fold): speed synchrony "
         f"{'; '.join(shown)} (paired differences, 95% intervals over {units}).",
         "",
     ]
@@ -181,6 +181,12 @@ def _group_table(result):
                 cells.append(f"{figure['value']:.3f} [{low:.3f}, {high:.3f}]")
         lines.append(f"| {entry[key]} | {entry['n_utterances']} | " + " | ".join(cells) + " |")
     return key, "\n".join(lines)
+
+
+def _has_groups(result):
+    """Whether a per-speaker (or per-fold) breakdown says more than the main table."""
+    s = result.settings
+    return s.get("n_scored_speakers", 1) > 1 or len(s.get("folds", ())) > 1
 
 
 def _group_systems(result):
@@ -422,9 +428,10 @@ def _report_text(result, figures):
             "of SCG" + (" (first fold)." if len(mlp["epochs_run_per_fold"]) > 1 else ".")
         )
     if "builtin-natural-adapted" in {row["system"] for row in result.rows}:
+        where = "each fold's training utterances" if len(s["folds"]) > 1 else "the training set"
         models.append(
             "The built-in natural model: as shipped (never trained on this corpus), and "
-            "adapted on each fold's training utterances only."
+            f"adapted on {where} only."
         )
     text = [
         "# Speech-driven head motion: comparison of systems",
@@ -456,7 +463,7 @@ def _report_text(result, figures):
         "is comparable.",
         "",
     ]
-    if result.per_speaker or result.per_fold:
+    if _has_groups(result):
         key, table = _group_table(result)
         text += [
             f"Speed synchrony per {key} (the mean over its utterances; the interval "
@@ -490,11 +497,10 @@ def _figures(result, folder):
     plt = _pyplot()
     if plt is None:
         return []
-    return [
-        _pitch_figure(plt, result, folder),
-        _scores_figure(plt, result, folder),
-        _group_figure(plt, result, folder),
-    ]
+    figures = [_pitch_figure(plt, result, folder), _scores_figure(plt, result, folder)]
+    if _has_groups(result):
+        figures.append(_group_figure(plt, result, folder))
+    return figures
 
 
 def _save(plt, fig, path):
