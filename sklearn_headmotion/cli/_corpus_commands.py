@@ -31,9 +31,9 @@ def add_commands(commands):
             "results.json, utterances.csv and figures. The embedded corpus uses the "
             "paper's split (133/30); a --corpus is cross-validated: folds of whole "
             "speakers with 3 or more speakers, of contiguous utterances otherwise, every "
-            "utterance scored once. The default synthetic corpus takes about a minute on "
-            "an otherwise idle 2-core machine with --n-jobs 2 (67 s, 120 s with one job; "
-            "medians of 3, 2026-12-21)."
+            "utterance scored once. The default synthetic corpus takes about a minute and "
+            "a half on an otherwise idle 2-core machine with --n-jobs 2 (97 s, 186 s with "
+            "one job; single runs, 2026-12-22)."
         ),
     )
     compare_parser.add_argument(
@@ -44,7 +44,8 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--quick",
         action="store_true",
-        help="small corpus and few iterations (8.5 s on an idle 2-core machine with --n-jobs 2)",
+        help="small corpus and few iterations (18 s on an idle 2-core machine with --n-jobs "
+        "2, 20 s with one job)",
     )
     compare_parser.add_argument(
         "--out",
