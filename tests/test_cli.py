@@ -423,8 +423,8 @@ def test_messages_name_the_flag_to_type_and_the_api_keeps_keywords(tmp_path, cor
     assert main([*argv, "-o", str(tmp_path / "m.skops")]) == 1
     err = capsys.readouterr().err
     assert "Pass --skip-unpaired to skip them" in err and "on_unpaired" not in err
-    assert main([*argv, "--skip-unpaired", "-o", str(tmp_path / "m.skops")]) == 0
-    assert "headmotion: warning: Unpaired files" in capsys.readouterr().err
+    with pytest.warns(UserWarning, match="Unpaired files"):
+        assert main([*argv, "--skip-unpaired", "-o", str(tmp_path / "m.skops")]) == 0
     assert main([*argv, "--skip-unpaired", "-o", str(tmp_path / "m.skops")]) == 1
     err = capsys.readouterr().err
     assert "not replaced without --overwrite" in err and "overwrite=True" not in err

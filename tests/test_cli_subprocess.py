@@ -137,6 +137,17 @@ def test_messages_name_flags_not_keywords(tmp_path):
     for _ in range(2):
         status, _, err = headmotion("predict", "natural", SPEECH, "-o", "p.csv", cwd=tmp_path)
     assert status == 1 and "without --overwrite" in err and "overwrite=True" not in err
+    corpus = tmp_path / "me"
+    corpus.mkdir()
+    for name in ("a", "b"):
+        (corpus / f"{name}.wav").write_bytes(SPEECH.read_bytes())
+    write_head_csv(corpus / "a.csv", np.zeros((int(soundfile.info(SPEECH).duration * 25), 3)), 25)
+    argv = ["train", "--corpus", corpus, "--model", "mean-pose", "-o", "m.skops", "--quiet"]
+    status, _, err = headmotion(*argv, cwd=tmp_path)
+    assert status == 1 and "Pass --skip-unpaired to skip them." in err
+    status, _, err = headmotion(*argv, "--skip-unpaired", cwd=tmp_path)
+    assert status == 0 and err.startswith("headmotion: warning: Unpaired files")
+    assert err.count("\n") == 1  # one line
 
 
 def test_render_draws_the_models_next_take_beside_its_own_output(tmp_path):

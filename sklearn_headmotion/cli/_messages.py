@@ -8,7 +8,6 @@ message exists in two copies.
 
 import contextlib
 import re
-import sys
 import warnings
 
 __all__ = ["for_command_line", "warnings_as_lines"]
@@ -71,15 +70,18 @@ def for_command_line(message):
 
 @contextlib.contextmanager
 def warnings_as_lines():
-    """While a command runs, show each warning as one line on stderr, with flags."""
+    """While a command runs, each warning it shows is one line, with flags for keywords.
 
-    def show(message, category, filename, lineno, file=None, line=None):
-        text = for_command_line(str(message)).replace("\n", " ")
-        print(f"headmotion: warning: {text}", file=sys.stderr)
+    Only the format changes (``warnings.formatwarning``): where warnings go, and a
+    caller that records them (``warnings.catch_warnings(record=True)``), stay as they are.
+    """
 
-    shown = warnings.showwarning
-    warnings.showwarning = show
+    def line(message, category, filename, lineno, line=None):
+        return f"headmotion: warning: {for_command_line(str(message)).replace(chr(10), ' ')}\n"
+
+    formatted = warnings.formatwarning
+    warnings.formatwarning = line
     try:
         yield
     finally:
-        warnings.showwarning = shown
+        warnings.formatwarning = formatted
