@@ -32,7 +32,6 @@ from ._scoring import (
     BUILTIN_ROWS,
     PAIRED_WITH,
     REFERENCES,
-    per_utterance_figures,
     rhythm_floors,
     score_system,
     system_label,
@@ -226,7 +225,7 @@ def _rows(systems, scoring, *, random_state):
     rows = []
     for system in systems:
         for condition, pred in system.conditions.items():
-            resampled, timing_row = figures[condition]
+            resampled, timing_row, _ = figures[condition]
             references = {ref: figures[ref][0] for ref in REFERENCES if ref != condition}
             if PAIRED_WITH.get(condition) in figures:
                 references[PAIRED_WITH[condition]] = figures[PAIRED_WITH[condition]][0]
@@ -244,14 +243,14 @@ def _rows(systems, scoring, *, random_state):
     return rows
 
 
-def _per_utterance(systems, scoring, data, corpus):
+def _per_utterance(systems, data, corpus):
     """The main figures of every scored utterance and system, as table rows."""
     ids = np.asarray(corpus.utterance_ids)[data.scored]
     speakers = np.asarray(corpus.speakers)[data.scored]
     table = []
     for system in systems:
-        for condition, pred in system.conditions.items():
-            values = per_utterance_figures(scoring.y, pred, scale=scoring.scale)
+        for condition in system.conditions:
+            values = system.figures[condition][2]  # computed with the condition's scores
             for k, (uid, speaker, fold) in enumerate(zip(ids, speakers, data.fold_of)):
                 row = {"utterance": str(uid), "speaker": str(speaker), "fold": int(fold) + 1}
                 row["system"] = condition
@@ -283,7 +282,7 @@ def _per_group(per_utterance, key, systems, *, n_resamples, random_state):
                 continue
             ci = None
             if len(values) > 1:
-                draws = rng.randint(0, len(values), size=(n_resamples, len(values)))
+                draws = resampling_indices(len(values), n_resamples, rng)
                 ci = list(percentile_interval(values[draws].mean(axis=1)))
             entry[system] = {"value": float(values.mean()), "ci": ci, "n": len(values)}
         entry["n_utterances"] = max(v["n"] for k, v in entry.items() if isinstance(v, dict))
@@ -516,7 +515,7 @@ def run_comparison(
     with bar.working("scoring"):
         fitted += score_predictions_rows(external, scoring, n_jobs=n_jobs)
         rows = _rows(fitted, scoring, random_state=random_state)
-        per_utterance = _per_utterance(fitted, scoring, data, corpus)
+        per_utterance = _per_utterance(fitted, data, corpus)
     bar.step("scores with bootstrap intervals")
     main = [n for n in (*MAIN_SYSTEMS, *external) if any(r["system"] == n for r in rows)]
     groups = {"n_resamples": n_resamples, "random_state": random_state}

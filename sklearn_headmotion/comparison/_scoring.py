@@ -24,7 +24,7 @@ from ..metrics import (
     synchrony_above_chance,
     velocity_spectrum_distance,
 )
-from ..metrics._bootstrap import percentile_interval, resampled_metric
+from ..metrics._bootstrap import percentile_interval, resampled_mean, resampled_metric
 from ..systems import FRAME_RATE, SYSTEMS
 
 
@@ -125,7 +125,7 @@ def _constant_utterances(pred):
     return sum(bool(np.all(np.ptp(p, axis=0) == 0)) for p in pred)
 
 
-def resampled_figures(y_test, pred, *, scale, indices):
+def resampled_figures(y_test, pred, *, scale, indices, per_utterance=None):
     """Every figure of one system on all test utterances and on each bootstrap resample.
 
     Computed once per system (a task of its own in the comparison), then paired with
@@ -143,17 +143,23 @@ def resampled_figures(y_test, pred, *, scale, indices):
     indices : ndarray of shape (n_resamples, n_utterances)
         The utterances of every resample
         (:func:`~sklearn_headmotion.metrics._bootstrap.resampling_indices`).
+    per_utterance : dict, default=None
+        :func:`per_utterance_figures` of the same prediction, already computed: those
+        figures are resampled from them instead of being computed again.
 
     Returns
     -------
     dict
         Figure name -> ``(estimate, resampled values)``.
     """
+    per_utterance = per_utterance or {}
     with warnings.catch_warnings():
         # Constant predictions (the mean pose) are counted and reported, not warned.
         warnings.simplefilter("ignore", UndefinedMetricWarning)
         return {
-            name: resampled_metric(metric, y_test, pred, indices)
+            name: resampled_mean(per_utterance[name], indices)
+            if name in per_utterance
+            else resampled_metric(metric, y_test, pred, indices)
             for name, metric in _metrics(scale).items()
         }
 

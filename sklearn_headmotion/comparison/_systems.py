@@ -28,7 +28,14 @@ from ..metrics import recognition_rate
 from ..models import TrajectoryHMMRegressor
 from ..systems import make_system
 from ..utils._parallel import WorkerDiedError, one_blas_thread, run_parallel, worker_death_errors
-from ._scoring import BUILTIN_ROWS, oracle_name, resampled_figures, system_label, timing_figures
+from ._scoring import (
+    BUILTIN_ROWS,
+    oracle_name,
+    per_utterance_figures,
+    resampled_figures,
+    system_label,
+    timing_figures,
+)
 
 __all__ = ["LONGEST_FIRST", "BuiltinModel", "fit_systems", "score_predictions_rows"]
 
@@ -141,7 +148,7 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
     order += [name for name in names if name not in order]
     n_folds = len(data.folds)
     tasks = [(name, k) for name in order for k in range(n_folds)]
-    workers = None if n_jobs is None else min(effective_n_jobs(n_jobs), len(tasks))
+    workers = _workers(n_jobs, len(tasks))
     per_fold = {name: [None] * n_folds for name in order}
     with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
         jobs = (
@@ -168,11 +175,16 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
         conditions = [(s.name, c, p) for s in systems.values() for c, p in s.conditions.items()]
         figures = run_parallel(
             (delayed(_score_condition)(pred, scoring) for _, _, pred in conditions),
-            n_jobs=None if n_jobs is None else min(effective_n_jobs(n_jobs), len(conditions)),
+            n_jobs=_workers(n_jobs, len(conditions)),
         )
         for (name, condition, _), figure in zip(conditions, figures):
             systems[name].figures[condition] = figure
     return [systems[name] for name in names]
+
+
+def _workers(n_jobs, n_tasks):
+    """At most one worker per task; None leaves the count to joblib's backend."""
+    return None if n_jobs is None else min(effective_n_jobs(n_jobs), max(n_tasks, 1))
 
 
 def score_predictions_rows(predictions, scoring, *, n_jobs):
@@ -180,7 +192,7 @@ def score_predictions_rows(predictions, scoring, *, n_jobs):
     names = list(predictions)
     figures = run_parallel(
         (delayed(_score_condition)(predictions[name], scoring) for name in names),
-        n_jobs=None if n_jobs is None else min(effective_n_jobs(n_jobs), max(len(names), 1)),
+        n_jobs=_workers(n_jobs, len(names)),
     )
     return [
         Bunch(
@@ -199,11 +211,12 @@ def score_predictions_rows(predictions, scoring, *, n_jobs):
 
 @one_blas_thread
 def _score_condition(pred, scoring):
-    """The resampled and timing figures of one condition's scored predictions."""
-    return (
-        resampled_figures(scoring.y, pred, scale=scoring.scale, indices=scoring.indices),
-        timing_figures(pred, *scoring.timing),
+    """One condition's figures: resampled, timing, and per utterance (computed once)."""
+    per_utterance = per_utterance_figures(scoring.y, pred, scale=scoring.scale)
+    resampled = resampled_figures(
+        scoring.y, pred, scale=scoring.scale, indices=scoring.indices, per_utterance=per_utterance
     )
+    return resampled, timing_figures(pred, *scoring.timing), per_utterance
 
 
 @one_blas_thread

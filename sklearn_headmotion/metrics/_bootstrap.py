@@ -36,20 +36,29 @@ def _resample_row(metric, y_true, predictions, idx):
     return [metric([y_true[i] for i in idx], [p[i] for i in idx]) for p in predictions]
 
 
+def _weights(indices, n):
+    """``weights[r, i]``: how often resample ``r`` draws utterance ``i``."""
+    return np.stack([np.bincount(idx, minlength=n) for idx in indices]).astype(float)
+
+
+def _resampled_means(per_utt, weights):
+    """Means of per-utterance values (rows: predictions) on all and on every resample."""
+    # A resample of whole speakers holds as many utterances as they have.
+    counts = weights.sum(axis=1, keepdims=True)
+    return per_utt.mean(axis=1), (weights @ per_utt.T) / counts
+
+
 def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
     """Metric of every prediction on all utterances and on every resample (rows)."""
     n = len(y_true)
-    # weights[r, i]: how often resample r draws utterance i.
-    weights = np.stack([np.bincount(idx, minlength=n) for idx in indices]).astype(float)
+    weights = _weights(indices, n)
     func, keywords = _unwrap(metric)
     if _per_utterance(metric):
         # The mean of per-utterance values: compute them once, resample the means.
         per_utt = np.array(
             [np.asarray(metric(y_true, p, average=False), dtype=float) for p in predictions]
         )
-        # A resample of whole speakers holds as many utterances as they have.
-        counts = weights.sum(axis=1, keepdims=True)
-        return per_utt.mean(axis=1), (weights @ per_utt.T) / counts
+        return _resampled_means(per_utt, weights)
     pooled = getattr(func, "_pooled", None)
     if pooled is not None:
         # A pooled metric of the package: per-utterance sums, resampled by weights.
@@ -221,6 +230,22 @@ def resampled_metric(metric, y_true, y_pred, indices):
     full, resampled = _resampled_values(
         metric, y_true, [check_sequences(y_pred, input_name="y_pred")], indices
     )
+    return float(full[0]), resampled[:, 0]
+
+
+def resampled_mean(values, indices):
+    """The mean of per-utterance values on all utterances and on each resample of ``indices``.
+
+    What :func:`resampled_metric` gives for a metric with ``average=False``, from values
+    already computed.
+
+    Returns
+    -------
+    estimate : float
+    resampled : ndarray of shape (n_resamples,)
+    """
+    per_utt = np.asarray(values, dtype=float)[None, :]
+    full, resampled = _resampled_means(per_utt, _weights(indices, per_utt.shape[1]))
     return float(full[0]), resampled[:, 0]
 
 
