@@ -48,7 +48,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 15 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
+    assert len(systems) == 21 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
     assert results["results"][1]["label"] == "graf4 (true labels)"
     assert results["settings"]["n_test"] == 10 and results["settings"]["corpus"] == "folder"
     assert results["settings"]["evaluation"] == "cross-validation"  # every utterance scored

@@ -10,6 +10,7 @@ from sklearn.utils import Bunch
 
 from .._compat import validate_params
 from .._files import OutputFolder, atomic_output
+from ..systems import GLOBAL_VARIANCE_TWINS
 from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise, system_label
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
@@ -154,6 +155,39 @@ def _adaptation_text(result):
     return [
         "Adapting the built-in model on the training utterances (of each fold): speed synchrony "
         f"{'; '.join(shown)} (paired differences, 95% intervals over {units}).",
+        "",
+    ]
+
+
+def _global_variance_text(result):
+    """What global variance changed in each HMM system, paired with its twin (or nothing)."""
+    rows = {row["system"]: row for row in result.rows}
+    lines = []
+    for variant, twin in GLOBAL_VARIANCE_TWINS.items():
+        row = rows.get(variant)
+        if row is None or row.get("omitted") or twin not in row["differences"]:
+            continue
+        change = row["differences"][twin]
+        shown = ", ".join(
+            "{} {:+.3f} [{:+.3f}, {:+.3f}]".format(label, *change[figure])
+            for figure, label in (
+                ("speed_distance", "speed distance"),
+                ("speed_synchrony", "speed synchrony"),
+                ("mse_standardised", "MSE"),
+            )
+        )
+        lines.append(
+            f"- {row['label']}: amplitude {_with_ci(row, 'amplitude', 2)} against "
+            f"{_with_ci(rows[twin], 'amplitude', 2)} without; {shown}."
+        )
+    if not lines:
+        return []
+    units = f"{result.settings['n_interval_units']} {result.settings['intervals_over']}"
+    return [
+        "Global variance (the same fitted HMMs, generating as HTS does), paired with each "
+        f"system without it (differences, 95% intervals over {units}); MSE rises by "
+        "design, as a person's amplitude is paid for in squared error:",
+        *lines,
         "",
     ]
 
@@ -443,6 +477,7 @@ def _report_text(result, figures):
         format_table(result),
         "",
         *_adaptation_text(result),
+        *_global_variance_text(result),
         _HOW_TO_READ.format(chance=_fmt(result.cca_chance)),
         "More figures. Timing, whatever the direction: speed synchrony (the correlation "
         "of the predicted and the true head speed minus its chance level against the "

@@ -25,7 +25,7 @@ from ..metrics import (
     velocity_spectrum_distance,
 )
 from ..metrics._bootstrap import percentile_interval, resampled_mean, resampled_metric
-from ..systems import FRAME_RATE, SYSTEMS
+from ..systems import FRAME_RATE, GLOBAL_VARIANCE_TWINS, SYSTEMS
 
 
 def oracle_name(name):
@@ -65,8 +65,9 @@ def system_label(name):
 REFERENCES = ("mean-pose", "random-smooth", "energy-timed")
 
 #: Rows also paired with another row than the references: the adapted built-in model
-#: with the built-in model as shipped (what adaptation changed).
-PAIRED_WITH = {"builtin-natural-adapted": "builtin-natural"}
+#: with the built-in model as shipped (what adaptation changed), a system generating
+#: with global variance with the same model without it (what global variance changed).
+PAIRED_WITH = {"builtin-natural-adapted": "builtin-natural", **GLOBAL_VARIANCE_TWINS}
 
 #: Figures compared with the references, and whether greater is better.
 COMPARED_FIGURES = {

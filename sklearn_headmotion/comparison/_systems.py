@@ -12,8 +12,14 @@ the figures with the references' (:func:`~sklearn_headmotion.comparison._scoring
 Besides the named systems of :data:`~sklearn_headmotion.SYSTEMS`, two rows show the
 built-in model of real speech: as shipped (never trained on the corpus) and adapted on
 each fold's training utterances (:class:`BuiltinModel`).
+
+A system generating with global variance whose plain twin is compared too
+(:data:`~sklearn_headmotion.systems.GLOBAL_VARIANCE_TWINS`) is not fitted again: its
+twin's task predicts both ways with the same fitted model, and the variant's time is
+that of its own predictions.
 """
 
+import copy
 import os
 import tempfile
 import time
@@ -26,7 +32,7 @@ from sklearn.utils import Bunch
 
 from ..metrics import recognition_rate
 from ..models import TrajectoryHMMRegressor
-from ..systems import make_system
+from ..systems import GLOBAL_VARIANCE_TWINS, make_system
 from ..utils._parallel import WorkerDiedError, one_blas_thread, run_parallel, worker_death_errors
 from ._scoring import (
     BUILTIN_ROWS,
@@ -48,6 +54,9 @@ LONGEST_FIRST = (
     "hmm-kmeans8",
     "hmm-fine6",
     "hmm-graf4",
+    "hmm-kmeans8-gv",
+    "hmm-fine6-gv",
+    "hmm-graf4-gv",
     "mlp-paper",
     "natural",
     "builtin-natural-adapted",
@@ -146,8 +155,14 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
     """
     order = [name for name in LONGEST_FIRST if name in names]
     order += [name for name in names if name not in order]
+    # A variant whose twin is compared is predicted in the twin's task.
+    variant_of = {
+        GLOBAL_VARIANCE_TWINS[v]: v for v in order if GLOBAL_VARIANCE_TWINS.get(v) in order
+    }
     n_folds = len(data.folds)
-    tasks = [(name, k) for name in order for k in range(n_folds)]
+    tasks = [
+        (name, k) for name in order if name not in variant_of.values() for k in range(n_folds)
+    ]
     workers = _workers(n_jobs, len(tasks))
     per_fold = {name: [None] * n_folds for name in order}
     with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
@@ -159,15 +174,17 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
                 k,
                 scoring if n_folds == 1 else None,
                 markers,
+                variant=variant_of.get(name),
             )
             for name, k in tasks
         )
         with bar.working(f"training {len(order)} systems on {n_folds} fold(s)"):
             try:
-                for result in run_parallel(jobs, n_jobs=workers, return_as="generator"):
-                    per_fold[result.name][result.fold] = result
-                    if all(r is not None for r in per_fold[result.name]):
-                        bar.step(system_label(result.name))
+                for results in run_parallel(jobs, n_jobs=workers, return_as="generator"):
+                    for result in results:
+                        per_fold[result.name][result.fold] = result
+                        if all(r is not None for r in per_fold[result.name]):
+                            bar.step(system_label(result.name))
             except worker_death_errors() as err:
                 raise _worker_died(err, markers, [f"{n}.{k}" for n, k in tasks]) from err
     systems = {name: _merged(per_fold[name], data) for name in order}
@@ -220,14 +237,21 @@ def _score_condition(pred, scoring):
 
 
 @one_blas_thread
-def _fit_fold(name, model, data, fold, scoring, markers):
+def _fit_fold(name, model, data, fold, scoring, markers, variant=None):
     """A worker's task: one system fitted on one fold and its test predictions.
 
     One BLAS thread wherever it runs (the parent, a worker, a Dask worker), so that the
     figures do not depend on ``n_jobs``. With ``scoring`` (one fold: the test
     utterances are all the scored ones) the task scores its predictions too.
     ``markers`` is a folder where the task notes that it started and finished, when
-    the folder is on this machine: what names the system of a worker that dies.
+    the folder is on this machine: what names the system of a worker that dies. With
+    ``variant`` (a system of GLOBAL_VARIANCE_TWINS whose twin is ``name``), the fitted
+    model also predicts with global variance, as that system.
+
+    Returns
+    -------
+    list of Bunch
+        The fold's result for ``name``, then for ``variant``.
     """
     _mark(markers, f"{name}.{fold}", "started")
     train, test = data.folds[fold]
@@ -240,42 +264,58 @@ def _fit_fold(name, model, data, fold, scoring, markers):
     )
     start = time.perf_counter()
     try:
-        conditions, rates, notes, omitted = _fit_and_predict(name, model, split)
+        results = [Bunch(name=name, model=model, **_fit_and_predict(name, model, split))]
+        results[0].seconds = time.perf_counter() - start
+        if variant is not None:
+            start = time.perf_counter()
+            twin = copy.copy(model).set_params(global_variance="generation")
+            results.append(
+                Bunch(
+                    name=variant, model=twin, **_predict_fitted(variant, twin, split, results[0])
+                )
+            )
+            results[1].seconds = time.perf_counter() - start
     except ValueError as err:
         raise ValueError(
             f"{system_label(name)} could not be fitted on fold {fold + 1} of "
             f"{len(data.folds)} ({len(train)} training utterances): {err}"
         ) from err
-    seconds = time.perf_counter() - start
-    figures = {}
-    if scoring is not None:
-        figures = {condition: _score_condition(p, scoring) for condition, p in conditions.items()}
+    for result in results:
+        result.fold = fold
+        result.figures = {}
+        if scoring is not None:
+            result.figures = {
+                c: _score_condition(p, scoring) for c, p in result.conditions.items()
+            }
     _mark(markers, f"{name}.{fold}", "finished")
-    return Bunch(
-        name=name,
-        fold=fold,
-        model=model,
-        conditions=conditions,
-        omitted=omitted,
-        figures=figures,
-        recognition=rates,
-        notes=notes,
-        seconds=seconds,
-    )
+    return results
 
 
 def _fit_and_predict(name, model, split):
     """Predictions by condition, recognition rates (HMMs), notes and omitted conditions."""
     if not isinstance(model, TrajectoryHMMRegressor):
         prediction = model.fit(split.X_train, split.y_train).predict(split.X_test)
-        return {name: prediction}, None, [], {}
+        return dict(conditions={name: prediction}, recognition=None, notes=[], omitted={})
     prediction, oracle, rates, notes = _fit_hmm_system(name, model, split)
     conditions, omitted = {name: prediction}, {}
     if isinstance(oracle, str):
         omitted[oracle_name(name)] = oracle
     else:
         conditions[oracle_name(name)] = oracle
-    return conditions, rates, notes, omitted
+    return dict(conditions=conditions, recognition=rates, notes=notes, omitted=omitted)
+
+
+def _predict_fitted(variant, model, split, twin):
+    """The fold's predictions of a twin's fitted model as ``variant`` (global variance)."""
+    conditions = {variant: model.predict(split.X_test)}
+    omitted = {}
+    if oracle_name(twin.name) in twin.conditions:
+        conditions[oracle_name(variant)] = model.predict(
+            split.X_test, labels=model.motion_labels(split.y_test)
+        )
+    elif oracle_name(twin.name) in twin.omitted:
+        omitted[oracle_name(variant)] = twin.omitted[oracle_name(twin.name)]
+    return dict(conditions=conditions, recognition=twin.recognition, notes=[], omitted=omitted)
 
 
 def _fit_hmm_system(name, model, split):

@@ -21,6 +21,7 @@ from scipy.linalg import solveh_banded
 
 from .._compat import Interval, validate_params
 from ..features._windows import check_windows
+from ._global_variance import generate_with_global_variance
 
 __all__ = ["mlpg"]
 
@@ -135,7 +136,7 @@ def _solve(bands, rhs):
         "gv_mean": ["array-like", None],
         "gv_variance": ["array-like", None],
         "gv_weight": [Interval(Real, 0, None, closed="left")],
-        "max_iter": [Interval(Integral, 0, None, closed="left")],
+        "max_iter": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
     },
     prefer_skip_nested_validation=True,
@@ -150,7 +151,7 @@ def mlpg(
     gv_variance=None,
     gv_weight=1.0,
     max_iter=100,
-    tol=1e-6,
+    tol=1e-7,
 ):
     """Most likely smooth trajectory given per-frame statistics of its dynamic features.
 
@@ -168,10 +169,12 @@ def mlpg(
     the utterance, ``gv_mean`` and ``gv_variance`` are the mean and variance of that
     within-utterance variance over the training utterances, and ``w = 1 / (n_windows *
     n_frames)`` (HTS's normalization, which makes the two terms comparable whatever the
-    length). The search starts from the plain MLPG solution and takes ascent steps
-    preconditioned by the banded trajectory precision ``W' P W`` (one O(T) solve each)
-    with a backtracking line search, until the objective gains less than ``tol``
-    (relative) or ``max_iter`` steps. A trajectory that MLPG returns constant stays
+    length). The maximum is found exactly, not by ascent steps: at a stationary point
+    ``(W'PW - lam J) c = W'P mu`` for one scalar ``lam`` per dimension (``J`` centres),
+    and the unique ``lam`` that also matches the variance is found by Lanczos in the
+    Krylov space of the plain trajectory, then ``c`` by one banded solve; O(T) time (see
+    ``models/_global_variance.py``; HTS instead takes a fixed number of gradient steps,
+    which stops short of the maximum). A trajectory that MLPG returns constant stays
     constant (the GV term has no direction to push it in).
 
     Parameters
@@ -197,9 +200,13 @@ def mlpg(
     gv_weight : float, default=1.0
         Weight of the global-variance log-likelihood; 0 gives plain MLPG.
     max_iter : int, default=100
-        Largest number of ascent steps.
-    tol : float, default=1e-6
-        Stop when a step raises the objective by less than ``tol`` times its magnitude.
+        Largest number of Lanczos steps of the global-variance search (about 30 on the
+        HMMs' statistics); a dimension that has not converged keeps its plain trajectory,
+        with a ``ConvergenceWarning``.
+    tol : float, default=1e-7
+        Stop when the multiplier changes by at most ``tol`` (relative) between two
+        solutions of the reduced problem; the trajectory is then within about 1e-8 of
+        the exact maximum.
 
     Returns
     -------
@@ -247,59 +254,18 @@ def mlpg(
     if np.any(gv_mean < 0) or np.any(gv_variance < 0):
         raise ValueError("gv_mean and gv_variance must be non-negative.")
     weight = 1.0 / (n_windows * n_frames)
-    for d in range(n_dims):
-        out[d] = _generate_with_gv(
-            out[d],
-            bands[d] * weight,
-            rhs[d] * weight,
-            float(gv_mean[d]),
-            max(float(gv_variance[d]), variance_floor),
-            float(gv_weight),
-            max_iter,
-            tol,
+    moving = np.std(out, axis=1) > 1e-10 * np.maximum(1.0, np.abs(out).max(axis=1))
+    if moving.any():  # a constant trajectory has no direction to grow its variance in
+        out[moving] = generate_with_global_variance(
+            out[moving],
+            bands[moving] * weight,
+            rhs[moving] * weight,
+            gv_mean[moving],
+            gv_weight / np.maximum(gv_variance[moving], variance_floor),
+            max_iter=max_iter,
+            tol=tol,
         )
     return out.T
-
-
-def _generate_with_gv(c, A, b, gv_mean, gv_variance, gv_weight, max_iter, tol):
-    """Maximize ``-c'Ac/2 + b'c - gv_weight (v(c) - gv_mean)^2 / (2 gv_variance)``."""
-    n = len(c)
-    if np.std(c) <= 1e-10 * max(1.0, np.abs(c).max()):
-        return c  # constant up to rounding: no direction to grow the variance in
-
-    def objective(x):
-        v = np.var(x)
-        return (
-            -0.5 * x @ _banded_product(A, x)
-            + b @ x
-            - gv_weight * (v - gv_mean) ** 2 / (2 * gv_variance)
-        )
-
-    value = objective(c)
-    for _ in range(max_iter):
-        centred = c - c.mean()
-        v = centred @ centred / n
-        gradient = (
-            b
-            - _banded_product(A, c)
-            - gv_weight * (v - gv_mean) / gv_variance * (2.0 / n) * centred
-        )
-        direction = _solve(A, gradient)
-        step, improved = 1.0, False
-        for _ in range(30):
-            candidate = c + step * direction
-            new_value = objective(candidate)
-            if np.isfinite(new_value) and new_value > value:
-                improved = True
-                break
-            step *= 0.5
-        if not improved:
-            break
-        gain = new_value - value
-        c, value = candidate, new_value
-        if gain <= tol * max(abs(value), 1e-12):
-            break
-    return c
 
 
 def global_variance_statistics(sequences):

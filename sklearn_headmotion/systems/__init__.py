@@ -15,6 +15,7 @@ from ._load import load_model
 from ._pretrained import PRETRAINED, load_pretrained
 from ._registry import (
     FRAME_RATE,
+    GLOBAL_VARIANCE_TWINS,
     REGISTRY,
     SYSTEMS,
     SystemSpec,
@@ -33,6 +34,7 @@ __all__ = [
     "load_model",
     "train_system",
     "FRAME_RATE",
+    "GLOBAL_VARIANCE_TWINS",
     "REGISTRY",
     "SYSTEMS",
     "SystemSpec",

@@ -29,6 +29,7 @@ from ..utils._parallel import N_JOBS
 
 __all__ = [
     "FRAME_RATE",
+    "GLOBAL_VARIANCE_TWINS",
     "SYSTEMS",
     "make_features",
     "make_system",
@@ -51,7 +52,7 @@ RECOGNITION_SETTINGS = {
 }
 
 
-def _hmm(scheme, n_clusters=None):
+def _hmm(scheme, n_clusters=None, global_variance=None):
     def build(random_state, n_jobs, quick):
         chosen = RECOGNITION_SETTINGS["kmeans8" if n_clusters else scheme]
         mfcc, energy, f0 = chosen["streams"]
@@ -68,6 +69,7 @@ def _hmm(scheme, n_clusters=None):
             audio_weight=chosen["audio_weight"],
             stream_weights=paper_stream_weights(mfcc=mfcc, energy=energy, f0=f0),
             drop_empty_classes=True,
+            global_variance=global_variance,
             n_jobs=n_jobs,
             random_state=random_state,
             **settings,
@@ -153,6 +155,24 @@ _SPECS = (
     ),
     SystemSpec("hmm-kmeans8", "kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
     SystemSpec(
+        "hmm-graf4-gv",
+        "graf4 + GV",
+        "hmm-graf4 generating with global variance (HTS): a person's amplitude",
+        _hmm("graf4", global_variance="generation"),
+    ),
+    SystemSpec(
+        "hmm-fine6-gv",
+        "fine6 + GV",
+        "hmm-fine6 generating with global variance (HTS)",
+        _hmm("fine6", global_variance="generation"),
+    ),
+    SystemSpec(
+        "hmm-kmeans8-gv",
+        "kmeans8 + GV",
+        "hmm-kmeans8 generating with global variance (HTS)",
+        _hmm(None, 8, global_variance="generation"),
+    ),
+    SystemSpec(
         "mlp-paper", "MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper
     ),
     SystemSpec(
@@ -199,6 +219,15 @@ _SPECS = (
 #: Name -> :class:`SystemSpec` of every named system, in the order of the reports.
 REGISTRY = {spec.name: spec for spec in _SPECS}
 
+#: Systems that are another system generating with global variance: variant -> the
+#: system it is the same fitted model of (``global_variance="generation"`` at predict
+#: time). The comparison fits each such pair once and predicts both ways.
+GLOBAL_VARIANCE_TWINS = {
+    "hmm-graf4-gv": "hmm-graf4",
+    "hmm-fine6-gv": "hmm-fine6",
+    "hmm-kmeans8-gv": "hmm-kmeans8",
+}
+
 
 #: Names accepted by :func:`make_system`, mapped to their labels in reports.
 SYSTEMS = {name: spec.label for name, spec in REGISTRY.items()}
@@ -221,7 +250,9 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
     name : str
         One of :data:`SYSTEMS`: ``"hmm-graf4"``, ``"hmm-fine6"``, ``"hmm-kmeans8"``
         (the paper's trajectory HMMs, with the recognition settings of
-        :data:`RECOGNITION_SETTINGS`), ``"mlp-paper"`` (the paper's network),
+        :data:`RECOGNITION_SETTINGS`), ``"hmm-graf4-gv"``, ``"hmm-fine6-gv"``,
+        ``"hmm-kmeans8-gv"`` (the same HMMs generating with global variance, as HTS
+        does), ``"mlp-paper"`` (the paper's network),
         ``"mlp-context"`` (the network with context and trajectory output: the lowest
         MSE), ``"natural"`` (:class:`~sklearn_headmotion.TimedMotionRegressor`: speed
         timed by the speech, direction sampled; the configuration for avatars),

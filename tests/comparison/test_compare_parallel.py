@@ -10,6 +10,7 @@ from joblib import parallel_config
 from sklearn_headmotion import RandomHeadRegressor, make_talking_head_corpus
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.comparison import COMPARED_SYSTEMS, _run, _systems, run_comparison
+from sklearn_headmotion.systems import GLOBAL_VARIANCE_TWINS
 from sklearn_headmotion.utils import WorkerDiedError
 
 
@@ -109,11 +110,12 @@ def test_more_jobs_than_tasks_use_one_worker_per_task(small_corpus, monkeypatch)
         run_comparison(
             small_corpus, evaluation="split", quick=True, n_resamples=20, n_jobs=64, verbose=0
         )
-    assert seen[0] == len(COMPARED_SYSTEMS)  # one fold: a task per system
+    # One fold: a task per system, but a global-variance variant is its twin's task.
+    assert seen[0] == len(COMPARED_SYSTEMS) - len(GLOBAL_VARIANCE_TWINS)
 
 
 @pytest.mark.slow
 def test_compare_quick_gives_the_same_figures_with_one_and_two_jobs():
     kwargs = {"quick": True, "n_resamples": 200, "verbose": 0}
     one, two = (run_comparison(n_jobs=n_jobs, **kwargs) for n_jobs in (1, 2))
-    assert len(one.rows) == 15 and _figures(one) == _figures(two)
+    assert len(one.rows) == 21 and _figures(one) == _figures(two)
