@@ -48,7 +48,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 21 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
+    assert len(systems) == 22 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
     assert results["results"][1]["label"] == "graf4 (true labels)"
     assert results["settings"]["n_test"] == 10 and results["settings"]["corpus"] == "folder"
     assert results["settings"]["evaluation"] == "cross-validation"  # every utterance scored
@@ -317,6 +317,22 @@ def test_rating_kit_from_a_model_and_recorded_motion(
     assert len(list((out / "rating" / "clips").glob("clip_*.mp4"))) == 4
     assert main([*argv[:-1], str(tmp_path / "kit2"), "--system", "bad"]) == 1
     assert "NAME=MODEL_FILE" in capsys.readouterr().err
+
+
+def test_rating_kit_paper_table2_options_are_checked_before_any_work(
+    corpus_dir, mean_pose_model, tmp_path, capsys
+):
+    wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:1]]
+    out = str(tmp_path / "kit")
+    assert main(["rating-kit", *wavs, "-o", out]) == 1
+    assert "--system NAME=PATH or --paper-table2" in capsys.readouterr().err
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}", "-o", out]
+    assert main([*argv, "--train-corpus", str(corpus_dir)]) == 1
+    assert "--train-corpus trains the systems of --paper-table2" in capsys.readouterr().err
+    argv = ["rating-kit", *wavs, "--paper-table2", "--system", f"hmm-graf4={mean_pose_model}"]
+    assert main([*argv, "-o", out]) == 1
+    assert "hmm-graf4=... is a name of --paper-table2's systems" in capsys.readouterr().err
+    assert not (tmp_path / "kit").exists()
 
 
 def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path, monkeypatch):

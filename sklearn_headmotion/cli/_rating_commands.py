@@ -14,6 +14,7 @@ from ._common import (
     CommandError,
     centred,
     check_audio_files,
+    check_corpus_folder,
     check_durations,
     check_frame_rate,
     load_system,
@@ -79,10 +80,25 @@ def add_commands(commands):
     kit.add_argument(
         "--system",
         action="append",
-        required=True,
+        default=[],
         metavar="NAME=PATH",
         help="a system: a model file or built-in model (natural, energy-timed), or a "
         "folder of <sentence>.csv/.bvh motion files (e.g. the recorded motion); repeatable",
+    )
+    kit.add_argument(
+        "--paper-table2",
+        action="store_true",
+        help="the systems of the paper's subjective test (its Table 2: hmm-graf4, hmm-fine6, "
+        "hmm-kmeans8, mlp-paper, random-uniform) and the HMMs with global variance, trained "
+        "on --train-corpus; add the recorded motion as --system truth=DIR",
+    )
+    kit.add_argument(
+        "--train-corpus",
+        metavar="DIR",
+        default=None,
+        help="with --paper-table2: the corpus the systems are trained on, read with "
+        "load_corpus's defaults (default: the embedded synthetic corpus, the paper's "
+        "setting); for other corpus options, train with 'headmotion train' and give --system",
     )
     kit.add_argument("-o", "--output", required=True, metavar="DIR", help="kit folder")
     kit.add_argument("--pairs", action="store_true", help="add A/B preference questions")
@@ -200,6 +216,33 @@ def _system_tracks(spec, audio, frame_rate, trust_pickle, pose_rate=None):
     return name, [system.predict(speech, frame_rate=frame_rate) for speech in audio]
 
 
+def _paper_table2_tracks(args, taken):
+    """The paper's Table 2 systems trained (on ``--train-corpus``), predicting every sentence."""
+    from ..datasets import load_corpus, make_talking_head_corpus
+    from ..systems import PAPER_TABLE2_SYSTEMS, train_systems
+
+    clash = sorted(taken & set(PAPER_TABLE2_SYSTEMS))
+    if clash:
+        raise CommandError(f"--system {clash[0]}=... is a name of --paper-table2's systems")
+    if args.train_corpus:
+        check_corpus_folder(args.train_corpus)
+        corpus = load_corpus(args.train_corpus)
+    else:
+        corpus = make_talking_head_corpus(random_state=0)
+    if "truth" not in taken:
+        print(
+            "the paper's test also rates the recorded motion: add it as --system truth=DIR",
+            file=sys.stderr,
+        )
+    message = f"training {len(PAPER_TABLE2_SYSTEMS)} systems on {len(corpus.audio)} utterances"
+    with one_step(message, enabled=not args.quiet):
+        trained = train_systems(PAPER_TABLE2_SYSTEMS, corpus, random_state=args.random_state)
+    return {
+        name: [system.predict(speech, frame_rate=args.frame_rate) for speech in args.audio]
+        for name, system in trained.items()
+    }
+
+
 def rating_kit(args):
     from ..visualization import make_rating_kit
 
@@ -209,7 +252,12 @@ def rating_kit(args):
     check_audio_files(args.audio)
     from ..visualization._rating import KIT_FILES
 
+    if not args.system and not args.paper_table2:
+        raise CommandError("give the systems to rate: --system NAME=PATH or --paper-table2")
+    if args.train_corpus and not args.paper_table2:
+        raise CommandError("--train-corpus trains the systems of --paper-table2: add it")
     inputs = [*args.audio, *(spec.partition("=")[2] for spec in args.system)]
+    inputs += [args.train_corpus] if args.train_corpus else []
     OutputFolder(args.output, overwrite=args.overwrite, inputs=inputs).check(KIT_FILES)
     systems = dict(
         _system_tracks(spec, args.audio, args.frame_rate, args.trust_pickle, args.pose_rate)
@@ -217,6 +265,8 @@ def rating_kit(args):
     )
     if len(systems) != len(args.system):
         raise CommandError("two --system share a name")
+    if args.paper_table2:
+        systems = {**_paper_table2_tracks(args, set(systems)), **systems}
     for k in range(len(args.audio)):
         sentence = check_durations({n: t[k] for n, t in systems.items()}, args.frame_rate)
         sentence = centred(sentence, args.keep_offsets)

@@ -60,6 +60,7 @@ COMPARED_SYSTEMS = (
     "hmm-kmeans8-gv",
     "mlp-paper",
     "mlp-context",
+    "mlp-context-gv",
     "natural",
     "builtin-natural",
     "builtin-natural-adapted",

@@ -51,6 +51,7 @@ __all__ = ["LONGEST_FIRST", "BuiltinModel", "fit_systems", "score_predictions_ro
 #: natural 3, the others under a second (adapting the built-in model: about 2).
 LONGEST_FIRST = (
     "mlp-context",
+    "mlp-context-gv",
     "hmm-kmeans8",
     "hmm-fine6",
     "hmm-graf4",

@@ -16,6 +16,8 @@ from ._pretrained import PRETRAINED, load_pretrained
 from ._registry import (
     FRAME_RATE,
     GLOBAL_VARIANCE_TWINS,
+    PAPER_MOS,
+    PAPER_TABLE2_SYSTEMS,
     REGISTRY,
     SYSTEMS,
     SystemSpec,
@@ -24,7 +26,7 @@ from ._registry import (
     paper_stream_weights,
     paper_voicing_columns,
 )
-from ._trained import MODEL_FORMAT, TrainedSystem, train_system
+from ._trained import MODEL_FORMAT, TrainedSystem, train_system, train_systems
 
 __all__ = [
     "MODEL_FORMAT",
@@ -33,8 +35,11 @@ __all__ = [
     "TrainedSystem",
     "load_model",
     "train_system",
+    "train_systems",
     "FRAME_RATE",
     "GLOBAL_VARIANCE_TWINS",
+    "PAPER_MOS",
+    "PAPER_TABLE2_SYSTEMS",
     "REGISTRY",
     "SYSTEMS",
     "SystemSpec",

@@ -30,6 +30,8 @@ from ..utils._parallel import N_JOBS
 __all__ = [
     "FRAME_RATE",
     "GLOBAL_VARIANCE_TWINS",
+    "PAPER_MOS",
+    "PAPER_TABLE2_SYSTEMS",
     "SYSTEMS",
     "make_features",
     "make_system",
@@ -109,6 +111,10 @@ def _mlp_context(random_state, n_jobs, quick):
     )
 
 
+def _mlp_context_gv(random_state, n_jobs, quick):
+    return _mlp_context(random_state, n_jobs, quick).set_params(global_variance="generation")
+
+
 def _timed(random_state, n_jobs, quick):
     return TimedMotionRegressor(energy_column=PAPER_ENERGY_COLUMN, random_state=random_state)
 
@@ -183,6 +189,12 @@ _SPECS = (
         _mlp_context,
     ),
     SystemSpec(
+        "mlp-context-gv",
+        "MLP + context + GV",
+        "mlp-context generating its trajectory with global variance (HTS)",
+        _mlp_context_gv,
+    ),
+    SystemSpec(
         "natural",
         "natural (speech-timed)",
         "speed predicted from the voice's loudness up to 400 ms ahead, direction and "
@@ -226,7 +238,28 @@ GLOBAL_VARIANCE_TWINS = {
     "hmm-graf4-gv": "hmm-graf4",
     "hmm-fine6-gv": "hmm-fine6",
     "hmm-kmeans8-gv": "hmm-kmeans8",
+    "mlp-context-gv": "mlp-context",
 }
+
+#: The paper's subjective test (its Table 2): mean opinion scores (5 points, 10 raters)
+#: of its five systems and of the recorded motion (``"truth"``).
+PAPER_MOS = {
+    "hmm-graf4": 2.79,
+    "hmm-fine6": 2.96,
+    "hmm-kmeans8": 2.85,
+    "mlp-paper": 3.2,
+    "random-uniform": 2.68,
+    "truth": 3.65,
+}
+
+#: The systems of ``headmotion rating-kit --paper-table2``: the paper's five and its
+#: HMMs generating with global variance.
+PAPER_TABLE2_SYSTEMS = (
+    *(name for name in PAPER_MOS if name != "truth"),
+    "hmm-graf4-gv",
+    "hmm-fine6-gv",
+    "hmm-kmeans8-gv",
+)
 
 
 #: Names accepted by :func:`make_system`, mapped to their labels in reports.
@@ -252,10 +285,11 @@ def make_system(name, *, random_state=None, n_jobs=None, quick=False):
         (the paper's trajectory HMMs, with the recognition settings of
         :data:`RECOGNITION_SETTINGS`), ``"hmm-graf4-gv"``, ``"hmm-fine6-gv"``,
         ``"hmm-kmeans8-gv"`` (the same HMMs generating with global variance, as HTS
-        does), ``"mlp-paper"`` (the paper's network),
-        ``"mlp-context"`` (the network with context and trajectory output: the lowest
-        MSE), ``"natural"`` (:class:`~sklearn_headmotion.TimedMotionRegressor`: speed
-        timed by the speech, direction sampled; the configuration for avatars),
+        does), ``"mlp-paper"`` (the paper's network), ``"mlp-context"`` (the network
+        with context and trajectory output: the lowest MSE), ``"mlp-context-gv"`` (the
+        same, generating with global variance), ``"natural"``
+        (:class:`~sklearn_headmotion.TimedMotionRegressor`: speed timed by the speech,
+        direction sampled; the configuration for avatars),
         ``"energy-timed"`` (the timing rule to beat), ``"random-uniform"``,
         ``"random-smooth"``, ``"mean-pose"`` (baselines).
     random_state : int, RandomState instance or None, default=None

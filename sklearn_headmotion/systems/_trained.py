@@ -14,9 +14,9 @@ from .._version import __version__
 from ..features import Resampler
 from ..utils._parallel import N_JOBS
 from ._model_files import read_model_file, write_model_file
-from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
+from ._registry import FRAME_RATE, GLOBAL_VARIANCE_TWINS, REGISTRY, make_features, make_system
 
-__all__ = ["MODEL_FORMAT", "TrainedSystem", "train_system"]
+__all__ = ["MODEL_FORMAT", "TrainedSystem", "train_system", "train_systems"]
 
 #: The ``format`` field of the package's model files.
 MODEL_FORMAT = "sklearn_headmotion.model/1"
@@ -368,3 +368,53 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     pipeline.fit(corpus.audio, y)
     return TrainedSystem(pipeline, name=name, sr=corpus.sr, frame_rate=FRAME_RATE)
+
+
+def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
+    """Train several named systems on one corpus, computing its features once.
+
+    A system generating with global variance whose twin is among ``names``
+    (:data:`~sklearn_headmotion.systems.GLOBAL_VARIANCE_TWINS`) is its twin's fitted model
+    predicting with ``global_variance="generation"``, as in the comparison.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Names of :data:`~sklearn_headmotion.SYSTEMS`.
+    corpus : Bunch
+        As for :func:`train_system`.
+    random_state : int, RandomState instance or None, default=0
+        Seed of every random choice.
+    n_jobs : int, default=None
+        Parallel jobs for the features and the models that have them.
+    quick : bool, default=False
+        The systems' small settings.
+
+    Returns
+    -------
+    dict
+        Name -> :class:`TrainedSystem`, in the order of ``names``.
+    """
+    features = make_features(sr=corpus.sr, n_jobs=n_jobs)
+    X = features.fit_transform(corpus.audio)
+    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    fitted = {}
+    for name in names:
+        twin = GLOBAL_VARIANCE_TWINS.get(name)
+        if twin in names:
+            continue
+        model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
+        fitted[name] = model.fit(X, y)
+    for name in names:
+        if name not in fitted:
+            twin = fitted[GLOBAL_VARIANCE_TWINS[name]]
+            fitted[name] = copy.copy(twin).set_params(global_variance="generation")
+    return {
+        name: TrainedSystem(
+            Pipeline([*features.steps, ("model", fitted[name])]),
+            name=name,
+            sr=corpus.sr,
+            frame_rate=FRAME_RATE,
+        )
+        for name in names
+    }

@@ -118,4 +118,4 @@ def test_more_jobs_than_tasks_use_one_worker_per_task(small_corpus, monkeypatch)
 def test_compare_quick_gives_the_same_figures_with_one_and_two_jobs():
     kwargs = {"quick": True, "n_resamples": 200, "verbose": 0}
     one, two = (run_comparison(n_jobs=n_jobs, **kwargs) for n_jobs in (1, 2))
-    assert len(one.rows) == 21 and _figures(one) == _figures(two)
+    assert len(one.rows) == 22 and _figures(one) == _figures(two)

@@ -81,3 +81,29 @@ def test_a_trained_system_samples_takes_and_names_a_system_without_them(small_co
     mlp = train_system("mlp-paper", small_corpus, quick=True)
     with pytest.raises(ValueError, match="'mlp-paper' .* generates one trajectory, not takes"):
         mlp.sample(audio)
+
+
+def test_train_systems_fits_a_global_variance_variant_once_with_its_twin(monkeypatch):
+    from sklearn_headmotion.models import TrajectoryHMMRegressor
+    from sklearn_headmotion.systems import train_systems
+
+    fits = []
+    real_fit = TrajectoryHMMRegressor.fit
+    monkeypatch.setattr(
+        TrajectoryHMMRegressor,
+        "fit",
+        lambda self, *a, **k: fits.append(1) or real_fit(self, *a, **k),
+    )
+    corpus = make_talking_head_corpus(n_utterances=8, duration=(3, 4), random_state=2)
+    trained = train_systems(["hmm-graf4", "hmm-graf4-gv", "mean-pose"], corpus, quick=True)
+    assert list(trained) == ["hmm-graf4", "hmm-graf4-gv", "mean-pose"] and len(fits) == 1
+    plain, gv = (trained[n].pipeline.steps[-1][1] for n in ("hmm-graf4", "hmm-graf4-gv"))
+    assert plain.global_variance is None and gv.global_variance == "generation"
+    assert gv.class_models_ is plain.class_models_  # the same fitted model
+    motion = [trained[n].predict(corpus.audio[0]) for n in ("hmm-graf4", "hmm-graf4-gv")]
+    true_spread = np.mean([h.std(axis=0) for h in corpus.head], axis=0)
+    assert np.all(motion[1].std(axis=0) > 2 * motion[0].std(axis=0))
+    assert np.all(motion[1].std(axis=0) > 0.4 * true_spread)
+    # Alone, a variant is fitted as itself.
+    alone = train_systems(["hmm-graf4-gv"], corpus, quick=True)["hmm-graf4-gv"]
+    np.testing.assert_allclose(alone.predict(corpus.audio[0]), motion[1])
