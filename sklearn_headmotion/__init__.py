@@ -66,6 +66,7 @@ from .systems import (
     paper_stream_weights,
     paper_voicing_columns,
     train_system,
+    train_systems,
 )
 
 __all__ = [
@@ -129,6 +130,7 @@ __all__ = [
     "split_half_distance",
     "synchrony_scorer",
     "train_system",
+    "train_systems",
     "velocity_spectrum_distance",
     "velocity_spectrum_scorer",
 ]

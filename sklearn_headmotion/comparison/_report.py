@@ -160,7 +160,7 @@ def _adaptation_text(result):
 
 
 def _global_variance_text(result):
-    """What global variance changed in each HMM system, paired with its twin (or nothing)."""
+    """What global variance changed in each system, paired with its twin (or nothing)."""
     rows = {row["system"]: row for row in result.rows}
     lines = []
     for variant, twin in GLOBAL_VARIANCE_TWINS.items():
@@ -184,7 +184,7 @@ def _global_variance_text(result):
         return []
     units = f"{result.settings['n_interval_units']} {result.settings['intervals_over']}"
     return [
-        "Global variance (the same fitted HMMs, generating as HTS does), paired with each "
+        "Global variance (the same fitted models, generating as HTS does), paired with each "
         f"system without it (differences, 95% intervals over {units}); MSE rises by "
         "design, as a person's amplitude is paid for in squared error:",
         *lines,
