@@ -63,6 +63,11 @@ def _quiet(function, *args, **kwargs):
         return function(*args, **kwargs)
 
 
+def _small_corpus():
+    """The quick runs' corpus: 10 short utterances."""
+    return make_talking_head_corpus(n_utterances=10, duration=(4.0, 6.0), random_state=0)
+
+
 def fitted_hmm(quick):
     """The graf4 HMM (5 states) on 30 utterances, the 10 test utterances' features."""
     n_train, n_test = (6, 2) if quick else (30, 10)
@@ -164,7 +169,7 @@ def motion(result, where):
 def motion_targets(quick):
     hmms = [*GLOBAL_VARIANCE_TWINS.values(), *GLOBAL_VARIANCE_TWINS]
     systems = [*hmms, "mean-pose", "random-smooth", "energy-timed"]
-    corpus = make_talking_head_corpus(n_utterances=12, random_state=0) if quick else None
+    corpus = _small_corpus() if quick else None
     kwargs = {"systems": systems, "quick": quick, "n_jobs": 2, "verbose": 0}
     motion(_quiet(run_comparison, corpus, evaluation="auto", **kwargs), "default corpus")
     if quick:
@@ -178,7 +183,7 @@ def motion_targets(quick):
 
 def comparison_time(quick):
     without = [name for name in COMPARED_SYSTEMS if name not in GLOBAL_VARIANCE_TWINS]
-    corpus = make_talking_head_corpus(n_utterances=12, random_state=0) if quick else None
+    corpus = _small_corpus() if quick else None
     seconds = {}
     for label, systems in (("without", without), ("with", list(COMPARED_SYSTEMS))):
         start = time.perf_counter()
@@ -193,7 +198,7 @@ def comparison_time(quick):
 
 
 def context_network(quick):
-    corpus = make_talking_head_corpus(n_utterances=12 if quick else 163, random_state=0)
+    corpus = _small_corpus() if quick else make_talking_head_corpus(random_state=0)
     data = split_features(corpus, n_jobs=2)
     model = make_system("mlp-context", random_state=0, n_jobs=2, quick=quick)
     model.fit(data.X_train, data.y_train)

@@ -370,6 +370,16 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
     return TrainedSystem(pipeline, name=name, sr=corpus.sr, frame_rate=FRAME_RATE)
 
 
+@validate_params(
+    {
+        "names": [list, tuple],
+        "corpus": [Bunch],
+        "random_state": ["random_state"],
+        "n_jobs": N_JOBS,
+        "quick": ["boolean"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
     """Train several named systems on one corpus, computing its features once.
 
@@ -395,6 +405,12 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
     dict
         Name -> :class:`TrainedSystem`, in the order of ``names``.
     """
+    unknown = [name for name in names if name not in REGISTRY]
+    if unknown or len(set(names)) != len(names):
+        raise ValueError(
+            f"names must be distinct names of SYSTEMS; got {list(names)}"
+            + (f" ({unknown} are not systems)" if unknown else "")
+        )
     features = make_features(sr=corpus.sr, n_jobs=n_jobs)
     X = features.fit_transform(corpus.audio)
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
