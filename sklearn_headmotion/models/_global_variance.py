@@ -138,6 +138,7 @@ def _positive_definite(bands, lam):
 
 
 def _row_sums(bands):
+    """``A 1`` for a symmetric matrix in scipy's upper banded layout."""
     upper = bands.shape[0] - 1
     out = bands[upper].copy()
     for offset in range(1, upper + 1):
@@ -151,11 +152,12 @@ def _reduced_multiplier(alpha, beta, norm_b, gv_mean, kappa, n_frames, growing):
     """Root of the secular equation restricted to the Krylov space, per dimension.
 
     The Lanczos matrix ``T`` (diagonal ``alpha``, off-diagonal ``beta``) is ``Q'JQ`` for
-    the A-orthonormal basis ``Q``; with ``T = S diag(theta) S'`` the reduced trajectory is
-    ``y(lam) = S (1 - lam theta)^-1 g``, ``g = |b|_A^-1 S'e_1 ...``, and its variance is
-    ``sum theta g^2 / (1 - lam theta)^2 / T``. Newton's method on the concave
-    ``v^-1/2 - t^-1/2`` from the right of the root (just below the reduced pole, or at 0
-    when the variance shrinks) decreases monotonically to it.
+    the A-orthonormal basis ``Q`` whose first vector is the plain trajectory over its
+    norm ``norm_b``. With ``T = S diag(theta) S'`` the reduced trajectory is
+    ``y(lam) = S (1 - lam theta)^-1 g`` with ``g = norm_b S'e_1``, and its variance is
+    ``sum theta g^2 / (1 - lam theta)^2 / T``; its pole is ``1 / max(theta)``. Newton's
+    method on the concave ``v^-1/2 - t^-1/2`` from the right of the root (just below the
+    reduced pole, or at 0 when the variance shrinks) decreases monotonically to it.
     """
     n_dims, k = alpha.shape
     tridiagonal = np.zeros((n_dims, k, k))
