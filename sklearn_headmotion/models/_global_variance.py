@@ -116,17 +116,12 @@ def _centred_form(bands, shift):
     return out
 
 
-def _positive_definite(bands, lam):
-    """Whether ``A - lam J`` is positive definite (see the module docstring)."""
-    if lam <= 0:
-        return True
-    shifted = bands.copy()
-    shifted[-1] -= lam
-    try:
-        cholesky_banded(shifted, lower=False, check_finite=False)
-        return True
-    except LinAlgError:
-        pass
+def _definite_on_zero_mean(bands, lam):
+    """Whether ``A - lam J`` is positive definite, given that ``A - lam I`` is not.
+
+    The form on zero-mean trajectories, ``D (A - lam I) D'``, and its Schur complement
+    with the constant trajectory must both be positive (see the module docstring).
+    """
     try:
         factor = cholesky_banded(_centred_form(bands, lam), lower=False, check_finite=False)
     except LinAlgError:
@@ -279,7 +274,7 @@ def _trajectories_at(bands, rhs, lam):
         if solved is not None:
             out[d] = solved[0]
         else:
-            definite[d] = _positive_definite(bands[d], lam[d])
+            definite[d] = _definite_on_zero_mean(bands[d], lam[d])
             out[d] = _shifted_solve(bands[d], rhs[d], lam[d])
     return out, definite
 

@@ -112,17 +112,6 @@ def _normal_equations(means, variances, windows, variance_floor):
     return bands, rhs, n_windows
 
 
-def _banded_product(bands, x):
-    """``A x`` for a symmetric matrix in scipy's upper banded layout."""
-    upper = bands.shape[0] - 1
-    out = bands[upper] * x
-    for offset in range(1, upper + 1):
-        row = bands[upper - offset, offset:]  # A[i, i + offset] for i < n - offset
-        out[:-offset] += row * x[offset:]
-        out[offset:] += row * x[:-offset]
-    return out
-
-
 def _solve(bands, rhs):
     return solveh_banded(bands, rhs, lower=False, check_finite=False)
 

@@ -362,12 +362,9 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
     TrainedSystem
         Predicting head motion at 100 frames/s from speech at ``corpus.sr``.
     """
-    features = make_features(sr=corpus.sr, n_jobs=n_jobs)
-    model = make_system(name, random_state=random_state, n_jobs=n_jobs, quick=quick)
-    pipeline = Pipeline([*features.steps, ("model", model)])
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
-    pipeline.fit(corpus.audio, y)
-    return TrainedSystem(pipeline, name=name, sr=corpus.sr, frame_rate=FRAME_RATE)
+    return train_systems([name], corpus, random_state=random_state, n_jobs=n_jobs, quick=quick)[
+        name
+    ]
 
 
 @validate_params(
