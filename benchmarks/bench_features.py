@@ -1,8 +1,11 @@
 """Speed of AudioFeatures on 60 s of speech, against librosa's bare MFCC in the same run.
 
 Targets: the default AudioFeatures runs at least 300 times faster than real time on one
-core, and costs at most 10 times librosa's bare MFCC of the same signal. The pYIN variant's
-speed is printed for users choosing between the two F0 trackers.
+core and costs at most 3 times librosa's bare MFCC of the same signal (frames of the same
+hop and window); its features equal the reference stored in the test data (computed
+before the F0 tracker was made faster): MFCC and log energy within 1e-3 of each column's
+spread, log F0 within 0.02 on at least 98% of the frames. The pYIN variant's speed is
+printed for users choosing between the two F0 trackers.
 
 Run: python benchmarks/bench_features.py [--seconds 60] [--repeats 5] [--quick]
 """
@@ -27,6 +30,29 @@ def speech_signal(seconds):
     speech = np.concatenate(parts)
     reps = int(np.ceil(seconds * SR / len(speech)))
     return np.tile(speech, reps)[: int(seconds * SR)]
+
+
+def reference_agreement():
+    """The worst agreement with the stored reference features over its recordings.
+
+    Returns
+    -------
+    mfcc_energy : float
+        The largest error of an MFCC or log-energy column, in units of its spread.
+    log_f0 : float
+        The smallest share of frames whose log F0 is within 0.02 of the reference.
+    """
+    reference = np.load(RECORDINGS / "audio_features_reference.npz")
+    mfcc_energy, log_f0 = 0.0, 1.0
+    for stem in reference.files:
+        expected = reference[stem]
+        audio = read_audio(RECORDINGS / f"{stem}.wav", SR)
+        features = AudioFeatures(sr=SR, include_voicing=True).fit_transform([audio])[0]
+        error = np.abs(features[:, :13] - expected[:, :13]).max(axis=0)
+        mfcc_energy = max(mfcc_energy, float((error / expected[:, :13].std(axis=0)).max()))
+        close = np.abs(features[:, 13] - expected[:, 13]) <= 0.02
+        log_f0 = min(log_f0, float(close.mean()))
+    return mfcc_energy, log_f0
 
 
 def median_time(func, repeats):
@@ -65,10 +91,14 @@ def main():
         ("AudioFeatures (pyin)", pyin),
     ]:
         print(f"{name:32s}{t:10.3f}{args.seconds / t:14.0f}{t / bare:14.1f}")
-    realtime_ok = args.seconds / default >= 300
-    ratio_ok = default / bare <= 10
-    print(f"target >= 300x real time: {verdict(realtime_ok)}")
-    print(f"target <= 10x bare MFCC: {verdict(ratio_ok)}")
+    print(f"target >= 300x real time: {verdict(args.seconds / default >= 300)}")
+    print(f"target <= 3x bare MFCC: {default / bare:.2f}x -> {verdict(default / bare <= 3)}")
+    mfcc_energy, log_f0 = reference_agreement()
+    print(
+        f"the stored reference features: MFCC and log energy within {mfcc_energy:.1e} of "
+        f"their spread (target <= 1e-3), log F0 within 0.02 on {100 * log_f0:.1f}% of "
+        f"frames (target >= 98%) -> {verdict(mfcc_energy <= 1e-3 and log_f0 >= 0.98)}"
+    )
 
 
 if __name__ == "__main__":

@@ -196,13 +196,15 @@ def _audio_collection(X):
     return list(X)
 
 
-def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
-    """YIN F0 and aperiodicity of framed audio (de Cheveigné & Kawahara 2002).
+def _yin(segment, frame_length, hop, sr, fmin, fmax, trough_threshold=0.1):
+    """YIN F0 and aperiodicity of the frames of a signal (de Cheveigné & Kawahara 2002).
 
     Parameters
     ----------
-    frames : ndarray of shape (n_frames, frame_length)
-        Framed audio, one frame per row.
+    segment : ndarray of shape (n_samples,)
+        The signal; frame ``t`` is ``segment[t * hop : t * hop + frame_length]``.
+    frame_length, hop : int
+        Frame length and hop in samples.
     sr, fmin, fmax : float
         Sampling rate and F0 search range.
     trough_threshold : float
@@ -217,31 +219,18 @@ def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
         The normalized difference at the chosen period: near 0 for a periodic frame,
         near 1 for noise.
     """
-    frame_length = frames.shape[1]
     min_period = max(int(np.floor(sr / fmax)), 2)
     max_period = min(int(np.ceil(sr / fmin)), frame_length - 2)
-    # Lags up to max_period only: a transform of frame_length + max_period points avoids
-    # circular wrap-around without padding to twice the frame.
-    n_fft = scipy.fft.next_fast_len(frame_length + max_period, real=True)
-    spectrum = scipy.fft.rfft(frames, n=n_fft, axis=1)
-    power = spectrum.real**2 + spectrum.imag**2
-    acf = scipy.fft.irfft(power, n=n_fft, axis=1)[:, 1 : max_period + 1].astype(np.float64)
-    # Difference function over the overlap of the frame and its lagged copy (YIN eq. 6):
-    # d(k) = sum_{m < N-k} (x[m] - x[m+k])^2 = E(x[0 .. N-k-1]) + E(x[k .. N-1]) - 2 acf(k).
-    energy = np.cumsum(np.square(frames, dtype=np.float64), axis=1)
-    lags = np.arange(1, max_period + 1)
-    head = energy[:, frame_length - 1 - lags]
-    tail = energy[:, -1:] - energy[:, lags - 1]
-    diff = np.maximum(head + tail - 2.0 * acf, 0.0)
-    # Cumulative mean normalized difference (YIN eq. 8), lags min_period .. max_period.
+    diff = _difference_function(segment, frame_length, hop, max_period)
+    # Cumulative mean normalized difference (YIN eq. 8), lags min_period .. max_period,
+    # computed in place over the difference function.
     cumulative = np.cumsum(diff, axis=1)
-    cmndf = (diff * lags / np.maximum(cumulative, np.finfo(float).tiny))[:, min_period - 1 :]
+    np.maximum(cumulative, np.finfo(float).tiny, out=cumulative)
+    cmndf = diff[:, min_period - 1 :]
+    cmndf *= np.arange(min_period, max_period + 1)
+    cmndf /= cumulative[:, min_period - 1 :]
 
-    is_trough = np.zeros(cmndf.shape, dtype=bool)
-    is_trough[:, 1:-1] = (cmndf[:, 1:-1] < cmndf[:, :-2]) & (cmndf[:, 1:-1] <= cmndf[:, 2:])
-    below = is_trough & (cmndf < trough_threshold)
-    index = np.where(below.any(axis=1), below.argmax(axis=1), cmndf.argmin(axis=1))
-
+    index = _first_trough(cmndf, trough_threshold)
     rows = np.arange(len(cmndf))
     aperiodicity = cmndf[rows, index]
     # Parabolic interpolation of the dip refines the period below one sample.
@@ -253,6 +242,78 @@ def _yin(frames, sr, fmin, fmax, trough_threshold=0.1):
     shift = np.where(inner, 0.5 * (left - right) / np.where(inner, curvature, 1.0), 0.0)
     period = min_period + index + np.clip(shift, -1.0, 1.0)
     return sr / period, np.clip(aperiodicity, 0.0, 1.0)
+
+
+def _difference_function(segment, frame_length, hop, max_period):
+    """YIN's difference function (its eq. 6) of every frame, lags 1 .. ``max_period``.
+
+    Over the overlap of the frame and its lagged copy,
+    ``d(k) = sum_{m < N-k} (x[m] - x[m+k])^2 = E(x[0 .. N-k-1]) + E(x[k .. N-1]) - 2 acf(k)``:
+    the autocorrelation of all frames by FFT, the partial energies of all frames from one
+    cumulative sum of the signal's squares.
+
+    Returns
+    -------
+    ndarray of shape (n_frames, max_period)
+        ``d(1) .. d(max_period)`` per frame, float64, never negative.
+    """
+    frames = _spectral.frame_signal(segment, frame_length, hop)
+    # A transform of frame_length + max_period points avoids circular wrap-around up to
+    # max_period without padding to twice the frame.
+    n_fft = scipy.fft.next_fast_len(frame_length + max_period, real=True)
+    spectrum = scipy.fft.rfft(frames, n=n_fft, axis=1)
+    power = spectrum.real**2 + spectrum.imag**2
+    acf = scipy.fft.irfft(power, n=n_fft, axis=1, overwrite_x=True)[:, 1 : max_period + 1]
+    # prefix[t * hop + i]: the energy of the signal before sample i of frame t.
+    prefix = np.zeros(len(segment) + 1)
+    np.cumsum(np.square(segment, dtype=np.float64), out=prefix[1:])
+    prefix = np.lib.stride_tricks.sliding_window_view(prefix, frame_length + 1)[::hop]
+    n = frame_length
+    # E(x[0 .. N-k-1]) + E(x[k .. N-1]) for k = 1 .. max_period, then minus 2 acf(k).
+    diff = prefix[:, n - 1 : n - max_period - 1 : -1] - prefix[:, 1 : max_period + 1]
+    diff += (prefix[:, n] - prefix[:, 0])[:, None]
+    diff -= acf
+    diff -= acf
+    return np.maximum(diff, 0.0, out=diff)
+
+
+def _first_trough(cmndf, threshold):
+    """Per row, the first local minimum below ``threshold``, else the global minimum.
+
+    A local minimum is an interior index lower than its left neighbor and not above its
+    right one. Found by descending from each row's first interior value below
+    ``threshold``: the values on the way are all below it, so the descent's end is the
+    first such minimum unless it ends at an edge; the rows where it does are searched
+    in full.
+    """
+    last = cmndf.shape[1] - 1
+    below = cmndf[:, 1:last] < threshold
+    candidate = np.flatnonzero(below.any(axis=1))
+    index = cmndf.argmin(axis=1)
+    position = below[candidate].argmax(axis=1) + 1
+    descending = np.arange(len(candidate))
+    while len(descending):
+        rows, at = candidate[descending], position[descending]
+        step = cmndf[rows, at + 1] < cmndf[rows, at]
+        position[descending[step]] += 1
+        descending = descending[step & (at + 1 < last)]
+    rows = candidate
+    is_trough = (
+        (position < last)
+        & (cmndf[rows, position] < cmndf[rows, position - 1])
+        & (cmndf[rows, position] <= cmndf[rows, np.minimum(position + 1, last)])
+    )
+    index[rows[is_trough]] = position[is_trough]
+    for row in rows[~is_trough]:  # rare: the descent reached an edge
+        index[row] = _first_trough_in_full(cmndf[row], threshold)
+    return index
+
+
+def _first_trough_in_full(values, threshold):
+    """:func:`_first_trough` of one row by testing every index."""
+    interior = values[1:-1]
+    is_trough = (interior < values[:-2]) & (interior <= values[2:]) & (interior < threshold)
+    return int(np.argmax(is_trough)) + 1 if is_trough.any() else int(np.argmin(values))
 
 
 class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None):
@@ -540,8 +601,9 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
 
     def _frame_pitch(self, segment, settings):
         """YIN F0 and aperiodicity of the frames of ``segment``, as :meth:`_frame_spectra`."""
-        frames = _spectral.frame_signal(segment, settings["f0_frame_length"], settings["hop"])
-        return _yin(frames, self.sr, self.fmin, self.fmax)
+        return _yin(
+            segment, settings["f0_frame_length"], settings["hop"], self.sr, self.fmin, self.fmax
+        )
 
     def _static_features(self, frames, settings, peaks=None):
         """The feature columns from the per-frame analyses of an utterance (YIN F0).
