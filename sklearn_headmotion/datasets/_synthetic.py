@@ -150,21 +150,31 @@ def _resonator_cascade(frequencies, bandwidths, sr):
     return denominator
 
 
+def _samples_around(t, start, end):
+    """A slice of the sorted times ``t`` holding every time in [start, end], a sample
+    wider on each side, so that a mask of that interval computed on the slice is the
+    mask computed on all of ``t``, without a pass over the whole utterance."""
+    lo = max(int(np.searchsorted(t, start)) - 1, 0)
+    return slice(lo, int(np.searchsorted(t, end, side="right")) + 1)
+
+
 def _audio(rng, style, phrases, syllables, n_samples, sr):
     """Synthesise the waveform of one utterance."""
     t = np.arange(n_samples) / sr
     # F0 contour: base, declination over each phrase, accent bumps.
     f0 = np.full(n_samples, style["f0"])
     for start, end in phrases:
-        inside = (t >= start) & (t < end)
-        f0[inside] *= 1.0 - 0.15 * (t[inside] - start) / (end - start)
+        span = _samples_around(t, start, end)
+        inside = (t[span] >= start) & (t[span] < end)
+        f0[span][inside] *= 1.0 - 0.15 * (t[span][inside] - start) / (end - start)
     for syl in syllables:
         if syl["accent"] > 0:
             centre = syl["start"] + 0.6 * syl["duration"]
             width = 0.12 + 0.1 * syl["accent"]
-            near = np.abs(t - centre) < width
-            bump = 0.5 * (1 + np.cos(np.pi * (t[near] - centre) / width))
-            f0[near] *= 1.0 + 0.35 * syl["accent"] * bump
+            span = _samples_around(t, centre - width, centre + width)
+            near = np.abs(t[span] - centre) < width
+            bump = 0.5 * (1 + np.cos(np.pi * (t[span][near] - centre) / width))
+            f0[span][near] *= 1.0 + 0.35 * syl["accent"] * bump
     f0 *= np.exp(0.01 * np.cumsum(rng.normal(size=n_samples)) / np.sqrt(sr))  # slow jitter
 
     pulses = np.diff(np.floor(np.cumsum(f0 / sr)), prepend=0.0)

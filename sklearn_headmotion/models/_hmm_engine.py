@@ -71,7 +71,7 @@ def train_class(
         "random_state": seed,
     }
     if n_mix == 1 and unvoiced_f0 is None:
-        model = hmm.GaussianHMM(params="tmc", **common)
+        model = FastGaussianHMM(params="tmc", **common)
         model.means_, model.covars_ = means, variances
     else:
         rng = np.random.RandomState(seed)
@@ -249,7 +249,71 @@ def observed_columns(X, unvoiced_f0):
     return observed
 
 
-class FastGMMHMM(hmm.GMMHMM):
+class _BatchedEStep:
+    """An hmmlearn E-step over all sequences at once, but the forward-backward recursions.
+
+    hmmlearn's runs sequence by sequence: the densities, two log-sum-exps and the
+    statistics' products once per sequence (thousands per fit, a class's segments being
+    short). Here the frame log-likelihoods (``_compute_log_likelihood``), the state
+    posteriors and the emission statistics (``_accumulate_emissions``) are computed once
+    over the frames of every sequence; only hmmlearn's compiled forward, backward and
+    transition sums run per sequence. The same EM, to rounding.
+    """
+
+    def _do_estep(self, X, lengths):
+        if self.implementation != "log":
+            return super()._do_estep(X, lengths)
+        stats = self._initialize_sufficient_statistics()
+        log_frameprob = self._compute_log_likelihood(X)
+        bounds = np.concatenate([[0], np.cumsum([len(X)] if lengths is None else lengths)])
+        fwdlattice, bwdlattice = np.empty_like(log_frameprob), np.empty_like(log_frameprob)
+        log_prob = 0.0
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            frames = log_frameprob[start:stop]
+            sequence_log_prob, fwdlattice[start:stop] = _hmmc.forward_log(
+                self.startprob_, self.transmat_, frames
+            )
+            bwdlattice[start:stop] = _hmmc.backward_log(self.startprob_, self.transmat_, frames)
+            log_prob += sequence_log_prob
+        log_gamma = fwdlattice + bwdlattice
+        with np.errstate(under="ignore"):
+            log_gamma -= logsumexp(log_gamma, axis=1, keepdims=True)
+            posteriors = np.exp(log_gamma)
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            rows = slice(start, stop)
+            self._accumulate_sufficient_statistics_log(
+                stats=stats,
+                X=X[rows],
+                lattice=log_frameprob[rows],
+                posteriors=posteriors[rows],
+                fwdlattice=fwdlattice[rows],
+                bwdlattice=bwdlattice[rows],
+            )
+        self._accumulate_emissions(stats, X, posteriors)
+        return stats, log_prob
+
+
+class FastGaussianHMM(_BatchedEStep, hmm.GaussianHMM):
+    """hmmlearn's diagonal GaussianHMM with the E-step over all sequences at once.
+
+    The densities come from matrix products (:func:`diag_log_density`) and the mean and
+    variance statistics from one posterior-weighted product over all frames, as
+    hmmlearn's ``_accumulate_sufficient_statistics`` computes them sequence by sequence.
+    """
+
+    def _compute_log_likelihood(self, X):
+        return diag_log_density(X, self.means_, self._covars_)
+
+    def _accumulate_emissions(self, stats, X, posteriors):
+        """The means' and variances' statistics of frames ``X``."""
+        if self._needs_sufficient_statistics_for_mean():
+            stats["post"] += posteriors.sum(axis=0)
+            stats["obs"] += posteriors.T @ X
+        if self._needs_sufficient_statistics_for_covars():
+            stats["obs**2"] += posteriors.T @ X**2
+
+
+class FastGMMHMM(_BatchedEStep, hmm.GMMHMM):
     """hmmlearn's diagonal GMMHMM with its E-step vectorized over states and components.
 
     hmmlearn computes the component densities state by state with broadcast arrays of
@@ -332,48 +396,6 @@ class FastGMMHMM(hmm.GMMHMM):
         # The expanded sums of squares can round below zero for a component with almost
         # no data; floor the variances as GaussianHMM does with min_covar.
         self.covars_ = np.maximum(self.covars_, self.min_covar)
-
-    def _do_estep(self, X, lengths):
-        """The E-step over all sequences at once, but the forward-backward recursions.
-
-        hmmlearn's runs sequence by sequence: the densities, two log-sum-exps and the
-        statistics' products once per sequence (thousands per fit). Here the densities,
-        the mixture log-sum-exp, the state posteriors and the emission statistics are
-        computed once over the frames of every sequence; only hmmlearn's compiled
-        forward, backward and transition sums run per sequence. The same EM.
-        """
-        if self.implementation != "log":
-            return super()._do_estep(X, lengths)
-        stats = self._initialize_sufficient_statistics()
-        log_dens = self._component_log_densities(X)
-        with np.errstate(under="ignore"):
-            log_frameprob = logsumexp(log_dens, axis=-1)
-        bounds = np.concatenate([[0], np.cumsum(lengths)])
-        fwdlattice, bwdlattice = np.empty_like(log_frameprob), np.empty_like(log_frameprob)
-        log_prob = 0.0
-        for start, stop in zip(bounds[:-1], bounds[1:]):
-            frames = log_frameprob[start:stop]
-            sequence_log_prob, fwdlattice[start:stop] = _hmmc.forward_log(
-                self.startprob_, self.transmat_, frames
-            )
-            bwdlattice[start:stop] = _hmmc.backward_log(self.startprob_, self.transmat_, frames)
-            log_prob += sequence_log_prob
-        log_gamma = fwdlattice + bwdlattice
-        with np.errstate(under="ignore"):
-            log_gamma -= logsumexp(log_gamma, axis=1, keepdims=True)
-            posteriors = np.exp(log_gamma)
-        for start, stop in zip(bounds[:-1], bounds[1:]):
-            rows = slice(start, stop)
-            self._accumulate_sufficient_statistics_log(
-                stats=stats,
-                X=X[rows],
-                lattice=log_frameprob[rows],
-                posteriors=posteriors[rows],
-                fwdlattice=fwdlattice[rows],
-                bwdlattice=bwdlattice[rows],
-            )
-        self._accumulate_emissions(stats, X, posteriors)
-        return stats, log_prob
 
     def _accumulate_sufficient_statistics(
         self, stats, X, lattice, post_comp, fwdlattice, bwdlattice

@@ -13,7 +13,14 @@ import os
 
 from .._files import atomic_output
 
-__all__ = ["SKOPS_SUFFIX", "TRUSTED_TYPES", "TYPE_ALIASES", "read_model_file", "write_model_file"]
+__all__ = [
+    "FORMER_TYPES",
+    "SKOPS_SUFFIX",
+    "TRUSTED_TYPES",
+    "TYPE_ALIASES",
+    "read_model_file",
+    "write_model_file",
+]
 
 SKOPS_SUFFIX = ".skops"
 
@@ -29,6 +36,11 @@ TYPE_ALIASES = {
     ),
 }
 
+#: Types that model files of earlier versions hold and today's no longer write (read as
+#: they are): single-Gaussian HMM states were hmmlearn's own class before the E-step over
+#: all segments at once (0.1.0.dev0, 2026-12-22).
+FORMER_TYPES = frozenset({"hmmlearn.hmm.GaussianHMM"})
+
 #: The types, beyond those skops trusts itself, that the package's model files hold:
 #: what ``headmotion train`` writes for every named system (and the alternatives of
 #: their parameters: single- and multi-Gaussian HMM states, the network's other
@@ -38,7 +50,6 @@ TRUSTED_TYPES = frozenset(
     {
         "collections.deque",  # hmmlearn's convergence history
         "hmmlearn.base.ConvergenceMonitor",
-        "hmmlearn.hmm.GaussianHMM",
         "sklearn_headmotion.features._audio.AudioFeatures",
         "sklearn_headmotion.features._context.ContextWindow",
         "sklearn_headmotion.features._deltas.DeltaStacker",
@@ -46,6 +57,7 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.models._hmm.TrajectoryHMMRegressor",
         "sklearn_headmotion.models._hmm_engine.CompositeHMM",
         "sklearn_headmotion.models._hmm_engine.FastGMMHMM",
+        "sklearn_headmotion.models._hmm_engine.FastGaussianHMM",
         "sklearn_headmotion.models._mlp.MLPHeadRegressor",
         "sklearn_headmotion.models._network.ContextNetwork",
         "sklearn_headmotion.models._network.Network",
@@ -60,6 +72,7 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.models._random.RandomHeadRegressor",
     }
     | set(TYPE_ALIASES)
+    | FORMER_TYPES
 )
 
 

@@ -223,6 +223,28 @@ def test_fast_mixture_em_equals_hmmlearns():
     np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
 
 
+def test_fast_gaussian_em_equals_hmmlearns():
+    from hmmlearn import hmm
+
+    from sklearn_headmotion.models import _hmm_engine as _hmm
+
+    rng = np.random.default_rng(1)
+    segments = [rng.normal(size=(int(rng.integers(8, 40)), 5)) for _ in range(30)]
+    fast = _hmm.train_class(*_stacked(segments), 4, 1, 8, 1e-2, 1e-3, 0, 0)
+    assert isinstance(fast, _hmm.FastGaussianHMM)
+    original = _hmm.FastGaussianHMM
+    try:
+        _hmm.FastGaussianHMM = hmm.GaussianHMM
+        reference = _hmm.train_class(*_stacked(segments), 4, 1, 8, 1e-2, 1e-3, 0, 0)
+    finally:
+        _hmm.FastGaussianHMM = original
+    assert type(reference) is hmm.GaussianHMM
+    np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast.transmat_, reference.transmat_, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-12)
+
+
 def test_radians_and_overflowing_features_are_named(data):
     X, y, _, _ = data
     with pytest.raises(ValueError, match=r"angles must be degrees \(radians\?"):

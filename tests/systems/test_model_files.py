@@ -10,7 +10,7 @@ from sklearn.pipeline import Pipeline, make_pipeline
 
 from sklearn_headmotion import ContextWindow, Resampler, make_features, make_system
 from sklearn_headmotion.systems import SYSTEMS, TrainedSystem, load_model, train_system
-from sklearn_headmotion.systems._model_files import TRUSTED_TYPES, TYPE_ALIASES
+from sklearn_headmotion.systems._model_files import FORMER_TYPES, TRUSTED_TYPES, TYPE_ALIASES
 
 sio = pytest.importorskip("skops.io")
 
@@ -52,9 +52,11 @@ def test_the_trust_list_is_exactly_what_the_package_writes(tiny_corpus, tmp_path
     stacked = make_pipeline(ContextWindow(width=1, step=1), make_system("mlp-paper", quick=True))
     written |= _written_types(stacked, tiny_corpus, tmp_path, "stacked")
     assert written <= TRUSTED_TYPES, f"written but not trusted: {written - TRUSTED_TYPES}"
-    # Beyond what is written today, only the old paths of classes that moved.
+    # Beyond what is written today, only the old paths of classes that moved and the
+    # classes that earlier versions wrote.
     unwritten = TRUSTED_TYPES - written
-    assert unwritten == set(TYPE_ALIASES), f"trusted but never written: {unwritten}"
+    assert unwritten == set(TYPE_ALIASES) | FORMER_TYPES, f"trusted but never written: {unwritten}"
+    assert not FORMER_TYPES & written
     assert set(TYPE_ALIASES.values()) <= written
     assert not any(name.endswith(".") or name.endswith("*") for name in TRUSTED_TYPES)
 
