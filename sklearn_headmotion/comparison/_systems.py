@@ -20,6 +20,7 @@ that of its own predictions.
 """
 
 import copy
+import itertools
 import os
 import tempfile
 import time
@@ -110,11 +111,14 @@ class BuiltinModel:
         return self.model_.predict(X)
 
 
-def build_model(name, *, random_state, quick):
-    """The unfitted model of a compared system (a named system or a built-in row)."""
+def build_model(name, *, random_state, quick, n_jobs=None):
+    """The unfitted model of a compared system (a named system or a built-in row).
+
+    ``n_jobs`` is the threads of a network system (see :func:`make_system`).
+    """
     if name in BUILTIN_ROWS:
         return BuiltinModel(adapted=name.endswith("-adapted"), random_state=random_state)
-    return make_system(name, random_state=random_state, quick=quick)
+    return make_system(name, random_state=random_state, quick=quick, n_jobs=n_jobs)
 
 
 def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
@@ -165,12 +169,20 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
         (name, k) for name in order if name not in variant_of.values() for k in range(n_folds)
     ]
     workers = _workers(n_jobs, len(tasks))
+    # With one fold, the context network (the longest fit by far) is fitted alone after
+    # the others, its blocks on a thread per worker: two threads take 0.57 of one's time,
+    # where beside the other workers it would leave a core idle once they are done, and
+    # threads sharing a core with another worker gain nothing. Its figures are the same
+    # bits for any number of threads.
+    threaded = n_folds == 1 and workers is not None and workers > 1
+    alone = [task for task in tasks if threaded and task[0] == "mlp-context"]
     per_fold = {name: [None] * n_folds for name in order}
-    with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
-        jobs = (
+
+    def jobs(tasks, threads=None):
+        return (
             delayed(_fit_fold)(
                 name,
-                build_model(name, random_state=random_state, quick=quick),
+                build_model(name, random_state=random_state, quick=quick, n_jobs=threads),
                 data,
                 k,
                 scoring if n_folds == 1 else None,
@@ -179,9 +191,16 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
             )
             for name, k in tasks
         )
+
+    with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
+        shared = [task for task in tasks if task not in alone]
+        runs = [run_parallel(jobs(shared), n_jobs=workers, return_as="generator")]
+        if alone:
+            alone_jobs = jobs(alone, threads=workers)
+            runs.append(run_parallel(alone_jobs, n_jobs=1, return_as="generator"))
         with bar.working(f"training {len(order)} systems on {n_folds} fold(s)"):
             try:
-                for results in run_parallel(jobs, n_jobs=workers, return_as="generator"):
+                for results in itertools.chain.from_iterable(runs):
                     for result in results:
                         per_fold[result.name][result.fold] = result
                         if all(r is not None for r in per_fold[result.name]):
