@@ -21,7 +21,7 @@ Beside them, the context network predicting with and without global variance on 
 default split (amplitude, speed distance, speed synchrony, MSE), for the user guide.
 
 Run: python benchmarks/bench_global_variance.py (about 10 minutes on 2 cores);
-``--quick``: small corpora, one run of each.
+``--quick``: small corpora, one run of each, the comparisons with one pair of twins.
 """
 
 import time
@@ -166,9 +166,15 @@ def motion(result, where):
         )
 
 
+#: The systems every comparison needs (its references).
+REFERENCES = ["mean-pose", "random-smooth", "energy-timed"]
+#: ``--quick``: one pair of twins, enough to run every part.
+QUICK_PAIR = ["hmm-graf4", "hmm-graf4-gv"]
+
+
 def motion_targets(quick):
-    hmms = [*GLOBAL_VARIANCE_TWINS.values(), *GLOBAL_VARIANCE_TWINS]
-    systems = [*hmms, "mean-pose", "random-smooth", "energy-timed"]
+    hmms = QUICK_PAIR if quick else [*GLOBAL_VARIANCE_TWINS.values(), *GLOBAL_VARIANCE_TWINS]
+    systems = [*hmms, *REFERENCES]
     corpus = _small_corpus() if quick else None
     kwargs = {"systems": systems, "quick": quick, "n_jobs": 2, "verbose": 0}
     motion(_quiet(run_comparison, corpus, evaluation="auto", **kwargs), "default corpus")
@@ -182,10 +188,11 @@ def motion_targets(quick):
 
 
 def comparison_time(quick):
-    without = [name for name in COMPARED_SYSTEMS if name not in GLOBAL_VARIANCE_TWINS]
+    every = [*QUICK_PAIR, *REFERENCES] if quick else list(COMPARED_SYSTEMS)
+    without = [name for name in every if name not in GLOBAL_VARIANCE_TWINS]
     corpus = _small_corpus() if quick else None
     seconds = {}
-    for label, systems in (("without", without), ("with", list(COMPARED_SYSTEMS))):
+    for label, systems in (("without", without), ("with", every)):
         start = time.perf_counter()
         _quiet(run_comparison, corpus, systems=systems, quick=quick, n_jobs=2, verbose=0)
         seconds[label] = time.perf_counter() - start

@@ -19,7 +19,7 @@ Target: no failed trial with AudioFeatures. The baseline's failures show that th
 reproduces the crash on this machine's numba.
 
 Run: python benchmarks/bench_numba_cache.py [--trials N] [--quick] (one trial, with
-AudioFeatures only)
+AudioFeatures only, two processes at once)
 """
 
 import os
@@ -97,15 +97,16 @@ def main():
     args = parser.parse_args()
     quick_note(args.quick)
     trials = 1 if args.quick else args.trials
+    n_writers = 2 if args.quick else 4
     import numba
 
-    print(f"numba {numba.__version__}, {trials} trials per condition, 4 writers each")
+    print(f"numba {numba.__version__}, {trials} trials per condition, {n_writers} writers each")
     failures = {}
     conditions = (("bare librosa", BARE), ("AudioFeatures", PACKAGE))
     for name, code in conditions[1:] if args.quick else conditions:  # quick: the target's
         failed = 0
         for k in range(trials):
-            code_k, last = run_trial(code)
+            code_k, last = run_trial(code, n_writers)
             status = "ok" if code_k == 0 else f"FAILED (exit {code_k}: {last[:80]})"
             print(f"  {name:>14s} trial {k + 1}: loader {status}", flush=True)
             failed += code_k != 0

@@ -67,7 +67,7 @@ def _resampled_values(metric, y_true, predictions, indices, n_jobs=None):
         for p in predictions:
             stats, context = spec.per_utterance(*_paired_sequences(y_true, p))
             full.append(spec.combine(stats.sum(axis=0), context))
-            rows.append([spec.combine(total, context) for total in weights @ stats])
+            rows.append(spec.combine_rows(weights @ stats, context))
         return np.array(full, dtype=float), np.array(rows, dtype=float).T
     full = np.array([metric(y_true, p) for p in predictions], dtype=float)
     # Any other metric is recomputed on every resample: the one place worth workers.

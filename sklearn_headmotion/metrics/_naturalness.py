@@ -27,19 +27,26 @@ class _Pooled:
 
     ``prepare(y_true)`` fixes what depends on the whole truth (histogram bins);
     ``statistics(a, b, context)`` gives one utterance's vector of additive statistics;
-    ``combine(total, context)`` the metric from their sum. The metric on any subset of
-    utterances is then a sum and a ``combine``, which is what makes the bootstrap of a
-    pooled metric cheap (see :func:`~sklearn_headmotion.bootstrap_interval`).
+    ``combine_rows(totals, context)`` the metric from each row of a matrix of their sums
+    (one row per subset of utterances). The metric on any subset of utterances is then a
+    sum and a combination, and the bootstrap combines all its resamples at once, which is
+    what makes the bootstrap of a pooled metric cheap (see
+    :func:`~sklearn_headmotion.bootstrap_interval`).
     """
 
-    def __init__(self, statistics, combine, prepare=None):
-        self.statistics, self.combine = statistics, combine
+    def __init__(self, statistics, combine_rows, prepare=None):
+        self.statistics, self.combine_rows = statistics, combine_rows
         self.prepare = prepare or (lambda y_true: None)
 
     def per_utterance(self, y_true, y_pred):
         context = self.prepare(y_true)
         rows = np.array([self.statistics(a, b, context) for a, b in zip(y_true, y_pred)])
         return rows, context
+
+    def combine(self, total, context):
+        """The metric from the sums of one set of utterances."""
+        value = self.combine_rows(np.asarray(total)[None], context)[0]
+        return float(value) if np.ndim(value) == 0 else value
 
     def __call__(self, y_true, y_pred):
         rows, context = self.per_utterance(y_true, y_pred)
@@ -54,18 +61,18 @@ def _power_statistics(a, b, context):
 
 
 def _amplitude(multioutput):
-    def combine(total, context):
-        pred, truth = np.split(total, 2)
+    def combine_rows(totals, context):
+        pred, truth = np.split(totals, 2, axis=1)
         if np.any(truth <= 0):
-            dims = np.flatnonzero(truth <= 0).tolist()
+            dims = np.flatnonzero(np.any(truth <= 0, axis=0)).tolist()
             raise ValueError(
                 f"The true motion is constant within every utterance in dimension(s) "
                 f"{dims}: the amplitude ratio is undefined."
             )
         ratio = np.sqrt(pred / truth)
-        return float(ratio.mean()) if multioutput == "uniform_average" else ratio
+        return ratio.mean(axis=1) if multioutput == "uniform_average" else ratio
 
-    return _Pooled(_power_statistics, combine)
+    return _Pooled(_power_statistics, combine_rows)
 
 
 @validate_params(
@@ -143,12 +150,12 @@ def _histogram(order, n_bins):
             ]
         )
 
-    def combine(total, edges):
-        p, q = np.split(total.astype(float), 2)
-        p, q = p / p.sum(), q / q.sum()
-        return float(np.sqrt(max(0.0, 1.0 - np.sum(np.sqrt(p * q)))))
+    def combine_rows(totals, edges):
+        p, q = np.split(totals.astype(float), 2, axis=1)
+        p, q = p / p.sum(axis=1, keepdims=True), q / q.sum(axis=1, keepdims=True)
+        return np.sqrt(np.maximum(0.0, 1.0 - np.sum(np.sqrt(p * q), axis=1)))
 
-    return _Pooled(statistics, combine, prepare)
+    return _Pooled(statistics, combine_rows, prepare)
 
 
 _HISTOGRAM_CONSTRAINTS = {
@@ -253,16 +260,16 @@ def _jerk_statistics(a, b, context):
     return np.array([_magnitudes(b, 3).sum(), _magnitudes(a, 3).sum(), max(len(a) - 3, 0)])
 
 
-def _jerk_combine(total, context):
-    pred, truth, count = total
-    if count == 0:
+def _jerk_combine_rows(totals, context):
+    pred, truth, count = totals.T
+    if np.any(count == 0):
         raise ValueError("No utterance has more than 3 frames.")
-    if truth <= 0:
+    if np.any(truth <= 0):
         raise ValueError("The true motion has no jerk (it is constant or linear): undefined.")
-    return float(pred / truth)
+    return pred / truth
 
 
-_JERK = _Pooled(_jerk_statistics, _jerk_combine)
+_JERK = _Pooled(_jerk_statistics, _jerk_combine_rows)
 
 # How the bootstrap evaluates these metrics from per-utterance sums (keyword -> _Pooled).
 amplitude_ratio._pooled = lambda multioutput="uniform_average": _amplitude(multioutput)

@@ -51,20 +51,22 @@ def _spectrum_sums(x, frame_rate, max_frequency):
 
 
 def _spectrum_distance(total_true, total_pred):
-    """Mean over angles of the L1 distance of the normalised spectra."""
-    distances = []
-    for p, q in zip(total_true, total_pred):
-        if p.sum() <= 0:
-            continue  # an angle that never moves in the truth has no rhythm to compare
-        q_sum = q.sum()
-        q = q / q_sum if q_sum > 0 else np.full_like(q, 1.0 / len(q))
-        distances.append(np.abs(p / p.sum() - q).sum())
-    if not distances:
+    """Mean over angles of the L1 distance of the normalised spectra, per row.
+
+    ``total_true`` and ``total_pred`` are of shape (n_rows, n_angles, n_frequencies).
+    """
+    true_sum = total_true.sum(axis=-1, keepdims=True)
+    moves = true_sum[..., 0] > 0  # an angle still in the truth has no rhythm to compare
+    if not np.all(moves.any(axis=1)):
         raise ValueError(
             "The true motion has no velocity power: every utterance is still, or shorter "
             f"than {SPECTRUM_SEGMENT} s."
         )
-    return float(np.mean(distances))
+    pred_sum = total_pred.sum(axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = np.where(pred_sum > 0, total_pred / pred_sum, 1.0 / total_pred.shape[-1])
+        distances = np.abs(total_true / true_sum - q).sum(axis=-1)
+    return np.where(moves, distances, 0.0).sum(axis=1) / moves.sum(axis=1)
 
 
 def _spectrum(frame_rate, max_frequency):
@@ -76,12 +78,12 @@ def _spectrum(frame_rate, max_frequency):
             ]
         ).ravel()
 
-    def combine(total, context):
-        true, pred = np.split(total, 2)
-        n_angles = context
-        return _spectrum_distance(true.reshape(n_angles, -1), pred.reshape(n_angles, -1))
+    def combine_rows(totals, context):
+        true, pred = np.split(totals, 2, axis=1)
+        shape = (len(totals), context, -1)  # context: the number of angles
+        return _spectrum_distance(true.reshape(shape), pred.reshape(shape))
 
-    return _Pooled(statistics, combine, prepare=lambda y_true: y_true[0].shape[1])
+    return _Pooled(statistics, combine_rows, prepare=lambda y_true: y_true[0].shape[1])
 
 
 _PAIRS = ((0, 1), (0, 2), (1, 2))
@@ -101,27 +103,28 @@ def _moment_sums(x, frame_rate):
 
 
 def _pair_correlations(sums):
-    first, second, products, n = sums[:3], sums[3:6], sums[6:9], sums[9]
-    if n < 2:
+    """Each pair of angles' velocity correlation (0 without variance), per row of sums."""
+    first, second, products, n = sums[:, :3], sums[:, 3:6], sums[:, 6:9], sums[:, 9:]
+    if np.any(n < 2):
         raise ValueError("The angle coupling needs utterances of at least 3 frames.")
     mean = first / n
     variance = np.maximum(second / n - mean**2, 0.0)
-    out = []
-    for k, (i, j) in enumerate(_PAIRS):
-        scale = np.sqrt(variance[i] * variance[j])
-        out.append((products[k] / n - mean[i] * mean[j]) / scale if scale > 1e-24 else 0.0)
-    return np.array(out)
+    i, j = np.array(_PAIRS).T
+    scale = np.sqrt(variance[:, i] * variance[:, j])
+    covariance = products / n - mean[:, i] * mean[:, j]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(scale > 1e-24, covariance / scale, 0.0)
 
 
 def _coupling(frame_rate):
     def statistics(a, b, context):
         return np.concatenate([_moment_sums(a, frame_rate), _moment_sums(b, frame_rate)])
 
-    def combine(total, context):
-        true, pred = np.split(total, 2)
-        return float(np.mean(np.abs(_pair_correlations(true) - _pair_correlations(pred))))
+    def combine_rows(totals, context):
+        true, pred = np.split(totals, 2, axis=1)
+        return np.mean(np.abs(_pair_correlations(true) - _pair_correlations(pred)), axis=1)
 
-    return _Pooled(statistics, combine)
+    return _Pooled(statistics, combine_rows)
 
 
 def _check_three_angles(y, name):
@@ -286,15 +289,12 @@ def split_half_distance(
         _check_three_angles(y, metric)
     sums = np.array([np.ravel(_SIDES[metric](seq, frame_rate)) for seq in y])
     rng = check_random_state(random_state)
-    values = []
-    for _ in range(n_splits):
-        order = rng.permutation(len(y))
-        first, second = sums[order[: len(y) // 2]].sum(0), sums[order[len(y) // 2 :]].sum(0)
-        if metric == "angle_coupling_distance":
-            values.append(np.mean(np.abs(_pair_correlations(first) - _pair_correlations(second))))
-        else:
-            n_angles = y[0].shape[1]
-            values.append(
-                _spectrum_distance(first.reshape(n_angles, -1), second.reshape(n_angles, -1))
-            )
+    orders = [rng.permutation(len(y)) for _ in range(n_splits)]
+    first = np.array([sums[order[: len(y) // 2]].sum(0) for order in orders])
+    second = np.array([sums[order[len(y) // 2 :]].sum(0) for order in orders])
+    if metric == "angle_coupling_distance":
+        values = np.mean(np.abs(_pair_correlations(first) - _pair_correlations(second)), axis=1)
+    else:
+        shape = (n_splits, y[0].shape[1], -1)
+        values = _spectrum_distance(first.reshape(shape), second.reshape(shape))
     return float(np.mean(values))

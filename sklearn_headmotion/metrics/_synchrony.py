@@ -245,22 +245,38 @@ def _whitener(cov):
     return vectors[:, keep] / np.sqrt(values[keep])
 
 
-def _cca_from_moments(total, context):
-    """First canonical correlation of pooled frames from their moments (0 if undefined)."""
+def _cca_from_moments(totals, context):
+    """First canonical correlation of pooled frames from their moments, per row of sums
+    (0 where undefined)."""
     d = context
-    n, rest = total[0], total[1:]
-    sum_a, sum_b, rest = rest[:d], rest[d : 2 * d], rest[2 * d :]
-    aa, bb, ab = (m.reshape(d, d) for m in np.split(rest, 3))
-    cov_aa = aa / n - np.outer(sum_a, sum_a) / n**2
-    cov_bb = bb / n - np.outer(sum_b, sum_b) / n**2
-    cov_ab = ab / n - np.outer(sum_a, sum_b) / n**2
-    wa, wb = _whitener(cov_aa), _whitener(cov_bb)
-    if wa.shape[1] == 0 or wb.shape[1] == 0:
-        return 0.0
-    rho = min(np.linalg.svd(wa.T @ cov_ab @ wb, compute_uv=False)[0], 1.0)
+    n = totals[:, :1, None]
+    sum_a, sum_b = totals[:, 1 : 1 + d], totals[:, 1 + d : 1 + 2 * d]
+    aa, bb, ab = (m.reshape(-1, d, d) for m in np.split(totals[:, 1 + 2 * d :], 3, axis=1))
+    cov_aa = aa / n - sum_a[:, :, None] * sum_a[:, None, :] / n**2
+    cov_bb = bb / n - sum_b[:, :, None] * sum_b[:, None, :] / n**2
+    cov_ab = ab / n - sum_a[:, :, None] * sum_b[:, None, :] / n**2
+    values_a, vectors_a = np.linalg.eigh(cov_aa)
+    values_b, vectors_b = np.linalg.eigh(cov_bb)
+    rho = np.zeros(len(totals))
+    # Where every direction has variance, all rows at once; the others one by one.
+    full = _all_directions(values_a) & _all_directions(values_b)
+    if full.any():
+        wa = vectors_a[full] / np.sqrt(values_a[full])[:, None, :]
+        wb = vectors_b[full] / np.sqrt(values_b[full])[:, None, :]
+        whitened = np.swapaxes(wa, 1, 2) @ cov_ab[full] @ wb
+        rho[full] = np.linalg.svd(whitened, compute_uv=False)[:, 0]
+    for row in np.flatnonzero(~full):
+        wa, wb = _whitener(cov_aa[row]), _whitener(cov_bb[row])
+        if wa.shape[1] and wb.shape[1]:
+            rho[row] = np.linalg.svd(wa.T @ cov_ab[row] @ wb, compute_uv=False)[0]
     # LAPACK's last bits depend on where its workspace lies in memory, which differs from
     # process to process: rounded, the figure is the same in a worker and in the parent.
-    return round(float(rho), 12)
+    return np.round(np.minimum(rho, 1.0), 12)
+
+
+def _all_directions(values):
+    """Rows of eigenvalues (ascending) that :func:`_whitener` keeps whole."""
+    return values[:, 0] > np.maximum(values[:, -1], 0.0) * 1e-10
 
 
 # How the bootstrap evaluates the global CCA from per-utterance moments.

@@ -76,7 +76,7 @@ def test_concurrent_first_uses_leave_a_cache_that_loads(tmp_path):
             stderr=subprocess.PIPE,
             text=True,
         )
-        for k in range(4)
+        for k in range(2)  # both orders of first use, at once
     ]
     for writer in writers:
         _, err = writer.communicate(timeout=900)
