@@ -5,7 +5,8 @@ Runs ``headmotion compare`` in fresh processes, as a user does, after one warm-u
 
 1. the default synthetic comparison with ``--n-jobs 1`` (the baseline) and with
    ``--n-jobs 2``, alternately, each the median of 3 runs. Targets: two jobs take at
-   most 0.6 of one job's time, and at most 100 s;
+   most 0.55 of one job's time, and at most 60 s (a new user's first command in about a
+   minute; the earlier targets were 0.6 and 100 s);
 2. ``compare --quick --n-jobs 2``, the median of 3. Target: at most 15 s.
 
 The figures of the two full runs must be the same (``results.json`` without the wall
@@ -28,8 +29,8 @@ import time
 
 from _bench import REPEATS, benchmark_parser, quick_note, verdict
 
-RATIO_TARGET = 0.6
-SECONDS_TARGET = 100.0
+RATIO_TARGET = 0.55
+SECONDS_TARGET = 60.0
 QUICK_SECONDS_TARGET = 15.0
 
 
