@@ -16,7 +16,10 @@ On about 160,000 frames x 42 inputs (the paper's training-set size: 133 sentence
    products timed alone as NumPy float32 matmuls of the same shapes on one thread (the
    floor of an epoch on one core), and a large square matmul (the core's GEMM peak);
 6. the epoch with ``n_jobs=2`` (its blocks on two threads) against ``n_jobs=1``, and
-   whether the two fits are the same bits.
+   whether the two fits are the same bits;
+7. ``mlp-context``'s epoch (the system as ``make_system`` builds it, on the same frames
+   cut into utterances of 1000) in GFLOP/s against the GEMM peak of 5. Target: at least
+   60% of the peak.
 
 Targets: SCG reaches the loss in at most half of scikit-learn's time; 3000 epochs take
 under 10 minutes on 2 cores.
@@ -32,14 +35,14 @@ import tracemalloc
 import warnings
 
 import numpy as np
-from _bench import REPEATS, benchmark_parser, median_seconds, quick_note
+from _bench import REPEATS, benchmark_parser, median_seconds, quick_note, verdict
 from scipy.ndimage import uniform_filter1d
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neural_network import MLPRegressor
 from sklearn.preprocessing import StandardScaler
 from threadpoolctl import threadpool_limits
 
-from sklearn_headmotion import MLPHeadRegressor
+from sklearn_headmotion import MLPHeadRegressor, make_system
 from sklearn_headmotion.models import _network, scg_minimize
 from sklearn_headmotion.models._network import Network
 
@@ -162,6 +165,43 @@ def physical_limit(per_epoch, n_frames, n_in, n_hidden=80, n_out=3):
     )
 
 
+#: mlp-context's epoch against the GEMM peak: the target.
+CONTEXT_PEAK_TARGET = 0.6
+
+
+def context_epoch(X, y, epochs):
+    """Print mlp-context's SCG epoch in GFLOP/s against the single-thread GEMM peak.
+
+    The system as ``make_system`` builds it, on the frames cut into utterances of 1000
+    frames, its early stopping's validation included; the epoch is the fit's time over its
+    epochs (the few milliseconds of its set-up included).
+    """
+    lengths = np.full(len(X) // 1000, 1000)
+    X_utt, y_utt = np.split(X[: lengths.sum()], len(lengths)), np.split(y, len(lengths))
+    model = make_system("mlp-context", random_state=0).set_params(
+        max_iter=epochs, n_iter_no_change=epochs + 1
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        seconds, _ = median_seconds(lambda: model.fit(X_utt, y_utt[: len(X_utt)]))
+    per_epoch = seconds / model.n_iter_
+    network = model._network
+    (n_in, n_hidden), n_out = network.shapes[0], network.shapes[3][0]
+    products = _gradient_products(n_in, n_hidden, n_out)
+    n_train = sum(len(x) for x in X_utt) * (1 - model.validation_fraction)
+    blocks = n_train / _network.block_frames(n_in)
+    flops = 2 * blocks * sum(2 * m * k * n for m, k, n in products)
+    peak = 2 * 1024**3 / _matmul_seconds(1024, 1024, 1024, repeats=5)
+    share = flops / per_epoch / peak
+    print(
+        f"mlp-context ({n_in} inputs, {n_hidden} hidden, {n_out} outputs, "
+        f"about {n_train:.0f} training frames): {per_epoch * 1000:.0f} ms per epoch, "
+        f"{flops / per_epoch / 1e9:.1f} GFLOP/s, {share:.0%} of the GEMM peak "
+        f"({peak / 1e9:.1f} GFLOP/s; target >= {CONTEXT_PEAK_TARGET:.0%}) -> "
+        f"{verdict(share >= CONTEXT_PEAK_TARGET)}"
+    )
+
+
 def threaded_epoch(X, y, epochs, per_epoch_one):
     """Print the epoch on two threads against one, and whether the fits are the same bits."""
     per_epoch_two, two = epoch_time(X, y, epochs, n_jobs=2)
@@ -216,6 +256,8 @@ def main():
 
     physical_limit(per_epoch, len(X), X.shape[1])
     threaded_epoch(X, y, epochs, per_epoch)
+    with threadpool_limits(1):
+        context_epoch(X, y, min(epochs, 10))
 
     half, full = peak_memory(X[: len(X) // 2], y[: len(y) // 2]), peak_memory(X, y)
     print(

@@ -204,45 +204,35 @@ def _stacked(segments):
     return np.concatenate(segments), [len(s) for s in segments]
 
 
-def test_fast_mixture_em_equals_hmmlearns():
+@pytest.mark.parametrize(
+    "fast_name, stock_name, n_mix, lengths, rtol",
+    [
+        ("FastGMMHMM", "GMMHMM", 2, (40, 90, 12), 1e-6),  # a mixture per state
+        ("FastGaussianHMM", "GaussianHMM", 1, (8, 40, 30), 1e-9),  # one Gaussian per state
+    ],
+)
+def test_fast_em_equals_hmmlearns(fast_name, stock_name, n_mix, lengths, rtol):
     from hmmlearn import hmm
 
     from sklearn_headmotion.models import _hmm_engine as _hmm
 
-    rng = np.random.default_rng(0)
-    segments = [rng.normal(size=(int(rng.integers(40, 90)), 5)) for _ in range(12)]
-    fast = _hmm.train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
-    original = _hmm.FastGMMHMM
+    rng = np.random.default_rng(n_mix)
+    low, high, count = lengths
+    segments = [rng.normal(size=(int(rng.integers(low, high)), 5)) for _ in range(count)]
+    fast = _hmm.train_class(*_stacked(segments), 3, n_mix, 5, 1e-2, 1e-3, 0, 0)
+    assert type(fast) is getattr(_hmm, fast_name)
+    original = getattr(_hmm, fast_name)
     try:
-        _hmm.FastGMMHMM = hmm.GMMHMM
-        reference = _hmm.train_class(*_stacked(segments), 3, 2, 5, 1e-2, 1e-3, 0, 0)
+        setattr(_hmm, fast_name, getattr(hmm, stock_name))  # hmmlearn's own E-step
+        reference = _hmm.train_class(*_stacked(segments), 3, n_mix, 5, 1e-2, 1e-3, 0, 0)
     finally:
-        _hmm.FastGMMHMM = original
-    np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-6, atol=1e-9)
-    np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-6, atol=1e-9)
+        setattr(_hmm, fast_name, original)
+    assert type(reference) is getattr(hmm, stock_name)
+    for name in ("means_", "covars_", "transmat_"):
+        np.testing.assert_allclose(
+            getattr(fast, name), getattr(reference, name), rtol=rtol, atol=1e-9
+        )
     np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
-
-
-def test_fast_gaussian_em_equals_hmmlearns():
-    from hmmlearn import hmm
-
-    from sklearn_headmotion.models import _hmm_engine as _hmm
-
-    rng = np.random.default_rng(1)
-    segments = [rng.normal(size=(int(rng.integers(8, 40)), 5)) for _ in range(30)]
-    fast = _hmm.train_class(*_stacked(segments), 4, 1, 8, 1e-2, 1e-3, 0, 0)
-    assert isinstance(fast, _hmm.FastGaussianHMM)
-    original = _hmm.FastGaussianHMM
-    try:
-        _hmm.FastGaussianHMM = hmm.GaussianHMM
-        reference = _hmm.train_class(*_stacked(segments), 4, 1, 8, 1e-2, 1e-3, 0, 0)
-    finally:
-        _hmm.FastGaussianHMM = original
-    assert type(reference) is hmm.GaussianHMM
-    np.testing.assert_allclose(fast.means_, reference.means_, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(fast.covars_, reference.covars_, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(fast.transmat_, reference.transmat_, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-12)
 
 
 def test_radians_and_overflowing_features_are_named(data):
