@@ -68,9 +68,6 @@ def block_frames(n_columns):
     return int(min(_BLOCK_FRAMES, max(256, 2 ** int(np.log2(max(1, fitting))))))
 
 
-# The largest stacked context a ContextFrames keeps for training (see its ``stacked``).
-STACKED_CONTEXT_BYTES = 512 * 2**20
-
 # Each thread's block arrays, allocated once and reused: fresh ones for every block cost
 # page faults, which serialise threads on the process's memory map.
 _WORKSPACE = threading.local()
@@ -304,33 +301,31 @@ class ContextFrames:
             self.padded[row : row + self.reach] = part[-1]
             row += self.reach
         self.dtype = self.padded.dtype
-        self._stacked = None
-
-    def stacked(self):
-        """The stacked context of every frame, built on the first call and kept; None when
-        it would take more than :data:`STACKED_CONTEXT_BYTES`.
-
-        Training reads every block once per loss evaluation, hundreds of times: stacking
-        once saves the copies when memory allows.
-        """
-        n_columns = len(self.offsets) * self.padded.shape[1]
-        if len(self) * n_columns * self.dtype.itemsize > STACKED_CONTEXT_BYTES:
-            return None
-        if self._stacked is None:
-            stacked = np.empty((len(self), n_columns), dtype=self.dtype)
-            for first, runs in self.blocks(_BLOCK_FRAMES):
-                self._copy_runs(runs, stacked[first:])
-            self._stacked = stacked
-        return self._stacked
 
     def _copy_runs(self, runs, out):
-        """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows."""
-        n_features = self.padded.shape[1]
+        """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows.
+
+        Evenly spaced offsets make a run's stacked context a strided view of the stored
+        frames, copied in one call (which leaves the interpreter lock to other threads);
+        other offsets are copied one at a time.
+        """
+        n_offsets, n_features = len(self.offsets), self.padded.shape[1]
+        steps = np.diff(self.offsets)
+        even = n_offsets > 1 and np.all(steps == steps[0])
+        row_stride, column_stride = self.padded.strides
         row = 0
         for start, n in runs:
-            for k, offset in enumerate(self.offsets):
-                columns = slice(k * n_features, (k + 1) * n_features)
-                out[row : row + n, columns] = self.padded[start + offset : start + offset + n]
+            target = out[row : row + n].reshape(n, n_offsets, n_features)
+            if even:
+                first = self.padded[start + self.offsets[0] :]
+                strides = (row_stride, int(steps[0]) * row_stride, column_stride)
+                source = np.lib.stride_tricks.as_strided(
+                    first, shape=target.shape, strides=strides, writeable=False
+                )
+                np.copyto(target, source)
+            else:
+                for k, offset in enumerate(self.offsets):
+                    target[:, k] = self.padded[start + offset : start + offset + n]
             row += n
         return out[:row]
 
@@ -390,7 +385,6 @@ class ContextNetwork(Network):
     def _block_spans(self, X):
         if not isinstance(X, ContextFrames):
             return super()._block_spans(X)
-        X.stacked()  # built here, before any thread reads blocks
         return X.blocks(block_frames(len(self.scale)))
 
     def _block_input(self, X, span):
@@ -398,9 +392,6 @@ class ContextNetwork(Network):
             return super()._block_input(X, span)
         first, runs = span
         n = sum(n for _, n in runs)
-        stacked = X.stacked()
-        if stacked is not None:
-            return first, stacked[first : first + n]
         # The thread's own block: blocks may be built on several threads at once.
         return first, X._copy_runs(runs, _workspace("context", n, len(self.scale), X.dtype))
 
