@@ -47,9 +47,11 @@ from ._scoring import (
 __all__ = ["LONGEST_FIRST", "BuiltinModel", "fit_systems", "score_predictions_rows"]
 
 #: The compared systems, longest fit first, so that the longest does not start last on
-#: a busy worker. Seconds on the default corpus with one job (2-core machine,
-#: 2026-12-21): mlp-context 62, hmm-kmeans8 16, hmm-fine6 11, hmm-graf4 10, mlp-paper 6,
-#: natural 3, the others under a second (adapting the built-in model: about 2).
+#: a busy worker. Seconds on the default corpus with two jobs (2-core machine,
+#: 2026-12-22): mlp-context 48 on two threads (about 80 on one), mlp-paper 11,
+#: hmm-kmeans8 8, hmm-fine6 6, hmm-graf4 6, natural 3, the others under a second
+#: (adapting the built-in model: about 5). With the HMMs' variants and their scoring, the
+#: HMM tasks take as long as mlp-paper's, so the order of those four changes nothing.
 LONGEST_FIRST = (
     "mlp-context",
     "mlp-context-gv",
