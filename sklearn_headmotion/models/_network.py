@@ -301,33 +301,52 @@ class ContextFrames:
             self.padded[row : row + self.reach] = part[-1]
             row += self.reach
         self.dtype = self.padded.dtype
+        steps = np.diff(self.offsets)
+        even = len(steps) > 0 and steps[0] > 0 and np.all(steps == steps[0])
+        self.step = int(steps[0]) if even else 0
+        # With evenly spaced offsets, the stored rows of each phase (row index modulo
+        # the step) are also kept together: a frame's whole context is then one
+        # contiguous run of its phase's rows, and the contexts of every step-th frame
+        # of a run are a strided view with contiguous rows, copied fast.
+        self.phases = [np.ascontiguousarray(self.padded[p :: self.step]) for p in range(self.step)]
 
     def _copy_runs(self, runs, out):
         """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows.
 
-        Evenly spaced offsets make a run's stacked context a strided view of the stored
-        frames, copied in one call (which leaves the interpreter lock to other threads);
-        other offsets are copied one at a time.
+        With evenly spaced offsets, each of a run's ``step`` interleaved sets of frames is
+        copied in one call from its phase's rows (which leaves the interpreter lock to
+        other threads); other offsets are copied one at a time.
         """
         n_offsets, n_features = len(self.offsets), self.padded.shape[1]
-        steps = np.diff(self.offsets)
-        even = n_offsets > 1 and np.all(steps == steps[0])
-        row_stride, column_stride = self.padded.strides
         row = 0
         for start, n in runs:
-            target = out[row : row + n].reshape(n, n_offsets, n_features)
-            if even:
-                first = self.padded[start + self.offsets[0] :]
-                strides = (row_stride, int(steps[0]) * row_stride, column_stride)
-                source = np.lib.stride_tricks.as_strided(
-                    first, shape=target.shape, strides=strides, writeable=False
-                )
-                np.copyto(target, source)
+            target = out[row : row + n]
+            if self.step:
+                self._copy_phases(start + self.offsets[0], target)
             else:
+                target = target.reshape(n, n_offsets, n_features)
                 for k, offset in enumerate(self.offsets):
                     target[:, k] = self.padded[start + offset : start + offset + n]
             row += n
         return out[:row]
+
+    def _copy_phases(self, first_row, target):
+        """The contexts of frames whose first context row is ``first_row``, ``first_row
+        + 1``, .. into ``target``'s rows, one strided copy per phase."""
+        n, width = target.shape
+        for j in range(min(self.step, n)):
+            phase = self.phases[(first_row + j) % self.step]
+            row_bytes = phase.strides[0]
+            # The contexts of frames j, j + step, ..: rows of `width` values that start
+            # one stored row apart (a buffer view, cheaper to make than as_strided).
+            source = np.ndarray(
+                (len(range(j, n, self.step)), width),
+                phase.dtype,
+                buffer=phase,
+                offset=((first_row + j) // self.step) * row_bytes,
+                strides=(row_bytes, phase.strides[1]),
+            )
+            np.copyto(target[j :: self.step], source)
 
     def __len__(self):
         return int(self.lengths.sum())

@@ -47,6 +47,24 @@ def test_loss_gradient_and_outputs_equal_those_of_the_stacked_network(dtype, tol
     np.testing.assert_array_equal(frames[rows], np.vstack([window._stack(x) for x in X])[rows])
 
 
+@pytest.mark.parametrize("offsets", [[-4, -2, 0, 2, 4], [-3, 0, 3], [-1, 0, 1], [-2, 0, 5], [0]])
+@pytest.mark.parametrize("block", [7, 64, 1000])
+def test_every_block_holds_the_stacked_context_of_its_frames(offsets, block):
+    # Blocks cut utterances at every phase of the offsets' step, and span several.
+    X, _ = _utterances()
+    frames = ContextFrames(X, offsets)
+    stacked = frames[np.arange(len(frames))]
+    reach = max(abs(o) for o in offsets)
+    first_rows = [np.clip(np.arange(len(x))[:, None] + offsets, 0, len(x) - 1) for x in X]
+    expected = np.vstack([x[rows].reshape(len(x), -1) for x, rows in zip(X, first_rows)])
+    np.testing.assert_array_equal(stacked, expected)
+    assert frames.reach == reach
+    out = np.empty((block, stacked.shape[1]))
+    for first, runs in frames.blocks(block):
+        copied = frames._copy_runs(runs, out)
+        np.testing.assert_array_equal(copied, stacked[first : first + len(copied)])
+
+
 def _fit(model, X, y):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
