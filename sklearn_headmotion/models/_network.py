@@ -5,6 +5,7 @@ products); the estimator and its training loop are in ``_mlp.py``.
 """
 
 import contextlib
+import itertools
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
@@ -130,23 +131,39 @@ class Network:
             yield self
             return
         with ThreadPoolExecutor(max_workers=n_threads) as pool:
-            self._pool = pool
+            self._pool, self._n_threads = pool, n_threads
             try:
                 yield self
             finally:
-                del self._pool  # the fitted network is pickled with the model
+                del self._pool, self._n_threads  # the fitted network is pickled
 
     def _map_blocks(self, function, X):
-        """``function(first, block)`` of every block of ``X``, in block order."""
+        """``function(index, first, block)`` of every block of ``X``, listed in block order.
+
+        On a pool, each thread takes the next block until none is left: one task per
+        thread, not per block, and the calling thread waits, so that it takes no core
+        (or interpreter lock) from the threads computing.
+        """
         spans = list(self._block_spans(X))
 
-        def run(span):
-            return function(*self._block_input(X, span))
+        def run(index):
+            return function(index, *self._block_input(X, spans[index]))
 
         pool = getattr(self, "_pool", None)
         if pool is None or len(spans) < 2:
-            return map(run, spans)
-        return pool.map(run, spans)
+            return [run(index) for index in range(len(spans))]
+        results = [None] * len(spans)
+        next_block = itertools.count()  # next() is atomic: each block is taken once
+
+        def take_blocks():
+            for index in next_block:
+                if index >= len(spans):
+                    return
+                results[index] = run(index)
+
+        for task in [pool.submit(take_blocks) for _ in range(self._n_threads)]:
+            task.result()
+        return results
 
     def _block_spans(self, X):
         """What :meth:`_block_input` needs to build each block of ``X``, in order."""
@@ -172,14 +189,13 @@ class Network:
         W1, b1 = self._input_layer(W1, b1, X.dtype)
         out = np.empty((len(X), len(b2)), dtype=X.dtype)
 
-        def block_output(first, xb):
+        def block_output(index, first, xb):
             hidden = np.matmul(xb, W1, out=_workspace("hidden", len(xb), len(b1), xb.dtype))
             hidden += b1
             hidden = self.activation(hidden, out=hidden)
             np.matmul(hidden, W2, out=out[first : first + len(xb)])
 
-        for _ in self._map_blocks(block_output, X):
-            pass
+        self._map_blocks(block_output, X)
         out += b2
         return out
 
@@ -192,14 +208,18 @@ class Network:
 
         A block's hidden activations (``block_frames x n_hidden``) are reused in place
         for the derivative, and each element-wise pass runs on cached data instead of
-        streaming the whole set. The blocks' sums are added in block order.
+        streaming the whole set. Each block writes its gradient to its own row, and
+        the rows and the blocks' squared errors are added in block order.
         """
         W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
         W1x, b1x = self._input_layer(W1, b1, X.dtype)
         scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
+        n_blocks = -(-len(X) // block_frames(self.shapes[0][0]))
+        rows = _workspace("block_gradients", n_blocks, self.n_params, X.dtype)
 
-        def block_sums(first, xb):
+        def block_sums(index, first, xb):
             n, dtype = len(xb), xb.dtype
+            grad_W1, grad_b1, grad_W2, grad_b2 = self._split(rows[index])
             hidden = np.matmul(xb, W1x, out=_workspace("hidden", n, len(b1x), dtype))
             hidden += b1x
             hidden = self.activation(hidden, out=hidden)
@@ -208,22 +228,31 @@ class Network:
             error -= Y[first : first + len(xb)]
             sse = float(np.vdot(error, error))
             error *= scale  # now d_out
-            grad_W2, grad_b2 = hidden.T @ error, error.sum(axis=0)
+            np.matmul(hidden.T, error, out=grad_W2)
+            error.sum(axis=0, out=grad_b2)
             d_hidden = np.matmul(error, W2.T, out=_workspace("d_hidden", n, len(b1x), dtype))
             d_hidden *= self.derivative(hidden, out=hidden)
-            return sse, (xb.T @ d_hidden, d_hidden.sum(axis=0), grad_W2, grad_b2)
+            np.matmul(xb.T, d_hidden, out=grad_W1)
+            d_hidden.sum(axis=0, out=grad_b1)
+            return sse
 
-        grads = [np.zeros(W1x.shape), np.zeros(b1x.shape), np.zeros(W2.shape), np.zeros(b2.shape)]
         sse = 0.0
-        for block_sse, block_grads in self._map_blocks(block_sums, X):
+        for block_sse in self._map_blocks(block_sums, X):
             sse += block_sse
-            for total, part in zip(grads, block_grads):
-                total += part
+        total = np.zeros(self.n_params)
+        for row in rows:
+            total += row
+        grads = self._split(total)
         grads[0], grads[1] = self._input_layer_grads(grads[0], grads[1])
         n = len(X)
         grads[0] += (self.alpha / n) * W1
         grads[2] += (self.alpha / n) * W2
         return self._objective(theta, sse, Y.size), self.pack(grads)
+
+    def _split(self, flat):
+        """Views of a flat vector laid out as the parameters: W1, b1, W2, b2."""
+        parts = np.split(flat, np.cumsum(self.sizes)[:-1])
+        return [part.reshape(shape) for part, shape in zip(parts, self.shapes)]
 
     def grad(self, theta, X, Y):
         return self.loss_and_grad(theta, X, Y)[1]
