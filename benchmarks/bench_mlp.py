@@ -18,8 +18,8 @@ On about 160,000 frames x 42 inputs (the paper's training-set size: 133 sentence
 6. the epoch with ``n_jobs=2`` (its blocks on two threads) against ``n_jobs=1``, and
    whether the two fits are the same bits;
 7. ``mlp-context``'s epoch (the system as ``make_system`` builds it, on the same frames
-   cut into utterances of 1000) in GFLOP/s against the GEMM peak of 5. Target: at least
-   60% of the peak.
+   cut into utterances of 1000; the fit of 10 epochs less the fit of one, over 9) in
+   GFLOP/s against the GEMM peak of 5. Target: at least 60% of the peak.
 
 Targets: SCG reaches the loss in at most half of scikit-learn's time; 3000 epochs take
 under 10 minutes on 2 cores.
@@ -173,18 +173,31 @@ def context_epoch(X, y, epochs):
     """Print mlp-context's SCG epoch in GFLOP/s against the single-thread GEMM peak.
 
     The system as ``make_system`` builds it, on the frames cut into utterances of 1000
-    frames, its early stopping's validation included; the epoch is the fit's time over its
-    epochs (the few milliseconds of its set-up included).
+    frames, its early stopping's validation included. The epoch is (the fit of
+    ``epochs`` epochs - the fit of one) / (``epochs`` - 1), as ``bench_context.py``
+    measures it: the fit's set-up (the projection, the scaling, the stored context, the
+    residual variance's predictions at the end) is printed apart, not spread over the
+    epochs.
     """
     lengths = np.full(len(X) // 1000, 1000)
     X_utt, y_utt = np.split(X[: lengths.sum()], len(lengths)), np.split(y, len(lengths))
-    model = make_system("mlp-context", random_state=0).set_params(
-        max_iter=epochs, n_iter_no_change=epochs + 1
+
+    def fit_seconds(n_epochs):
+        model = make_system("mlp-context", random_state=0).set_params(
+            max_iter=n_epochs, n_iter_no_change=n_epochs + 1
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            seconds, _ = median_seconds(lambda: model.fit(X_utt, y_utt[: len(X_utt)]))
+        return seconds, model
+
+    seconds, model = fit_seconds(epochs)
+    one_epoch, _ = fit_seconds(1)
+    per_epoch = (seconds - one_epoch) / (model.n_iter_ - 1)
+    print(
+        f"mlp-context fit of {model.n_iter_} epochs: {seconds:.2f} s; of one: "
+        f"{one_epoch:.2f} s (set-up {one_epoch - per_epoch:.2f} s)"
     )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        seconds, _ = median_seconds(lambda: model.fit(X_utt, y_utt[: len(X_utt)]))
-    per_epoch = seconds / model.n_iter_
     network = model._network
     (n_in, n_hidden), n_out = network.shapes[0], network.shapes[3][0]
     products = _gradient_products(n_in, n_hidden, n_out)
