@@ -32,8 +32,8 @@ def add_commands(commands):
             "paper's split (133/30); a --corpus is cross-validated: folds of whole "
             "speakers with 3 or more speakers, of contiguous utterances otherwise, every "
             "utterance scored once. The default synthetic corpus takes about a minute and "
-            "a half on an otherwise idle 2-core machine with --n-jobs 2 (90 s, 141 s with "
-            "one job; medians of 3, 2026-12-22)."
+            "a half on an otherwise idle 2-core machine with --n-jobs 2 (90-97 s, 141-156 s "
+            "with one job; medians of 3, 2026-12-22)."
         ),
     )
     compare_parser.add_argument(
@@ -44,7 +44,7 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--quick",
         action="store_true",
-        help="small corpus and few iterations (12.5 s on an idle 2-core machine with "
+        help="small corpus and few iterations (12.5-15 s on an idle 2-core machine with "
         "--n-jobs 2, 15.5 s with one job; 2026-12-22)",
     )
     compare_parser.add_argument(

@@ -48,7 +48,7 @@ __all__ = ["LONGEST_FIRST", "BuiltinModel", "fit_systems", "score_predictions_ro
 
 #: The compared systems, longest fit first, so that the longest does not start last on
 #: a busy worker. Seconds on the default corpus with two jobs (2-core machine,
-#: 2026-12-22): mlp-context 48 on two threads (about 80 on one), mlp-paper 11,
+#: 2026-12-22): mlp-context 44 on two threads (about 75 on one), mlp-paper 11,
 #: hmm-kmeans8 8, hmm-fine6 6, hmm-graf4 6, natural 3, the others under a second
 #: (adapting the built-in model: about 5). With the HMMs' variants and their scoring, the
 #: HMM tasks take as long as mlp-paper's, so the order of those four changes nothing.
@@ -172,10 +172,11 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
     ]
     workers = _workers(n_jobs, len(tasks))
     # With one fold, the context network (the longest fit by far) is fitted alone after
-    # the others, its blocks on a thread per worker: two threads take 0.57 of one's time,
+    # the others, its blocks on a thread per worker: two threads take 0.6 of one's time,
     # where beside the other workers it would leave a core idle once they are done, and
-    # threads sharing a core with another worker gain nothing. Its figures are the same
-    # bits for any number of threads.
+    # threads sharing a core with another worker gain nothing (nor does starting it on
+    # one thread beside them and taking the second core when they are done: the shared
+    # core slows both). Its figures are the same bits for any number of threads.
     threaded = n_folds == 1 and workers is not None and workers > 1
     alone = [task for task in tasks if threaded and task[0] == "mlp-context"]
     per_fold = {name: [None] * n_folds for name in order}
