@@ -137,14 +137,15 @@ class Network:
             finally:
                 del self._pool, self._n_threads  # the fitted network is pickled
 
-    def _map_blocks(self, function, X):
+    def _map_blocks(self, function, X, spans=None):
         """``function(index, first, block)`` of every block of ``X``, listed in block order.
 
-        On a pool, each thread takes the next block until none is left: one task per
+        ``spans`` are ``list(self._block_spans(X))`` when the caller has them already. On
+        a pool, each thread takes the next block until none is left: one task per
         thread, not per block, and the calling thread waits, so that it takes no core
         (or interpreter lock) from the threads computing.
         """
-        spans = list(self._block_spans(X))
+        spans = list(self._block_spans(X)) if spans is None else spans
 
         def run(index):
             return function(index, *self._block_input(X, spans[index]))
@@ -214,8 +215,10 @@ class Network:
         W1, b1, W2, b2 = self.unpack(theta, dtype=X.dtype)
         W1x, b1x = self._input_layer(W1, b1, X.dtype)
         scale = X.dtype.type(1.0 / Y.size)  # d(0.5 mean(e^2)) / de = e / size
-        n_blocks = -(-len(X) // block_frames(self.shapes[0][0]))
-        rows = _workspace("block_gradients", n_blocks, self.n_params, X.dtype)
+        spans = list(self._block_spans(X))
+        # Fresh each time (not a workspace): nothing this size stays after the fit, and its
+        # page faults cost nothing measurable beside the blocks.
+        rows = np.empty((len(spans), self.n_params), dtype=X.dtype)
 
         def block_sums(index, first, xb):
             n, dtype = len(xb), xb.dtype
@@ -237,7 +240,7 @@ class Network:
             return sse
 
         sse = 0.0
-        for block_sse in self._map_blocks(block_sums, X):
+        for block_sse in self._map_blocks(block_sums, X, spans):
             sse += block_sse
         total = np.zeros(self.n_params)
         for row in rows:
@@ -295,7 +298,9 @@ class ContextFrames:
     :class:`~sklearn_headmotion.ContextWindow` does). Here each utterance is stored once,
     with ``reach`` copies of its first and last frames around it, so that the frames at
     one offset for a run of consecutive frames are a slice: the stacked context (``len
-    (offsets)`` times wider) is never built for all frames.
+    (offsets)`` times wider) is never built for all frames. With evenly spaced offsets
+    the stored frames are also kept a second time, grouped by phase (``phases``), from
+    which a block's stacked context is copied fastest.
 
     Parameters
     ----------
