@@ -7,8 +7,10 @@ the built-in model and any other system's predictions (:func:`score_predictions`
 ``headmotion compare`` and ``headmotion score`` commands run both.
 """
 
+import contextlib
 import os
 import platform
+import tempfile
 import time
 from datetime import datetime, timezone
 from numbers import Integral
@@ -21,11 +23,11 @@ from .._progress import Progress
 from .._version import __version__
 from ..datasets import make_talking_head_corpus
 from ..features import Resampler
-from ..features._spectral import resample
-from ..metrics import cca_chance_level, speech_onsets
+from ..metrics import cca_chance_level
 from ..metrics._bootstrap import percentile_interval, resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features
+from ..systems._corpus_cache import cache_corpus
 from ..utils._parallel import N_JOBS
 from ._folds import comparison_folds, split_corpus
 from ._scoring import (
@@ -136,21 +138,6 @@ def _features_and_motion(corpus, *, include_voicing=False, n_jobs=None):
     return X, y
 
 
-def _builtin_features(corpus, n_jobs):
-    """The built-in model's own features where they are not the comparison's, else None."""
-    from ..systems import load_pretrained
-
-    builtin = load_pretrained("natural")
-    ours = make_features(sr=corpus.sr).get_params(deep=True)
-    theirs = builtin.pipeline[:-1].get_params(deep=True)
-    if all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs")):
-        return None
-    audio = [
-        resample(np.asarray(a, dtype=np.float32), corpus.sr, builtin.sr) for a in corpus.audio
-    ]
-    return builtin.pipeline[:-1].transform(audio)
-
-
 def _comparison_corpus(corpus, quick, random_state):
     """The corpus to compare on, and where it came from."""
     if corpus is not None:
@@ -165,19 +152,37 @@ def _comparison_corpus(corpus, quick, random_state):
     return make_talking_head_corpus(random_state=random_state), "synthetic"
 
 
-def comparison_data(corpus, *, evaluation, folds, builtin, n_jobs, random_state):
-    """Features and motion of every utterance (computed once), the folds, the scored.
+def comparison_data(corpus, *, evaluation, folds, builtin, cache, n_jobs, random_state, verbose=0):
+    """The folds, the scored utterances, and every utterance's cached features and motion.
+
+    Each utterance is computed once, on the workers, into the feature cache ``cache``
+    (:func:`~sklearn_headmotion.systems.cache_corpus`); what comes back refers to the
+    cache's files, memory-mapped when read, so that the comparison's tasks carry file
+    names and utterance indices, never the corpus.
 
     Returns
     -------
     Bunch
         ``X``, ``y`` (every utterance, 100 frames/s), ``X_builtin`` (the built-in
-        model's own features where they differ from ``X``, else None), and the fields
-        of :func:`~sklearn_headmotion.comparison.comparison_folds`.
+        model's own features where they differ from ``X``, else None), ``onsets`` (each
+        utterance's speech onsets), ``cache`` (the folder and how many utterances were
+        computed and reused) and the fields of
+        :func:`~sklearn_headmotion.comparison.comparison_folds`.
     """
     data = comparison_folds(corpus, evaluation=evaluation, folds=folds, random_state=random_state)
-    data.X, data.y = _features_and_motion(corpus, n_jobs=n_jobs)
-    data.X_builtin = _builtin_features(corpus, n_jobs) if builtin else None
+    cached = cache_corpus(corpus, cache, builtin=builtin, n_jobs=n_jobs, verbose=verbose)
+    data.X, data.y, data.X_builtin, data.onsets = (
+        cached.X,
+        cached.y,
+        cached.X_builtin,
+        cached.onsets,
+    )
+    data.cache = {
+        "folder": os.fspath(cached.folder),
+        "computed": cached.computed,
+        "reused": cached.reused,
+        "bytes": cached.bytes_read,
+    }
     return data
 
 
@@ -190,9 +195,10 @@ def _scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     """
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
     scored = data.scored
-    y = [data.y[i] for i in scored]
-    energy = [data.X[i][:, names.index("log_energy")] for i in scored]
-    onsets = speech_onsets([corpus.audio[i] for i in scored], sr=corpus.sr)
+    y = [np.array(data.y[i]) for i in scored]
+    column = names.index("log_energy")
+    energy = [np.array(data.X[i][:, column]) for i in scored]
+    onsets = [data.onsets[i] for i in scored]
     # The split standardises by its training motion; cross-validation by every
     # utterance's, the same scale for every fold.
     scale_from = data.folds[0][0] if evaluation == "split" else scored
@@ -389,6 +395,7 @@ def _evaluation(evaluation, corpus):
         "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
         "quick": ["boolean"],
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
+        "cache": [str, os.PathLike, None],
         "n_jobs": N_JOBS,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
@@ -404,6 +411,7 @@ def run_comparison(
     folds=None,
     quick=False,
     n_resamples=1000,
+    cache=None,
     n_jobs=None,
     random_state=0,
     verbose=1,
@@ -453,6 +461,12 @@ def run_comparison(
         the systems' ``quick`` settings (see :func:`~sklearn_headmotion.make_system`).
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
+    cache : str or path-like, default=None
+        The feature cache: each utterance's features, motion and onsets are computed
+        once into this folder (:func:`~sklearn_headmotion.systems.cache_corpus`) and
+        read from it, memory-mapped, by the tasks that need them; a later run on the
+        same corpus reuses them. With a corpus loaded with ``lazy=True`` no process
+        holds the corpus's audio. None: a temporary folder, removed at the end.
     n_jobs : int, default=None
         Worker processes (-1: every core, -2: all but one, as joblib) for the features,
         then the systems' folds (fitted side by side, longest first, each on one BLAS
@@ -498,17 +512,59 @@ def run_comparison(
     bar = Progress(len(names) + 2, enabled=verbose > 0)
     corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
-    with bar.working("audio features"):
-        data = comparison_data(
+    with contextlib.ExitStack() as stack:
+        if cache is None:
+            cache = stack.enter_context(
+                tempfile.TemporaryDirectory(prefix="headmotion-cache-", ignore_cleanup_errors=True)
+            )
+        with bar.working("audio features"):
+            data = comparison_data(
+                corpus,
+                evaluation=evaluation,
+                folds=folds,
+                builtin=any(n in BUILTIN_ROWS for n in names),
+                cache=cache,
+                n_jobs=n_jobs,
+                random_state=random_state,
+                verbose=verbose,
+            )
+        features_seconds = time.perf_counter() - start
+        bar.step(
+            f"audio features of {len(data.X)} utterances ({data.cache['computed']} computed, "
+            f"{data.cache['reused']} reused)"
+        )
+        return _compared(
+            names,
             corpus,
-            evaluation=evaluation,
-            folds=folds,
-            builtin=any(n in BUILTIN_ROWS for n in names),
+            source,
+            data,
+            predictions,
+            features_seconds,
+            quick=quick,
+            n_resamples=n_resamples,
             n_jobs=n_jobs,
             random_state=random_state,
+            evaluation=evaluation,
+            bar=bar,
         )
-    features_seconds = time.perf_counter() - start
-    bar.step(f"audio features of {len(data.X)} utterances")
+
+
+def _compared(
+    names,
+    corpus,
+    source,
+    data,
+    predictions,
+    features_seconds,
+    *,
+    quick,
+    n_resamples,
+    n_jobs,
+    random_state,
+    evaluation,
+    bar,
+):
+    """The comparison once the features are in the cache: fit, predict, score."""
     external = _external_predictions(predictions, corpus, data, names)
     scoring = _scoring_inputs(
         corpus, data, evaluation=evaluation, n_resamples=n_resamples, random_state=random_state
@@ -549,6 +605,7 @@ def run_comparison(
             evaluation=evaluation,
         ),
         timings=timings,
+        cache=data.cache,
     )
 
 

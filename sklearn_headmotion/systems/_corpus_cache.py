@@ -1,0 +1,329 @@
+"""A corpus's features, head motion and speech onsets computed once, into a folder on disk.
+
+:func:`cache_corpus` is what every command that reads a corpus works from: each
+utterance is read (its audio file decoded, its pose file parsed) by one task on a
+worker, which writes the utterance's features, its head motion at :data:`FRAME_RATE` and
+its speech onsets as ``.npy`` files; the corpus then travels between processes as the
+names of those files, and every reader memory-maps the utterances it needs. An entry
+is named by a hash of what the utterance is made of (each file's absolute path, size
+and modification time, or an array's bytes) and of the settings (the feature
+pipeline's parameters, the loader's options, the package's version), so a file that
+changed since it was cached is computed again, and another corpus or setting never
+reads a stale entry.
+
+Entries are written whole or not at all (a unique temporary name, then a rename), so an
+interrupted run keeps every utterance it finished, and two runs sharing one cache
+folder at once write identical files under their own temporary names.
+"""
+
+import errno
+import hashlib
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from joblib import delayed
+from sklearn.utils import Bunch
+
+from .._files import _temporary_name, _uninterrupted
+from .._sequences import LazyRecordings
+from .._version import __version__
+from ..features import Resampler
+from ..features._audio_files import read_audio
+from ..features._cache import _describe, _source_id
+from ..features._spectral import resample
+from ..utils._parallel import run_parallel
+from ._registry import FRAME_RATE, make_features
+
+__all__ = ["CACHE_ENV", "cache_corpus", "check_cache_folder", "default_cache_folder"]
+
+#: The environment variable naming the default cache folder.
+CACHE_ENV = "HEADMOTION_CACHE"
+
+#: The kinds of file of one cached utterance.
+_KINDS = ("features", "motion", "onsets")
+
+#: Seconds between two progress lines while features are computed.
+_PROGRESS_EVERY = 5.0
+
+
+def default_cache_folder():
+    """The cache folder used when none is given.
+
+    ``$HEADMOTION_CACHE`` if set, else ``sklearn-headmotion/features`` in
+    ``$XDG_CACHE_HOME`` (``~/.cache`` when unset), as other tools keep their caches.
+
+    Returns
+    -------
+    Path
+    """
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV]).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "sklearn-headmotion" / "features"
+
+
+def check_cache_folder(folder, flag="--cache"):
+    """Create ``folder`` if needed and check that files can be written there.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The cache folder.
+    flag : str, default="--cache"
+        The option that chose it, named in the error.
+
+    Raises
+    ------
+    OSError
+        The folder cannot be created or written (the message names it and ``flag``).
+    """
+    folder = Path(folder)
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "it is a file, not a folder")
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = _temporary_name(folder / "write-check")
+        with open(probe, "wb") as handle:
+            handle.write(b"ok")
+        os.remove(probe)
+    except OSError as err:
+        reason = err.strerror or str(err)
+        raise type(err)(
+            err.errno,
+            f"the feature cache folder {os.fspath(folder)} cannot be written ({reason}); "
+            f"choose another with {flag} DIR",
+        ) from None
+
+
+def _settings(corpus, builtin_sr):
+    """What every entry of this corpus depends on besides its own inputs."""
+    features = make_features(sr=corpus.sr).get_params(deep=True)
+    return repr(
+        (
+            __version__,
+            sorted((k, repr(v)) for k, v in features.items()),
+            FRAME_RATE,
+            float(corpus.frame_rate),
+            builtin_sr,
+        )
+    )
+
+
+def _inputs_id(corpus, i):
+    """What identifies utterance ``i``'s inputs: its audio and its pose track."""
+    audio, head = corpus.audio, corpus.head
+    if isinstance(audio, LazyRecordings):
+        return _source_id(audio, i) + "||" + _source_id(head, i)
+    return _describe(audio[i]) + "||" + _describe(head[i])
+
+
+def _entry_paths(folder, digest):
+    # 256 subfolders, so that no folder holds the files of a whole large corpus.
+    return {kind: folder / digest[:2] / f"{digest}.{kind}.npy" for kind in _KINDS}
+
+
+def _usable(paths):
+    """Whether every file of an entry is there and readable (a damaged one is not)."""
+    for path in paths.values():
+        try:
+            np.load(path, mmap_mode="r", allow_pickle=False)
+        except (OSError, ValueError, EOFError):
+            return False
+    return True
+
+
+def _save(path, array):
+    """``array`` into ``path``, whole or not at all; a full disk is named as such."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = _temporary_name(path)
+    try:
+        with open(temporary, "wb") as handle:
+            np.save(handle, array, allow_pickle=False)
+        with _uninterrupted():
+            os.replace(temporary, path)
+    except BaseException as err:
+        if os.path.lexists(temporary):
+            os.remove(temporary)
+        if isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise OSError(
+                err.errno,
+                f"no space left on the device of the feature cache {path.parent.parent} "
+                "while writing an utterance's features (nothing half-written is kept): "
+                "free some space, or choose another folder with --cache DIR",
+            ) from None
+        raise
+
+
+def _compute_entry(one, sr, builtin_sr, paths, where):
+    """A worker's task: one utterance's features, motion and onsets into its entry.
+
+    ``one`` is a one-utterance corpus (lazy items travel as file names and are read
+    here); ``where`` names the utterance in errors.
+    """
+    from ..metrics import speech_onsets
+
+    try:
+        item = one.audio[0]
+        if isinstance(item, (str, os.PathLike)):
+            item = read_audio(item, sr)
+        wave = np.asarray(item, dtype=np.float32)
+        head = np.asarray(one.head[0], dtype=float)
+        features = make_features(sr=sr).fit_transform([item])[0]
+        motion = Resampler(source_rate=one.frame_rate, target_rate=FRAME_RATE).fit_transform(
+            [head]
+        )[0]
+        onsets = speech_onsets([wave], sr=sr)[0]
+        extra = {}
+        if builtin_sr is not None:
+            extra["builtin"] = _builtin_transform([resample(wave, sr, builtin_sr)])[0]
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from err
+    # The features last: an entry counts as finished when all its files are there.
+    for kind, array in (("motion", motion), ("onsets", onsets), *extra.items()):
+        _save(paths[kind], np.asarray(array, dtype=np.float64))
+    _save(paths["features"], np.asarray(features, dtype=np.float64))
+    return len(features)
+
+
+def _builtin_transform(audio):
+    from ._pretrained import load_pretrained
+
+    return load_pretrained("natural").pipeline[:-1].transform(audio)
+
+
+def builtin_sample_rate(corpus):
+    """The built-in model's sample rate where its features are not the corpus's, else None."""
+    from ._pretrained import load_pretrained
+
+    builtin = load_pretrained("natural")
+    ours = make_features(sr=corpus.sr).get_params(deep=True)
+    theirs = builtin.pipeline[:-1].get_params(deep=True)
+    if all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs")):
+        return None
+    return builtin.sr
+
+
+def _one_utterance(corpus, i):
+    def one(recordings):
+        if isinstance(recordings, LazyRecordings):
+            return recordings.subset([i])
+        return [recordings[i]]
+
+    return Bunch(audio=one(corpus.audio), head=one(corpus.head), frame_rate=corpus.frame_rate)
+
+
+def _utterance_name(corpus, i):
+    ids = corpus.get("utterance_ids")
+    return f"utterance {i} ({ids[i]})" if ids is not None else f"utterance {i}"
+
+
+def _memory_mapped(paths):
+    return LazyRecordings(_load_mapped, [os.fspath(p) for p in paths])
+
+
+def _load_mapped(path):
+    return np.load(path, mmap_mode="r", allow_pickle=False)
+
+
+class _Reporter:
+    """Progress of the features: counts and an ETA, a line at most every few seconds."""
+
+    def __init__(self, n_missing, n_reused, enabled):
+        self.n_missing, self.n_reused, self.enabled = n_missing, n_reused, enabled
+        self.done, self.start, self.last = 0, time.perf_counter(), 0.0
+
+    def advance(self):
+        self.done += 1
+        now = time.perf_counter()
+        if not self.enabled or (now - self.last < _PROGRESS_EVERY and self.done < self.n_missing):
+            return
+        self.last = now
+        elapsed = now - self.start
+        left = elapsed / self.done * (self.n_missing - self.done)
+        eta = f", about {left:.0f} s left" if self.done < self.n_missing else ""
+        print(
+            f"  features: {self.done}/{self.n_missing} utterances computed, "
+            f"{self.n_reused} reused ({elapsed:.0f} s{eta})",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
+    """Every utterance's features, motion and onsets computed once into ``folder``.
+
+    Parameters
+    ----------
+    corpus : Bunch
+        ``audio``, ``sr``, ``head``, ``frame_rate`` (and ``utterance_ids``), as from
+        :func:`~sklearn_headmotion.load_corpus` (``lazy=True`` reads each file in the
+        task that needs it) or :func:`~sklearn_headmotion.make_talking_head_corpus`.
+    folder : str or path-like
+        The cache folder (created if missing). On a Dask cluster, a folder every worker
+        sees at the same path (a shared file system).
+    builtin : bool, default=False
+        Also the built-in model's own features, where they differ from the corpus's
+        (another sample rate).
+    n_jobs : int, default=None
+        Utterances computed in parallel (joblib, so on a Dask cluster inside
+        :func:`~sklearn_headmotion.utils.dask_backend`).
+    verbose : int, default=0
+        Above 0, the count of utterances computed, with an ETA, on stderr.
+
+    Returns
+    -------
+    Bunch
+        ``X`` (features of :func:`~sklearn_headmotion.make_features` at 100 frames/s),
+        ``y`` (head motion resampled to 100 frames/s), ``X_builtin`` (the built-in
+        model's features, or None where they are ``X``): each a
+        :class:`~sklearn_headmotion.datasets.LazyRecordings` whose items are read-only
+        memory-mapped arrays; ``onsets`` (a list of arrays: speech onset times, s);
+        ``folder``, ``computed`` and ``reused`` (counts of utterances), ``bytes_read``
+        (the size of the cached files of the corpus).
+
+    Raises
+    ------
+    OSError
+        The folder cannot be written, or the disk is full (nothing half-written stays).
+    ValueError
+        An utterance cannot be read or featurised (named).
+    """
+    folder = Path(folder)
+    check_cache_folder(folder)
+    builtin_sr = builtin_sample_rate(corpus) if builtin else None
+    settings = _settings(corpus, builtin_sr)
+    entries = []
+    for i in range(len(corpus.audio)):
+        digest = hashlib.sha1(f"{settings}\n{_inputs_id(corpus, i)}".encode()).hexdigest()
+        paths = _entry_paths(folder, digest)
+        if builtin_sr is not None:
+            paths["builtin"] = folder / digest[:2] / f"{digest}.builtin.npy"
+        entries.append(paths)
+    missing = [i for i, paths in enumerate(entries) if not _usable(paths)]
+    reporter = _Reporter(len(missing), len(entries) - len(missing), verbose > 0)
+    tasks = (
+        delayed(_compute_entry)(
+            _one_utterance(corpus, i),
+            corpus.sr,
+            builtin_sr,
+            entries[i],
+            _utterance_name(corpus, i),
+        )
+        for i in missing
+    )
+    for _ in run_parallel(tasks, n_jobs=n_jobs, return_as="generator"):
+        reporter.advance()
+    onsets = [np.load(paths["onsets"], allow_pickle=False) for paths in entries]
+    return Bunch(
+        X=_memory_mapped([paths["features"] for paths in entries]),
+        y=_memory_mapped([paths["motion"] for paths in entries]),
+        X_builtin=_memory_mapped([p["builtin"] for p in entries]) if builtin_sr else None,
+        onsets=onsets,
+        folder=folder,
+        computed=len(missing),
+        reused=len(entries) - len(missing),
+        bytes_read=sum(os.path.getsize(p) for paths in entries for p in paths.values()),
+    )
