@@ -5,6 +5,8 @@ minutes. Tests marked ``slow`` (several processes compiling librosa's numba code
 runs) are skipped unless ``--run-slow`` is given; CI runs them as a second step.
 """
 
+import os
+
 import pytest
 import soundfile
 
@@ -32,6 +34,19 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def feature_cache(tmp_path_factory):
+    """The commands' default feature cache in a temporary folder, not the user's."""
+    folder = tmp_path_factory.mktemp("feature-cache")
+    before = os.environ.get("HEADMOTION_CACHE")
+    os.environ["HEADMOTION_CACHE"] = str(folder)
+    yield folder
+    if before is None:
+        del os.environ["HEADMOTION_CACHE"]
+    else:
+        os.environ["HEADMOTION_CACHE"] = before
 
 
 @pytest.fixture(scope="session")

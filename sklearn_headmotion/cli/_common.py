@@ -78,10 +78,12 @@ def corpus_files(args):
 
 
 def corpus_of(args):
-    """The corpus of ``--corpus`` with the command's options.
+    """The corpus of ``--corpus`` with the command's options, read lazily.
 
-    Without ``--frame-rate``, a corpus whose pose files have different rates is
-    resampled to the highest of them, and the command says so.
+    Nothing but the file names (and each pose file's frame rate) is read now: the
+    utterances are read where they are featurised (:func:`cache_folder`). Without
+    ``--frame-rate``, a corpus whose pose files have different rates is resampled to
+    the highest of them, and the command says so.
     """
     from ..datasets import load_corpus
     from ..datasets._loading import MixedFrameRatesError
@@ -89,7 +91,7 @@ def corpus_of(args):
     check_corpus_folder(args.corpus)
     options = corpus_options(args)
     try:
-        return load_corpus(args.corpus, **options)
+        return load_corpus(args.corpus, lazy=True, **options)
     except MixedFrameRatesError as err:
         if options["frame_rate"] is not None:
             raise
@@ -100,7 +102,30 @@ def corpus_of(args):
         "frames/s (choose another with --frame-rate)",
         file=sys.stderr,
     )
-    return load_corpus(args.corpus, **{**options, "frame_rate": rates[-1]})
+    return load_corpus(args.corpus, lazy=True, **{**options, "frame_rate": rates[-1]})
+
+
+def cache_folder(args):
+    """``--cache`` (or the default cache folder), checked writable before any work."""
+    from ..systems._corpus_cache import check_cache_folder, default_cache_folder
+
+    folder = args.cache if args.cache is not None else default_cache_folder()
+    check_cache_folder(
+        folder, "--cache" if args.cache is not None else "--cache (or $HEADMOTION_CACHE)"
+    )
+    return os.fspath(folder)
+
+
+def report_cache(summary, quiet):
+    """The line that says where the features came from: computed, reused, read."""
+    if quiet or not summary:
+        return
+    print(
+        f"feature cache {summary['folder']}: {summary['computed']} utterance(s) computed, "
+        f"{summary['reused']} reused; {summary['bytes'] / 1e6:.1f} MB read from it "
+        "(reuse it with --cache, or remove it to free the space)",
+        file=sys.stderr,
+    )
 
 
 def load_system(path, trust_pickle):

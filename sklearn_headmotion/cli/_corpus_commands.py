@@ -11,11 +11,13 @@ from ..systems._registry import describe_systems
 from . import _options as options
 from ._common import (
     CommandError,
+    cache_folder,
     check_corpus_folder,
     cluster,
     corpus_files,
     corpus_of,
     load_system,
+    report_cache,
 )
 
 
@@ -275,6 +277,8 @@ def compare(args):
         raise CommandError("--predictions needs --corpus: the predictions of its utterances")
     inputs = [args.corpus, *folders.values()] if args.corpus else []
     check_report_folder(args.out, overwrite=args.overwrite, inputs=inputs)
+    # The synthetic corpus is made in memory each time: its features are not kept.
+    cache = cache_folder(args) if args.corpus else None
     corpus = corpus_of(args) if args.corpus else None
     predictions = _read_predictions(args, corpus, folders) if folders else None
     with cluster(args.scheduler, args.scheduler_timeout):
@@ -284,10 +288,13 @@ def compare(args):
             evaluation=evaluation,
             folds=args.folds,
             quick=args.quick,
+            cache=cache,
             n_jobs=args.n_jobs,
             random_state=args.random_state,
             verbose=0 if args.quiet else 1,
         )
+    if cache is not None:
+        report_cache(result.cache, args.quiet)
     return _report(result, args)
 
 
@@ -298,16 +305,19 @@ def score(args):
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)
     check_report_folder(args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()])
+    cache = cache_folder(args)
     corpus = corpus_of(args)
     result = score_predictions(
         corpus,
         _read_predictions(args, corpus, folders),
         evaluation="split" if evaluation == "split" else "cross-validation",
         folds=args.folds,
+        cache=cache,
         n_jobs=args.n_jobs,
         random_state=args.random_state,
         verbose=0 if args.quiet else 1,
     )
+    report_cache(result.cache, args.quiet)
     return _report(result, args)
 
 
@@ -330,6 +340,7 @@ def train(args):
     inputs = corpus_files(args) if args.corpus else ()
     check_output_file(args.output, inputs, overwrite=args.overwrite)
     check_model_output(args.output, args.trust_pickle)
+    cache = cache_folder(args) if args.corpus else None
     corpus = corpus_of(args) if args.corpus else make_talking_head_corpus(random_state=0)
     message = f"training {args.model} on {len(corpus.audio)} utterances"
     with (
@@ -337,8 +348,10 @@ def train(args):
         one_step(message, enabled=not args.quiet),
     ):
         system = train_system(
-            args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs
+            args.model, corpus, random_state=args.random_state, n_jobs=args.n_jobs, cache=cache
         )
+    if cache is not None:
+        report_cache(system.cache_summary, args.quiet)
     print(f"wrote {system.save(args.output, overwrite=args.overwrite)}")
     return 0
 

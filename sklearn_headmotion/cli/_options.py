@@ -51,6 +51,14 @@ def add_corpus_options(command):
         "IEMOCAP's root (only the marker-wearing actor's sentences)",
     )
     add_pose_rate_option(command)
+    command.add_argument(
+        "--cache",
+        metavar="DIR",
+        default=None,
+        help="feature cache: each utterance's features are computed once into DIR and "
+        "reused by later runs on the same files (default: $HEADMOTION_CACHE, else "
+        "~/.cache/sklearn-headmotion/features)",
+    )
 
 
 def add_pose_rate_option(command):

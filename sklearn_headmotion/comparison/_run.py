@@ -495,9 +495,10 @@ def run_comparison(
         (utterance, speaker, fold, system and its main figures), ``per_speaker`` and
         ``per_fold`` (speed synchrony of :data:`MAIN_SYSTEMS` and the predictions, with
         intervals), ``cca_chance``, ``notes`` (e.g. classes dropped for lack of
-        training segments), ``settings`` (``evaluation``, ``folds`` with their
-        utterance ids, what the intervals resample, ...) and ``timings`` (by system
-        name, and ``features``).
+        training segments), ``cache`` (the feature cache's ``folder``, utterances
+        ``computed`` and ``reused``, ``bytes`` read), ``settings`` (``evaluation``,
+        ``folds`` with their utterance ids, what the intervals resample, ...) and
+        ``timings`` (by system name, and ``features``).
     """
     names = list(COMPARED_SYSTEMS if systems is None else systems)
     unknown = [n for n in names if n not in SYSTEMS and n not in BUILTIN_ROWS]
@@ -616,6 +617,7 @@ def _compared(
         "evaluation": [StrOptions({"split", "cross-validation"})],
         "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
         "n_resamples": [Interval(Integral, 1, None, closed="left")],
+        "cache": [str, os.PathLike, None],
         "n_jobs": N_JOBS,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
@@ -629,6 +631,7 @@ def score_predictions(
     evaluation="cross-validation",
     folds=None,
     n_resamples=1000,
+    cache=None,
     n_jobs=None,
     random_state=0,
     verbose=0,
@@ -654,6 +657,8 @@ def score_predictions(
         :func:`run_comparison`); with cross-validation every utterance is scored.
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
+    cache : str or path-like, default=None
+        The feature cache folder (see :func:`run_comparison`).
     n_jobs : int, default=None
         Worker processes.
     random_state : int, default=0
@@ -686,6 +691,7 @@ def score_predictions(
         evaluation=evaluation,
         folds=folds,
         n_resamples=n_resamples,
+        cache=cache,
         n_jobs=n_jobs,
         random_state=random_state,
         verbose=verbose,

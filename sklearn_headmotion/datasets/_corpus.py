@@ -133,8 +133,9 @@ def load_corpus(
         :class:`~sklearn_headmotion.datasets.LazyRecordings` that read, resample, align
         (and center) an utterance each time it is indexed, so a corpus larger than memory
         can be featurised file by file (:func:`~sklearn_headmotion.features.cached_features`)
-        and trained on in chunks. Needs ``frame_rate``; ``offsets`` and ``gaps`` are then
-        None, and a file's errors are raised when it is read.
+        and trained on in chunks. Without ``frame_rate`` each pose file is read once,
+        one at a time, for its rate (mixed rates are an error naming them); ``offsets``
+        and ``gaps`` are then None, and a file's other errors are raised when it is read.
     pose_rate : float, default=None
         The pose files' frame rate, overriding what they say (OpenFace timestamps, CSV
         times, BVH ``Frame Time``): for files whose timestamps are wrong, such as an

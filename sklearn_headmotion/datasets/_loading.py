@@ -166,13 +166,34 @@ def _lazy_head(item, **settings):
     return _load_utterance(item, read_wave=False, **settings)[1]
 
 
-def _lazy_corpus(where, ids, files, speakers, settings):
-    """The corpus with audio and head motion read from the files when indexed."""
-    if settings["frame_rate"] is None:
-        raise ValueError(
-            "lazy=True reads pose files only when needed, so their frame rate is not known "
-            "in advance: pass frame_rate=R (each file is resampled to R if it differs)."
+def _common_frame_rate(ids, files, settings):
+    """The pose files' one frame rate, read file by file (one in memory at a time)."""
+    options = {k: settings[k] for k in ("pose_format", "joint", "min_confidence", "max_gap")}
+    options.update(
+        {k: settings.get(k) for k in ("pose_rate", "relative_to", "up_axis")},
+    )
+    rates = {}
+    for uid, (_, pose) in zip(ids, files):
+        rates[uid] = read_pose_file(pose, **options)[1]
+    values = np.array(list(rates.values()))
+    if np.ptp(values) > 1e-3 * values.max():
+        listing = ", ".join(f"{pose.name}: {rates[u]:g}" for u, (_, pose) in zip(ids, files))
+        raise MixedFrameRatesError(
+            f"The pose files have different frame rates ({listing}). Pass "
+            "frame_rate=R to resample every file to R frames per second.",
+            rates=list(values),
         )
+    return float(np.round(values.mean(), 6))
+
+
+def _lazy_corpus(where, ids, files, speakers, settings):
+    """The corpus with audio and head motion read from the files when indexed.
+
+    Without a ``frame_rate``, every pose file is read once now (one at a time) for its
+    rate; the corpus's is theirs when they agree.
+    """
+    if settings["frame_rate"] is None:
+        settings = {**settings, "frame_rate": _common_frame_rate(ids, files, settings)}
     items = [(uid, *pair) for uid, pair in zip(ids, files)]
     return Bunch(
         audio=LazyRecordings(functools.partial(_lazy_audio, **settings), items),

@@ -339,7 +339,7 @@ class TrainedSystem:
     },
     prefer_skip_nested_validation=True,
 )
-def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
+def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False, cache=None):
     """Train a named system on a corpus: the features and the model in one pipeline.
 
     Parameters
@@ -356,15 +356,17 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
         Parallel jobs for the features and the models that have them.
     quick : bool, default=False
         The system's small settings (see :func:`~sklearn_headmotion.make_system`).
+    cache : str or path-like, default=None
+        A feature cache folder (see :func:`train_systems`).
 
     Returns
     -------
     TrainedSystem
         Predicting head motion at 100 frames/s from speech at ``corpus.sr``.
     """
-    return train_systems([name], corpus, random_state=random_state, n_jobs=n_jobs, quick=quick)[
-        name
-    ]
+    return train_systems(
+        [name], corpus, random_state=random_state, n_jobs=n_jobs, quick=quick, cache=cache
+    )[name]
 
 
 @validate_params(
@@ -374,10 +376,11 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False):
         "random_state": ["random_state"],
         "n_jobs": N_JOBS,
         "quick": ["boolean"],
+        "cache": [str, os.PathLike, None],
     },
     prefer_skip_nested_validation=True,
 )
-def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
+def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False, cache=None):
     """Train several named systems on one corpus, computing its features once.
 
     A system generating with global variance whose twin is among ``names``
@@ -396,11 +399,17 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
         Parallel jobs for the features and the models that have them.
     quick : bool, default=False
         The systems' small settings.
+    cache : str or path-like, default=None
+        A feature cache folder: each utterance's features and motion are computed once
+        into it (:func:`~sklearn_headmotion.systems.cache_corpus`, on ``n_jobs``
+        workers) and read from it memory-mapped, so that a corpus loaded with
+        ``lazy=True`` is never held in memory as audio. None computes them in memory.
 
     Returns
     -------
     dict
-        Name -> :class:`TrainedSystem`, in the order of ``names``.
+        Name -> :class:`TrainedSystem`, in the order of ``names``. With ``cache``, each
+        has ``cache_summary`` (the folder, utterances computed and reused, bytes read).
     """
     unknown = [name for name in names if name not in REGISTRY]
     if unknown or len(set(names)) != len(names):
@@ -409,8 +418,24 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
             + (f" ({unknown} are not systems)" if unknown else "")
         )
     features = make_features(sr=corpus.sr, n_jobs=n_jobs)
-    X = features.fit_transform(corpus.audio)
-    y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
+    summary = None
+    if cache is None:
+        X = features.fit_transform(corpus.audio)
+        y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(
+            corpus.head
+        )
+    else:
+        from ._corpus_cache import cache_corpus
+
+        cached = cache_corpus(corpus, cache, n_jobs=n_jobs)
+        X, y = cached.X, cached.y
+        features.fit(corpus.audio[:1])  # it learns nothing: one utterance fits it
+        summary = {
+            "folder": os.fspath(cached.folder),
+            "computed": cached.computed,
+            "reused": cached.reused,
+            "bytes": cached.bytes_read,
+        }
     fitted = {}
     for name in names:
         twin = GLOBAL_VARIANCE_TWINS.get(name)
@@ -422,7 +447,7 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
         if name not in fitted:
             twin = fitted[GLOBAL_VARIANCE_TWINS[name]]
             fitted[name] = copy.copy(twin).set_params(global_variance="generation")
-    return {
+    systems = {
         name: TrainedSystem(
             Pipeline([*features.steps, ("model", fitted[name])]),
             name=name,
@@ -431,3 +456,6 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False):
         )
         for name in names
     }
+    for system in systems.values():
+        system.cache_summary = summary
+    return systems

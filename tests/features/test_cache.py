@@ -45,9 +45,24 @@ def test_lazy_corpus_reads_what_the_eager_one_holds(mixed_rate_dir, center):
     assert all(np.array_equal(a, b) for a, b in zip(eager.head[2:4], lazy.head.subset([2, 3])))
 
 
-def test_lazy_corpus_needs_a_frame_rate(mixed_rate_dir):
-    with pytest.raises(ValueError, match="lazy=True.*frame_rate"):
-        load_corpus(mixed_rate_dir, lazy=True)
+@pytest.mark.parametrize("center", [None, "utterance"])
+def test_lazy_corpus_without_a_frame_rate_takes_the_files(mixed_rate_dir, center):
+    eager = load_corpus(mixed_rate_dir, center=center)
+    lazy = load_corpus(mixed_rate_dir, lazy=True, center=center)
+    assert lazy.frame_rate == eager.frame_rate
+    assert all(np.array_equal(a, b) for a, b in zip(eager.head, lazy.head))
+
+
+def test_lazy_corpus_with_mixed_frame_rates_names_them(mixed_rate_dir, tmp_path):
+    from sklearn_headmotion.datasets._loading import MixedFrameRatesError
+
+    for path in mixed_rate_dir.iterdir():
+        (tmp_path / path.name).write_bytes(path.read_bytes())
+    first = sorted(tmp_path.glob("*.csv"))[0]
+    first.unlink()
+    write_head_csv(first, load_corpus(mixed_rate_dir).head[0][::2], 12.5)
+    with pytest.raises(MixedFrameRatesError, match=rf"{first.name}: 12.5"):
+        load_corpus(tmp_path, lazy=True)
 
 
 def test_audio_length_from_the_header_matches_the_decoded_length(mixed_rate_dir):
