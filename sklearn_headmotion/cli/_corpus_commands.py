@@ -363,10 +363,13 @@ def adapt(args):
     check_output_file(args.output, [*corpus_files(args), args.model], overwrite=args.overwrite)
     check_model_output(args.output, args.trust_pickle)
     system = load_system(args.model, args.trust_pickle)
+    cache = cache_folder(args)
     corpus = corpus_of(args)
     message = f"adapting {system.name} to {len(corpus.audio)} utterances"
     with one_step(message, enabled=not args.quiet):
-        adapted = system.adapt(corpus, prior_seconds=prior, random_state=args.random_state)
+        adapted = system.adapt(
+            corpus, prior_seconds=prior, random_state=args.random_state, cache=cache
+        )
     model = adapted.pipeline.steps[-1][1]
     print(
         f"adapted on {model.adaptation_seconds_:.1f} s (the speaker's weight "

@@ -18,7 +18,7 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
-from sklearn.utils import Bunch
+from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
 from .._sequences import check_sequences
@@ -37,6 +37,10 @@ __all__ = [
 #: Standard deviation (s) of the Gaussian that smooths the head speed: tracker jitter
 #: (frame to frame) goes, a nod (a few hundred ms) stays.
 SPEED_SMOOTHING = 0.1
+#: Most other utterances whose true speeds make one utterance's chance level of speed
+#: synchrony: beyond that many, a fixed seeded sample of them (the cost stays linear in
+#: the corpus; corpora of up to MAX_PARTNERS + 1 utterances use every other one).
+MAX_PARTNERS = 200
 
 
 def _speed(y, frame_rate, smoothing):
@@ -108,10 +112,21 @@ def _stretched(x, n):
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "smoothing": [Interval(Real, 0, None, closed="left")],
         "average": ["boolean"],
+        "max_partners": [Interval(Integral, 1, None, closed="left")],
+        "random_state": ["random_state"],
     },
     prefer_skip_nested_validation=True,
 )
-def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHING, average=True):
+def speed_synchrony(
+    y_true,
+    y_pred,
+    *,
+    frame_rate=100.0,
+    smoothing=SPEED_SMOOTHING,
+    average=True,
+    max_partners=MAX_PARTNERS,
+    random_state=0,
+):
     """Correlation of predicted and true head speed, minus its chance level.
 
     Speech predicts when the head moves, not which way: this score ignores direction.
@@ -134,6 +149,11 @@ def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHI
     +0.06] on the real development clips): reversed, the head moves after the voice at
     the ends of each utterance instead of before it.
 
+    With more than ``max_partners + 1`` utterances, each utterance's chance level comes
+    from ``max_partners`` of the others drawn without replacement (seeded by
+    ``random_state``, the same draw for every prediction of the same truth), so that
+    scoring a corpus of hours costs time linear in its length.
+
     Parameters
     ----------
     y_true, y_pred : list of array-like of shape (n_frames_i, n_angles)
@@ -145,6 +165,10 @@ def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHI
         Standard deviation (s) of the Gaussian smoothing the speeds.
     average : bool, default=True
         Return the mean over utterances; False returns one value per utterance.
+    max_partners : int, default=200
+        Most other utterances behind one utterance's chance level.
+    random_state : int, RandomState instance or None, default=0
+        Seeds the draw of partners (used only beyond ``max_partners + 1`` utterances).
 
     Returns
     -------
@@ -171,9 +195,9 @@ def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHI
     pred = [_speed(b, frame_rate, smoothing) for b in y_pred]
     scores = np.zeros(len(true))
     undefined = []
-    for i, p in enumerate(pred):
+    for i, (p, partners) in enumerate(zip(pred, _partners(len(true), max_partners, random_state))):
         own = _pearson(true[i], p)
-        null = [_pearson(_stretched(t, len(p)), p) for j, t in enumerate(true) if j != i]
+        null = [_pearson(_stretched(true[j], len(p)), p) for j in partners]
         null = [r for r in null if r is not None]
         if own is None or not null:
             undefined.append(i)
@@ -181,6 +205,18 @@ def speed_synchrony(y_true, y_pred, *, frame_rate=100.0, smoothing=SPEED_SMOOTHI
         scores[i] = own - float(np.mean(null))
     _warn_undefined(undefined, "Speed synchrony")
     return float(scores.mean()) if average else scores
+
+
+def _partners(n, max_partners, random_state):
+    """For each of ``n`` utterances, the others behind its chance level, in order."""
+    if n - 1 <= max_partners:
+        for i in range(n):
+            yield [j for j in range(n) if j != i]
+        return
+    rng = check_random_state(random_state)
+    for i in range(n):
+        draw = rng.choice(n - 1, size=max_partners, replace=False)
+        yield sorted(int(j) + (j >= i) for j in draw)
 
 
 def _local_minima(x):

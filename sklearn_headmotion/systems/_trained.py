@@ -39,6 +39,11 @@ def _final_steps(pipeline):
     return steps, last
 
 
+def _settings_of(step):
+    """A step's parameters as comparable text, but the number of jobs."""
+    return repr(sorted((k, repr(v)) for k, v in step.get_params().items() if k != "n_jobs"))
+
+
 def _generating_step(pipeline, name):
     """The transforming steps before the estimator that draws takes, and that estimator."""
     steps, last = _final_steps(pipeline)
@@ -177,7 +182,7 @@ class TrainedSystem:
         last.set_params(motion_scale=motion_scale)._validate_params()
         return self
 
-    def adapt(self, corpus, *, prior_seconds=30.0, random_state=0):
+    def adapt(self, corpus, *, prior_seconds=30.0, random_state=0, cache=None):
         """A new system moved towards the speaker of ``corpus``; this one is the prior.
 
         The system's model adapts (:meth:`TimedMotionRegressor.adapt
@@ -194,6 +199,10 @@ class TrainedSystem:
             The prior's strength, in seconds of adaptation data.
         random_state : int, RandomState instance or None, default=0
             Seeds the adaptation.
+        cache : str or path-like, default=None
+            A feature cache folder (see :func:`train_systems`), used where the system's
+            features are :func:`~sklearn_headmotion.make_features`'s at 100 frames/s;
+            None computes them in memory.
 
         Returns
         -------
@@ -213,22 +222,32 @@ class TrainedSystem:
                 f"the system {self.name!r} ({type(last).__name__}) cannot adapt to a speaker; "
                 f"the systems that can: {', '.join(able)}"
             )
-        X = corpus.audio
-        for step in steps:
-            X = step.transform(X)
-        resampler = Resampler(source_rate=corpus.frame_rate, target_rate=self.frame_rate)
-        adapted = last.adapt(
-            X,
-            resampler.fit_transform(corpus.head),
-            prior_seconds=prior_seconds,
-            random_state=random_state,
-        )
+        X, y = self._features_and_motion(corpus, steps, cache)
+        adapted = last.adapt(X, y, prior_seconds=prior_seconds, random_state=random_state)
         pipeline = copy.deepcopy(self.pipeline)
         inner = pipeline
         while isinstance(inner.steps[-1][1], Pipeline):
             inner = inner.steps[-1][1]
         inner.steps[-1] = (inner.steps[-1][0], adapted)
         return TrainedSystem(pipeline, name=self.name, sr=self.sr, frame_rate=self.frame_rate)
+
+    def _features_and_motion(self, corpus, steps, cache):
+        """The corpus's features by the system's own steps and its motion at its rate."""
+        standard = [step for _, step in make_features(sr=self.sr).steps]
+        same = len(steps) == len(standard) and all(
+            type(a) is type(b) and _settings_of(a) == _settings_of(b)
+            for a, b in zip(steps, standard)
+        )
+        if cache is not None and same and corpus.sr == self.sr and self.frame_rate == FRAME_RATE:
+            from ._corpus_cache import cache_corpus
+
+            cached = cache_corpus(corpus, cache)
+            return cached.X, cached.y
+        X = corpus.audio
+        for step in steps:
+            X = step.transform(X)
+        resampler = Resampler(source_rate=corpus.frame_rate, target_rate=self.frame_rate)
+        return X, resampler.fit_transform(corpus.head)
 
     def check_takes(self):
         """Raise a ValueError naming the system if it cannot draw takes (:meth:`sample`)."""

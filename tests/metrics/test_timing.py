@@ -149,3 +149,32 @@ def test_on_real_recordings_head_speed_follows_the_voice_and_the_null_holds():
     # The head leads the voice (peak at 0-400 ms), and the correlation there is positive.
     assert 0.0 <= profile.peak_lag <= 0.4
     assert profile.correlation.max() > 0.1
+
+
+def test_speed_synchrony_partners_sampled_only_beyond_max_partners(motion):
+    rng = np.random.default_rng(0)
+    pred = [t + rng.normal(scale=0.5, size=t.shape) for t in motion]
+    every = speed_synchrony(motion, pred, frame_rate=25, average=False)
+    # 19 others per utterance: a limit of 19 or more uses them all, whatever the seed.
+    for limit, seed in ((19, 1), (50, 2)):
+        same = speed_synchrony(
+            motion, pred, frame_rate=25, average=False, max_partners=limit, random_state=seed
+        )
+        np.testing.assert_array_equal(same, every)
+    sampled = speed_synchrony(
+        motion, pred, frame_rate=25, average=False, max_partners=8, random_state=0
+    )
+    again = speed_synchrony(
+        motion, pred, frame_rate=25, average=False, max_partners=8, random_state=0
+    )
+    np.testing.assert_array_equal(sampled, again)  # seeded
+    assert not np.array_equal(sampled, every)  # another chance level per utterance ...
+    assert abs(sampled.mean() - every.mean()) < 0.05  # ... of the same size
+
+
+def test_speed_synchrony_partners_are_distinct_others():
+    from sklearn_headmotion.metrics._timing import _partners
+
+    for i, partners in enumerate(_partners(30, 7, 0)):
+        assert len(partners) == len(set(partners)) == 7
+        assert i not in partners and all(0 <= j < 30 for j in partners)
