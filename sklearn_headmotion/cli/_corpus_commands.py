@@ -4,7 +4,7 @@ import argparse
 import math
 import os
 
-from .._files import check_output_file
+from .._files import check_output_file, raise_if_unreadable
 from .._progress import one_step
 from ..systems import SYSTEMS
 from ..systems._registry import describe_systems
@@ -305,6 +305,8 @@ def score(args):
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)
     check_report_folder(args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()])
+    for folder in folders.values():
+        raise_if_unreadable(folder, "predictions folder", folder=True)
     cache = cache_folder(args)
     corpus = corpus_of(args)
     result = score_predictions(

@@ -27,9 +27,9 @@ from ..metrics import cca_chance_level
 from ..metrics._bootstrap import percentile_interval, resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features
-from ..systems._corpus_cache import cache_corpus
 from ..utils._parallel import N_JOBS
-from ._folds import comparison_folds, split_corpus
+from ._data import comparison_data, scoring_inputs
+from ._folds import split_corpus
 from ._scoring import (
     BUILTIN_ROWS,
     PAIRED_WITH,
@@ -150,67 +150,6 @@ def _comparison_corpus(corpus, quick, random_state):
             "synthetic",
         )
     return make_talking_head_corpus(random_state=random_state), "synthetic"
-
-
-def comparison_data(corpus, *, evaluation, folds, builtin, cache, n_jobs, random_state, verbose=0):
-    """The folds, the scored utterances, and every utterance's cached features and motion.
-
-    Each utterance is computed once, on the workers, into the feature cache ``cache``
-    (:func:`~sklearn_headmotion.systems.cache_corpus`); what comes back refers to the
-    cache's files, memory-mapped when read, so that the comparison's tasks carry file
-    names and utterance indices, never the corpus.
-
-    Returns
-    -------
-    Bunch
-        ``X``, ``y`` (every utterance, 100 frames/s), ``X_builtin`` (the built-in
-        model's own features where they differ from ``X``, else None), ``onsets`` (each
-        utterance's speech onsets), ``cache`` (the folder and how many utterances were
-        computed and reused) and the fields of
-        :func:`~sklearn_headmotion.comparison.comparison_folds`.
-    """
-    data = comparison_folds(corpus, evaluation=evaluation, folds=folds, random_state=random_state)
-    cached = cache_corpus(corpus, cache, builtin=builtin, n_jobs=n_jobs, verbose=verbose)
-    data.X, data.y, data.X_builtin, data.onsets = (
-        cached.X,
-        cached.y,
-        cached.X_builtin,
-        cached.onsets,
-    )
-    data.cache = {
-        "folder": os.fspath(cached.folder),
-        "computed": cached.computed,
-        "reused": cached.reused,
-        "bytes": cached.bytes_read,
-    }
-    return data
-
-
-def _scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
-    """What every system's figures need: the MSE scale, the resamples, the timing inputs.
-
-    The bootstrap resamples are drawn once, from ``random_state``, and shared by every
-    system: the paired differences pair the same resamples, whatever ran where. They
-    resample speakers where three or more are scored, utterances otherwise.
-    """
-    names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
-    scored = data.scored
-    y = [np.array(data.y[i]) for i in scored]
-    column = names.index("log_energy")
-    energy = [np.array(data.X[i][:, column]) for i in scored]
-    onsets = [data.onsets[i] for i in scored]
-    # The split standardises by its training motion; cross-validation by every
-    # utterance's, the same scale for every fold.
-    scale_from = data.folds[0][0] if evaluation == "split" else scored
-    speakers = np.asarray(corpus.speakers)[scored]
-    return Bunch(
-        y=y,
-        scale=np.concatenate([data.y[i] for i in scale_from]).std(axis=0),
-        indices=resampling_indices(
-            len(scored), n_resamples, random_state, groups=speakers if data.clustered else None
-        ),
-        timing=(onsets, energy),
-    )
 
 
 def _omitted_row(condition, reason):
@@ -567,7 +506,7 @@ def _compared(
 ):
     """The comparison once the features are in the cache: fit, predict, score."""
     external = _external_predictions(predictions, corpus, data, names)
-    scoring = _scoring_inputs(
+    scoring = scoring_inputs(
         corpus, data, evaluation=evaluation, n_resamples=n_resamples, random_state=random_state
     )
     fitted = fit_systems(

@@ -37,7 +37,13 @@ from ..features._spectral import resample
 from ..utils._parallel import run_parallel
 from ._registry import FRAME_RATE, make_features
 
-__all__ = ["CACHE_ENV", "cache_corpus", "check_cache_folder", "default_cache_folder"]
+__all__ = [
+    "CACHE_ENV",
+    "cache_corpus",
+    "cache_summary",
+    "check_cache_folder",
+    "default_cache_folder",
+]
 
 #: The environment variable naming the default cache folder.
 CACHE_ENV = "HEADMOTION_CACHE"
@@ -98,18 +104,15 @@ def check_cache_folder(folder, flag="--cache"):
         ) from None
 
 
-def _settings(corpus, builtin_sr):
+def _settings(corpus, builtin):
     """What every entry of this corpus depends on besides its own inputs."""
-    features = make_features(sr=corpus.sr).get_params(deep=True)
-    return repr(
-        (
-            __version__,
-            sorted((k, repr(v)) for k, v in features.items()),
-            FRAME_RATE,
-            float(corpus.frame_rate),
-            builtin_sr,
-        )
-    )
+
+    def described(pipeline):
+        return sorted((k, repr(v)) for k, v in pipeline.get_params(deep=True).items())
+
+    features = described(make_features(sr=corpus.sr))
+    theirs = None if builtin is None else (builtin.sr, described(builtin.pipeline[:-1]))
+    return repr((__version__, features, FRAME_RATE, float(corpus.frame_rate), theirs))
 
 
 def _inputs_id(corpus, i):
@@ -157,7 +160,7 @@ def _save(path, array):
         raise
 
 
-def _compute_entry(one, sr, builtin_sr, paths, where):
+def _compute_entry(one, sr, builtin, paths, where):
     """A worker's task: one utterance's features, motion and onsets into its entry.
 
     ``one`` is a one-utterance corpus (lazy items travel as file names and are read
@@ -177,8 +180,8 @@ def _compute_entry(one, sr, builtin_sr, paths, where):
         )[0]
         onsets = speech_onsets([wave], sr=sr)[0]
         extra = {}
-        if builtin_sr is not None:
-            extra["builtin"] = _builtin_transform([resample(wave, sr, builtin_sr)])[0]
+        if builtin is not None:
+            extra["builtin"] = builtin.pipeline[:-1].transform([resample(wave, sr, builtin.sr)])[0]
     except ValueError as err:
         raise ValueError(f"{where}: {err}") from err
     # The features last: an entry counts as finished when all its files are there.
@@ -188,22 +191,11 @@ def _compute_entry(one, sr, builtin_sr, paths, where):
     return len(features)
 
 
-def _builtin_transform(audio):
-    from ._pretrained import load_pretrained
-
-    return load_pretrained("natural").pipeline[:-1].transform(audio)
-
-
-def builtin_sample_rate(corpus):
-    """The built-in model's sample rate where its features are not the corpus's, else None."""
-    from ._pretrained import load_pretrained
-
-    builtin = load_pretrained("natural")
+def own_features(system, corpus):
+    """Whether ``system``'s features differ from the corpus's (another sample rate)."""
     ours = make_features(sr=corpus.sr).get_params(deep=True)
-    theirs = builtin.pipeline[:-1].get_params(deep=True)
-    if all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs")):
-        return None
-    return builtin.sr
+    theirs = system.pipeline[:-1].get_params(deep=True)
+    return not all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs"))
 
 
 def _one_utterance(corpus, i):
@@ -252,7 +244,7 @@ class _Reporter:
         )
 
 
-def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
+def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     """Every utterance's features, motion and onsets computed once into ``folder``.
 
     Parameters
@@ -264,9 +256,9 @@ def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
     folder : str or path-like
         The cache folder (created if missing). On a Dask cluster, a folder every worker
         sees at the same path (a shared file system).
-    builtin : bool, default=False
-        Also the built-in model's own features, where they differ from the corpus's
-        (another sample rate).
+    builtin : TrainedSystem, default=None
+        A system (the built-in model) whose own features are cached too, where they
+        differ from the corpus's (another sample rate).
     n_jobs : int, default=None
         Utterances computed in parallel (joblib, so on a Dask cluster inside
         :func:`~sklearn_headmotion.utils.dask_backend`).
@@ -293,13 +285,14 @@ def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
     """
     folder = Path(folder)
     check_cache_folder(folder)
-    builtin_sr = builtin_sample_rate(corpus) if builtin else None
-    settings = _settings(corpus, builtin_sr)
+    if builtin is not None and not own_features(builtin, corpus):
+        builtin = None
+    settings = _settings(corpus, builtin)
     entries = []
     for i in range(len(corpus.audio)):
         digest = hashlib.sha1(f"{settings}\n{_inputs_id(corpus, i)}".encode()).hexdigest()
         paths = _entry_paths(folder, digest)
-        if builtin_sr is not None:
+        if builtin is not None:
             paths["builtin"] = folder / digest[:2] / f"{digest}.builtin.npy"
         entries.append(paths)
     missing = [i for i, paths in enumerate(entries) if not _usable(paths)]
@@ -308,7 +301,7 @@ def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
         delayed(_compute_entry)(
             _one_utterance(corpus, i),
             corpus.sr,
-            builtin_sr,
+            builtin,
             entries[i],
             _utterance_name(corpus, i),
         )
@@ -320,10 +313,20 @@ def cache_corpus(corpus, folder, *, builtin=False, n_jobs=None, verbose=0):
     return Bunch(
         X=_memory_mapped([paths["features"] for paths in entries]),
         y=_memory_mapped([paths["motion"] for paths in entries]),
-        X_builtin=_memory_mapped([p["builtin"] for p in entries]) if builtin_sr else None,
+        X_builtin=_memory_mapped([p["builtin"] for p in entries]) if builtin is not None else None,
         onsets=onsets,
         folder=folder,
         computed=len(missing),
         reused=len(entries) - len(missing),
         bytes_read=sum(os.path.getsize(p) for paths in entries for p in paths.values()),
     )
+
+
+def cache_summary(cached):
+    """What a command reports of :func:`cache_corpus`'s result: a dict of plain values."""
+    return {
+        "folder": os.fspath(cached.folder),
+        "computed": cached.computed,
+        "reused": cached.reused,
+        "bytes": cached.bytes_read,
+    }

@@ -355,6 +355,7 @@ class TrainedSystem:
         "random_state": ["random_state"],
         "n_jobs": N_JOBS,
         "quick": ["boolean"],
+        "cache": [str, os.PathLike, None],
     },
     prefer_skip_nested_validation=True,
 )
@@ -444,17 +445,11 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False, ca
             corpus.head
         )
     else:
-        from ._corpus_cache import cache_corpus
+        from ._corpus_cache import cache_corpus, cache_summary
 
         cached = cache_corpus(corpus, cache, n_jobs=n_jobs)
-        X, y = cached.X, cached.y
+        X, y, summary = cached.X, cached.y, cache_summary(cached)
         features.fit(corpus.audio[:1])  # it learns nothing: one utterance fits it
-        summary = {
-            "folder": os.fspath(cached.folder),
-            "computed": cached.computed,
-            "reused": cached.reused,
-            "bytes": cached.bytes_read,
-        }
     fitted = {}
     for name in names:
         twin = GLOBAL_VARIANCE_TWINS.get(name)

@@ -1,0 +1,277 @@
+"""Corpora of hours on the command line: peak memory and time against the corpus's length.
+
+Synthetic corpora of 0.5, 1, 2 and 4 hours (10-15 s sentences, 10 speakers) are written
+to disk as an ordinary corpus folder (``<id>.wav``, ``<id>.csv``, ``speakers.csv``) and
+read by the commands a researcher runs, each in a process of its own, whose memory is
+sampled with its workers' every 0.25 s from ``/proc`` (proportional set size, so pages
+that several processes share, such as memory-mapped cache files, count once):
+
+- ``headmotion compare --corpus DIR --split --n-jobs 2`` at every size;
+- ``headmotion compare --corpus DIR --n-jobs 2`` (cross-validated, 5 folds) at the two
+  smallest;
+- ``headmotion train --model natural`` and ``--model mlp-context`` at every size.
+
+Targets (printed met / not met):
+
+1. peak memory of all processes, 4 h / 0.5 h <= 1.5 (each command); cross-validated,
+   1 h / 0.5 h <= 1.2;
+2. time: log-log slope of ``compare --split`` from 0.5 to 4 h <= 1.1 (the context
+   network's epochs grow with the data until it trains by mini-batches; its share of
+   the run is printed);
+3. a second ``compare --split`` on the same corpus and cache: every utterance's
+   features reused, and faster by at least the features' share of the first run;
+4. results identical to the in-memory path: ``run_comparison`` on the smallest corpus
+   loaded whole (``load_corpus``) gives the same results.json figures as the command.
+
+Memory and time are projected to 12 h (IEMOCAP) and 76 h (BEAT) from the fitted lines.
+
+Run: ``python benchmarks/bench_corpus_scale.py`` (over an hour on 2 cores; ``--sizes
+0.5 1`` for less); ``--quick``: two corpora of a minute and more, ``compare --split`` alone.
+"""
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import soundfile
+from _bench import benchmark_parser, quick_note, verdict
+
+from sklearn_headmotion import load_corpus, make_talking_head_corpus
+from sklearn_headmotion.comparison import run_comparison
+from sklearn_headmotion.datasets import write_head_csv
+
+#: Seconds between two samples of the process tree's memory.
+SAMPLE_EVERY = 0.25
+#: Speakers of the synthetic corpora.
+N_SPEAKERS = 10
+#: Utterances generated at once (the benchmark never holds a whole corpus).
+CHUNK = 40
+#: Figures of results.json that are not results (when and how long).
+NOT_RESULTS = {"date", "seconds", "timings", "machine", "cache"}
+
+
+def write_corpus(folder, hours, seed):
+    """A synthetic corpus of about ``hours`` hours, written chunk by chunk; its size (s)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    rows, total, k = ["utterance_id,speaker"], 0.0, 0
+    while total < hours * 3600:
+        chunk = make_talking_head_corpus(
+            n_utterances=CHUNK, duration=(10.0, 15.0), random_state=seed + k
+        )
+        for audio, head in zip(chunk.audio, chunk.head):
+            uid = f"u{k:05d}"
+            soundfile.write(folder / f"{uid}.wav", audio, chunk.sr, subtype="PCM_16")
+            write_head_csv(folder / f"{uid}.csv", head, chunk.frame_rate)
+            rows.append(f"{uid},s{k % N_SPEAKERS:02d}")
+            total += len(audio) / chunk.sr
+            k += 1
+            if total >= hours * 3600:
+                break
+    (folder / "speakers.csv").write_text("\n".join(rows) + "\n")
+    return total
+
+
+def _children(pid):
+    """Every descendant of ``pid`` (read from /proc)."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text()
+            except OSError:
+                continue
+            parents.setdefault(int(stat.rsplit(")", 1)[1].split()[1]), []).append(int(entry))
+    found, todo = [], [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
+
+
+def _pss(pid):
+    """Proportional set size of a process in bytes (0 once it has ended)."""
+    try:
+        text = Path(f"/proc/{pid}/smaps_rollup").read_text()
+    except OSError:
+        return 0
+    match = re.search(r"^Pss:\s+(\d+) kB", text, re.MULTILINE)
+    return int(match.group(1)) * 1024 if match else 0
+
+
+def run_measured(command):
+    """Run ``command``; its wall time, peak memory (own, all processes) and stderr."""
+    start = time.perf_counter()
+    with tempfile.TemporaryFile("w+") as err:
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=err, text=True)
+        own = total = 0
+        while process.poll() is None:
+            mine = _pss(process.pid)
+            own = max(own, mine)
+            total = max(total, mine + sum(_pss(c) for c in _children(process.pid)))
+            time.sleep(SAMPLE_EVERY)
+        seconds = time.perf_counter() - start
+        err.seek(0)
+        stderr = err.read()
+    if process.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{stderr[-3000:]}")
+    return {"seconds": seconds, "own": own, "total": total, "stderr": stderr}
+
+
+def headmotion(*args):
+    return [sys.executable, "-m", "sklearn_headmotion.cli", *args]
+
+
+def _figures(path):
+    """results.json without what is not a result."""
+
+    def strip(value):
+        if isinstance(value, dict):
+            return {k: strip(v) for k, v in value.items() if k not in NOT_RESULTS}
+        if isinstance(value, list):
+            return [strip(v) for v in value]
+        return value
+
+    return strip(json.loads(Path(path).read_text()))
+
+
+def _slope(hours, values):
+    return float(np.polyfit(np.log(hours), np.log(values), 1)[0])
+
+
+def _project(hours, values, target, slope=None):
+    """``values`` at ``target`` hours: the log-log line (time) or the straight one."""
+    if slope is not None:
+        return values[-1] * (target / hours[-1]) ** slope
+    fit = np.polyfit(hours, values, 1)
+    return float(np.polyval(fit, target))
+
+
+def measure(sizes, cv_sizes, work, train):
+    """Every command at every size: a table of rows."""
+    rows = []
+    for hours in sizes:
+        folder = work / f"corpus_{hours:g}h"
+        seconds = write_corpus(folder, hours, seed=1000)
+        print(f"\n{hours:g} h: {seconds / 3600:.2f} h of speech written to {folder}")
+        cache = work / f"cache_{hours:g}h"
+        common = ["--corpus", str(folder), "--cache", str(cache)]
+        runs = [("compare --split", ["compare", "--split", "--n-jobs", "2", "--out"])]
+        if hours in cv_sizes:
+            runs.append(("compare (cross-validated)", ["compare", "--n-jobs", "2", "--out"]))
+        if train:
+            for model in ("natural", "mlp-context"):
+                runs.append((f"train {model}", ["train", "--model", model, "--n-jobs", "2", "-o"]))
+        for name, args in runs:
+            out = work / f"{name.split()[0]}_{len(rows)}"
+            target = f"{out}.skops" if name.startswith("train") else str(out)
+            row = run_measured(headmotion(*args, target, *common))
+            row.update(name=name, hours=hours)
+            if name == "compare --split":
+                row["features"] = json.loads((out / "results.json").read_text())["timings"][
+                    "features"
+                ]
+                row["results"] = out / "results.json"
+                again = run_measured(headmotion(*args, f"{out}_again", *common))
+                row["again"] = again
+                row["again_same"] = _figures(out / "results.json") == _figures(
+                    out.with_name(f"{out.name}_again") / "results.json"
+                )
+            rows.append(row)
+            print(
+                f"  {name:28s} {row['seconds']:7.1f} s  peak {row['total'] / 1e9:5.2f} GB all "
+                f"processes, {row['own'] / 1e9:5.2f} GB the main one"
+            )
+    return rows
+
+
+def report(rows, sizes, work):
+    """The targets, met or not, and the projections."""
+    ok = True
+    print("\n== targets")
+    for name in dict.fromkeys(r["name"] for r in rows):
+        mine = [r for r in rows if r["name"] == name]
+        if len(mine) < 2:
+            continue
+        first, last = mine[0], mine[-1]
+        ratio = last["total"] / first["total"]
+        limit = 1.2 if "cross" in name else 1.5
+        met = ratio <= limit
+        ok &= met
+        print(
+            f"peak memory {name}: {last['total'] / 1e9:.2f} GB at {last['hours']:g} h / "
+            f"{first['total'] / 1e9:.2f} GB at {first['hours']:g} h = {ratio:.2f} "
+            f"(target <= {limit} from 0.5 h to {'1' if 'cross' in name else '4'} h): "
+            f"{verdict(met)}"
+        )
+    split = [r for r in rows if r["name"] == "compare --split"]
+    hours = np.array([r["hours"] for r in split])
+    if len(split) >= 2:
+        slope = _slope(hours, [r["seconds"] for r in split])
+        ok &= slope <= 1.1
+        print(
+            f"time slope of compare --split over {hours.tolist()} h: {slope:.2f} "
+            f"(target <= 1.1): {verdict(slope <= 1.1)}"
+        )
+        for target in (12, 76):
+            memory = _project(hours, [r["total"] for r in split], target)
+            wall = _project(hours, [r["seconds"] for r in split], target, slope=slope)
+            print(
+                f"  projected at {target} h: {wall / 3600:.1f} h of wall time, "
+                f"{memory / 1e9:.2f} GB peak memory (all processes)"
+            )
+    for r in split:
+        again = r["again"]
+        computed = re.search(r"(\d+) utterance\(s\) computed, (\d+) reused", again["stderr"])
+        reused = computed is not None and int(computed.group(1)) == 0
+        faster = r["seconds"] - again["seconds"]
+        met = reused and faster >= r["features"] and r["again_same"]
+        ok &= met
+        print(
+            f"second run at {r['hours']:g} h: {computed.group(0) if computed else '?'}; "
+            f"{again['seconds']:.1f} s against {r['seconds']:.1f} s (features took "
+            f"{r['features']:.1f} s of the first); same figures: {r['again_same']}: "
+            f"{verdict(met)}"
+        )
+    smallest = split[0]
+    corpus = load_corpus(work / f"corpus_{smallest['hours']:g}h")
+    in_memory = run_comparison(corpus, evaluation="split", n_jobs=2, verbose=0)
+    from sklearn_headmotion.comparison import write_report
+
+    write_report(in_memory, work / "in_memory")
+    same = _figures(work / "in_memory" / "results.json") == _figures(smallest["results"])
+    ok &= same
+    print(
+        f"results of the command equal to run_comparison on the corpus in memory "
+        f"({smallest['hours']:g} h): {verdict(same)}"
+    )
+    return ok
+
+
+def main():
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--sizes", type=float, nargs="+", default=[0.5, 1, 2, 4])
+    parser.add_argument("--cv-sizes", type=float, nargs="+", default=[0.5, 1])
+    parser.add_argument("--work", help="folder for the corpora and outputs (default: temporary)")
+    parser.add_argument(
+        "--no-train", action="store_true", help="leave out the train commands (compare only)"
+    )
+    args = parser.parse_args()
+    quick_note(args.quick)
+    sizes, cv_sizes = (args.sizes, args.cv_sizes) if not args.quick else ([0.02, 0.04], [])
+    with tempfile.TemporaryDirectory(prefix="bench-corpus-scale-") as temporary:
+        work = Path(args.work or temporary)
+        rows = measure(sizes, cv_sizes, work, train=not (args.quick or args.no_train))
+        ok = report(rows, sizes, work)
+    print(f"\nall targets: {verdict(ok)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,148 @@
+"""The corpus feature cache: computed once, reused, recomputed when a file changes, safe."""
+
+import errno
+import os
+import threading
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion import make_features
+from sklearn_headmotion.cli import main
+from sklearn_headmotion.datasets import load_corpus
+from sklearn_headmotion.features import Resampler
+from sklearn_headmotion.systems import _corpus_cache, train_system
+from sklearn_headmotion.systems._corpus_cache import cache_corpus, check_cache_folder
+
+
+def _entries(folder):
+    return sorted(p for p in folder.rglob("*.npy"))
+
+
+def test_cached_corpus_equals_the_features_computed_in_memory(corpus_dir, tmp_path):
+    eager = load_corpus(corpus_dir)
+    cached = cache_corpus(load_corpus(corpus_dir, lazy=True), tmp_path / "cache", n_jobs=2)
+    assert (cached.computed, cached.reused) == (len(eager.audio), 0)
+    X = make_features(sr=eager.sr).fit_transform(eager.audio)
+    y = Resampler(source_rate=eager.frame_rate, target_rate=100).fit_transform(eager.head)
+    assert all(np.array_equal(a, b) for a, b in zip(X, cached.X))
+    assert all(np.array_equal(a, b) for a, b in zip(y, cached.y))
+    assert isinstance(cached.X[0], np.memmap) and not cached.X[0].flags.writeable
+    # The in-memory corpus's entries are keyed by its arrays: the same figures.
+    again = cache_corpus(eager, tmp_path / "other")
+    assert all(np.array_equal(a, b) for a, b in zip(again.X, cached.X))
+
+
+def test_second_run_reuses_and_a_changed_file_is_computed_again(corpus_copy, tmp_path):
+    folder = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    second = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    assert (second.computed, second.reused) == (0, first.computed)
+    assert [os.fspath(p) for p in second.X.keys] == [os.fspath(p) for p in first.X.keys]
+    wav = sorted(corpus_copy.glob("*.wav"))[3]
+    data = bytearray(wav.read_bytes())
+    data[-2000:] = bytes(2000)  # the last samples silenced: same size, new content
+    wav.write_bytes(bytes(data))
+    os.utime(wav, ns=(wav.stat().st_atime_ns, wav.stat().st_mtime_ns + 10**9))
+    third = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    assert (third.computed, third.reused) == (1, first.computed - 1)
+    assert not np.array_equal(third.X[3], first.X[3])
+
+
+def test_a_damaged_entry_is_computed_again(corpus_dir, tmp_path):
+    folder = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    damaged, before = first.X.keys[2], np.array(first.X[2])
+    with open(damaged, "r+b") as handle:
+        handle.truncate(100)
+    again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    assert again.computed == 1
+    np.testing.assert_array_equal(again.X[2], before)
+
+
+def test_a_full_disk_stops_with_a_message_and_leaves_no_partial_file(
+    corpus_dir, tmp_path, monkeypatch
+):
+    folder = tmp_path / "cache"
+    real_save = np.save
+    calls = []
+
+    def full_after_two(handle, array, **kwargs):
+        calls.append(1)
+        if len(calls) > 2:
+            handle.write(b"\x93NUMPY partial")
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_save(handle, array, **kwargs)
+
+    monkeypatch.setattr(_corpus_cache.np, "save", full_after_two)
+    with pytest.raises(OSError, match="no space left on the device of the feature cache"):
+        cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    names = [p.name for p in folder.rglob("*") if p.is_file()]
+    assert not any(name.endswith(".partial") for name in names)
+    monkeypatch.setattr(_corpus_cache.np, "save", real_save)
+    again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    assert again.computed == 10  # the first entry had only two of its files
+
+
+def test_two_runs_sharing_a_cache_at_once(corpus_dir, tmp_path):
+    folder = tmp_path / "cache"
+    results, errors = [], []
+
+    def run():
+        try:
+            results.append(cache_corpus(load_corpus(corpus_dir, lazy=True), folder))
+        except Exception as err:  # noqa: BLE001 - reported below
+            errors.append(err)
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors
+    a, b = results
+    assert all(np.array_equal(x, z) for x, z in zip(a.X, b.X))
+    assert not [p for p in folder.rglob("*.partial")]
+    assert cache_corpus(load_corpus(corpus_dir, lazy=True), folder).computed == 0
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_cache_folder_that_cannot_be_written_is_named(tmp_path):
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        with pytest.raises(PermissionError, match=r"locked cannot be written.*--cache"):
+            check_cache_folder(folder)
+    finally:
+        folder.chmod(0o700)
+
+
+def test_cli_names_a_cache_that_is_a_file_before_any_work(corpus_dir, tmp_path, capsys):
+    not_a_folder = tmp_path / "cache"
+    not_a_folder.write_text("a file")
+    status = main(
+        [
+            "compare",
+            "--corpus",
+            str(corpus_dir),
+            "--cache",
+            str(not_a_folder),
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert status != 0
+    assert f"{not_a_folder} cannot be written" in err and "--cache" in err
+    assert "Traceback" not in err and not (tmp_path / "out" / "report.md").exists()
+
+
+def test_train_with_a_cache_equals_training_in_memory(corpus_dir, tmp_path):
+    lazy = load_corpus(corpus_dir, lazy=True)
+    cached = train_system("mean-pose", lazy, cache=tmp_path / "cache")
+    in_memory = train_system("mean-pose", load_corpus(corpus_dir))
+    audio = load_corpus(corpus_dir).audio[:2]
+    assert cached.cache_summary["computed"] == 10
+    for a, b in zip(cached.predict(audio), in_memory.predict(audio)):
+        np.testing.assert_array_equal(a, b)
