@@ -7,10 +7,13 @@
   from model files with the trust rules of ``_model_files``; :func:`load_model` (in
   ``_load``) reads a model file or a built-in model by name. The command line, the
   comparison and the rating kit use them.
+- The feature cache (:func:`cache_corpus`): a corpus's features, motion and onsets
+  computed once per utterance into ``.npy`` files, read memory-mapped.
 - The built-in models of real speech (:data:`PRETRAINED`, :func:`load_pretrained`):
   small fitted systems shipped as JSON (``_pretrained``).
 """
 
+from ._corpus_cache import cache_corpus
 from ._load import load_model
 from ._pretrained import PRETRAINED, load_pretrained
 from ._registry import (
@@ -29,6 +32,7 @@ from ._registry import (
 from ._trained import MODEL_FORMAT, TrainedSystem, train_system, train_systems
 
 __all__ = [
+    "cache_corpus",
     "MODEL_FORMAT",
     "PRETRAINED",
     "load_pretrained",

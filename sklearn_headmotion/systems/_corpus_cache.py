@@ -27,6 +27,7 @@ import numpy as np
 from joblib import delayed
 from sklearn.utils import Bunch
 
+from .._compat import HasMethods, validate_params
 from .._files import _temporary_name, _uninterrupted
 from .._sequences import LazyRecordings
 from .._version import __version__
@@ -34,7 +35,7 @@ from ..features import Resampler
 from ..features._audio_files import read_audio
 from ..features._cache import _describe, _source_id
 from ..features._spectral import resample
-from ..utils._parallel import run_parallel
+from ..utils._parallel import N_JOBS, run_parallel
 from ._registry import FRAME_RATE, make_features
 
 __all__ = [
@@ -244,6 +245,16 @@ class _Reporter:
         )
 
 
+@validate_params(
+    {
+        "corpus": [Bunch],
+        "folder": [str, os.PathLike],
+        "builtin": [HasMethods(["predict"]), None],
+        "n_jobs": N_JOBS,
+        "verbose": ["verbose"],
+    },
+    prefer_skip_nested_validation=True,
+)
 def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     """Every utterance's features, motion and onsets computed once into ``folder``.
 
@@ -282,6 +293,19 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         The folder cannot be written, or the disk is full (nothing half-written stays).
     ValueError
         An utterance cannot be read or featurised (named).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> from sklearn_headmotion.systems import cache_corpus
+    >>> corpus = make_talking_head_corpus(n_utterances=3, duration=(2, 3), random_state=0)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     first = cache_corpus(corpus, folder)
+    ...     again = cache_corpus(corpus, folder)
+    ...     n_features = again.X[0].shape[1]  # read from the cache, memory-mapped
+    >>> first.computed, again.reused, n_features
+    (3, 3, 42)
     """
     folder = Path(folder)
     check_cache_folder(folder)
