@@ -95,14 +95,14 @@ def _children(pid):
     return found
 
 
-def _pss(pid):
-    """Proportional set size of a process in bytes (0 once it has ended)."""
+def _memory(pid):
+    """Proportional and resident set sizes of a process in bytes (0 once it has ended)."""
     try:
         text = Path(f"/proc/{pid}/smaps_rollup").read_text()
     except OSError:
-        return 0
-    match = re.search(r"^Pss:\s+(\d+) kB", text, re.MULTILINE)
-    return int(match.group(1)) * 1024 if match else 0
+        return np.zeros(2)
+    sizes = [re.search(rf"^{name}:\s+(\d+) kB", text, re.MULTILINE) for name in ("Pss", "Rss")]
+    return np.array([int(m.group(1)) * 1024 if m else 0 for m in sizes])
 
 
 def run_measured(command):
@@ -110,18 +110,27 @@ def run_measured(command):
     start = time.perf_counter()
     with tempfile.TemporaryFile("w+") as err:
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=err, text=True)
-        own = total = 0
+        own, total = np.zeros(2), np.zeros(2)
         while process.poll() is None:
-            mine = _pss(process.pid)
-            own = max(own, mine)
-            total = max(total, mine + sum(_pss(c) for c in _children(process.pid)))
+            mine = _memory(process.pid)
+            own = np.maximum(own, mine)
+            everyone = mine + sum((_memory(c) for c in _children(process.pid)), np.zeros(2))
+            total = np.maximum(total, everyone)
             time.sleep(SAMPLE_EVERY)
         seconds = time.perf_counter() - start
         err.seek(0)
         stderr = err.read()
     if process.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed:\n{stderr[-3000:]}")
-    return {"seconds": seconds, "own": own, "total": total, "stderr": stderr}
+    # Proportional set sizes: a page that several processes share counts once. The
+    # resident sizes, summed, count it in each (as ``ps`` and ``top`` show them).
+    return {
+        "seconds": seconds,
+        "own": own[0],
+        "total": total[0],
+        "total_rss": total[1],
+        "stderr": stderr,
+    }
 
 
 def headmotion(*args):
@@ -186,7 +195,8 @@ def measure(sizes, cv_sizes, work, train):
             rows.append(row)
             print(
                 f"  {name:28s} {row['seconds']:7.1f} s  peak {row['total'] / 1e9:5.2f} GB all "
-                f"processes, {row['own'] / 1e9:5.2f} GB the main one"
+                f"processes ({row['total_rss'] / 1e9:5.2f} GB resident, summed), "
+                f"{row['own'] / 1e9:5.2f} GB the main one"
             )
     return rows
 

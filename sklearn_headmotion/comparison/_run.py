@@ -509,6 +509,7 @@ def _compared(
     scoring = scoring_inputs(
         corpus, data, evaluation=evaluation, n_resamples=n_resamples, random_state=random_state
     )
+    del data["onsets"]  # in the scoring inputs now; every fitting task is sent ``data``
     fitted = fit_systems(
         names, data, scoring, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
     )

@@ -85,14 +85,7 @@ def load_utterances(found, settings, *, lazy, where):
         gaps.append(file_gaps)
         offsets.append(offset)
 
-    fps_values = np.array(list(rates.values()))
-    if np.ptp(fps_values) > 1e-3 * fps_values.max():
-        listing = ", ".join(f"{pose.name}: {rates[u]:g}" for u, (_, pose) in zip(ids, files))
-        raise MixedFrameRatesError(
-            f"The pose files have different frame rates ({listing}). Pass "
-            "frame_rate=R to resample every file to R frames per second.",
-            rates=list(rates.values()),
-        )
+    fps_values = _one_frame_rate(ids, files, rates)
     frame_rate = settings["frame_rate"]
     return Bunch(
         audio=audio,
@@ -175,6 +168,11 @@ def _common_frame_rate(ids, files, settings):
     rates = {}
     for uid, (_, pose) in zip(ids, files):
         rates[uid] = read_pose_file(pose, **options)[1]
+    return float(np.round(_one_frame_rate(ids, files, rates).mean(), 6))
+
+
+def _one_frame_rate(ids, files, rates):
+    """The files' rates (``rates``: id -> rate) as an array, or an error naming them."""
     values = np.array(list(rates.values()))
     if np.ptp(values) > 1e-3 * values.max():
         listing = ", ".join(f"{pose.name}: {rates[u]:g}" for u, (_, pose) in zip(ids, files))
@@ -183,7 +181,7 @@ def _common_frame_rate(ids, files, settings):
             "frame_rate=R to resample every file to R frames per second.",
             rates=list(values),
         )
-    return float(np.round(values.mean(), 6))
+    return values
 
 
 def _lazy_corpus(where, ids, files, speakers, settings):
