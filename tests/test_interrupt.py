@@ -25,7 +25,7 @@ def _children(pid):
 
 
 def _interrupt(argv, cwd, *, after, again=None, until=None):
-    """Run ``headmotion ARGV``; Ctrl-C after ``after`` s (or once ``until()`` holds),
+    """Run ``headmotion ARGV``; Ctrl-C after ``after`` s (or once ``until(pid)`` holds),
     and again ``again`` s later; the exit status, stderr and the workers it had."""
     process = subprocess.Popen(
         [sys.executable, "-m", "sklearn_headmotion.cli", *argv],
@@ -37,7 +37,7 @@ def _interrupt(argv, cwd, *, after, again=None, until=None):
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     start = time.monotonic()
-    while time.monotonic() - start < after and (until is None or not until()):
+    while time.monotonic() - start < after and (until is None or not until(process.pid)):
         time.sleep(0.05)
     workers = _children(process.pid)
     process.send_signal(signal.SIGINT)
@@ -46,6 +46,19 @@ def _interrupt(argv, cwd, *, after, again=None, until=None):
         process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     return process.returncode, err, workers
+
+
+def _workers(pid):
+    """The loky worker processes among ``pid``'s children."""
+    found = []
+    for child in _children(pid):
+        try:
+            with open(f"/proc/{child}/cmdline", "rb") as handle:
+                if b"LokyProcess" in handle.read():
+                    found.append(child)
+        except OSError:
+            continue
+    return found
 
 
 def _alive(pids):
@@ -62,7 +75,11 @@ def _alive(pids):
 @pytest.mark.parametrize("again", [None, 0.05])
 def test_ctrl_c_in_compare_is_one_line_and_leaves_nothing(tmp_path, again):
     argv = ["compare", "--quick", "--n-jobs", "2", "--out", "res", "--quiet"]
-    status, err, workers = _interrupt(argv, tmp_path, after=6, again=again)
+
+    def working(pid):  # both worker processes started (on a busy machine, late)
+        return len(_workers(pid)) >= 2
+
+    status, err, workers = _interrupt(argv, tmp_path, after=120, again=again, until=working)
     assert status == 130, err
     assert err.strip() == "headmotion: interrupted; nothing written"
     assert os.listdir(tmp_path) == []  # no report, no half-written file
@@ -73,7 +90,7 @@ def test_ctrl_c_in_predict_keeps_only_whole_files(tmp_path, corpus_dir, mean_mod
     wavs = sorted(str(p) for p in corpus_dir.glob("*.wav"))
     out = tmp_path / "out"
 
-    def some_written():
+    def some_written(_pid):
         return out.is_dir() and any(p.suffix == ".csv" for p in out.iterdir())
 
     argv = ["predict", str(mean_model), *wavs * 1, "-o", str(out), "--quiet"]
