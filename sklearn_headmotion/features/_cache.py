@@ -69,12 +69,24 @@ def _describe(part):
     return f"{data.dtype}{data.shape}:{hashlib.sha1(data.view(np.uint8)).hexdigest()}"
 
 
+def _loader_id(loader):
+    """A loader by its function's name and its options: the same in every process.
+
+    (A function's ``repr`` holds its address in memory, which differs from run to run.)
+    """
+    if isinstance(loader, functools.partial):
+        options = repr((loader.args, sorted(loader.keywords.items())))
+        return f"{_loader_id(loader.func)}{options}"
+    name = getattr(loader, "__qualname__", type(loader).__qualname__)
+    return f"{getattr(loader, '__module__', '')}.{name}"
+
+
 def _source_id(X, i):
     """What identifies utterance ``i``'s input (its files, or its data) for the cache."""
     if isinstance(X, LazyRecordings):
         key = X.keys[i]
         parts = key if isinstance(key, tuple) else (key,)
-        return repr(X.loader) + "|".join(_describe(part) for part in parts)
+        return _loader_id(X.loader) + "|".join(_describe(part) for part in parts)
     item = X[i]
     if isinstance(item, (str, os.PathLike)) and not os.path.isfile(item):
         raise FileNotFoundError(f"X[{i}]: audio file not found: {os.fspath(item)!r}.")

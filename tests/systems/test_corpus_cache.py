@@ -146,3 +146,20 @@ def test_train_with_a_cache_equals_training_in_memory(corpus_dir, tmp_path):
     assert cached.cache_summary["computed"] == 10
     for a, b in zip(cached.predict(audio), in_memory.predict(audio)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_another_process_reuses_the_cache(corpus_dir, tmp_path):
+    import subprocess
+    import sys
+
+    folder = tmp_path / "cache"
+    code = (
+        "from sklearn_headmotion.datasets import load_corpus\n"
+        "from sklearn_headmotion.systems import cache_corpus\n"
+        f"print(cache_corpus(load_corpus({str(corpus_dir)!r}, lazy=True), {str(folder)!r})"
+        ".computed)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.stdout.strip() == "10", done.stderr
+    again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    assert (again.computed, again.reused) == (0, 10)
