@@ -22,14 +22,9 @@ def max_rhythm_order(frame_rate):
     return max(1, int(round(LONGEST_RHYTHM * frame_rate)))
 
 
-def _lagged(velocities, order):
-    """Rows ``v[t-1] .. v[t-order]`` and targets ``v[t]`` of every utterance, stacked."""
-    rows, targets = [], []
-    for v in velocities:
-        if len(v) > order:
-            rows.append(np.column_stack([v[order - k - 1 : len(v) - k - 1] for k in range(order)]))
-            targets.append(v[order:])
-    return np.vstack(rows), np.concatenate(targets)
+def _lagged(v, order):
+    """Rows ``v[t-1] .. v[t-order]`` and targets ``v[t]`` of one utterance's velocity."""
+    return np.column_stack([v[order - k - 1 : len(v) - k - 1] for k in range(order)]), v[order:]
 
 
 def fit_velocity_rhythm(y, max_order):
@@ -65,10 +60,10 @@ def fit_velocity_rhythm(y, max_order):
         )
     n_angles = y[0].shape[1]
     coef = np.zeros((n_angles, max_order))
-    residuals = []
-    for d in range(n_angles):
-        rows, targets = _lagged([v[:, d] for v in usable], max_order)
-        gram, moment, energy, n = rows.T @ rows, rows.T @ targets, targets @ targets, len(targets)
+    # The least squares from each angle's moments, summed utterance by utterance: no
+    # matrix of lagged velocities of the whole corpus is built.
+    moments = [_lag_moments([v[:, d] for v in usable], max_order) for d in range(n_angles)]
+    for d, (gram, moment, energy, n) in enumerate(moments):
         best = None
         for order in range(1, max_order + 1):
             try:
@@ -84,10 +79,41 @@ def fit_velocity_rhythm(y, max_order):
                 best = (bic, a)
         if best is not None:
             coef[d, : len(best[1])] = best[1]
-        residuals.append(targets - rows @ coef[d])
-    covariance = np.cov(np.column_stack(residuals).T) + 1e-12 * np.eye(n_angles)
+    covariance = _residual_covariance(usable, coef) + 1e-12 * np.eye(n_angles)
     mixing = np.linalg.cholesky(covariance / np.trace(covariance))
     return coef, mixing
+
+
+def _lag_moments(velocities, order):
+    """``rows'rows``, ``rows'targets``, ``targets'targets`` and the count, over utterances."""
+    gram, moment, energy, n = np.zeros((order, order)), np.zeros(order), 0.0, 0
+    for v in velocities:
+        rows, targets = _lagged(v, order)
+        gram += rows.T @ rows
+        moment += rows.T @ targets
+        energy += float(targets @ targets)
+        n += len(targets)
+    return gram, moment, energy, n
+
+
+def _residual_covariance(velocities, coef):
+    """The covariance of the angles' one-step residuals (as ``np.cov``), in two passes."""
+    order = coef.shape[1]
+
+    def residuals(v):
+        columns = []
+        for d in range(len(coef)):
+            rows, targets = _lagged(v[:, d], order)
+            columns.append(targets - rows @ coef[d])
+        return np.column_stack(columns)
+
+    n = sum(len(v) - order for v in velocities)
+    mean = sum(residuals(v).sum(axis=0) for v in velocities) / n
+    scatter = np.zeros((len(coef), len(coef)))
+    for v in velocities:
+        centred = residuals(v) - mean
+        scatter += centred.T @ centred
+    return scatter / (n - 1)
 
 
 def rhythm_delay(coef, mixing, n_frames=400):

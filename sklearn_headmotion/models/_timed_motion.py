@@ -15,8 +15,6 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import lfilter
 from sklearn.base import BaseEstimator
-from sklearn.linear_model import Ridge
-from sklearn.model_selection import GroupKFold
 from sklearn.utils import check_random_state
 
 from .._compat import Interval, StrOptions, _fit_context
@@ -37,6 +35,7 @@ from ._loudness import (
 )
 from ._random import TakesMixin
 from ._rhythm import fit_velocity_rhythm, max_rhythm_order, rhythm_delay, rhythm_velocity
+from ._ridge_moments import RidgeMoments, group_folds, pooled_std
 
 __all__ = ["TimedMotionRegressor"]
 
@@ -322,12 +321,12 @@ class TimedMotionRegressor(
                 y, max_rhythm_order(self.frame_rate)
             )
             self.rhythm_delay_ = rhythm_delay(self.rhythm_coef_, self.rhythm_mixing_)
-        contexts = self._learn_intensity(X, y)
+        self._learn_intensity(X, y)
         steps = np.concatenate([np.diff(seq, axis=0) for seq in y])
         spread = steps.std(axis=0)
         norm = np.linalg.norm(spread)
         self.axis_weights_ = spread / norm if norm > 0 else np.full(self.n_outputs_, 1.0)
-        intensity = [self._intensity(x, context) for x, context in zip(X, contexts)]
+        intensity = [self._intensity(x) for x in X]
         self.intensity_mean_ = float(np.mean(np.concatenate(intensity)))
         self.training_speed_, targets = self.calibration_targets(y)
         self.amplitude_per_speed_ = None if targets is None else targets["leak"]
@@ -432,10 +431,13 @@ class TimedMotionRegressor(
         """Ridge regression of the log head speed on the loudness context.
 
         The ridge penalty is chosen among ``_ALPHAS`` by cross-validation over whole
-        utterances (up to 5 folds), never over frames, whose neighbours are nearly
-        the same. Returns every utterance's loudness context, for the calibration.
+        utterances (up to 5 folds, as ``GroupKFold`` makes them), never over frames,
+        whose neighbours are nearly the same. Each utterance's context is built once and
+        reduced to its sums and cross-products (:class:`RidgeMoments`), so that no
+        matrix of the whole corpus's frames is ever built: the fits and their
+        validation errors are those of ``Ridge(alpha)`` on the stacked frames, from the
+        moments.
         """
-        features = [self._loudness_context(x) for x in X]
         # The autoregression answers a change of its innovations' scale some frames
         # later (its rhythm delay): the intensity predicts the speed that far ahead.
         delay = self.rhythm_delay_
@@ -443,29 +445,25 @@ class TimedMotionRegressor(
             np.concatenate([t[delay:], np.full(min(delay, len(t)), t[-1])])[: len(t)]
             for t in self._log_speed(y)
         ]
-        n_utterances = len(features)
-        self.contrast_ = (
-            float(np.concatenate(targets).std()) if self.contrast == "auto" else self.contrast
-        )
-        scale = max(np.concatenate(targets).std(), 1e-12)
-        targets = [t / scale for t in targets]
+        n_utterances = len(targets)
+        spread = pooled_std(targets)
+        self.contrast_ = float(spread) if self.contrast == "auto" else self.contrast
+        scale = max(spread, 1e-12)
+        n_folds = min(5, n_utterances) if n_utterances >= 3 else 1
+        fold_of = group_folds([len(t) for t in targets], n_folds)
+        moments = [RidgeMoments() for _ in range(n_folds)]
+        for x, t, fold in zip(X, targets, fold_of):
+            moments[fold].add(self._loudness_context(x), t / scale)
+        total = sum(moments[1:], moments[0])
         alpha = _ALPHAS[len(_ALPHAS) // 2]
-        if n_utterances >= 3:
-            groups = np.repeat(np.arange(n_utterances), [len(f) for f in features])
-            folds = GroupKFold(n_splits=min(5, n_utterances))
-            F, t = np.vstack(features), np.concatenate(targets)
+        if n_folds > 1:
             errors = [
-                sum(
-                    np.mean((Ridge(alpha=a).fit(F[tr], t[tr]).predict(F[te]) - t[te]) ** 2)
-                    for tr, te in folds.split(F, t, groups)
-                )
+                sum(held.mean_squared_error(*(total - held).ridge(a)) for held in moments)
                 for a in _ALPHAS
             ]
             alpha = _ALPHAS[int(np.argmin(errors))]
         self.intensity_alpha_ = float(alpha)
-        model = Ridge(alpha=alpha).fit(np.vstack(features), np.concatenate(targets))
-        self.intensity_coef_, self.intensity_intercept_ = model.coef_, float(model.intercept_)
-        return features
+        self.intensity_coef_, self.intensity_intercept_ = total.ridge(alpha)
 
     def _intensity(self, x, context=None):
         """``exp(contrast_ * z)``, ``z`` the predicted log speed standardized per utterance.
