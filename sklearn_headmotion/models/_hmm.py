@@ -1,5 +1,7 @@
 """Trajectory HMMs: per-class joint audio+head HMMs, audio-only recognition, MLPG synthesis."""
 
+import os
+import tempfile
 import warnings
 from numbers import Integral, Real
 
@@ -53,6 +55,17 @@ _BIGRAM_PSEUDOCOUNT = 0.5
 def _head_observations(y):
     """Head angles with their delta and delta-delta (9 columns for 3 angles)."""
     return np.hstack([y] + [apply_window(y, w) for w in HTS_WINDOWS])
+
+
+#: Bytes above which a class's training matrix is a memory-mapped file, not an array.
+SPILL_BYTES = 64 * 2**20
+
+
+def _frame_matrix(shape, path):
+    """An empty float64 matrix: in memory, or in a mapped file at ``path`` when large."""
+    if shape[0] * shape[1] * 8 <= SPILL_BYTES:
+        return np.empty(shape)
+    return np.lib.format.open_memmap(path, mode="w+", dtype=np.float64, shape=shape)
 
 
 @Substitution(global_variance_doc=GLOBAL_VARIANCE_DOC)
@@ -320,11 +333,27 @@ class TrajectoryHMMRegressor(
         self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
         self._motion_range = float(np.ptp(concat_sequences(y)[0]))
 
-        class_data, class_lengths, too_short, sequences_of_classes = self._class_frames(
-            joint(), labels, n_classes
-        )
-        self._select_classes(class_lengths, too_short)
+        # A class's training matrix larger than SPILL_BYTES lives in a file mapped into
+        # memory (removed after the fit), so that a long corpus's frames need not fit.
+        with tempfile.TemporaryDirectory(prefix="headmotion-hmm-") as spill:
+            class_data, class_lengths, too_short, sequences_of_classes = self._class_frames(
+                joint(), labels, n_classes, spill
+            )
+            self._select_classes(class_lengths, too_short)
+            self._train_classes(class_data, class_lengths, n_classes)
+            self._estimate_exits(class_data, class_lengths)
+            del class_data
+        for model in self.class_models_.values():
+            if isinstance(model, FastGMMHMM):
+                model.forget_density_cache()
+        self._estimate_bigram(sequences_of_classes, n_classes)
+        self.recognizer_ = self._composite()
+        if self.stream_weights is not None:
+            self._check_stream_weights()
+        return self
 
+    def _train_classes(self, class_data, class_lengths, n_classes):
+        """One HMM per trained class (in parallel), its iterations and convergence."""
         seeds = check_random_state(self.random_state).randint(2**31 - 1, size=n_classes)
         trained = run_parallel(
             (
@@ -358,17 +387,8 @@ class TrajectoryHMMRegressor(
                     f"The HMM of class {self.classes_[k]!r} has non-finite parameters after "
                     "training; raise min_covar or give that class more data."
                 )
-        self._estimate_exits(class_data, class_lengths)
-        for model in self.class_models_.values():
-            if isinstance(model, FastGMMHMM):
-                model.forget_density_cache()
-        self._estimate_bigram(sequences_of_classes, n_classes)
-        self.recognizer_ = self._composite()
-        if self.stream_weights is not None:
-            self._check_stream_weights()
-        return self
 
-    def _class_frames(self, joint, labels, n_classes):
+    def _class_frames(self, joint, labels, n_classes, spill):
         """Each class's training frames (scaled) in one matrix, with its segments' lengths.
 
         Runs of a class shorter than ``n_states`` frames are left out and counted.
@@ -383,7 +403,10 @@ class TrajectoryHMMRegressor(
                 else:
                     too_short[k] += 1
         n_dims = len(self._offset)
-        data = {k: np.empty((sum(lengths[k]), n_dims)) for k in range(n_classes)}
+        data = {
+            k: _frame_matrix((sum(lengths[k]), n_dims), os.path.join(spill, f"class{k}.npy"))
+            for k in range(n_classes)
+        }
         cursor = dict.fromkeys(range(n_classes), 0)
         for j, table in zip(joint, tables):
             j -= self._offset

@@ -249,23 +249,40 @@ def observed_columns(X, unvoiced_f0):
     return observed
 
 
+#: Most frames of one E-step batch: a class's sequences are taken this many frames at a
+#: time (its densities, lattices and posteriors exist for one batch only), so that the
+#: memory of a fit does not grow with the corpus; classes of fewer frames (those of the
+#: default corpus) run in one batch, as before.
+ESTEP_FRAMES = 2**17
+
+
 class _BatchedEStep:
-    """An hmmlearn E-step over all sequences at once, but the forward-backward recursions.
+    """An hmmlearn E-step over many sequences at once, but the forward-backward recursions.
 
     hmmlearn's runs sequence by sequence: the densities, two log-sum-exps and the
     statistics' products once per sequence (thousands per fit, a class's segments being
     short). Here the frame log-likelihoods (``_compute_log_likelihood``), the state
     posteriors and the emission statistics (``_accumulate_emissions``) are computed once
-    over the frames of every sequence; only hmmlearn's compiled forward, backward and
-    transition sums run per sequence. The same EM, to rounding.
+    over the frames of a batch of sequences (:data:`ESTEP_FRAMES` frames at most); only
+    hmmlearn's compiled forward, backward and transition sums run per sequence. The same
+    EM, to rounding.
     """
 
     def _do_estep(self, X, lengths):
         if self.implementation != "log":
             return super()._do_estep(X, lengths)
         stats = self._initialize_sufficient_statistics()
-        log_frameprob = self._compute_log_likelihood(X)
         bounds = np.concatenate([[0], np.cumsum([len(X)] if lengths is None else lengths)])
+        log_prob = 0.0
+        for first, last in _batches(bounds, ESTEP_FRAMES):
+            log_prob += self._estep_batch(
+                stats, X[bounds[first] : bounds[last]], bounds[first : last + 1] - bounds[first]
+            )
+        return stats, log_prob
+
+    def _estep_batch(self, stats, X, bounds):
+        """The E-step of consecutive sequences ``X`` (split at ``bounds``) into ``stats``."""
+        log_frameprob = self._compute_log_likelihood(X)
         fwdlattice, bwdlattice = np.empty_like(log_frameprob), np.empty_like(log_frameprob)
         log_prob = 0.0
         for start, stop in zip(bounds[:-1], bounds[1:]):
@@ -290,7 +307,20 @@ class _BatchedEStep:
                 bwdlattice=bwdlattice[rows],
             )
         self._accumulate_emissions(stats, X, posteriors)
-        return stats, log_prob
+        return log_prob
+
+
+def _batches(bounds, max_frames):
+    """Runs ``(first, last)`` of sequences (``bounds``: their cumulative ends from 0) of
+    at most ``max_frames`` frames each (a longer sequence alone); all of them in one run
+    when they fit."""
+    first, n = 0, len(bounds) - 1
+    while first < n:
+        last = first + 1
+        while last < n and bounds[last + 1] - bounds[first] <= max_frames:
+            last += 1
+        yield first, last
+        first = last
 
 
 class FastGaussianHMM(_BatchedEStep, hmm.GaussianHMM):

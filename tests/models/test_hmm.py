@@ -1,3 +1,4 @@
+import os
 import warnings
 
 import numpy as np
@@ -233,6 +234,51 @@ def test_fast_em_equals_hmmlearns(fast_name, stock_name, n_mix, lengths, rtol):
             getattr(fast, name), getattr(reference, name), rtol=rtol, atol=1e-9
         )
     np.testing.assert_allclose(fast.monitor_.history, reference.monitor_.history, rtol=1e-9)
+
+
+@pytest.mark.parametrize("n_mix", [1, 2])
+def test_em_in_batches_of_frames_equals_em_over_all_frames(n_mix, monkeypatch):
+    from sklearn_headmotion.models import _hmm_engine
+
+    rng = np.random.default_rng(n_mix)
+    segments = [rng.normal(size=(int(rng.integers(8, 60)), 5)) for _ in range(30)]
+    whole = _hmm_engine.train_class(*_stacked(segments), 3, n_mix, 5, 1e-2, 1e-3, 0, 0)
+    monkeypatch.setattr(_hmm_engine, "ESTEP_FRAMES", 100)  # about 30 batches
+    batched = _hmm_engine.train_class(*_stacked(segments), 3, n_mix, 5, 1e-2, 1e-3, 0, 0)
+    for name in ("means_", "covars_", "transmat_"):
+        np.testing.assert_allclose(getattr(batched, name), getattr(whole, name), rtol=1e-10)
+    np.testing.assert_allclose(batched.monitor_.history, whole.monitor_.history, rtol=1e-12)
+
+
+def test_batches_cover_every_sequence_once():
+    from sklearn_headmotion.models._hmm_engine import _batches
+
+    bounds = np.cumsum([0, 5, 7, 30, 2, 2, 9])
+    runs = list(_batches(bounds, 10))
+    assert runs == [(0, 1), (1, 2), (2, 3), (3, 5), (5, 6)]  # a longer sequence alone
+    assert list(_batches(bounds, 1000)) == [(0, 6)]
+
+
+def test_large_class_matrices_are_memory_mapped_with_the_same_fit(data, monkeypatch):
+    from sklearn_headmotion.models import _hmm
+
+    X, y, X_test, _ = data
+    in_memory = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True)
+    in_memory.fit(X, y)
+    created = []
+    real = np.lib.format.open_memmap
+
+    def recorded(path, *args, **kwargs):
+        created.append(path)
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(_hmm, "SPILL_BYTES", 1000)
+    monkeypatch.setattr(np.lib.format, "open_memmap", recorded)
+    spilled = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True)
+    spilled.fit(X, y)
+    assert created and not any(os.path.exists(p) for p in created)  # removed after fit
+    for a, b in zip(spilled.predict(X_test), in_memory.predict(X_test)):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_radians_and_overflowing_features_are_named(data):
