@@ -1,7 +1,5 @@
 """Trajectory HMMs: per-class joint audio+head HMMs, audio-only recognition, MLPG synthesis."""
 
-import os
-import tempfile
 import warnings
 from numbers import Integral, Real
 
@@ -11,6 +9,7 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
+from .._buffers import frame_buffer
 from .._compat import HasMethods, Interval, StrOptions, _fit_context
 from .._docstrings import Substitution
 from .._sequences import (
@@ -55,17 +54,6 @@ _BIGRAM_PSEUDOCOUNT = 0.5
 def _head_observations(y):
     """Head angles with their delta and delta-delta (9 columns for 3 angles)."""
     return np.hstack([y] + [apply_window(y, w) for w in HTS_WINDOWS])
-
-
-#: Bytes above which a class's training matrix is a memory-mapped file, not an array.
-SPILL_BYTES = 64 * 2**20
-
-
-def _frame_matrix(shape, path):
-    """An empty float64 matrix: in memory, or in a mapped file at ``path`` when large."""
-    if shape[0] * shape[1] * 8 <= SPILL_BYTES:
-        return np.empty(shape)
-    return np.lib.format.open_memmap(path, mode="w+", dtype=np.float64, shape=shape)
 
 
 @Substitution(global_variance_doc=GLOBAL_VARIANCE_DOC)
@@ -333,16 +321,15 @@ class TrajectoryHMMRegressor(
         self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
         self._motion_range = float(np.ptp(concat_sequences(y)[0]))
 
-        # A class's training matrix larger than SPILL_BYTES lives in a file mapped into
-        # memory (removed after the fit), so that a long corpus's frames need not fit.
-        with tempfile.TemporaryDirectory(prefix="headmotion-hmm-") as spill:
-            class_data, class_lengths, too_short, sequences_of_classes = self._class_frames(
-                joint(), labels, n_classes, spill
-            )
-            self._select_classes(class_lengths, too_short)
-            self._train_classes(class_data, class_lengths, n_classes)
-            self._estimate_exits(class_data, class_lengths)
-            del class_data
+        # A large class's training matrix is a file mapped into memory (frame_buffer),
+        # so that a long corpus's frames need not fit.
+        class_data, class_lengths, too_short, sequences_of_classes = self._class_frames(
+            joint(), labels, n_classes
+        )
+        self._select_classes(class_lengths, too_short)
+        self._train_classes(class_data, class_lengths, n_classes)
+        self._estimate_exits(class_data, class_lengths)
+        del class_data
         for model in self.class_models_.values():
             if isinstance(model, FastGMMHMM):
                 model.forget_density_cache()
@@ -388,7 +375,7 @@ class TrajectoryHMMRegressor(
                     "training; raise min_covar or give that class more data."
                 )
 
-    def _class_frames(self, joint, labels, n_classes, spill):
+    def _class_frames(self, joint, labels, n_classes):
         """Each class's training frames (scaled) in one matrix, with its segments' lengths.
 
         Runs of a class shorter than ``n_states`` frames are left out and counted.
@@ -403,10 +390,7 @@ class TrajectoryHMMRegressor(
                 else:
                     too_short[k] += 1
         n_dims = len(self._offset)
-        data = {
-            k: _frame_matrix((sum(lengths[k]), n_dims), os.path.join(spill, f"class{k}.npy"))
-            for k in range(n_classes)
-        }
+        data = {k: frame_buffer((sum(lengths[k]), n_dims)) for k in range(n_classes)}
         cursor = dict.fromkeys(range(n_classes), 0)
         for j, table in zip(joint, tables):
             j -= self._offset

@@ -11,6 +11,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from .._buffers import frame_buffer, spilled_copy
+
 
 # Activations and their derivatives expressed through the activation's output ``h``;
 # all work in place when given ``out``.
@@ -282,7 +284,7 @@ def scaled(scaler, data):
     """The scaled frames as one float32 matrix, filled utterance by utterance for a list."""
     if isinstance(data, np.ndarray):
         return scaler.transform(data).astype(np.float32)
-    out = np.empty((sum(len(part) for part in data), data[0].shape[1]), dtype=np.float32)
+    out = frame_buffer((sum(len(part) for part in data), data[0].shape[1]), np.float32)
     start = 0
     for part in data:
         out[start : start + len(part)] = scaler.transform(part)
@@ -322,7 +324,7 @@ class ContextFrames:
         transform = transform if transform is not None else np.asarray
         first = transform(parts[0][:1])
         n_padded = int(self.lengths.sum()) + 2 * self.reach * len(parts)
-        self.padded = np.empty((n_padded, first.shape[1]), dtype=dtype or first.dtype)
+        self.padded = frame_buffer((n_padded, first.shape[1]), dtype or first.dtype)
         self.starts = np.empty(len(parts), dtype=np.intp)  # first real frame of each
         row = 0
         for i, part in enumerate(parts):
@@ -342,7 +344,7 @@ class ContextFrames:
         # the step) are also kept together: a frame's whole context is then one
         # contiguous run of its phase's rows, and the contexts of every step-th frame
         # of a run are a strided view with contiguous rows, copied fast.
-        self.phases = [np.ascontiguousarray(self.padded[p :: self.step]) for p in range(self.step)]
+        self.phases = [spilled_copy(self.padded[p :: self.step]) for p in range(self.step)]
 
     def _copy_runs(self, runs, out):
         """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows.

@@ -260,7 +260,7 @@ def test_batches_cover_every_sequence_once():
 
 
 def test_large_class_matrices_are_memory_mapped_with_the_same_fit(data, monkeypatch):
-    from sklearn_headmotion.models import _hmm
+    from sklearn_headmotion import _buffers
 
     X, y, X_test, _ = data
     in_memory = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True)
@@ -272,11 +272,11 @@ def test_large_class_matrices_are_memory_mapped_with_the_same_fit(data, monkeypa
         created.append(path)
         return real(path, *args, **kwargs)
 
-    monkeypatch.setattr(_hmm, "SPILL_BYTES", 1000)
+    monkeypatch.setattr(_buffers, "SPILL_BYTES", 1000)
     monkeypatch.setattr(np.lib.format, "open_memmap", recorded)
     spilled = TrajectoryHMMRegressor(n_states=4, random_state=0, drop_empty_classes=True)
     spilled.fit(X, y)
-    assert created and not any(os.path.exists(p) for p in created)  # removed after fit
+    assert created and not any(os.path.exists(p) for p in created)  # unlinked at once
     for a, b in zip(spilled.predict(X_test), in_memory.predict(X_test)):
         np.testing.assert_array_equal(a, b)
 
