@@ -3,8 +3,10 @@
 Synthetic corpora of 0.5, 1, 2 and 4 hours (10-15 s sentences, 10 speakers) are written
 to disk as an ordinary corpus folder (``<id>.wav``, ``<id>.csv``, ``speakers.csv``) and
 read by the commands a researcher runs, each in a process of its own, whose memory is
-sampled with its workers' every 0.25 s from ``/proc`` (proportional set size, so pages
-that several processes share, such as memory-mapped cache files, count once):
+sampled with its workers' every 0.25 s from ``/proc``: the anonymous memory of all the
+processes (proportional set size, so a page that several share counts once), beside the
+pages of mapped files (the feature cache, the training copies in mapped files: page
+cache that the system drops when memory is short) and the summed resident sizes:
 
 - ``headmotion compare --corpus DIR --split --n-jobs 2`` at every size;
 - ``headmotion compare --corpus DIR --n-jobs 2`` (cross-validated, 5 folds) at the two
@@ -95,14 +97,19 @@ def _children(pid):
     return found
 
 
+#: The sizes read of every process (kB lines of /proc/PID/smaps_rollup).
+SIZES = ("Pss_Anon", "Pss_File", "Rss")
+
+
 def _memory(pid):
-    """Proportional and resident set sizes of a process in bytes (0 once it has ended)."""
+    """A process's anonymous and file-backed proportional sizes and its resident size
+    in bytes (zeros once it has ended)."""
     try:
         text = Path(f"/proc/{pid}/smaps_rollup").read_text()
     except OSError:
-        return np.zeros(2)
-    sizes = [re.search(rf"^{name}:\s+(\d+) kB", text, re.MULTILINE) for name in ("Pss", "Rss")]
-    return np.array([int(m.group(1)) * 1024 if m else 0 for m in sizes])
+        return np.zeros(len(SIZES))
+    found = [re.search(rf"^{name}:\s+(\d+) kB", text, re.MULTILINE) for name in SIZES]
+    return np.array([int(m.group(1)) * 1024 if m else 0 for m in found])
 
 
 def run_measured(command):
@@ -110,25 +117,29 @@ def run_measured(command):
     start = time.perf_counter()
     with tempfile.TemporaryFile("w+") as err:
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=err, text=True)
-        own, total = np.zeros(2), np.zeros(2)
+        own, total = np.zeros(len(SIZES)), np.zeros(len(SIZES))
         while process.poll() is None:
             mine = _memory(process.pid)
             own = np.maximum(own, mine)
-            everyone = mine + sum((_memory(c) for c in _children(process.pid)), np.zeros(2))
-            total = np.maximum(total, everyone)
+            children = (_memory(c) for c in _children(process.pid))
+            total = np.maximum(total, mine + sum(children, np.zeros(len(SIZES))))
             time.sleep(SAMPLE_EVERY)
         seconds = time.perf_counter() - start
         err.seek(0)
         stderr = err.read()
     if process.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed:\n{stderr[-3000:]}")
-    # Proportional set sizes: a page that several processes share counts once. The
-    # resident sizes, summed, count it in each (as ``ps`` and ``top`` show them).
+    # The memory a run needs is its anonymous pages (proportional: a page several
+    # processes share counts once). Pages of files mapped into memory (the feature
+    # cache, the training copies of frame_buffer) are the system's page cache, dropped
+    # and read again when memory is short: shown apart, as the summed resident sizes
+    # that ``ps`` and ``top`` show, which count both and shared pages in each process.
     return {
         "seconds": seconds,
         "own": own[0],
         "total": total[0],
-        "total_rss": total[1],
+        "total_file": total[1],
+        "total_rss": total[2],
         "stderr": stderr,
     }
 
@@ -194,9 +205,10 @@ def measure(sizes, cv_sizes, work, train):
                 )
             rows.append(row)
             print(
-                f"  {name:28s} {row['seconds']:7.1f} s  peak {row['total'] / 1e9:5.2f} GB all "
-                f"processes ({row['total_rss'] / 1e9:5.2f} GB resident, summed), "
-                f"{row['own'] / 1e9:5.2f} GB the main one"
+                f"  {name:26s} {row['seconds']:7.1f} s  peak {row['total'] / 1e9:5.2f} GB all "
+                f"processes, {row['own'] / 1e9:5.2f} GB the main one (mapped files "
+                f"{row['total_file'] / 1e9:4.2f} GB; resident, summed: "
+                f"{row['total_rss'] / 1e9:4.2f} GB)"
             )
     return rows
 

@@ -10,8 +10,10 @@ the built-in model and any other system's predictions (:func:`score_predictions`
 import contextlib
 import os
 import platform
+import shutil
 import tempfile
 import time
+import weakref
 from datetime import datetime, timezone
 from numbers import Integral
 
@@ -452,6 +454,7 @@ def run_comparison(
     bar = Progress(len(names) + 2, enabled=verbose > 0)
     corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
+    predictions_in = cache
     with contextlib.ExitStack() as stack:
         if cache is None:
             cache = stack.enter_context(
@@ -486,10 +489,27 @@ def run_comparison(
             random_state=random_state,
             evaluation=evaluation,
             bar=bar,
+            predictions_in=predictions_in,
         )
 
 
-def _compared(
+def _compared(*args, predictions_in, **kwargs):
+    """:func:`_compared_in` with a folder for the systems' predictions, which the result owns.
+
+    The folder is in ``predictions_in`` (the feature cache the caller gave, which the
+    workers of a cluster see) or the temporary folder, and is removed with the result.
+    """
+    saved = tempfile.mkdtemp(prefix="headmotion-predictions-", dir=predictions_in)
+    try:
+        result = _compared_in(*args, saved=saved, **kwargs)
+    except BaseException:
+        shutil.rmtree(saved, ignore_errors=True)
+        raise
+    weakref.finalize(result, shutil.rmtree, saved, ignore_errors=True)
+    return result
+
+
+def _compared_in(
     names,
     corpus,
     source,
@@ -497,6 +517,7 @@ def _compared(
     predictions,
     features_seconds,
     *,
+    saved,
     quick,
     n_resamples,
     n_jobs,
@@ -511,7 +532,14 @@ def _compared(
     )
     del data["onsets"]  # in the scoring inputs now; every fitting task is sent ``data``
     fitted = fit_systems(
-        names, data, scoring, quick=quick, n_jobs=n_jobs, random_state=random_state, bar=bar
+        names,
+        data,
+        scoring,
+        saved=saved,
+        quick=quick,
+        n_jobs=n_jobs,
+        random_state=random_state,
+        bar=bar,
     )
     with bar.working("scoring"):
         fitted += score_predictions_rows(external, scoring, n_jobs=n_jobs)

@@ -35,6 +35,7 @@ from ..metrics import recognition_rate
 from ..models import TrajectoryHMMRegressor
 from ..systems import GLOBAL_VARIANCE_TWINS, make_system
 from ..utils._parallel import WorkerDiedError, one_blas_thread, run_parallel, worker_death_errors
+from ._saved import save_sequences
 from ._scoring import (
     BUILTIN_ROWS,
     oracle_name,
@@ -123,7 +124,7 @@ def build_model(name, *, random_state, quick, n_jobs=None):
     return make_system(name, random_state=random_state, quick=quick, n_jobs=n_jobs)
 
 
-def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
+def fit_systems(names, data, scoring, *, saved, quick, n_jobs, random_state, bar):
     """Every system fitted per fold, predicted and scored in parallel tasks, longest first.
 
     Parameters
@@ -136,6 +137,9 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
     scoring : Bunch
         ``scale``, ``indices`` (the shared bootstrap resamples), ``timing`` (the scored
         utterances' onsets and energy) and ``y`` (their true motion).
+    saved : str
+        The folder where the tasks save their predictions (one that every worker sees);
+        the conditions returned are views of those files, valid while they exist.
     quick : bool
         The systems' quick settings.
     n_jobs : int or None
@@ -190,6 +194,7 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
                 k,
                 scoring if n_folds == 1 else None,
                 markers,
+                saved,
                 variant=variant_of.get(name),
             )
             for name, k in tasks
@@ -210,7 +215,7 @@ def fit_systems(names, data, scoring, *, quick, n_jobs, random_state, bar):
                             bar.step(system_label(result.name))
             except worker_death_errors() as err:
                 raise _worker_died(err, markers, [f"{n}.{k}" for n, k in tasks]) from err
-    systems = {name: _merged(per_fold[name], data) for name in order}
+        systems = {name: _merged(per_fold[name], data) for name in order}
     if n_folds > 1:
         conditions = [(s.name, c, p) for s in systems.values() for c, p in s.conditions.items()]
         figures = run_parallel(
@@ -260,14 +265,16 @@ def _score_condition(pred, scoring):
 
 
 @one_blas_thread
-def _fit_fold(name, model, data, fold, scoring, markers, variant=None):
+def _fit_fold(name, model, data, fold, scoring, markers, saved, variant=None):
     """A worker's task: one system fitted on one fold and its test predictions.
 
     One BLAS thread wherever it runs (the parent, a worker, a Dask worker), so that the
     figures do not depend on ``n_jobs``. With ``scoring`` (one fold: the test
     utterances are all the scored ones) the task scores its predictions too.
     ``markers`` is a folder where the task notes that it started and finished, when
-    the folder is on this machine: what names the system of a worker that dies. With
+    the folder is on this machine: what names the system of a worker that dies. The
+    predictions are saved in the folder ``saved`` (:func:`save_sequences`), and the
+    result refers to them. With
     ``variant`` (a system of GLOBAL_VARIANCE_TWINS whose twin is ``name``), the fitted
     model also predicts with global variance, as that system.
 
@@ -310,6 +317,10 @@ def _fit_fold(name, model, data, fold, scoring, markers, variant=None):
             result.figures = {
                 c: _score_condition(p, scoring) for c, p in result.conditions.items()
             }
+        result.conditions = {
+            c: save_sequences(saved, f"{c.replace(':', '_')}.{fold}", p)
+            for c, p in result.conditions.items()
+        }
     _mark(markers, f"{name}.{fold}", "finished")
     return results
 

@@ -163,3 +163,21 @@ def test_write_report_of_a_cross_validated_run(tmp_path, three_speakers):
     assert "cross-validation grouped by speaker" in report
     assert "resamples of the 3 scored speakers" in report and "none is claimed" in report
     assert "Speed synchrony per speaker" in report and "| cy |" in report
+
+
+def test_the_predictions_live_in_files_that_go_with_the_result(small_corpus, tmp_path):
+    import gc
+
+    from sklearn_headmotion.comparison import run_comparison
+
+    systems = ["mean-pose", "random-smooth", "energy-timed"]
+    result = run_comparison(
+        small_corpus, systems=systems, cache=tmp_path, n_resamples=20, verbose=0
+    )
+    [folder] = tmp_path.glob("headmotion-predictions-*")
+    assert sorted(p.name for p in folder.iterdir())[0] == "energy-timed.0.npy"
+    prediction = result.predictions["random-smooth"][0]
+    assert isinstance(prediction, np.memmap) and prediction.shape == result.y_test[0].shape
+    del result, prediction
+    gc.collect()
+    assert not folder.exists()

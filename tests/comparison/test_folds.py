@@ -82,3 +82,21 @@ def test_intervals_over_speakers_are_wider_when_speakers_differ():
     assert width > over_utterances.high - over_utterances.low
     with pytest.raises(ValueError, match="groups has shape"):
         bootstrap_interval(sequence_mse, truth, pred, groups=groups[:-1])
+
+
+def test_saved_sequences_are_views_of_one_file(tmp_path):
+    import pickle
+
+    from sklearn_headmotion.comparison._saved import save_sequences
+
+    rng = np.random.default_rng(0)
+    parts = [rng.normal(size=(n, 3)) for n in (5, 0, 9, 2)]
+    saved = save_sequences(tmp_path, "system.0", parts)
+    assert len(saved) == 4 and [p.name for p in tmp_path.iterdir()] == ["system.0.npy"]
+    for a, b in zip(saved, parts):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(saved[-1], parts[-1])
+    with pytest.raises(IndexError):
+        saved[4]
+    again = pickle.loads(pickle.dumps(saved))  # a file name and offsets, not the data
+    assert len(pickle.dumps(saved)) < 1000 and np.array_equal(again[2], parts[2])
