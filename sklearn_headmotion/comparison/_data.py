@@ -45,7 +45,7 @@ def scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     """
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
     scored = data.scored
-    y = [np.array(data.y[i]) for i in scored]
+    y = [data.y[i] for i in scored]  # views of the cache, sent to tasks by reference
     column = names.index("log_energy")
     energy = [np.array(data.X[i][:, column]) for i in scored]
     onsets = [data.onsets[i] for i in scored]
