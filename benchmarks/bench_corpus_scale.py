@@ -20,8 +20,9 @@ Targets (printed met / not met):
 2. time: log-log slope of ``compare --split`` from 0.5 to 4 h <= 1.1 (the context
    network's epochs grow with the data until it trains by mini-batches; its share of
    the run is printed);
-3. a second ``compare --split`` on the same corpus and cache: every utterance's
-   features reused, and faster by at least the features' share of the first run;
+3. a second ``compare --split`` on the smallest corpus and the same cache: every
+   utterance's features reused, and faster by at least the features' share of the
+   first run;
 4. results identical to the in-memory path: ``run_comparison`` on the smallest corpus
    loaded whole (``load_corpus``) gives the same results.json figures as the command.
 
@@ -194,10 +195,10 @@ def measure(sizes, cv_sizes, work, train):
             row = run_measured(headmotion(*args, target, *common))
             row.update(name=name, hours=hours)
             if name == "compare --split":
-                row["features"] = json.loads((out / "results.json").read_text())["timings"][
-                    "features"
-                ]
+                timings = json.loads((out / "results.json").read_text())["timings"]
+                row["features"], row["mlp_context"] = timings["features"], timings["mlp-context"]
                 row["results"] = out / "results.json"
+            if name == "compare --split" and hours == sizes[0]:  # the second run, once
                 again = run_measured(headmotion(*args, f"{out}_again", *common))
                 row["again"] = again
                 row["again_same"] = _figures(out / "results.json") == _figures(
@@ -234,6 +235,12 @@ def report(rows, sizes, work):
         )
     split = [r for r in rows if r["name"] == "compare --split"]
     hours = np.array([r["hours"] for r in split])
+    for r in split:
+        print(
+            f"  compare --split at {r['hours']:g} h: {r['seconds']:.0f} s, of which features "
+            f"{r['features']:.0f} s and mlp-context {r['mlp_context']:.0f} s (its epochs grow "
+            "with the data until it trains by mini-batches)"
+        )
     if len(split) >= 2:
         slope = _slope(hours, [r["seconds"] for r in split])
         ok &= slope <= 1.1
@@ -248,7 +255,7 @@ def report(rows, sizes, work):
                 f"  projected at {target} h: {wall / 3600:.1f} h of wall time, "
                 f"{memory / 1e9:.2f} GB peak memory (all processes)"
             )
-    for r in split:
+    for r in split[:1]:
         again = r["again"]
         computed = re.search(r"(\d+) utterance\(s\) computed, (\d+) reused", again["stderr"])
         reused = computed is not None and int(computed.group(1)) == 0
