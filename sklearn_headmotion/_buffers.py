@@ -1,27 +1,37 @@
 """Arrays of a corpus's size that live in files mapped into memory, not in memory.
 
 A model that must see every training frame each epoch (the networks trained by SCG,
-the HMMs' EM) keeps one copy of its frames, scaled or rearranged. Above
-:data:`SPILL_BYTES`, :func:`frame_buffer` makes that copy a memory-mapped file in the
-temporary folder (``TMPDIR``), removed from the folder at once: the operating system
-keeps as much of it in memory as there is room for and reads the rest from disk, and
-the space is freed when the array is. Smaller arrays are ordinary ones; the values are
-the same either way.
+the HMMs' EM) keeps one copy of its frames, scaled or rearranged. The buffers of a
+process hold at most :data:`SPILL_BYTES` in memory together; past that,
+:func:`frame_buffer` makes the copy a memory-mapped file in the temporary folder
+(``TMPDIR``), removed from the folder at once: the operating system keeps as much of it
+in memory as there is room for and reads the rest from disk, and the space is freed
+when the array is. The values are the same either way.
 """
 
 import os
 import tempfile
+import threading
+import weakref
 
 import numpy as np
 
 __all__ = ["SPILL_BYTES", "frame_buffer", "spilled_copy"]
 
-#: Bytes above which :func:`frame_buffer` maps a file instead of allocating memory.
+#: Bytes of buffers that a process keeps in memory at once; beyond, they map files.
 SPILL_BYTES = 64 * 2**20
+
+_held = {"bytes": 0}
+_lock = threading.Lock()
+
+
+def _release(n_bytes):
+    with _lock:
+        _held["bytes"] -= n_bytes
 
 
 def frame_buffer(shape, dtype=np.float64):
-    """An uninitialised array of ``shape``: in memory, or in a mapped file when large.
+    """An uninitialised array: in memory within :data:`SPILL_BYTES`, else in a mapped file.
 
     Parameters
     ----------
@@ -35,8 +45,15 @@ def frame_buffer(shape, dtype=np.float64):
     ndarray or numpy.memmap
     """
     dtype = np.dtype(dtype)
-    if int(np.prod(shape)) * dtype.itemsize <= SPILL_BYTES:
-        return np.empty(shape, dtype=dtype)
+    n_bytes = int(np.prod(shape)) * dtype.itemsize
+    with _lock:
+        in_memory = _held["bytes"] + n_bytes <= SPILL_BYTES
+        if in_memory:
+            _held["bytes"] += n_bytes
+    if in_memory:
+        array = np.empty(shape, dtype=dtype)
+        weakref.finalize(array, _release, n_bytes)
+        return array
     handle, path = tempfile.mkstemp(prefix="headmotion-frames-", suffix=".npy")
     os.close(handle)
     try:

@@ -36,3 +36,18 @@ def test_systems_fit_the_same_bits_from_mapped_buffers(name, features, monkeypat
     spilled = make_system(name, random_state=0, quick=True).fit(X[:6], y[:6])
     for a, b in zip(spilled.predict(X[6:]), in_memory.predict(X[6:])):
         np.testing.assert_array_equal(a, b)
+
+
+def test_buffers_in_memory_share_one_budget(monkeypatch):
+    import gc
+
+    monkeypatch.setattr(_buffers, "SPILL_BYTES", 8000)
+    monkeypatch.setattr(_buffers, "_held", {"bytes": 0})  # whatever earlier tests hold
+    first = _buffers.frame_buffer((500,))  # 4000 bytes
+    second = _buffers.frame_buffer((500,))  # 8000 in all: still in memory
+    third = _buffers.frame_buffer((500,))  # over the budget: a mapped file
+    assert not isinstance(first, np.memmap) and not isinstance(second, np.memmap)
+    assert isinstance(third, np.memmap)
+    del first
+    gc.collect()
+    assert not isinstance(_buffers.frame_buffer((500,)), np.memmap)  # its bytes are free
