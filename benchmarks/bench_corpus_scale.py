@@ -60,7 +60,13 @@ NOT_RESULTS = {"date", "seconds", "timings", "machine", "cache"}
 
 
 def write_corpus(folder, hours, seed):
-    """A synthetic corpus of about ``hours`` hours, written chunk by chunk; its size (s)."""
+    """A synthetic corpus of about ``hours`` hours, written chunk by chunk; its size (s).
+
+    A folder that a previous run wrote whole (its ``speakers.csv`` is written last) is
+    kept as it is.
+    """
+    if (folder / "speakers.csv").exists():
+        return sum(soundfile.info(p).duration for p in folder.glob("*.wav"))
     folder.mkdir(parents=True, exist_ok=True)
     rows, total, k = ["utterance_id,speaker"], 0.0, 0
     while total < hours * 3600:
