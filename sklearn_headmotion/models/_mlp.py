@@ -22,6 +22,7 @@ from .._sequences import (
 from ..features import ContextWindow, DeltaStacker
 from ..utils._parallel import N_JOBS, one_blas_thread
 from ._adam import Adam, adam_epoch
+from ._hmm_engine import column_mean_std
 from ._mlpg import (
     GLOBAL_VARIANCE_DOC,
     GLOBAL_VARIANCE_METHODS,
@@ -38,6 +39,35 @@ from ._network import (
 )
 from ._sampling import TrajectorySamplingMixin
 from ._training import train_network
+
+
+class _WithDeltas(list):
+    """Trajectories read with their deltas (``DeltaStacker(order=2)``), computed when read.
+
+    A list (the network's code takes lists of utterances) of the plain angles whose
+    items come out delta-stacked, so that the nine-column targets of the whole corpus
+    are never held at once.
+    """
+
+    def __getitem__(self, index):
+        return DeltaStacker(order=2).fit_transform([super().__getitem__(index)])[0]
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def taken(self, indices):
+        """The utterances at ``indices``, still read with their deltas."""
+        return _WithDeltas(super(_WithDeltas, self).__getitem__(int(i)) for i in indices)
+
+
+class _Residuals:
+    """The fitted network's residuals on the training utterances, one at a time."""
+
+    def __init__(self, network, X, y):
+        self.network, self.X, self.y = network, X, y
+
+    def __iter__(self):
+        return (self.network._predict_frames(x) - t for x, t in zip(self.X, self.y))
 
 
 def _uses_minibatches(estimator):
@@ -304,13 +334,17 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
             if trajectory:
                 # Kept whatever global_variance says: it acts at generation time.
                 self.gv_mean_, self.gv_variance_ = global_variance_statistics(y)
-                y = DeltaStacker(order=2).fit_transform(y)
+                y = _WithDeltas(y)
             train, valid = self._split(len(X), rng, unit="utterances")
             # Lists, not concatenated copies: the scaled float32 matrices below are the
             # only copies of the training frames.
-            X_train, y_train = [X[i] for i in train], [y[i] for i in train]
+            X_train, y_train = (
+                [X[i] for i in train],
+                y.taken(train) if trajectory else [y[i] for i in train],
+            )
             if valid is not None:
-                X_valid, y_valid = [X[i] for i in valid], [y[i] for i in valid]
+                X_valid = [X[i] for i in valid]
+                y_valid = y.taken(valid) if trajectory else [y[i] for i in valid]
         else:
             train, valid = self._split(len(X), rng, unit="frames")
             X_train, y_train = X[train], y[train]
@@ -326,10 +360,8 @@ class MLPHeadRegressor(SequenceRegressorMixin, BaseEstimator):
         self.coefs_, self.intercepts_ = [W1, W2], [b1, b2]
         self._network = network
         if trajectory:
-            residual = np.concatenate(
-                [self._predict_frames(x) - t for x, t in zip(X_train, y_train)]
-            )
-            self.residual_variance_ = np.maximum(residual.var(axis=0), 1e-12)
+            _, spread = column_mean_std(_Residuals(self, X_train, y_train).__iter__)
+            self.residual_variance_ = np.maximum(spread**2, 1e-12)
         return self
 
     @available_if(_uses_minibatches)
