@@ -54,6 +54,10 @@ _LONGEST_PULL = 5.0
 
 #: Frames of takes, at least, on which the generation is calibrated.
 _CALIBRATION_FRAMES = 30000
+#: Most frames the calibration generates takes for (87 minutes at 100 frames/s): a
+#: longer training set is calibrated on a seeded sample of its utterances, so that the
+#: cost and memory of the calibration stop growing with the corpus.
+_MAX_CALIBRATION_FRAMES = 2**19
 
 
 def _frame_steps(y, order):
@@ -548,6 +552,8 @@ class TimedMotionRegressor(
         generation = {"leak": np.full(self.n_outputs_, 0.01), "smoothing": 3.0, "regularity": 0.5}
         if targets is None:  # the training heads never move
             return generation, 0.0
+        if sum(map(len, intensity)) > _MAX_CALIBRATION_FRAMES:
+            intensity = _sampled_utterances(intensity, _MAX_CALIBRATION_FRAMES, rng)
         # Several takes of short training sets: one take's amplitude varies by +-20%.
         n_copies = int(min(np.ceil(_CALIBRATION_FRAMES / sum(map(len, intensity))), 8))
         intensity = intensity * n_copies
@@ -600,6 +606,17 @@ class TimedMotionRegressor(
                 generation["regularity"] = self.speed_regularity_
             motion = self.speed_scale_ * self._motion(self._intensity(x), rng, generation)
         return self.mean_ + self.motion_scale * (posture + motion)
+
+
+def _sampled_utterances(sequences, max_frames, rng):
+    """Utterances of ``sequences`` in a seeded random order, up to ``max_frames`` frames."""
+    chosen, total = [], 0
+    for i in rng.permutation(len(sequences)):
+        if total + len(sequences[i]) > max_frames and chosen:
+            break
+        chosen.append(sequences[i])
+        total += len(sequences[i])
+    return chosen
 
 
 def _unwrap(name, values):

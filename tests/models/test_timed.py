@@ -286,3 +286,18 @@ def test_a_model_with_cues_a_stream_cannot_compute_does_not_stream():
         TimedMotionGenerator(model)
     pauses = TimedMotionRegressor(energy_column=0, intensity_cues=("pauses",)).fit(X, y)
     assert TimedMotionGenerator(pauses).pause_frames > 0  # streamed
+
+
+def test_a_long_training_set_is_calibrated_on_a_seeded_sample(timed_data, monkeypatch):
+    from sklearn_headmotion.models import _timed_motion
+
+    X, y = timed_data[:2]
+    whole = TimedMotionRegressor(energy_column=0, random_state=0).fit(X, y)
+    monkeypatch.setattr(_timed_motion, "_MAX_CALIBRATION_FRAMES", 3 * len(y[0]))
+    sampled = TimedMotionRegressor(energy_column=0, random_state=0).fit(X, y)
+    again = TimedMotionRegressor(energy_column=0, random_state=0).fit(X, y)
+    np.testing.assert_array_equal(sampled.leak_, again.leak_)  # seeded
+    assert sampled.speed_scale_ == again.speed_scale_
+    # A quarter of the utterances calibrate nearly the same generation.
+    np.testing.assert_allclose(sampled.speed_scale_, whole.speed_scale_, rtol=0.25)
+    np.testing.assert_array_equal(sampled.intensity_coef_, whole.intensity_coef_)
