@@ -4,6 +4,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from ..metrics._bootstrap import resampling_indices
+from ..models._hmm_engine import column_mean_std
 from ..systems import load_pretrained, make_features
 from ..systems._corpus_cache import cache_corpus, cache_summary
 from ._folds import comparison_folds
@@ -55,7 +56,8 @@ def scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     speakers = np.asarray(corpus.speakers)[scored]
     return Bunch(
         y=y,
-        scale=np.concatenate([data.y[i] for i in scale_from]).std(axis=0),
+        # Two passes over the utterances, without a copy of their frames.
+        scale=column_mean_std(lambda: (data.y[i] for i in scale_from))[1],
         indices=resampling_indices(
             len(scored), n_resamples, random_state, groups=speakers if data.clustered else None
         ),

@@ -251,9 +251,9 @@ def observed_columns(X, unvoiced_f0):
 
 #: Most frames of one E-step batch: a class's sequences are taken this many frames at a
 #: time (its densities, lattices and posteriors exist for one batch only), so that the
-#: memory of a fit does not grow with the corpus; classes of fewer frames (those of the
-#: default corpus) run in one batch, as before.
-ESTEP_FRAMES = 2**17
+#: memory of a fit does not grow with the corpus; a class of fewer frames runs in one
+#: batch, as before (the sums of a larger one differ from before at rounding level).
+ESTEP_FRAMES = 2**16
 
 
 class _BatchedEStep:
