@@ -279,7 +279,7 @@ def report(rows, sizes, work):
     in_memory = run_comparison(corpus, evaluation="split", n_jobs=2, verbose=0)
     from sklearn_headmotion.comparison import write_report
 
-    write_report(in_memory, work / "in_memory")
+    write_report(in_memory, work / "in_memory", overwrite=True)
     same = _figures(work / "in_memory" / "results.json") == _figures(smallest["results"])
     ok &= same
     print(
