@@ -39,11 +39,6 @@ def _final_steps(pipeline):
     return steps, last
 
 
-def _settings_of(step):
-    """A step's parameters as comparable text, but the number of jobs."""
-    return repr(sorted((k, repr(v)) for k, v in step.get_params().items() if k != "n_jobs"))
-
-
 def _generating_step(pipeline, name):
     """The transforming steps before the estimator that draws takes, and that estimator."""
     steps, last = _final_steps(pipeline)
@@ -233,14 +228,9 @@ class TrainedSystem:
 
     def _features_and_motion(self, corpus, steps, cache):
         """The corpus's features by the system's own steps and its motion at its rate."""
-        standard = [step for _, step in make_features(sr=self.sr).steps]
-        same = len(steps) == len(standard) and all(
-            type(a) is type(b) and _settings_of(a) == _settings_of(b)
-            for a, b in zip(steps, standard)
-        )
-        if cache is not None and same and corpus.sr == self.sr and self.frame_rate == FRAME_RATE:
-            from ._corpus_cache import cache_corpus
+        from ._corpus_cache import cache_corpus, own_features
 
+        if cache is not None and self.frame_rate == FRAME_RATE and not own_features(self, corpus):
             cached = cache_corpus(corpus, cache)
             return cached.X, cached.y
         X = corpus.audio
