@@ -104,3 +104,28 @@ def test_ctrl_c_in_predict_keeps_only_whole_files(tmp_path, corpus_dir, mean_mod
             lines = (out / name).read_text().splitlines()
             assert lines[0].startswith("time_s") and len(lines) > 10
         assert not [p for p in out.iterdir() if p.name.endswith(".partial")]
+
+
+def _mapped(name):
+    """A condition: the process has a file whose path holds ``name`` mapped (an import
+    of that library is under way or done)."""
+
+    def holds(pid):
+        try:
+            with open(f"/proc/{pid}/maps") as handle:
+                return name in handle.read()
+        except OSError:
+            return False
+
+    return holds
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process's maps from /proc")
+@pytest.mark.parametrize("library", ["/numpy/", "/scipy/", "/sklearn/"])
+def test_ctrl_c_during_the_start_is_one_line(tmp_path, library):
+    # While the command imports its libraries: no traceback, the interrupt's status.
+    argv = ["compare", "--quick", "--out", "res", "--quiet"]
+    status, err, _ = _interrupt(argv, tmp_path, after=120, until=_mapped(library))
+    assert status == 130, err
+    assert err.strip() == "headmotion: interrupted; nothing written"
+    assert os.listdir(tmp_path) == []

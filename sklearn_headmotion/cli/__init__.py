@@ -7,7 +7,10 @@ package's public functions: ``_corpus_commands`` (compare, score, train, adapt),
 hold what they share, and ``_main`` the parser and the entry point.
 """
 
-from ._common import CommandError
+from .._lazy import attach
 from ._main import build_parser, main
 
+# CommandError is imported when asked for: the entry point (main) imports nothing
+# heavy before it guards against Ctrl-C.
+__getattr__, __dir__, _lazy_names = attach(__name__, {"._common": ["CommandError"]})
 __all__ = ["CommandError", "build_parser", "main"]

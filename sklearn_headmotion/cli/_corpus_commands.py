@@ -6,8 +6,7 @@ import os
 
 from .._files import check_output_file, raise_if_unreadable
 from .._progress import one_step
-from ..systems import SYSTEMS
-from ..systems._registry import describe_systems
+from ..systems._names import SYSTEMS, describe_systems
 from . import _options as options
 from ._common import (
     CommandError,

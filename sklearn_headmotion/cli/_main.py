@@ -6,10 +6,6 @@ import sys
 
 from .._files import WRITTEN
 from .._version import __version__
-from ..utils._parallel import worker_death_errors
-from . import _corpus_commands, _predict_command, _rating_commands, _stream_command, _video_command
-from ._common import CommandError
-from ._messages import for_command_line, warnings_as_lines
 
 
 def build_parser():
@@ -20,6 +16,14 @@ def build_parser():
     argparse.ArgumentParser
         The parser, with one sub-command per task.
     """
+    from . import (
+        _corpus_commands,
+        _predict_command,
+        _rating_commands,
+        _stream_command,
+        _video_command,
+    )
+
     parser = argparse.ArgumentParser(
         prog="headmotion",
         description=(
@@ -50,12 +54,33 @@ def main(argv=None):
     int
         Exit status: 0 on success, 1 on an error reported to the user.
     """
+    written_before = len(WRITTEN)
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:
+        # Ctrl-C, at any moment from the start: what was half-written is gone (every
+        # write is whole or nothing), the workers are ended; one line, and the shell's
+        # status for an interrupt. A second Ctrl-C while the process winds down changes
+        # nothing.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # An interrupt inside code that ran through exec() of a string (libraries do so
+        # as they import) marks it "unhandled" for CPython, which then ends the process
+        # by SIGINT instead of our status; running one string through exec() clears it.
+        exec("pass")
+        print(f"headmotion: {_interrupted(written_before)}", file=sys.stderr)
+        return 130
+
+
+def _run(argv):
+    """Parse ``argv`` and run its command; errors for the user as one line."""
+    from ._common import CommandError
+    from ._messages import for_command_line, warnings_as_lines
+
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
-    written_before = len(WRITTEN)
     try:
         with warnings_as_lines():
             return args.func(args)
@@ -63,19 +88,16 @@ def main(argv=None):
         # Every error the package raises for bad input names the problem: one line.
         print(f"headmotion: error: {for_command_line(str(err))}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        # Ctrl-C: what was half-written is gone (every write is whole or nothing), the
-        # workers are ended; one line, and the shell's status for an interrupt. A second
-        # Ctrl-C while the process winds down changes nothing.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        print(f"headmotion: {_interrupted(written_before)}", file=sys.stderr)
-        return 130
-    except worker_death_errors() as err:
+    except Exception as err:
+        # Imported here: joblib is not needed to print --help.
+        from ..utils._parallel import worker_death_errors
+
+        if not isinstance(err, worker_death_errors()):
+            raise
         # A worker died outside the comparison's systems (features, scores): joblib's
         # message, which says what may have killed it.
         print(f"headmotion: error: a worker process died: {err}", file=sys.stderr)
         return 1
-
 
 def _interrupted(written_before):
     """The line for a command interrupted by Ctrl-C: nothing written, or what was kept."""

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from .._files import OutputFolder, check_output_file
 from .._progress import one_step
-from ..features._audio_files import AUDIO_FORMATS
+from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
 from ._common import CommandError, check_audio_files, check_frame_rate, load_system, take_of
 

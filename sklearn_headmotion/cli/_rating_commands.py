@@ -8,7 +8,7 @@ import numpy as np
 
 from .._files import OutputFolder, check_output_file, raise_if_unreadable
 from .._progress import one_step
-from ..features._audio_files import AUDIO_FORMATS
+from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
 from ._common import (
     CommandError,

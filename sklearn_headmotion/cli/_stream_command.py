@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from ..features._audio_files import AUDIO_FORMATS
+from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
 from ._common import CommandError, load_system
 

@@ -1,32 +1,46 @@
 """Corpora: the synthetic talking-head corpus, and readers and writers for real recordings."""
 
-from .._sequences import LazyRecordings
-from ._avatar import head_quaternions, vmc_quaternions, write_gltf, write_live_link_csv
-from ._bvh import read_bvh, write_bvh
-from ._corpus import load_corpus
-from ._iemocap import load_iemocap, read_iemocap_head
-from ._io import read_head_csv, read_openface_csv, write_head_csv
-from ._layouts import CORPUS_PRESETS
-from ._synthetic import make_talking_head_corpus
-from ._video import read_video
-from ._video_corpus import extract_corpus
+from .._lazy import attach
 
-__all__ = [
-    "CORPUS_PRESETS",
-    "LazyRecordings",
-    "extract_corpus",
-    "head_quaternions",
-    "load_corpus",
-    "load_iemocap",
-    "make_talking_head_corpus",
-    "read_bvh",
-    "read_head_csv",
-    "read_iemocap_head",
-    "read_video",
-    "read_openface_csv",
-    "vmc_quaternions",
-    "write_bvh",
-    "write_gltf",
-    "write_head_csv",
-    "write_live_link_csv",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        ".._sequences": [
+            "LazyRecordings",
+        ],
+        "._avatar": [
+            "head_quaternions",
+            "vmc_quaternions",
+            "write_gltf",
+            "write_live_link_csv",
+        ],
+        "._bvh": [
+            "read_bvh",
+            "write_bvh",
+        ],
+        "._corpus": [
+            "load_corpus",
+        ],
+        "._iemocap": [
+            "load_iemocap",
+            "read_iemocap_head",
+        ],
+        "._io": [
+            "read_head_csv",
+            "read_openface_csv",
+            "write_head_csv",
+        ],
+        "._layouts": [
+            "CORPUS_PRESETS",
+        ],
+        "._synthetic": [
+            "make_talking_head_corpus",
+        ],
+        "._video": [
+            "read_video",
+        ],
+        "._video_corpus": [
+            "extract_corpus",
+        ],
+    },
+)

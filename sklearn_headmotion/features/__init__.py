@@ -1,26 +1,38 @@
 """Sequence feature transformers: speech front end, deltas, context, frame rates, wrappers."""
 
-from ._audio import AudioFeatures, n_feature_frames
-from ._audio_files import read_audio
-from ._cache import cached_features
-from ._context import ContextWindow
-from ._deltas import DeltaStacker
-from ._framewise import FrameWise
-from ._resample import Resampler, resampled_length
-from ._windows import HTS_WINDOWS, apply_window, check_windows, window_matrix
+from .._lazy import attach
 
-__all__ = [
-    "HTS_WINDOWS",
-    "AudioFeatures",
-    "ContextWindow",
-    "DeltaStacker",
-    "FrameWise",
-    "Resampler",
-    "apply_window",
-    "cached_features",
-    "check_windows",
-    "n_feature_frames",
-    "read_audio",
-    "resampled_length",
-    "window_matrix",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._audio": [
+            "AudioFeatures",
+            "n_feature_frames",
+        ],
+        "._audio_files": [
+            "read_audio",
+        ],
+        "._cache": [
+            "cached_features",
+        ],
+        "._context": [
+            "ContextWindow",
+        ],
+        "._deltas": [
+            "DeltaStacker",
+        ],
+        "._framewise": [
+            "FrameWise",
+        ],
+        "._resample": [
+            "Resampler",
+            "resampled_length",
+        ],
+        "._windows": [
+            "HTS_WINDOWS",
+            "apply_window",
+            "check_windows",
+            "window_matrix",
+        ],
+    },
+)

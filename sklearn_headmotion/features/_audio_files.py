@@ -1,11 +1,14 @@
-"""Speech from files: audio files through soundfile, video files' audio through PyAV.
+"""Speech from files: audio files through soundfile, anything else through PyAV.
 
 :func:`read_audio` is what every command and estimator that takes file paths reads
 speech with: WAV, FLAC, OGG, MP3 and the other formats libsndfile reads, at any sample
 rate and with any number of channels (averaged to mono, as :func:`librosa.load` does);
-and the audio track of MP4, MOV, MKV, WebM and AVI files where PyAV is installed (the
-``render`` extra), mixed down to mono by FFmpeg. Either way the waveform is resampled
-to the rate asked for with soxr's high quality, as :func:`librosa.resample` does.
+and, where PyAV is installed (the ``render`` extra), whatever libsndfile cannot read
+and FFmpeg can (M4A, AAC, Opus, a video's audio track), mixed down to mono by FFmpeg.
+The format is decided by the file's content, not its name: libsndfile is tried first
+(except for the video containers of ``VIDEO_SUFFIXES``), then PyAV. Either way the
+waveform is resampled to the rate asked for with soxr's high quality, as
+:func:`librosa.resample` does.
 """
 
 import os
@@ -17,20 +20,13 @@ import soundfile
 from .._compat import Interval, validate_params
 from .._files import raise_if_unreadable
 from . import _spectral
+from ._audio_formats import AUDIO_FORMATS, VIDEO_SUFFIXES
 
 __all__ = ["AUDIO_FORMATS", "VIDEO_SUFFIXES", "audio_length", "read_audio"]
 
-#: Containers whose audio track is read through PyAV.
-VIDEO_SUFFIXES = (".mp4", ".mov", ".mkv", ".webm", ".avi", ".m4v")
-#: What the speech files may be, for messages and help texts.
-AUDIO_FORMATS = (
-    "WAV, FLAC, OGG or MP3 (any sample rate; channels averaged to mono), or the audio of "
-    "an MP4, MOV, MKV, WebM or AVI video (needs PyAV: pip install "
-    "'sklearn-headmotion[render]')"
-)
 _AV_HINT = (
-    "reading speech from a video file needs PyAV: pip install 'sklearn-headmotion[render]' "
-    "(its wheel ships FFmpeg)"
+    "reading speech from a video file or from M4A, AAC or Opus needs PyAV: pip install "
+    "'sklearn-headmotion[render]' (its wheel ships FFmpeg)"
 )
 
 
@@ -74,6 +70,25 @@ def _decode_with_av(path):
     return np.concatenate(chunks).astype(np.float32, copy=False), int(rate)
 
 
+def _decode_beyond_libsndfile(path, libsndfile_error):
+    """A file libsndfile refused (M4A, AAC, Opus, or not audio at all), through PyAV."""
+    try:
+        import av  # noqa: F401
+    except ImportError:
+        raise ValueError(
+            f"Cannot read audio file {os.fspath(path)!r}: {libsndfile_error}. Without PyAV "
+            f"speech files may be WAV, FLAC, OGG or MP3; {_AV_HINT}."
+        ) from libsndfile_error
+    try:
+        return _decode_with_av(path)
+    except ValueError as err:
+        raise ValueError(
+            f"Cannot read audio file {os.fspath(path)!r}: neither libsndfile "
+            f"({libsndfile_error}) nor FFmpeg ({err}) decodes it. Speech files may be "
+            f"{AUDIO_FORMATS}."
+        ) from err
+
+
 @validate_params(
     {"path": [str, os.PathLike], "sr": [Interval(Integral, 1, None, closed="left")]},
     prefer_skip_nested_validation=True,
@@ -89,8 +104,9 @@ def read_audio(path, sr):
     Parameters
     ----------
     path : str or path-like
-        WAV, FLAC, OGG, MP3 or any other format soundfile reads, or a video file
-        (MP4, MOV, MKV, WebM, AVI) whose audio track PyAV reads.
+        WAV, FLAC, OGG, MP3 or any other format soundfile reads; with PyAV, any
+        file FFmpeg decodes (M4A, AAC, Opus, a video's audio track), whatever its
+        name.
     sr : int
         Target sampling rate.
 
@@ -106,12 +122,11 @@ def read_audio(path, sr):
         try:
             data, file_sr = soundfile.read(path, dtype="float32", always_2d=True)
         except (RuntimeError, soundfile.LibsndfileError) as err:
-            raise ValueError(
-                f"Cannot read audio file {os.fspath(path)!r}: {err}. Speech files may be "
-                f"{AUDIO_FORMATS}."
-            ) from err
-        # A mono file's one column is the waveform (no averaged copy of a long recording).
-        y = data[:, 0] if data.shape[1] == 1 else data.mean(axis=1)
+            y, file_sr = _decode_beyond_libsndfile(path, err)
+        else:
+            # A mono file's one column is the waveform (no averaged copy of a long
+            # recording).
+            y = data[:, 0] if data.shape[1] == 1 else data.mean(axis=1)
     if file_sr != sr:
         y = _spectral.resample(y, file_sr, sr)
     return y
@@ -138,8 +153,9 @@ def audio_length(path, sr):
         return len(read_audio(path, sr))
     try:
         info = soundfile.info(path)
-    except (RuntimeError, soundfile.LibsndfileError) as err:
-        raise ValueError(f"Cannot read audio file {os.fspath(path)!r}: {err}") from err
+    except (RuntimeError, soundfile.LibsndfileError):
+        # Not a file libsndfile reads: PyAV decodes it (or says why not).
+        return len(read_audio(path, sr))
     if info.samplerate == sr:
         return int(info.frames)
     return int(np.ceil(info.frames * sr / info.samplerate))

@@ -13,42 +13,41 @@
   small fitted systems shipped as JSON (``_pretrained``).
 """
 
-from ._corpus_cache import cache_corpus
-from ._load import load_model
-from ._pretrained import PRETRAINED, load_pretrained
-from ._registry import (
-    FRAME_RATE,
-    GLOBAL_VARIANCE_TWINS,
-    PAPER_MOS,
-    PAPER_TABLE2_SYSTEMS,
-    REGISTRY,
-    SYSTEMS,
-    SystemSpec,
-    make_features,
-    make_system,
-    paper_stream_weights,
-    paper_voicing_columns,
-)
-from ._trained import MODEL_FORMAT, TrainedSystem, train_system, train_systems
+from .._lazy import attach
 
-__all__ = [
-    "cache_corpus",
-    "MODEL_FORMAT",
-    "PRETRAINED",
-    "load_pretrained",
-    "TrainedSystem",
-    "load_model",
-    "train_system",
-    "train_systems",
-    "FRAME_RATE",
-    "GLOBAL_VARIANCE_TWINS",
-    "PAPER_MOS",
-    "PAPER_TABLE2_SYSTEMS",
-    "REGISTRY",
-    "SYSTEMS",
-    "SystemSpec",
-    "make_features",
-    "make_system",
-    "paper_stream_weights",
-    "paper_voicing_columns",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._corpus_cache": [
+            "cache_corpus",
+        ],
+        "._load": [
+            "load_model",
+        ],
+        "._pretrained": [
+            "PRETRAINED",
+            "load_pretrained",
+        ],
+        "._names": [
+            "GLOBAL_VARIANCE_TWINS",
+            "PAPER_MOS",
+            "PAPER_TABLE2_SYSTEMS",
+            "SYSTEMS",
+        ],
+        "._registry": [
+            "FRAME_RATE",
+            "REGISTRY",
+            "SystemSpec",
+            "make_features",
+            "make_system",
+            "paper_stream_weights",
+            "paper_voicing_columns",
+        ],
+        "._trained": [
+            "MODEL_FORMAT",
+            "TrainedSystem",
+            "train_system",
+            "train_systems",
+        ],
+    },
+)

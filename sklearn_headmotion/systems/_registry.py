@@ -26,13 +26,12 @@ from ..models import (
 )
 from ..models._loudness import PAPER_ENERGY_COLUMN
 from ..utils._parallel import N_JOBS
+from ._names import NAMED_SYSTEMS
 
 __all__ = [
     "FRAME_RATE",
-    "GLOBAL_VARIANCE_TWINS",
-    "PAPER_MOS",
-    "PAPER_TABLE2_SYSTEMS",
-    "SYSTEMS",
+    "REGISTRY",
+    "SystemSpec",
     "make_features",
     "make_system",
     "paper_stream_weights",
@@ -152,118 +151,29 @@ class SystemSpec:
     build: Callable
 
 
-_SPECS = (
-    SystemSpec(
-        "hmm-graf4", "graf4", "trajectory HMMs over Graf et al.'s classes (paper)", _hmm("graf4")
-    ),
-    SystemSpec(
-        "hmm-fine6", "fine6", "trajectory HMMs over the finer hand-label classes", _hmm("fine6")
-    ),
-    SystemSpec("hmm-kmeans8", "kmeans8", "trajectory HMMs over 8 K-means postures", _hmm(None, 8)),
-    SystemSpec(
-        "hmm-graf4-gv",
-        "graf4 + GV",
-        "hmm-graf4 generating with global variance (HTS): a person's amplitude",
-        _hmm("graf4", global_variance="generation"),
-    ),
-    SystemSpec(
-        "hmm-fine6-gv",
-        "fine6 + GV",
-        "hmm-fine6 generating with global variance (HTS)",
-        _hmm("fine6", global_variance="generation"),
-    ),
-    SystemSpec(
-        "hmm-kmeans8-gv",
-        "kmeans8 + GV",
-        "hmm-kmeans8 generating with global variance (HTS)",
-        _hmm(None, 8, global_variance="generation"),
-    ),
-    SystemSpec(
-        "mlp-paper", "MLP (paper)", "the paper's BP network: 80 tanh units, SCG", _mlp_paper
-    ),
-    SystemSpec(
-        "mlp-context",
-        "MLP + context (lowest MSE)",
-        "the network with +-250 ms of context (12 principal components of the features), "
-        "predicting angles and their deltas, trajectory by MLPG: the lowest MSE",
-        _mlp_context,
-    ),
-    SystemSpec(
-        "mlp-context-gv",
-        "MLP + context + GV",
-        "mlp-context generating its trajectory with global variance (HTS)",
-        _mlp_context_gv,
-    ),
-    SystemSpec(
-        "natural",
-        "natural (speech-timed)",
-        "speed predicted from the voice's loudness up to 400 ms ahead, direction and "
-        "posture sampled: moves when the speech says so, with a person's amplitude, for "
-        "avatars",
-        _timed,
-    ),
-    SystemSpec(
-        "random-uniform",
-        "random (uniform)",
-        "uniform within the training range",
-        _baseline("uniform"),
-    ),
-    SystemSpec(
-        "random-smooth",
-        "random (smooth)",
-        "AR(1) motion with the training statistics",
-        _baseline("smooth"),
-    ),
-    SystemSpec(
-        "energy-timed",
-        "energy-timed (rule)",
-        "smooth random motion whose speed follows the log energy 200 ms ahead: the bar for timing",
-        _energy_timed,
-    ),
-    SystemSpec(
-        "mean-pose",
-        "mean pose",
-        "the constant mean pose of the training frames",
-        _baseline("mean"),
-    ),
-)
+#: How each named system is built: name -> ``build(random_state, n_jobs, quick)``.
+_BUILDERS = {
+    "hmm-graf4": _hmm("graf4"),
+    "hmm-fine6": _hmm("fine6"),
+    "hmm-kmeans8": _hmm(None, 8),
+    "hmm-graf4-gv": _hmm("graf4", global_variance="generation"),
+    "hmm-fine6-gv": _hmm("fine6", global_variance="generation"),
+    "hmm-kmeans8-gv": _hmm(None, 8, global_variance="generation"),
+    "mlp-paper": _mlp_paper,
+    "mlp-context": _mlp_context,
+    "mlp-context-gv": _mlp_context_gv,
+    "natural": _timed,
+    "random-uniform": _baseline("uniform"),
+    "random-smooth": _baseline("smooth"),
+    "energy-timed": _energy_timed,
+    "mean-pose": _baseline("mean"),
+}
 
 #: Name -> :class:`SystemSpec` of every named system, in the order of the reports.
-REGISTRY = {spec.name: spec for spec in _SPECS}
-
-#: Systems that are another system generating with global variance: variant -> the
-#: system it is the same fitted model of (``global_variance="generation"`` at predict
-#: time). The comparison fits each such pair once and predicts both ways.
-GLOBAL_VARIANCE_TWINS = {
-    "hmm-graf4-gv": "hmm-graf4",
-    "hmm-fine6-gv": "hmm-fine6",
-    "hmm-kmeans8-gv": "hmm-kmeans8",
-    "mlp-context-gv": "mlp-context",
+REGISTRY = {
+    name: SystemSpec(name, label, description, _BUILDERS[name])
+    for name, label, description in NAMED_SYSTEMS
 }
-
-#: The paper's subjective test (its Table 2): mean opinion scores (5 points, 10 raters)
-#: of its five systems and of the recorded motion (``"truth"``).
-PAPER_MOS = {
-    "hmm-graf4": 2.79,
-    "hmm-fine6": 2.96,
-    "hmm-kmeans8": 2.85,
-    "mlp-paper": 3.2,
-    "random-uniform": 2.68,
-    "truth": 3.65,
-}
-
-#: The systems of ``headmotion rating-kit --paper-table2``: the paper's five and its
-#: HMMs generating with global variance.
-PAPER_TABLE2_SYSTEMS = (
-    *(name for name in PAPER_MOS if name != "truth"),
-    "hmm-graf4-gv",
-    "hmm-fine6-gv",
-    "hmm-kmeans8-gv",
-)
-
-
-#: Names accepted by :func:`make_system`, mapped to their labels in reports.
-SYSTEMS = {name: spec.label for name, spec in REGISTRY.items()}
 
 
 @validate_params(
@@ -426,13 +336,3 @@ def paper_voicing_columns(*, n_mfcc=12):
     f0 = n_mfcc + 1
     return {"f0_columns": [f0, f0 + n_static, f0 + 2 * n_static], "voicing_column": f0 + 1}
 
-
-def describe_systems():
-    """One line per named system: name, report label and description.
-
-    Returns
-    -------
-    list of str
-        For ``--help`` texts and the documentation.
-    """
-    return [f"{s.name}: {s.label} ({s.description})" for s in REGISTRY.values()]

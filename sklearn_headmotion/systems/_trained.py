@@ -14,7 +14,8 @@ from .._version import __version__
 from ..features import Resampler
 from ..utils._parallel import N_JOBS
 from ._model_files import read_model_file, write_model_file
-from ._registry import FRAME_RATE, GLOBAL_VARIANCE_TWINS, REGISTRY, make_features, make_system
+from ._names import GLOBAL_VARIANCE_TWINS
+from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
 
 __all__ = ["MODEL_FORMAT", "TrainedSystem", "train_system", "train_systems"]
 

@@ -1,6 +1,15 @@
 """Utilities: the Dask backend, and estimator checks for developers of sequence estimators."""
 
-from ._dask import dask_backend
-from ._parallel import WorkerDiedError
+from .._lazy import attach
 
-__all__ = ["WorkerDiedError", "dask_backend"]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._dask": [
+            "dask_backend",
+        ],
+        "._parallel": [
+            "WorkerDiedError",
+        ],
+    },
+)
