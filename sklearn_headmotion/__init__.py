@@ -4,8 +4,8 @@ Sequence collections are lists with one array per utterance; see the user guide 
 the data model. The public API is re-exported here from private modules.
 """
 
-from ._version import __version__
 from ._lazy import attach
+from ._version import __version__
 
 __getattr__, __dir__, __all__ = attach(
     __name__,

@@ -99,6 +99,7 @@ def _run(argv):
         print(f"headmotion: error: a worker process died: {err}", file=sys.stderr)
         return 1
 
+
 def _interrupted(written_before):
     """The line for a command interrupted by Ctrl-C: nothing written, or what was kept."""
     kept = WRITTEN[written_before:]

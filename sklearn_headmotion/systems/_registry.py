@@ -335,4 +335,3 @@ def paper_voicing_columns(*, n_mfcc=12):
     n_static = n_mfcc + 3
     f0 = n_mfcc + 1
     return {"f0_columns": [f0, f0 + n_static, f0 + 2 * n_static], "voicing_column": f0 + 1}
-
