@@ -27,8 +27,17 @@ import sys
 import tempfile
 import time
 
-from _bench import REPEATS, benchmark_parser, quick_note, verdict
+from _bench import REPEATS, benchmark_parser, quick_note, record_data, verdict
 
+#: The figures of the two-job run kept in the results file (the README's table).
+KEPT_FIGURES = (
+    "speed_synchrony",
+    "synchrony",
+    "amplitude",
+    "speed_distance",
+    "mse_standardised",
+    "cca",
+)
 RATIO_TARGET = 0.55
 SECONDS_TARGET = 60.0
 QUICK_SECONDS_TARGET = 15.0
@@ -48,6 +57,16 @@ def _figures(out):
     with open(os.path.join(out, "results.json")) as file:
         rows = json.load(file)["results"]
     return [{k: v for k, v in row.items() if k != "seconds"} for row in rows]
+
+
+def _kept_figures(out):
+    """Every system's main figures with their intervals, for the results file."""
+    kept = []
+    for row in _figures(out):
+        figures = {key: row.get(key) for key in KEPT_FIGURES}
+        intervals = {f"{key}_ci": row.get(f"{key}_ci") for key in KEPT_FIGURES}
+        kept.append({"system": row["system"], "label": row["label"], **figures, **intervals})
+    return kept
 
 
 def _alternating(quick, repeats, folder):
@@ -75,6 +94,7 @@ def main():
         print(f"figures identical for both counts of jobs: {same}")
         if not same:
             sys.exit("the two runs' figures differ")
+        record_data("comparison", _kept_figures(os.path.join(folder, "jobs2")))
         ratio = two / one
         print(f"ratio {ratio:.2f} (target <= {RATIO_TARGET}) -> {verdict(ratio <= RATIO_TARGET)}")
         print(
