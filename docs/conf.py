@@ -1,8 +1,16 @@
 """Sphinx configuration of the sklearn-headmotion documentation."""
 
 import os
+import sys
+from pathlib import Path
 
 import sklearn_headmotion
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from performance_page import write_performance_page  # noqa: E402
+
+# The Performance page is built from the benchmarks' results files, never by hand.
+write_performance_page()
 
 project = "sklearn-headmotion"
 copyright = "2026, the sklearn-headmotion developers"
@@ -20,7 +28,12 @@ extensions = [
 
 autosummary_generate = True
 numpydoc_show_class_members = False
-exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py"]
+exclude_patterns = [
+    "_build",
+    "auto_examples/*.ipynb",
+    "auto_examples/*.py",
+    "performance_history.rst",
+]
 html_theme = "pydata_sphinx_theme"
 # A short title keeps the navigation bar readable at narrow widths.
 html_title = "sklearn-headmotion"

@@ -40,6 +40,27 @@ def check_corpus_folder(path):
         raise CommandError(f"corpus folder not found: {path}")
 
 
+#: Extensions of model files (``train -o``), to recognise one given as speech.
+MODEL_SUFFIXES = (".skops", ".pkl", ".pickle", ".joblib")
+
+
+def _looks_like_model(argument):
+    from ..systems._pretrained import PRETRAINED
+
+    return argument in PRETRAINED or argument.lower().endswith(MODEL_SUFFIXES)
+
+
+def check_model_first(command, model, audio):
+    """The model argument comes before the speech: say so when they are swapped."""
+    swapped = [a for a in audio if _looks_like_model(a) and not os.path.isfile(a)]
+    swapped += [a for a in audio if a.lower().endswith(MODEL_SUFFIXES) and os.path.isfile(a)]
+    if swapped and not _looks_like_model(model):
+        raise CommandError(
+            f"{swapped[0]!r} is a model, given after the speech: the model comes first, "
+            f"as in headmotion {command} {swapped[0]} {model}"
+        )
+
+
 def check_audio_files(paths):
     """Audio files given on the command line: readable files, or one clear error."""
     for path in paths:

@@ -32,9 +32,7 @@ def add_commands(commands):
             "results.json, utterances.csv and figures. The embedded corpus uses the "
             "paper's split (133/30); a --corpus is cross-validated: folds of whole "
             "speakers with 3 or more speakers, of contiguous utterances otherwise, every "
-            "utterance scored once. The default synthetic corpus takes about a minute and "
-            "a half on an otherwise idle 2-core machine with --n-jobs 2 (90-97 s, 141-156 s "
-            "with one job; medians of 3, 2026-12-22)."
+            "utterance scored once; the figures are the same for any --n-jobs."
         ),
     )
     compare_parser.add_argument(
@@ -45,11 +43,13 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--quick",
         action="store_true",
-        help="small corpus and few iterations (12.5-15 s on an idle 2-core machine with "
-        "--n-jobs 2, 15.5 s with one job; 2026-12-22)",
+        help="a small corpus and few iterations: a check in seconds, not the paper's figures",
     )
     compare_parser.add_argument(
+        "-o",
         "--out",
+        "--output",
+        dest="out",
         metavar="DIR",
         default="headmotion_results",
         help="output folder (default: %(default)s)",
@@ -87,7 +87,10 @@ def add_commands(commands):
     )
     add_predictions_option(score_parser, required=True)
     score_parser.add_argument(
+        "-o",
         "--out",
+        "--output",
+        dest="out",
         metavar="DIR",
         default="headmotion_scores",
         help="output folder (default: %(default)s)",
@@ -104,7 +107,17 @@ def add_commands(commands):
     options.add_quiet_option(score_parser)
     score_parser.set_defaults(func=score)
 
-    train_parser = commands.add_parser("train", help="train a model and save it")
+    train_parser = commands.add_parser(
+        "train",
+        help="train a model and save it",
+        description=(
+            "Train one named system on a corpus folder (or the synthetic corpus) and save "
+            "it as a model file that predict, stream, render and rating-kit read. A .skops "
+            "file loads safely anywhere; any other name is a pickle, written only with "
+            "--trust-pickle. Features are cached (--cache), so a second training on the "
+            "same corpus does not compute them again."
+        ),
+    )
     train_parser.add_argument(
         "--corpus", metavar="DIR", help="corpus folder; default: the synthetic corpus"
     )

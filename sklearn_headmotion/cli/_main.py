@@ -1,11 +1,81 @@
 """The ``headmotion`` command's parser and entry point."""
 
 import argparse
+import difflib
+import re
 import signal
 import sys
 
 from .._files import WRITTEN
 from .._version import __version__
+
+#: A few lines that show each sub-command at work, at the end of its ``--help``.
+EXAMPLES = {
+    "compare": [
+        "headmotion compare --n-jobs 2 -o results/",
+        "headmotion compare --quick",
+        "headmotion compare --corpus my_data/ --folds speakers --n-jobs 2 -o results/",
+    ],
+    "score": [
+        "headmotion score --truth my_data/ --predictions mine=my_outputs/ -o scores/",
+    ],
+    "train": [
+        "headmotion train --corpus my_data/ --model natural -o natural.skops",
+        "headmotion train --corpus my_clips/ --model mlp-context --center utterance -o net.skops",
+    ],
+    "adapt": [
+        "headmotion adapt natural --corpus my_clips/ --center utterance -o me.skops",
+    ],
+    "predict": [
+        "headmotion predict natural speech.wav -o out/",
+        "headmotion predict model.skops a.wav b.m4a -o out/ --format bvh --frame-rate 30",
+        "headmotion predict natural speech.wav -o take.glb",
+    ],
+    "stream": [
+        "headmotion stream natural speech.wav --realtime",
+        "arecord -f S16_LE -r 16000 -c 1 -t raw | headmotion stream natural - --sr 16000",
+    ],
+    "extract": [
+        "headmotion extract talk1.mp4 talk2.mp4 -o my_data/ --split-at-pauses",
+    ],
+    "render": [
+        "headmotion render --model natural --audio speech.wav -o speech.mp4",
+        "headmotion render --audio speech.wav --motion speech.csv -o speech.gif",
+    ],
+    "rating-kit": [
+        "headmotion rating-kit s1.wav s2.wav --system natural=natural "
+        "--system recorded=my_data/ --pairs --anchor still -o kit/",
+    ],
+    "rating-results": [
+        "headmotion rating-results kit/key.csv answers_*.csv --exclude-failing",
+    ],
+}
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """Wraps paragraphs as argparse does, and keeps indented blocks (examples) as written."""
+
+    def _fill_text(self, text, width, indent):
+        blocks = []
+        for block in text.split("\n\n"):
+            if block.startswith("  "):
+                blocks.append("\n".join(indent + line for line in block.splitlines()))
+            else:
+                blocks.append(super()._fill_text(block, width, indent))
+        return "\n\n".join(blocks)
+
+
+class _CommandParser(argparse.ArgumentParser):
+    """argparse, with a suggestion for a near-miss sub-command or choice."""
+
+    def error(self, message):
+        wrong = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if wrong:
+            choices = re.findall(r"'([^']*)'", wrong.group(2))
+            close = difflib.get_close_matches(wrong.group(1), choices, n=1, cutoff=0.6)
+            if close:
+                message += f"; did you mean {close[0]!r}?"
+        super().error(message)
 
 
 def build_parser():
@@ -24,8 +94,9 @@ def build_parser():
         _video_command,
     )
 
-    parser = argparse.ArgumentParser(
+    parser = _CommandParser(
         prog="headmotion",
+        formatter_class=_HelpFormatter,
         description=(
             "Speech-driven head motion synthesis: predict head rotation (pitch, yaw, "
             "roll) from speech with trajectory HMMs or a neural network."
@@ -38,6 +109,9 @@ def build_parser():
     _stream_command.add_command(commands)
     _video_command.add_command(commands)
     _rating_commands.add_commands(commands)
+    for name, command in commands.choices.items():
+        command.formatter_class = _HelpFormatter
+        command.epilog = "examples:\n\n" + "\n".join(f"  {line}" for line in EXAMPLES[name])
     return parser
 
 

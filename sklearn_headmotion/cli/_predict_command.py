@@ -8,7 +8,14 @@ from .._files import OutputFolder, check_output_file
 from .._progress import one_step
 from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
-from ._common import CommandError, check_audio_files, check_frame_rate, load_system, take_of
+from ._common import (
+    CommandError,
+    check_audio_files,
+    check_frame_rate,
+    check_model_first,
+    load_system,
+    take_of,
+)
 
 
 def add_command(commands):
@@ -116,6 +123,7 @@ def predict(args):
     scale = args.motion_scale
     if scale is not None and not (math.isfinite(scale) and scale >= 0):
         raise CommandError(f"--motion-scale must be a non-negative number, got {scale}")
+    check_model_first("predict", args.model, args.audio)
     check_audio_files(args.audio)
     outputs, output_format, to_file = _predict_outputs(args)
     inputs = [*args.audio, args.model]

@@ -124,6 +124,15 @@ def add_commands(commands):
     results = commands.add_parser(
         "rating-results",
         help="mean opinion scores and preferences from a rating test's answers",
+        description=(
+            "Read the answers that raters downloaded from a rating kit's page (made by "
+            "headmotion rating-kit) with the kit's key.csv, which says which system made "
+            "each clip, and print each system's mean opinion score with its 95% interval, "
+            "for --pairs kits how often each system was preferred to each other one, and "
+            "per rater the number of scores, the agreement with the other raters and the "
+            "attention checks (--repeats). Answers from another kit, unknown clips and "
+            "scores outside 1-5 are errors naming the file and line."
+        ),
     )
     results.add_argument("key", help="the kit's key.csv")
     results.add_argument("answers", nargs="+", help="answers files downloaded by raters")

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
-from ._common import CommandError, load_system
+from ._common import CommandError, check_model_first, load_system
 
 #: Seconds between two progress lines, and between two warnings of late poses.
 _REPORT_EVERY = 2.0
@@ -285,6 +285,8 @@ def stream(args):
         )
     if args.chunk_ms < 1:
         raise CommandError(f"--chunk-ms must be at least 1, got {args.chunk_ms}")
+    if args.audio not in (None, "-"):
+        check_model_first("stream", args.model, [args.audio])
     system = load_system(args.model, args.trust_pickle)
     seed = options.DEFAULT_SEED if args.seed is None else args.seed
     speech_stream = HeadMotionStream(system, lookahead=args.lookahead, random_state=seed)

@@ -5,10 +5,12 @@ stream and the rating kit use; ``_trained`` reads files and ``_pretrained`` the 
 models, and neither imports this module.
 """
 
+import difflib
 import os
 
 from .._compat import validate_params
 from .._files import raise_if_unreadable
+from ._names import SYSTEMS
 from ._pretrained import PRETRAINED, load_pretrained
 from ._trained import TrainedSystem
 
@@ -46,8 +48,20 @@ def load_model(path, *, trust_pickle=False):
     if not os.path.exists(path):
         if os.fspath(path) in PRETRAINED:
             return load_pretrained(os.fspath(path))
-        raise FileNotFoundError(
-            f"model file not found: {os.fspath(path)} (nor is it a built-in model: "
-            f"{', '.join(PRETRAINED)})"
-        )
+        raise FileNotFoundError(_not_a_model(os.fspath(path)))
     return TrainedSystem.load(path, trust_pickle=trust_pickle)
+
+
+def _not_a_model(name):
+    """Why ``name`` is neither a model file nor a built-in model, and what to do."""
+    ready = ", ".join(PRETRAINED)
+    if name in SYSTEMS:
+        return (
+            f"{name!r} is a system to train before it predicts (the built-in models, "
+            f"ready to predict, are {ready}): train it on a corpus with headmotion train "
+            f"--corpus DIR --model {name} -o {name}.skops (train_system({name!r}, corpus) "
+            f"in Python) and give that model file"
+        )
+    close = difflib.get_close_matches(name, [*PRETRAINED, *SYSTEMS], n=1, cutoff=0.75)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"model file not found: {name} (nor is it a built-in model: {ready}){hint}"
