@@ -48,10 +48,29 @@ intersphinx_mapping = {
 if os.environ.get("HEADMOTION_DOCS_OFFLINE", "1") == "1":
     intersphinx_mapping = {}
 
+
+def _executed_examples():
+    """Which examples run: all, but the tracker's when the video extra is missing.
+
+    The ``docs`` extra holds what every other example needs; ``plot_video_to_avatar.py``
+    needs MediaPipe and PyAV (the ``video`` extra, about 600 MB), so without them it is
+    shown, with its note, but not run.
+    """
+    import importlib.util
+
+    if all(importlib.util.find_spec(name) for name in ("mediapipe", "av")):
+        return r"/plot_"
+    print(
+        "sklearn-headmotion docs: plot_video_to_avatar.py is shown without running it: "
+        "it needs the video extra (pip install -e '.[video]')"
+    )
+    return r"/plot_(?!video_to_avatar)"
+
+
 sphinx_gallery_conf = {
     "examples_dirs": "../examples",
     "gallery_dirs": "auto_examples",
-    "filename_pattern": r"/plot_",
+    "filename_pattern": _executed_examples(),
     "download_all_examples": False,
     "matplotlib_animations": True,
 }

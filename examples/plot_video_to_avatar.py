@@ -11,7 +11,9 @@ for any pipeline of the package, and the trained model writes BVH for an avatar.
 The video here is built from a 4-second clip of the MEAD corpus (MIT licence, in the
 package's test data) played back and forth, with two CMU ARCTIC sentences as its speech
 and a second without a face in the middle: far too little to learn from, but every step
-is the one you would run on hours of your own videos. Needs the ``video`` extra.
+is the one you would run on hours of your own videos. Needs the ``video`` extra: a
+documentation built without it shows this example without running it, so no output
+appears below.
 """
 
 # %%
