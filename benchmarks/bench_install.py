@@ -2,9 +2,9 @@
 
 Builds a wheel of this checkout, installs it into a new virtual environment as a user
 would (``pip install sklearn_headmotion-*.whl``, no pip cache), measures the environment's
-size on disk, then installs each extra on top (``render``, ``video``, ``cluster``,
-``avatar``, ``secure``, ``plot``, ``microphone``) and measures what it added. The README's install table
-is written from this benchmark's results file (``benchmarks/readme_tables.py``).
+size on disk, then installs each extra on top (:data:`EXTRAS`, in that order) and
+measures what it added. The README's install table is written from this benchmark's
+results file (``benchmarks/readme_tables.py``).
 
 No target: the figures are what a user downloads and keeps. With ``--quick``: the core
 install only, into a temporary folder.
@@ -69,7 +69,8 @@ def main():
             seconds = _pip(venv, f"{wheel}[{extra}]")
             now = _size_mb(venv)
             print(f"{'+ [' + extra + ']':28s}{now - previous:10.0f}{seconds:9.0f}")
-            sizes.append({"install": extra, "mb": round(now - previous), "seconds": round(seconds)})
+            added = round(now - previous)
+            sizes.append({"install": extra, "mb": added, "seconds": round(seconds)})
             previous = now
     print("(each extra: what it adds on top of the ones above it)")
     record_data("sizes", sizes)

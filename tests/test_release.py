@@ -9,7 +9,6 @@ import importlib.util
 import json
 import re
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
@@ -25,6 +24,8 @@ PROSE = [README, ROOT / "docs" / "quickstart.rst", ROOT / "docs" / "user_guide.r
 DATE = re.compile(r"\b20\d\d-[01]\d-[0-3]\d\b")
 #: Phrases of measurement reports ("measured on", "median of 3 runs").
 REPORT = re.compile(r"\b(measured on|medians? of \d+ runs?|on an (otherwise )?idle)\b", re.I)
+
+tomllib = pytest.importorskip("tomllib")  # Python 3.11 and newer
 
 pytestmark = pytest.mark.skipif(not README.is_file(), reason="not a checkout or an sdist")
 
