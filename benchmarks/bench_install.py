@@ -63,13 +63,13 @@ def main():
         core = _size_mb(venv) - empty
         print(f"{'install':28s}{'adds (MB)':>10s}{'seconds':>9s}")
         print(f"{'the package (core)':28s}{core:10.0f}{seconds:9.0f}")
-        sizes = [{"install": "core", "mb": round(core), "seconds": round(seconds)}]
+        sizes = [{"install": "core", "mb": round(core, 1), "seconds": round(seconds)}]
         previous = _size_mb(venv)
         for extra in () if args.quick else EXTRAS:
             seconds = _pip(venv, f"{wheel}[{extra}]")
             now = _size_mb(venv)
             print(f"{'+ [' + extra + ']':28s}{now - previous:10.0f}{seconds:9.0f}")
-            added = round(now - previous)
+            added = round(now - previous, 1)
             sizes.append({"install": extra, "mb": added, "seconds": round(seconds)})
             previous = now
     print("(each extra: what it adds on top of the ones above it)")

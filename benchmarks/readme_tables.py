@@ -88,7 +88,8 @@ def install_table(results=RESULTS):
     for size in record["data"]["sizes"]:
         install = size["install"]
         name = "`pip install sklearn-headmotion`" if install == "core" else f"`[{install}]`"
-        lines.append(f"| {name} | {PURPOSES.get(install, '')} | {size['mb']} MB |")
+        weight = f"{size['mb']:.0f} MB" if size["mb"] >= 1 else "< 1 MB"
+        lines.append(f"| {name} | {PURPOSES.get(install, '')} | {weight} |")
     lines.append("| *`bench_install.py`, fresh environment, each on top of the above* | | |")
     return lines
 
@@ -102,7 +103,7 @@ PURPOSES = {
     "video": "head pose from talking videos (MediaPipe)",
     "cluster": "a Dask cluster as the parallel backend",
     "avatar": "poses to avatar software over VMC (python-osc)",
-    "microphone": "live speech from the microphone (sounddevice; needs PortAudio)",
+    "microphone": "live speech from the microphone (sounddevice; PortAudio)",
 }
 
 TABLES = {"comparison": comparison_table, "install": install_table}

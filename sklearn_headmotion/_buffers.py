@@ -9,6 +9,7 @@ in memory as there is room for and reads the rest from disk, and the space is fr
 when the array is. The values are the same either way.
 """
 
+import mmap
 import os
 import tempfile
 import threading
@@ -42,7 +43,8 @@ def frame_buffer(shape, dtype=np.float64):
 
     Returns
     -------
-    ndarray or numpy.memmap
+    ndarray
+        In memory, or backed by a file mapped into memory.
     """
     dtype = np.dtype(dtype)
     n_bytes = int(np.prod(shape)) * dtype.itemsize
@@ -54,12 +56,30 @@ def frame_buffer(shape, dtype=np.float64):
         array = np.empty(shape, dtype=dtype)
         weakref.finalize(array, _release, n_bytes)
         return array
-    handle, path = tempfile.mkstemp(prefix="headmotion-frames-", suffix=".npy")
-    os.close(handle)
-    try:
-        return np.lib.format.open_memmap(path, mode="w+", dtype=dtype, shape=shape)
-    finally:
-        os.remove(path)  # the mapping keeps the data until the array is freed
+    return _mapped_array(shape, dtype, n_bytes)
+
+
+def _mapped_array(shape, dtype, n_bytes):
+    """An array in a file mapped into memory, the file removed from its folder at once.
+
+    The mapping is a plain ``mmap``, not a :class:`numpy.memmap`: joblib sends a
+    ``numpy.memmap`` to its workers by file name, which a removed file no longer has,
+    and sends this array as any other (by value, or through its own mapped files).
+    """
+    with tempfile.TemporaryFile(prefix="headmotion-frames-") as handle:
+        size = max(n_bytes, 1)
+        try:
+            # Reserved now, so that a full disk is an error here, not a crash on a write.
+            os.posix_fallocate(handle.fileno(), 0, size)
+        except OSError as err:
+            raise OSError(
+                err.errno,
+                f"No room for a {n_bytes / 2**20:.0f} MiB training buffer in the temporary "
+                f"folder {tempfile.gettempdir()!r} ({err.strerror}); set TMPDIR to a folder "
+                "on a disk with more space",
+            ) from err
+        mapping = mmap.mmap(handle.fileno(), size)
+    return np.frombuffer(mapping, dtype=dtype, count=int(np.prod(shape))).reshape(shape)
 
 
 def spilled_copy(array):
