@@ -20,6 +20,7 @@ from ._run import (
     split_features,
 )
 from ._scoring import system_label
+from ._truth_free import speech_energy, truth_free_scores
 
 __all__ = [
     "COMPARED_SYSTEMS",
@@ -33,7 +34,9 @@ __all__ = [
     "run_comparison",
     "score_predictions",
     "split_corpus",
+    "speech_energy",
     "split_features",
     "system_label",
+    "truth_free_scores",
     "write_report",
 ]

@@ -13,6 +13,10 @@ and a scorer for ``scoring=``:
 - does it move when the speech says so (timing, apart from direction):
   :func:`speed_synchrony`, :func:`beat_alignment` (with :func:`speech_onsets`),
   :func:`speech_motion_lag`, and for sampled takes :func:`motion_diversity`;
+- without any true motion, scored on its own speech (a generator's videos): its speech
+  coupling above chance :func:`speech_coupling`, :func:`motion_amplitude`,
+  :func:`stillness`, :func:`velocity_mean_frequency`, and beside real people
+  (:func:`reference_population`) the distances of :func:`truth_free_figures`;
 - is a difference real: :func:`bootstrap_interval`.
 
 The paper's MSE is :func:`sequence_mse`; class recognition :func:`recognition_rate`.
@@ -53,6 +57,14 @@ from ._timing import (
     speech_motion_lag,
     speech_onsets,
     speed_synchrony,
+)
+from ._truth_free import (
+    motion_amplitude,
+    reference_population,
+    speech_coupling,
+    stillness,
+    truth_free_figures,
+    velocity_mean_frequency,
 )
 
 
@@ -126,6 +138,12 @@ def recognition_scorer(estimator, X, y):
 __all__ = [
     "speed_synchrony_scorer",
     "speed_synchrony",
+    "speech_coupling",
+    "motion_amplitude",
+    "stillness",
+    "velocity_mean_frequency",
+    "reference_population",
+    "truth_free_figures",
     "speech_onsets",
     "speech_motion_lag",
     "motion_diversity",
