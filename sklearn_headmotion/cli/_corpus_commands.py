@@ -72,20 +72,61 @@ def add_commands(commands):
 
     score_parser = commands.add_parser(
         "score",
-        help="score other systems' predictions of a corpus (trains none of the models)",
+        help="score other systems' predictions or videos, with or without a truth",
         description=(
-            "Score prediction files (one per utterance, named by its id: .csv as "
-            "'headmotion predict' writes, OpenFace CSV or .bvh; any frame rate) against a "
-            "corpus with every figure of 'compare': speed synchrony, synchrony above "
-            "chance, naturalness, rhythm, the paper's MSE/CCA, intervals and paired "
+            "With --truth: score prediction files (one per utterance, named by its id: "
+            ".csv as 'headmotion predict' writes, OpenFace CSV or .bvh; any frame rate) "
+            "against a corpus with every figure of 'compare': speed synchrony, synchrony "
+            "above chance, naturalness, rhythm, the paper's MSE/CCA, intervals and paired "
             "differences from the references (the mean pose, smooth random motion, the "
-            "energy-timed rule: statistics of each fold's training utterances)."
+            "energy-timed rule: statistics of each fold's training utterances). Without "
+            "--truth: score each system on its own speech (a generator's videos, tracked "
+            "as 'extract' tracks them, with their sound track; or pose files with <id>.wav "
+            "beside them) with truth-free figures: speech coupling above chance, "
+            "amplitude, rhythm, stillness and the distances to a reference population of "
+            "real people, with intervals over clips and paired differences between "
+            "systems on the same speech."
         ),
     )
     score_parser.add_argument(
-        "--truth", metavar="DIR", required=True, help="the corpus folder (see load_corpus)"
+        "--truth",
+        metavar="DIR",
+        help="the corpus folder (see load_corpus); without it, truth-free figures only",
     )
-    add_predictions_option(score_parser, required=True)
+    score_parser.add_argument(
+        "--predictions",
+        action="append",
+        default=[],
+        required=True,
+        metavar="NAME=DIR",
+        help="a system's output: DIR holds one file per utterance, named by its id: "
+        "pose files (<id>.csv, OpenFace CSV, <id>.bvh) or, without --truth, videos "
+        "(<id>.mp4, .mov, .webm, .mkv, .avi, .gif; the video extra); repeat for several "
+        "systems",
+    )
+    score_parser.add_argument(
+        "--reference",
+        metavar="DIR",
+        help="without --truth: a corpus of real people (pose files and <id>.wav) to "
+        "compare with, instead of the package's (the real development clips)",
+    )
+    score_parser.add_argument(
+        "--builtin",
+        action="store_true",
+        help="without --truth: add the built-in models (natural, energy-timed) predicting "
+        "from the same speech",
+    )
+    score_parser.add_argument(
+        "--crop",
+        metavar="X:Y:W:H",
+        type=_crop,
+        help="track only this panel of every video (pixels: left, top, width, height)",
+    )
+    score_parser.add_argument(
+        "--largest-face",
+        action="store_true",
+        help="track the largest face where a video shows several",
+    )
     score_parser.add_argument(
         "-o",
         "--out",
@@ -218,6 +259,21 @@ def folds_count(text):
     return folds
 
 
+def _crop(value):
+    """``X:Y:W:H`` -> ``(x, y, width, height)`` in pixels."""
+    try:
+        x, y, width, height = (int(part) for part in value.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: give X:Y:W:H in pixels (left, top, width, height), e.g. 0:0:512:512"
+        ) from None
+    if x < 0 or y < 0 or width < 1 or height < 1:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: X and Y must be 0 or more, the width and height 1 or more"
+        )
+    return x, y, width, height
+
+
 def add_predictions_option(command, *, required):
     command.add_argument(
         "--predictions",
@@ -313,6 +369,14 @@ def compare(args):
 def score(args):
     from ..comparison import check_report_folder, score_predictions
 
+    if args.truth is None:
+        from ._truth_free import score_without_truth
+
+        return score_without_truth(args)
+    without = (("--reference", args.reference), ("--builtin", args.builtin), ("--crop", args.crop))
+    for flag, given in without:
+        if given:
+            raise CommandError(f"{flag} is for scoring without --truth (videos, own speech)")
     args.corpus = args.truth
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)

@@ -152,13 +152,30 @@ def _writes_to_descriptor_2(stream):
         return False
 
 
+#: Faces looked for when the largest is asked for (one panel of a generator's grid, a
+#: crowd behind a speaker).
+_MAX_FACES = 4
+
+
+def _largest(faces):
+    """The face (a list of landmarks with ``x`` and ``y``) whose landmarks span most."""
+    if not faces:
+        return None
+
+    def area(face):
+        xs, ys = [p.x for p in face], [p.y for p in face]
+        return (max(xs) - min(xs)) * (max(ys) - min(ys))
+
+    return max(faces, key=area)
+
+
 class _FaceMeshLandmarker:
     """MediaPipe's face mesh from the wheel (the legacy ``solutions`` API)."""
 
-    def __init__(self, mediapipe):
+    def __init__(self, mediapipe, largest_face=False):
         self._mesh = mediapipe.solutions.face_mesh.FaceMesh(
             static_image_mode=False,
-            max_num_faces=1,
+            max_num_faces=_MAX_FACES if largest_face else 1,
             refine_landmarks=True,  # better eye and lip landmarks: steadier angles
             min_detection_confidence=0.5,
             min_tracking_confidence=0.5,
@@ -166,9 +183,10 @@ class _FaceMeshLandmarker:
 
     def __call__(self, rgb, timestamp_ms):
         found = self._mesh.process(rgb).multi_face_landmarks
-        if not found:
+        face = _largest([f.landmark for f in found or ()])
+        if face is None:
             return None
-        return [(p.x, p.y, p.z) for p in found[0].landmark[:468]]
+        return [(p.x, p.y, p.z) for p in face[:468]]
 
     def close(self):
         self._mesh.close()
@@ -177,7 +195,7 @@ class _FaceMeshLandmarker:
 class _TasksLandmarker:
     """MediaPipe's Tasks API with a user-supplied face landmarker model (``.task``)."""
 
-    def __init__(self, mediapipe, model_path):
+    def __init__(self, mediapipe, model_path, largest_face=False):
         if not os.path.isfile(model_path):
             raise FileNotFoundError(
                 f"Face landmarker model file not found: {os.fspath(model_path)!r}."
@@ -186,7 +204,7 @@ class _TasksLandmarker:
         options = vision.FaceLandmarkerOptions(
             base_options=mediapipe.tasks.BaseOptions(model_asset_path=os.fspath(model_path)),
             running_mode=vision.RunningMode.VIDEO,
-            num_faces=1,
+            num_faces=_MAX_FACES if largest_face else 1,
         )
         try:
             self._landmarker = vision.FaceLandmarker.create_from_options(options)
@@ -200,22 +218,36 @@ class _TasksLandmarker:
         result = self._landmarker.detect_for_video(
             self._image(data=np.ascontiguousarray(rgb)), timestamp_ms
         )
-        if not result.face_landmarks:
+        face = _largest(result.face_landmarks)
+        if face is None:
             return None
-        return [(p.x, p.y, p.z) for p in result.face_landmarks[0][:468]]
+        return [(p.x, p.y, p.z) for p in face[:468]]
 
     def close(self):
         self._landmarker.close()
 
 
-def _landmarker(landmarker_model):
+def _landmarker(landmarker_model, largest_face):
     mediapipe = _import_video_backend("mediapipe")
     if landmarker_model is None:
-        return _FaceMeshLandmarker(mediapipe)
-    return _TasksLandmarker(mediapipe, landmarker_model)
+        return _FaceMeshLandmarker(mediapipe, largest_face)
+    return _TasksLandmarker(mediapipe, landmarker_model, largest_face)
 
 
-def track_face(path, *, landmarker_model=None, progress=None):
+def _cropped(rgb, crop, path):
+    """The ``crop = (x, y, width, height)`` panel of a frame, or the frame."""
+    if crop is None:
+        return rgb
+    x, y, width, height = crop
+    if x + width > rgb.shape[1] or y + height > rgb.shape[0]:
+        raise ValueError(
+            f"{os.fspath(path)!r}: the crop {x}:{y}:{width}:{height} (x:y:width:height) "
+            f"reaches outside its {rgb.shape[1]}x{rgb.shape[0]} frames."
+        )
+    return rgb[y : y + height, x : x + width]
+
+
+def track_face(path, *, landmarker_model=None, progress=None, crop=None, largest_face=False):
     """Face landmarks of every frame of a video, in the package's head axes.
 
     Parameters
@@ -228,11 +260,17 @@ def track_face(path, *, landmarker_model=None, progress=None):
     progress : callable, default=None
         Called as ``progress(n_done, n_total)`` while decoding (``n_total`` may be 0
         when the container does not say).
+    crop : tuple of int, default=None
+        ``(x, y, width, height)`` in pixels: track only that part of every frame (one
+        panel of a video that sets several side by side).
+    largest_face : bool, default=False
+        With several faces in a frame, track the largest; False tracks the one
+        MediaPipe finds first (one face is looked for, which is faster).
 
     Returns
     -------
     Bunch
-        ``landmarks`` (n_frames, 468, 3) in pixels, x to the viewer's right, y up, z
+        ``landmarks`` (n_frames, 468, 3) in pixels (of the crop), x to the viewer's right, y up, z
         towards the camera (NaN where no face was found), ``found`` (n_frames,) bool,
         ``frame_rate`` (from the median frame interval, snapped to a nominal rate),
         ``start_time`` (s, the first frame's time) and ``n_decoded``. Frames are on a
@@ -249,7 +287,12 @@ def track_face(path, *, landmarker_model=None, progress=None):
         frame_rate = snap_frame_rate(float(stream.average_rate))
         with _quiet_native_logs():
             points, times, size = _track_frames(
-                container, stream, path, frame_rate, landmarker_model, progress
+                container,
+                stream,
+                path,
+                frame_rate,
+                (landmarker_model, crop, largest_face),
+                progress,
             )
     if not points:
         raise ValueError(f"{os.fspath(path)!r}: the video stream has no decodable frame.")
@@ -279,14 +322,19 @@ def track_face(path, *, landmarker_model=None, progress=None):
     )
 
 
-def _track_frames(container, stream, path, frame_rate, landmarker_model, progress):
-    """Landmarks (normalized, or None without a face) of each decoded frame."""
+def _track_frames(container, stream, path, frame_rate, tracking, progress):
+    """Landmarks (normalized, or None without a face) of each decoded frame.
+
+    ``tracking`` is ``(landmarker_model, crop, largest_face)`` as :func:`track_face`
+    takes them.
+    """
+    landmarker_model, crop, largest_face = tracking
     n_total = stream.frames or 0
-    tracker = _landmarker(landmarker_model)
+    tracker = _landmarker(landmarker_model, largest_face)
     points, times, size = [], [], None
     try:
         for frame in _decoded_frames(container, stream, path):
-            rgb = frame.to_ndarray(format="rgb24")
+            rgb = _cropped(frame.to_ndarray(format="rgb24"), crop, path)
             size = rgb.shape[1], rgb.shape[0]
             time = frame.time if frame.time is not None else len(points) / frame_rate
             if times and time <= times[-1]:  # no timestamp, or a repeated one
@@ -555,7 +603,17 @@ def read_video(
     )
 
 
-def track_head(path, *, max_gap, min_confidence, with_audio, landmarker_model, progress=None):
+def track_head(
+    path,
+    *,
+    max_gap,
+    min_confidence,
+    with_audio,
+    landmarker_model,
+    progress=None,
+    crop=None,
+    largest_face=False,
+):
     """Head angles of a video with its short gaps filled: what every video reader shares.
 
     Checks for the audio track first (when it is needed), so that a video without one
@@ -570,7 +628,13 @@ def track_head(path, *, max_gap, min_confidence, with_audio, landmarker_model, p
     """
     if with_audio:
         check_audio_track(path)
-    track = track_face(path, landmarker_model=landmarker_model, progress=progress)
+    track = track_face(
+        path,
+        landmarker_model=landmarker_model,
+        progress=progress,
+        crop=crop,
+        largest_face=largest_face,
+    )
     angles, confidence = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
     if np.isnan(angles).all():
         raise ValueError(f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.")

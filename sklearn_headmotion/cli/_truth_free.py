@@ -1,0 +1,110 @@
+"""``headmotion score`` without ``--truth``: systems scored on their own speech."""
+
+import sys
+
+from .._files import OutputFolder
+from .._progress import one_step
+from ._common import CommandError, cache_folder, corpus_options, take_of
+
+__all__ = ["score_without_truth"]
+
+#: The built-in models ``--builtin`` adds, and their rows' names.
+BUILTIN_ROWS = {"natural": "builtin-natural", "energy-timed": "builtin-energy-timed"}
+
+
+def _reference(args, frame_rate):
+    """The reference population of ``--reference``: a corpus of real people's clips."""
+    from ..comparison import speech_energy
+    from ..datasets import load_corpus
+    from ..metrics import reference_population
+
+    options = {**corpus_options(args), "frame_rate": frame_rate, "center": "utterance"}
+    with one_step(f"reading the reference population {args.reference}", enabled=not args.quiet):
+        corpus = load_corpus(args.reference, **options)
+        energy = [
+            speech_energy(a, corpus.sr, frame_rate, len(h))
+            for a, h in zip(corpus.audio, corpus.head)
+        ]
+    return reference_population(
+        corpus.head, energy, frame_rate=frame_rate, source=f"the corpus {args.reference}"
+    )
+
+
+def _builtin_rows(speech_of, frame_rate, quiet):
+    """The built-in models' motion for every speech: ``{row: (ids, motion, speech)}``."""
+    from ..systems import load_pretrained
+
+    rows = {}
+    for model, row in BUILTIN_ROWS.items():
+        if row in speech_of:
+            continue
+        system = load_pretrained(model)
+        with one_step(f"predicting {len(speech_of)} clips with {model}", enabled=not quiet):
+            motion = [take_of(system, audio, None, frame_rate) for audio in speech_of.values()]
+        rows[row] = (list(speech_of), motion, list(speech_of.values()))
+    return rows
+
+
+def score_without_truth(args):
+    """Read every system's clips, score them and the reference, write the report."""
+    from ..comparison import truth_free_scores
+    from ..comparison._system_clips import read_system_clips
+    from ..comparison._truth_free_report import (
+        TRUTH_FREE_FILES,
+        format_truth_free,
+        write_truth_free_report,
+    )
+    from ..metrics import reference_population
+    from ._corpus_commands import prediction_folders
+
+    folders = prediction_folders(args.predictions)
+    inputs = [*folders.values(), *([args.reference] if args.reference else [])]
+    OutputFolder(args.out, overwrite=args.overwrite, inputs=inputs).check(TRUTH_FREE_FILES)
+    reference = reference_population()
+    rate = float(reference.frame_rate)
+    if args.reference:
+        reference = _reference(args, rate)
+    cache = cache_folder(args)
+    motion, speech, ids, omitted = {}, {}, {}, {}
+    speech_of, n_tracked, n_cached = {}, 0, 0
+    for name, folder in folders.items():
+        if name in BUILTIN_ROWS.values() and args.builtin:
+            raise CommandError(f"--predictions {name}=...: that name is --builtin's row")
+        with one_step(f"reading {name} ({folder})", enabled=not args.quiet):
+            clips = read_system_clips(
+                folder,
+                name=name,
+                frame_rate=rate,
+                crop=args.crop,
+                largest_face=args.largest_face,
+                cache=cache,
+            )
+        motion[name], speech[name], ids[name] = clips.motion, clips.audio, clips.ids
+        omitted[name] = clips.omitted
+        n_tracked, n_cached = n_tracked + clips.n_tracked, n_cached + clips.n_from_cache
+        for uid, audio in zip(clips.ids, clips.audio):
+            speech_of.setdefault(uid, audio)
+    if args.builtin:
+        for row, (row_ids, row_motion, row_speech) in _builtin_rows(
+            speech_of, rate, args.quiet
+        ).items():
+            motion[row], speech[row], ids[row] = row_motion, row_speech, row_ids
+    with one_step("scoring", enabled=not args.quiet):
+        result = truth_free_scores(
+            motion,
+            speech,
+            frame_rate=rate,
+            ids=ids,
+            reference=reference,
+            random_state=args.random_state,
+        )
+    result.omitted = {name: gone for name, gone in omitted.items() if gone}
+    print(format_truth_free(result))
+    if n_tracked or n_cached:
+        print(
+            f"\nvideos: {n_tracked} tracked, {n_cached} read from the cache ({cache})",
+            file=sys.stderr,
+        )
+    for path in write_truth_free_report(result, args.out, overwrite=args.overwrite, inputs=inputs):
+        print(f"wrote {path}")
+    return 0

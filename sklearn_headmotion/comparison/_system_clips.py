@@ -1,0 +1,252 @@
+"""A system's output as clips to score without a truth: videos or pose files, and speech.
+
+A folder holds one clip per speech, named by its id: a video (``<id>.mp4``, ``.mov``,
+``.webm``, ``.mkv``, ``.avi``; a ``.gif``, which has no sound) whose head is tracked as
+``headmotion extract`` tracks it, or a pose file (``<id>.csv``, OpenFace CSV, ``.bvh``).
+The speech is the video's own sound track, else a speech file beside it with the same
+id (``<id>.wav``, ``.flac``, ...). Tracked poses are kept in a cache folder, keyed by the
+video file and the tracking settings, so that scoring the same videos again does not
+track them again.
+"""
+
+import hashlib
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+from sklearn.utils import Bunch
+
+from .._files import atomic_output, raise_if_unreadable
+from .._version import __version__
+from ..datasets._loading import read_pose_file
+from ..features import Resampler, read_audio
+
+__all__ = ["VIDEO_CLIP_SUFFIXES", "read_system_clips"]
+
+#: The videos a system's folder may hold (GIFs have no sound: a speech file goes beside).
+VIDEO_CLIP_SUFFIXES = (".mp4", ".mov", ".webm", ".mkv", ".avi", ".m4v", ".gif")
+#: The pose files a system's folder may hold.
+POSE_CLIP_SUFFIXES = (".csv", ".bvh")
+#: The speech files looked for beside a clip without a sound track.
+SPEECH_SUFFIXES = (".wav", ".flac", ".ogg", ".mp3", ".m4a", ".aac", ".opus")
+#: Least share of a video's frames with a tracked face for it to be scored.
+MIN_TRACKED_SHARE = 0.5
+#: What the tracking of a cached entry depended on beyond its inputs (bump on a change).
+_TRACKING_VERSION = 1
+
+
+def _clip_files(folder, name):
+    """``id -> path`` of the clips in ``folder``; two files for one id is an error."""
+    found, twice = {}, []
+    for path in sorted(folder.iterdir()):
+        suffix = path.suffix.lower()
+        if path.is_file() and suffix in VIDEO_CLIP_SUFFIXES + POSE_CLIP_SUFFIXES:
+            if path.stem in found:
+                twice.append(f"{path.stem} ({found[path.stem].name}, {path.name})")
+            else:
+                found[path.stem] = path
+    if twice:
+        raise ValueError(
+            f"{name!r}: {os.fspath(folder)!r} has two clips for {len(twice)} id(s): "
+            f"{', '.join(twice[:5])}; keep one."
+        )
+    if not found:
+        raise ValueError(
+            f"{name!r}: {os.fspath(folder)!r} holds no clip (videos "
+            f"{', '.join(VIDEO_CLIP_SUFFIXES)} or pose files {', '.join(POSE_CLIP_SUFFIXES)}, "
+            "named by the id of their speech)."
+        )
+    return found
+
+
+def _speech_beside(path):
+    for suffix in SPEECH_SUFFIXES:
+        beside = path.with_suffix(suffix)
+        if beside.is_file():
+            return beside
+    return None
+
+
+def _cache_path(cache, path, crop, largest_face):
+    stat = path.stat()
+    key = repr(
+        (
+            os.path.abspath(path),
+            stat.st_size,
+            stat.st_mtime_ns,
+            crop,
+            largest_face,
+            __version__,
+            _TRACKING_VERSION,
+        )
+    )
+    digest = hashlib.sha1(key.encode()).hexdigest()
+    return Path(cache) / "tracked" / digest[:2] / f"{digest}.npz"
+
+
+def _tracked_video(path, crop, largest_face, cache):
+    """The head angles of a video (gaps filled), its frame rate and first frame's time.
+
+    Read from ``cache`` when this video was tracked with these settings before; else
+    tracked, and written there whole or not at all.
+    """
+    from ..datasets._video import track_head
+
+    entry = None if cache is None else _cache_path(cache, path, crop, largest_face)
+    if entry is not None and entry.is_file():
+        try:
+            with np.load(entry) as stored:
+                return Bunch(
+                    head=stored["head"],
+                    tracked_share=float(stored["tracked_share"]),
+                    frame_rate=float(stored["frame_rate"]),
+                    start_time=float(stored["start_time"]),
+                    from_cache=True,
+                )
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged entry is tracked again
+    tracked = track_head(
+        path,
+        max_gap=None,
+        min_confidence=0.9,
+        with_audio=False,
+        landmarker_model=None,
+        crop=crop,
+        largest_face=largest_face,
+    )
+    result = Bunch(
+        head=tracked.head,
+        tracked_share=float(np.mean(~np.isnan(tracked.angles).any(axis=1))),
+        frame_rate=float(tracked.frame_rate),
+        start_time=float(tracked.start_time),
+        from_cache=False,
+    )
+    if entry is not None:
+        with atomic_output(entry, overwrite=True) as temporary, open(temporary, "wb") as out:
+            np.savez(
+                out,
+                head=result.head,
+                tracked_share=result.tracked_share,
+                frame_rate=result.frame_rate,
+                start_time=result.start_time,
+            )
+    return result
+
+
+def _video_clip(path, sr, crop, largest_face, cache):
+    from ..datasets._video import read_video_audio
+
+    tracked = _tracked_video(path, crop, largest_face, cache)
+    if tracked.tracked_share < MIN_TRACKED_SHARE:
+        raise _Omitted(
+            f"a face in only {tracked.tracked_share:.0%} of its frames (at least "
+            f"{MIN_TRACKED_SHARE:.0%} are needed)"
+        )
+    n_samples = int(round(len(tracked.head) / tracked.frame_rate * sr))
+    beside = _speech_beside(path)
+    try:
+        audio = read_video_audio(path, sr=sr, start_time=tracked.start_time, n_samples=n_samples)
+    except ValueError:
+        if beside is None:
+            raise ValueError(
+                f"{os.fspath(path)!r} has no sound track and no speech file beside it "
+                f"({path.stem}.wav or {', '.join(SPEECH_SUFFIXES[1:])}): its speech is "
+                "needed to score it."
+            ) from None
+        audio = read_audio(beside, sr)
+    return tracked.head, tracked.frame_rate, audio, tracked.from_cache
+
+
+def _pose_clip(path, sr):
+    angles, rate, _ = read_pose_file(path)
+    beside = _speech_beside(path)
+    if beside is None:
+        raise ValueError(
+            f"{os.fspath(path)!r}: no speech file beside it ({path.stem}.wav or "
+            f"{', '.join(SPEECH_SUFFIXES[1:])}); the motion is scored on its own speech."
+        )
+    return np.asarray(angles, dtype=np.float64), rate, read_audio(beside, sr), False
+
+
+class _Omitted(Exception):
+    """A clip left out of the scores, with the reason (when others can be scored)."""
+
+
+def read_system_clips(
+    folder, *, name, frame_rate, sr=16000, crop=None, largest_face=False, cache=None
+):
+    """One system's clips: head motion at ``frame_rate`` and the speech of each.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The system's folder: videos or pose files named by the id of their speech.
+    name : str
+        The system's name, for messages.
+    frame_rate : float
+        Frames per second the motion is resampled to.
+    sr : int, default=16000
+        Sample rate of the speech.
+    crop : tuple of int, default=None
+        ``(x, y, width, height)``: track only that panel of each video.
+    largest_face : bool, default=False
+        Track the largest face of each frame where there are several.
+    cache : str or path-like, default=None
+        Folder of tracked poses (``tracked/`` below it); None tracks every time.
+
+    Returns
+    -------
+    Bunch
+        ``ids``, ``motion`` (degrees, at ``frame_rate``), ``audio``, ``files``,
+        ``omitted`` (``(file, reason)`` of clips left out), ``n_tracked`` and
+        ``n_from_cache`` (videos tracked now, and read from the cache).
+
+    Raises
+    ------
+    ValueError
+        No clip, two clips for one id, a clip without speech, a crop outside the
+        frames, or no clip that could be scored (each named).
+
+    Warns
+    -----
+    UserWarning
+        Clips left out (a video with too few frames with a face), named with the reason.
+    """
+    root = Path(folder)
+    raise_if_unreadable(root, f"the folder of {name!r}", folder=True)
+    if not root.is_dir():
+        raise FileNotFoundError(f"{name!r}: folder not found: {os.fspath(folder)!r}.")
+    clips = Bunch(ids=[], motion=[], audio=[], files=[], omitted=[], n_tracked=0, n_from_cache=0)
+    for uid, path in _clip_files(root, name).items():
+        try:
+            if path.suffix.lower() in VIDEO_CLIP_SUFFIXES:
+                head, rate, audio, cached = _video_clip(path, sr, crop, largest_face, cache)
+                clips.n_from_cache += cached
+                clips.n_tracked += not cached
+            else:
+                head, rate, audio, _ = _pose_clip(path, sr)
+        except _Omitted as reason:
+            clips.omitted.append((os.fspath(path), str(reason)))
+            continue
+        if abs(rate - frame_rate) > 1e-6 * frame_rate:
+            head = Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([head])[0]
+        if not np.all(np.isfinite(head)):
+            raise ValueError(f"{os.fspath(path)!r}: the motion has NaN or infinite values.")
+        clips.ids.append(uid)
+        clips.motion.append(np.asarray(head, dtype=np.float64))
+        clips.audio.append(audio)
+        clips.files.append(os.fspath(path))
+    if clips.omitted:
+        shown = "; ".join(f"{Path(f).name}: {why}" for f, why in clips.omitted[:5])
+        warnings.warn(
+            f"{name!r}: {len(clips.omitted)} clip(s) left out of the scores ({shown}).",
+            UserWarning,
+            stacklevel=2,
+        )
+    if len(clips.ids) < 2:
+        raise ValueError(
+            f"{name!r}: {len(clips.ids)} clip(s) in {os.fspath(folder)!r} can be scored; "
+            "the coupling's chance level needs at least two."
+        )
+    return clips
