@@ -114,6 +114,7 @@ def _tracked_video(path, crop, largest_face, cache):
         landmarker_model=None,
         crop=crop,
         largest_face=largest_face,
+        require_face=False,  # a faceless clip is left out, with the reason
     )
     result = Bunch(
         head=tracked.head,

@@ -613,11 +613,13 @@ def track_head(
     progress=None,
     crop=None,
     largest_face=False,
+    require_face=True,
 ):
     """Head angles of a video with its short gaps filled: what every video reader shares.
 
     Checks for the audio track first (when it is needed), so that a video without one
-    fails before it is tracked.
+    fails before it is tracked. A video without a face in any frame is an error, unless
+    ``require_face`` is False (its angles are then all NaN).
 
     Returns
     -------
@@ -636,7 +638,7 @@ def track_head(
         largest_face=largest_face,
     )
     angles, confidence = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
-    if np.isnan(angles).all():
+    if np.isnan(angles).all() and require_face:
         raise ValueError(f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.")
     head, gaps = fill_short_gaps(angles, track.frame_rate, max_gap)
     return Bunch(

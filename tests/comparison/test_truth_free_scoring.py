@@ -1,0 +1,144 @@
+"""Scoring systems without a truth: their folders, their videos, the command."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion.cli import main
+from sklearn_headmotion.comparison._system_clips import read_system_clips
+from sklearn_headmotion.datasets import write_head_csv
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+CLIP = DATA / "W011_front_neutral_level1_001.mp4"  # 4 s of one face, no sound track
+SPEECH = DATA / "arctic_a0007.wav"
+
+
+@pytest.fixture
+def pose_system(tmp_path, small_corpus):
+    """A system's folder of pose files, each with its speech beside it."""
+    import soundfile
+
+    folder = tmp_path / "poses"
+    folder.mkdir()
+    for uid, audio, head in zip(small_corpus.utterance_ids, small_corpus.audio, small_corpus.head):
+        write_head_csv(folder / f"{uid}.csv", head, small_corpus.frame_rate)
+        soundfile.write(folder / f"{uid}.wav", audio, small_corpus.sr)
+    return folder
+
+
+def test_a_folder_of_pose_files_with_their_speech(pose_system, small_corpus):
+    clips = read_system_clips(pose_system, name="poses", frame_rate=25.0)
+    assert clips.ids == sorted(str(u) for u in small_corpus.utterance_ids)
+    assert all(m.shape[1] == 3 for m in clips.motion)
+    assert len(clips.audio[0]) == pytest.approx(len(clips.motion[0]) / 25 * 16000, rel=0.05)
+    assert clips.n_tracked == clips.n_from_cache == 0
+
+
+def test_bad_folders_are_named(pose_system, tmp_path):
+    first = sorted(pose_system.glob("*.wav"))[0]
+    first.unlink()
+    with pytest.raises(ValueError, match=rf"{first.stem}\.csv'?: no speech file beside it"):
+        read_system_clips(pose_system, name="poses", frame_rate=25.0)
+    (pose_system / f"{first.stem}.bvh").write_text("not read")
+    with pytest.raises(ValueError, match=rf"two clips for 1 id.*{first.stem}"):
+        read_system_clips(pose_system, name="poses", frame_rate=25.0)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="'empty' holds no clip|holds no clip"):
+        read_system_clips(empty, name="empty", frame_rate=25.0)
+    with pytest.raises(FileNotFoundError, match="folder not found"):
+        read_system_clips(tmp_path / "absent", name="absent", frame_rate=25.0)
+
+
+def test_the_command_scores_pose_folders_without_a_truth(pose_system, tmp_path, capsys):
+    out = tmp_path / "scores"
+    argv = ["score", "--predictions", f"a={pose_system}", "--predictions", f"b={pose_system}"]
+    assert main([*argv, "-o", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "| a | 10 |" in printed and "reference population" in printed
+    result = json.loads((out / "results.json").read_text())
+    assert [row["system"] for row in result["rows"]] == ["a", "b"]
+    pair = result["differences"]["a - b"]
+    assert pair["amplitude"][0] == 0.0 and pair["n_clips"] == 10  # the same motion
+    assert (out / "truth_free.md").read_text().startswith("| system | clips |")
+    # Again into the same folder: refused without --overwrite, nothing changed.
+    before = (out / "results.json").read_text()
+    assert main([*argv, "-o", str(out), "--quiet"]) == 1
+    assert "exists" in capsys.readouterr().err
+    assert (out / "results.json").read_text() == before
+
+
+def test_the_command_names_bad_input(pose_system, tmp_path, capsys):
+    out = str(tmp_path / "out")
+    twice = ["--predictions", f"a={pose_system}", "--predictions", f"a={tmp_path}"]
+    assert main(["score", *twice, "-o", out]) == 1
+    assert "the name 'a' is given twice" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                "score",
+                "--truth",
+                str(pose_system),
+                "--predictions",
+                f"a={pose_system}",
+                "--builtin",
+                "-o",
+                out,
+            ]
+        )
+        == 1
+    )
+    assert "--builtin is for scoring without --truth" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["score", "--predictions", f"a={pose_system}", "--crop", "1:2:3", "-o", out])
+    assert "X:Y:W:H" in capsys.readouterr().err
+    assert not Path(out).exists()
+
+
+@pytest.fixture
+def video_system(tmp_path):
+    """Two videos of one face (no sound track) with speech files beside them."""
+    pytest.importorskip("mediapipe")
+    pytest.importorskip("av")
+    folder = tmp_path / "videos"
+    folder.mkdir()
+    for uid in ("take_a", "take_b"):
+        shutil.copy(CLIP, folder / f"{uid}.mp4")
+        shutil.copy(SPEECH, folder / f"{uid}.wav")
+    return folder
+
+
+def test_videos_are_tracked_once_and_cropped_within_their_frames(video_system, tmp_path):
+    cache = tmp_path / "cache"
+    first = read_system_clips(video_system, name="v", frame_rate=25.0, cache=cache)
+    assert first.n_tracked == 2 and first.n_from_cache == 0
+    again = read_system_clips(video_system, name="v", frame_rate=25.0, cache=cache)
+    assert again.n_tracked == 0 and again.n_from_cache == 2
+    for a, b in zip(first.motion, again.motion):
+        np.testing.assert_array_equal(a, b)
+    assert np.std(first.motion[0], axis=0).max() > 0.1  # a head that moves was tracked
+    with pytest.raises(ValueError, match=r"take_a\.mp4.*crop 0:0:300:300.*256x256"):
+        read_system_clips(video_system, name="v", frame_rate=25.0, crop=(0, 0, 300, 300))
+    panel = read_system_clips(video_system, name="v", frame_rate=25.0, crop=(0, 0, 256, 256))
+    np.testing.assert_allclose(panel.motion[0], first.motion[0], atol=1e-9)
+
+
+def test_a_video_without_speech_or_face_is_named(video_system):
+    from sklearn_headmotion.visualization import write_video
+
+    (video_system / "take_b.wav").unlink()
+    with pytest.raises(ValueError, match=r"take_b\.mp4' has no sound track and no speech"):
+        read_system_clips(video_system, name="v", frame_rate=25.0)
+    shutil.copy(SPEECH, video_system / "take_b.wav")
+    black = [np.zeros((128, 128, 3), np.uint8)] * 50
+    write_video(video_system / "faceless.mp4", black, 25)
+    shutil.copy(SPEECH, video_system / "faceless.wav")
+    with pytest.warns(
+        UserWarning, match=r"1 clip\(s\) left out.*faceless\.mp4: a face in only 0%"
+    ):
+        clips = read_system_clips(video_system, name="v", frame_rate=25.0)
+    assert clips.ids == ["take_a", "take_b"]
+    assert clips.omitted[0][0].endswith("faceless.mp4")
