@@ -31,17 +31,23 @@ def _reference(args, frame_rate):
 
 
 def _builtin_rows(speech_of, frame_rate, quiet):
-    """The built-in models' motion for every speech: ``{row: (ids, motion, speech)}``."""
+    """The built-in models on every speech: ``{row: (ids, motion, energy)}``.
+
+    ``speech_of`` maps each id to ``(source, energy)``; each clip's speech is read again
+    from its source, one at a time.
+    """
+    from ..comparison._system_clips import clip_speech
     from ..systems import load_pretrained
 
-    rows = {}
-    for model, row in BUILTIN_ROWS.items():
-        if row in speech_of:
-            continue
-        system = load_pretrained(model)
-        with one_step(f"predicting {len(speech_of)} clips with {model}", enabled=not quiet):
-            motion = [take_of(system, audio, None, frame_rate) for audio in speech_of.values()]
-        rows[row] = (list(speech_of), motion, list(speech_of.values()))
+    systems = {row: load_pretrained(model) for model, row in BUILTIN_ROWS.items()}
+    rows = {row: (list(speech_of), [], [e for _, e in speech_of.values()]) for row in systems}
+    with one_step(
+        f"predicting {len(speech_of)} clips with the built-in models", enabled=not quiet
+    ):
+        for source, _ in speech_of.values():
+            audio = clip_speech(source)
+            for row, system in systems.items():
+                rows[row][1].append(take_of(system, audio, None, frame_rate))
     return rows
 
 
@@ -65,7 +71,7 @@ def score_without_truth(args):
     if args.reference:
         reference = _reference(args, rate)
     cache = cache_folder(args)
-    motion, speech, ids, omitted = {}, {}, {}, {}
+    motion, energy, ids, omitted = {}, {}, {}, {}
     speech_of, n_tracked, n_cached = {}, 0, 0
     for name, folder in folders.items():
         if name in BUILTIN_ROWS.values() and args.builtin:
@@ -79,20 +85,20 @@ def score_without_truth(args):
                 largest_face=args.largest_face,
                 cache=cache,
             )
-        motion[name], speech[name], ids[name] = clips.motion, clips.audio, clips.ids
+        motion[name], energy[name], ids[name] = clips.motion, clips.energy, clips.ids
         omitted[name] = clips.omitted
         n_tracked, n_cached = n_tracked + clips.n_tracked, n_cached + clips.n_from_cache
-        for uid, audio in zip(clips.ids, clips.audio):
-            speech_of.setdefault(uid, audio)
+        for uid, source, loudness in zip(clips.ids, clips.speech, clips.energy):
+            speech_of.setdefault(uid, (source, loudness))
     if args.builtin:
-        for row, (row_ids, row_motion, row_speech) in _builtin_rows(
+        for row, (row_ids, row_motion, row_energy) in _builtin_rows(
             speech_of, rate, args.quiet
         ).items():
-            motion[row], speech[row], ids[row] = row_motion, row_speech, row_ids
+            motion[row], energy[row], ids[row] = row_motion, row_energy, row_ids
     with one_step("scoring", enabled=not args.quiet):
         result = truth_free_scores(
             motion,
-            speech,
+            energy=energy,
             frame_rate=rate,
             ids=ids,
             reference=reference,

@@ -21,8 +21,9 @@ from .._files import atomic_output, raise_if_unreadable
 from .._version import __version__
 from ..datasets._loading import read_pose_file
 from ..features import Resampler, read_audio
+from ._truth_free import speech_energy
 
-__all__ = ["VIDEO_CLIP_SUFFIXES", "read_system_clips"]
+__all__ = ["VIDEO_CLIP_SUFFIXES", "clip_speech", "read_system_clips"]
 
 #: The videos a system's folder may hold (GIFs have no sound: a speech file goes beside).
 VIDEO_CLIP_SUFFIXES = (".mp4", ".mov", ".webm", ".mkv", ".avi", ".m4v", ".gif")
@@ -135,9 +136,37 @@ def _tracked_video(path, crop, largest_face, cache):
     return result
 
 
-def _video_clip(path, sr, crop, largest_face, cache):
+def _has_sound_track(path):
+    from ..datasets._video import _open_container
+
+    with _open_container(path) as container:
+        return bool(container.streams.audio)
+
+
+def clip_speech(source, sr=16000):
+    """The speech of a clip, read again from its source (see :func:`read_system_clips`).
+
+    Parameters
+    ----------
+    source : tuple
+        ``(path, start_time, n_samples)``: a video's sound track from its first frame,
+        ``n_samples`` long; ``(path, None, None)``: a speech file.
+    sr : int, default=16000
+        Sample rate.
+
+    Returns
+    -------
+    ndarray of shape (n_samples,)
+    """
     from ..datasets._video import read_video_audio
 
+    path, start_time, n_samples = source
+    if start_time is None:
+        return read_audio(path, sr)
+    return read_video_audio(path, sr=sr, start_time=start_time, n_samples=n_samples)
+
+
+def _video_clip(path, sr, crop, largest_face, cache):
     tracked = _tracked_video(path, crop, largest_face, cache)
     if tracked.tracked_share < MIN_TRACKED_SHARE:
         raise _Omitted(
@@ -146,20 +175,20 @@ def _video_clip(path, sr, crop, largest_face, cache):
         )
     n_samples = int(round(len(tracked.head) / tracked.frame_rate * sr))
     beside = _speech_beside(path)
-    try:
-        audio = read_video_audio(path, sr=sr, start_time=tracked.start_time, n_samples=n_samples)
-    except ValueError:
-        if beside is None:
-            raise ValueError(
-                f"{os.fspath(path)!r} has no sound track and no speech file beside it "
-                f"({path.stem}.wav or {', '.join(SPEECH_SUFFIXES[1:])}): its speech is "
-                "needed to score it."
-            ) from None
-        audio = read_audio(beside, sr)
-    return tracked.head, tracked.frame_rate, audio, tracked.from_cache
+    if _has_sound_track(path):
+        source = (os.fspath(path), tracked.start_time, n_samples)
+    elif beside is not None:
+        source = (os.fspath(beside), None, None)
+    else:
+        raise ValueError(
+            f"{os.fspath(path)!r} has no sound track and no speech file beside it "
+            f"({path.stem}.wav or {', '.join(SPEECH_SUFFIXES[1:])}): its speech is "
+            "needed to score it."
+        )
+    return tracked.head, tracked.frame_rate, source, tracked.from_cache
 
 
-def _pose_clip(path, sr):
+def _pose_clip(path):
     angles, rate, _ = read_pose_file(path)
     beside = _speech_beside(path)
     if beside is None:
@@ -167,7 +196,7 @@ def _pose_clip(path, sr):
             f"{os.fspath(path)!r}: no speech file beside it ({path.stem}.wav or "
             f"{', '.join(SPEECH_SUFFIXES[1:])}); the motion is scored on its own speech."
         )
-    return np.asarray(angles, dtype=np.float64), rate, read_audio(beside, sr), False
+    return np.asarray(angles, dtype=np.float64), rate, (os.fspath(beside), None, None), False
 
 
 class _Omitted(Exception):
@@ -199,8 +228,10 @@ def read_system_clips(
     Returns
     -------
     Bunch
-        ``ids``, ``motion`` (degrees, at ``frame_rate``), ``audio``, ``files``,
-        ``omitted`` (``(file, reason)`` of clips left out), ``n_tracked`` and
+        ``ids``, ``motion`` (degrees, at ``frame_rate``), ``energy`` (the log energy of
+        each clip's speech per frame, :func:`speech_energy`), ``speech`` (where each
+        clip's speech is, for :func:`clip_speech`: the waveforms are not kept),
+        ``files``, ``omitted`` (``(file, reason)`` of clips left out), ``n_tracked`` and
         ``n_from_cache`` (videos tracked now, and read from the cache).
 
     Raises
@@ -218,15 +249,17 @@ def read_system_clips(
     raise_if_unreadable(root, f"the folder of {name!r}", folder=True)
     if not root.is_dir():
         raise FileNotFoundError(f"{name!r}: folder not found: {os.fspath(folder)!r}.")
-    clips = Bunch(ids=[], motion=[], audio=[], files=[], omitted=[], n_tracked=0, n_from_cache=0)
+    clips = Bunch(
+        ids=[], motion=[], energy=[], speech=[], files=[], omitted=[], n_tracked=0, n_from_cache=0
+    )
     for uid, path in _clip_files(root, name).items():
         try:
             if path.suffix.lower() in VIDEO_CLIP_SUFFIXES:
-                head, rate, audio, cached = _video_clip(path, sr, crop, largest_face, cache)
+                head, rate, source, cached = _video_clip(path, sr, crop, largest_face, cache)
                 clips.n_from_cache += cached
                 clips.n_tracked += not cached
             else:
-                head, rate, audio, _ = _pose_clip(path, sr)
+                head, rate, source, _ = _pose_clip(path)
         except _Omitted as reason:
             clips.omitted.append((os.fspath(path), str(reason)))
             continue
@@ -236,7 +269,9 @@ def read_system_clips(
             raise ValueError(f"{os.fspath(path)!r}: the motion has NaN or infinite values.")
         clips.ids.append(uid)
         clips.motion.append(np.asarray(head, dtype=np.float64))
-        clips.audio.append(audio)
+        # The speech's energy per frame is all the scores need of it: no waveform kept.
+        clips.energy.append(speech_energy(clip_speech(source, sr), sr, frame_rate, len(head)))
+        clips.speech.append(source)
         clips.files.append(os.fspath(path))
     if clips.omitted:
         shown = "; ".join(f"{Path(f).name}: {why}" for f, why in clips.omitted[:5])

@@ -121,7 +121,8 @@ def _difference(a, b, common, reference, n_resamples, rng):
 @validate_params(
     {
         "motion": [dict],
-        "speech": [dict],
+        "speech": [dict, None],
+        "energy": [dict, None],
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "sr": [Interval(Integral, 1, None, closed="left")],
         "ids": [dict, None],
@@ -133,8 +134,9 @@ def _difference(a, b, common, reference, n_resamples, rng):
 )
 def truth_free_scores(
     motion,
-    speech,
+    speech=None,
     *,
+    energy=None,
     frame_rate,
     sr=16000,
     ids=None,
@@ -156,9 +158,13 @@ def truth_free_scores(
     ----------
     motion : dict of str to list of array-like of shape (n_frames_i, 3)
         System name -> its head motion (degrees) at ``frame_rate``, one per clip.
-    speech : dict of str to list of array-like of shape (n_samples_i,)
+    speech : dict of str to list of array-like of shape (n_samples_i,), default=None
         System name -> the speech of each of its clips (at ``sr``), sample 0 at the
         motion's first frame.
+    energy : dict of str to list of array-like of shape (n_frames_i,), default=None
+        Instead of ``speech``: the log energy of each clip's speech per motion frame
+        (:func:`speech_energy`), at ``frame_rate``; what a corpus too long to hold in
+        memory gives.
     frame_rate : float
         Frames per second of the motion.
     sr : int, default=16000
@@ -196,9 +202,12 @@ def truth_free_scores(
     """
     if not motion:
         raise ValueError("No system to score: give at least one name -> motion.")
-    if set(speech) != set(motion):
+    if (speech is None) == (energy is None):
+        raise ValueError("Give the systems' speech, or the energy of their speech: one of them.")
+    given = speech if energy is None else energy
+    if set(given) != set(motion):
         raise ValueError(
-            f"speech is given for {sorted(speech)} but motion for {sorted(motion)}: give "
+            f"speech is given for {sorted(given)} but motion for {sorted(motion)}: give "
             "each system's speech."
         )
     reference = reference_population() if reference is None else reference
@@ -206,17 +215,21 @@ def truth_free_scores(
     rng = check_random_state(random_state)
     scored = {}
     for name, clips in motion.items():
-        if len(speech[name]) != len(clips):
+        if len(given[name]) != len(clips):
             raise ValueError(
-                f"{name!r}: {len(clips)} clips of motion but {len(speech[name])} of speech."
+                f"{name!r}: {len(clips)} clips of motion but {len(given[name])} of speech."
             )
         clip_ids = [str(i) for i in (ids or {}).get(name, range(len(clips)))]
         if len(clip_ids) != len(clips) or len(set(clip_ids)) != len(clip_ids):
             raise ValueError(f"{name!r}: give one distinct id per clip.")
         at_rate = _at_rate(clips, frame_rate, rate)
-        energy = [speech_energy(a, sr, rate, len(m)) for a, m in zip(speech[name], at_rate)]
+        if energy is None:
+            loudness = [speech_energy(a, sr, rate, len(m)) for a, m in zip(speech[name], at_rate)]
+        else:
+            columns = [np.asarray(e, dtype=np.float64)[:, None] for e in given[name]]
+            loudness = [e.ravel() for e in _at_rate(columns, frame_rate, rate)]
         statistics = clip_statistics(
-            at_rate, energy, frame_rate=rate, speed_edges=reference.speed_edges
+            at_rate, loudness, frame_rate=rate, speed_edges=reference.speed_edges
         )
         scored[name] = Bunch(
             statistics=statistics, position={uid: i for i, uid in enumerate(clip_ids)}

@@ -33,7 +33,8 @@ def test_a_folder_of_pose_files_with_their_speech(pose_system, small_corpus):
     clips = read_system_clips(pose_system, name="poses", frame_rate=25.0)
     assert clips.ids == sorted(str(u) for u in small_corpus.utterance_ids)
     assert all(m.shape[1] == 3 for m in clips.motion)
-    assert len(clips.audio[0]) == pytest.approx(len(clips.motion[0]) / 25 * 16000, rel=0.05)
+    assert abs(len(clips.energy[0]) - len(clips.motion[0])) <= 2  # per motion frame
+    assert clips.speech[0][0].endswith(".wav")  # the waveform is read again, not kept
     assert clips.n_tracked == clips.n_from_cache == 0
 
 
