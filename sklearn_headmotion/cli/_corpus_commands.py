@@ -368,6 +368,7 @@ def compare(args):
 
 def score(args):
     from ..comparison import check_report_folder, score_predictions
+    from ..comparison._truth_free_report import truth_free_files
 
     if args.truth is None:
         from ._truth_free import score_without_truth
@@ -380,14 +381,18 @@ def score(args):
     args.corpus = args.truth
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)
-    check_report_folder(args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()])
+    folder = check_report_folder(
+        args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()]
+    )
+    folder.check(truth_free_files(beside_a_truth=True))
     for folder in folders.values():
         raise_if_unreadable(folder, "predictions folder", folder=True)
     cache = cache_folder(args)
     corpus = corpus_of(args)
+    predictions = _read_predictions(args, corpus, folders)
     result = score_predictions(
         corpus,
-        _read_predictions(args, corpus, folders),
+        predictions,
         evaluation="split" if evaluation == "split" else "cross-validation",
         folds=args.folds,
         cache=cache,
@@ -396,7 +401,11 @@ def score(args):
         verbose=0 if args.quiet else 1,
     )
     report_cache(result.cache, args.quiet)
-    return _report(result, args)
+    status = _report(result, args)
+    from ._truth_free import truth_free_beside_the_truth
+
+    truth_free_beside_the_truth(args, corpus, predictions, folders)
+    return status
 
 
 def check_model_output(path, trust_pickle):

@@ -114,3 +114,34 @@ def score_without_truth(args):
     for path in write_truth_free_report(result, args.out, overwrite=args.overwrite, inputs=inputs):
         print(f"wrote {path}")
     return 0
+
+
+def truth_free_beside_the_truth(args, corpus, predictions, folders):
+    """With ``--truth``: the truth-free figures of every system and of the truth itself.
+
+    Each utterance's speech energy is read one utterance at a time from the corpus.
+    """
+    from ..comparison import speech_energy, truth_free_scores
+    from ..comparison._truth_free_report import format_truth_free, write_truth_free_report
+
+    rate = float(corpus.frame_rate)
+    energy = [
+        speech_energy(corpus.audio[i], corpus.sr, rate, len(corpus.head[i]))
+        for i in range(len(corpus.head))
+    ]
+    motion = {"truth": list(corpus.head), **predictions}
+    with one_step("truth-free figures", enabled=not args.quiet):
+        result = truth_free_scores(
+            motion,
+            energy={name: energy for name in motion},
+            frame_rate=rate,
+            sr=corpus.sr,
+            random_state=args.random_state,
+        )
+    print("\nWithout the truth, on each utterance's own speech:\n")
+    print(format_truth_free(result))
+    inputs = [args.truth, *folders.values()]
+    for path in write_truth_free_report(
+        result, args.out, overwrite=True, inputs=inputs, beside_a_truth=True
+    ):
+        print(f"wrote {path}")

@@ -8,9 +8,15 @@ import math
 from .._files import OutputFolder, atomic_output
 from ..metrics._truth_free import FIGURES
 
-__all__ = ["TRUTH_FREE_FILES", "format_truth_free", "write_truth_free_report"]
+__all__ = [
+    "TRUTH_FREE_FILES",
+    "format_truth_free",
+    "truth_free_files",
+    "write_truth_free_report",
+]
 
-#: The files a truth-free report writes.
+#: The files a truth-free report writes (beside a report against a truth, its JSON is
+#: ``truth_free.json``: ``results.json`` is that report's).
 TRUTH_FREE_FILES = ("truth_free.md", "truth_free.csv", "results.json", "coupling_amplitude.png")
 
 #: Figure -> (column title, digits, what it says).
@@ -154,7 +160,14 @@ def _json_ready(value):
     return value
 
 
-def write_truth_free_report(result, folder, *, overwrite=False, inputs=()):
+def truth_free_files(beside_a_truth=False):
+    """The names :func:`write_truth_free_report` writes."""
+    if not beside_a_truth:
+        return TRUTH_FREE_FILES
+    return tuple("truth_free.json" if n == "results.json" else n for n in TRUTH_FREE_FILES)
+
+
+def write_truth_free_report(result, folder, *, overwrite=False, inputs=(), beside_a_truth=False):
     """Write the truth-free report into ``folder``: table, CSV, JSON and the figure.
 
     Parameters
@@ -168,6 +181,9 @@ def write_truth_free_report(result, folder, *, overwrite=False, inputs=()):
         Replace the files a previous report wrote there.
     inputs : iterable of path-like, default=()
         The folders read (never written into).
+    beside_a_truth : bool, default=False
+        The folder also holds a report against a truth (its ``results.json``): the JSON
+        is then ``truth_free.json``.
 
     Returns
     -------
@@ -175,17 +191,16 @@ def write_truth_free_report(result, folder, *, overwrite=False, inputs=()):
         The files written (the figure only where matplotlib is installed).
     """
     output = OutputFolder(folder, overwrite=overwrite, inputs=inputs)
+    names = truth_free_files(beside_a_truth)
     try:
         import matplotlib  # noqa: F401
-
-        names = TRUTH_FREE_FILES
     except ImportError:
-        names = TRUTH_FREE_FILES[:-1]
+        names = names[:-1]
     output.check(names)
     texts = {
         "truth_free.md": format_truth_free(result) + "\n",
         "truth_free.csv": _csv_text(result),
-        "results.json": json.dumps(
+        names[2]: json.dumps(
             _json_ready(
                 {
                     "rows": result.rows,

@@ -143,3 +143,18 @@ def test_a_video_without_speech_or_face_is_named(video_system):
         clips = read_system_clips(video_system, name="v", frame_rate=25.0)
     assert clips.ids == ["take_a", "take_b"]
     assert clips.omitted[0][0].endswith("faceless.mp4")
+
+
+def test_with_a_truth_the_truth_free_figures_come_too(corpus_dir, small_corpus, tmp_path, capsys):
+    predictions = tmp_path / "mine"
+    predictions.mkdir()
+    for uid, head in zip(small_corpus.utterance_ids, small_corpus.head):
+        write_head_csv(predictions / f"{uid}.csv", head[::-1].copy(), small_corpus.frame_rate)
+    out = tmp_path / "scores"
+    argv = ["score", "--truth", str(corpus_dir), "--predictions", f"mine={predictions}"]
+    assert main([*argv, "-o", str(out), "--quiet"]) == 0
+    assert "Without the truth, on each utterance's own speech" in capsys.readouterr().out
+    truth_free = json.loads((out / "truth_free.json").read_text())
+    assert [row["system"] for row in truth_free["rows"]] == ["truth", "mine"]
+    assert "truth - mine" in truth_free["differences"]
+    assert (out / "results.json").is_file() and (out / "truth_free.md").is_file()
