@@ -11,7 +11,7 @@ import json
 import re
 from pathlib import Path
 
-__all__ = ["performance_page", "write_performance_page"]
+__all__ = ["performance_page", "worked_run", "write_performance_page"]
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE.parent / "benchmarks" / "results"
@@ -125,7 +125,18 @@ def performance_page(results=RESULTS, benchmarks=None, history=None):
     return "\n".join(parts)
 
 
+def worked_run(results=RESULTS):
+    """The truth-free scoring's worked run, as ``bench_truth_free.py`` last ran it."""
+    path = Path(results) / "bench_truth_free.json"
+    run = json.loads(path.read_text()).get("data", {}).get("worked_run") if path.is_file() else None
+    if not run:
+        return "(not run yet: python benchmarks/bench_truth_free.py writes it)\n"
+    return f"$ {run['command']}\n\n{run['output']}"
+
+
 def write_performance_page(target=HERE / "performance.rst"):
-    """Write the page (``performance.rst`` beside this file) from the results files."""
+    """Write the page (``performance.rst`` beside this file) from the results files, and
+    the worked run of the page on scoring a generator (``truth_free_run.txt``)."""
     history = (HERE / "performance_history.rst").read_text()
     Path(target).write_text(performance_page(history=history))
+    (HERE / "truth_free_run.txt").write_text(worked_run())
