@@ -114,7 +114,9 @@ def _twice_targets(work):
         },
     )
     second, log, _ = _score(VIDEOS, work / "second", cache, ["--builtin"])
-    figures = [json.loads((work / name / "results.json").read_text()) for name in ("first", "second")]
+    figures = [
+        json.loads((work / name / "results.json").read_text()) for name in ("first", "second")
+    ]
     same = figures[0] == figures[1]
     print(f"scored twice: identical figures {same} -> {verdict(same)}")
     once = "0 tracked" in log
@@ -133,7 +135,9 @@ def _rendered_targets(work, quick):
     folder = work / "rendered"
     folder.mkdir()
     for uid, head, audio in list(zip(corpus.utterance_ids, corpus.head, corpus.audio))[:n]:
-        render_head_motion([head], folder / f"{uid}.mp4", RATE, audio=audio, sr=corpus.sr, size=256)
+        render_head_motion(
+            [head], folder / f"{uid}.mp4", RATE, audio=audio, sr=corpus.sr, size=256
+        )
     motion = list(corpus.head[:n])
     energy = [speech_energy(a, corpus.sr, RATE, len(h)) for a, h in zip(corpus.audio[:n], motion)]
     try:
@@ -202,7 +206,9 @@ def _time_target(work, quick):
     videos = sorted(folder.glob("*.mp4"))
     start = time.perf_counter()
     for video in videos:
-        track_head(video, max_gap=None, min_confidence=0.9, with_audio=False, landmarker_model=None)
+        track_head(
+            video, max_gap=None, min_confidence=0.9, with_audio=False, landmarker_model=None
+        )
     tracker = time.perf_counter() - start
     scoring, _, _ = _score(folder, work / "timed", work / "cache-timed")
     ratio = scoring / tracker

@@ -128,7 +128,9 @@ def performance_page(results=RESULTS, benchmarks=None, history=None):
 def worked_run(results=RESULTS):
     """The truth-free scoring's worked run, as ``bench_truth_free.py`` last ran it."""
     path = Path(results) / "bench_truth_free.json"
-    run = json.loads(path.read_text()).get("data", {}).get("worked_run") if path.is_file() else None
+    run = (
+        json.loads(path.read_text()).get("data", {}).get("worked_run") if path.is_file() else None
+    )
     if not run:
         return "(not run yet: python benchmarks/bench_truth_free.py writes it)\n"
     return f"$ {run['command']}\n\n{run['output']}"
