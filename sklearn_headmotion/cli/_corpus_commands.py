@@ -100,9 +100,9 @@ def add_commands(commands):
         required=True,
         metavar="NAME=DIR",
         help="a system's output: DIR holds one file per utterance, named by its id: "
-        "pose files (<id>.csv, OpenFace CSV, <id>.bvh) or, without --truth, videos "
-        "(<id>.mp4, .mov, .webm, .mkv, .avi, .gif; the video extra); repeat for several "
-        "systems",
+        "pose files (<id>.csv, OpenFace CSV, <id>.bvh) or videos (<id>.mp4, .mov, .webm, "
+        ".mkv, .avi, .gif; the video extra; tracked once, then read from --cache); "
+        "repeat for several systems",
     )
     score_parser.add_argument(
         "--reference",
@@ -309,7 +309,15 @@ def _read_predictions(args, corpus, folders):
     from ..comparison import read_predictions
 
     return {
-        name: read_predictions(folder, corpus, center=args.center, name=name)
+        name: read_predictions(
+            folder,
+            corpus,
+            center=args.center,
+            name=name,
+            cache=cache_folder(args),
+            crop=getattr(args, "crop", None),
+            largest_face=getattr(args, "largest_face", False),
+        )
         for name, folder in folders.items()
     }
 
@@ -374,10 +382,12 @@ def score(args):
         from ._truth_free import score_without_truth
 
         return score_without_truth(args)
-    without = (("--reference", args.reference), ("--builtin", args.builtin), ("--crop", args.crop))
+    without = (("--reference", args.reference), ("--builtin", args.builtin))
     for flag, given in without:
         if given:
-            raise CommandError(f"{flag} is for scoring without --truth (videos, own speech)")
+            raise CommandError(
+                f"{flag} is for scoring without --truth (on each clip's own speech)"
+            )
     args.corpus = args.truth
     evaluation = _evaluation(args)
     folders = prediction_folders(args.predictions)

@@ -12,11 +12,13 @@ from .._compat import Interval, StrOptions, validate_params
 from .._files import raise_if_unreadable
 from ..datasets._loading import read_pose_file
 from ..features import Resampler
+from ._system_clips import VIDEO_CLIP_SUFFIXES, tracked_video
 
 __all__ = ["read_predictions"]
 
-#: The files a predictions folder may hold, in the order they are looked for.
-PREDICTION_SUFFIXES = (".csv", ".bvh")
+#: The files a predictions folder may hold, in the order they are looked for: pose files,
+#: then videos (a generator's output, tracked as ``headmotion extract`` tracks them).
+PREDICTION_SUFFIXES = (".csv", ".bvh", *VIDEO_CLIP_SUFFIXES)
 
 
 def _prediction_files(folder, ids):
@@ -61,18 +63,35 @@ def _check_not_the_truth(folder, corpus):
         "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
         "tolerance": [Interval(Real, 0, None, closed="left")],
         "name": [str, None],
+        "cache": [str, os.PathLike, None],
+        "crop": [tuple, None],
+        "largest_face": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
-def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0.1, name=None):
+def read_predictions(
+    folder,
+    corpus,
+    *,
+    center=None,
+    pose_rate=None,
+    tolerance=0.1,
+    name=None,
+    cache=None,
+    crop=None,
+    largest_face=False,
+):
     """Another system's predictions of a corpus, one file per utterance, as trajectories.
 
     Files are named by utterance id (``<id>.csv`` or ``<id>.bvh``, below ``folder``
     as the ids are below the corpus's folder): the package's CSV as ``headmotion
     predict`` writes it (``time_s, pitch_deg, yaw_deg, roll_deg``, degrees), an
     OpenFace 2.x CSV, or BVH (its ``Head`` joint), read as
-    :func:`~sklearn_headmotion.datasets.load_corpus` reads pose files. Any frame rate:
-    each is resampled (linearly) to the corpus's.
+    :func:`~sklearn_headmotion.datasets.load_corpus` reads pose files; or a video
+    (``<id>.mp4``, ``.mov``, ``.webm``, ``.mkv``, ``.avi``, ``.gif``; the ``video``
+    extra), whose head is tracked as :func:`~sklearn_headmotion.datasets.read_video`
+    tracks it (every gap filled). Any frame rate: each is resampled (linearly) to the
+    corpus's.
 
     Parameters
     ----------
@@ -90,6 +109,13 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
         Largest difference (seconds) between a prediction's duration and its truth's.
     name : str, default=None
         The system's name, for messages.
+    cache : str or path-like, default=None
+        Folder of tracked videos' poses (``tracked/`` below it), so that a video is
+        tracked once; None tracks every time.
+    crop : tuple of int, default=None
+        ``(x, y, width, height)``: track only that panel of each video.
+    largest_face : bool, default=False
+        Track the largest face where a video shows several.
 
     Returns
     -------
@@ -125,7 +151,7 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
         raise ValueError(
             f"{what} in {os.fspath(folder)!r} have no file for {len(missing)} of the "
             f"{len(ids)} utterances: {', '.join(missing[:10])}"
-            f"{' ...' if len(missing) > 10 else ''} (expected <id>.csv or <id>.bvh)."
+            f"{' ...' if len(missing) > 10 else ''} (expected <id>.csv, <id>.bvh or a video)."
         )
     if extra:
         warnings.warn(
@@ -137,7 +163,13 @@ def read_predictions(folder, corpus, *, center=None, pose_rate=None, tolerance=0
     motion = []
     for uid, truth in zip(ids, corpus.head):
         path = found[uid]
-        angles, rate, _ = read_pose_file(path, pose_rate=pose_rate)
+        if path.suffix.lower() in VIDEO_CLIP_SUFFIXES:
+            tracked = tracked_video(path, crop, largest_face, cache)
+            angles, rate = tracked.head, tracked.frame_rate
+            if np.isnan(angles).any():
+                raise ValueError(f"{what}: {os.fspath(path)!r} shows no face to track.")
+        else:
+            angles, rate, _ = read_pose_file(path, pose_rate=pose_rate)
         seconds, true_seconds = (len(angles) - 1) / rate, (len(truth) - 1) / corpus.frame_rate
         if abs(seconds - true_seconds) > tolerance:
             raise ValueError(

@@ -23,7 +23,7 @@ from ..datasets._loading import read_pose_file
 from ..features import Resampler, read_audio
 from ._truth_free import speech_energy
 
-__all__ = ["VIDEO_CLIP_SUFFIXES", "clip_speech", "read_system_clips"]
+__all__ = ["VIDEO_CLIP_SUFFIXES", "clip_speech", "read_system_clips", "tracked_video"]
 
 #: The videos a system's folder may hold (GIFs have no sound: a speech file goes beside).
 VIDEO_CLIP_SUFFIXES = (".mp4", ".mov", ".webm", ".mkv", ".avi", ".m4v", ".gif")
@@ -86,7 +86,7 @@ def _cache_path(cache, path, crop, largest_face):
     return Path(cache) / "tracked" / digest[:2] / f"{digest}.npz"
 
 
-def _tracked_video(path, crop, largest_face, cache):
+def tracked_video(path, crop, largest_face, cache):
     """The head angles of a video (gaps filled), its frame rate and first frame's time.
 
     Read from ``cache`` when this video was tracked with these settings before; else
@@ -167,7 +167,7 @@ def clip_speech(source, sr=16000):
 
 
 def _video_clip(path, sr, crop, largest_face, cache):
-    tracked = _tracked_video(path, crop, largest_face, cache)
+    tracked = tracked_video(path, crop, largest_face, cache)
     if tracked.tracked_share < MIN_TRACKED_SHARE:
         raise _Omitted(
             f"a face in only {tracked.tracked_share:.0%} of its frames (at least "

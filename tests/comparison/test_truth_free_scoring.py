@@ -158,3 +158,18 @@ def test_with_a_truth_the_truth_free_figures_come_too(corpus_dir, small_corpus, 
     assert [row["system"] for row in truth_free["rows"]] == ["truth", "mine"]
     assert "truth - mine" in truth_free["differences"]
     assert (out / "results.json").is_file() and (out / "truth_free.md").is_file()
+
+
+def test_videos_are_predictions_against_a_truth_too(video_system, tmp_path):
+    from sklearn.utils import Bunch
+
+    from sklearn_headmotion.comparison import read_predictions
+
+    truth = Bunch(
+        utterance_ids=["take_a", "take_b"], head=[np.zeros((99, 3))] * 2, frame_rate=25.0
+    )
+    cache = tmp_path / "cache"
+    motion = read_predictions(video_system, truth, name="v", cache=cache)
+    assert [m.shape for m in motion] == [(99, 3)] * 2
+    assert np.std(motion[0], axis=0).max() > 0.1
+    assert len(list((cache / "tracked").rglob("*.npz"))) == 2  # tracked once, kept
