@@ -7,6 +7,7 @@ clips, the reference population's own figures beside them, and paired difference
 between every two systems on the clips of the same speech (matched by id).
 """
 
+import warnings
 from numbers import Integral, Real
 
 import numpy as np
@@ -235,7 +236,7 @@ def truth_free_scores(
             statistics=statistics, position={uid: i for i, uid in enumerate(clip_ids)}
         )
     rows = [_row(name, s.statistics, reference, n_resamples, rng) for name, s in scored.items()]
-    differences = {}
+    differences, unpaired = {}, []
     names = list(scored)
     for i, a in enumerate(names):
         for b in names[i + 1 :]:
@@ -244,6 +245,15 @@ def truth_free_scores(
                 differences[f"{a} - {b}"] = _difference(
                     scored[a], scored[b], common, reference, n_resamples, rng
                 )
+            else:
+                unpaired.append(f"{a} and {b} ({len(common)} shared)")
+    if unpaired:
+        warnings.warn(
+            f"No paired differences for {', '.join(unpaired)}: two systems are paired on "
+            "the clips of the same speech (the same id), at least two of them.",
+            UserWarning,
+            stacklevel=2,
+        )
     return Bunch(
         rows=rows,
         reference={

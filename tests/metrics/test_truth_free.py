@@ -215,3 +215,17 @@ def test_speech_energy_floors_digital_silence():
     energy = speech_energy(audio, 16000, RATE, 50)
     assert energy.shape == (50,)
     assert energy.max() - energy.min() == pytest.approx(60.0)
+
+
+def test_systems_without_shared_speech_get_no_pairing_and_a_warning(clips):
+    energy, coupled, _ = clips
+    speech = [_speech(e) for e in energy]
+    with pytest.warns(UserWarning, match=r"No paired differences for a and b \(0 shared\)"):
+        result = truth_free_scores(
+            {"a": coupled[:4], "b": coupled[4:8]},
+            {"a": speech[:4], "b": speech[4:8]},
+            ids={"a": ["1", "2", "3", "4"], "b": ["5", "6", "7", "8"]},
+            frame_rate=RATE,
+            n_resamples=20,
+        )
+    assert result.differences == {}
