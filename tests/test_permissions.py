@@ -23,7 +23,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot
 import skops.io
-import sklearn_headmotion, sklearn_headmotion.comparison, sklearn_headmotion.systems
+import importlib, pkgutil
+import sklearn_headmotion
+# The package imports its modules when they are used; the user below cannot read this
+# interpreter's files, so every module is imported while they still can be.
+for module in pkgutil.walk_packages(sklearn_headmotion.__path__, "sklearn_headmotion."):
+    if module.name.endswith("__main__"):  # runs the command when imported
+        continue
+    try:
+        importlib.import_module(module.name)
+    except ImportError:  # an extra that is not installed
+        pass
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.cli import _corpus_commands, _predict_command
 if os.geteuid() == 0:

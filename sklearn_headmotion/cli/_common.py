@@ -216,3 +216,20 @@ def take_of(system, audio, seed, frame_rate):
         return system.predict(audio, frame_rate=frame_rate)
     seed = DEFAULT_SEED if seed is None else seed
     return system.sample(audio, random_state=seed, frame_rate=frame_rate)[0]
+
+
+def prediction_folders(values):
+    """``{name: folder}`` from ``--predictions NAME=DIR`` values."""
+    folders = {}
+    for value in values:
+        name, sep, folder = value.partition("=")
+        name = name.strip()
+        if not sep or not name or not folder:
+            raise CommandError(f"--predictions takes NAME=DIR, got {value!r}")
+        if name in folders:
+            raise CommandError(
+                f"--predictions: the name {name!r} is given twice ({folders[name]} and "
+                f"{folder}); give each system its own name"
+            )
+        folders[name] = folder
+    return folders

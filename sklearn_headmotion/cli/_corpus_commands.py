@@ -16,6 +16,7 @@ from ._common import (
     corpus_files,
     corpus_of,
     load_system,
+    prediction_folders,
     report_cache,
 )
 
@@ -286,23 +287,6 @@ def add_predictions_option(command, *, required):
         "OpenFace CSV or <id>.bvh; any frame rate, resampled to the truth's; --center "
         "applies to them too); repeat for several systems",
     )
-
-
-def prediction_folders(values):
-    """``{name: folder}`` from ``--predictions NAME=DIR`` values."""
-    folders = {}
-    for value in values:
-        name, sep, folder = value.partition("=")
-        name = name.strip()
-        if not sep or not name or not folder:
-            raise CommandError(f"--predictions takes NAME=DIR, got {value!r}")
-        if name in folders:
-            raise CommandError(
-                f"--predictions: the name {name!r} is given twice ({folders[name]} and "
-                f"{folder}); give each system its own name"
-            )
-        folders[name] = folder
-    return folders
 
 
 def _read_predictions(args, corpus, folders):

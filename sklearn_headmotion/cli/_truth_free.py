@@ -4,7 +4,7 @@ import sys
 
 from .._files import OutputFolder
 from .._progress import one_step
-from ._common import CommandError, cache_folder, corpus_options, take_of
+from ._common import CommandError, cache_folder, corpus_options, prediction_folders, take_of
 
 __all__ = ["score_without_truth"]
 
@@ -61,7 +61,6 @@ def score_without_truth(args):
         write_truth_free_report,
     )
     from ..metrics import reference_population
-    from ._corpus_commands import prediction_folders
 
     folders = prediction_folders(args.predictions)
     inputs = [*folders.values(), *([args.reference] if args.reference else [])]

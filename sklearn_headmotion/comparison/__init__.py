@@ -8,35 +8,38 @@ reads them from folders) with the same figures; :func:`write_report` writes the 
 score`` commands run them.
 """
 
-from ._folds import comparison_folds
-from ._predictions import read_predictions
-from ._report import PAPER_TABLE, REPORT_FILES, check_report_folder, format_table, write_report
-from ._run import (
-    COMPARED_SYSTEMS,
-    MAIN_SYSTEMS,
-    run_comparison,
-    score_predictions,
-    split_corpus,
-    split_features,
-)
-from ._scoring import system_label
-from ._truth_free import speech_energy, truth_free_scores
+from .._lazy import attach
 
-__all__ = [
-    "COMPARED_SYSTEMS",
-    "MAIN_SYSTEMS",
-    "PAPER_TABLE",
-    "REPORT_FILES",
-    "check_report_folder",
-    "comparison_folds",
-    "format_table",
-    "read_predictions",
-    "run_comparison",
-    "score_predictions",
-    "split_corpus",
-    "speech_energy",
-    "split_features",
-    "system_label",
-    "truth_free_scores",
-    "write_report",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._folds": [
+            "comparison_folds",
+        ],
+        "._predictions": [
+            "read_predictions",
+        ],
+        "._report": [
+            "PAPER_TABLE",
+            "REPORT_FILES",
+            "check_report_folder",
+            "format_table",
+            "write_report",
+        ],
+        "._run": [
+            "COMPARED_SYSTEMS",
+            "MAIN_SYSTEMS",
+            "run_comparison",
+            "score_predictions",
+            "split_corpus",
+            "split_features",
+        ],
+        "._scoring": [
+            "system_label",
+        ],
+        "._truth_free": [
+            "speech_energy",
+            "truth_free_scores",
+        ],
+    },
+)
