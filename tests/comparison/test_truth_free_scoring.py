@@ -173,3 +173,20 @@ def test_videos_are_predictions_against_a_truth_too(video_system, tmp_path):
     assert [m.shape for m in motion] == [(99, 3)] * 2
     assert np.std(motion[0], axis=0).max() > 0.1
     assert len(list((cache / "tracked").rglob("*.npz"))) == 2  # tracked once, kept
+
+
+def test_a_gif_is_read_with_the_speech_beside_it(video_system):
+    import av
+
+    from sklearn_headmotion.visualization import write_video
+
+    with av.open(str(CLIP)) as container:
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+    write_video(video_system / "take_c.gif", frames, 25)
+    with pytest.raises(ValueError, match=r"take_c\.gif' has no sound track and no speech"):
+        read_system_clips(video_system, name="v", frame_rate=25.0)
+    shutil.copy(SPEECH, video_system / "take_c.wav")
+    clips = read_system_clips(video_system, name="v", frame_rate=25.0)
+    assert clips.ids == ["take_a", "take_b", "take_c"]
+    assert clips.speech[2][0].endswith("take_c.wav")
+    assert np.std(clips.motion[2], axis=0).max() > 0.1
