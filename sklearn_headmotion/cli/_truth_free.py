@@ -70,7 +70,7 @@ def score_without_truth(args):
     if args.reference:
         reference = _reference(args, rate)
     cache = cache_folder(args)
-    motion, energy, ids, omitted = {}, {}, {}, {}
+    motion, energy, ids, omitted, diversity = {}, {}, {}, {}, {}
     speech_of, n_tracked, n_cached = {}, 0, 0
     for name, folder in folders.items():
         if name in BUILTIN_ROWS.values() and args.builtin:
@@ -85,6 +85,7 @@ def score_without_truth(args):
                 cache=cache,
             )
         motion[name], energy[name], ids[name] = clips.motion, clips.energy, clips.ids
+        diversity[name] = clips.diversity
         omitted[name] = clips.omitted
         n_tracked, n_cached = n_tracked + clips.n_tracked, n_cached + clips.n_from_cache
         for uid, source, loudness in zip(clips.ids, clips.speech, clips.energy):
@@ -100,6 +101,7 @@ def score_without_truth(args):
             energy=energy,
             frame_rate=rate,
             ids=ids,
+            diversity=diversity,
             reference=reference,
             random_state=args.random_state,
         )

@@ -4,7 +4,9 @@ A folder holds one clip per speech, named by its id: a video (``<id>.mp4``, ``.m
 ``.webm``, ``.mkv``, ``.avi``; a ``.gif``, which has no sound) whose head is tracked as
 ``headmotion extract`` tracks it, or a pose file (``<id>.csv``, OpenFace CSV, ``.bvh``).
 The speech is the video's own sound track, else a speech file beside it with the same
-id (``<id>.wav``, ``.flac``, ...). Tracked poses are kept in a cache folder, keyed by the
+id (``<id>.wav``, ``.flac``, ...). Several takes of one speech are ``<id>~1.mp4``,
+``<id>~2.mp4``, ...: the first is scored as the clip, and how much they differ is the
+system's take diversity. Tracked poses are kept in a cache folder, keyed by the
 video file and the tracking settings, so that scoring the same videos again does not
 track them again.
 """
@@ -37,16 +39,24 @@ MIN_TRACKED_SHARE = 0.5
 _TRACKING_VERSION = 1
 
 
+#: What separates a speech's id from the number of one of its takes (``<id>~2.mp4``).
+TAKE_SEPARATOR = "~"
+
+
 def _clip_files(folder, name):
-    """``id -> path`` of the clips in ``folder``; two files for one id is an error."""
-    found, twice = {}, []
+    """``id -> paths`` (its takes, in order) of the clips in ``folder``.
+
+    Two files for one clip (the same name with two extensions) are an error.
+    """
+    found, seen, twice = {}, {}, []
     for path in sorted(folder.iterdir()):
         suffix = path.suffix.lower()
         if path.is_file() and suffix in VIDEO_CLIP_SUFFIXES + POSE_CLIP_SUFFIXES:
-            if path.stem in found:
-                twice.append(f"{path.stem} ({found[path.stem].name}, {path.name})")
-            else:
-                found[path.stem] = path
+            if path.stem in seen:
+                twice.append(f"{path.stem} ({seen[path.stem].name}, {path.name})")
+                continue
+            seen[path.stem] = path
+            found.setdefault(path.stem.split(TAKE_SEPARATOR)[0], []).append(path)
     if twice:
         raise ValueError(
             f"{name!r}: {os.fspath(folder)!r} has two clips for {len(twice)} id(s): "
@@ -62,10 +72,13 @@ def _clip_files(folder, name):
 
 
 def _speech_beside(path):
-    for suffix in SPEECH_SUFFIXES:
-        beside = path.with_suffix(suffix)
-        if beside.is_file():
-            return beside
+    """The speech file of a clip (``<id>.wav``; a take's own, ``<id>~1.wav``, first)."""
+    stems = dict.fromkeys([path.stem, path.stem.split(TAKE_SEPARATOR)[0]])
+    for stem in stems:
+        for suffix in SPEECH_SUFFIXES:
+            beside = path.with_name(stem + suffix)
+            if beside.is_file():
+                return beside
     return None
 
 
@@ -188,6 +201,31 @@ def _video_clip(path, sr, crop, largest_face, cache):
     return tracked.head, tracked.frame_rate, source, tracked.from_cache
 
 
+def _take_motion(path, frame_rate, crop, largest_face, cache):
+    """Another take's motion at ``frame_rate`` (its speech is the first take's)."""
+    if path.suffix.lower() in VIDEO_CLIP_SUFFIXES:
+        tracked = tracked_video(path, crop, largest_face, cache)
+        head, rate = tracked.head, tracked.frame_rate
+    else:
+        head, rate, _ = read_pose_file(path)
+    head = np.asarray(head, dtype=np.float64)
+    if abs(rate - frame_rate) > 1e-6 * frame_rate:
+        head = Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([head])[0]
+    return head
+
+
+def _diversity(takes, path):
+    """How much a speech's takes differ; NaN for one take."""
+    from ..metrics import motion_diversity
+
+    if len(takes) < 2:
+        return float("nan")
+    if any(np.isnan(t).any() for t in takes):
+        raise ValueError(f"{os.fspath(path)!r}: a take of this speech has frames without a face.")
+    n = min(len(t) for t in takes)
+    return motion_diversity([np.stack([t[:n] for t in takes])]).spread
+
+
 def _pose_clip(path):
     angles, rate, _ = read_pose_file(path)
     beside = _speech_beside(path)
@@ -228,7 +266,8 @@ def read_system_clips(
     Returns
     -------
     Bunch
-        ``ids``, ``motion`` (degrees, at ``frame_rate``), ``energy`` (the log energy of
+        ``ids``, ``motion`` (degrees, at ``frame_rate``; a speech's first take),
+        ``diversity`` (how much its takes differ, NaN for one take), ``energy`` (the log energy of
         each clip's speech per frame, :func:`speech_energy`), ``speech`` (where each
         clip's speech is, for :func:`clip_speech`: the waveforms are not kept),
         ``files``, ``omitted`` (``(file, reason)`` of clips left out), ``n_tracked`` and
@@ -250,9 +289,18 @@ def read_system_clips(
     if not root.is_dir():
         raise FileNotFoundError(f"{name!r}: folder not found: {os.fspath(folder)!r}.")
     clips = Bunch(
-        ids=[], motion=[], energy=[], speech=[], files=[], omitted=[], n_tracked=0, n_from_cache=0
+        ids=[],
+        motion=[],
+        diversity=[],
+        energy=[],
+        speech=[],
+        files=[],
+        omitted=[],
+        n_tracked=0,
+        n_from_cache=0,
     )
-    for uid, path in _clip_files(root, name).items():
+    for uid, paths in _clip_files(root, name).items():
+        path = paths[0]
         try:
             if path.suffix.lower() in VIDEO_CLIP_SUFFIXES:
                 head, rate, source, cached = _video_clip(path, sr, crop, largest_face, cache)
@@ -267,8 +315,11 @@ def read_system_clips(
             head = Resampler(source_rate=rate, target_rate=frame_rate).fit_transform([head])[0]
         if not np.all(np.isfinite(head)):
             raise ValueError(f"{os.fspath(path)!r}: the motion has NaN or infinite values.")
+        head = np.asarray(head, dtype=np.float64)
+        others = [_take_motion(p, frame_rate, crop, largest_face, cache) for p in paths[1:]]
+        clips.diversity.append(_diversity([head, *others], path))
         clips.ids.append(uid)
-        clips.motion.append(np.asarray(head, dtype=np.float64))
+        clips.motion.append(head)
         # The speech's energy per frame is all the scores need of it: no waveform kept.
         clips.energy.append(speech_energy(clip_speech(source, sr), sr, frame_rate, len(head)))
         clips.speech.append(source)

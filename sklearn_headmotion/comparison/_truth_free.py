@@ -127,6 +127,7 @@ def _difference(a, b, common, reference, n_resamples, rng):
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "sr": [Interval(Integral, 1, None, closed="left")],
         "ids": [dict, None],
+        "diversity": [dict, None],
         "reference": [Bunch, None],
         "n_resamples": [Interval(Integral, 10, None, closed="left")],
         "random_state": ["random_state"],
@@ -141,6 +142,7 @@ def truth_free_scores(
     frame_rate,
     sr=16000,
     ids=None,
+    diversity=None,
     reference=None,
     n_resamples=1000,
     random_state=0,
@@ -173,6 +175,10 @@ def truth_free_scores(
     ids : dict of str to list of str, default=None
         System name -> the id of each clip (which speech it is), to pair systems;
         None: clip ``i`` of every system is the same speech.
+    diversity : dict of str to list of float, default=None
+        System name -> for each clip, how much the system's several takes of its speech
+        differ (:func:`~sklearn_headmotion.motion_diversity`'s ``spread``, NaN for a
+        clip with one take); None: one take of everything.
     reference : Bunch, default=None
         The population to compare with (:func:`~sklearn_headmotion.metrics.
         reference_population`); None: the one shipped with the package.
@@ -230,7 +236,11 @@ def truth_free_scores(
             columns = [np.asarray(e, dtype=np.float64)[:, None] for e in given[name]]
             loudness = [e.ravel() for e in _at_rate(columns, frame_rate, rate)]
         statistics = clip_statistics(
-            at_rate, loudness, frame_rate=rate, speed_edges=reference.speed_edges
+            at_rate,
+            loudness,
+            frame_rate=rate,
+            speed_edges=reference.speed_edges,
+            diversity=(diversity or {}).get(name),
         )
         scored[name] = Bunch(
             statistics=statistics, position={uid: i for i, uid in enumerate(clip_ids)}

@@ -31,6 +31,12 @@ COLUMNS = {
     "amplitude": ("amplitude (deg)", 2, "within-clip standard deviation, averaged over angles"),
     "mean_frequency": ("velocity mean frequency (Hz)", 2, "centroid of the velocity spectrum"),
     "stillness": ("stillness", 3, "share of frames slower than 5 degrees/s"),
+    "diversity": (
+        "take diversity (deg)",
+        2,
+        "standard deviation across a system's takes of "
+        "the same speech (<id>~<k> files), where it gave several",
+    ),
     "spectrum_distance": (
         "spectrum distance",
         2,

@@ -318,7 +318,7 @@ def velocity_mean_frequency(y, *, frame_rate=100.0, max_frequency=MAX_FREQUENCY)
     return float(_mean_frequencies(spectra[None], _frequencies(frame_rate, max_frequency))[0])
 
 
-def clip_statistics(y, energy, *, frame_rate, speed_edges, random_state=0):
+def clip_statistics(y, energy, *, frame_rate, speed_edges, diversity=None, random_state=0):
     """Every clip's share of the truth-free figures, to be averaged or pooled.
 
     Parameters
@@ -331,14 +331,17 @@ def clip_statistics(y, energy, *, frame_rate, speed_edges, random_state=0):
         Frames per second of both.
     speed_edges : ndarray
         Edges of the speed histogram (degrees/s), the reference's.
+    diversity : array-like of shape (n_clips,), default=None
+        How much several takes of each clip's speech differ (:func:`motion_diversity`'s
+        ``spread``), NaN where there is one take; None: one take of every clip.
     random_state : int, default=0
         Seeds the draw of chance partners beyond 200 clips.
 
     Returns
     -------
     Bunch
-        Per clip: ``coupling``, ``lag``, ``amplitude``, ``stillness`` (shape
-        (n_clips,)), ``spectrum`` (n_clips, n_angles, n_frequencies) and
+        Per clip: ``coupling``, ``lag``, ``amplitude``, ``stillness``, ``diversity``
+        (shape (n_clips,)), ``spectrum`` (n_clips, n_angles, n_frequencies) and
         ``speed_counts`` (n_clips, n_bins); ``frequencies`` of the spectrum.
     """
     if energy is None:
@@ -354,6 +357,11 @@ def clip_statistics(y, energy, *, frame_rate, speed_edges, random_state=0):
         lag=lag,
         amplitude=motion_amplitude(y, average=False),
         stillness=np.array([np.mean(s < STILL_SPEED) for s in speeds]),
+        diversity=(
+            np.full(len(y), np.nan)
+            if diversity is None
+            else np.asarray(diversity, dtype=np.float64)
+        ),
         spectrum=np.stack([_spectrum_sums(x, frame_rate, MAX_FREQUENCY) for x in y]),
         speed_counts=np.stack([np.histogram(s, speed_edges)[0] for s in speeds]).astype(float),
         frequencies=_frequencies(frame_rate, MAX_FREQUENCY),
@@ -373,6 +381,7 @@ FIGURES = (
     "amplitude",
     "mean_frequency",
     "stillness",
+    "diversity",
     "spectrum_distance",
     "speed_distance",
 )
@@ -402,7 +411,7 @@ def truth_free_figures(statistics, weights, reference=None):
     """
     weights = np.asarray(weights, dtype=float)
     figures = {}
-    for name in ("coupling", "lag", "amplitude", "stillness"):
+    for name in ("coupling", "lag", "amplitude", "stillness", "diversity"):
         values = statistics[name]
         defined = np.isfinite(values)
         w = weights * defined

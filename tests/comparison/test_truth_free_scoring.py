@@ -190,3 +190,22 @@ def test_a_gif_is_read_with_the_speech_beside_it(video_system):
     assert clips.ids == ["take_a", "take_b", "take_c"]
     assert clips.speech[2][0].endswith("take_c.wav")
     assert np.std(clips.motion[2], axis=0).max() > 0.1
+
+
+def test_several_takes_of_one_speech_give_the_take_diversity(pose_system, small_corpus, capsys):
+    rng = np.random.default_rng(0)
+    uid, head = str(small_corpus.utterance_ids[0]), small_corpus.head[0]
+    (pose_system / f"{uid}.csv").rename(pose_system / f"{uid}~1.csv")
+    other = head + rng.normal(scale=2.0, size=head.shape)
+    write_head_csv(pose_system / f"{uid}~2.csv", other, small_corpus.frame_rate)
+    clips = read_system_clips(pose_system, name="poses", frame_rate=25.0)
+    assert uid in clips.ids and len(clips.ids) == 10  # one clip for the two takes
+    position = clips.ids.index(uid)
+    # Two takes a and a + e: their spread |e| / 2, with e of standard deviation 2.
+    assert clips.diversity[position] == pytest.approx(np.sqrt(2 / np.pi), rel=0.1)
+    assert np.isnan(clips.diversity[1 - position if position else 1])
+    out = pose_system.parent / "scores"
+    assert main(["score", "--predictions", f"a={pose_system}", "-o", str(out), "--quiet"]) == 0
+    row = json.loads((out / "results.json").read_text())["rows"][0]
+    assert row["diversity"] == pytest.approx(clips.diversity[position])
+    assert "take diversity" in capsys.readouterr().out

@@ -183,7 +183,8 @@ def test_truth_free_scores_pairs_systems_on_the_same_speech(clips):
         frame_rate=RATE,
         n_resamples=200,
     )
-    assert again.rows == result.rows and again.differences == result.differences
+    assert json.dumps(again.rows) == json.dumps(result.rows)  # NaN for no takes: equal too
+    assert json.dumps(again.differences) == json.dumps(result.differences)
 
 
 def test_truth_free_scores_matches_clips_by_id_and_checks_its_input(clips):
