@@ -469,7 +469,8 @@ def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
         ``source``, ``n_clips``, ``frame_rate``, ``spectrum`` (pooled velocity power,
         per angle and frequency), ``frequencies``, ``speed_edges`` and
         ``speed_histogram`` (the pooled speed histogram), and ``figures``: the
-        population's own :data:`FIGURES` (the distances left out).
+        population's own :data:`FIGURES` (the distances and the take diversity left
+        out).
 
     Examples
     --------
@@ -503,5 +504,10 @@ def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
         frequencies=statistics.frequencies,
         speed_edges=edges,
         speed_histogram=statistics.speed_counts.sum(axis=0),
-        figures={k: float(v[0]) for k, v in totals.items() if not k.endswith("distance")},
+        # Its distances to itself are 0, and a corpus has one take of each clip.
+        figures={
+            k: float(v[0])
+            for k, v in totals.items()
+            if not k.endswith("distance") and k != "diversity"
+        },
     )
