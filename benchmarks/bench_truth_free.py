@@ -168,31 +168,39 @@ def _rendered_targets(work, quick):
 
 
 def _fifteen_second_videos(folder, count, seconds):
-    """``count`` videos of ``seconds`` cut from the real videos (looped where short)."""
+    """``count`` videos of ``seconds`` cut from the real videos (looped where short).
+
+    The long video gives as many as it holds; the short ones one each, then, while
+    more are needed, each again played from its end backwards.
+    """
     import av
 
     from sklearn_headmotion.datasets._video import read_video_audio
     from sklearn_headmotion.visualization import write_video
 
-    sources = sorted(VIDEOS.glob("*.mp4"))
-    made = 0
-    for source in sources:
-        with av.open(str(source)) as container:
-            frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
-        audio = read_video_audio(source, sr=SR)
-        n = int(seconds * RATE)
-        pieces = max(1, len(frames) // n)
-        for k in range(pieces):
-            if made == count:
-                return
-            clip = frames[k * n : (k + 1) * n]
-            while len(clip) < n:  # a short video plays forward and back
-                clip = clip + clip[::-1]
-            clip = clip[:n]
-            sound = np.resize(audio[k * n * SR // 25 :], n * SR // 25)
-            write_video(folder / f"{source.stem}_{k}.mp4", clip, RATE, audio=sound, sr=SR)
-            made += 1
-        del frames
+    n = int(seconds * RATE)
+    made, rounds = 0, 0
+    while made < count:
+        for source in sorted(VIDEOS.glob("*.mp4")):
+            with av.open(str(source)) as container:
+                frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+            audio = read_video_audio(source, sr=SR)
+            if rounds:
+                frames, audio = frames[::-1], audio[::-1].copy()
+            pieces = max(1, len(frames) // n) if not rounds else 1
+            for k in range(pieces):
+                if made == count:
+                    return made
+                clip = frames[k * n : (k + 1) * n]
+                while len(clip) < n:  # a short video plays forward and back
+                    clip = clip + clip[::-1]
+                sound = np.resize(audio[k * n * SR // 25 :], n * SR // 25)
+                write_video(
+                    folder / f"{source.stem}_{rounds}_{k}.mp4", clip[:n], RATE, audio=sound, sr=SR
+                )
+                made += 1
+            del frames
+        rounds += 1
     return made
 
 
