@@ -67,10 +67,19 @@ def _unrelated_speech(ids, lengths):
     return speech
 
 
-def _coupling_targets(cache, quick):
-    clips = read_system_clips(VIDEOS, name="real", frame_rate=RATE, cache=cache)
-    if quick:
-        clips.ids, clips.motion, clips.energy = clips.ids[:3], clips.motion[:3], clips.energy[:3]
+def _videos(work, quick):
+    """The real videos' folder; for a quick run, one of links to its two shortest."""
+    if not quick:
+        return VIDEOS
+    folder = work / "two-videos"
+    folder.mkdir()
+    for video in sorted(VIDEOS.glob("*.mp4"), key=lambda p: p.stat().st_size)[:2]:
+        (folder / video.name).symlink_to(video)
+    return folder
+
+
+def _coupling_targets(videos, cache):
+    clips = read_system_clips(videos, name="real", frame_rate=RATE, cache=cache)
     unrelated = _unrelated_speech(clips.ids, [len(m) for m in clips.motion])
     energy = [speech_energy(a, SR, RATE, len(m)) for a, m in zip(unrelated, clips.motion)]
     result = truth_free_scores(
@@ -101,9 +110,9 @@ def _score(folder, out, cache, extra=()):
     return time.perf_counter() - start, done.stderr, done.stdout
 
 
-def _twice_targets(work):
-    cache = work / "cache-twice"
-    first, _, printed = _score(VIDEOS, work / "first", cache, ["--builtin"])
+def _twice_targets(videos, work):
+    cache = work / "cache"  # the coupling's tracking is read from it too
+    first, _, printed = _score(videos, work / "first", cache, ["--builtin"])
     # The documentation's worked run: what the command prints on these videos.
     record_data(
         "worked_run",
@@ -113,7 +122,7 @@ def _twice_targets(work):
             "output": printed,
         },
     )
-    second, log, _ = _score(VIDEOS, work / "second", cache, ["--builtin"])
+    second, log, _ = _score(videos, work / "second", cache, ["--builtin"])
     figures = [
         json.loads((work / name / "results.json").read_text()) for name in ("first", "second")
     ]
@@ -236,8 +245,9 @@ def main():
     print(f"CPUs: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        _coupling_targets(work / "cache", args.quick)
-        _twice_targets(work)
+        videos = _videos(work, args.quick)
+        _twice_targets(videos, work)
+        _coupling_targets(videos, work / "cache")
         _rendered_targets(work, args.quick)
         _time_target(work, args.quick)
 
