@@ -20,8 +20,9 @@ wheel_names = zipfile.ZipFile(wheel).namelist()
 problems += [f"wheel holds a test package: {n}" for n in wheel_names if "/tests/" in n]
 if not any(n.endswith(".dist-info/licenses/LICENSE") for n in wheel_names):
     problems.append("wheel has no LICENSE in its .dist-info/licenses")
-if not any(n.endswith("pretrained/natural.json") for n in wheel_names):
-    problems.append("wheel lacks the built-in models")
+for data in ("systems/pretrained/natural.json", "metrics/data/reference_population.json"):
+    if not any(n.endswith(data) for n in wheel_names):
+        problems.append(f"wheel lacks {data}")
 
 with tarfile.open(sdist) as archive:
     sdist_names = {name.split("/", 1)[1] for name in archive.getnames() if "/" in name}
