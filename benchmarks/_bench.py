@@ -38,8 +38,9 @@ _quick = False
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Named data a run adds to its results file (:func:`record_data`).
 _DATA = {}
-#: A verdict in a printed line (what :func:`verdict` returns).
-_VERDICT = re.compile(r"(?<![\w-])(NOT met|met)(?![\w-])")
+#: A verdict in a printed line (what :func:`verdict` returns); not a count of them
+#: ("12 of 19 targets met.").
+_VERDICT = re.compile(r"(?<![\w-])(?<!targets )(NOT met|met)(?![\w-])")
 
 
 class _RecordingParser(argparse.ArgumentParser):
@@ -64,6 +65,15 @@ class _Tee(io.TextIOBase):
 
     def flush(self):
         self.stream.flush()
+
+
+def target_lines(output):
+    """Every line of ``output`` that states a target's verdict, and whether it is met."""
+    return [
+        {"line": line.strip(), "met": _VERDICT.search(line).group(1) == "met"}
+        for line in output.splitlines()
+        if _VERDICT.search(line)
+    ]
 
 
 def _machine():
@@ -138,11 +148,7 @@ def _start_record(title, args):
         output = tee.kept.getvalue()
         record["seconds"] = round(time.perf_counter() - start, 1)
         record["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
-        record["targets"] = [
-            {"line": line.strip(), "met": _VERDICT.search(line).group(1) == "met"}
-            for line in output.splitlines()
-            if _VERDICT.search(line)
-        ]
+        record["targets"] = target_lines(output)
         record["output"] = output
         record["data"] = _DATA
         target = Path(folder) if folder else RESULTS
