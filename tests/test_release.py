@@ -125,3 +125,12 @@ def test_the_licence_and_metadata():
     assert "BSD 3-Clause License" in (ROOT / "LICENSE").read_text()
     assert project["authors"]
     assert not any(c.startswith("License ::") for c in project["classifiers"])  # PEP 639
+
+
+def test_benchmark_target_lines_are_verdicts_not_counts():
+    bench = _module(ROOT / "benchmarks" / "_bench.py")
+    output = "ratio 0.4 (target <= 0.5) -> met\n12 of 19 targets met.\nspeed: NOT met\nmeets"
+    assert bench.target_lines(output) == [
+        {"line": "ratio 0.4 (target <= 0.5) -> met", "met": True},
+        {"line": "speed: NOT met", "met": False},
+    ]
