@@ -18,6 +18,9 @@ EXAMPLES = {
     ],
     "score": [
         "headmotion score --truth my_data/ --predictions mine=my_outputs/ -o scores/",
+        "headmotion score --predictions sadtalker=videos_a/ --predictions hallo=videos_b/ "
+        "--builtin -o scores/",
+        "headmotion score --predictions grid=videos/ --crop 0:0:512:512 -o scores/",
     ],
     "train": [
         "headmotion train --corpus my_data/ --model natural -o natural.skops",
