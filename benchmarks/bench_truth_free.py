@@ -12,7 +12,9 @@ for a system's output), four targets:
 3. pose files and videos rendered from them agree (amplitude within 15%, coupling within
    0.05), where the rendered head can be tracked; the benchmark says why not otherwise;
 4. ``headmotion score`` on 10 videos of 15 s takes at most the tracker's own time on
-   them plus 10% (the baseline: tracking the same videos, measured in the same run).
+   them plus 10% (the baseline: a process that tracks the same videos and does nothing
+   else, its imports included, as the command's are; taken in turn with the command,
+   medians of 3).
 
 Needs the ``video`` extra and the shared data. With ``--quick``: two short videos, the
 figures are not the targets'.
@@ -22,6 +24,7 @@ Run: ``python benchmarks/bench_truth_free.py`` (a few minutes on 2 cores).
 
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -29,7 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _bench import benchmark_parser, quick_note, record_data, verdict
+from _bench import REPEATS, benchmark_parser, quick_note, record_data, verdict
 
 from sklearn_headmotion.comparison import speech_energy, truth_free_scores
 from sklearn_headmotion.comparison._system_clips import read_system_clips
@@ -213,26 +216,36 @@ def _fifteen_second_videos(folder, count, seconds):
     return made
 
 
-def _time_target(work, quick):
-    from sklearn_headmotion.datasets._video import track_head
+#: The tracker alone, as a process of its own: what scoring is measured against.
+_TRACK_ONLY = """
+import sys
+from sklearn_headmotion.datasets._video import track_head
+for video in sys.argv[1:]:
+    track_head(video, max_gap=None, min_confidence=0.9, with_audio=False, landmarker_model=None)
+"""
 
+
+def _time_target(work, quick):
+    """Scoring against tracking, each a fresh process (imports included), taken in
+    turn, medians of 3 (one run each with ``--quick``)."""
     count, seconds = (2, 3) if quick else (10, 15)
     folder = work / "fifteen"
     folder.mkdir()
     _fifteen_second_videos(folder, count, seconds)
-    videos = sorted(folder.glob("*.mp4"))
-    start = time.perf_counter()
-    for video in videos:
-        track_head(
-            video, max_gap=None, min_confidence=0.9, with_audio=False, landmarker_model=None
-        )
-    tracker = time.perf_counter() - start
-    scoring, _, _ = _score(folder, work / "timed", work / "cache-timed")
+    videos = [str(v) for v in sorted(folder.glob("*.mp4"))]
+    tracker, scoring = [], []
+    for run in range(1 if quick else REPEATS):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", _TRACK_ONLY, *videos], check=True)
+        tracker.append(time.perf_counter() - start)
+        # A new cache each time: every run tracks every video.
+        scoring.append(_score(folder, work / f"timed{run}", work / f"cache-timed{run}")[0])
+    tracker, scoring = statistics.median(tracker), statistics.median(scoring)
     ratio = scoring / tracker
     print(
-        f"{len(videos)} videos of {seconds} s: the tracker {tracker:.1f} s (baseline), "
-        f"headmotion score {scoring:.1f} s: ratio {ratio:.2f} (target <= 1.10) -> "
-        f"{verdict(ratio <= 1.10)}"
+        f"{len(videos)} videos of {seconds} s, fresh processes, medians of {run + 1}: "
+        f"the tracker alone {tracker:.1f} s (baseline), headmotion score {scoring:.1f} s: "
+        f"ratio {ratio:.2f} (target <= 1.10) -> {verdict(ratio <= 1.10)}"
     )
 
 
