@@ -12,7 +12,6 @@ the blocks).
 Run: python benchmarks/bench_long_recording.py [--minutes 30] [--quick]
 """
 
-import argparse
 import os
 import tempfile
 import time
@@ -20,6 +19,7 @@ import tracemalloc
 
 import numpy as np
 import soundfile
+from _bench import benchmark_parser
 
 from sklearn_headmotion import AudioFeatures
 
@@ -38,9 +38,8 @@ def write_long_wav(path, minutes):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = benchmark_parser(__doc__)  # --quick: a 3-minute recording
     parser.add_argument("--minutes", type=float, default=30.0)
-    parser.add_argument("--quick", action="store_true", help="a 3-minute recording")
     args = parser.parse_args()
     minutes = 3.0 if args.quick else args.minutes
     with tempfile.TemporaryDirectory() as folder:
