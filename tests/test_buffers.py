@@ -83,7 +83,8 @@ def features():
 )
 def test_systems_fit_the_same_bits_from_mapped_buffers(name, n_jobs, features, monkeypatch):
     X, y = features
-    in_memory = make_system(name, random_state=0, quick=True).fit(X[:6], y[:6])
+    # The same n_jobs both ways: workers run one BLAS thread, which may round otherwise.
+    in_memory = make_system(name, random_state=0, n_jobs=n_jobs, quick=True).fit(X[:6], y[:6])
     monkeypatch.setattr(_buffers, "SPILL_BYTES", 1000)
     # With n_jobs=2 the HMM classes' mapped training matrices go to worker processes.
     spilled = make_system(name, random_state=0, n_jobs=n_jobs, quick=True).fit(X[:6], y[:6])
