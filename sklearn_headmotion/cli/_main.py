@@ -1,10 +1,12 @@
 """The ``headmotion`` command's parser and entry point."""
 
 import argparse
+import contextlib
 import difflib
 import re
 import signal
 import sys
+import threading
 
 from .._files import WRITTEN
 from .._version import __version__
@@ -118,6 +120,39 @@ def build_parser():
     return parser
 
 
+#: Ctrl-C seen during the current command (see :func:`_on_interrupt`).
+_INTERRUPTS = []
+
+
+def _on_interrupt(signum, frame):
+    """Python's own SIGINT handler, remembering that Ctrl-C came.
+
+    Some libraries turn the KeyboardInterrupt raised inside their import into another
+    error (NumPy's C extensions say "Importing the numpy C-extensions failed"); the
+    command still knows that the user pressed Ctrl-C.
+    """
+    _INTERRUPTS.append(signum)
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _interrupts_remembered():
+    """:func:`_on_interrupt` as SIGINT's handler while a command runs, where Python's
+    default is in place (not where SIGINT is ignored, as in a shell's background job)."""
+    _INTERRUPTS.clear()
+    replace = (
+        threading.current_thread() is threading.main_thread()
+        and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    )
+    if replace:
+        signal.signal(signal.SIGINT, _on_interrupt)
+    try:
+        yield
+    finally:
+        if replace and signal.getsignal(signal.SIGINT) is _on_interrupt:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv=None):
     """Run the ``headmotion`` command.
 
@@ -129,12 +164,15 @@ def main(argv=None):
     Returns
     -------
     int
-        Exit status: 0 on success, 1 on an error reported to the user.
+        Exit status: 0 on success, 1 on an error reported to the user, 130 after Ctrl-C.
     """
     written_before = len(WRITTEN)
     try:
-        return _run(argv)
-    except KeyboardInterrupt:
+        with _interrupts_remembered():
+            return _run(argv)
+    except BaseException as err:
+        if not (_INTERRUPTS or isinstance(err, KeyboardInterrupt)):
+            raise
         # Ctrl-C, at any moment from the start: what was half-written is gone (every
         # write is whole or nothing), the workers are ended; one line, and the shell's
         # status for an interrupt. A second Ctrl-C while the process winds down changes
@@ -162,6 +200,8 @@ def _run(argv):
         with warnings_as_lines():
             return args.func(args)
     except (CommandError, ValueError, OSError, ImportError) as err:
+        if _INTERRUPTS:  # what Ctrl-C became inside a library: the interrupt
+            raise KeyboardInterrupt from err
         # Every error the package raises for bad input names the problem: one line.
         print(f"headmotion: error: {for_command_line(str(err))}", file=sys.stderr)
         return 1
