@@ -3,8 +3,10 @@
 Runs ``headmotion compare`` in fresh processes, as a user does, after one warm-up run
 (imports and caches warm, so that the first timed run pays no cold start):
 
-1. the default synthetic comparison with ``--n-jobs 1`` (the baseline) and with
-   ``--n-jobs 2``, alternately, each the median of 3 runs. Targets: two jobs take at
+1. the default synthetic comparison with ``--n-jobs 1`` (the baseline), with
+   ``--n-jobs 2``, and with ``--n-jobs 2`` on the code of ``--baseline REV`` (a git
+   worktree of that commit, default the code before mlp-context trained by
+   mini-batches), in turn, each the median of 3 runs. Targets: two jobs take at
    most 0.55 of one job's time, and at most 60 s (a new user's first command in about a
    minute; the earlier targets were 0.6 and 100 s);
 2. ``compare --quick --n-jobs 2``, the median of 3. Target: at most 15 s.
@@ -16,9 +18,10 @@ in its own task on one BLAS thread, the longest first (``comparison/_run.py``).
 With ``--quick``: one ``compare --quick`` with each count of jobs, no warm-up; the
 figures are not the targets'.
 
-Run: ``python benchmarks/bench_threads.py`` (about 13 minutes on 2 cores, idle).
+Run: ``python benchmarks/bench_threads.py [--baseline REV]`` (about 15 minutes on 2 cores, idle).
 """
 
+import contextlib
 import json
 import os
 import statistics
@@ -26,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from _bench import REPEATS, benchmark_parser, quick_note, record_data, verdict
 
@@ -41,16 +45,52 @@ KEPT_FIGURES = (
 RATIO_TARGET = 0.55
 SECONDS_TARGET = 60.0
 QUICK_SECONDS_TARGET = 15.0
+#: The code before mlp-context trained by mini-batches (the A/B's other side).
+BASELINE = "ffd393f"
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def _compare_seconds(n_jobs, quick, out):
-    """Wall time of one ``headmotion compare`` in a fresh process."""
+def _compare_seconds(n_jobs, quick, out, source=None):
+    """Wall time of one ``headmotion compare`` in a fresh process.
+
+    ``source``: a folder holding another version of the package, imported instead of
+    the installed one (a worktree of the baseline commit).
+    """
     command = [sys.executable, "-m", "sklearn_headmotion.cli", "compare", "--quiet"]
     command += ["--n-jobs", str(n_jobs), "--out", out, "--overwrite"]
     command += ["--quick"] if quick else []
+    env = dict(os.environ, PYTHONPATH=source) if source else None
     start = time.perf_counter()
-    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, env=env)
     return time.perf_counter() - start
+
+
+@contextlib.contextmanager
+def _baseline_source(revision):
+    """A worktree of ``revision`` (None without git or a revision), removed after."""
+    if revision is None:
+        yield None
+        return
+    folder = tempfile.mkdtemp(prefix="headmotion-baseline-")
+    add = ["git", "-C", str(ROOT), "worktree", "add", "--detach", folder, revision]
+    if subprocess.run(add, capture_output=True).returncode != 0:
+        print(f"baseline {revision}: not a commit of a git checkout here; not timed")
+        os.rmdir(folder)
+        yield None
+        return
+    try:
+        found = subprocess.run(
+            [sys.executable, "-c", "import sklearn_headmotion as s; print(s.__file__)"],
+            env=dict(os.environ, PYTHONPATH=folder),
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+        if not found.startswith(os.path.realpath(folder)):
+            sys.exit(f"the baseline's processes import the package from {found.strip()}")
+        yield folder
+    finally:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", folder])
 
 
 def _figures(out):
@@ -69,28 +109,49 @@ def _kept_figures(out):
     return kept
 
 
-def _alternating(quick, repeats, folder):
-    """Seconds of ``repeats`` runs with one job and with two, taken in turn."""
-    seconds = {1: [], 2: []}
+def _alternating(quick, repeats, folder, baseline):
+    """Seconds of ``repeats`` runs with one job, with two, and the baseline's with two,
+    taken in turn: medians, and whether one job's figures and two jobs' are the same."""
+    runs = {"one": (1, None), "two": (2, None)}
+    if baseline:
+        runs["baseline"] = (2, baseline)
+    seconds = {name: [] for name in runs}
     for _ in range(repeats):
-        for n_jobs in (1, 2):
-            out = os.path.join(folder, f"jobs{n_jobs}")
-            seconds[n_jobs].append(_compare_seconds(n_jobs, quick, out))
-    same = _figures(os.path.join(folder, "jobs1")) == _figures(os.path.join(folder, "jobs2"))
-    return statistics.median(seconds[1]), statistics.median(seconds[2]), same
+        for name, (n_jobs, source) in runs.items():
+            out = os.path.join(folder, name)
+            seconds[name].append(_compare_seconds(n_jobs, quick, out, source))
+    same = _figures(os.path.join(folder, "one")) == _figures(os.path.join(folder, "two"))
+    return {name: statistics.median(values) for name, values in seconds.items()}, same
 
 
 def main():
-    args = benchmark_parser(__doc__).parse_args()
+    parser = benchmark_parser(__doc__)
+    parser.add_argument(
+        "--baseline",
+        metavar="REV",
+        default=BASELINE,
+        help=f"the commit timed in turn with --n-jobs 2 (default {BASELINE}; 'none': "
+        "not timed; never in a quick run)",
+    )
+    args = parser.parse_args()
     quick_note(args.quick)
     print(f"CPUs: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
-    with tempfile.TemporaryDirectory() as folder:
+    revision = None if args.quick or args.baseline == "none" else args.baseline
+    with tempfile.TemporaryDirectory() as folder, _baseline_source(revision) as baseline:
         if not args.quick:
             _compare_seconds(2, True, os.path.join(folder, "warm-up"))
+            if baseline:
+                _compare_seconds(2, True, os.path.join(folder, "warm-up"), baseline)
         repeats = 1 if args.quick else REPEATS
-        one, two, same = _alternating(args.quick, repeats, folder)
+        seconds, same = _alternating(args.quick, repeats, folder, baseline)
+        one, two = seconds["one"], seconds["two"]
         label = "compare --quick" if args.quick else "compare"
         print(f"{label}: --n-jobs 1 {one:.1f} s (baseline), --n-jobs 2 {two:.1f} s")
+        if baseline:
+            print(
+                f"{label} --n-jobs 2 of {revision}: {seconds['baseline']:.1f} s; this code "
+                f"takes {two / seconds['baseline']:.2f} of its time"
+            )
         print(f"figures identical for both counts of jobs: {same}")
         if not same:
             sys.exit("the two runs' figures differ")

@@ -54,11 +54,12 @@ from sklearn.exceptions import ConvergenceWarning
 
 __all__ = ["generate_with_global_variance"]
 
-#: Lanczos steps between two solutions of the reduced problem, and the first of them
-#: (on the HMMs' statistics the multiplier is still moving by 1e-4 after 12 steps, so
-#: earlier solutions only cost time).
-_CHECK_EVERY = 4
-_FIRST_CHECK = 12
+#: Lanczos steps between two solutions of the reduced problem, and the first of them.
+#: Each solution costs an eigendecomposition of the small tridiagonal matrix, worth a few
+#: steps at 1e3 frames; one step apart, the multiplier of a stored HMM case moved by
+#: less than ``tol`` once before it had converged, two steps apart it never did.
+_CHECK_EVERY = 2
+_FIRST_CHECK = 6
 
 
 def _stacked(bands):
@@ -197,11 +198,12 @@ def _krylov_multiplier(plain, rhs, factor, gv_mean, kappa, growing, max_iter, to
         centred = q - q.mean(axis=1, keepdims=True)  # J q = A (A^-1 J q)
         w, _ = dpbtrs(factor, centred.ravel())
         w = w.reshape(n_dims, n_frames)
-        Q = basis[:, :step]
-        # Full reorthogonalization; <w, q_i>_A = (A w)' q_i = (J q)' q_i.
-        coefficients = np.matmul(Q, centred[:, :, None])
-        w -= np.matmul(coefficients.transpose(0, 2, 1), Q)[:, 0]
-        alpha[:, step - 1] = coefficients[:, -1, 0]
+        # Full reorthogonalization; <w, q_i>_A = (A w)' q_i = (J q)' q_i. A product per
+        # dimension: one BLAS call each, several times faster than a batched matmul.
+        for d in range(n_dims):
+            coefficients = basis[d, :step] @ centred[d]
+            w[d] -= coefficients @ basis[d, :step]
+            alpha[d, step - 1] = coefficients[-1]
         # |w|_A^2 = w' J q once w is A-orthogonal to the basis.
         beta[:, step - 1] = np.sqrt(np.maximum(np.einsum("dt,dt->d", w, centred), 0.0))
         scale = np.abs(alpha[:, :step]).max(axis=1)
@@ -224,9 +226,9 @@ def _krylov_multiplier(plain, rhs, factor, gv_mean, kappa, growing, max_iter, to
             grown[:, : basis.shape[1]] = basis
             basis = grown
         if step < max_iter:
-            basis[:, step] = np.where(
-                exhausted[:, None], 0.0, w / np.where(exhausted, 1.0, beta[:, step - 1])[:, None]
-            )
+            divisor = np.where(exhausted, 1.0, beta[:, step - 1])[:, None]
+            np.divide(w, divisor, out=basis[:, step])
+            basis[exhausted, step] = 0.0
     return lam, converged
 
 
@@ -254,7 +256,10 @@ def _definite_solve(bands, rhs, lam):
     factor, info = dpbtrf(_stacked(shifted))
     if info != 0:
         return None
-    x, _ = dpbtrs(factor, np.column_stack([rhs.ravel(), np.ones(rhs.size)]))
+    # Both right-hand sides in Fortran order, which LAPACK reads without a copy.
+    both = np.empty((2, rhs.size))
+    both[0], both[1] = rhs.ravel(), 1.0
+    x, _ = dpbtrs(factor, both.T, overwrite_b=1)
     solution = x[:, 0].reshape(n_dims, n_frames)
     ones = x[:, 1].reshape(n_dims, n_frames)
     scale = lam / n_frames * solution.sum(axis=1)
