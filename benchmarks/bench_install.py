@@ -6,8 +6,10 @@ size on disk, then installs each extra on top (:data:`EXTRAS`, in that order) an
 measures what it added. The README's install table is written from this benchmark's
 results file (``benchmarks/readme_tables.py``).
 
-No target: the figures are what a user downloads and keeps. With ``--quick``: the core
-install only, into a temporary folder.
+No target: the figures are what a user downloads and keeps. With ``--quick``: the
+package alone (``--no-deps``: nothing downloaded, the dependencies not measured), into a
+temporary folder; CI installs the wheel with its dependencies in a fresh environment of
+its own anyway.
 
 Run: ``python benchmarks/bench_install.py`` (a few minutes, most of it downloading).
 """
@@ -59,10 +61,11 @@ def main():
         venv = folder / "venv"
         subprocess.run([sys.executable, "-m", "venv", venv], check=True)
         empty = _size_mb(venv)
-        seconds = _pip(venv, str(wheel))
+        seconds = _pip(venv, *(["--no-deps"] if args.quick else []), str(wheel))
         core = _size_mb(venv) - empty
         print(f"{'install':28s}{'adds (MB)':>10s}{'seconds':>9s}")
-        print(f"{'the package (core)':28s}{core:10.0f}{seconds:9.0f}")
+        label = "the package alone" if args.quick else "the package (core)"
+        print(f"{label:28s}{core:10.1f}{seconds:9.0f}")
         sizes = [{"install": "core", "mb": round(core, 1), "seconds": round(seconds)}]
         previous = _size_mb(venv)
         for extra in () if args.quick else EXTRAS:

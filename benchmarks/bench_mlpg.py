@@ -4,7 +4,9 @@ Prints, for 3 dimensions (pitch, yaw, roll) with static, delta and delta-delta
 statistics, the time of ``sklearn_headmotion.mlpg`` (banded Cholesky) and of a dense
 solve of the same normal equations (scipy.linalg.solve, positive definite) at T = 1e3 and
 1e4 frames, then the banded solver alone at 1e5 and 1e6 frames. The banded time should
-grow linearly with T. Target: at least 5 million frame-dimensions per second.
+grow linearly with T. Target: at least 5 million frame-dimensions per second. Then
+generation with global variance against plain MLPG at 1e3, 1e4 and 1e5 frames. Target:
+at most 5 times plain MLPG at each of them.
 
 Run: python benchmarks/bench_mlpg.py (``--quick``: 1e3 and 3e3 frames)
 """
@@ -68,11 +70,11 @@ def global_variance_rows(sizes):
     """GV generation against plain MLPG on the same statistics (smooth means).
 
     The GV target is three times the plain trajectory's variance (the model asks for
-    more motion than MLPG gives). Target: at most 5 times plain MLPG at 1e5 frames.
+    more motion than MLPG gives). Target: at most 5 times plain MLPG at every length.
     """
     print(f"\n{'frames':>9s}{'plain s':>12s}{'GV s':>12s}{'GV/plain':>10s}")
     rng = np.random.default_rng(0)
-    ratio = None
+    ratios = {}
     for n_frames in sizes:
         means = np.cumsum(rng.normal(size=(n_frames, 3 * N_DIMS)), axis=0) * 0.1
         means[:, N_DIMS:] = rng.normal(size=(n_frames, 2 * N_DIMS)) * 0.01
@@ -82,12 +84,13 @@ def global_variance_rows(sizes):
         plain = median_time(partial(mlpg, means, variances))
         target = 3.0 * mlpg(means, variances).var(axis=0)
         gv = median_time(partial(mlpg, means, variances, gv_mean=target))
-        ratio = gv / plain
-        print(f"{n_frames:9d}{plain:12.4f}{gv:12.4f}{ratio:10.1f}")
-    print(
-        f"GV at {sizes[-1]:.0e} frames: {ratio:.1f} x plain "
-        f"(target at 1e5 <= 5: {verdict(ratio <= 5)})"
-    )
+        ratios[n_frames] = gv / plain
+        print(f"{n_frames:9d}{plain:12.4f}{gv:12.4f}{ratios[n_frames]:10.1f}")
+    for n_frames, ratio in ratios.items():
+        print(
+            f"GV at {n_frames:.0e} frames: {ratio:.2f} x plain (target <= 5): "
+            f"{verdict(ratio <= 5)}"
+        )
 
 
 if __name__ == "__main__":

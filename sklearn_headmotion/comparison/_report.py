@@ -563,8 +563,17 @@ def _pitch_figure(plt, result, folder):
     axes.ravel()[0].legend(fontsize=8, loc="upper right")
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
-    fig.suptitle(f"Pitch of test sentence {result.test_ids[0]}: true and predicted", fontsize=11)
-    fig.tight_layout()
+    # Margins in inches, set, not measured: tight_layout's measuring of every panel's
+    # text took longer than drawing them.
+    height = fig.get_figheight()
+    fig.suptitle(
+        f"Pitch of test sentence {result.test_ids[0]}: true and predicted",
+        fontsize=11,
+        y=1 - 0.2 / height,
+    )
+    fig.subplots_adjust(
+        left=0.07, right=0.98, top=1 - 0.75 / height, bottom=0.5 / height, hspace=0.5, wspace=0.1
+    )
     return _save(plt, fig, folder.claim("pitch_curves.png"))
 
 

@@ -29,7 +29,7 @@ from ..metrics import cca_chance_level
 from ..metrics._bootstrap import percentile_interval, resampling_indices
 from ..models import MLPHeadRegressor, TrajectoryHMMRegressor
 from ..systems import FRAME_RATE, SYSTEMS, make_features
-from ..utils._parallel import N_JOBS
+from ..utils._parallel import N_JOBS, while_workers_start
 from ._data import comparison_data, scoring_inputs
 from ._folds import split_corpus
 from ._scoring import (
@@ -138,6 +138,19 @@ def _features_and_motion(corpus, *, include_voicing=False, n_jobs=None):
     )
     y = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE).fit_transform(corpus.head)
     return X, y
+
+
+#: What the comparison's tasks import in the workers.
+_WORKER_MODULES = (
+    "sklearn_headmotion.systems._corpus_cache",
+    "sklearn_headmotion.comparison._systems",
+)
+
+
+def _features_once():
+    """Features of a second of noise: librosa's compiled code loaded in a worker."""
+    noise = np.random.default_rng(0).normal(size=16000).astype(np.float32)
+    make_features(sr=16000).fit_transform([noise])
 
 
 def _comparison_corpus(corpus, quick, random_state):
@@ -452,7 +465,10 @@ def run_comparison(
         raise ValueError(f"The systems must include the references {missing}.")
     evaluation = _evaluation(evaluation, corpus)
     bar = Progress(len(names) + 2, enabled=verbose > 0)
-    corpus, source = _comparison_corpus(corpus, quick, random_state)
+    # The workers start while the corpus is made (a synthetic one takes seconds).
+    corpus, source = while_workers_start(
+        n_jobs, _WORKER_MODULES, _features_once, _comparison_corpus, corpus, quick, random_state
+    )
     start = time.perf_counter()
     predictions_in = cache
     with contextlib.ExitStack() as stack:

@@ -20,7 +20,6 @@ that of its own predictions.
 """
 
 import copy
-import itertools
 import os
 import tempfile
 import time
@@ -48,11 +47,10 @@ from ._scoring import (
 __all__ = ["LONGEST_FIRST", "BuiltinModel", "fit_systems", "score_predictions_rows"]
 
 #: The compared systems, longest fit first, so that the longest does not start last on
-#: a busy worker. Seconds on the default corpus with two jobs (2-core machine,
-#: 2026-12-22): mlp-context 44 on two threads (about 75 on one), mlp-paper 11,
-#: hmm-kmeans8 8, hmm-fine6 6, hmm-graf4 6, natural 3, the others under a second
-#: (adapting the built-in model: about 5). With the HMMs' variants and their scoring, the
-#: HMM tasks take as long as mlp-paper's, so the order of those four changes nothing.
+#: a busy worker. On the default corpus mlp-context's fit takes about twice
+#: mlp-paper's, which takes about as long as each HMM's with its variant and their
+#: scoring (so the order of those four changes nothing); natural and the adapted
+#: built-in model take a few seconds, the others under one (``bench_threads.py``).
 LONGEST_FIRST = (
     "mlp-context",
     "mlp-context-gv",
@@ -175,21 +173,13 @@ def fit_systems(names, data, scoring, *, saved, quick, n_jobs, random_state, bar
         (name, k) for name in order if name not in variant_of.values() for k in range(n_folds)
     ]
     workers = _workers(n_jobs, len(tasks))
-    # With one fold, the context network (the longest fit by far) is fitted alone after
-    # the others, its blocks on a thread per worker: two threads take 0.6 of one's time,
-    # where beside the other workers it would leave a core idle once they are done, and
-    # threads sharing a core with another worker gain nothing (nor does starting it on
-    # one thread beside them and taking the second core when they are done: the shared
-    # core slows both). Its figures are the same bits for any number of threads.
-    threaded = n_folds == 1 and workers is not None and workers > 1
-    alone = [task for task in tasks if threaded and task[0] == "mlp-context"]
     per_fold = {name: [None] * n_folds for name in order}
 
-    def jobs(tasks, threads=None):
+    def jobs(tasks):
         return (
             delayed(_fit_fold)(
                 name,
-                build_model(name, random_state=random_state, quick=quick, n_jobs=threads),
+                build_model(name, random_state=random_state, quick=quick),
                 data,
                 k,
                 scoring if n_folds == 1 else None,
@@ -201,14 +191,10 @@ def fit_systems(names, data, scoring, *, saved, quick, n_jobs, random_state, bar
         )
 
     with tempfile.TemporaryDirectory(prefix="headmotion-workers-") as markers:
-        shared = [task for task in tasks if task not in alone]
-        runs = [run_parallel(jobs(shared), n_jobs=workers, return_as="generator")]
-        if alone:
-            alone_jobs = jobs(alone, threads=workers)
-            runs.append(run_parallel(alone_jobs, n_jobs=1, return_as="generator"))
+        runs = run_parallel(jobs(tasks), n_jobs=workers, return_as="generator")
         with bar.working(f"training {len(order)} systems on {n_folds} fold(s)"):
             try:
-                for results in itertools.chain.from_iterable(runs):
+                for results in runs:
                     for result in results:
                         per_fold[result.name][result.fold] = result
                         if all(r is not None for r in per_fold[result.name]):

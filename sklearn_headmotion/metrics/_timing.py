@@ -98,6 +98,40 @@ def _pearson(a, b):
     return None if denominator <= 1e-12 * max(len(a), 1) else float(np.sum(a * b) / denominator)
 
 
+def _lagged_correlations(speed, energy, shifts):
+    """Pearson's r of ``speed[t]`` with ``energy[t + k]`` over the frames both cover, for
+    every shift ``k`` (NaN where fewer than 3 frames overlap or either part is constant).
+
+    From running sums, each shift's overlap in O(1) after one cross-correlation: the same
+    values as a Pearson correlation per shift to rounding (both series centred first, so
+    that the sums of squares lose no digits to their means).
+    """
+    n = len(speed)
+    if n < 3:
+        return np.full(len(shifts), np.nan)
+    a, b = speed - speed.mean(), energy - energy.mean()
+    # k >= 0 pairs a[:n-k] with b[k:]; k < 0 pairs a[-k:] with b[:n+k].
+    cross = np.correlate(b, a, mode="full")  # cross[n - 1 + k] = sum_t a[t] b[t + k]
+    zero = np.zeros(1)
+    a_prefix, a2_prefix = (np.concatenate([zero, np.cumsum(v)]) for v in (a, a * a))
+    b_prefix, b2_prefix = (np.concatenate([zero, np.cumsum(v)]) for v in (b, b * b))
+    shifts = np.asarray(shifts)
+    m = np.maximum(n - np.abs(shifts), 0)
+    a_lo, b_lo = np.maximum(-shifts, 0), np.maximum(shifts, 0)
+    a_hi, b_hi = np.minimum(a_lo + m, n), np.minimum(b_lo + m, n)
+    a_lo, b_lo = np.minimum(a_lo, n), np.minimum(b_lo, n)
+    count = np.maximum(m, 1)
+    sa, sb = a_prefix[a_hi] - a_prefix[a_lo], b_prefix[b_hi] - b_prefix[b_lo]
+    saa = np.maximum(a2_prefix[a_hi] - a2_prefix[a_lo] - sa * sa / count, 0.0)
+    sbb = np.maximum(b2_prefix[b_hi] - b2_prefix[b_lo] - sb * sb / count, 0.0)
+    denominator = np.sqrt(saa * sbb)
+    defined = (m >= 3) & (denominator > 1e-12 * m)
+    lag_index = np.clip(n - 1 + shifts, 0, len(cross) - 1)
+    out = np.full(len(shifts), np.nan)
+    out[defined] = (cross[lag_index] - sa * sb / count)[defined] / denominator[defined]
+    return out
+
+
 def _stretched(x, n):
     """``x`` resampled linearly to ``n`` points (its start and end kept in place)."""
     if len(x) == n:
@@ -394,13 +428,9 @@ def speech_motion_lag(y, energy, *, frame_rate=100.0, max_lag=1.0, smoothing=SPE
                 f"y[{i}] has {len(motion)} frames but energy[{i}] has {len(e)}; give both "
                 "at the same frame rate."
             )
-        speed, e = _speed(motion[:n], frame_rate, smoothing), e[:n]
-        row = []
-        for k in shifts:
-            a, b = (speed[: n - k], e[k:]) if k >= 0 else (speed[-k:], e[: n + k])
-            r = _pearson(a, b) if len(a) >= 3 else None
-            row.append(np.nan if r is None else r)
-        profiles.append(row)
+        profiles.append(
+            _lagged_correlations(_speed(motion[:n], frame_rate, smoothing), e[:n], shifts)
+        )
     with warnings.catch_warnings():
         # A lag where no utterance moves is NaN, said below if it is every lag.
         warnings.simplefilter("ignore", RuntimeWarning)

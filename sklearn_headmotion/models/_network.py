@@ -105,12 +105,14 @@ class Network:
         self.shapes = [(n_in, n_hidden), (n_hidden,), (n_hidden, n_out), (n_out,)]
         self.sizes = [int(np.prod(s)) for s in self.shapes]
         self.n_params = sum(self.sizes)
+        ends = np.cumsum(self.sizes)
+        self._bounds = [(int(end - size), int(end)) for end, size in zip(ends, self.sizes)]
         self.activation, self.derivative = ACTIVATIONS[activation]  # module-level: picklable
         self.alpha = alpha
 
     def unpack(self, theta, dtype=np.float32):
-        parts = np.split(np.asarray(theta), np.cumsum(self.sizes)[:-1])
-        return [p.reshape(s).astype(dtype, copy=False) for p, s in zip(parts, self.shapes)]
+        theta = np.asarray(theta)
+        return [part.astype(dtype, copy=False) for part in self._split(theta)]
 
     def pack(self, arrays):
         return np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in arrays])
@@ -256,8 +258,10 @@ class Network:
 
     def _split(self, flat):
         """Views of a flat vector laid out as the parameters: W1, b1, W2, b2."""
-        parts = np.split(flat, np.cumsum(self.sizes)[:-1])
-        return [part.reshape(shape) for part, shape in zip(parts, self.shapes)]
+        return [
+            flat[start:end].reshape(shape)
+            for (start, end), shape in zip(self._bounds, self.shapes)
+        ]
 
     def grad(self, theta, X, Y):
         return self.loss_and_grad(theta, X, Y)[1]
@@ -345,6 +349,7 @@ class ContextFrames:
         # contiguous run of its phase's rows, and the contexts of every step-th frame
         # of a run are a strided view with contiguous rows, copied fast.
         self.phases = [spilled_copy(self.padded[p :: self.step]) for p in range(self.step)]
+        self._ends = np.cumsum(self.lengths)
 
     def _copy_runs(self, runs, out):
         """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows.
@@ -411,10 +416,36 @@ class ContextFrames:
     def __getitem__(self, frames):
         """The stacked context of some frames (indices into the concatenation)."""
         frames = np.asarray(frames, dtype=np.intp)
-        ends = np.cumsum(self.lengths)
-        utterance = np.searchsorted(ends, frames, side="right")
-        rows = self.starts[utterance] + frames - (ends - self.lengths)[utterance]
-        return self.padded[rows[:, None] + self.offsets[None, :]].reshape(len(frames), -1)
+        utterance = np.searchsorted(self._ends, frames, side="right")
+        rows = self.starts[utterance] + frames - (self._ends - self.lengths)[utterance]
+        if not self.step:
+            return self.padded[rows[:, None] + self.offsets[None, :]].reshape(len(frames), -1)
+        # A frame's context is a run of consecutive rows of one phase: copied as one row
+        # of a windowed view of that phase, several times faster than row by row.
+        first_rows = rows + self.offsets[0]
+        phase_of, position = np.divmod(first_rows, self.step)[::-1]
+        width = len(self.offsets) * self.padded.shape[1]
+        out = np.empty((len(frames), width), dtype=self.dtype)
+        for p, windows in enumerate(self._windows()):
+            chosen = np.flatnonzero(phase_of == p)
+            if len(chosen):
+                out[chosen] = windows[position[chosen]]
+        return out
+
+    def _windows(self):
+        """Per phase, the view whose row ``i`` is the phase's rows ``i ..`` of one context."""
+        if getattr(self, "_phase_windows", None) is None:
+            width = len(self.offsets) * self.padded.shape[1]
+            self._phase_windows = [
+                np.lib.stride_tricks.as_strided(
+                    phase,
+                    shape=(len(phase) - len(self.offsets) + 1, width),
+                    strides=phase.strides,
+                    writeable=False,
+                )
+                for phase in self.phases
+            ]
+        return self._phase_windows
 
 
 class ContextNetwork(Network):

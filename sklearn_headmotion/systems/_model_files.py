@@ -54,6 +54,7 @@ TRUSTED_TYPES = frozenset(
         "sklearn_headmotion.features._context.ContextWindow",
         "sklearn_headmotion.features._deltas.DeltaStacker",
         "sklearn_headmotion.labelling.HeadMotionLabeller",
+        "sklearn_headmotion.models._adam.Adam",  # a mini-batch network's optimizer state
         "sklearn_headmotion.models._hmm.TrajectoryHMMRegressor",
         "sklearn_headmotion.models._hmm_engine.CompositeHMM",
         "sklearn_headmotion.models._hmm_engine.FastGMMHMM",

@@ -32,7 +32,8 @@ NAMED_SYSTEMS = (
         "mlp-context",
         "MLP + context (lowest MSE)",
         "the network with +-250 ms of context (12 principal components of the features), "
-        "predicting angles and their deltas, trajectory by MLPG: the lowest MSE",
+        "predicting angles and their deltas, trajectory by MLPG, trained by mini-batches "
+        "(Adam): the lowest MSE",
     ),
     (
         "mlp-context-gv",

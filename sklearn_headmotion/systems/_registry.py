@@ -93,12 +93,17 @@ def _mlp_context(random_state, n_jobs, quick):
     and leave-one-speaker-out on the real development clips, and 0.43-0.46 of the epoch's
     time (``benchmarks/bench_context.py``). It stops after 15 epochs without a better
     validation score: the shortest patience of 20, 15 and 10 that costs no accuracy by
-    the same rule and data (``benchmarks/bench_stopping.py``, 2026-12-21: 181 epochs
-    instead of 229 in the synthetic folds; 10 lowered the real clips' CCA by 0.017
-    [0.004, 0.031]).
+    the same rule and data (``benchmarks/bench_stopping.py``). It trains by Adam over
+    mini-batches of 512 frames at a rate of 0.001, not by full-batch SCG: the fastest
+    of the candidate settings with no figure worse than SCG's in the synthetic training
+    sentences, and no figure worse on the test sentences or the real clips either
+    (``benchmarks/bench_context_solver.py``).
     """
     settings = {"hidden_layer_size": 20, "max_iter": 100} if quick else {}
     return MLPHeadRegressor(
+        solver="adam",
+        batch_size=512,
+        learning_rate_init=0.001,
         output="trajectory",
         context_width=5,
         context_step=5,

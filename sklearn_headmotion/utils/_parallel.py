@@ -8,12 +8,16 @@ joblib) runs under ``threadpool_limits(1)``, and so does the parent while it wai
 ``n_jobs=None`` (and 1) leaves everything as the libraries set it.
 """
 
+import contextlib
 import functools
+import importlib
 import sys
+import threading
 from concurrent.futures.process import BrokenProcessPool
 from numbers import Integral
 
-from joblib import Parallel
+from joblib import Parallel, delayed, effective_n_jobs
+from joblib.parallel import LokyBackend, get_active_backend
 from threadpoolctl import threadpool_limits
 
 from .._compat import Interval
@@ -23,6 +27,7 @@ __all__ = [
     "WorkerDiedError",
     "one_blas_thread",
     "run_parallel",
+    "while_workers_start",
     "worker_death_errors",
 ]
 
@@ -111,3 +116,64 @@ def _results_in_order(tasks, n_jobs, verbose):
         if limits is not None:
             tasks = ((_OneThread(function), args, kwargs) for function, args, kwargs in tasks)
         yield from Parallel(n_jobs=n_jobs, verbose=verbose, return_as="generator")(tasks)
+
+
+def _warm_up(modules, work):
+    for name in modules:
+        importlib.import_module(name)
+    if work is not None:
+        work()
+
+
+def while_workers_start(n_jobs, modules, work, function, *args):
+    """``function(*args)``, computed while joblib's local worker processes start.
+
+    A worker's first task pays for its start: the interpreter, the imports, the
+    compiled code loaded. Here the calling thread starts the workers of the process pool
+    that the next ``run_parallel(..., n_jobs=n_jobs)`` reuses (joblib keeps one pool per
+    count of workers), each importing ``modules`` and calling ``work`` (a picklable
+    function, e.g. one that runs the compiled code once), while another thread computes
+    ``function(*args)`` (say, synthesising a corpus). joblib's loop stays in the calling
+    thread, where Ctrl-C ends it and its workers as in any loop. Nothing is started for
+    one job, or when the active backend is not joblib's local process pool (a Dask
+    cluster starts its own workers).
+
+    Parameters
+    ----------
+    n_jobs : int or None
+        The next loop's ``n_jobs``.
+    modules : sequence of str
+        Modules every worker imports.
+    work : callable or None
+        Called in every worker after the imports.
+    function : callable
+        The work done meanwhile; its exceptions are raised here.
+    *args
+        Its arguments.
+
+    Returns
+    -------
+    object
+        What ``function`` returned.
+    """
+    backend, _ = get_active_backend()
+    n_workers = effective_n_jobs(n_jobs) if n_jobs is not None else 1
+    if n_workers <= 1 or not isinstance(backend, LokyBackend):
+        return function(*args)
+    outcome = {}
+
+    def compute():
+        try:
+            outcome["result"] = function(*args)
+        except BaseException as err:  # raised again in the calling thread
+            outcome["error"] = err
+
+    thread = threading.Thread(target=compute, name="headmotion-meanwhile", daemon=True)
+    thread.start()
+    # A failure to start is the next loop's to report: it meets it again, in its task.
+    with contextlib.suppress(Exception):
+        Parallel(n_jobs=n_jobs)(delayed(_warm_up)(modules, work) for _ in range(n_workers))
+    thread.join()
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["result"]

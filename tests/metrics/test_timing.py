@@ -119,6 +119,32 @@ def test_speech_motion_lag_finds_a_lead_and_a_lag():
         speech_motion_lag(y, [loudness[:100]])
 
 
+def test_speech_motion_lag_equals_a_pearson_correlation_at_every_lag():
+    """The running-sum correlations against a direct Pearson r of each lag's overlap,
+    with a still stretch (constant speed) and an utterance too short for some lags."""
+    rng = np.random.default_rng(3)
+    motion = np.cumsum(rng.normal(size=(400, 3)), axis=0)
+    motion[100:300] = motion[100]  # still: zero speed over half the frames
+    short = np.cumsum(rng.normal(size=(60, 3)), axis=0)
+    energy = [rng.normal(size=400) + 40.0, rng.normal(size=60) * 5.0]
+    lag = speech_motion_lag([motion, short], energy, max_lag=0.8)
+    speeds = head_speed([motion, short])
+    expected = []
+    for speed, e in zip(speeds, energy):
+        n, row = len(speed), []
+        for k in np.round(lag.lags * 100).astype(int):
+            if n - abs(k) < 3:
+                row.append(np.nan)
+                continue
+            a, b = (speed[: n - k], e[k:]) if k >= 0 else (speed[-k:], e[: n + k])
+            row.append(np.corrcoef(a, b)[0, 1])
+        expected.append(row)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(np.array(expected), axis=0)
+    np.testing.assert_allclose(lag.correlation, mean, rtol=0, atol=1e-12)
+
+
 def test_motion_diversity():
     rng = np.random.default_rng(2)
     takes = rng.normal(size=(5, 80, 3))
