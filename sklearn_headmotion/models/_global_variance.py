@@ -284,13 +284,11 @@ def _trajectories_at(bands, rhs, lam):
     return out, definite
 
 
-def generate_with_global_variance(plain, bands, rhs, gv_mean, kappa, *, max_iter, tol):
+def generate_with_global_variance(bands, rhs, gv_mean, kappa, *, max_iter, tol):
     """Maximize Toda and Tokuda's criterion for every dimension (module docstring).
 
     Parameters
     ----------
-    plain : ndarray of shape (n_dims, T)
-        The plain MLPG trajectories ``A^-1 b``.
     bands, rhs : ndarray of shape (n_dims, u + 1, T) and (n_dims, T)
         ``A`` (scipy's upper band layout) and ``b``, already weighted.
     gv_mean, kappa : ndarray of shape (n_dims,)
@@ -303,15 +301,33 @@ def generate_with_global_variance(plain, bands, rhs, gv_mean, kappa, *, max_iter
 
     Returns
     -------
-    ndarray of shape (n_dims, T)
+    out : ndarray of shape (n_dims, T)
+        The trajectories.
+    plain : ndarray of bool of shape (n_dims,)
+        The dimensions that keep their plain trajectory ``A^-1 b`` (in ``out``): a
+        constant one (it has no direction to grow its variance in), or one whose search
+        did not converge (with a warning).
     """
+    n_dims, rows, n_frames = bands.shape
+    # One factor of every dimension's A (block diagonal in one band), for the plain
+    # trajectories and every Lanczos step.
     factor, info = dpbtrf(_stacked(bands))
     if info != 0:
         raise ValueError("The trajectory precision is not positive definite.")
+    plain = dpbtrs(factor, rhs.ravel())[0].reshape(n_dims, n_frames)
+    out = plain.copy()
+    moving = np.std(plain, axis=1) > 1e-10 * np.maximum(1.0, np.abs(plain).max(axis=1))
+    if not moving.any():
+        return out, ~moving
+    if not moving.all():
+        # The factor of a block-diagonal matrix is block diagonal: the moving blocks'.
+        factor = factor.reshape(rows, n_dims, n_frames)[:, moving].reshape(rows, -1)
+    bands, rhs, plain = bands[moving], rhs[moving], plain[moving]
+    gv_mean, kappa = gv_mean[moving], kappa[moving]
     growing = plain.var(axis=1) < gv_mean
     lam, converged = _krylov_multiplier(plain, rhs, factor, gv_mean, kappa, growing, max_iter, tol)
-    out, definite = _trajectories_at(bands, rhs, lam)
-    failed = ~(converged & definite & np.all(np.isfinite(out), axis=1))
+    solved, definite = _trajectories_at(bands, rhs, lam)
+    failed = ~(converged & definite & np.all(np.isfinite(solved), axis=1))
     if failed.any():
         warnings.warn(
             f"Global-variance generation did not converge in max_iter={max_iter} "
@@ -320,5 +336,8 @@ def generate_with_global_variance(plain, bands, rhs, gv_mean, kappa, *, max_iter
             ConvergenceWarning,
             stacklevel=3,
         )
-        out[failed] = plain[failed]
-    return out
+        solved[failed] = plain[failed]
+    out[moving] = solved
+    kept = ~moving
+    kept[moving] = failed
+    return out, kept

@@ -229,10 +229,10 @@ def mlpg(
     """
     bands, rhs, n_windows = _normal_equations(means, variances, windows, variance_floor)
     n_dims, _, n_frames = bands.shape
-    out = np.empty((n_dims, n_frames))
-    for d in range(n_dims):
-        out[d] = _solve(bands[d], rhs[d])
     if gv_mean is None or gv_weight == 0 or n_frames < 2:
+        out = np.empty((n_dims, n_frames))
+        for d in range(n_dims):
+            out[d] = _solve(bands[d], rhs[d])
         return out.T
     gv_mean = np.broadcast_to(np.asarray(gv_mean, dtype=np.float64), (n_dims,))
     if gv_variance is None:
@@ -243,17 +243,16 @@ def mlpg(
     if np.any(gv_mean < 0) or np.any(gv_variance < 0):
         raise ValueError("gv_mean and gv_variance must be non-negative.")
     weight = 1.0 / (n_windows * n_frames)
-    moving = np.std(out, axis=1) > 1e-10 * np.maximum(1.0, np.abs(out).max(axis=1))
-    if moving.any():  # a constant trajectory has no direction to grow its variance in
-        out[moving] = generate_with_global_variance(
-            out[moving],
-            bands[moving] * weight,
-            rhs[moving] * weight,
-            gv_mean[moving],
-            gv_weight / np.maximum(gv_variance[moving], variance_floor),
-            max_iter=max_iter,
-            tol=tol,
-        )
+    out, kept = generate_with_global_variance(
+        bands * weight,
+        rhs * weight,
+        gv_mean,
+        gv_weight / np.maximum(gv_variance, variance_floor),
+        max_iter=max_iter,
+        tol=tol,
+    )
+    for d in np.flatnonzero(kept):  # the plain trajectory, as without global variance
+        out[d] = _solve(bands[d], rhs[d])
     return out.T
 
 
