@@ -155,7 +155,7 @@ def main():
         print(f"figures identical for both counts of jobs: {same}")
         if not same:
             sys.exit("the two runs' figures differ")
-        record_data("comparison", _kept_figures(os.path.join(folder, "jobs2")))
+        record_data("comparison", _kept_figures(os.path.join(folder, "two")))
         ratio = two / one
         print(f"ratio {ratio:.2f} (target <= {RATIO_TARGET}) -> {verdict(ratio <= RATIO_TARGET)}")
         print(

@@ -1,6 +1,7 @@
 """One thread budget: inside the package's parallel workers, BLAS runs one thread."""
 
 import numpy as np
+import pytest
 from joblib import delayed, parallel_config
 from threadpoolctl import threadpool_info
 
@@ -30,3 +31,12 @@ def test_without_n_jobs_the_libraries_keep_their_defaults():
     assert _blas_threads() == own  # nothing left limited after a parallel loop
     run_parallel([delayed(_blas_threads)() for _ in range(2)], n_jobs=2)
     assert _blas_threads() == own
+
+
+def test_the_work_meanwhile_returns_and_raises_as_called_directly():
+    from sklearn_headmotion.utils._parallel import while_workers_start
+
+    assert while_workers_start(2, ["json"], None, sum, [1, 2, 3]) == 6
+    assert while_workers_start(1, ["json"], None, max, [1, 5]) == 5  # one job: no workers
+    with pytest.raises(ZeroDivisionError):
+        while_workers_start(2, ["json"], None, divmod, 1, 0)

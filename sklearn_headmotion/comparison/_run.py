@@ -465,10 +465,12 @@ def run_comparison(
         raise ValueError(f"The systems must include the references {missing}.")
     evaluation = _evaluation(evaluation, corpus)
     bar = Progress(len(names) + 2, enabled=verbose > 0)
-    # The workers start while the corpus is made (a synthetic one takes seconds).
-    corpus, source = while_workers_start(
-        n_jobs, _WORKER_MODULES, _features_once, _comparison_corpus, corpus, quick, random_state
-    )
+    if corpus is None:  # the workers start while the synthetic corpus is made (seconds)
+        corpus, source = while_workers_start(
+            n_jobs, _WORKER_MODULES, _features_once, _comparison_corpus, None, quick, random_state
+        )
+    else:
+        corpus, source = _comparison_corpus(corpus, quick, random_state)
     start = time.perf_counter()
     predictions_in = cache
     with contextlib.ExitStack() as stack:
