@@ -14,7 +14,9 @@ chosen by layer, as the package is built:
 - left out (:data:`COMPOSED`): what only composes those layers, whose failure on older
   libraries would come from a layer tested there (the comparison end to end, the
   commands' runs, the reports and figures, the release and documentation checks), and
-  the tests of the extras, which that environment does not install.
+  the tests of the extras, which that environment does not install. Streaming is a
+  composition too: it runs the fitted models and MLPG in chunks, and its tests compare
+  the chunks with the offline prediction.
 
 Every test module is in exactly one of the two lists (``tests/test_release.py`` checks
 it), so that a new one is placed on purpose.
@@ -35,7 +37,6 @@ ON_OLDEST = (
     "tests/datasets/test_avatar_files.py",
     "tests/comparison/test_folds.py",
     "tests/comparison/test_cross_validation.py",
-    "tests/streaming/test_stream.py",
     "tests/test_buffers.py",
     "tests/test_common.py",
     "tests/test_hostile_files.py",
@@ -53,6 +54,7 @@ COMPOSED = (
     "tests/comparison/test_compare_parallel.py",
     "tests/comparison/test_truth_free_scoring.py",
     "tests/datasets/test_video.py",
+    "tests/streaming/test_stream.py",
     "tests/streaming/test_stream_command.py",
     "tests/streaming/test_vmc.py",
     "tests/test_cli.py",

@@ -71,9 +71,11 @@ def smooth_features(n_utterances, seed=0):
 
 
 def with_components(n_components, quick, **changes):
-    """mlp-context as make_system builds it, with ``n_components`` components."""
+    """mlp-context as make_system builds it, with ``n_components`` components, trained
+    full-batch by SCG as when the components were chosen (an epoch is then the whole
+    training set, the cost this benchmark compares)."""
     model = make_system("mlp-context", random_state=0, quick=quick)
-    return model.set_params(context_components=n_components, **changes)
+    return model.set_params(solver="scg", context_components=n_components, **changes)
 
 
 def stacked_pipeline(quick, **changes):

@@ -29,7 +29,7 @@ Targets (printed met / not met):
 Memory and time are projected to 12 h (IEMOCAP) and 76 h (BEAT) from the fitted lines.
 
 Run: ``python benchmarks/bench_corpus_scale.py`` (over an hour on 2 cores; ``--sizes
-0.5 1`` for less); ``--quick``: two corpora of a minute and more, ``compare --split`` alone.
+0.5 1`` for less); ``--quick``: two corpora of 72 and 108 s, ``compare --split`` alone.
 """
 
 import json
@@ -299,7 +299,7 @@ def main():
     )
     args = parser.parse_args()
     quick_note(args.quick)
-    sizes, cv_sizes = (args.sizes, args.cv_sizes) if not args.quick else ([0.02, 0.04], [])
+    sizes, cv_sizes = (args.sizes, args.cv_sizes) if not args.quick else ([0.02, 0.03], [])
     with tempfile.TemporaryDirectory(prefix="bench-corpus-scale-") as temporary:
         work = Path(args.work or temporary)
         rows = measure(sizes, cv_sizes, work, train=not (args.quick or args.no_train))

@@ -20,7 +20,7 @@ its siblings (``sklearn_headmotion/systems/_registry.py``). The same selection a
 with the voicing-aware F0 (``make_features(include_voicing=True)`` and
 ``paper_voicing_columns()``: F0 unobserved in unvoiced frames, the voicing probability a
 stream of its own). Run this script to reproduce them (about 20 minutes on 2 cores;
-``--quick``: 24 sentences, two grid points, in about a minute).
+``--quick``: 16 sentences, two grid points, in seconds).
 """
 
 import itertools
@@ -49,7 +49,7 @@ AUDIO_WEIGHTS = (1.0, 0.3, 0.1, 0.03)
 STREAMS = ((1, 1, 1), (0.2, 1, 1), (0, 1, 1), (0.1, 1, 3), (0, 1, 3), (0.05, 0.5, 2))
 # With the voicing column: (mfcc, energy, f0, voicing).
 VOICED_STREAMS = ((0, 1, 1, 1), (0, 1, 3, 1), (0.05, 1, 2, 1), (0, 1, 1, 0.3), (0, 1, 2, 2))
-#: ``--quick``: 24 sentences, the systems' small settings and a grid of two points.
+#: ``--quick``: 16 sentences, the systems' small settings and a grid of two points.
 QUICK = False
 
 
@@ -123,7 +123,7 @@ def main():
         N_MIX, AUDIO_WEIGHTS = (1,), (0.3,)
         STREAMS, VOICED_STREAMS = STREAMS[:2], VOICED_STREAMS[:2]
     warnings.simplefilter("ignore")
-    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 24} if QUICK else {}))
+    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if QUICK else {}))
     voiced = split_features(corpus, include_voicing=True, n_jobs=2)
     variants = {
         "42 features": (_without_voicing(voiced), False),

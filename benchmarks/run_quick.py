@@ -22,6 +22,16 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 #: Longest a quick run may take (s).
 TIMEOUT = 600
+#: The quick runs that take longest (tens of seconds), started first so that the two
+#: at a time end together; the others follow in name order.
+LONGEST = (
+    "bench_corpus_scale",
+    "bench_truth_free",
+    "bench_context",
+    "bench_recognition",
+    "bench_stopping",
+    "bench_context_solver",
+)
 #: Benchmarks whose quick run is the same check as a slow test: name -> that test.
 TESTED = {
     "bench_numba_cache": "tests/features/test_numba_cache.py::"
@@ -57,7 +67,10 @@ def main():
     )
     parser.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
     args = parser.parse_args()
-    paths = sorted(HERE.glob("bench_*.py"))
+    paths = sorted(
+        HERE.glob("bench_*.py"),
+        key=lambda p: (LONGEST.index(p.stem) if p.stem in LONGEST else len(LONGEST), p.name),
+    )
     if args.names:
         paths = [p for p in paths if p.stem in args.names or p.name in args.names]
     if args.skip_tested:
