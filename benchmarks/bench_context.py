@@ -175,6 +175,14 @@ def compare_candidates(X, y, folds, quick):
     return results
 
 
+def synthetic_training_folds(quick):
+    """The default synthetic corpus's split, and 3 folds inside its training sentences
+    (its test sentences are never used by them)."""
+    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if quick else {}))
+    data = split_features(corpus, n_jobs=2)
+    return data, list(KFold(3, shuffle=True, random_state=0).split(data.X_train))
+
+
 def synthetic_accuracy(quick):
     corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if quick else {}))
     data = split_features(corpus, n_jobs=2)  # its test sentences are never used here

@@ -27,13 +27,12 @@ import time
 
 import numpy as np
 from _bench import benchmark_parser, quick_note, record_data, verdict
-from bench_context import _fit
+from bench_context import _fit, synthetic_training_folds
 from joblib import delayed
 from sklearn.base import clone
-from sklearn.model_selection import GroupKFold, KFold, LeaveOneGroupOut
+from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
 
-from sklearn_headmotion import make_system, make_talking_head_corpus
-from sklearn_headmotion.comparison import split_features
+from sklearn_headmotion import make_system
 from sklearn_headmotion.comparison._scoring import _metrics
 from sklearn_headmotion.metrics._bootstrap import (
     percentile_interval,
@@ -173,9 +172,7 @@ def _part(X, y, folds, candidates, quick):
 
 def choose(quick):
     """Part 1: the fastest candidate with no figure worse, inside the training sentences."""
-    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if quick else {}))
-    data = split_features(corpus, n_jobs=2)
-    folds = list(KFold(3, shuffle=True, random_state=0).split(data.X_train))
+    data, folds = synthetic_training_folds(quick)
     print(
         f"1. Choice: 3-fold cross-validation inside the {len(data.X_train)} training "
         "sentences of the synthetic corpus (its test sentences are not used)"

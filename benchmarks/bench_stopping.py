@@ -22,19 +22,17 @@ import time
 
 import numpy as np
 from _bench import benchmark_parser, quick_note
-from bench_context import _fit, costs_no_accuracy
+from bench_context import _fit, costs_no_accuracy, synthetic_training_folds
 from joblib import delayed
 from sklearn.base import clone
-from sklearn.model_selection import GroupKFold, KFold, LeaveOneGroupOut
+from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
 
 from sklearn_headmotion import (
     bootstrap_interval,
     canonical_correlation,
     make_system,
-    make_talking_head_corpus,
     sequence_mse,
 )
-from sklearn_headmotion.comparison import split_features
 from sklearn_headmotion.utils._parallel import run_parallel
 
 #: Candidate patiences, the longest (the reference) first.
@@ -97,9 +95,7 @@ def compare_patiences(X, y, folds, quick):
 
 
 def synthetic_part(quick):
-    corpus = make_talking_head_corpus(random_state=0, **({"n_utterances": 16} if quick else {}))
-    data = split_features(corpus, n_jobs=2)  # its test sentences are never used here
-    folds = list(KFold(3, shuffle=True, random_state=0).split(data.X_train))
+    data, folds = synthetic_training_folds(quick)
     print(
         f"a. Synthetic corpus: 3-fold cross-validation in the {len(data.X_train)} training "
         f"sentences; differences from patience {PATIENCES[0]}, 95% paired intervals"
