@@ -112,14 +112,11 @@ class BuiltinModel:
         return self.model_.predict(X)
 
 
-def build_model(name, *, random_state, quick, n_jobs=None):
-    """The unfitted model of a compared system (a named system or a built-in row).
-
-    ``n_jobs`` is the threads of a network system (see :func:`make_system`).
-    """
+def build_model(name, *, random_state, quick):
+    """The unfitted model of a compared system (a named system or a built-in row)."""
     if name in BUILTIN_ROWS:
         return BuiltinModel(adapted=name.endswith("-adapted"), random_state=random_state)
-    return make_system(name, random_state=random_state, quick=quick, n_jobs=n_jobs)
+    return make_system(name, random_state=random_state, quick=quick)
 
 
 def fit_systems(names, data, scoring, *, saved, quick, n_jobs, random_state, bar):

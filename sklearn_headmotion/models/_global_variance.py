@@ -303,7 +303,7 @@ def generate_with_global_variance(bands, rhs, gv_mean, kappa, *, max_iter, tol):
     -------
     out : ndarray of shape (n_dims, T)
         The trajectories.
-    plain : ndarray of bool of shape (n_dims,)
+    kept : ndarray of bool of shape (n_dims,)
         The dimensions that keep their plain trajectory ``A^-1 b`` (in ``out``): a
         constant one (it has no direction to grow its variance in), or one whose search
         did not converge (with a warning).

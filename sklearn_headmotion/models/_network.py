@@ -349,7 +349,19 @@ class ContextFrames:
         # contiguous run of its phase's rows, and the contexts of every step-th frame
         # of a run are a strided view with contiguous rows, copied fast.
         self.phases = [spilled_copy(self.padded[p :: self.step]) for p in range(self.step)]
+        # Per phase, the view whose row i is the phase's rows i .. of one frame's context.
+        self.width = len(self.offsets) * self.padded.shape[1]  # of a frame's context
+        self._phase_windows = [
+            np.lib.stride_tricks.as_strided(
+                phase,
+                shape=(len(phase) - len(self.offsets) + 1, self.width),
+                strides=phase.strides,
+                writeable=False,
+            )
+            for phase in self.phases
+        ]
         self._ends = np.cumsum(self.lengths)
+        self._firsts = self._ends - self.lengths  # each utterance's first frame
 
     def _copy_runs(self, runs, out):
         """The stacked context of ``runs`` (as :meth:`blocks` gives) into ``out``'s rows.
@@ -417,35 +429,19 @@ class ContextFrames:
         """The stacked context of some frames (indices into the concatenation)."""
         frames = np.asarray(frames, dtype=np.intp)
         utterance = np.searchsorted(self._ends, frames, side="right")
-        rows = self.starts[utterance] + frames - (self._ends - self.lengths)[utterance]
+        rows = self.starts[utterance] + frames - self._firsts[utterance]
         if not self.step:
             return self.padded[rows[:, None] + self.offsets[None, :]].reshape(len(frames), -1)
         # A frame's context is a run of consecutive rows of one phase: copied as one row
         # of a windowed view of that phase, several times faster than row by row.
         first_rows = rows + self.offsets[0]
         phase_of, position = np.divmod(first_rows, self.step)[::-1]
-        width = len(self.offsets) * self.padded.shape[1]
-        out = np.empty((len(frames), width), dtype=self.dtype)
-        for p, windows in enumerate(self._windows()):
+        out = np.empty((len(frames), self.width), dtype=self.dtype)
+        for p, windows in enumerate(self._phase_windows):
             chosen = np.flatnonzero(phase_of == p)
             if len(chosen):
                 out[chosen] = windows[position[chosen]]
         return out
-
-    def _windows(self):
-        """Per phase, the view whose row ``i`` is the phase's rows ``i ..`` of one context."""
-        if getattr(self, "_phase_windows", None) is None:
-            width = len(self.offsets) * self.padded.shape[1]
-            self._phase_windows = [
-                np.lib.stride_tricks.as_strided(
-                    phase,
-                    shape=(len(phase) - len(self.offsets) + 1, width),
-                    strides=phase.strides,
-                    writeable=False,
-                )
-                for phase in self.phases
-            ]
-        return self._phase_windows
 
 
 class ContextNetwork(Network):

@@ -93,7 +93,8 @@ def _mlp_context(random_state, n_jobs, quick):
     and leave-one-speaker-out on the real development clips, and 0.43-0.46 of the epoch's
     time (``benchmarks/bench_context.py``). It stops after 15 epochs without a better
     validation score: the shortest patience of 20, 15 and 10 that costs no accuracy by
-    the same rule and data (``benchmarks/bench_stopping.py``). It trains by Adam over
+    the same rule and data, measured while it trained by SCG
+    (``benchmarks/bench_stopping.py``). It trains by Adam over
     mini-batches of 512 frames at a rate of 0.001, not by full-batch SCG: the fastest
     of the candidate settings with no figure worse than SCG's in the synthetic training
     sentences, and no figure worse on the test sentences or the real clips either
