@@ -73,6 +73,9 @@ __getattr__, __dir__, __all__ = attach(
         ".streaming": [
             "HeadMotionStream",
         ],
+        ".utils": [
+            "show_versions",
+        ],
         ".systems": [
             "PRETRAINED",
             "SYSTEMS",

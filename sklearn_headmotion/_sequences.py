@@ -45,6 +45,14 @@ class LazyRecordings(Sequence):
         :func:`functools.partial` of one) to cross process boundaries.
     keys : sequence
         One key per recording (e.g. its file paths).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion.datasets import LazyRecordings
+    >>> recordings = LazyRecordings(np.zeros, [(3, 2), (5, 2)])  # loader(key) per item
+    >>> len(recordings), recordings[1].shape
+    (2, (5, 2))
     """
 
     def __init__(self, loader, keys):

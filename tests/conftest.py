@@ -13,6 +13,7 @@ import soundfile
 from sklearn_headmotion import make_talking_head_corpus
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import write_head_csv
+from tests.extras import EXTRA_MODULES, require_extra
 
 
 def pytest_addoption(parser):
@@ -25,6 +26,16 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: minutes of work; skipped unless --run-slow (run by CI)"
     )
+    config.addinivalue_line(
+        "markers",
+        f"extra(*names): needs these extras of pyproject.toml ({', '.join(EXTRA_MODULES)}); "
+        "skipped with the install command where they are missing",
+    )
+
+
+def pytest_runtest_setup(item):
+    for marker in item.iter_markers("extra"):
+        require_extra(*marker.args)
 
 
 def pytest_collection_modifyitems(config, items):
@@ -78,6 +89,7 @@ def corpus_copy(tmp_path, corpus_dir):
 @pytest.fixture(scope="session")
 def mean_model(corpus_dir, tmp_path_factory):
     """A mean-pose model file trained on ``corpus_dir``."""
+    require_extra("secure")
     model = tmp_path_factory.mktemp("model") / "mean.skops"
     argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]
     assert main([*argv, "--quiet"]) == 0

@@ -23,7 +23,31 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as info:
         main(["--version"])
     assert info.value.code == 0
-    assert __version__ in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"sklearn-headmotion: {__version__}" in out
+    for name in ("python", "numpy", "scipy", "scikit-learn", "hmmlearn", "librosa", "joblib"):
+        assert f"  {name}: " in out
+    assert "matplotlib [plot]: " in out and "BLAS:" in out
+
+
+def test_show_versions_names_a_missing_extra(capsys, monkeypatch):
+    import importlib.metadata
+
+    import sklearn_headmotion
+    from sklearn_headmotion.utils import _show_versions
+
+    real = importlib.metadata.version
+
+    def without_skops(name):
+        if name == "skops":
+            raise importlib.metadata.PackageNotFoundError(name)
+        return real(name)
+
+    monkeypatch.setattr(_show_versions.importlib.metadata, "version", without_skops)
+    sklearn_headmotion.show_versions()
+    out = capsys.readouterr().out
+    assert "skops [secure]: not installed" in out
+    assert f"numpy: {real('numpy')}" in out
 
 
 def test_help_without_a_command(capsys):
@@ -38,6 +62,7 @@ def test_unknown_command_fails():
     assert info.value.code == 2
 
 
+@pytest.mark.extra("plot")
 def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
     out = tmp_path / "results"
     assert main(["compare", "--corpus", str(corpus_dir), "--quick", "--out", str(out)]) == 0
@@ -71,6 +96,7 @@ def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
     assert {"synchrony_low", "speed_distance_high", "recognition_kappa"} <= set(header)
 
 
+@pytest.mark.extra("secure")
 def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     model = tmp_path / "model.skops"
     assert (
@@ -102,6 +128,7 @@ def test_train_then_predict_csv_and_bvh(corpus_dir, tmp_path):
     np.testing.assert_allclose(centred, takes[0] - takes[0].mean(axis=0), atol=2e-3)
 
 
+@pytest.mark.extra("secure")
 def test_natural_predicts_at_a_chosen_motion_scale(corpus_dir, tmp_path):
     model = tmp_path / "natural.skops"
     argv = ["train", "--corpus", str(corpus_dir), "--model", "natural", "-o", str(model)]
@@ -117,6 +144,7 @@ def test_natural_predicts_at_a_chosen_motion_scale(corpus_dir, tmp_path):
     np.testing.assert_allclose(motion["2"] - still, 2 * (motion["1"] - still), atol=2e-3)
 
 
+@pytest.mark.extra("secure")
 def test_predict_errors(corpus_dir, tmp_path, capsys):
     wav = str(sorted(corpus_dir.glob("*.wav"))[0])
     out = str(tmp_path / "out")
@@ -153,6 +181,7 @@ def test_predict_errors(corpus_dir, tmp_path, capsys):
     assert "corpus folder not found" in capsys.readouterr().err
 
 
+@pytest.mark.extra("secure")
 def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, capsys):
     model = tmp_path / "mean.skops"
     assert (
@@ -168,6 +197,7 @@ def test_predict_refuses_two_inputs_with_one_output_name(corpus_dir, tmp_path, c
     assert not out.exists()
 
 
+@pytest.mark.extra("secure")
 def test_train_into_a_missing_folder_creates_it_and_a_file_on_the_way_is_named(
     tmp_path, corpus_dir, capsys
 ):
@@ -225,6 +255,7 @@ def test_pickled_models_load_only_with_trust_pickle(corpus_dir, tmp_path, capsys
     assert main(["predict", str(model), wav, "-o", str(out), "--trust-pickle"]) == 0
 
 
+@pytest.mark.extra("secure")
 def test_predict_checks_its_options_before_writing(corpus_dir, tmp_path, capsys):
     model = tmp_path / "mean.skops"
     assert (
@@ -261,20 +292,11 @@ def test_compare_quick_on_a_six_utterance_corpus_writes_its_report(tmp_path, cap
     assert "Unpaired files" in err and "Traceback" not in err
 
 
-@pytest.fixture(scope="module")
-def mean_pose_model(corpus_dir, tmp_path_factory):
-    model = tmp_path_factory.mktemp("model") / "mean.skops"
-    assert (
-        main(["train", "--corpus", str(corpus_dir), "--model", "mean-pose", "-o", str(model)]) == 0
-    )
-    return model
-
-
-def test_render_a_model_beside_the_recorded_motion(corpus_dir, mean_pose_model, tmp_path, capsys):
+def test_render_a_model_beside_the_recorded_motion(corpus_dir, mean_model, tmp_path, capsys):
     av = pytest.importorskip("av")
     wav = sorted(corpus_dir.glob("*.wav"))[0]
     out = tmp_path / "clip.mp4"
-    argv = ["render", "--audio", str(wav), "--model", str(mean_pose_model)]
+    argv = ["render", "--audio", str(wav), "--model", str(mean_model)]
     argv += ["--motion", str(wav.with_suffix(".csv")), "--size", "64", "-o", str(out)]
     assert main(argv) == 0
     assert "wrote" in capsys.readouterr().out
@@ -284,13 +306,13 @@ def test_render_a_model_beside_the_recorded_motion(corpus_dir, mean_pose_model, 
         assert abs(float(container.duration / 1e6) - soundfile.info(wav).duration) < 0.2
 
 
-def test_render_errors_name_the_file(corpus_dir, mean_pose_model, tmp_path, capsys):
+def test_render_errors_name_the_file(corpus_dir, mean_model, tmp_path, capsys):
     pytest.importorskip("av")
     wavs = sorted(corpus_dir.glob("*.wav"))
     out = tmp_path / "clip.mp4"
     assert main(["render", "--motion", str(tmp_path / "none.csv"), "-o", str(out)]) == 1
     assert "none.csv" in capsys.readouterr().err
-    argv = ["render", "--audio", str(tmp_path / "none.wav"), "--model", str(mean_pose_model)]
+    argv = ["render", "--audio", str(tmp_path / "none.wav"), "--model", str(mean_model)]
     assert main([*argv, "-o", str(out)]) == 1
     assert "none.wav" in capsys.readouterr().err
     # Motion of another sentence: its duration differs.
@@ -303,13 +325,11 @@ def test_render_errors_name_the_file(corpus_dir, mean_pose_model, tmp_path, caps
     assert not out.exists()
 
 
-def test_rating_kit_from_a_model_and_recorded_motion(
-    corpus_dir, mean_pose_model, tmp_path, capsys
-):
+def test_rating_kit_from_a_model_and_recorded_motion(corpus_dir, mean_model, tmp_path, capsys):
     pytest.importorskip("av")
     wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:2]]
     out = tmp_path / "kit"
-    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}"]
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_model}"]
     argv += ["--system", f"truth={corpus_dir}", "--pairs", "--size", "64", "-o", str(out)]
     assert main(argv) == 0
     assert "wrote 4 clips and 2 pairs" in capsys.readouterr().out
@@ -320,22 +340,22 @@ def test_rating_kit_from_a_model_and_recorded_motion(
 
 
 def test_rating_kit_paper_table2_options_are_checked_before_any_work(
-    corpus_dir, mean_pose_model, tmp_path, capsys
+    corpus_dir, mean_model, tmp_path, capsys
 ):
     wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:1]]
     out = str(tmp_path / "kit")
     assert main(["rating-kit", *wavs, "-o", out]) == 1
     assert "--system NAME=PATH or --paper-table2" in capsys.readouterr().err
-    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}", "-o", out]
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_model}", "-o", out]
     assert main([*argv, "--train-corpus", str(corpus_dir)]) == 1
     assert "--train-corpus trains the systems of --paper-table2" in capsys.readouterr().err
-    argv = ["rating-kit", *wavs, "--paper-table2", "--system", f"hmm-graf4={mean_pose_model}"]
+    argv = ["rating-kit", *wavs, "--paper-table2", "--system", f"hmm-graf4={mean_model}"]
     assert main([*argv, "-o", out]) == 1
     assert "hmm-graf4=... is a name of --paper-table2's systems" in capsys.readouterr().err
     assert not (tmp_path / "kit").exists()
 
 
-def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path, monkeypatch):
+def test_rating_kit_reads_each_model_once(corpus_dir, mean_model, tmp_path, monkeypatch):
     pytest.importorskip("av")
     import sklearn_headmotion.cli._rating_commands as commands
 
@@ -343,11 +363,12 @@ def test_rating_kit_reads_each_model_once(corpus_dir, mean_pose_model, tmp_path,
     real = commands.load_system
     monkeypatch.setattr(commands, "load_system", lambda *a: calls.append(a) or real(*a))
     wavs = [str(w) for w in sorted(corpus_dir.glob("*.wav"))[:3]]
-    argv = ["rating-kit", *wavs, "--system", f"mean={mean_pose_model}", "--size", "32"]
+    argv = ["rating-kit", *wavs, "--system", f"mean={mean_model}", "--size", "32"]
     assert main([*argv, "-o", str(tmp_path / "kit")]) == 0
     assert len(calls) == 1  # one model, three sentences
 
 
+@pytest.mark.extra("secure")
 @needs_real_dev
 def test_train_on_real_clips_of_mixed_frame_rates_centered(tmp_path, capsys):
     model = tmp_path / "m.skops"
@@ -422,6 +443,7 @@ def test_pose_rate_overrides_an_openface_file_with_wrong_timestamps(tmp_path, mo
     assert "--pose-rate must be a positive number" in capsys.readouterr().err
 
 
+@pytest.mark.extra("secure")
 @needs_real_dev
 def test_pose_rate_on_a_corpus_folder_of_real_clips(tmp_path, capsys):
     model = tmp_path / "m.skops"
@@ -431,6 +453,7 @@ def test_pose_rate_on_a_corpus_folder_of_real_clips(tmp_path, capsys):
     assert "--pose-rate must be a positive number" in capsys.readouterr().err
 
 
+@pytest.mark.extra("secure")
 def test_messages_name_the_flag_to_type_and_the_api_keeps_keywords(tmp_path, corpus_copy, capsys):
     from sklearn_headmotion import load_corpus
 

@@ -133,6 +133,7 @@ def test_raw_pcm_on_standard_input_needs_its_rate(tmp_path):
     assert abs(len(out.splitlines()) - 1 - len(pcm) / 2 / 160) <= 2  # 100 poses per second
 
 
+@pytest.mark.extra("secure")
 def test_messages_name_flags_not_keywords(tmp_path):
     for _ in range(2):
         status, _, err = headmotion("predict", "natural", SPEECH, "-o", "p.csv", cwd=tmp_path)

@@ -80,6 +80,7 @@ def test_rating_kit_into_the_users_corpus_deletes_nothing(corpus_copy, mean_mode
     assert {p.name: p.read_bytes() for p in corpus_copy.iterdir()} == before
 
 
+@pytest.mark.extra("secure")
 def test_predict_into_the_corpus_folder_keeps_the_recorded_pose(corpus_copy, tmp_path, capsys):
     model = tmp_path / "m.skops"
     assert (

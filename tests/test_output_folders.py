@@ -196,6 +196,7 @@ def test_the_report_creates_missing_parents(quick_result, tmp_path):
     assert (tmp_path / "x" / "y" / "z" / "report.md").is_file()
 
 
+@pytest.mark.extra("plot")
 def test_the_report_keeps_the_users_files(quick_result, tmp_path):
     from sklearn_headmotion.comparison import REPORT_FILES, write_report
 

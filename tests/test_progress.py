@@ -3,6 +3,8 @@
 import io
 import time
 
+import pytest
+
 from sklearn_headmotion._progress import Progress
 from sklearn_headmotion.cli import main
 
@@ -29,6 +31,7 @@ def test_disabled_progress_writes_nothing():
     assert stream.getvalue() == ""
 
 
+@pytest.mark.extra("secure")
 def test_quiet_commands_write_no_progress(corpus_dir, tmp_path, capsys):
     argv = ["train", "--corpus", str(corpus_dir), "--model", "mean-pose"]
     assert main([*argv, "-o", str(tmp_path / "a.skops")]) == 0

@@ -46,6 +46,7 @@ def test_roll_tilts_the_top_of_the_head_to_the_viewers_left():
     assert np.allclose(_centroid([0, 0, 20], "neck"), _centroid([0, 0, 0], "neck"), atol=1)
 
 
+@pytest.mark.extra("pillow")
 def test_frames_put_tracks_side_by_side_with_titles():
     track = np.zeros((5, 3))
     frames = list(head_motion_frames({"true": track, "MLP": track + [0, 20, 0]}, size=101))
@@ -92,6 +93,7 @@ def test_bad_tracks_and_audio_are_named(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.extra("pillow")
 def test_the_jaw_opens_with_the_speech_the_same_for_every_panel():
     from sklearn_headmotion.visualization import mouth_opening
 

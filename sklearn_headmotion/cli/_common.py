@@ -14,7 +14,14 @@ from .._files import raise_if_unreadable
 
 
 class CommandError(Exception):
-    """An error to report to the user without a traceback."""
+    """An error to report to the user without a traceback.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.cli import CommandError, main
+    >>> issubclass(CommandError, Exception)
+    True
+    """
 
 
 @contextlib.contextmanager

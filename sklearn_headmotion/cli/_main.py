@@ -9,7 +9,6 @@ import sys
 import threading
 
 from .._files import WRITTEN
-from .._version import __version__
 
 #: A few lines that show each sub-command at work, at the end of its ``--help``.
 EXAMPLES = {
@@ -90,6 +89,12 @@ def build_parser():
     -------
     argparse.ArgumentParser
         The parser, with one sub-command per task.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.cli import build_parser
+    >>> build_parser().parse_args(["compare", "--quick"]).command
+    'compare'
     """
     from . import (
         _corpus_commands,
@@ -107,7 +112,12 @@ def build_parser():
             "roll) from speech with trajectory HMMs or a neural network."
         ),
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument(
+        "--version",
+        action=_VersionAction,
+        help="print the versions of the package, Python, the platform and the libraries "
+        "(for a bug report) and exit",
+    )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     _corpus_commands.add_commands(commands)
     _predict_command.add_command(commands)
@@ -118,6 +128,18 @@ def build_parser():
         command.formatter_class = _HelpFormatter
         command.epilog = "examples:\n\n" + "\n".join(f"  {line}" for line in EXAMPLES[name])
     return parser
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: :func:`sklearn_headmotion.show_versions`'s report, then exit."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ..utils._show_versions import versions_text
+
+        parser.exit(message=versions_text() + "\n")
 
 
 #: Ctrl-C seen during the current command (see :func:`_on_interrupt`).
@@ -165,6 +187,12 @@ def main(argv=None):
     -------
     int
         Exit status: 0 on success, 1 on an error reported to the user, 130 after Ctrl-C.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.cli import main
+    >>> main(["compare", "--quick", "-o", "results/"])  # doctest: +SKIP
+    0
     """
     written_before = len(WRITTEN)
     try:

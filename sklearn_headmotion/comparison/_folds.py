@@ -55,6 +55,17 @@ def split_corpus(corpus, random_state=0):
     -------
     train, test : ndarray of int
         Utterance indices.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion.comparison import split_corpus
+    >>> train, test = split_corpus(corpus)  # by speaker: no test speaker in training
+    >>> sorted(set(corpus.speakers[train]) & set(corpus.speakers[test]))
+    []
     """
     from sklearn.model_selection import GroupShuffleSplit
 
@@ -126,6 +137,19 @@ def comparison_folds(corpus, *, evaluation="cross-validation", folds=None, rando
     ValueError
         Too few utterances or speakers for the folds asked for (the message names the
         corpus's size and the folds).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion.comparison import comparison_folds
+    >>> folds = comparison_folds(corpus)
+    >>> len(folds.folds), folds.grouped
+    (3, True)
+    >>> folds.description
+    '3-fold cross-validation grouped by speaker (no test speaker is ever trained on)'
     """
     n = len(corpus.audio)
     speakers = np.asarray(corpus.speakers)

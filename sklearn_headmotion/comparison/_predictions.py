@@ -135,6 +135,22 @@ def read_predictions(
     -----
     UserWarning
         Files in ``folder`` that belong to no utterance (named; they are not scored).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> from sklearn_headmotion.comparison import read_predictions
+    >>> from sklearn_headmotion.datasets import write_head_csv
+    >>> corpus = make_talking_head_corpus(n_utterances=3, duration=(2, 3), random_state=0)
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> for uid, head in zip(corpus.utterance_ids, corpus.head):  # another system's files
+    ...     write_head_csv(Path(folder.name) / f"{uid}.csv", head[::-1], corpus.frame_rate)
+    >>> predictions = read_predictions(folder.name, corpus)
+    >>> [len(p) for p in predictions] == [len(h) for h in corpus.head]
+    True
+    >>> folder.cleanup()
     """
     root = Path(folder)
     what = f"the predictions {name!r}" if name else "the predictions"

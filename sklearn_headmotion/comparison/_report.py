@@ -98,6 +98,12 @@ def format_table(result):
     str
         Markdown table with 95% bootstrap intervals (and, for the default synthetic
         corpus, the paper's figures alongside). A row that could not be run says why.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.comparison import format_table, run_comparison
+    >>> result = run_comparison(quick=True)  # doctest: +SKIP
+    >>> print(format_table(result))  # doctest: +SKIP
     """
     s = result.settings
     # The paper's figures belong to its setting: the default synthetic corpus, split.
@@ -331,6 +337,14 @@ def check_report_folder(out_dir, *, overwrite=False, inputs=()):
     ValueError
         The folder holds files but was not written by the package, or a report name
         there is a file the package did not write.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from sklearn_headmotion.comparison import check_report_folder
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> _ = check_report_folder(folder.name)  # an empty folder takes a report
+    >>> folder.cleanup()
     """
     folder = OutputFolder(out_dir, overwrite=overwrite, inputs=inputs)
     folder.check(REPORT_FILES)
@@ -375,6 +389,12 @@ def write_report(result, out_dir, *, overwrite=False):
     -------
     list of str
         Paths written.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.comparison import run_comparison, write_report
+    >>> result = run_comparison(quick=True)  # doctest: +SKIP
+    >>> write_report(result, "results/", overwrite=True)  # doctest: +SKIP
     """
     folder = check_report_folder(out_dir, overwrite=overwrite)
     written = [folder.claim(name) for name in ("results.csv", "results.json", "utterances.csv")]

@@ -118,6 +118,17 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
         ``X_train``, ``y_train``, ``X_test``, ``y_test`` (features from
         :func:`~sklearn_headmotion.make_features`, head motion resampled to 100
         frames/s) and the utterance indices ``train``, ``test``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion.comparison import split_features
+    >>> data = split_features(corpus)
+    >>> len(data.X_train), data.X_train[0].shape[1]  # 42 audio dims at 100 frames/s
+    (4, 42)
     """
     train, test = split_corpus(corpus, random_state=random_state)
     X, y = _features_and_motion(corpus, include_voicing=include_voicing, n_jobs=n_jobs)
@@ -453,6 +464,12 @@ def run_comparison(
         ``computed`` and ``reused``, ``bytes`` read), ``settings`` (``evaluation``,
         ``folds`` with their utterance ids, what the intervals resample, ...) and
         ``timings`` (by system name, and ``features``).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.comparison import run_comparison, write_report
+    >>> result = run_comparison(quick=True, n_jobs=2)  # doctest: +SKIP
+    >>> write_report(result, "results/")  # doctest: +SKIP
     """
     names = list(COMPARED_SYSTEMS if systems is None else systems)
     unknown = [n for n in names if n not in SYSTEMS and n not in BUILTIN_ROWS]
@@ -638,9 +655,11 @@ def score_predictions(
         Name -> one (n_frames_i, 3) trajectory per corpus utterance, in degrees, at
         the corpus's ``frame_rate`` (:func:`~sklearn_headmotion.comparison.read_predictions`
         reads them from folders).
-    evaluation, folds
+    evaluation : {"cross-validation", "split"}, default="cross-validation"
         How the references are fitted and which utterances are scored (see
         :func:`run_comparison`); with cross-validation every utterance is scored.
+    folds : int >= 2, "speakers" or None, default=None
+        The cross-validation's folds, as :func:`run_comparison`'s.
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
     cache : str or path-like, default=None

@@ -55,6 +55,12 @@ def system_label(name):
     -------
     str
         E.g. ``"graf4 (true labels)"`` for ``"hmm-graf4:true-labels"``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.comparison import system_label
+    >>> system_label("hmm-graf4")
+    'graf4'
     """
     if name.endswith(":true-labels") and name.rsplit(":", 1)[0] in SYSTEMS:
         return f"{SYSTEMS[name.rsplit(':', 1)[0]]} (true labels)"

@@ -58,6 +58,16 @@ def speech_energy(audio, sr, frame_rate, n_frames):
     ndarray of shape (n_frames,)
         Mean-square energy in dB, floored :data:`ENERGY_RANGE_DB` below its loudest
         frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion.comparison import speech_energy
+    >>> sr = 16000
+    >>> wave = np.concatenate([np.zeros(sr), 0.1 * np.ones(sr)]).astype(np.float32)
+    >>> energy = speech_energy(wave, sr, frame_rate=25, n_frames=50)
+    >>> energy.shape, bool(energy[40] > energy[10])  # silence, then a louder second
+    ((50,), True)
     """
     db = frame_energy_db(np.asarray(audio, dtype=np.float64), sr, frame_rate, n_frames)
     return np.maximum(db, db.max() - ENERGY_RANGE_DB) if len(db) else db

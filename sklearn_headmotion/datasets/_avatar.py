@@ -71,6 +71,13 @@ def vmc_quaternions(head):
     See Also
     --------
     head_quaternions : The same rotations in the package's axes.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.datasets import vmc_quaternions
+    >>> vmc_quaternions([[90.0, 0.0, 0.0], [0.0, 90.0, 0.0]]).round(4)  # a nod, a turn
+    array([[ 0.7071, -0.    , -0.    ,  0.7071],
+           [ 0.    , -0.7071, -0.    ,  0.7071]])
     """
     return head_quaternions(head) * np.array([1.0, -1.0, -1.0, 1.0])
 
@@ -117,6 +124,19 @@ def write_gltf(path, head, frame_rate, *, overwrite=False):
         Frames per second.
     overwrite : bool, default=False
         Replace an existing file; without it an existing ``path`` is an error.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import write_gltf
+    >>> write_gltf(Path(folder.name) / "take.glb", nod, frame_rate=25)
+    >>> (Path(folder.name) / "take.glb").read_bytes()[:4]  # glTF's binary magic
+    b'glTF'
+    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     times = (np.arange(len(head)) / frame_rate).astype("<f4")
@@ -233,6 +253,19 @@ def write_live_link_csv(path, head, frame_rate, *, timecode_rate=60.0, overwrite
         Frame rate of the timecode (the app records at 60).
     overwrite : bool, default=False
         Replace an existing file; without it an existing ``path`` is an error.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import write_live_link_csv
+    >>> write_live_link_csv(Path(folder.name) / "take.csv", nod, frame_rate=25)
+    >>> (Path(folder.name) / "take.csv").read_text().split(",")[:2]
+    ['Timecode', 'BlendshapeCount']
+    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     zeros = ",".join(["0"] * len(ARKIT_BLEND_SHAPES))

@@ -268,18 +268,32 @@ def read_bvh(path, *, joint="Head", relative_to=None, up_axis=None):
         the root to ``joint`` (spine and neck) run along, ``"y"`` where they say
         nothing. An axis given that the offsets contradict is an error naming both.
 
-    Warns
-    -----
-    UserWarning
-        The head joint's bone lies along X: a rotation about X twists that bone, so
-        the pitch may not be a nod.
-
     Returns
     -------
     angles : ndarray of shape (n_frames, 3)
         Pitch, yaw, roll in degrees.
     frame_rate : float
         ``1 / Frame Time``, snapped to a nominal rate within 0.1%.
+
+    Warns
+    -----
+    UserWarning
+        The head joint's bone lies along X: a rotation about X twists that bone, so
+        the pitch may not be a nod.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import read_bvh, write_bvh
+    >>> write_bvh(Path(folder.name) / "take.bvh", nod, frame_rate=25)
+    >>> angles, frame_rate = read_bvh(Path(folder.name) / "take.bvh", joint="Head")
+    >>> angles.shape, frame_rate
+    ((50, 3), 25.0)
+    >>> folder.cleanup()
     """
     joints, parents, motion, frame_time, skeleton = _parse_bvh(path)
     head = _find_joint(path, joints, joint)
@@ -352,6 +366,20 @@ def write_bvh(path, head, frame_rate, *, overwrite=False):
         Frame rate.
     overwrite : bool, default=False
         Replace an existing file; without it an existing ``path`` is an error.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import read_bvh, write_bvh
+    >>> write_bvh(Path(folder.name) / "take.bvh", nod, frame_rate=25)
+    >>> angles, frame_rate = read_bvh(Path(folder.name) / "take.bvh")
+    >>> bool(np.allclose(angles, nod, atol=1e-4)), frame_rate
+    (True, 25.0)
+    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     pitch, yaw, roll = head.T

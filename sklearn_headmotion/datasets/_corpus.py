@@ -173,6 +173,23 @@ def load_corpus(
         ((n_utterances, 3) array of subtracted mean poses, or None), ``gaps`` (per
         utterance, the interpolated tracking gaps as (start_s, end_s)), ``files`` (the
         (audio, pose) paths) and ``DESCR``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import soundfile
+    >>> from sklearn_headmotion import load_corpus, make_talking_head_corpus
+    >>> from sklearn_headmotion.datasets import write_head_csv
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> made = make_talking_head_corpus(n_utterances=3, duration=(2, 3), random_state=0)
+    >>> for uid, audio, head in zip(made.utterance_ids, made.audio, made.head):
+    ...     soundfile.write(Path(folder.name) / f"{uid}.wav", audio, made.sr)
+    ...     write_head_csv(Path(folder.name) / f"{uid}.csv", head, made.frame_rate)
+    >>> corpus = load_corpus(folder.name, frame_rate=25)
+    >>> corpus.utterance_ids.tolist(), corpus.frame_rate
+    (['utt000', 'utt001', 'utt002'], 25.0)
+    >>> folder.cleanup()
     """
     folder = Path(path)
     raise_if_unreadable(folder, "corpus folder", folder=True)

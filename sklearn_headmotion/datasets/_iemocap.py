@@ -129,12 +129,22 @@ def load_iemocap(
         IEMOCAP's root folder, holding ``Session1`` .. ``Session5``.
     sessions : list of int, default=None
         The sessions to read (1-5); None reads all.
-    sr, frame_rate, center, duration_tolerance, lazy, pose_rate
-        As :func:`load_corpus`'s; the motion is at 120 frames/s unless ``frame_rate``
-        resamples it.
+    sr : int, default=16000
+        The audio's sampling rate, as :func:`load_corpus`'s.
+    frame_rate : float, default=None
+        The motion's frame rate: 120 frames/s (the files' own) unless given, when it is
+        resampled to it.
+    center : {None, "utterance"}, default=None
+        As :func:`load_corpus`'s.
+    duration_tolerance : float, default=0.2
+        As :func:`load_corpus`'s.
     on_unpaired : {"raise", "warn"}, default="raise"
         A speaking sentence without its ``MOCAP_head`` file (IEMOCAP lacks a few): an
         error naming them all, or a warning naming them and skipping them.
+    lazy : bool, default=False
+        As :func:`load_corpus`'s.
+    pose_rate : float, default=None
+        As :func:`load_corpus`'s.
     with_translation : bool, default=False
         Also return the head's translation (mm) in ``translation``, one
         (n_frames_i, 3) array per sentence at the file's own rate (not resampled, not
@@ -151,6 +161,15 @@ def load_iemocap(
         A dialog whose marker-wearing actor cannot be told from its name, a sentence
         whose speaker is unknown, a motion file that cannot be read or is shorter than
         its audio (named).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.datasets import load_iemocap
+    >>> corpus = load_iemocap(
+    ...     "IEMOCAP_full_release/", sessions=[1], frame_rate=25, center="utterance"
+    ... )  # doctest: +SKIP
+    >>> sorted(set(corpus.speakers))  # doctest: +SKIP
+    ['Ses01F', 'Ses01M']
     """
     root = Path(root)
     found = [

@@ -57,6 +57,20 @@ def read_iemocap_head(path):
         No header naming the columns, a row with another number of values (its line
         named), non-numeric or non-finite values, fewer than 2 frames, or times that do
         not increase.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from sklearn_headmotion.datasets import read_iemocap_head
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "Ses01F_impro01_F000.txt"
+    >>> rows = [f"{i} {i / 120:.4f} 1.0 0.5 -2.0 0.0 0.0 0.0" for i in range(240)]
+    >>> _ = path.write_text("Frame# Time pitch roll yaw tra_x tra_y tra_z\\n" + "\\n".join(rows))
+    >>> angles, frame_rate, translation = read_iemocap_head(path)
+    >>> angles[0], frame_rate  # reordered to pitch, yaw, roll
+    (array([ 1. , -2. ,  0.5]), 120.0)
+    >>> folder.cleanup()
     """
     lines = read_text_lines(path, "IEMOCAP head-motion file")
     header, rows, after_header = None, [], False

@@ -235,6 +235,20 @@ def read_head_csv(path):
         Pitch, yaw, roll in degrees.
     frame_rate : float
         Frame rate from the timestamps.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import read_head_csv, write_head_csv
+    >>> write_head_csv(Path(folder.name) / "take.csv", nod, frame_rate=25)
+    >>> angles, frame_rate = read_head_csv(Path(folder.name) / "take.csv")
+    >>> bool(np.allclose(angles, nod, atol=1e-6)), frame_rate
+    (True, 25.0)
+    >>> folder.cleanup()
     """
     header, rows = _read_table(path)
     table = _columns(path, header, rows, HEAD_CSV_COLUMNS)
@@ -289,6 +303,22 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None)
         Frame rate from the timestamps (snapped to a nominal rate), or the one given.
     gaps : list of (float, float)
         Start and end times (seconds) of the interpolated gaps.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from sklearn_headmotion.datasets import read_openface_csv
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "clip.csv"
+    >>> rows = [f"{i / 25:.2f}, 0.98, 1, 0.1, 0.0, 0.0" for i in range(25)]
+    >>> _ = path.write_text(
+    ...     "timestamp, confidence, success, pose_Rx, pose_Ry, pose_Rz\\n" + "\\n".join(rows)
+    ... )
+    >>> angles, frame_rate, gaps = read_openface_csv(path)
+    >>> angles[0].round(2), frame_rate, gaps  # Rx of 0.1 rad is a nod of 5.73 degrees
+    (array([5.73, 0.  , 0.  ]), 25.0, [])
+    >>> folder.cleanup()
     """
     header, rows = _read_table(path)
     table = _columns(
@@ -391,6 +421,20 @@ def write_head_csv(path, head, frame_rate, *, start_time=0.0, overwrite=False):
         Time of the first frame.
     overwrite : bool, default=False
         Replace an existing file; without it an existing ``path`` is an error.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from sklearn_headmotion.datasets import read_head_csv, write_head_csv
+    >>> write_head_csv(Path(folder.name) / "take.csv", nod, frame_rate=25)
+    >>> angles, frame_rate = read_head_csv(Path(folder.name) / "take.csv")
+    >>> angles.shape, frame_rate
+    ((50, 3), 25.0)
+    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     times = start_time + np.arange(len(head)) / frame_rate

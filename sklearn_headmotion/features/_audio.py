@@ -658,7 +658,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
         return np.hstack(columns).astype(np.float64)
 
     def get_feature_names_out(self, input_features=None):
-        """Names of the feature columns.
+        """Get the names of the feature columns.
 
         Parameters
         ----------

@@ -114,6 +114,21 @@ def read_audio(path, sr):
     -------
     ndarray of shape (n_samples,) and dtype float32
         The waveform.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import soundfile
+    >>> from sklearn_headmotion.features import read_audio
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "speech.wav"
+    >>> soundfile.write(path, np.zeros(8000, dtype=np.float32), 8000)  # 1 s at 8 kHz
+    >>> wave = read_audio(path, sr=16000)  # resampled
+    >>> wave.shape, wave.dtype
+    ((16000,), dtype('float32'))
+    >>> folder.cleanup()
     """
     _check_audio_file(path)
     if _is_video(path):

@@ -177,7 +177,7 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     n_jobs : int, default=None
         Parallel jobs (None: one, unless inside a joblib ``parallel_config``).
     verbose : int, default=0
-        joblib's progress messages.
+        The verbosity of joblib's progress messages.
 
     Returns
     -------

@@ -110,7 +110,7 @@ class ContextWindow(
         return x[index].reshape(len(x), -1)
 
     def get_feature_names_out(self, input_features=None):
-        """Names of the output columns: ``name@-10``, ..., ``name@+0``, ..., ``name@+10``.
+        """Get the names of the output columns: ``name@-10``, ..., ``name@+0``, ..., ``name@+10``.
 
         Parameters
         ----------

@@ -112,7 +112,7 @@ class DeltaStacker(
         return np.hstack([x] + [apply_window(x, w) for w in self.windows_])
 
     def get_feature_names_out(self, input_features=None):
-        """Names of the output columns: ``name``, ``name_d1``, ``name_d2``, ...
+        """Get the names of the output columns: ``name``, ``name_d1``, ``name_d2``, ...
 
         Parameters
         ----------

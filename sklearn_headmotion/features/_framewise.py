@@ -127,7 +127,7 @@ class FrameWise(
 
     @available_if(_estimator_has("get_feature_names_out"))
     def get_feature_names_out(self, input_features=None):
-        """Output feature names of the wrapped transformer.
+        """Get the output feature names of the wrapped transformer.
 
         Parameters
         ----------

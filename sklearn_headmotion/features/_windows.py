@@ -46,6 +46,12 @@ def check_windows(windows, order):
     -------
     windows : tuple of ndarray
         ``order`` float windows.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.features import HTS_WINDOWS, check_windows
+    >>> check_windows(HTS_WINDOWS, 1)  # the delta window alone
+    (array([-0.5,  0. ,  0.5]),)
     """
     if windows is None:
         windows = HTS_WINDOWS
@@ -125,6 +131,15 @@ def window_matrix(n_frames, window):
     scipy.sparse.csr_matrix
         Banded matrix (bandwidth ``L``); coefficients that fall outside the sequence are
         added to the first or last column, which repeats the edge frame.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.features import HTS_WINDOWS, window_matrix
+    >>> window_matrix(4, HTS_WINDOWS[1]).toarray()  # delta-delta, edges held
+    array([[-1.,  1.,  0.,  0.],
+           [ 1., -2.,  1.,  0.],
+           [ 0.,  1., -2.,  1.],
+           [ 0.,  0.,  1., -1.]])
     """
     half = len(window) // 2
     rows, cols, vals = [], [], []

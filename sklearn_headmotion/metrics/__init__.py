@@ -106,7 +106,7 @@ jerk_scorer = make_scorer(_log_ratio_error(jerk_ratio), greater_is_better=False)
     prefer_skip_nested_validation=True,
 )
 def recognition_scorer(estimator, X, y):
-    """Cohen's kappa of the classes a fitted trajectory-HMM model recognizes.
+    """Score by Cohen's kappa the classes a fitted trajectory-HMM model recognizes.
 
     A scorer for ``scoring=`` (greater is better): the classes recognized from ``X``
     (``estimator.recognize``) against those the model's own labeller gives the true
@@ -126,6 +126,21 @@ def recognition_scorer(estimator, X, y):
     -------
     float
         Kappa (see :func:`recognition_rate`).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion import (
+    ...     Resampler, TrajectoryHMMRegressor, make_features, recognition_scorer
+    ... )
+    >>> X = make_features(sr=corpus.sr).fit_transform(corpus.audio)  # doctest: +SKIP
+    >>> to_100 = Resampler(source_rate=corpus.frame_rate, target_rate=100)
+    >>> y = to_100.fit_transform(corpus.head)  # doctest: +SKIP
+    >>> model = TrajectoryHMMRegressor(random_state=0).fit(X, y)  # doctest: +SKIP
+    >>> recognition_scorer(model, X, y)  # doctest: +SKIP
     """
     model, inputs = estimator, X
     if hasattr(estimator, "steps"):

@@ -261,7 +261,8 @@ def split_half_distance(
     ----------
     y : list of array-like of shape (n_frames_i, n_angles)
         The true motion; at least two utterances.
-    metric : {"velocity_spectrum_distance", "angle_coupling_distance"}, default=...
+    metric : {"velocity_spectrum_distance", "angle_coupling_distance"}, \
+            default="velocity_spectrum_distance"
         Which distance (spectra up to 10 Hz).
     frame_rate : float, default=100.0
         Frames per second.
@@ -272,7 +273,8 @@ def split_half_distance(
 
     Returns
     -------
-    float
+    distance : float
+        The mean distance between the two halves over the ``n_splits`` halvings.
 
     Examples
     --------

@@ -368,6 +368,24 @@ def cross_val_predict(
     -------
     list
         One prediction per utterance, in the order of ``X``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn.model_selection import GroupKFold
+    >>> from sklearn_headmotion import (
+    ...     RandomHeadRegressor, Resampler, cross_val_predict, make_features
+    ... )
+    >>> X = make_features(sr=corpus.sr).fit_transform(corpus.audio)
+    >>> y = Resampler(source_rate=corpus.frame_rate, target_rate=100).fit_transform(corpus.head)
+    >>> predicted = cross_val_predict(
+    ...     RandomHeadRegressor(random_state=0), X, y, groups=corpus.speakers, cv=GroupKFold(3)
+    ... )
+    >>> len(predicted), all(len(p) == len(t) for p, t in zip(predicted, y))
+    (6, True)
     """
     params = {} if params is None else dict(params)
     n_samples = _num_samples(X)

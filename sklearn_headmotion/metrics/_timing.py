@@ -360,6 +360,17 @@ def speech_onsets(audio, *, sr=16000):
     -------
     list of ndarray
         Onset times in seconds, for :func:`beat_alignment`.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion import speech_onsets
+    >>> onsets = speech_onsets(corpus.audio[:2], sr=corpus.sr)
+    >>> len(onsets), bool((onsets[0] >= 0).all())
+    (2, True)
     """
     from ..features._spectral import onset_times
 

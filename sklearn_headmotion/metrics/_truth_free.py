@@ -408,6 +408,25 @@ def truth_free_figures(statistics, weights, reference=None):
     -------
     dict of str to ndarray of shape (n_rows,)
         One array per name of :data:`FIGURES`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> from sklearn_headmotion.comparison import speech_energy
+    >>> from sklearn_headmotion.metrics import truth_free_figures
+    >>> from sklearn_headmotion.metrics._truth_free import clip_statistics
+    >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(2, 3), random_state=0)
+    >>> energy = [
+    ...     speech_energy(a, corpus.sr, corpus.frame_rate, len(h))
+    ...     for a, h in zip(corpus.audio, corpus.head)
+    ... ]
+    >>> statistics = clip_statistics(
+    ...     corpus.head, energy, frame_rate=corpus.frame_rate, speed_edges=np.linspace(0, 200, 21)
+    ... )
+    >>> figures = truth_free_figures(statistics, np.ones((1, 4)))  # every clip once
+    >>> sorted(figures)[:4]
+    ['amplitude', 'coupling', 'diversity', 'lag']
     """
     weights = np.asarray(weights, dtype=float)
     figures = {}

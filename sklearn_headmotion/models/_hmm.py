@@ -464,7 +464,7 @@ class TrajectoryHMMRegressor(
             self.class_log_transitions_ = np.log(np.where(rows > 0, counts / rows, 0.0))
 
     def motion_labels(self, y):
-        """Classes of head motion by the fitted labeller: the oracle's labels.
+        """Label head motion by the fitted labeller: the oracle's labels.
 
         Parameters
         ----------

@@ -58,7 +58,8 @@ def loudness(x, *, column, frame_rate, smoothing=0.05, lead=0.0):
 
     Returns
     -------
-    ndarray of shape (n_frames,)
+    loudness : ndarray of shape (n_frames,)
+        The standardized loudness of each frame.
 
     Examples
     --------

@@ -29,7 +29,9 @@ _LAMBDA_MIN, _LAMBDA_MAX = 1e-15, 1e100
 class SCGResult:
     """Outcome of :func:`scg_minimize`.
 
-    Attributes
+    Its fields are its parameters and its attributes.
+
+    Parameters
     ----------
     x : ndarray
         Final point.
@@ -45,6 +47,14 @@ class SCGResult:
         Why the optimization stopped.
     fun_history : list of float
         Objective after every iteration.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion.models import scg_minimize
+    >>> result = scg_minimize(lambda x: (float(x @ x), 2 * x), np.ones(3))
+    >>> result.fun < 1e-8, result.message != ""
+    (True, True)
     """
 
     x: np.ndarray

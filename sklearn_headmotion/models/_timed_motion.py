@@ -140,6 +140,10 @@ class TimedMotionRegressor(
     motion_scale : float, default=1.0
         Multiplies the motion (speed and amplitude) of every take; 1 is the training
         motion's, 0 the still posture. It acts at generation: no refit needed.
+    rhythm : {"ar", "smooth"}, default="ar"
+        How the velocity moves between the intensity's beats: an autoregression fitted
+        to the training velocity (its spectrum and the angles' coupling), or smoothed
+        noise with one time constant (flat spectrum to several Hz: a trembling head).
     intensity_cues : tuple of str, default=None
         Cues beyond loudness for the intensity model: any of ``"pitch"`` (log F0 and
         its rate of change over the window), ``"pauses"`` (quiet stretches over the
@@ -150,10 +154,6 @@ class TimedMotionRegressor(
         stream.
     f0_column : int, default=13
         Column of ``X`` holding the log F0 (for ``"pitch"``).
-    rhythm : {"ar", "smooth"}, default="ar"
-        How the velocity moves between the intensity's beats: an autoregression fitted
-        to the training velocity (its spectrum and the angles' coupling), or smoothed
-        noise with one time constant (flat spectrum to several Hz: a trembling head).
     frame_rate : float, default=100.0
         Frames per second of ``X`` and ``y``.
     random_state : int, RandomState instance or None, default=None
@@ -522,12 +522,22 @@ class TimedMotionRegressor(
         return int(np.ceil(3.0 / leak.min()))
 
     def calibration_targets(self, y):
-        """The training motion's mean frame speed and the ratios the takes must match.
+        """Measure the training motion's mean frame speed and the ratios takes must match.
 
-        Returns the speed (degrees per frame) and a dict: ``leak`` (amplitude per speed
-        of every angle) and, with ``rhythm="smooth"``, ``smoothing`` (acceleration per
-        speed) and ``regularity`` (spread of the frame speeds per mean); None for heads
-        that never move.
+        Parameters
+        ----------
+        y : list of ndarray of shape (n_frames_i, 3)
+            The training motion.
+
+        Returns
+        -------
+        speed : float
+            The mean frame speed (degrees per frame).
+        targets : dict or None
+            ``leak`` (amplitude per speed of every angle) and, with
+            ``rhythm="smooth"``, ``smoothing`` (acceleration per speed) and
+            ``regularity`` (spread of the frame speeds per mean); None for heads that
+            never move.
         """
         steps = _frame_steps(y, 1)
         speed = float(steps.mean())

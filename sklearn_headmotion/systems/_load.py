@@ -43,6 +43,12 @@ def load_model(path, *, trust_pickle=False):
     ------
     FileNotFoundError
         ``path`` is neither a file nor a built-in model; the message lists those.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import load_model
+    >>> load_model("natural")  # a built-in model by name; a path reads a model file
+    TrainedSystem(name='natural', sr=16000, frame_rate=100)
     """
     raise_if_unreadable(path, "model file")
     if not os.path.exists(path):

@@ -139,7 +139,9 @@ def _baseline(strategy):
 class SystemSpec:
     """One named system: how reports call it, what it is, how to build it.
 
-    Attributes
+    Its fields are its parameters and its attributes.
+
+    Parameters
     ----------
     name : str
         The name :func:`make_system` takes (``"natural"``).
@@ -149,6 +151,13 @@ class SystemSpec:
         One line for ``--help`` and the documentation.
     build : callable
         ``build(random_state, n_jobs, quick)`` -> unfitted estimator.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.systems import REGISTRY
+    >>> spec = REGISTRY["natural"]
+    >>> spec.name, type(spec).__name__
+    ('natural', 'SystemSpec')
     """
 
     name: str

@@ -163,6 +163,7 @@ class TrainedSystem:
         Returns
         -------
         self : TrainedSystem
+            The system, changed in place.
 
         Raises
         ------
@@ -374,6 +375,17 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False, cach
     -------
     TrainedSystem
         Predicting head motion at 100 frames/s from speech at ``corpus.sr``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion import train_system
+    >>> system = train_system("energy-timed", corpus)
+    >>> system.predict(corpus.audio[0]).shape[1]  # pitch, yaw, roll at 100 frames/s
+    3
     """
     return train_systems(
         [name], corpus, random_state=random_state, n_jobs=n_jobs, quick=quick, cache=cache
@@ -421,6 +433,17 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False, ca
     dict
         Name -> :class:`TrainedSystem`, in the order of ``names``. With ``cache``, each
         has ``cache_summary`` (the folder, utterances computed and reused, bytes read).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import make_talking_head_corpus
+    >>> corpus = make_talking_head_corpus(
+    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
+    ... )
+    >>> from sklearn_headmotion import train_systems
+    >>> systems = train_systems(["mean-pose", "energy-timed"], corpus)  # features once
+    >>> sorted(systems)
+    ['energy-timed', 'mean-pose']
     """
     unknown = [name for name in names if name not in REGISTRY]
     if unknown or len(set(names)) != len(names):

@@ -1,4 +1,5 @@
-"""Utilities: the Dask backend, and estimator checks for developers of sequence estimators."""
+"""Utilities: the Dask backend, versions for bug reports, and estimator checks for
+developers of sequence estimators."""
 
 from .._lazy import attach
 
@@ -10,6 +11,10 @@ __getattr__, __dir__, __all__ = attach(
         ],
         "._parallel": [
             "WorkerDiedError",
+        ],
+        "._show_versions": [
+            "show_versions",
+            "versions_text",
         ],
     },
 )

@@ -42,7 +42,14 @@ N_JOBS = [
 
 
 class WorkerDiedError(ChildProcessError):
-    """A worker process died (killed, out of memory) before its task returned."""
+    """A worker process died (killed, out of memory) before its task returned.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.utils import WorkerDiedError
+    >>> issubclass(WorkerDiedError, OSError)  # caught with the other system errors
+    True
+    """
 
 
 def worker_death_errors():

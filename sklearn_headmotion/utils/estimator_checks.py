@@ -79,6 +79,12 @@ def all_estimators():
     list of (str, type)
         Name and class of every :class:`~sklearn.base.BaseEstimator` subclass listed in
         the package's ``__all__``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.utils.estimator_checks import all_estimators
+    >>> [name for name, _ in all_estimators()][:3]
+    ['AudioFeatures', 'ContextWindow', 'DeltaStacker']
     """
     import sklearn_headmotion
 
@@ -102,6 +108,13 @@ def construct_instance(estimator_class):
     -------
     estimator instance
         With ``random_state=0`` where the estimator has one.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import Resampler
+    >>> from sklearn_headmotion.utils.estimator_checks import construct_instance
+    >>> construct_instance(Resampler)
+    Resampler(source_rate=25.0, target_rate=100.0)
     """
     params = {}
     for name, param in inspect.signature(estimator_class.__init__).parameters.items():
@@ -137,6 +150,14 @@ def make_check_data(estimator, random_state=0):
         Eight input sequences of different lengths.
     y : list of ndarray of shape (n_frames_i, 3)
         Matching head-motion-like targets (frame-aligned with ``X`` for frame input).
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import RandomHeadRegressor
+    >>> from sklearn_headmotion.utils.estimator_checks import make_check_data
+    >>> X, y = make_check_data(RandomHeadRegressor())
+    >>> len(X) == len(y), X[0].ndim
+    (True, 2)
     """
     rng = np.random.default_rng(random_state)
     lengths = rng.integers(60, 120, size=8)
@@ -328,7 +349,7 @@ def sequence_checks(estimator, expected_failed_checks=None):
     estimator : estimator instance
         Estimator to check.
     expected_failed_checks : dict, default=None
-        scikit-learn check name -> reason, for the checks of
+        A scikit-learn check's name -> the reason, for the checks of
         :func:`sklearn.utils.estimator_checks.check_estimator` the estimator is known to
         fail (frame-mode estimators only).
 
@@ -336,6 +357,14 @@ def sequence_checks(estimator, expected_failed_checks=None):
     ------
     callable
         Check functions taking ``(name, estimator)``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import RandomHeadRegressor
+    >>> from sklearn_headmotion.utils.estimator_checks import sequence_checks
+    >>> estimator = RandomHeadRegressor(random_state=0)
+    >>> for check in sequence_checks(estimator):  # doctest: +SKIP
+    ...     check(estimator)
     """
     yield from _DATA_FREE_CHECKS
     input_tags = get_tags(estimator).input_tags

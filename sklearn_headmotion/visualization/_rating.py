@@ -146,6 +146,13 @@ def make_rating_kit(
     Bunch
         ``page`` (path of index.html), ``key`` (path of key.csv), ``kit_id``,
         ``n_clips``, ``n_pairs``.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion import load_pretrained
+    >>> from sklearn_headmotion.visualization import make_rating_kit
+    >>> systems = {"natural": load_pretrained("natural"), "still": load_pretrained("energy-timed")}
+    >>> make_rating_kit(systems, ["a.wav", "b.wav"], "kit/", random_state=0)  # doctest: +SKIP
     """
     audio = [os.fspath(p) for p in audio]
     _check_systems(systems, audio)
@@ -420,6 +427,12 @@ def mean_opinion_scores(key, answers, *, confidence_level=0.95, exclude_failing=
         per rater and question: repeated identical answers (a row twice, a file given
         twice) count once, different ones are an error. Repeated clips count only as
         attention checks, not in the scores.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.visualization import format_rating_results, mean_opinion_scores
+    >>> results = mean_opinion_scores("kit/key.csv", ["answers_ann.csv"])  # doctest: +SKIP
+    >>> print(format_rating_results(results))  # doctest: +SKIP
     """
     answers = list(answers)
     if not answers:
@@ -472,6 +485,12 @@ def format_rating_results(results):
     -------
     str
         One table of mean opinion scores, and one of preferences when there are any.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.visualization import format_rating_results, mean_opinion_scores
+    >>> results = mean_opinion_scores("kit/key.csv", ["answers_ann.csv"])  # doctest: +SKIP
+    >>> print(format_rating_results(results))  # doctest: +SKIP
     """
 
     def interval(low, high, digits):

@@ -134,9 +134,9 @@ def head_motion_frames(tracks, *, titles=None, size=320, mouth=None):
     >>> import numpy as np
     >>> from sklearn_headmotion.visualization import head_motion_frames
     >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 25)), np.zeros(25), np.zeros(25)])
-    >>> frames = list(head_motion_frames({"nodding": nod}, size=64))
+    >>> frames = list(head_motion_frames([nod], titles=[""], size=64))  # untitled
     >>> len(frames), frames[0].shape
-    (25, (98, 64, 3))
+    (25, (70, 64, 3))
     """
     named = _named_tracks(tracks, titles)
     size += size % 2

@@ -56,6 +56,14 @@ def write_video(path, frames, frame_rate, *, audio=None, sr=None, overwrite=Fals
     -------
     int
         Number of frames written.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_headmotion.visualization import head_motion_frames, write_video
+    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> frames = head_motion_frames([nod], titles=[""], size=64)
+    >>> write_video("nod.mp4", frames, frame_rate=25)  # doctest: +SKIP
     """
     av = _av()
     path = os.fspath(path)

@@ -131,6 +131,7 @@ def test_the_corpus_folder_itself_is_not_predictions(corpus_dir):
         read_predictions(corpus_dir, corpus)
 
 
+@pytest.mark.extra("plot")
 def test_headmotion_score_and_compare_take_predictions(tmp_path, corpus_dir, small_corpus, capsys):
     folder = _predictions_folder(tmp_path / "truth", small_corpus)
     out = tmp_path / "scores"

@@ -358,6 +358,7 @@ def test_iemocap_a_dialog_whose_actor_is_unknown_is_an_error(tmp_path):
         load_iemocap(root, sessions=[3])
 
 
+@pytest.mark.extra("secure")
 def test_iemocap_from_load_corpus_and_the_command_line(tmp_path, capsys):
     from sklearn_headmotion.cli import main
 

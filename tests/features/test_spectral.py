@@ -10,6 +10,13 @@ from tests.shared_data import REAL_DEV, needs_real_dev
 librosa = pytest.importorskip("librosa")
 
 
+def assert_librosas(ours, expected):
+    """Equal to librosa's up to float32 rounding (another summation order, FFT or BLAS)."""
+    assert ours.shape == expected.shape and ours.dtype == expected.dtype
+    scale = float(np.max(np.abs(expected)))
+    np.testing.assert_allclose(ours, expected, rtol=1e-5, atol=1e-6 * scale)
+
+
 @pytest.fixture(scope="module")
 def noise():
     return np.random.default_rng(0).standard_normal(16000).astype(np.float32)
@@ -18,7 +25,7 @@ def noise():
 @pytest.mark.parametrize(("sr", "n_fft", "n_mels"), [(16000, 512, 40), (22050, 2048, 128)])
 def test_mel_filterbank_is_librosas(sr, n_fft, n_mels):
     expected = librosa.filters.mel(sr=sr, n_fft=n_fft, n_mels=n_mels)
-    np.testing.assert_array_equal(_spectral.mel_filterbank(sr, n_fft, n_mels), expected)
+    assert_librosas(_spectral.mel_filterbank(sr, n_fft, n_mels), expected)
 
 
 @pytest.mark.parametrize("center", [False, True])
@@ -27,13 +34,13 @@ def test_power_spectrogram_is_librosas(noise, center):
     ours = _spectral.power_spectrogram(
         noise, n_fft=512, hop_length=160, win_length=400, center=center
     )
-    np.testing.assert_array_equal(ours, stft.real**2 + stft.imag**2)
+    assert_librosas(ours, stft.real**2 + stft.imag**2)
 
 
 def test_cepstra_and_frames_are_librosas(noise):
     log_mel = np.log(np.random.default_rng(1).random((40, 50)) + 1e-3)
     expected = librosa.feature.mfcc(S=log_mel, n_mfcc=13)
-    np.testing.assert_array_equal(_spectral.mfcc_from_log_mel(log_mel, 13), expected)
+    assert_librosas(_spectral.mfcc_from_log_mel(log_mel, 13), expected)
     frames = librosa.util.frame(noise, frame_length=400, hop_length=160).T
     np.testing.assert_array_equal(_spectral.frame_signal(noise, 400, 160), frames)
     with pytest.raises(ValueError, match="10 samples cannot hold a frame of 400"):
@@ -44,8 +51,7 @@ def test_cepstra_and_frames_are_librosas(noise):
 def test_resample_is_librosas(noise, orig_sr, target_sr):
     expected = librosa.resample(noise, orig_sr=orig_sr, target_sr=target_sr)
     ours = _spectral.resample(noise, orig_sr, target_sr)
-    assert ours.dtype == expected.dtype
-    np.testing.assert_array_equal(ours, expected)
+    assert_librosas(ours, expected)
 
 
 def test_peak_pick_follows_librosas_rule():

@@ -90,6 +90,7 @@ def test_systems_that_cannot_adapt_name_those_that_can(small_corpus):
         system.adapt(small_corpus)
 
 
+@pytest.mark.extra("secure")
 def test_the_adapt_command(small_corpus, tmp_path, capsys):
     corpus = Bunch(**{k: small_corpus[k] for k in ("audio", "head", "sr", "frame_rate")})
     folder = _corpus_folder(tmp_path / "me", corpus)

@@ -175,7 +175,10 @@ def test_model_files_of_0_1_0_dev0_load_and_predict_the_same_poses(name):
         "sklearn_headmotion.models._timed_motion",
         "sklearn_headmotion.models._energy_timed",
     )
-    np.testing.assert_array_equal(system.predict(speech), expected)
+    # The same poses up to rounding: another machine's BLAS and SIMD paths sum in another
+    # order (differences of about 1e-13 relative), while a change of behaviour moves the
+    # angles by far more than 1e-9 degrees.
+    np.testing.assert_allclose(system.predict(speech), expected, rtol=1e-9, atol=1e-9)
 
 
 def test_a_moved_type_is_trusted_only_by_its_exact_old_path():
