@@ -61,6 +61,7 @@ COMPOSED = (
     "tests/test_cli_frictions.py",
     "tests/test_cli_subprocess.py",
     "tests/test_dask.py",
+    "tests/test_docs.py",
     "tests/test_docstrings.py",
     "tests/test_extras.py",
     "tests/test_integration.py",

@@ -26,7 +26,7 @@ from _bench import benchmark_parser, quick_note, verdict
 from _real_clips import REAL_DEV
 
 from sklearn_headmotion import load_corpus, make_talking_head_corpus
-from sklearn_headmotion.comparison import run_comparison, score_predictions
+from sklearn_headmotion.comparison import format_table, run_comparison, score_predictions
 
 REFERENCES = ["mean-pose", "random-smooth", "energy-timed"]
 
@@ -70,6 +70,8 @@ def cross_validation_time(corpus, quick):
         f"time: cross-validated {cv_seconds:.1f} s, one split {split_seconds:.1f} s "
         f"(baseline), ratio {ratio:.2f} (target <= 6) -> {verdict(ratio <= 6)}"
     )
+    print("The cross-validated comparison's main table:")
+    print(format_table(result))
     return result
 
 

@@ -32,7 +32,6 @@ exclude_patterns = [
     "_build",
     "auto_examples/*.ipynb",
     "auto_examples/*.py",
-    "performance_history.rst",
 ]
 html_theme = "pydata_sphinx_theme"
 # A short title keeps the navigation bar readable at narrow widths.

@@ -11,7 +11,7 @@ import json
 import re
 from pathlib import Path
 
-__all__ = ["performance_page", "worked_run", "write_performance_page"]
+__all__ = ["output_section", "performance_page", "worked_run", "write_performance_page"]
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE.parent / "benchmarks" / "results"
@@ -83,7 +83,7 @@ def _section(record):
     return "\n".join(lines)
 
 
-def performance_page(results=RESULTS, benchmarks=None, history=None):
+def performance_page(results=RESULTS, benchmarks=None):
     """The Performance page's reStructuredText.
 
     Parameters
@@ -93,8 +93,6 @@ def performance_page(results=RESULTS, benchmarks=None, history=None):
     benchmarks : list of str, default=None
         Every benchmark's name, so that the page lists those without a results file;
         None for the ``bench_*.py`` scripts beside ``results``.
-    history : str, default=None
-        Text appended at the end (what was tried and not kept).
 
     Returns
     -------
@@ -120,8 +118,6 @@ def performance_page(results=RESULTS, benchmarks=None, history=None):
             + ", ".join(f"``{name}``" for name in missing)
             + ".\n"
         )
-    if history:
-        parts.append(history)
     return "\n".join(parts)
 
 
@@ -136,9 +132,29 @@ def worked_run(results=RESULTS):
     return f"$ {run['command']}\n\n{run['output']}"
 
 
+def output_section(benchmark, heading, results=RESULTS):
+    """The table of a benchmark's last recorded output under ``heading``: the lines from
+    ``heading`` to a blank line or its ``Targets:``."""
+    path = Path(results) / f"{benchmark}.json"
+    if not path.is_file():
+        return f"(not run yet: python benchmarks/{benchmark}.py writes it)\n"
+    lines = json.loads(path.read_text())["output"].splitlines()
+    starts = [i for i, line in enumerate(lines) if line.strip() == heading]
+    if not starts:
+        raise ValueError(f"{path}: its output has no line {heading!r}")
+    section = []
+    for line in lines[starts[0] :]:
+        if not line.strip() or line.strip() == "Targets:":
+            break
+        section.append(line)
+    return "\n".join(section) + "\n"
+
+
 def write_performance_page(target=HERE / "performance.rst"):
-    """Write the page (``performance.rst`` beside this file) from the results files, and
-    the worked run of the page on scoring a generator (``truth_free_run.txt``)."""
-    history = (HERE / "performance_history.rst").read_text()
-    Path(target).write_text(performance_page(history=history))
+    """Write the page (``performance.rst`` beside this file) from the results files, the
+    worked run of the page on scoring a generator (``truth_free_run.txt``) and the model
+    card's evaluation table (``model_card_evaluation.txt``)."""
+    Path(target).write_text(performance_page())
     (HERE / "truth_free_run.txt").write_text(worked_run())
+    evaluation = output_section("bench_motion", "Real clips (20 clips), leave-one-speaker-out")
+    (HERE / "model_card_evaluation.txt").write_text(evaluation)

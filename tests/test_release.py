@@ -125,6 +125,13 @@ def test_the_licence_and_metadata():
     assert "BSD 3-Clause License" in (ROOT / "LICENSE").read_text()
     assert project["authors"]
     assert not any(c.startswith("License ::") for c in project["classifiers"])  # PEP 639
+    assert {"Documentation", "Source", "Issues", "Changelog"} <= set(project["urls"])
+
+
+def test_the_changelog_has_an_unreleased_section_first():
+    text = (ROOT / "CHANGES.rst").read_text()
+    headings = re.findall(r"^(.+)\n-+$", text, flags=re.M)
+    assert headings[0] == "Unreleased" and any(__version__ in h for h in headings[1:])
 
 
 def test_benchmark_target_lines_are_verdicts_not_counts():
