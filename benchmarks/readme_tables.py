@@ -84,13 +84,14 @@ def install_table(results=RESULTS):
     record = _record("bench_install", results)
     if record is None or "sizes" not in record.get("data", {}):
         return ["(not measured yet: `python benchmarks/bench_install.py` writes it)"]
-    lines = ["| install | for | adds |", "|---|---|---:|"]
+    lines = ["| install | for | Python | adds |", "|---|---|---|---:|"]
     for size in record["data"]["sizes"]:
         install = size["install"]
         name = "`pip install sklearn-headmotion`" if install == "core" else f"`[{install}]`"
         weight = f"{size['mb']:.0f} MB" if size["mb"] >= 1 else "< 1 MB"
-        lines.append(f"| {name} | {PURPOSES.get(install, '')} | {weight} |")
-    lines.append("| *`bench_install.py`, fresh environment, each on top of the above* | | |")
+        pythons = PYTHONS.get(install, PYTHONS["core"])
+        lines.append(f"| {name} | {PURPOSES.get(install, '')} | {pythons} | {weight} |")
+    lines.append("| *`bench_install.py`, fresh environment, each on top of the above* | | | |")
     return lines
 
 
@@ -105,6 +106,10 @@ PURPOSES = {
     "avatar": "poses to avatar software over VMC (python-osc)",
     "microphone": "live speech from the microphone (sounddevice; PortAudio)",
 }
+
+#: The Pythons each install supports (CI tests 3.10, 3.11 and 3.13): mediapipe 0.10.14,
+#: the last release whose wheel ships the face mesh model, has no wheel for 3.13.
+PYTHONS = {"core": "3.10-3.13", "video": "3.10-3.12"}
 
 TABLES = {"comparison": comparison_table, "install": install_table}
 

@@ -36,6 +36,11 @@ for module in pkgutil.walk_packages(sklearn_headmotion.__path__, "sklearn_headmo
         pass
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.cli import _corpus_commands, _predict_command
+# Reading a package resource imports more of importlib lazily (on Python 3.13,
+# importlib.resources._adapters): read one while the interpreter's files are readable.
+importlib.resources.files("sklearn_headmotion.visualization").joinpath(
+    "_rating_page.html"
+).read_text()
 if os.geteuid() == 0:
     os.setgroups([])
     os.setgid({NOBODY})

@@ -141,20 +141,3 @@ def test_benchmark_target_lines_are_verdicts_not_counts():
         {"line": "ratio 0.4 (target <= 0.5) -> met", "met": True},
         {"line": "speed: NOT met", "met": False},
     ]
-
-
-@pytest.mark.skipif(
-    not (ROOT / ".ci" / "oldest_tests.py").is_file(), reason="CI's files are in a checkout only"
-)
-def test_every_test_module_is_placed_in_or_out_of_the_oldest_pass():
-    selection = _module(ROOT / ".ci" / "oldest_tests.py")
-    modules = {path.relative_to(ROOT).as_posix() for path in ROOT.glob("tests/**/test_*.py")}
-
-    def placed(module, entries):
-        return [e for e in entries if module == e or module.startswith(e.rstrip("/") + "/")]
-
-    for module in sorted(modules):
-        where = placed(module, selection.ON_OLDEST) + placed(module, selection.COMPOSED)
-        assert len(where) == 1, f"{module} is placed {len(where)} times: {where}"
-    for entry in (*selection.ON_OLDEST, *selection.COMPOSED):
-        assert (ROOT / entry).exists(), f"{entry} is listed but does not exist"

@@ -65,7 +65,7 @@ def test_mp4_with_sound_and_gif(tmp_path):
     assert render_head_motion(track, path, 25, audio=audio, sr=16000, size=96) == 50
     with av.open(str(path)) as container:
         assert container.streams.video[0].frames == 50
-        assert container.streams.audio[0].rate == 16000
+        assert container.streams.audio[0].codec_context.sample_rate == 16000
         assert abs(container.duration / 1e6 - 2.0) < 0.1
     gif = tmp_path / "nod.gif"
     render_head_motion(track, gif, 25, size=64)

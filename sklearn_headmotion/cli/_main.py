@@ -139,7 +139,8 @@ class _VersionAction(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from ..utils._show_versions import versions_text
 
-        parser.exit(message=versions_text() + "\n")
+        print(versions_text())
+        parser.exit()
 
 
 #: Ctrl-C seen during the current command (see :func:`_on_interrupt`).

@@ -121,10 +121,8 @@ def split_features(corpus, *, include_voicing=False, n_jobs=None, random_state=0
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion.comparison import split_features
     >>> data = split_features(corpus)
     >>> len(data.X_train), data.X_train[0].shape[1]  # 42 audio dims at 100 frames/s
@@ -468,8 +466,7 @@ def run_comparison(
     Examples
     --------
     >>> from sklearn_headmotion.comparison import run_comparison, write_report
-    >>> result = run_comparison(quick=True, n_jobs=2)  # doctest: +SKIP
-    >>> write_report(result, "results/")  # doctest: +SKIP
+    >>> write_report(run_comparison(quick=True, n_jobs=2), "results/")  # doctest: +SKIP
     """
     names = list(COMPARED_SYSTEMS if systems is None else systems)
     unknown = [n for n in names if n not in SYSTEMS and n not in BUILTIN_ROWS]

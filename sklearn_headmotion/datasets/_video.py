@@ -8,6 +8,7 @@ imports them.
 import contextlib
 import functools
 import os
+import sys
 import warnings
 from importlib import resources
 from numbers import Integral, Real
@@ -38,7 +39,14 @@ def _import_video_backend(name):
 
         return mediapipe
     except ImportError as err:
-        raise ImportError(f"Reading videos needs {name!r}: {VIDEO_EXTRA_HINT}.") from err
+        hint = VIDEO_EXTRA_HINT
+        if name == "mediapipe" and sys.version_info >= (3, 13):
+            hint = (
+                "mediapipe 0.10.14, the face tracker, has wheels for Python 3.10-3.12 only, "
+                f"and this is Python {sys.version_info.major}.{sys.version_info.minor}: "
+                f"use Python 3.12 or older for the tracker, then {VIDEO_EXTRA_HINT}"
+            )
+        raise ImportError(f"Reading videos needs {name!r}: {hint}.") from err
 
 
 @functools.cache

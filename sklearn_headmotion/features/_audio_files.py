@@ -56,7 +56,7 @@ def _decode_with_av(path):
         if not container.streams.audio:
             raise ValueError(f"{os.fspath(path)!r} has no audio track: no speech to read.")
         stream = container.streams.audio[0]
-        rate = stream.rate or stream.codec_context.sample_rate
+        rate = stream.codec_context.sample_rate
         resampler = av.AudioResampler(format="flt", layout="mono", rate=rate)
         chunks = []
         try:

@@ -9,6 +9,7 @@ import importlib.metadata
 import platform
 import sys
 
+from .._compat import validate_params
 from .._version import __version__
 
 __all__ = ["show_versions"]
@@ -63,6 +64,7 @@ def _blas_lines():
     return lines or ["none found"]
 
 
+@validate_params({}, prefer_skip_nested_validation=True)
 def versions_text():
     """The report that :func:`show_versions` prints, as one string.
 
@@ -101,6 +103,7 @@ def versions_text():
     return "\n".join(lines)
 
 
+@validate_params({}, prefer_skip_nested_validation=True)
 def show_versions():
     """Print the versions of the package, Python, the platform and the libraries.
 

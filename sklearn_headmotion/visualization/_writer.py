@@ -102,15 +102,17 @@ def _mux(av, container, frames, frame_rate, audio, sr, gif):
                     "needs an even width and height (crop or pad a pixel, or write a .gif)."
                 )
             video = container.add_stream("gif" if gif else "libx264", rate=rate)
-            video.height, video.width = frame.shape[:2]
-            video.pix_fmt = "rgb8" if gif else "yuv420p"
+            # Through the codec context: PyAV 14 and later deprecate the stream's own.
+            codec = video.codec_context
+            codec.height, codec.width = frame.shape[:2]
+            codec.pix_fmt = "rgb8" if gif else "yuv420p"
             if not gif:
-                video.options = {"crf": "20", "preset": "veryfast"}
+                codec.options = {"crf": "20", "preset": "veryfast"}
             sound = _audio_stream(container, audio, sr) if audio is not None else None
-        elif frame.shape[:2] != (video.height, video.width):
+        elif frame.shape[:2] != (codec.height, codec.width):
             raise ValueError(
                 f"frame {n}: size {frame.shape[:2]} differs from the first frame's "
-                f"{(video.height, video.width)}."
+                f"{(codec.height, codec.width)}."
             )
         packet_frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame), format="rgb24")
         container.mux(video.encode(packet_frame))
@@ -125,7 +127,7 @@ def _mux(av, container, frames, frame_rate, audio, sr, gif):
 
 def _audio_stream(container, audio, sr):
     stream = container.add_stream("aac", rate=int(sr))
-    stream.layout = "mono"
+    stream.codec_context.layout = "mono"
     return stream
 
 
