@@ -145,6 +145,18 @@ class _VersionAction(argparse.Action):
 
 #: Ctrl-C seen during the current command (see :func:`_on_interrupt`).
 _INTERRUPTS = []
+#: Ctrl-C that CPython will swallow, still to be raised (see :func:`_raise_lost_interrupt`).
+_LOST = []
+
+
+def _in_import_lock_callback(frame):
+    """Whether ``frame`` runs inside the import system's weakref callback."""
+    while frame is not None:
+        code = frame.f_code
+        if code.co_name == "cb" and "importlib._bootstrap" in code.co_filename:
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _on_interrupt(signum, frame):
@@ -152,10 +164,27 @@ def _on_interrupt(signum, frame):
 
     Some libraries turn the KeyboardInterrupt raised inside their import into another
     error (NumPy's C extensions say "Importing the numpy C-extensions failed"); the
-    command still knows that the user pressed Ctrl-C.
+    command still knows that the user pressed Ctrl-C. And CPython ignores an exception
+    raised inside a weakref callback ("Exception ignored in ... _get_module_lock"): a
+    Ctrl-C that lands in the import system's one is kept, to be raised by the next
+    import or when the command returns.
     """
     _INTERRUPTS.append(signum)
+    if _in_import_lock_callback(frame):
+        _LOST.append(signum)
     raise KeyboardInterrupt
+
+
+def _raise_lost_interrupt(event, args):
+    """Audit hook: the next import after a swallowed Ctrl-C raises it again."""
+    if _LOST and event == "import":
+        _LOST.clear()
+        raise KeyboardInterrupt
+
+
+# An audit hook stays for the life of the process; this one does nothing unless a
+# command's Ctrl-C was swallowed.
+sys.addaudithook(_raise_lost_interrupt)
 
 
 @contextlib.contextmanager
@@ -163,6 +192,7 @@ def _interrupts_remembered():
     """:func:`_on_interrupt` as SIGINT's handler while a command runs, where Python's
     default is in place (not where SIGINT is ignored, as in a shell's background job)."""
     _INTERRUPTS.clear()
+    _LOST.clear()
     replace = (
         threading.current_thread() is threading.main_thread()
         and signal.getsignal(signal.SIGINT) is signal.default_int_handler
@@ -198,7 +228,11 @@ def main(argv=None):
     written_before = len(WRITTEN)
     try:
         with _interrupts_remembered():
-            return _run(argv)
+            status = _run(argv)
+            if _LOST:  # swallowed, and no import came after it
+                _LOST.clear()
+                raise KeyboardInterrupt
+            return status
     except BaseException as err:
         if not (_INTERRUPTS or isinstance(err, KeyboardInterrupt)):
             raise
