@@ -14,8 +14,8 @@ BUILTIN_ROWS = {"natural": "builtin-natural", "energy-timed": "builtin-energy-ti
 
 def _reference(args, frame_rate):
     """The reference population of ``--reference``: a corpus of real people's clips."""
-    from ..comparison import speech_energy
     from ..datasets import load_corpus
+    from ..features import speech_energy
     from ..metrics import reference_population
 
     options = {**corpus_options(args), "frame_rate": frame_rate, "center": "utterance"}
@@ -122,8 +122,9 @@ def truth_free_beside_the_truth(args, corpus, predictions, folders):
 
     Each utterance's speech energy is read one utterance at a time from the corpus.
     """
-    from ..comparison import speech_energy, truth_free_scores
+    from ..comparison import truth_free_scores
     from ..comparison._truth_free_report import format_truth_free, write_truth_free_report
+    from ..features import speech_energy
 
     rate = float(corpus.frame_rate)
     energy = [

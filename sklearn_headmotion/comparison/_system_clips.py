@@ -23,7 +23,7 @@ from .._files import atomic_output, raise_if_unreadable
 from .._version import __version__
 from ..datasets._loading import read_pose_file
 from ..features import Resampler, read_audio
-from ._truth_free import speech_energy
+from ..features._energy import speech_energy
 
 __all__ = ["VIDEO_CLIP_SUFFIXES", "clip_speech", "read_system_clips", "tracked_video"]
 

@@ -14,8 +14,8 @@ import numpy as np
 from sklearn.utils import Bunch, check_random_state
 
 from .._compat import Interval, validate_params
-from ..datasets._video_corpus import frame_energy_db
 from ..features import Resampler
+from ..features._energy import ENERGY_RANGE_DB, speech_energy  # noqa: F401 (re-exported)
 from ..metrics._truth_free import (
     FIGURES,
     clip_statistics,
@@ -24,53 +24,6 @@ from ..metrics._truth_free import (
 )
 
 __all__ = ["speech_energy", "truth_free_scores"]
-
-#: The loudness below which the speech's energy is floored, under its loudest frame (dB):
-#: digital silence (-120 dB) would otherwise weigh more than the speech itself.
-ENERGY_RANGE_DB = 60.0
-
-
-@validate_params(
-    {
-        "audio": ["array-like"],
-        "sr": [Interval(Integral, 1, None, closed="left")],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
-        "n_frames": [Interval(Integral, 0, None, closed="left")],
-    },
-    prefer_skip_nested_validation=True,
-)
-def speech_energy(audio, sr, frame_rate, n_frames):
-    """The log energy (dB) of a waveform under each of ``n_frames`` motion frames.
-
-    Parameters
-    ----------
-    audio : ndarray of shape (n_samples,)
-        The speech, sample 0 at the first frame.
-    sr : int
-        Its sample rate.
-    frame_rate : float
-        Frames per second of the motion.
-    n_frames : int
-        Frames of the motion.
-
-    Returns
-    -------
-    ndarray of shape (n_frames,)
-        Mean-square energy in dB, floored :data:`ENERGY_RANGE_DB` below its loudest
-        frame.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from sklearn_headmotion.comparison import speech_energy
-    >>> sr = 16000
-    >>> wave = np.concatenate([np.zeros(sr), 0.1 * np.ones(sr)]).astype(np.float32)
-    >>> energy = speech_energy(wave, sr, frame_rate=25, n_frames=50)
-    >>> energy.shape, bool(energy[40] > energy[10])  # silence, then a louder second
-    ((50,), True)
-    """
-    db = frame_energy_db(np.asarray(audio, dtype=np.float64), sr, frame_rate, n_frames)
-    return np.maximum(db, db.max() - ENERGY_RANGE_DB) if len(db) else db
 
 
 def _at_rate(motion, source_rate, target_rate):

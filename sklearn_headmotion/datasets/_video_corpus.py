@@ -11,6 +11,7 @@ from sklearn.utils import Bunch
 from .._compat import Interval, validate_params
 from .._files import OutputFolder, atomic_output, raise_if_unreadable
 from .._sequences import runs
+from ..features._energy import frame_energy_db
 from ._io import _atomic_open, write_head_csv
 from ._video import long_gap_error, read_video_audio, track_head
 
@@ -19,32 +20,6 @@ from ._video import long_gap_error, read_video_audio, track_head
 _SILENCE_DB = -30.0
 # A stretch with less speech than this share of its frames is not an utterance.
 _MIN_SPEECH_SHARE = 0.2
-
-
-def frame_energy_db(audio, sr, frame_rate, n_frames):
-    """Energy (dB) of the audio under each video frame.
-
-    Parameters
-    ----------
-    audio : ndarray of shape (n_samples,)
-        Waveform, sample 0 at the first frame.
-    sr : int
-        Sample rate.
-    frame_rate : float
-        Video frame rate.
-    n_frames : int
-        Number of video frames.
-
-    Returns
-    -------
-    ndarray of shape (n_frames,)
-        Mean-square energy in dB (floored at -120 dB).
-    """
-    edges = np.round(np.arange(n_frames + 1) * sr / frame_rate).astype(int)
-    edges = np.minimum(edges, len(audio))
-    power = np.add.reduceat(np.r_[audio.astype(float) ** 2, 0.0], edges[:-1])
-    power = power / np.maximum(np.diff(edges), 1)
-    return 10 * np.log10(np.maximum(power, 1e-12))
 
 
 def pause_cuts(usable, silent, frame_rate, *, min_duration, max_duration, min_pause):

@@ -1,4 +1,5 @@
-"""Sequence feature transformers: speech front end, deltas, context, frame rates, wrappers."""
+"""Sequence feature transformers: speech front end, deltas, context, frame rates, wrappers;
+the speech's energy under motion frames."""
 
 from .._lazy import attach
 
@@ -17,6 +18,10 @@ __getattr__, __dir__, __all__ = attach(
         ],
         "._context": [
             "ContextWindow",
+        ],
+        "._energy": [
+            "frame_energy_db",
+            "speech_energy",
         ],
         "._deltas": [
             "DeltaStacker",

@@ -413,7 +413,7 @@ def truth_free_figures(statistics, weights, reference=None):
     --------
     >>> import numpy as np
     >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> from sklearn_headmotion.comparison import speech_energy
+    >>> from sklearn_headmotion.features import speech_energy
     >>> from sklearn_headmotion.metrics import truth_free_figures
     >>> from sklearn_headmotion.metrics._truth_free import clip_statistics
     >>> corpus = make_talking_head_corpus(n_utterances=4, duration=(2, 3), random_state=0)
