@@ -62,8 +62,7 @@ def main():
         for index, (title, extra) in enumerate(runs.items()):
             out = _compare(Path(folder) / f"run{index}", extra)
             print(f"\n## {title}: headmotion compare {' '.join(extra)}\n")
-            sys.argv = ["paper_tables.py", str(out)]
-            tables.main()
+            print(tables.run_tables(out))
 
 
 if __name__ == "__main__":

@@ -120,17 +120,20 @@ def network_against_hmms(utterances):
     return "\n".join(lines)
 
 
+def run_tables(folder):
+    """The three tables of one ``headmotion compare`` run's folder, as text."""
+    result = json.loads(Path(folder, "results.json").read_text())
+    rows = {row["system"]: row for row in result["results"] if not row.get("omitted")}
+    with open(Path(folder, "utterances.csv"), newline="") as f:
+        utterances = list(csv.DictReader(f))
+    return "\n\n".join([table_1(rows), table_2(rows), network_against_hmms(utterances)])
+
+
 def main():
     for folder in sys.argv[1:]:
-        result = json.loads(Path(folder, "results.json").read_text())
-        rows = {row["system"]: row for row in result["results"] if not row.get("omitted")}
-        with open(Path(folder, "utterances.csv"), newline="") as f:
-            utterances = list(csv.DictReader(f))
-        s = result["settings"]
+        s = json.loads(Path(folder, "results.json").read_text())["settings"]
         print(f"## {folder}: {s['corpus']}, {s.get('evaluation')}, {s.get('date')}\n")
-        print(table_1(rows), "\n")
-        print(table_2(rows), "\n")
-        print(network_against_hmms(utterances), "\n")
+        print(run_tables(folder), "\n")
 
 
 if __name__ == "__main__":

@@ -20,6 +20,8 @@ import os
 
 import pytest
 
+from tests.test_public_functions import PUBLIC_MODULES as VALIDATED_MODULES
+
 if os.environ.get("HEADMOTION_REQUIRE_NUMPYDOC"):
     import numpydoc.validate as numpydoc_validation
 else:
@@ -27,20 +29,12 @@ else:
         "numpydoc.validate", reason="needs numpydoc (the [docs] extra)"
     )
 
+#: The modules whose functions validate their parameters, the command line's and the
+#: developers' estimator checks.
 PUBLIC_MODULES = [
-    "sklearn_headmotion",
+    *VALIDATED_MODULES,
     "sklearn_headmotion.cli",
-    "sklearn_headmotion.comparison",
-    "sklearn_headmotion.datasets",
-    "sklearn_headmotion.features",
-    "sklearn_headmotion.labelling",
-    "sklearn_headmotion.metrics",
-    "sklearn_headmotion.models",
-    "sklearn_headmotion.streaming",
-    "sklearn_headmotion.systems",
-    "sklearn_headmotion.utils",
     "sklearn_headmotion.utils.estimator_checks",
-    "sklearn_headmotion.visualization",
 ]
 
 #: Codes ignored everywhere: scikit-learn's three, and two sections optional here.

@@ -58,13 +58,12 @@ def split_corpus(corpus, random_state=0):
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> import numpy as np
+    >>> from sklearn.utils import Bunch
     >>> from sklearn_headmotion.comparison import split_corpus
-    >>> train, test = split_corpus(corpus)  # by speaker: no test speaker in training
-    >>> sorted(set(corpus.speakers[train]) & set(corpus.speakers[test]))
+    >>> speakers = np.array(["ann", "bob", "cy", "dee"] * 3)  # 12 utterances
+    >>> train, test = split_corpus(Bunch(audio=[None] * 12, speakers=speakers))
+    >>> sorted(set(speakers[train]) & set(speakers[test]))  # no test speaker trains
     []
     """
     from sklearn.model_selection import GroupShuffleSplit
@@ -140,10 +139,8 @@ def comparison_folds(corpus, *, evaluation="cross-validation", folds=None, rando
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion.comparison import comparison_folds
     >>> folds = comparison_folds(corpus)
     >>> len(folds.folds), folds.grouped

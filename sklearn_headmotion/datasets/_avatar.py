@@ -127,16 +127,14 @@ def write_gltf(path, head, frame_rate, *, overwrite=False):
 
     Examples
     --------
+    >>> import os
     >>> import tempfile
-    >>> from pathlib import Path
-    >>> import numpy as np
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
     >>> from sklearn_headmotion.datasets import write_gltf
-    >>> write_gltf(Path(folder.name) / "take.glb", nod, frame_rate=25)
-    >>> (Path(folder.name) / "take.glb").read_bytes()[:4]  # glTF's binary magic
+    >>> turn = [[0.0, 10.0 * t, 0.0] for t in range(25)]
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     write_gltf(os.path.join(folder, "turn.glb"), turn, frame_rate=25)
+    ...     print(open(os.path.join(folder, "turn.glb"), "rb").read(4))  # glTF's magic
     b'glTF'
-    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     times = (np.arange(len(head)) / frame_rate).astype("<f4")
@@ -256,16 +254,13 @@ def write_live_link_csv(path, head, frame_rate, *, timecode_rate=60.0, overwrite
 
     Examples
     --------
-    >>> import tempfile
     >>> from pathlib import Path
-    >>> import numpy as np
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
+    >>> from tempfile import TemporaryDirectory
     >>> from sklearn_headmotion.datasets import write_live_link_csv
-    >>> write_live_link_csv(Path(folder.name) / "take.csv", nod, frame_rate=25)
-    >>> (Path(folder.name) / "take.csv").read_text().split(",")[:2]
+    >>> with TemporaryDirectory() as folder:
+    ...     write_live_link_csv(Path(folder) / "tilt.csv", [[0.0, 0.0, 5.0]] * 60, frame_rate=60)
+    ...     print((Path(folder) / "tilt.csv").read_text().split(",")[:2])
     ['Timecode', 'BlendshapeCount']
-    >>> folder.cleanup()
     """
     head = _check_angles(head, os.fspath(path))
     zeros = ",".join(["0"] * len(ARKIT_BLEND_SHAPES))

@@ -283,17 +283,16 @@ def read_bvh(path, *, joint="Head", relative_to=None, up_axis=None):
 
     Examples
     --------
+    >>> import os
     >>> import tempfile
-    >>> from pathlib import Path
     >>> import numpy as np
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
     >>> from sklearn_headmotion.datasets import read_bvh, write_bvh
-    >>> write_bvh(Path(folder.name) / "take.bvh", nod, frame_rate=25)
-    >>> angles, frame_rate = read_bvh(Path(folder.name) / "take.bvh", joint="Head")
-    >>> angles.shape, frame_rate
-    ((50, 3), 25.0)
-    >>> folder.cleanup()
+    >>> nod = [[10.0 * np.sin(t / 4), 0.0, 0.0] for t in range(50)]
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     write_bvh(os.path.join(folder, "nod.bvh"), nod, frame_rate=25)
+    ...     angles, frame_rate = read_bvh(os.path.join(folder, "nod.bvh"), joint="Head")
+    >>> bool(np.allclose(angles, nod, atol=1e-4)), frame_rate
+    (True, 25.0)
     """
     joints, parents, motion, frame_time, skeleton = _parse_bvh(path)
     head = _find_joint(path, joints, joint)
@@ -369,17 +368,13 @@ def write_bvh(path, head, frame_rate, *, overwrite=False):
 
     Examples
     --------
+    >>> import os
     >>> import tempfile
-    >>> from pathlib import Path
-    >>> import numpy as np
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
-    >>> from sklearn_headmotion.datasets import read_bvh, write_bvh
-    >>> write_bvh(Path(folder.name) / "take.bvh", nod, frame_rate=25)
-    >>> angles, frame_rate = read_bvh(Path(folder.name) / "take.bvh")
-    >>> bool(np.allclose(angles, nod, atol=1e-4)), frame_rate
-    (True, 25.0)
-    >>> folder.cleanup()
+    >>> from sklearn_headmotion.datasets import write_bvh
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     write_bvh(os.path.join(folder, "still.bvh"), [[0.0, 0.0, 0.0]] * 10, frame_rate=30)
+    ...     print(open(os.path.join(folder, "still.bvh")).readline().strip())
+    HIERARCHY
     """
     head = _check_angles(head, os.fspath(path))
     pitch, yaw, roll = head.T

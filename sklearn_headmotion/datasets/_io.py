@@ -424,17 +424,14 @@ def write_head_csv(path, head, frame_rate, *, start_time=0.0, overwrite=False):
 
     Examples
     --------
+    >>> import os
     >>> import tempfile
-    >>> from pathlib import Path
-    >>> import numpy as np
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> nod = np.column_stack([10 * np.sin(np.linspace(0, 6, 50)), np.zeros((50, 2))])
-    >>> from sklearn_headmotion.datasets import read_head_csv, write_head_csv
-    >>> write_head_csv(Path(folder.name) / "take.csv", nod, frame_rate=25)
-    >>> angles, frame_rate = read_head_csv(Path(folder.name) / "take.csv")
-    >>> angles.shape, frame_rate
-    ((50, 3), 25.0)
-    >>> folder.cleanup()
+    >>> from sklearn_headmotion.datasets import write_head_csv
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = os.path.join(folder, "still.csv")
+    ...     write_head_csv(path, [[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]], frame_rate=25)
+    ...     print(open(path).read().splitlines()[2])  # the second frame, 40 ms in
+    0.040000,1.000000,2.000000,3.000000
     """
     head = _check_angles(head, os.fspath(path))
     times = start_time + np.arange(len(head)) / frame_rate

@@ -16,16 +16,16 @@ from .._compat import Interval, validate_params
 
 __all__ = ["ENERGY_RANGE_DB", "frame_energy_db", "speech_energy"]
 
+#: Both functions' parameters: a waveform and the frames to measure it under.
+_FRAMES_OF_AUDIO = {
+    "audio": ["array-like"],
+    "sr": [Interval(Integral, 1, None, closed="left")],
+    "frame_rate": [Interval(Real, 0, None, closed="neither")],
+    "n_frames": [Interval(Integral, 0, None, closed="left")],
+}
 
-@validate_params(
-    {
-        "audio": ["array-like"],
-        "sr": [Interval(Integral, 1, None, closed="left")],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
-        "n_frames": [Interval(Integral, 0, None, closed="left")],
-    },
-    prefer_skip_nested_validation=True,
-)
+
+@validate_params(_FRAMES_OF_AUDIO, prefer_skip_nested_validation=True)
 def frame_energy_db(audio, sr, frame_rate, n_frames):
     """Compute the energy (dB) of the audio under each motion or video frame.
 
@@ -66,15 +66,7 @@ def frame_energy_db(audio, sr, frame_rate, n_frames):
 ENERGY_RANGE_DB = 60.0
 
 
-@validate_params(
-    {
-        "audio": ["array-like"],
-        "sr": [Interval(Integral, 1, None, closed="left")],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
-        "n_frames": [Interval(Integral, 0, None, closed="left")],
-    },
-    prefer_skip_nested_validation=True,
-)
+@validate_params(_FRAMES_OF_AUDIO, prefer_skip_nested_validation=True)
 def speech_energy(audio, sr, frame_rate, n_frames):
     """The log energy (dB) of a waveform under each of ``n_frames`` motion frames.
 

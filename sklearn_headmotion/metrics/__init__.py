@@ -129,10 +129,8 @@ def recognition_scorer(estimator, X, y):
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion import (
     ...     Resampler, TrajectoryHMMRegressor, make_features, recognition_scorer
     ... )

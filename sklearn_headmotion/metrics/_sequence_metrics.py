@@ -371,10 +371,8 @@ def cross_val_predict(
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn.model_selection import GroupKFold
     >>> from sklearn_headmotion import (
     ...     RandomHeadRegressor, Resampler, cross_val_predict, make_features

@@ -363,10 +363,8 @@ def speech_onsets(audio, *, sr=16000):
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion import speech_onsets
     >>> onsets = speech_onsets(corpus.audio[:2], sr=corpus.sr)
     >>> len(onsets), bool((onsets[0] >= 0).all())

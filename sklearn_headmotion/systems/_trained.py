@@ -378,10 +378,8 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False, cach
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion import train_system
     >>> system = train_system("energy-timed", corpus)
     >>> system.predict(corpus.audio[0]).shape[1]  # pitch, yaw, roll at 100 frames/s
@@ -436,10 +434,8 @@ def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False, ca
 
     Examples
     --------
-    >>> from sklearn_headmotion import make_talking_head_corpus
-    >>> corpus = make_talking_head_corpus(
-    ...     n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0
-    ... )
+    >>> from sklearn_headmotion import make_talking_head_corpus as make_corpus
+    >>> corpus = make_corpus(n_utterances=6, n_speakers=3, duration=(2, 3), random_state=0)
     >>> from sklearn_headmotion import train_systems
     >>> systems = train_systems(["mean-pose", "energy-timed"], corpus)  # features once
     >>> sorted(systems)
