@@ -94,6 +94,7 @@ __getattr__, __dir__, __all__ = attach(
         "cli",
         "comparison",
         "datasets",
+        "exceptions",
         "features",
         "metrics",
         "models",

@@ -34,6 +34,7 @@ else:
 PUBLIC_MODULES = [
     *VALIDATED_MODULES,
     "sklearn_headmotion.cli",
+    "sklearn_headmotion.exceptions",
     "sklearn_headmotion.utils.estimator_checks",
 ]
 

@@ -14,6 +14,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._compat import Interval, StrOptions, validate_params
+from ..exceptions import PoseFileError
 from ._io import (
     _atomic_open,
     _check_angles,
@@ -38,9 +39,11 @@ def _parse_bvh(path):
         if key in ("ROOT", "JOINT"):
             name = " ".join(tokens[1:])
             if name in parents:
-                raise ValueError(
+                raise PoseFileError(
                     f"{os.fspath(path)!r}, line {line_no + 1}: a second joint named {name!r}; "
-                    "joint names must be unique to say which one is the head."
+                    "joint names must be unique to say which one is the head.",
+                    path=path,
+                    line=line_no + 1,
                 )
             parents[name] = next((j for j in reversed(stack) if j is not None), None)
             children.setdefault(parents[name], []).append(name)
@@ -52,26 +55,34 @@ def _parse_bvh(path):
             offsets[_offset_key(stack)] = _offset(tokens, path, line_no)
         elif key == "}":
             if not stack:
-                raise ValueError(f"{os.fspath(path)!r}, line {line_no + 1}: unbalanced '}}'.")
+                raise PoseFileError(
+                    f"{os.fspath(path)!r}, line {line_no + 1}: unbalanced '}}'.",
+                    path=path,
+                    line=line_no + 1,
+                )
             stack.pop()
         elif key == "CHANNELS":
             try:
                 n = int(tokens[1])
             except (IndexError, ValueError):
-                raise ValueError(
+                raise PoseFileError(
                     f"{os.fspath(path)!r}, line {line_no + 1}: CHANNELS needs a count, got "
-                    f"{' '.join(tokens)!r}."
+                    f"{' '.join(tokens)!r}.",
+                    path=path,
+                    line=line_no + 1,
                 ) from None
             if not stack or stack[-1] is None:
-                raise ValueError(
-                    f"{os.fspath(path)!r}, line {line_no + 1}: CHANNELS outside a joint."
+                raise PoseFileError(
+                    f"{os.fspath(path)!r}, line {line_no + 1}: CHANNELS outside a joint.",
+                    path=path,
+                    line=line_no + 1,
                 )
             joints[stack[-1]] = (channel_count, tokens[2 : 2 + n])
             channel_count += n
         elif key == "MOTION":
             break
     else:
-        raise ValueError(f"{os.fspath(path)!r} has no MOTION section.")
+        raise PoseFileError(f"{os.fspath(path)!r} has no MOTION section.", path=path)
     header = {}
     rows, row_lines = [], []
     for number, tokens in enumerate(tokens_by_line[line_no + 1 :], start=line_no + 2):
@@ -83,27 +94,34 @@ def _parse_bvh(path):
             try:
                 header[name] = (int if name == "frames" else float)(tokens[-1])
             except ValueError:
-                raise ValueError(
+                raise PoseFileError(
                     f"{os.fspath(path)!r}, line {number}: {' '.join(tokens)!r} does not end "
-                    f"in a {'whole number' if name == 'frames' else 'number'}."
+                    f"in a {'whole number' if name == 'frames' else 'number'}.",
+                    path=path,
+                    line=number,
                 ) from None
         else:
             rows.append(tokens)
             row_lines.append(number)
     if header.get("frames") == 0 or not rows:
-        raise ValueError(f"{os.fspath(path)!r} has no motion frames (Frames: 0 or no rows).")
+        raise PoseFileError(
+            f"{os.fspath(path)!r} has no motion frames (Frames: 0 or no rows).", path=path
+        )
     for tokens, number in zip(rows, row_lines):
         if len(tokens) != channel_count:
-            raise ValueError(
+            raise PoseFileError(
                 f"{os.fspath(path)!r}, line {number}: {len(tokens)} values, but the "
-                f"hierarchy declares {channel_count} channels (a row cut short?)."
+                f"hierarchy declares {channel_count} channels (a row cut short?).",
+                path=path,
+                line=number,
             )
     if "frame_time" not in header:
-        raise ValueError(f"{os.fspath(path)!r} has no 'Frame Time' line.")
+        raise PoseFileError(f"{os.fspath(path)!r} has no 'Frame Time' line.", path=path)
     if not (np.isfinite(header["frame_time"]) and header["frame_time"] > 0):
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: Frame Time is {header['frame_time']}; it must be a "
-            "positive number of seconds per frame."
+            "positive number of seconds per frame.",
+            path=path,
         )
     try:
         motion = np.array(rows, dtype=float)
@@ -112,19 +130,23 @@ def _parse_bvh(path):
             try:
                 np.array(tokens, dtype=float)
             except ValueError:
-                raise ValueError(
+                raise PoseFileError(
                     f"{os.fspath(path)!r}, line {number}: the MOTION row holds a value that "
-                    f"is not a number ({' '.join(tokens[:6])} ...)."
+                    f"is not a number ({' '.join(tokens[:6])} ...).",
+                    path=path,
+                    line=number,
                 ) from None
         raise
     if motion.ndim != 2 or motion.shape[1] != channel_count:
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: MOTION rows have {motion.shape[-1]} values but the "
-            f"hierarchy declares {channel_count} channels."
+            f"hierarchy declares {channel_count} channels.",
+            path=path,
         )
     if header.get("frames", len(motion)) != len(motion):
-        raise ValueError(
-            f"{os.fspath(path)!r} declares {header['frames']} frames but has {len(motion)}."
+        raise PoseFileError(
+            f"{os.fspath(path)!r} declares {header['frames']} frames but has {len(motion)}.",
+            path=path,
         )
     skeleton = {"offsets": offsets, "children": children}
     return joints, parents, motion, header["frame_time"], skeleton
@@ -141,9 +163,11 @@ def _offset(tokens, path, line_no):
     try:
         return np.array([float(v) for v in tokens[1:4]])
     except ValueError:
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}, line {line_no + 1}: OFFSET needs three numbers, got "
-            f"{' '.join(tokens)!r}."
+            f"{' '.join(tokens)!r}.",
+            path=path,
+            line=line_no + 1,
         ) from None
 
 
@@ -183,10 +207,11 @@ def _check_up_axis(path, parents, skeleton, head, up_axis):
     if up_axis is None:
         return found if found in ("y", "z") else "y"
     if found in ("y", "z") and found != up_axis:
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: its spine and neck run along {found.upper()} (a "
             f"{found.upper()}-up skeleton), but up_axis={up_axis!r} was given; read it with "
-            f"up_axis={found!r}, or leave up_axis unset to follow the skeleton."
+            f"up_axis={found!r}, or leave up_axis unset to follow the skeleton.",
+            path=path,
         )
     return up_axis
 
@@ -198,8 +223,9 @@ def _find_joint(path, joints, name, what="joint"):
     matches = exact or [j for j in joints if j.split(":")[-1].lower() == wanted.split(":")[-1]]
     if len(matches) != 1:
         problem = "no" if not matches else f"{len(matches)} matching ({matches})"
-        raise ValueError(
-            f"{os.fspath(path)!r} has {problem} {what} {name!r}; its joints are {list(joints)}."
+        raise PoseFileError(
+            f"{os.fspath(path)!r} has {problem} {what} {name!r}; its joints are {list(joints)}.",
+            path=path,
         )
     return matches[0]
 
@@ -211,9 +237,10 @@ def _local_rotation(path, joints, name, motion):
         (i, c[0].upper()) for i, c in enumerate(channels) if c.lower().endswith("rotation")
     ]
     if len(rotation) != 3:
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: joint {name!r} has channels {channels}; three rotation "
-            "channels are needed."
+            "channels are needed.",
+            path=path,
         )
     order = "".join(axis for _, axis in rotation)
     values = motion[:, [start + i for i, _ in rotation]]
@@ -311,9 +338,10 @@ def read_bvh(path, *, joint="Head", relative_to=None, up_axis=None):
         while parents.get(chain[-1]) not in (ancestor, None):
             chain.append(parents[chain[-1]])
         if parents.get(chain[-1]) != ancestor:
-            raise ValueError(
+            raise PoseFileError(
                 f"{os.fspath(path)!r}: {ancestor!r} is not an ancestor of {head!r}; its "
-                f"ancestors are {chain[1:]}."
+                f"ancestors are {chain[1:]}.",
+                path=path,
             )
     rotation = None
     for name in reversed(chain):  # from the ancestor's child down to the head

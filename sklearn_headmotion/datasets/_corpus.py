@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .._compat import Interval, StrOptions, validate_params
 from .._files import raise_if_unreadable
+from ..exceptions import CorpusError
 from ._iemocap import iemocap_sentences, load_iemocap
 from ._io import POSE_TABLE_COLUMNS
 from ._layouts import CORPUS_PRESETS, LAYOUTS, find_utterances
@@ -227,12 +228,13 @@ def load_corpus(
             )
         )
         if on_unpaired == "raise":
-            raise ValueError(message + " Pass on_unpaired='warn' to skip them.")
+            raise CorpusError(message + " Pass on_unpaired='warn' to skip them.", path=folder)
         warnings.warn(message + " They are skipped.", UserWarning, stacklevel=2)
     if not found:
-        raise ValueError(
+        raise CorpusError(
             f"{os.fspath(folder)!r} holds no paired audio and pose files ({layout} layout"
-            f"{', recursive' if recursive else ''})."
+            f"{', recursive' if recursive else ''}).",
+            path=folder,
         )
     settings = dict(
         sr=sr,

@@ -17,6 +17,7 @@ from numbers import Integral, Real
 from pathlib import Path
 
 from .._compat import Interval, StrOptions, validate_params
+from ..exceptions import CorpusError
 from ._iemocap_head import read_iemocap_head
 from ._loading import load_utterances
 
@@ -65,9 +66,10 @@ def _speaking_sentences(session):
         for wav in sorted(dialog.glob("*.wav")):
             speaker = _SENTENCE.search(wav.stem)
             if speaker is None:
-                raise ValueError(
+                raise CorpusError(
                     f"{os.fspath(wav)!r}: the sentence id does not end in _F### or _M###, "
-                    "so its speaker is unknown."
+                    "so its speaker is unknown.",
+                    path=wav,
                 )
             if speaker.group(1) != actor:
                 continue  # the listener wore the markers: not this speaker's head
@@ -181,11 +183,13 @@ def load_iemocap(
             os.fspath(p) for p in missing[:10]
         )
         if on_unpaired == "raise":
-            raise ValueError(message + ". Pass on_unpaired='warn' to skip them.")
+            raise CorpusError(message + ". Pass on_unpaired='warn' to skip them.", path=root)
         warnings.warn(message + ". They are skipped.", UserWarning, stacklevel=2)
     found = [u for u in found if u[2] is not None]
     if not found:
-        raise ValueError(f"{os.fspath(root)!r} holds no speaking sentence with head motion.")
+        raise CorpusError(
+            f"{os.fspath(root)!r} holds no speaking sentence with head motion.", path=root
+        )
     if with_translation and lazy:
         raise ValueError("with_translation=True reads every motion file now: not with lazy.")
     settings = dict(

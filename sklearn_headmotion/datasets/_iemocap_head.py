@@ -5,6 +5,7 @@ import os
 import numpy as np
 
 from .._compat import validate_params
+from ..exceptions import PoseFileError
 from ._io import read_text_lines, snap_frame_rate
 
 __all__ = ["IEMOCAP_COLUMNS", "read_iemocap_head"]
@@ -81,7 +82,11 @@ def read_iemocap_head(path):
         second_header_line, after_header = after_header, False
         if not _is_number(tokens[0]):
             if header is None and rows:
-                raise ValueError(f"{os.fspath(path)!r}, line {number}: text among the data.")
+                raise PoseFileError(
+                    f"{os.fspath(path)!r}, line {number}: text among the data.",
+                    path=path,
+                    line=number,
+                )
             if header is None and {"pitch", "roll", "yaw"} <= set(tokens):
                 header, after_header = tokens, True
             continue
@@ -91,35 +96,51 @@ def read_iemocap_head(path):
             # angles), so a header line. A longer short row is a frame cut short: an error.
             continue
         if header is None:
-            raise ValueError(
+            raise PoseFileError(
                 f"{os.fspath(path)!r}: no header line naming the columns "
-                f"({' '.join(IEMOCAP_COLUMNS)}) before the data at line {number}."
+                f"({' '.join(IEMOCAP_COLUMNS)}) before the data at line {number}.",
+                path=path,
+                line=number,
             )
         if len(tokens) != len(header):
-            raise ValueError(
+            raise PoseFileError(
                 f"{os.fspath(path)!r}, line {number}: {len(tokens)} values, but the header "
-                f"names {len(header)} columns."
+                f"names {len(header)} columns.",
+                path=path,
+                line=number,
             )
         rows.append((number, tokens))
     if header is None:
-        raise ValueError(f"{os.fspath(path)!r} is not an IEMOCAP MOCAP_head file (no header).")
+        raise PoseFileError(
+            f"{os.fspath(path)!r} is not an IEMOCAP MOCAP_head file (no header).", path=path
+        )
     if len(rows) < 2:
-        raise ValueError(f"{os.fspath(path)!r} has {len(rows)} frame(s); at least 2 are needed.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r} has {len(rows)} frame(s); at least 2 are needed.", path=path
+        )
     missing = [c for c in IEMOCAP_COLUMNS[1:] if c not in header]
     if missing:
-        raise ValueError(f"{os.fspath(path)!r}: the header lacks the column(s) {missing}.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r}: the header lacks the column(s) {missing}.", path=path
+        )
     try:
         table = np.array([[float(t) for t in tokens] for _, tokens in rows])
     except ValueError as err:
-        raise ValueError(f"{os.fspath(path)!r}: a value is not a number ({err}).") from None
+        raise PoseFileError(
+            f"{os.fspath(path)!r}: a value is not a number ({err}).", path=path
+        ) from None
     if not np.all(np.isfinite(table)):
         line = rows[int(np.flatnonzero(~np.isfinite(table).all(axis=1))[0])][0]
-        raise ValueError(f"{os.fspath(path)!r}, line {line}: NaN or infinite values.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r}, line {line}: NaN or infinite values.", path=path, line=line
+        )
     column = {name: table[:, header.index(name)] for name in IEMOCAP_COLUMNS[1:]}
     steps = np.diff(column["Time"])
     if np.any(steps <= 0):
         line = rows[int(np.flatnonzero(steps <= 0)[0]) + 1][0]
-        raise ValueError(f"{os.fspath(path)!r}, line {line}: the times do not increase.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r}, line {line}: the times do not increase.", path=path, line=line
+        )
     frame_rate = snap_frame_rate((len(steps)) / (column["Time"][-1] - column["Time"][0]))
     angles = np.column_stack([column["pitch"], column["yaw"], column["roll"]])
     translation = np.column_stack([column["tra_x"], column["tra_y"], column["tra_z"]])

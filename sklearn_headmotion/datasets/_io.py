@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 from .._compat import Interval, validate_params
 from .._files import atomic_output, raise_if_unreadable
 from .._sequences import runs
+from ..exceptions import PoseFileError
 
 __all__ = ["read_head_csv", "read_openface_csv", "write_head_csv"]
 
@@ -27,15 +28,18 @@ HEAD_CSV_COLUMNS = ("time_s", "pitch_deg", "yaw_deg", "roll_deg")
 _UNIFORM_RTOL, _UNIFORM_ATOL = 0.01, 1.5e-3
 
 
-def read_text_lines(path, what="Pose file"):
+def read_text_lines(path, what="Pose file", error=PoseFileError):
     """The lines of a UTF-8 text file (a byte-order mark is dropped), or a clear error.
 
     Only regular files are read: a FIFO or a device named like a data file would block
-    or never end.
+    or never end. A file that is not text raises ``error`` (a corpus's own tables pass
+    :class:`~sklearn_headmotion.exceptions.CorpusError`).
     """
     raise_if_unreadable(path, what.lower())
     if os.path.exists(path) and not os.path.isfile(path):
-        raise ValueError(f"{os.fspath(path)!r} is not a regular file; {what.lower()}s must be.")
+        raise error(
+            f"{os.fspath(path)!r} is not a regular file; {what.lower()}s must be.", path=path
+        )
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{what} not found: {os.fspath(path)!r}.")
     try:
@@ -43,9 +47,10 @@ def read_text_lines(path, what="Pose file"):
         with open(path, newline="", encoding="utf-8-sig") as handle:
             return handle.read().splitlines()
     except UnicodeDecodeError as err:
-        raise ValueError(
+        raise error(
             f"{os.fspath(path)!r} is not UTF-8 text (byte {err.start}: "
-            f"{err.object[err.start : err.start + 1]!r}); save it as UTF-8."
+            f"{err.object[err.start : err.start + 1]!r}); save it as UTF-8.",
+            path=path,
         ) from None
 
 
@@ -69,7 +74,7 @@ def _read_table(path):
     """Header and rows of a CSV file (OpenFace pads names with spaces: stripped)."""
     rows = list(csv.reader(read_text_lines(path)))
     if not rows:
-        raise ValueError(f"{os.fspath(path)!r} is empty.")
+        raise PoseFileError(f"{os.fspath(path)!r} is empty.", path=path)
     header = [name.strip() for name in rows[0]]
     return header, [r for r in rows[1:] if any(cell.strip() for cell in r)]
 
@@ -78,9 +83,11 @@ def _columns(path, header, rows, names):
     """Float columns by name, with errors naming the file, the column and the row."""
     missing = [n for n in names if n not in header]
     if missing:
-        raise ValueError(f"{os.fspath(path)!r} lacks the column(s) {missing}; it has {header}.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r} lacks the column(s) {missing}; it has {header}.", path=path
+        )
     if not rows:
-        raise ValueError(f"{os.fspath(path)!r} has a header but no data rows.")
+        raise PoseFileError(f"{os.fspath(path)!r} has a header but no data rows.", path=path)
     index = [header.index(n) for n in names]
     out = np.empty((len(rows), len(names)))
     for r, row in enumerate(rows):
@@ -89,9 +96,11 @@ def _columns(path, header, rows, names):
                 out[r, c] = float(row[i])
             except (ValueError, IndexError):
                 value = row[i] if i < len(row) else "<missing>"
-                raise ValueError(
+                raise PoseFileError(
                     f"{os.fspath(path)!r}, data row {r + 1}: column {names[c]!r} is "
-                    f"{value!r}, not a number."
+                    f"{value!r}, not a number.",
+                    path=path,
+                    line=r + 2,  # the header is line 1
                 ) from None
     return out
 
@@ -167,22 +176,26 @@ def frame_rate_from_times(times, path):
         (:func:`snap_frame_rate`).
     """
     if len(times) < 2:
-        raise ValueError(f"{os.fspath(path)!r} has {len(times)} frame(s); at least 2 needed.")
+        raise PoseFileError(
+            f"{os.fspath(path)!r} has {len(times)} frame(s); at least 2 needed.", path=path
+        )
     steps = np.diff(times)
     bad = np.flatnonzero(steps <= 0)
     if len(bad):
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: timestamps are not increasing at data row {bad[0] + 2} "
-            f"({times[bad[0]]} s then {times[bad[0] + 1]} s)."
+            f"({times[bad[0]]} s then {times[bad[0] + 1]} s).",
+            path=path,
         )
     step = np.median(steps)
     uneven = np.flatnonzero(np.abs(steps - step) > max(_UNIFORM_RTOL * step, _UNIFORM_ATOL))
     if len(uneven):
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: frames are not evenly spaced ({len(uneven)} interval(s) "
             f"differ from {step:.6g} s by more than 1% or 1.5 ms, first after "
             f"{times[uneven[0]]} s). "
-            "Resample the recording to a constant frame rate first."
+            "Resample the recording to a constant frame rate first.",
+            path=path,
         )
     # Over the whole span (more precise than one interval).
     return snap_frame_rate((len(times) - 1) / (times[-1] - times[0]))
@@ -195,9 +208,10 @@ _MAX_ABS_DEGREES = 360.0
 def _check_finite(angles, path, first_row=1):
     bad = np.flatnonzero(~np.all(np.isfinite(angles), axis=1))
     if len(bad):
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: {len(bad)} row(s) with NaN or infinite angles, first at "
-            f"data row {bad[0] + first_row}."
+            f"data row {bad[0] + first_row}.",
+            path=path,
         )
 
 
@@ -207,10 +221,11 @@ def _check_degrees(angles, path, first_row=1):
     large = np.flatnonzero(np.any(np.abs(angles) > _MAX_ABS_DEGREES, axis=1))
     if len(large):
         row = large[0]
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: {len(large)} row(s) with angles beyond +-360 degrees, "
             f"first at data row {row + first_row} ({angles[row].tolist()}): not head "
-            "rotations in degrees."
+            "rotations in degrees.",
+            path=path,
         )
 
 
@@ -341,8 +356,9 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None)
             Rotation.from_euler("XYZ", radians[good] * np.array([1.0, -1.0, -1.0]))
         )
     if not good.any():
-        raise ValueError(
-            f"{os.fspath(path)!r}: no frame is tracked with confidence >= {min_confidence}."
+        raise PoseFileError(
+            f"{os.fspath(path)!r}: no frame is tracked with confidence >= {min_confidence}.",
+            path=path,
         )
     gaps = [(a, b) for a, b, bad in runs(~good) if bad]
     long_gaps = [
@@ -352,10 +368,11 @@ def read_openface_csv(path, *, min_confidence=0.8, max_gap=0.2, frame_rate=None)
     ]
     if long_gaps:
         shown = ", ".join(f"{s:.2f}-{e:.2f} s" for s, e in long_gaps[:5])
-        raise ValueError(
+        raise PoseFileError(
             f"{os.fspath(path)!r}: {len(long_gaps)} tracking gap(s) longer than "
             f"max_gap={max_gap} s ({shown}). Raise max_gap to interpolate them, or cut "
-            "the recording."
+            "the recording.",
+            path=path,
         )
     index = np.flatnonzero(good)
     filled = np.column_stack(

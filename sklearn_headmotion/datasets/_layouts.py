@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..exceptions import CorpusError
 from ._io import is_pose_table, read_text_lines
 
 __all__ = ["CORPUS_PRESETS", "LAYOUTS", "find_utterances"]
@@ -57,17 +58,19 @@ def _data_files(folder):
         if p.is_dir() or suffix not in AUDIO_SUFFIXES + POSE_SUFFIXES:
             continue  # a folder named like a data file (sub.wav) is not one
         if not p.is_file():
-            raise ValueError(
+            raise CorpusError(
                 f"{os.fspath(p)!r} is not a regular file (a pipe or a device?); the "
-                "corpus's pose and audio files must be."
+                "corpus's pose and audio files must be.",
+                path=folder,
             )
         if p.name == "speakers.csv" or (suffix == ".csv" and not is_pose_table(p)):
             continue  # BEAT's labels, GENEA's metadata: tables that are not pose
         kind, found = ("audio", audio) if suffix in AUDIO_SUFFIXES else ("pose", pose)
         if p.stem in found:
-            raise ValueError(
+            raise CorpusError(
                 f"{os.fspath(folder)!r} has two {kind} files for {p.stem!r}: "
-                f"{found[p.stem].name} and {p.name}; keep one."
+                f"{found[p.stem].name} and {p.name}; keep one.",
+                path=folder,
             )
         found[p.stem] = p
     return audio, pose
@@ -104,14 +107,17 @@ def _speakers_file(folder, ids):
     path = folder / "speakers.csv"
     if not path.exists():
         return None
-    rows = list(csv.DictReader(read_text_lines(path, "Speakers file")))
+    rows = list(csv.DictReader(read_text_lines(path, "Speakers file", CorpusError)))
     if rows and not {"utterance_id", "speaker"} <= set(rows[0]):
-        raise ValueError(f"{os.fspath(path)!r} needs the columns utterance_id and speaker.")
+        raise CorpusError(
+            f"{os.fspath(path)!r} needs the columns utterance_id and speaker.", path=path
+        )
     mapping = {row["utterance_id"].strip(): row["speaker"].strip() for row in rows}
     missing = [i for i in ids if i not in mapping]
     if missing:
-        raise ValueError(
-            f"{os.fspath(path)!r} has no speaker for {len(missing)} utterance(s): {missing[:10]}."
+        raise CorpusError(
+            f"{os.fspath(path)!r} has no speaker for {len(missing)} utterance(s): {missing[:10]}.",
+            path=path,
         )
     return [mapping[i] for i in ids]
 
@@ -135,9 +141,10 @@ def _flat(root, recursive):
 def _sibling_pose_folder(root):
     found = [name for name in SIBLING_POSE_FOLDERS if (root / name).is_dir()]
     if len(found) > 1:
-        raise ValueError(
+        raise CorpusError(
             f"{os.fspath(root)!r} has several pose folders ({', '.join(found)}) beside wav/: "
-            "keep one, or load each with layout='flat' from its own folder."
+            "keep one, or load each with layout='flat' from its own folder.",
+            path=root,
         )
     return found[0] if found else None
 
@@ -176,14 +183,15 @@ def _metadata_speakers(path, agent, stems):
     10.5281/zenodo.6998230): rows ``<prefix>, <finger flag>, <speaker id>`` without a
     header and files ``<prefix>.wav``; the speaker is the last column.
     """
-    rows = [row for row in csv.reader(read_text_lines(path, "Metadata file")) if row]
+    rows = [row for row in csv.reader(read_text_lines(path, "Metadata file", CorpusError)) if row]
     header = [name.strip() for name in rows[0]] if rows else []
     column = f"{agent}_id"
     if "prefix" in header:
         if column not in header:
-            raise ValueError(
+            raise CorpusError(
                 f"{os.fspath(path)!r} has no column {column!r} for the {agent}'s speakers; "
-                f"it has {header}."
+                f"it has {header}.",
+                path=path,
             )
         index, rows = header.index(column), rows[1:]
     else:
@@ -198,8 +206,9 @@ def _metadata_speakers(path, agent, stems):
         else:
             missing.append(stem)
     if missing:
-        raise ValueError(
-            f"{os.fspath(path)!r} has no row for {len(missing)} recording(s): {missing[:10]}."
+        raise CorpusError(
+            f"{os.fspath(path)!r} has no row for {len(missing)} recording(s): {missing[:10]}.",
+            path=path,
         )
     return speakers
 
@@ -208,9 +217,10 @@ def _sibling(root, recursive):
     root = _sibling_root(root)
     pose_folder = _sibling_pose_folder(root)
     if not (root / "wav").is_dir() or pose_folder is None:
-        raise ValueError(
+        raise CorpusError(
             f"{os.fspath(root)!r} is not a sibling layout: it needs wav/ beside one of "
-            f"{', '.join(f'{n}/' for n in SIBLING_POSE_FOLDERS)}."
+            f"{', '.join(f'{n}/' for n in SIBLING_POSE_FOLDERS)}.",
+            path=root,
         )
     pairs, unpaired = _pairs(
         _folders(root / "wav", recursive), _folders(root / pose_folder, recursive)
@@ -268,11 +278,12 @@ def _guess_layout(root):
         + (f" and speakers.csv ({', '.join(indexed[:3])})" if indexed else "")
     )
     reason = "fits both " + " and ".join(fits) if fits else "fits none of them"
-    raise ValueError(
+    raise CorpusError(
         f"Cannot tell the layout of {os.fspath(root)!r}: tried flat (<id>.wav beside "
         "<id>.csv|.bvh), sibling (wav/ beside bvh/, pose_csv/ or csv/) and speakers (one "
         f"sub-folder per speaker); it {reason}. Found {found}. Pass layout='flat', "
-        "layout='sibling' or layout='speakers' (and recursive=True for files at any depth)."
+        "layout='sibling' or layout='speakers' (and recursive=True for files at any depth).",
+        path=root,
     )
 
 
@@ -307,9 +318,10 @@ def find_utterances(root, *, layout="auto", recursive=False):
     if len(set(ids)) != len(ids):
         twice = sorted({i for i in ids if ids.count(i) > 1})
         where = [os.fspath(u[1]) for u in utterances if u[0] in twice[:1]]
-        raise ValueError(
+        raise CorpusError(
             f"{os.fspath(root)!r}: the utterance id(s) {twice[:5]} occur in several "
-            f"folders ({', '.join(where)}); ids must be unique across the corpus."
+            f"folders ({', '.join(where)}); ids must be unique across the corpus.",
+            path=root,
         )
     utterances.sort(key=lambda u: u[0])
     return utterances, unpaired, layout

@@ -11,6 +11,7 @@ import numpy as np
 from sklearn.utils import Bunch
 
 from .._sequences import LazyRecordings
+from ..exceptions import CorpusError
 from ..features._audio_files import audio_length, read_audio
 from ..features._resample import Resampler
 from ._bvh import read_bvh
@@ -135,10 +136,12 @@ def _load_utterance(
     n_samples = len(wave) if read_wave else audio_length(audio_path, sr)
     audio_seconds, pose_seconds = n_samples / sr, (len(angles) - 1) / rate
     if abs(audio_seconds - pose_seconds) > duration_tolerance:
-        raise ValueError(
+        raise CorpusError(
             f"{uid}: the audio lasts {audio_seconds:.3f} s but the pose track "
             f"{pose_seconds:.3f} s ({pose_path.name}); more than "
-            f"duration_tolerance={duration_tolerance} s apart."
+            f"duration_tolerance={duration_tolerance} s apart.",
+            path=pose_path,
+            utterance=uid,
         )
     n_frames = min(len(angles), int(np.floor(audio_seconds * rate + 1e-9)) + 1)
     angles = angles[:n_frames]

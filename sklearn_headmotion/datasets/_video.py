@@ -20,6 +20,7 @@ from sklearn.utils import Bunch
 from .._compat import Interval, validate_params
 from .._files import raise_if_unreadable
 from .._sequences import runs
+from ..exceptions import VideoError
 from ._io import _pitch_yaw_roll, snap_frame_rate
 
 VIDEO_EXTRA_HINT = (
@@ -119,7 +120,7 @@ def _open_container(path):
     try:
         return av.open(os.fspath(path))
     except (av.error.FFmpegError, UnicodeDecodeError, ValueError) as err:
-        raise ValueError(f"{os.fspath(path)!r}: not a readable video ({err}).") from err
+        raise VideoError(f"{os.fspath(path)!r}: not a readable video ({err}).", path=path) from err
 
 
 @contextlib.contextmanager
@@ -217,8 +218,9 @@ class _TasksLandmarker:
         try:
             self._landmarker = vision.FaceLandmarker.create_from_options(options)
         except (RuntimeError, ValueError) as err:
-            raise ValueError(
-                f"{os.fspath(model_path)!r}: not a MediaPipe face landmarker model ({err})."
+            raise VideoError(
+                f"{os.fspath(model_path)!r}: not a MediaPipe face landmarker model ({err}).",
+                path=model_path,
             ) from err
         self._image = functools.partial(mediapipe.Image, image_format=mediapipe.ImageFormat.SRGB)
 
@@ -248,9 +250,10 @@ def _cropped(rgb, crop, path):
         return rgb
     x, y, width, height = crop
     if x + width > rgb.shape[1] or y + height > rgb.shape[0]:
-        raise ValueError(
+        raise VideoError(
             f"{os.fspath(path)!r}: the crop {x}:{y}:{width}:{height} (x:y:width:height) "
-            f"reaches outside its {rgb.shape[1]}x{rgb.shape[0]} frames."
+            f"reaches outside its {rgb.shape[1]}x{rgb.shape[0]} frames.",
+            path=path,
         )
     return rgb[y : y + height, x : x + width]
 
@@ -288,10 +291,12 @@ def track_face(path, *, landmarker_model=None, progress=None, crop=None, largest
     container = _open_container(path)
     with container:
         if not container.streams.video:
-            raise ValueError(f"{os.fspath(path)!r}: the file has no video stream.")
+            raise VideoError(f"{os.fspath(path)!r}: the file has no video stream.", path=path)
         stream = container.streams.video[0]
         if not stream.average_rate:
-            raise ValueError(f"{os.fspath(path)!r}: the video stream has no frame rate.")
+            raise VideoError(
+                f"{os.fspath(path)!r}: the video stream has no frame rate.", path=path
+            )
         frame_rate = snap_frame_rate(float(stream.average_rate))
         with _quiet_native_logs():
             points, times, size = _track_frames(
@@ -303,7 +308,9 @@ def track_face(path, *, landmarker_model=None, progress=None, crop=None, largest
                 progress,
             )
     if not points:
-        raise ValueError(f"{os.fspath(path)!r}: the video stream has no decodable frame.")
+        raise VideoError(
+            f"{os.fspath(path)!r}: the video stream has no decodable frame.", path=path
+        )
     landmarks = np.full((len(points), 468, 3), np.nan)
     found = np.array([p is not None for p in points])
     if found.any():
@@ -391,16 +398,17 @@ def _decoded_frames(container, stream, path):
     try:
         yield from container.decode(stream)
     except av.error.FFmpegError as err:
-        raise ValueError(f"{os.fspath(path)!r}: the video is corrupt ({err}).") from err
+        raise VideoError(f"{os.fspath(path)!r}: the video is corrupt ({err}).", path=path) from err
 
 
 def check_audio_track(path):
     """Raise a ValueError naming the file if it has no audio track (before tracking it)."""
     with _open_container(path) as container:
         if not container.streams.audio:
-            raise ValueError(
+            raise VideoError(
                 f"{os.fspath(path)!r}: the file has no audio track; speech is needed to "
-                "train on it."
+                "train on it.",
+                path=path,
             )
 
 
@@ -429,7 +437,7 @@ def read_video_audio(path, *, sr=16000, start_time=0.0, n_samples=None):
     container = _open_container(path)
     with container:
         if not container.streams.audio:
-            raise ValueError(f"{os.fspath(path)!r}: the file has no audio track.")
+            raise VideoError(f"{os.fspath(path)!r}: the file has no audio track.", path=path)
         stream = container.streams.audio[0]
         resampler = av.AudioResampler(format="flt", layout="mono", rate=sr)
         chunks, first_time = [], None
@@ -440,10 +448,14 @@ def read_video_audio(path, *, sr=16000, start_time=0.0, n_samples=None):
                 chunks.extend(r.to_ndarray().ravel() for r in resampler.resample(frame))
             chunks.extend(r.to_ndarray().ravel() for r in resampler.resample(None))
         except av.error.FFmpegError as err:
-            raise ValueError(f"{os.fspath(path)!r}: the audio is corrupt ({err}).") from err
+            raise VideoError(
+                f"{os.fspath(path)!r}: the audio is corrupt ({err}).", path=path
+            ) from err
     audio = np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.float32)
     if audio.size == 0:
-        raise ValueError(f"{os.fspath(path)!r}: the audio track has no decodable sample.")
+        raise VideoError(
+            f"{os.fspath(path)!r}: the audio track has no decodable sample.", path=path
+        )
     offset = int(round(((first_time or 0.0) - start_time) * sr))
     audio = np.concatenate([np.zeros(offset, np.float32), audio]) if offset > 0 else audio
     audio = audio[-offset:] if offset < 0 else audio
@@ -647,7 +659,9 @@ def track_head(
     )
     angles, confidence = head_angles_from_landmarks(track, min_fit_quality=min_confidence)
     if np.isnan(angles).all() and require_face:
-        raise ValueError(f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.")
+        raise VideoError(
+            f"{os.fspath(path)!r}: no face found in any of its {len(angles)} frames.", path=path
+        )
     head, gaps = fill_short_gaps(angles, track.frame_rate, max_gap)
     return Bunch(
         angles=angles,
@@ -661,11 +675,12 @@ def track_head(
 
 
 def long_gap_error(path, tracked, max_gap, advice):
-    """The ValueError for stretches without a usable face longer than ``max_gap``."""
+    """The error for stretches without a usable face longer than ``max_gap``."""
     lost = [(a, b) for a, b, ok in runs(tracked.usable) if not ok]
     rate = tracked.frame_rate
     shown = ", ".join(f"{a / rate:.2f}-{(b - 1) / rate:.2f} s" for a, b in lost[:5])
-    return ValueError(
+    return VideoError(
         f"{os.fspath(path)!r}: {len(lost)} stretch(es) without a usable face longer than "
-        f"max_gap={max_gap} s ({shown}). {advice}"
+        f"max_gap={max_gap} s ({shown}). {advice}",
+        path=path,
     )

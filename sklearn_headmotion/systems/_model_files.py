@@ -12,6 +12,7 @@ with ``trust_pickle=True`` (``--trust-pickle`` on the command line).
 import os
 
 from .._files import atomic_output
+from ..exceptions import ModelFileError
 
 __all__ = [
     "FORMER_TYPES",
@@ -115,18 +116,23 @@ def _read_skops(path):
     try:
         named = sio.get_untrusted_types(file=path)
     except Exception as err:  # any failure to parse the schema: not a skops file
-        raise ValueError(f"{path} is not a sklearn_headmotion model file ({err})") from err
+        raise ModelFileError(
+            f"{path} is not a sklearn_headmotion model file ({err})", path=path
+        ) from err
     refused = sorted(set(named) - TRUSTED_TYPES)
     if refused:
-        raise ValueError(
+        raise ModelFileError(
             f"{path} names types that sklearn_headmotion's model files never contain: "
             f"{refused}; it is refused and nothing in it was loaded. Load it with "
-            "skops.io.load(..., trusted=[...]) yourself only if you trust its source."
+            "skops.io.load(..., trusted=[...]) yourself only if you trust its source.",
+            path=path,
         )
     try:
         return sio.load(path, trusted=named)
     except Exception as err:  # a damaged file whose schema parsed
-        raise ValueError(f"{path} is a damaged model file ({type(err).__name__}: {err})") from err
+        raise ModelFileError(
+            f"{path} is a damaged model file ({type(err).__name__}: {err})", path=path
+        ) from err
 
 
 def read_model_file(path, *, trust_pickle=False):
@@ -146,9 +152,9 @@ def read_model_file(path, *, trust_pickle=False):
 
     Raises
     ------
-    ValueError
+    ModelFileError
         A skops file naming an untrusted type, a pickle without ``trust_pickle``, or a
-        file that is not a model file.
+        file that is not a model file (a ``ValueError``, with the file's ``path``).
     """
     path = os.fspath(path)
     if not os.path.isfile(path):
@@ -156,15 +162,18 @@ def read_model_file(path, *, trust_pickle=False):
     if path.endswith(SKOPS_SUFFIX):
         return _read_skops(path)
     if not trust_pickle:
-        raise ValueError(
+        raise ModelFileError(
             f"{path} is not a .skops file, so it is read as a pickle, which can run any "
             "code while it loads. Pass trust_pickle=True only for a file "
             "you made yourself; files to share should be .skops (headmotion train -o "
-            "NAME.skops)."
+            "NAME.skops).",
+            path=path,
         )
     import joblib
 
     try:
         return joblib.load(path)
     except Exception as err:  # any unpickling failure means: not one of our files
-        raise ValueError(f"{path} is not a sklearn_headmotion model file ({err})") from err
+        raise ModelFileError(
+            f"{path} is not a sklearn_headmotion model file ({err})", path=path
+        ) from err
