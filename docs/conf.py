@@ -7,10 +7,13 @@ from pathlib import Path
 import sklearn_headmotion
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from module_map import write_module_map  # noqa: E402
 from performance_page import write_performance_page  # noqa: E402
 
-# The Performance page is built from the benchmarks' results files, never by hand.
+# The Performance page is built from the benchmarks' results files, never by hand; the
+# contributing page's map of the package from the modules' docstrings.
 write_performance_page()
+write_module_map()
 
 project = "sklearn-headmotion"
 copyright = "2026, the sklearn-headmotion developers"

@@ -53,8 +53,14 @@ def tables(text):
         i = end
 
 
+#: Pages the documentation build writes (from the benchmarks' results, the modules'
+#: docstrings, the gallery's run): generated, so their figures are not typed in.
+GENERATED = {"performance.rst", "module_map.rst", "sg_execution_times.rst"}
+
+
 def user_pages():
-    return [*sorted(DOCS.glob("*.rst")), ROOT / "README.md", *sorted(ROOT.glob("examples/**/*"))]
+    pages = [p for p in sorted(DOCS.glob("*.rst")) if p.name not in GENERATED]
+    return [*pages, ROOT / "README.md", *sorted(ROOT.glob("examples/**/*"))]
 
 
 def test_the_table_finder_sees_each_kind():
@@ -89,3 +95,17 @@ def test_no_user_page_names_the_development_tree():
         if "../shared" in line or "shared/data" in line
     ]
     assert not named, f"pages that name the development tree's data: {named}"
+
+
+def test_the_contributing_pages_map_lists_every_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("module_map", DOCS / "module_map.py")
+    module_map = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module_map)
+    text = module_map.module_map()
+    package = ROOT / "sklearn_headmotion"
+    for path in package.rglob("*.py"):
+        if path.name not in ("__init__.py", "__main__.py"):
+            assert f"``{path.relative_to(package).as_posix()}``: " in text, path
+    assert "module_map.rst" in (DOCS / "contributing.rst").read_text()
