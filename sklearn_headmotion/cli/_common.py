@@ -203,26 +203,9 @@ def centred(tracks, keep_offsets):
     return {title: track - track.mean(axis=0) for title, track in tracks.items()}
 
 
-def takes_available(system):
-    """Whether ``system`` draws takes (samples) rather than predicting one motion."""
-    try:
-        system.check_takes()
-    except ValueError:
-        return False
-    return True
-
-
 def take_of(system, audio, seed, frame_rate):
-    """The motion a command shows for ``audio``: the take of ``seed`` (None: the default
-    seed) for a system that samples, its prediction otherwise (a seed is then an error)."""
-    from ._options import DEFAULT_SEED
-
-    if not takes_available(system):
-        if seed is not None:
-            system.check_takes()  # names the system and those that sample
-        return system.predict(audio, frame_rate=frame_rate)
-    seed = DEFAULT_SEED if seed is None else seed
-    return system.sample(audio, random_state=seed, frame_rate=frame_rate)[0]
+    """The motion a command shows for ``audio`` (:meth:`TrainedSystem.take`)."""
+    return system.take(audio, random_state=seed, frame_rate=frame_rate)
 
 
 def prediction_folders(values):
@@ -240,3 +223,22 @@ def prediction_folders(values):
             )
         folders[name] = folder
     return folders
+
+
+def evaluation_of(args):
+    """``--split`` or cross-validation (``--folds``): the comparison's ``evaluation``."""
+    if args.split and args.folds is not None:
+        raise CommandError("--split and --folds exclude each other: one split has no folds")
+    return "split" if args.split else "auto"
+
+
+def print_comparison(result):
+    """A comparison's table, how it was evaluated and its CCA chance level."""
+    from ..comparison import format_table
+
+    print(format_table(result))
+    print(
+        f"\n{result.settings['evaluation_description']}; intervals over "
+        f"{result.settings['n_interval_units']} {result.settings['intervals_over']}."
+    )
+    print(f"CCA chance level (unrelated test pairs): {result.cca_chance:.4f}")

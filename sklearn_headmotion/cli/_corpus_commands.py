@@ -1,10 +1,9 @@
-"""``headmotion compare``, ``score``, ``train`` and ``adapt``: the commands that read a corpus."""
+"""``headmotion compare``, ``train`` and ``adapt``: the commands that fit on a corpus."""
 
-import argparse
 import math
 import os
 
-from .._files import check_output_file, raise_if_unreadable
+from .._files import check_output_file
 from .._progress import one_step
 from ..systems._names import SYSTEMS, describe_systems
 from . import _options as options
@@ -15,14 +14,16 @@ from ._common import (
     cluster,
     corpus_files,
     corpus_of,
+    evaluation_of,
     load_system,
     prediction_folders,
+    print_comparison,
     report_cache,
 )
 
 
 def add_commands(commands):
-    """Add ``compare``, ``score``, ``train`` and ``adapt`` to the sub-command parsers."""
+    """Add ``compare``, ``train`` and ``adapt`` to the sub-command parsers."""
     compare_parser = commands.add_parser(
         "compare",
         help="reproduce the paper's comparison of systems",
@@ -63,91 +64,13 @@ def add_commands(commands):
     compare_parser.add_argument(
         "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
     )
-    add_evaluation_options(compare_parser)
-    add_predictions_option(compare_parser, required=False)
+    options.add_evaluation_options(compare_parser)
+    options.add_predictions_option(compare_parser, required=False)
     options.add_scheduler_option(compare_parser)
     options.add_corpus_options(compare_parser)
     options.add_overwrite_option(compare_parser)
     options.add_quiet_option(compare_parser)
     compare_parser.set_defaults(func=compare)
-
-    score_parser = commands.add_parser(
-        "score",
-        help="score other systems' predictions or videos, with or without a truth",
-        description=(
-            "With --truth: score prediction files (one per utterance, named by its id: "
-            ".csv as 'headmotion predict' writes, OpenFace CSV or .bvh; any frame rate) "
-            "against a corpus with every figure of 'compare': speed synchrony, synchrony "
-            "above chance, naturalness, rhythm, the paper's MSE/CCA, intervals and paired "
-            "differences from the references (the mean pose, smooth random motion, the "
-            "energy-timed rule: statistics of each fold's training utterances). Without "
-            "--truth: score each system on its own speech (a generator's videos, tracked "
-            "as 'extract' tracks them, with their sound track; or pose files with <id>.wav "
-            "beside them) with truth-free figures: speech coupling above chance, "
-            "amplitude, rhythm, stillness and the distances to a reference population of "
-            "real people, with intervals over clips and paired differences between "
-            "systems on the same speech."
-        ),
-    )
-    score_parser.add_argument(
-        "--truth",
-        metavar="DIR",
-        help="the corpus folder (see load_corpus); without it, truth-free figures only",
-    )
-    score_parser.add_argument(
-        "--predictions",
-        action="append",
-        default=[],
-        required=True,
-        metavar="NAME=DIR",
-        help="a system's output: DIR holds one file per utterance, named by its id: "
-        "pose files (<id>.csv, OpenFace CSV, <id>.bvh) or videos (<id>.mp4, .mov, .webm, "
-        ".mkv, .avi, .gif; the video extra; tracked once, then read from --cache); "
-        "repeat for several systems",
-    )
-    score_parser.add_argument(
-        "--reference",
-        metavar="DIR",
-        help="without --truth: a corpus of real people (pose files and <id>.wav) to "
-        "compare with, instead of the package's (the real development clips)",
-    )
-    score_parser.add_argument(
-        "--builtin",
-        action="store_true",
-        help="without --truth: add the built-in models (natural, energy-timed) predicting "
-        "from the same speech",
-    )
-    score_parser.add_argument(
-        "--crop",
-        metavar="X:Y:W:H",
-        type=_crop,
-        help="track only this panel of every video (pixels: left, top, width, height)",
-    )
-    score_parser.add_argument(
-        "--largest-face",
-        action="store_true",
-        help="track the largest face where a video shows several",
-    )
-    score_parser.add_argument(
-        "-o",
-        "--out",
-        "--output",
-        dest="out",
-        metavar="DIR",
-        default="headmotion_scores",
-        help="output folder (default: %(default)s)",
-    )
-    add_evaluation_options(score_parser)
-    options.add_jobs_option(
-        score_parser, "worker processes, -1 for every core, -2 all but one (default: one)"
-    )
-    score_parser.add_argument(
-        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
-    )
-    options.add_corpus_options(score_parser)
-    options.add_overwrite_option(score_parser)
-    options.add_quiet_option(score_parser)
-    score_parser.set_defaults(func=score)
 
     train_parser = commands.add_parser(
         "train",
@@ -227,68 +150,6 @@ def add_commands(commands):
     adapt_parser.set_defaults(func=adapt)
 
 
-def add_evaluation_options(command):
-    """How a corpus is split: cross-validation folds, or the paper's single split."""
-    command.add_argument(
-        "--folds",
-        type=folds_count,
-        default=None,
-        metavar="K",
-        help="cross-validation folds: a number (default: 5, fewer for fewer speakers or "
-        "utterances), or 'speakers' for one speaker per fold (3 or more speakers)",
-    )
-    command.add_argument(
-        "--split",
-        action="store_true",
-        help="one train/test split instead of cross-validation (the paper's: the last "
-        "30/163 of one speaker's utterances, or whole speakers held out)",
-    )
-
-
-def folds_count(text):
-    """``--folds``: a whole number of at least 2, or ``speakers``."""
-    if text == "speakers":
-        return text
-    try:
-        folds = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} is neither a number of folds nor 'speakers'"
-        ) from None
-    if folds < 2:
-        raise argparse.ArgumentTypeError(f"{folds} folds: give 2 or more, or 'speakers'")
-    return folds
-
-
-def _crop(value):
-    """``X:Y:W:H`` -> ``(x, y, width, height)`` in pixels."""
-    try:
-        x, y, width, height = (int(part) for part in value.split(":"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{value!r}: give X:Y:W:H in pixels (left, top, width, height), e.g. 0:0:512:512"
-        ) from None
-    if x < 0 or y < 0 or width < 1 or height < 1:
-        raise argparse.ArgumentTypeError(
-            f"{value!r}: X and Y must be 0 or more, the width and height 1 or more"
-        )
-    return x, y, width, height
-
-
-def add_predictions_option(command, *, required):
-    command.add_argument(
-        "--predictions",
-        action="append",
-        default=[],
-        required=required,
-        metavar="NAME=DIR",
-        help="another system's predictions to score beside the others: DIR holds one file "
-        "per utterance, named by its id (<id>.csv as 'headmotion predict' writes, "
-        "OpenFace CSV or <id>.bvh; any frame rate, resampled to the truth's; --center "
-        "applies to them too); repeat for several systems",
-    )
-
-
 def _read_predictions(args, corpus, folders):
     from ..comparison import read_predictions
 
@@ -306,32 +167,12 @@ def _read_predictions(args, corpus, folders):
     }
 
 
-def _evaluation(args):
-    if args.split and args.folds is not None:
-        raise CommandError("--split and --folds exclude each other: one split has no folds")
-    return "split" if args.split else "auto"
-
-
-def _report(result, args):
-    from ..comparison import format_table, write_report
-
-    print(format_table(result))
-    print(
-        f"\n{result.settings['evaluation_description']}; intervals over "
-        f"{result.settings['n_interval_units']} {result.settings['intervals_over']}."
-    )
-    print(f"CCA chance level (unrelated test pairs): {result.cca_chance:.4f}")
-    for path in write_report(result, args.out, overwrite=args.overwrite):
-        print(f"wrote {path}")
-    return 0
-
-
 def compare(args):
     from ..comparison import check_report_folder, run_comparison
 
     if args.corpus:
         check_corpus_folder(args.corpus)
-    evaluation = _evaluation(args)
+    evaluation = evaluation_of(args)
     folders = prediction_folders(args.predictions)
     if folders and not args.corpus:
         raise CommandError("--predictions needs --corpus: the predictions of its utterances")
@@ -355,51 +196,12 @@ def compare(args):
         )
     if cache is not None:
         report_cache(result.cache, args.quiet)
-    return _report(result, args)
+    from ..comparison import write_report
 
-
-def score(args):
-    from ..comparison import check_report_folder, score_predictions
-    from ..comparison._truth_free_report import truth_free_files
-
-    if args.truth is None:
-        from ._truth_free import score_without_truth
-
-        return score_without_truth(args)
-    without = (("--reference", args.reference), ("--builtin", args.builtin))
-    for flag, given in without:
-        if given:
-            raise CommandError(
-                f"{flag} is for scoring without --truth (on each clip's own speech)"
-            )
-    args.corpus = args.truth
-    evaluation = _evaluation(args)
-    folders = prediction_folders(args.predictions)
-    folder = check_report_folder(
-        args.out, overwrite=args.overwrite, inputs=[args.truth, *folders.values()]
-    )
-    folder.check(truth_free_files(beside_a_truth=True))
-    for folder in folders.values():
-        raise_if_unreadable(folder, "predictions folder", folder=True)
-    cache = cache_folder(args)
-    corpus = corpus_of(args)
-    predictions = _read_predictions(args, corpus, folders)
-    result = score_predictions(
-        corpus,
-        predictions,
-        evaluation="split" if evaluation == "split" else "cross-validation",
-        folds=args.folds,
-        cache=cache,
-        n_jobs=args.n_jobs,
-        random_state=args.random_state,
-        verbose=0 if args.quiet else 1,
-    )
-    report_cache(result.cache, args.quiet)
-    status = _report(result, args)
-    from ._truth_free import truth_free_beside_the_truth
-
-    truth_free_beside_the_truth(args, corpus, predictions, folders)
-    return status
+    print_comparison(result)
+    for path in write_report(result, args.out, overwrite=args.overwrite):
+        print(f"wrote {path}")
+    return 0
 
 
 def check_model_output(path, trust_pickle):

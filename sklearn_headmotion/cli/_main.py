@@ -100,6 +100,7 @@ def build_parser():
         _corpus_commands,
         _predict_command,
         _rating_commands,
+        _score_command,
         _stream_command,
         _video_command,
     )
@@ -120,6 +121,7 @@ def build_parser():
     )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     _corpus_commands.add_commands(commands)
+    _score_command.add_command(commands)
     _predict_command.add_command(commands)
     _stream_command.add_command(commands)
     _video_command.add_command(commands)

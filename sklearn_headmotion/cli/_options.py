@@ -2,6 +2,8 @@
 
 import argparse
 
+from ..systems._names import DEFAULT_TAKE_SEED
+
 
 def add_corpus_options(command):
     """load_corpus's options for a command that reads a corpus folder."""
@@ -153,7 +155,7 @@ MODEL_HELP = (
 
 #: The seed of the take a command draws when none is given: the same speech gives the
 #: same take in ``predict``, ``stream`` and ``render``, whatever its file's encoding.
-DEFAULT_SEED = 0
+DEFAULT_SEED = DEFAULT_TAKE_SEED
 
 
 def add_seed_option(command):
@@ -175,4 +177,66 @@ def add_write_pickle_option(command):
         help="write a joblib pickle when the model file's name does not end in .skops "
         "(a pickle runs code as it loads: only for yourself); without it such a name "
         "is refused",
+    )
+
+
+def add_evaluation_options(command):
+    """How a corpus is split: cross-validation folds, or the paper's single split."""
+    command.add_argument(
+        "--folds",
+        type=folds_count,
+        default=None,
+        metavar="K",
+        help="cross-validation folds: a number (default: 5, fewer for fewer speakers or "
+        "utterances), or 'speakers' for one speaker per fold (3 or more speakers)",
+    )
+    command.add_argument(
+        "--split",
+        action="store_true",
+        help="one train/test split instead of cross-validation (the paper's: the last "
+        "30/163 of one speaker's utterances, or whole speakers held out)",
+    )
+
+
+def folds_count(text):
+    """``--folds``: a whole number of at least 2, or ``speakers``."""
+    if text == "speakers":
+        return text
+    try:
+        folds = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is neither a number of folds nor 'speakers'"
+        ) from None
+    if folds < 2:
+        raise argparse.ArgumentTypeError(f"{folds} folds: give 2 or more, or 'speakers'")
+    return folds
+
+
+def crop_option(value):
+    """``X:Y:W:H`` -> ``(x, y, width, height)`` in pixels."""
+    try:
+        x, y, width, height = (int(part) for part in value.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: give X:Y:W:H in pixels (left, top, width, height), e.g. 0:0:512:512"
+        ) from None
+    if x < 0 or y < 0 or width < 1 or height < 1:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: X and Y must be 0 or more, the width and height 1 or more"
+        )
+    return x, y, width, height
+
+
+def add_predictions_option(command, *, required):
+    command.add_argument(
+        "--predictions",
+        action="append",
+        default=[],
+        required=required,
+        metavar="NAME=DIR",
+        help="another system's predictions to score beside the others: DIR holds one file "
+        "per utterance, named by its id (<id>.csv as 'headmotion predict' writes, "
+        "OpenFace CSV or <id>.bvh; any frame rate, resampled to the truth's; --center "
+        "applies to them too); repeat for several systems",
     )

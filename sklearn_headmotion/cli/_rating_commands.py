@@ -20,7 +20,6 @@ from ._common import (
     load_system,
     read_motion_file,
     take_of,
-    takes_available,
 )
 
 
@@ -196,7 +195,7 @@ def _model_take(system, title, given, args):
     take = take_of(system, args.audio, seed, args.frame_rate)
     for name, motion in given.items():
         n = min(len(motion), len(take))
-        if takes_available(system) and np.allclose(motion[:n], take[:n], atol=1e-3):
+        if system.draws_takes and np.allclose(motion[:n], take[:n], atol=1e-3):
             print(
                 f"{name} is {title}'s take of seed {seed}: drawing seed {seed + 1} beside it",
                 file=sys.stderr,

@@ -4,7 +4,9 @@
 embedded corpus or cross-validated on a corpus of one's own (:func:`comparison_folds`);
 :func:`score_predictions` scores other systems' predictions (:func:`read_predictions`
 reads them from folders) with the same figures; :func:`write_report` writes the tables
-(Markdown, CSV, JSON) and the figures. The ``headmotion compare`` and ``headmotion
+(Markdown, CSV, JSON) and the figures. :func:`score_systems` scores other systems' output
+folders (pose files or videos) on their own speech, with or without a truth, and
+:func:`write_scores` writes its report. The ``headmotion compare`` and ``headmotion
 score`` commands run them.
 """
 
@@ -33,6 +35,10 @@ __getattr__, __dir__, __all__ = attach(
             "score_predictions",
             "split_corpus",
             "split_features",
+        ],
+        "._score_systems": [
+            "score_systems",
+            "write_scores",
         ],
         "._scoring": [
             "system_label",

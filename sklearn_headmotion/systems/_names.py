@@ -6,6 +6,7 @@ system is built is in ``_registry``.
 """
 
 __all__ = [
+    "DEFAULT_TAKE_SEED",
     "GLOBAL_VARIANCE_TWINS",
     "NAMED_SYSTEMS",
     "PAPER_MOS",
@@ -13,6 +14,10 @@ __all__ = [
     "SYSTEMS",
     "describe_systems",
 ]
+
+#: The seed of the take shown when none is given (``TrainedSystem.take``): the same
+#: speech gives the same take in ``predict``, ``stream``, ``render`` and ``score``.
+DEFAULT_TAKE_SEED = 0
 
 #: ``(name, label in reports, one-line description)`` of every named system, in the
 #: order of the reports.

@@ -14,7 +14,7 @@ from .._version import __version__
 from ..features import Resampler
 from ..utils._parallel import N_JOBS
 from ._model_files import read_model_file, write_model_file
-from ._names import GLOBAL_VARIANCE_TWINS
+from ._names import DEFAULT_TAKE_SEED, GLOBAL_VARIANCE_TWINS
 from ._registry import FRAME_RATE, REGISTRY, make_features, make_system
 
 __all__ = ["MODEL_FORMAT", "TrainedSystem", "train_system", "train_systems"]
@@ -244,6 +244,49 @@ class TrainedSystem:
     def check_takes(self):
         """Raise a ValueError naming the system if it cannot draw takes (:meth:`sample`)."""
         _generating_step(self.pipeline, self.name)
+
+    @property
+    def draws_takes(self):
+        """Whether the system draws takes (:meth:`sample`) rather than one prediction."""
+        try:
+            self.check_takes()
+        except ValueError:
+            return False
+        return True
+
+    def take(self, audio, *, random_state=None, frame_rate=None):
+        """The motion to show for one recording: a take, or the one prediction.
+
+        A system that samples gives the take of ``random_state``
+        (:data:`DEFAULT_TAKE_SEED` when None), so the same speech always shows the same
+        take; another gives its prediction, and a seed is then an error.
+
+        Parameters
+        ----------
+        audio : str, path-like or 1-D array
+            An audio file, or a waveform at ``sr``.
+        random_state : int, default=None
+            The take's seed; None for :data:`DEFAULT_TAKE_SEED`.
+        frame_rate : float, default=None
+            Frames per second of the output; None keeps the system's ``frame_rate``.
+
+        Returns
+        -------
+        motion : ndarray of shape (n_frames, 3)
+            Pitch, yaw, roll in degrees.
+
+        Raises
+        ------
+        ValueError
+            A seed for a system that does not sample, or a recording that cannot be
+            read or used.
+        """
+        if not self.draws_takes:
+            if random_state is not None:
+                self.check_takes()  # names the system and those that sample
+            return self.predict(audio, frame_rate=frame_rate)
+        seed = DEFAULT_TAKE_SEED if random_state is None else random_state
+        return self.sample(audio, random_state=seed, frame_rate=frame_rate)[0]
 
     def _per_recording(self, audio, frame_rate, one, stacked=False):
         """``one(recording)`` for each recording, errors named, resampled to ``frame_rate``."""

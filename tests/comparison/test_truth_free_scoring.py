@@ -209,3 +209,39 @@ def test_several_takes_of_one_speech_give_the_take_diversity(pose_system, small_
     row = json.loads((out / "results.json").read_text())["rows"][0]
     assert row["diversity"] == pytest.approx(clips.diversity[position])
     assert "take diversity" in capsys.readouterr().out
+
+
+def test_score_systems_in_python_gives_the_commands_figures(pose_system, tmp_path):
+    from sklearn_headmotion.comparison import score_systems, write_scores
+
+    out = tmp_path / "scores"
+    argv = ["score", "--predictions", f"a={pose_system}", "--builtin", "-o", str(out)]
+    assert main([*argv, "--quiet"]) == 0
+    written = json.loads((out / "results.json").read_text())
+    result = score_systems({"a": str(pose_system)}, builtin=True, random_state=0)
+    assert [r["system"] for r in result.rows] == ["a", "builtin-natural", "builtin-energy-timed"]
+    # What the command wrote is what Python gets, figure for figure (JSON's null for NaN).
+    from sklearn_headmotion.comparison._truth_free_report import _json_ready
+
+    python = json.loads(json.dumps(_json_ready(result.rows)))
+    assert python == written["rows"]
+    again = tmp_path / "again"
+    assert sorted(Path(p).name for p in write_scores(result, again)) == sorted(
+        p.name for p in out.iterdir() if not p.name.startswith(".")
+    )
+    assert json.loads((again / "results.json").read_text())["rows"] == python
+
+
+def test_score_systems_refuses_a_name_of_the_built_in_rows(pose_system):
+    from sklearn_headmotion.comparison import score_systems
+
+    with pytest.raises(ValueError, match="'builtin-natural' is the built-in row's"):
+        score_systems({"builtin-natural": str(pose_system)}, builtin=True)
+    with pytest.raises(ValueError, match="builtin=True is for scoring without a truth"):
+        score_systems({"a": str(pose_system)}, builtin=True, truth=make_bunch())
+
+
+def make_bunch():
+    from sklearn.utils import Bunch
+
+    return Bunch(audio=[], head=[], sr=16000, frame_rate=25.0)
