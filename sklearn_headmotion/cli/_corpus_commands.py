@@ -24,6 +24,12 @@ from ._common import (
 
 def add_commands(commands):
     """Add ``compare``, ``train`` and ``adapt`` to the sub-command parsers."""
+    _add_compare(commands)
+    _add_train(commands)
+    _add_adapt(commands)
+
+
+def _add_compare(commands):
     compare_parser = commands.add_parser(
         "compare",
         help="reproduce the paper's comparison of systems",
@@ -72,6 +78,8 @@ def add_commands(commands):
     options.add_quiet_option(compare_parser)
     compare_parser.set_defaults(func=compare)
 
+
+def _add_train(commands):
     train_parser = commands.add_parser(
         "train",
         help="train a model and save it",
@@ -113,6 +121,8 @@ def add_commands(commands):
     options.add_quiet_option(train_parser)
     train_parser.set_defaults(func=train)
 
+
+def _add_adapt(commands):
     adapt_parser = commands.add_parser(
         "adapt",
         help="adapt a model to one speaker from a corpus of their speech and head pose",

@@ -100,6 +100,7 @@ def build_parser():
         _corpus_commands,
         _predict_command,
         _rating_commands,
+        _render_command,
         _score_command,
         _stream_command,
         _video_command,
@@ -125,6 +126,7 @@ def build_parser():
     _predict_command.add_command(commands)
     _stream_command.add_command(commands)
     _video_command.add_command(commands)
+    _render_command.add_command(commands)
     _rating_commands.add_commands(commands)
     for name, command in commands.choices.items():
         command.formatter_class = _HelpFormatter

@@ -240,3 +240,11 @@ def add_predictions_option(command, *, required):
         "OpenFace CSV or <id>.bvh; any frame rate, resampled to the truth's; --center "
         "applies to them too); repeat for several systems",
     )
+
+
+def add_rendering_options(command):
+    """The options of every command that renders clips: size, rate, files, progress."""
+    add_clip_options(command)
+    add_overwrite_option(command)
+    add_trust_pickle_option(command)
+    add_quiet_option(command)

@@ -1,14 +1,11 @@
-"""``headmotion render``, ``rating-kit`` and ``rating-results``: watching and rating motion."""
+"""``headmotion rating-kit`` and ``rating-results``: a blind rating test of motion."""
 
 import os
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from .._files import OutputFolder, check_output_file, raise_if_unreadable
+from .._files import OutputFolder
 from .._progress import one_step
-from ..features._audio_formats import AUDIO_FORMATS
 from . import _options as options
 from ._common import (
     CommandError,
@@ -19,54 +16,16 @@ from ._common import (
     check_frame_rate,
     load_system,
     read_motion_file,
-    take_of,
 )
 
 
-def add_rendering_options(command):
-    """The options of every command that renders clips: size, rate, files, progress."""
-    options.add_clip_options(command)
-    options.add_overwrite_option(command)
-    options.add_trust_pickle_option(command)
-    options.add_quiet_option(command)
-
-
 def add_commands(commands):
-    """The sub-commands that render motion and run a rating test."""
-    render_parser = commands.add_parser(
-        "render",
-        help="render head motion as an animated head with its speech (MP4 or GIF)",
-        description=(
-            "Render tracks side by side: a trained model's prediction for --audio and/or "
-            "motion files (CSV, OpenFace CSV, BVH), resampled to --frame-rate. MP4 carries the "
-            "speech as its soundtrack; GIF is silent."
-        ),
-    )
-    render_parser.add_argument(
-        "-o", "--output", required=True, metavar="FILE", help=".mp4 or .gif"
-    )
-    render_parser.add_argument(
-        "--audio",
-        metavar="FILE",
-        help="the speech (soundtrack; --model's input): " + AUDIO_FORMATS,
-    )
-    render_parser.add_argument(
-        "--model",
-        action="append",
-        default=[],
-        metavar="MODEL",
-        help=options.MODEL_HELP + "; repeatable",
-    )
-    render_parser.add_argument(
-        "--motion", action="append", default=[], metavar="FILE", help="pose file (repeatable)"
-    )
-    render_parser.add_argument(
-        "--title", action="append", metavar="TEXT", help="panel titles, models first"
-    )
-    options.add_seed_option(render_parser)
-    add_rendering_options(render_parser)
-    render_parser.set_defaults(func=render)
+    """The sub-commands of a rating test: the kit, and its results."""
+    _add_rating_kit(commands)
+    _add_rating_results(commands)
 
+
+def _add_rating_kit(commands):
     kit = commands.add_parser(
         "rating-kit",
         help="write a blind rating test (clips, a web page, a hidden key)",
@@ -117,9 +76,11 @@ def add_commands(commands):
         "rater scored them alike",
     )
     kit.add_argument("--random-state", type=int, default=0, metavar="N")
-    add_rendering_options(kit)
+    options.add_rendering_options(kit)
     kit.set_defaults(func=rating_kit)
 
+
+def _add_rating_results(commands):
     results = commands.add_parser(
         "rating-results",
         help="mean opinion scores and preferences from a rating test's answers",
@@ -141,67 +102,6 @@ def add_commands(commands):
         help="leave out the raters who failed an attention check",
     )
     results.set_defaults(func=rating_results)
-
-
-def render(args):
-    from ..visualization import render_head_motion
-
-    check_frame_rate(args.frame_rate)
-    if args.pose_rate is not None:
-        check_frame_rate(args.pose_rate, "--pose-rate")
-    if not args.model and not args.motion:
-        raise CommandError("give at least one --model or --motion to render")
-    if args.model and not args.audio:
-        raise CommandError("--model predicts from speech: give --audio too")
-    if args.audio:
-        raise_if_unreadable(args.audio, "audio file")
-    if args.audio and not os.path.isfile(args.audio):
-        raise CommandError(f"audio file not found: {args.audio}")
-    sources = [*(("model", m) for m in args.model), *(("motion", m) for m in args.motion)]
-    titles = args.title or [Path(path).stem for _, path in sources]
-    if len(titles) != len(sources):
-        raise CommandError(f"{len(titles)} --title for {len(sources)} tracks")
-    inputs = [p for _, p in sources] + ([args.audio] if args.audio else [])
-    check_output_file(args.output, inputs, overwrite=args.overwrite)
-    given = {
-        title: read_motion_file(path, args.frame_rate, args.pose_rate)
-        for title, (kind, path) in zip(titles, sources)
-        if kind == "motion"
-    }
-    tracks = {}
-    for title, (kind, path) in zip(titles, sources):
-        if kind == "model":
-            tracks[title] = _model_take(load_system(path, args.trust_pickle), title, given, args)
-        else:
-            tracks[title] = given[title]
-    tracks = centred(check_durations(tracks, args.frame_rate), args.keep_offsets)
-    with one_step(f"rendering {len(tracks)} track(s)", enabled=not args.quiet):
-        n = render_head_motion(
-            tracks,
-            args.output,
-            args.frame_rate,
-            audio=args.audio,
-            size=args.size,
-            overwrite=args.overwrite,
-        )
-    print(f"wrote {args.output} ({n} frames at {args.frame_rate} frames/s)")
-    return 0
-
-
-def _model_take(system, title, given, args):
-    """The model's take for ``--audio``; if a given motion is that very take (the output
-    of ``predict`` with the same seed), the next seed's, so that two takes are shown."""
-    seed = options.DEFAULT_SEED if args.seed is None else args.seed
-    take = take_of(system, args.audio, seed, args.frame_rate)
-    for name, motion in given.items():
-        n = min(len(motion), len(take))
-        if system.draws_takes and np.allclose(motion[:n], take[:n], atol=1e-3):
-            print(
-                f"{name} is {title}'s take of seed {seed}: drawing seed {seed + 1} beside it",
-                file=sys.stderr,
-            )
-            return take_of(system, args.audio, seed + 1, args.frame_rate)
-    return take
 
 
 def _system_tracks(spec, audio, frame_rate, trust_pickle, pose_rate=None):

@@ -1,10 +1,22 @@
 """Head motion streamed from speech as it is spoken, and sent to avatar software.
 
 :class:`HeadMotionStream` turns speech pushed in chunks into poses with a fixed
-look-ahead; :class:`VMCSender` sends them to VMC receivers (VSeeFace, Warudo, ...).
+look-ahead; :class:`VMCSender` sends them to VMC receivers (VSeeFace, Warudo, ...);
+the chunks of speech come from a file, raw PCM or a microphone (``_sources``).
 """
 
-from ._stream import DEFAULT_LOOKAHEAD, HeadMotionStream
-from ._vmc import DEFAULT_VMC_ADDRESS, VMCSender
+from .._lazy import attach
 
-__all__ = ["DEFAULT_LOOKAHEAD", "DEFAULT_VMC_ADDRESS", "HeadMotionStream", "VMCSender"]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._stream": [
+            "DEFAULT_LOOKAHEAD",
+            "HeadMotionStream",
+        ],
+        "._vmc": [
+            "DEFAULT_VMC_ADDRESS",
+            "VMCSender",
+        ],
+    },
+)
