@@ -5,13 +5,12 @@ import json
 import os
 import sys
 
-import numpy as np
 from sklearn.utils import Bunch
 
 from .._compat import validate_params
 from .._files import OutputFolder, atomic_output
 from ..systems import GLOBAL_VARIANCE_TWINS
-from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise, system_label
+from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
 
 __all__ = ["PAPER_TABLE", "format_table", "write_report"]
 
@@ -566,76 +565,17 @@ def _save(plt, fig, path):
 
 
 def _pitch_figure(plt, result, folder):
-    from ..systems import FRAME_RATE
+    from ..visualization import PitchCurvesDisplay
 
-    names = [row["system"] for row in result.rows if not row.get("omitted")]
-    true = result.y_test[0]
-    t = np.arange(len(true)) / FRAME_RATE
-    n_rows = int(np.ceil(len(names) / 2))
-    fig, axes = plt.subplots(n_rows, 2, figsize=(11, 1.9 * n_rows), sharex=True, sharey=True)
-    for ax, name in zip(axes.ravel(), names):
-        ax.plot(t, true[:, 0], color="0.3", lw=1.2, label="true")
-        ax.plot(t, result.predictions[name][0][:, 0], color="C3", lw=1.2, label="predicted")
-        ax.set_title(system_label(name), fontsize=9)
-        ax.set_ylabel("pitch (deg)", fontsize=8)
-    for ax in axes.ravel()[len(names) :]:
-        ax.axis("off")
-    axes.ravel()[0].legend(fontsize=8, loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("time (s)")
-    # Margins in inches, set, not measured: tight_layout's measuring of every panel's
-    # text took longer than drawing them.
-    height = fig.get_figheight()
-    fig.suptitle(
-        f"Pitch of test sentence {result.test_ids[0]}: true and predicted",
-        fontsize=11,
-        y=1 - 0.2 / height,
-    )
-    fig.subplots_adjust(
-        left=0.07, right=0.98, top=1 - 0.75 / height, bottom=0.5 / height, hspace=0.5, wspace=0.1
-    )
-    return _save(plt, fig, folder.claim("pitch_curves.png"))
+    display = PitchCurvesDisplay.from_comparison(result).plot()
+    return _save(plt, display.figure_, folder.claim("pitch_curves.png"))
 
 
 def _scores_figure(plt, result, folder):
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), sharey=True)
-    for ax, (figure, label, ideal) in zip(
-        axes,
-        [
-            ("speed_distance", "speed-histogram distance from the truth (0 is natural)", 0.0),
-            ("amplitude", "amplitude ratio (1 is natural; log scale, 0 shown at 0.03)", 1.0),
-        ],
-    ):
-        # Amplitude on a log axis (half and twice are as far from 1); a still head at 0.03.
-        floor = 0.03 if figure == "amplitude" else -np.inf
-        for k, row in enumerate(r for r in result.rows if not r.get("omitted")):
-            x, y = max(row[figure], floor), row["synchrony"]
-            (xl, xh), (yl, yh) = np.maximum(row[f"{figure}_ci"], floor), row["synchrony_ci"]
-            ax.errorbar(
-                x,
-                y,
-                xerr=[[x - xl], [xh - x]],
-                yerr=[[y - yl], [yh - y]],
-                fmt="o",
-                color=f"C{k % 10}",
-                ms=5,
-                capsize=2,
-            )
-            ax.annotate(
-                row["label"], (x, y), fontsize=7, xytext=(4, 3), textcoords="offset points"
-            )
-        if figure == "amplitude":
-            ax.set_xscale("log")
-        ax.axhline(0.0, color="k", lw=0.8, ls="--")
-        ax.axvline(ideal, color="0.5", lw=0.8, ls=":")
-        ax.set_xlabel(label)
-    axes[0].set_ylabel("synchrony above chance (chance-corrected CCA)")
-    fig.suptitle(
-        "Follows the speech (up) and moves like a person (towards the dotted line); 95% intervals",
-        fontsize=10,
-    )
-    fig.tight_layout()
-    return _save(plt, fig, folder.claim("scores.png"))
+    from ..visualization import ScoresDisplay
+
+    display = ScoresDisplay.from_comparison(result).plot()
+    return _save(plt, display.figure_, folder.claim("scores.png"))
 
 
 def _group_figure(plt, result, folder):

@@ -124,35 +124,11 @@ def _figure(result, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for row in result.rows:
-        (low, high), (a_low, a_high) = row["coupling_ci"], row["amplitude_ci"]
-        ax.errorbar(
-            row["amplitude"],
-            row["coupling"],
-            xerr=[[row["amplitude"] - a_low], [a_high - row["amplitude"]]],
-            yerr=[[row["coupling"] - low], [high - row["coupling"]]],
-            fmt="o",
-            capsize=3,
-            label=row["system"],
-        )
-    reference = result.reference
-    ax.scatter(
-        [reference["amplitude"]],
-        [reference["coupling"]],
-        marker="*",
-        s=200,
-        color="black",
-        label="reference population",
-        zorder=5,
-    )
-    ax.axhline(0, color="grey", lw=0.8, ls=":")
-    ax.set_xlabel("amplitude (degrees)")
-    ax.set_ylabel("speech coupling above chance")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120, format="png")
-    plt.close(fig)
+    from ..visualization import CouplingAmplitudeDisplay
+
+    display = CouplingAmplitudeDisplay.from_scores(result).plot()
+    display.figure_.savefig(path, dpi=120, format="png")
+    plt.close(display.figure_)
 
 
 def _json_ready(value):
