@@ -17,9 +17,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._compat import Interval, validate_params
+from .._docstrings import Substitution
 from .._files import atomic_output
 from .._version import __version__
-from ._io import _atomic_open, _check_angles
+from ._io import WRITER_CONSTRAINTS, WRITER_DOCS, _atomic_open, _check_angles
 
 __all__ = ["head_quaternions", "vmc_quaternions", "write_gltf", "write_live_link_csv"]
 
@@ -94,16 +95,9 @@ _FLOAT = 5126
 _JSON_CHUNK, _BIN_CHUNK = 0x4E4F534A, 0x004E4942
 
 
-@validate_params(
-    {
-        "path": [str, os.PathLike],
-        "head": ["array-like"],
-        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
-        "overwrite": ["boolean"],
-    },
-    prefer_skip_nested_validation=True,
-)
-def write_gltf(path, head, frame_rate, *, overwrite=False):
+@validate_params(WRITER_CONSTRAINTS, prefer_skip_nested_validation=True)
+@Substitution(**WRITER_DOCS)
+def write_gltf(path, head, frame_rate, *, overwrite=False):  # noqa: D417 (shared doc)
     """Write head motion as a glTF 2.0 binary (``.glb``) with an animated head node.
 
     The scene has one node, ``Head``, and one animation, ``head motion``: a rotation
@@ -116,14 +110,11 @@ def write_gltf(path, head, frame_rate, *, overwrite=False):
 
     Parameters
     ----------
-    path : str or path-like
-        Output file, usually ``NAME.glb``.
-    head : array-like of shape (n_frames, 3)
-        Pitch, yaw, roll in degrees.
+    {path}
+    {head}
     frame_rate : float
         Frames per second.
-    overwrite : bool, default=False
-        Replace an existing file; without it an existing ``path`` is an error.
+    {overwrite}
 
     Examples
     --------
@@ -216,16 +207,13 @@ def live_link_timecode(seconds, timecode_rate):
 
 
 @validate_params(
-    {
-        "path": [str, os.PathLike],
-        "head": ["array-like"],
-        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
-        "timecode_rate": [Interval(Real, 0, 1000, closed="neither")],
-        "overwrite": ["boolean"],
-    },
+    {**WRITER_CONSTRAINTS, "timecode_rate": [Interval(Real, 0, 1000, closed="neither")]},
     prefer_skip_nested_validation=True,
 )
-def write_live_link_csv(path, head, frame_rate, *, timecode_rate=60.0, overwrite=False):
+@Substitution(**WRITER_DOCS)
+def write_live_link_csv(  # noqa: D417 (shared doc)
+    path, head, frame_rate, *, timecode_rate=60.0, overwrite=False
+):
     """Write head motion as the CSV that Unreal's Live Link Face app records.
 
     The columns are those of the app's recordings: ``Timecode`` (``HH:MM:SS:FF.mmm``,
@@ -241,16 +229,13 @@ def write_live_link_csv(path, head, frame_rate, *, timecode_rate=60.0, overwrite
 
     Parameters
     ----------
-    path : str or path-like
-        Output file.
-    head : array-like of shape (n_frames, 3)
-        Pitch, yaw, roll in degrees.
+    {path}
+    {head}
     frame_rate : float
         Frames per second of ``head``.
     timecode_rate : float, default=60.0
         Frame rate of the timecode (the app records at 60).
-    overwrite : bool, default=False
-        Replace an existing file; without it an existing ``path`` is an error.
+    {overwrite}
 
     Examples
     --------

@@ -8,14 +8,16 @@ motion.
 
 import os
 import warnings
-from numbers import Real
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .._compat import Interval, StrOptions, validate_params
+from .._compat import StrOptions, validate_params
+from .._docstrings import Substitution
 from ..exceptions import PoseFileError
 from ._io import (
+    WRITER_CONSTRAINTS,
+    WRITER_DOCS,
     _atomic_open,
     _check_angles,
     _check_finite,
@@ -365,16 +367,9 @@ _SKELETON = (
 )
 
 
-@validate_params(
-    {
-        "path": [str, os.PathLike],
-        "head": ["array-like"],
-        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
-        "overwrite": ["boolean"],
-    },
-    prefer_skip_nested_validation=True,
-)
-def write_bvh(path, head, frame_rate, *, overwrite=False):
+@validate_params(WRITER_CONSTRAINTS, prefer_skip_nested_validation=True)
+@Substitution(**WRITER_DOCS)
+def write_bvh(path, head, frame_rate, *, overwrite=False):  # noqa: D417 (shared doc)
     """Write head motion as a BVH animation of a small skeleton.
 
     The skeleton (Hips, Spine, Neck, Head, and an end site at the top of the head) stands
@@ -385,14 +380,11 @@ def write_bvh(path, head, frame_rate, *, overwrite=False):
 
     Parameters
     ----------
-    path : str or path-like
-        Output file.
-    head : array-like of shape (n_frames, 3)
-        Pitch, yaw, roll in degrees.
+    {path}
+    {head}
     frame_rate : float
         Frame rate.
-    overwrite : bool, default=False
-        Replace an existing file; without it an existing ``path`` is an error.
+    {overwrite}
 
     Examples
     --------

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._compat import Interval, validate_params
+from .._docstrings import Substitution
 from .._files import atomic_output, raise_if_unreadable
 from .._sequences import runs
 from ..exceptions import PoseFileError
@@ -413,31 +414,45 @@ def _check_angles(head, what):
     return head
 
 
+#: The parameters every writer of head motion takes (:func:`write_head_csv`, BVH, glTF,
+#: Live Link Face), validated alike.
+WRITER_CONSTRAINTS = {
+    "path": [str, os.PathLike],
+    "head": ["array-like"],
+    "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
+    "overwrite": ["boolean"],
+}
+
+#: Their docstring entries (``{path}``, ``{head}``, ``{overwrite}``).
+WRITER_DOCS = {
+    "path": "path : str or path-like\n        Output file.",
+    "head": "head : array-like of shape (n_frames, 3)\n        Pitch, yaw, roll in degrees.",
+    "overwrite": (
+        "overwrite : bool, default=False\n        Replace an existing file; without it an "
+        "existing ``path`` is an error."
+    ),
+}
+
+
 @validate_params(
-    {
-        "path": [str, os.PathLike],
-        "head": ["array-like"],
-        "frame_rate": [Interval(Real, 0, 10000, closed="neither")],
-        "start_time": [Interval(Real, None, None, closed="neither")],
-        "overwrite": ["boolean"],
-    },
+    {**WRITER_CONSTRAINTS, "start_time": [Interval(Real, None, None, closed="neither")]},
     prefer_skip_nested_validation=True,
 )
-def write_head_csv(path, head, frame_rate, *, start_time=0.0, overwrite=False):
+@Substitution(**WRITER_DOCS)
+def write_head_csv(  # noqa: D417 (shared doc)
+    path, head, frame_rate, *, start_time=0.0, overwrite=False
+):
     """Write head motion as CSV: ``time_s, pitch_deg, yaw_deg, roll_deg``.
 
     Parameters
     ----------
-    path : str or path-like
-        Output file.
-    head : array-like of shape (n_frames, 3)
-        Pitch, yaw, roll in degrees.
+    {path}
+    {head}
     frame_rate : float
         Frame rate; frame ``i`` is written at ``start_time + i / frame_rate``.
     start_time : float, default=0.0
         Time of the first frame.
-    overwrite : bool, default=False
-        Replace an existing file; without it an existing ``path`` is an error.
+    {overwrite}
 
     Examples
     --------
