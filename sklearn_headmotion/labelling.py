@@ -333,7 +333,7 @@ class HeadMotionLabeller(
         Parameters
         ----------
         X : list of array-like of shape (n_frames_i, 3)
-            Head motion in degrees.
+            Head motion in degrees, as :meth:`transform` takes it.
 
         Returns
         -------

@@ -349,19 +349,25 @@ def _evaluation(evaluation, corpus):
     return "split" if corpus is None else "cross-validation"
 
 
+#: What :func:`run_comparison` and :func:`score_predictions` both take.
+_SCORING_CONSTRAINTS = {
+    "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
+    "n_resamples": [Interval(Integral, 1, None, closed="left")],
+    "cache": [str, os.PathLike, None],
+    "n_jobs": N_JOBS,
+    "random_state": ["random_state"],
+    "verbose": ["verbose"],
+}
+
+
 @validate_params(
     {
         "corpus": [Bunch, None],
         "systems": ["array-like", None],
         "predictions": [dict, None],
         "evaluation": [StrOptions({"auto", "split", "cross-validation"})],
-        "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
         "quick": ["boolean"],
-        "n_resamples": [Interval(Integral, 1, None, closed="left")],
-        "cache": [str, os.PathLike, None],
-        "n_jobs": N_JOBS,
-        "random_state": ["random_state"],
-        "verbose": ["verbose"],
+        **_SCORING_CONSTRAINTS,
     },
     prefer_skip_nested_validation=True,
 )
@@ -435,9 +441,8 @@ def run_comparison(
         then the systems' folds (fitted side by side, longest first, each on one BLAS
         thread) and then their scores. None: one, unless in a joblib backend context
         (a Dask cluster). The figures are the same for every ``n_jobs`` and backend. A
-        worker that dies (killed, out of memory) raises
-        :class:`~sklearn_headmotion.utils.WorkerDiedError` naming the system it was
-        fitting.
+        dying worker raises :class:`~sklearn_headmotion.utils.WorkerDiedError` naming
+        the system it was fitting.
     random_state : int, default=0
         Seed of the corpus, the models, the speaker split and the resamples.
     verbose : int, default=1
@@ -615,12 +620,7 @@ def _compared_in(
         "corpus": [Bunch],
         "predictions": [dict],
         "evaluation": [StrOptions({"split", "cross-validation"})],
-        "folds": [Interval(Integral, 2, None, closed="left"), StrOptions({"speakers"}), None],
-        "n_resamples": [Interval(Integral, 1, None, closed="left")],
-        "cache": [str, os.PathLike, None],
-        "n_jobs": N_JOBS,
-        "random_state": ["random_state"],
-        "verbose": ["verbose"],
+        **_SCORING_CONSTRAINTS,
     },
     prefer_skip_nested_validation=True,
 )
@@ -653,8 +653,8 @@ def score_predictions(
         the corpus's ``frame_rate`` (:func:`~sklearn_headmotion.comparison.read_predictions`
         reads them from folders).
     evaluation : {"cross-validation", "split"}, default="cross-validation"
-        How the references are fitted and which utterances are scored (see
-        :func:`run_comparison`); with cross-validation every utterance is scored.
+        How the references are fitted, as :func:`run_comparison`'s: every utterance
+        is scored with cross-validation.
     folds : int >= 2, "speakers" or None, default=None
         The cross-validation's folds, as :func:`run_comparison`'s.
     n_resamples : int, default=1000

@@ -195,10 +195,9 @@ def score_system(y_test, pred, figures, references):
 
     Parameters
     ----------
-    y_test : list of ndarray
-        True test trajectories.
-    pred : list of ndarray
-        The system's predictions of them.
+    y_test, pred : list of ndarray
+        The true test trajectories and the system's predictions of them, as
+        :func:`resampled_figures` took them.
     figures : dict
         The system's :func:`resampled_figures`.
     references : dict

@@ -262,9 +262,9 @@ def onset_times(y, sr, *, hop_length=512):
     Parameters
     ----------
     y : ndarray of shape (n_samples,)
-        The signal.
+        The speech, as :func:`onset_strength` takes it.
     sr : int
-        Its sampling rate.
+        Samples per second.
     hop_length : int, default=512
         Hop of the onset strength.
 

@@ -166,8 +166,8 @@ def velocity_spectrum_distance(y_true, y_pred, *, frame_rate=100.0, max_frequenc
 
     Returns
     -------
-    float
-        Distance in ``[0, 2]``.
+    distance : float
+        In ``[0, 2]``: 0 for the same velocity spectrum, 2 for disjoint ones.
 
     Examples
     --------
@@ -204,8 +204,8 @@ def angle_coupling_distance(y_true, y_pred, *, frame_rate=100.0):
 
     Returns
     -------
-    float
-        Distance in ``[0, 2]``.
+    distance : float
+        In ``[0, 2]``: 0 when the angles are coupled alike.
 
     Examples
     --------

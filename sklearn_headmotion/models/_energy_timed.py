@@ -81,7 +81,7 @@ class EnergyTimedRegressor(
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
-        """Learn the statistics of the training head motion.
+        """Learn the spread and the speed of the training head motion.
 
         Parameters
         ----------

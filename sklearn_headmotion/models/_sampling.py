@@ -109,7 +109,7 @@ class TrajectorySamplingMixin:
 
         Returns
         -------
-        list of ndarray of shape (n_samples, n_frames_i, n_outputs)
+        takes : list of ndarray of shape (n_samples, n_frames_i, n_outputs)
             The takes of every utterance; their mean over many takes is what
             ``predict`` returns without global variance.
         """

@@ -36,8 +36,8 @@ def load_model(path, *, trust_pickle=False):
 
     Returns
     -------
-    TrainedSystem
-        The system.
+    system : TrainedSystem
+        The system, from the file or built in.
 
     Raises
     ------

@@ -175,8 +175,8 @@ def write_pretrained(system, path, *, data, overwrite=False):
 
     Returns
     -------
-    str
-        The path written.
+    path : str
+        Where the model was written.
     """
     text = json.dumps(pretrained_document(system, data=data), indent=1, sort_keys=True)
     with (

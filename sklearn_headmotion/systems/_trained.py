@@ -351,8 +351,8 @@ class TrainedSystem:
 
         Returns
         -------
-        TrainedSystem
-            The system.
+        system : TrainedSystem
+            The system the file holds.
 
         Raises
         ------
@@ -383,15 +383,18 @@ class TrainedSystem:
             raise ValueError(f"{where}: {err}") from err
 
 
+#: What :func:`train_system` and :func:`train_systems` both take besides the names.
+_TRAINING_CONSTRAINTS = {
+    "corpus": [Bunch],
+    "random_state": ["random_state"],
+    "n_jobs": N_JOBS,
+    "quick": ["boolean"],
+    "cache": [str, os.PathLike, None],
+}
+
+
 @validate_params(
-    {
-        "name": [StrOptions(set(REGISTRY))],
-        "corpus": [Bunch],
-        "random_state": ["random_state"],
-        "n_jobs": N_JOBS,
-        "quick": ["boolean"],
-        "cache": [str, os.PathLike, None],
-    },
+    {"name": [StrOptions(set(REGISTRY))], **_TRAINING_CONSTRAINTS},
     prefer_skip_nested_validation=True,
 )
 def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False, cache=None):
@@ -434,15 +437,7 @@ def train_system(name, corpus, *, random_state=0, n_jobs=None, quick=False, cach
 
 
 @validate_params(
-    {
-        "names": [list, tuple],
-        "corpus": [Bunch],
-        "random_state": ["random_state"],
-        "n_jobs": N_JOBS,
-        "quick": ["boolean"],
-        "cache": [str, os.PathLike, None],
-    },
-    prefer_skip_nested_validation=True,
+    {"names": [list, tuple], **_TRAINING_CONSTRAINTS}, prefer_skip_nested_validation=True
 )
 def train_systems(names, corpus, *, random_state=0, n_jobs=None, quick=False, cache=None):
     """Train several named systems on one corpus, computing its features once.

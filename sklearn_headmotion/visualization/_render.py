@@ -285,8 +285,8 @@ def render_head_motion(
 
     Returns
     -------
-    int
-        Number of frames written.
+    n_frames : int
+        The frames rendered and written.
 
     Examples
     --------
