@@ -1,11 +1,11 @@
 """Ctrl-C in a command: one line, exit status 130, nothing half-written, workers ended."""
 
-import contextlib
 import os
 import signal
 import subprocess
 import sys
 import time
+import weakref
 
 import pytest
 
@@ -132,29 +132,36 @@ def test_ctrl_c_during_the_start_is_one_line(tmp_path, library):
     assert os.listdir(tmp_path) == []
 
 
-def _import_lock_callback_frame():
-    """A frame as CPython runs the import system's weakref callback, which ignores what
-    it raises ("Exception ignored in ... _get_module_lock")."""
-    namespace = {"sys": sys}
-    code = compile(
-        "def cb():\n    return sys._getframe()\n", "<frozen importlib._bootstrap>", "exec"
-    )
-    exec(code, namespace)
-    return namespace["cb"]()
+def _swallowed_ctrl_c():
+    """Ctrl-C where CPython cannot raise it: a weakref callback's exception is reported
+    to ``sys.unraisablehook`` ("Exception ignored in ...") and dropped."""
+    from sklearn_headmotion.cli import _main
+
+    class Dropped:
+        pass
+
+    def callback(reference):
+        _main._on_interrupt(signal.SIGINT, None)
+
+    thing = Dropped()
+    reference = weakref.ref(thing, callback)
+    del thing  # the callback runs here; its KeyboardInterrupt does not come out
+    return reference
 
 
-def test_a_ctrl_c_that_the_import_system_swallows_is_raised_by_the_next_import(tmp_path):
+def test_a_ctrl_c_that_cpython_swallows_is_raised_by_the_next_import(tmp_path):
     from sklearn_headmotion.cli import _main
 
     (tmp_path / "headmotion_fresh_module.py").write_text("VALUE = 1\n")
     sys.path.insert(0, str(tmp_path))
     try:
         with _main._interrupts_remembered():
-            with contextlib.suppress(KeyboardInterrupt):  # as CPython in the callback
-                _main._on_interrupt(signal.SIGINT, _import_lock_callback_frame())
+            _swallowed_ctrl_c()
+            assert _main._LOST  # kept, not printed
             with pytest.raises(KeyboardInterrupt):
                 import headmotion_fresh_module  # noqa: F401
             assert not _main._LOST  # raised once
+        assert sys.unraisablehook is not _main._keep_swallowed_interrupts
     finally:
         sys.path.remove(str(tmp_path))
         sys.modules.pop("headmotion_fresh_module", None)
@@ -164,10 +171,10 @@ def test_a_swallowed_ctrl_c_with_no_import_after_it_ends_the_command_as_one(monk
     from sklearn_headmotion.cli import _main
 
     def command_whose_ctrl_c_is_swallowed(argv):
-        with contextlib.suppress(KeyboardInterrupt):
-            _main._on_interrupt(signal.SIGINT, _import_lock_callback_frame())
+        _swallowed_ctrl_c()
         return 0
 
     monkeypatch.setattr(_main, "_run", command_whose_ctrl_c_is_swallowed)
     assert _main.main([]) == 130
-    assert capsys.readouterr().err.startswith("headmotion: interrupted")
+    err = capsys.readouterr().err
+    assert err.startswith("headmotion: interrupted") and "Exception ignored" not in err

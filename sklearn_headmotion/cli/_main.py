@@ -3,6 +3,7 @@
 import argparse
 import contextlib
 import difflib
+import functools
 import re
 import signal
 import sys
@@ -149,18 +150,8 @@ class _VersionAction(argparse.Action):
 
 #: Ctrl-C seen during the current command (see :func:`_on_interrupt`).
 _INTERRUPTS = []
-#: Ctrl-C that CPython will swallow, still to be raised (see :func:`_raise_lost_interrupt`).
+#: Ctrl-C that CPython swallowed, still to be raised (see :func:`_raise_lost_interrupt`).
 _LOST = []
-
-
-def _in_import_lock_callback(frame):
-    """Whether ``frame`` runs inside the import system's weakref callback."""
-    while frame is not None:
-        code = frame.f_code
-        if code.co_name == "cb" and "importlib._bootstrap" in code.co_filename:
-            return True
-        frame = frame.f_back
-    return False
 
 
 def _on_interrupt(signum, frame):
@@ -168,15 +159,21 @@ def _on_interrupt(signum, frame):
 
     Some libraries turn the KeyboardInterrupt raised inside their import into another
     error (NumPy's C extensions say "Importing the numpy C-extensions failed"); the
-    command still knows that the user pressed Ctrl-C. And CPython ignores an exception
-    raised inside a weakref callback ("Exception ignored in ... _get_module_lock"): a
-    Ctrl-C that lands in the import system's one is kept, to be raised by the next
-    import or when the command returns.
+    command still knows that the user pressed Ctrl-C.
     """
     _INTERRUPTS.append(signum)
-    if _in_import_lock_callback(frame):
-        _LOST.append(signum)
     raise KeyboardInterrupt
+
+
+def _keep_swallowed_interrupts(unraisable, previous):
+    """``sys.unraisablehook`` while a command runs: a KeyboardInterrupt that CPython
+    cannot raise (inside a weakref callback, an ABC's subclass check, a destructor:
+    "Exception ignored in ...") is kept, to be raised by the next import or when the
+    command returns; anything else is reported as before."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _LOST.append(signal.SIGINT)
+        return
+    previous(unraisable)
 
 
 def _raise_lost_interrupt(event, args):
@@ -197,6 +194,8 @@ def _interrupts_remembered():
     default is in place (not where SIGINT is ignored, as in a shell's background job)."""
     _INTERRUPTS.clear()
     _LOST.clear()
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = functools.partial(_keep_swallowed_interrupts, previous=previous_hook)
     replace = (
         threading.current_thread() is threading.main_thread()
         and signal.getsignal(signal.SIGINT) is signal.default_int_handler
@@ -206,6 +205,7 @@ def _interrupts_remembered():
     try:
         yield
     finally:
+        sys.unraisablehook = previous_hook
         if replace and signal.getsignal(signal.SIGINT) is _on_interrupt:
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
