@@ -33,7 +33,7 @@ SOURCE = (
 def build(folder):
     """The population's statistics as a JSON-ready dict."""
     from sklearn_headmotion import load_corpus
-    from sklearn_headmotion.comparison._truth_free import speech_energy
+    from sklearn_headmotion.features import speech_energy
     from sklearn_headmotion.metrics import reference_population
 
     head, energy = [], []
