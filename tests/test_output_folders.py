@@ -186,7 +186,10 @@ def quick_result(corpus_dir):
     from sklearn_headmotion.comparison import run_comparison
     from sklearn_headmotion.datasets import load_corpus
 
-    return run_comparison(load_corpus(corpus_dir), quick=True, verbose=0)
+    # The references alone: these tests are about the files a report writes, which are
+    # the same for any systems (the whole comparison of the corpus is test_cli's).
+    references = ["mean-pose", "random-smooth", "energy-timed"]
+    return run_comparison(load_corpus(corpus_dir), systems=references, quick=True, verbose=0)
 
 
 def test_the_report_creates_missing_parents(quick_result, tmp_path):

@@ -32,11 +32,7 @@ def test_real_speech_features_are_finite_and_framed_as_documented(arctic_feature
         assert np.all(np.isfinite(f))
 
 
-@pytest.mark.parametrize("f0_method", ["yin", "pyin"])
-def test_real_speech_f0_is_plausible(f0_method):
-    feats = AudioFeatures(f0_method=f0_method, include_voicing=True).fit_transform(
-        [str(p) for p in ARCTIC]
-    )
+def _assert_plausible_f0(feats, f0_method):
     for f in feats:
         # The most clearly voiced half of the frames (pYIN's probabilities run lower).
         voiced = f[:, -1] > np.median(f[:, -1])
@@ -46,12 +42,19 @@ def test_real_speech_f0_is_plausible(f0_method):
         assert 80 < median_f0 < 260  # adult speech
 
 
-def test_yin_and_pyin_agree_on_real_speech():
+def test_real_speech_f0_by_yin_is_plausible():
     paths = [str(p) for p in ARCTIC]
+    _assert_plausible_f0(AudioFeatures(include_voicing=True).fit_transform(paths), "yin")
+
+
+def test_real_speech_f0_by_pyin_is_plausible_and_agrees_with_yin():
+    # One test, so that pYIN's first call, which numba compiles, comes once per run.
+    paths = [str(p) for p in ARCTIC]
+    pyin = AudioFeatures(f0_method="pyin", include_voicing=True).fit_transform(paths)
+    _assert_plausible_f0(pyin, "pyin")
     yin = AudioFeatures().fit_transform(paths)
-    pyin = AudioFeatures(f0_method="pyin").fit_transform(paths)
-    for a, b in zip(yin, pyin):
-        ratio = np.exp(np.median(a[:, -1]) - np.median(b[:, -1]))
+    for a, b in zip(yin, pyin):  # the log F0: yin's last column, before pyin's voicing
+        ratio = np.exp(np.median(a[:, -1]) - np.median(b[:, -2]))
         assert 0.9 < ratio < 1.1
 
 
