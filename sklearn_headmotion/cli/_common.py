@@ -203,11 +203,6 @@ def centred(tracks, keep_offsets):
     return {title: track - track.mean(axis=0) for title, track in tracks.items()}
 
 
-def take_of(system, audio, seed, frame_rate):
-    """The motion a command shows for ``audio`` (:meth:`TrainedSystem.take`)."""
-    return system.take(audio, random_state=seed, frame_rate=frame_rate)
-
-
 def prediction_folders(values):
     """``{name: folder}`` from ``--predictions NAME=DIR`` values."""
     folders = {}

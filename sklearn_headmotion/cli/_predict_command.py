@@ -14,7 +14,6 @@ from ._common import (
     check_frame_rate,
     check_model_first,
     load_system,
-    take_of,
 )
 
 
@@ -150,7 +149,7 @@ def predict(args):
 
 def _predicted(system, path, args):
     """One recording's motion as ``predict``'s options ask: a take, centred or not."""
-    head = take_of(system, path, args.seed, args.frame_rate)
+    head = system.take(path, random_state=args.seed, frame_rate=args.frame_rate)
     if args.center == "utterance":
         head = head - head.mean(axis=0)
     return head

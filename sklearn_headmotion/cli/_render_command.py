@@ -17,7 +17,6 @@ from ._common import (
     check_frame_rate,
     load_system,
     read_motion_file,
-    take_of,
 )
 
 __all__ = ["add_command", "render"]
@@ -113,7 +112,7 @@ def _model_take(system, title, given, args):
     """The model's take for ``--audio``; if a given motion is that very take (the output
     of ``predict`` with the same seed), the next seed's, so that two takes are shown."""
     seed = options.DEFAULT_SEED if args.seed is None else args.seed
-    take = take_of(system, args.audio, seed, args.frame_rate)
+    take = system.take(args.audio, random_state=seed, frame_rate=args.frame_rate)
     for name, motion in given.items():
         n = min(len(motion), len(take))
         if system.draws_takes and np.allclose(motion[:n], take[:n], atol=1e-3):
@@ -121,5 +120,5 @@ def _model_take(system, title, given, args):
                 f"{name} is {title}'s take of seed {seed}: drawing seed {seed + 1} beside it",
                 file=sys.stderr,
             )
-            return take_of(system, args.audio, seed + 1, args.frame_rate)
+            return system.take(args.audio, random_state=seed + 1, frame_rate=args.frame_rate)
     return take

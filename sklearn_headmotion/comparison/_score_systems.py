@@ -283,6 +283,8 @@ def score_systems(
     (['recorded'], 4)
     >>> folder.cleanup()
     """
+    if not systems:
+        raise ValueError("No system to score: give at least one name -> folder.")
     clashes = [name for name in systems if builtin and name in BUILTIN_ROWS.values()]
     if clashes:
         raise ValueError(f"the system name {clashes[0]!r} is the built-in row's")
