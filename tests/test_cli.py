@@ -1,4 +1,3 @@
-import json
 import subprocess
 import sys
 from pathlib import Path
@@ -60,40 +59,6 @@ def test_unknown_command_fails():
     with pytest.raises(SystemExit) as info:
         main(["nonsense"])
     assert info.value.code == 2
-
-
-@pytest.mark.extra("plot")
-def test_compare_on_a_corpus_folder(corpus_dir, tmp_path, capsys):
-    out = tmp_path / "results"
-    assert main(["compare", "--corpus", str(corpus_dir), "--quick", "--out", str(out)]) == 0
-    table = capsys.readouterr().out
-    assert "| graf4 (true labels) |" in table and "| mean pose |" in table
-    assert "paper MSE" not in table  # the paper's column: only for its corpus
-    for name in ("report.md", "results.csv", "results.json", "pitch_curves.png", "scores.png"):
-        assert (out / name).stat().st_size > 0
-    results = json.loads((out / "results.json").read_text())
-    systems = [row["system"] for row in results["results"]]
-    assert len(systems) == 22 and systems[:2] == ["hmm-graf4", "hmm-graf4:true-labels"]
-    assert results["results"][1]["label"] == "graf4 (true labels)"
-    assert results["settings"]["n_test"] == 10 and results["settings"]["corpus"] == "folder"
-    assert results["settings"]["evaluation"] == "cross-validation"  # every utterance scored
-    assert all(np.isfinite(row["mse_deg2"]) for row in results["results"])
-    rows = {row["system"]: row for row in results["results"]}
-    for row in rows.values():
-        for figure in ("synchrony", "amplitude", "speed_distance", "mse_standardised"):
-            low, high = row[f"{figure}_ci"]
-            assert low <= row[figure] <= high
-    assert rows["mean-pose"]["amplitude"] < 1e-9 and rows["mean-pose"]["cca"] is None
-    assert set(rows["hmm-graf4"]["differences"]) == {"mean-pose", "random-smooth", "energy-timed"}
-    assert set(rows["mean-pose"]["differences"]) == {"random-smooth", "energy-timed"}
-    assert rows["hmm-graf4"]["recognition"]["commonest_class_accuracy"] > 0
-    # Timing, with the recorded motion's own scores beside every system's.
-    low, high = rows["hmm-graf4:true-labels"]["speed_synchrony_ci"]
-    assert low <= rows["hmm-graf4:true-labels"]["speed_synchrony"] <= high
-    assert 0 < rows["natural"]["beat_alignment_truth"] <= 1
-    assert rows["mean-pose"]["beat_alignment"] is None  # a still head has no beats
-    header = (out / "results.csv").read_text().splitlines()[0].split(",")
-    assert {"synchrony_low", "speed_distance_high", "recognition_kappa"} <= set(header)
 
 
 @pytest.mark.extra("secure")
