@@ -35,7 +35,7 @@ import numpy as np
 from _bench import REPEATS, benchmark_parser, quick_note, record_data, verdict
 
 from sklearn_headmotion.comparison import speech_energy, truth_free_scores
-from sklearn_headmotion.comparison._system_clips import read_system_clips
+from sklearn_headmotion.comparison._system_outputs import read_system_clips
 from sklearn_headmotion.datasets import load_corpus
 from sklearn_headmotion.features import read_audio
 

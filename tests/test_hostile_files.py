@@ -138,7 +138,7 @@ def test_concurrent_cache_writers_do_not_collide(tmp_path):
     for t in threads:
         t.join()
     assert not errors
-    assert sorted(p.suffix for p in (tmp_path / "cache").iterdir()) == [".npy"] * 4
+    assert sorted(p.suffix for p in (tmp_path / "cache").rglob("*") if p.is_file()) == [".npy"] * 4
 
 
 def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):
@@ -159,7 +159,7 @@ def test_a_damaged_cache_file_is_computed_again_with_a_warning(tmp_path, damage)
     X = [np.arange(30.0).reshape(10, 3)]
     transformer = ContextWindow(width=1, step=1)
     cached_features(transformer, X, tmp_path)
-    (path,) = tmp_path.glob("*.npy")
+    (path,) = tmp_path.rglob("*.npy")
     good = path.read_bytes()
     if damage == "truncated":
         path.write_bytes(good[: len(good) // 2])

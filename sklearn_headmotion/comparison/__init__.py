@@ -3,7 +3,8 @@
 :func:`run_comparison` trains and scores every system, on the paper's split of the
 embedded corpus or cross-validated on a corpus of one's own (:func:`comparison_folds`);
 :func:`score_predictions` scores other systems' predictions (:func:`read_predictions`
-reads them from folders) with the same figures; :func:`write_report` writes the tables
+reads them from folders, by the rules of every reader of a system's outputs,
+:func:`read_system_outputs`) with the same figures; :func:`write_report` writes the tables
 (Markdown, CSV, JSON) and the figures. :func:`score_systems` scores other systems' output
 folders (pose files or videos) on their own speech, with or without a truth, and
 :func:`write_scores` writes its report. The ``headmotion compare`` and ``headmotion
@@ -18,8 +19,9 @@ __getattr__, __dir__, __all__ = attach(
         "._folds": [
             "comparison_folds",
         ],
-        "._predictions": [
+        "._system_outputs": [
             "read_predictions",
+            "read_system_outputs",
         ],
         "._report": [
             "PAPER_TABLE",

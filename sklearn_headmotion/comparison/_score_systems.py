@@ -41,7 +41,7 @@ def _builtin_rows(speech_of, frame_rate, verbose):
     from its source, one at a time.
     """
     from ..systems import load_pretrained
-    from ._system_clips import clip_speech
+    from ._system_outputs import clip_speech
 
     systems = {row: load_pretrained(model) for model, row in BUILTIN_ROWS.items()}
     rows = {row: (list(speech_of), [], [e for _, e in speech_of.values()]) for row in systems}
@@ -56,7 +56,7 @@ def _builtin_rows(speech_of, frame_rate, verbose):
 
 def _clips_of(systems, frame_rate, *, crop, largest_face, cache, verbose):
     """Every system's clips, read from its folder (:func:`read_system_clips`)."""
-    from ._system_clips import read_system_clips
+    from ._system_outputs import read_system_clips
 
     clips = {}
     for name, folder in systems.items():
@@ -118,8 +118,8 @@ def _without_truth(
 def _with_truth(systems, truth, *, center, evaluation, folds, crop, largest_face, cache,
                 n_jobs, random_state, verbose):  # fmt: skip
     from ..features import speech_energy
-    from ._predictions import read_predictions
     from ._run import score_predictions
+    from ._system_outputs import read_predictions
     from ._truth_free import truth_free_scores
 
     predictions = {

@@ -1,9 +1,7 @@
-"""Features computed file by file, in parallel, into a cache of ``.npy`` files."""
+"""Features computed file by file, in parallel, into entries of the package's cache."""
 
 import functools
-import hashlib
 import os
-import warnings
 from pathlib import Path
 
 import joblib
@@ -15,7 +13,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import check_is_fitted
 
 from .._compat import HasMethods, validate_params
-from .._files import atomic_output
+from .._disk_cache import DiskCache, entry_key, identity
 from .._sequences import LazyRecordings
 from ..utils._parallel import N_JOBS, run_parallel
 from ._audio import AudioFeatures
@@ -58,17 +56,6 @@ def _ready(transformer, first):
     return clone(transformer).fit(first)
 
 
-def _describe(part):
-    """A file by its absolute path, size and modification time; an array by its bytes."""
-    if isinstance(part, (str, os.PathLike)) and os.path.isfile(part):
-        stat = os.stat(part)
-        return f"{os.path.abspath(part)}:{stat.st_size}:{stat.st_mtime_ns}"
-    if isinstance(part, (str, os.PathLike)):
-        return repr(os.fspath(part))
-    data = np.ascontiguousarray(np.asarray(part))
-    return f"{data.dtype}{data.shape}:{hashlib.sha1(data.view(np.uint8)).hexdigest()}"
-
-
 def _loader_id(loader):
     """A loader by its function's name and its options: the same in every process.
 
@@ -86,20 +73,17 @@ def _source_id(X, i):
     if isinstance(X, LazyRecordings):
         key = X.keys[i]
         parts = key if isinstance(key, tuple) else (key,)
-        return _loader_id(X.loader) + "|".join(_describe(part) for part in parts)
+        return _loader_id(X.loader) + "|".join(identity(part) for part in parts)
     item = X[i]
     if isinstance(item, (str, os.PathLike)) and not os.path.isfile(item):
         raise FileNotFoundError(f"X[{i}]: audio file not found: {os.fspath(item)!r}.")
-    return _describe(item)
+    return identity(item)
 
 
-def _compute_one(transformer, item, path):
-    """Features of one utterance (a one-item collection) into ``path``, whole or not at all."""
+def _compute_one(transformer, item, cache, key):
+    """Features of one utterance (a one-item collection) into its entry of ``cache``."""
     features = transformer.transform(item)[0]
-    # Another process may write the same entry at once: both write whole files under
-    # unique names, and the last rename wins with identical content.
-    with atomic_output(path, overwrite=True) as temporary, open(temporary, "wb") as handle:
-        np.save(handle, np.asarray(features, dtype=np.float64))
+    cache.write(key, {"features": np.asarray(features, dtype=np.float64)})
     return len(features)
 
 
@@ -114,24 +98,11 @@ def _settings_key(transformer):
     return key + "|" + ",".join(learned)
 
 
-def _usable(path):
-    """Whether a cache file holds a readable feature matrix (and, if damaged, why not)."""
-    if not path.exists():
-        return False
-    try:
-        features = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError, EOFError) as err:
-        reason = f"{type(err).__name__}: {err}"
-    else:
-        if features.ndim == 2 and features.dtype == np.float64 and len(features):
-            return True
-        reason = f"an array of shape {features.shape} and dtype {features.dtype}"
-    warnings.warn(
-        f"cache file {os.fspath(path)} is damaged ({reason}); it is computed again.",
-        UserWarning,
-        stacklevel=3,
-    )
-    return False
+def _not_features(array):
+    """None for a feature matrix, else what the array is."""
+    if array.ndim == 2 and array.dtype == np.float64 and len(array):
+        return None
+    return f"an array of shape {array.shape} and dtype {array.dtype}"
 
 
 def _one(X, i):
@@ -200,17 +171,18 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
         raise ValueError(f"{os.fspath(folder)!r} is a file, not a folder.")
     folder.mkdir(parents=True, exist_ok=True)
     settings = _settings_key(transformer)
-    paths = []
-    for i in range(len(X)):
-        digest = hashlib.sha1(f"{settings}\n{_source_id(X, i)}".encode()).hexdigest()
-        paths.append(folder / f"{digest}.npy")
-    missing = [i for i, p in enumerate(paths) if not _usable(p)]
+    cache = DiskCache(folder, "an utterance's features")
+    keys = [entry_key(settings, _source_id(X, i)) for i in range(len(X))]
+    missing = [
+        i for i, key in enumerate(keys) if cache.missing(key, ["features"], check=_not_features)
+    ]
     if missing:
         fitted = _ready(transformer, _one(X, missing[0]))
         run_parallel(
             # A lazy item travels as its file names: the worker reads the file itself.
-            (delayed(_compute_one)(fitted, _one(X, i), paths[i]) for i in missing),
+            (delayed(_compute_one)(fitted, _one(X, i), cache, keys[i]) for i in missing),
             n_jobs=n_jobs,
             verbose=verbose,
         )
-    return LazyRecordings(functools.partial(np.load, mmap_mode="r"), [os.fspath(p) for p in paths])
+    paths = [os.fspath(cache.paths(key, ["features"])["features"]) for key in keys]
+    return LazyRecordings(functools.partial(np.load, mmap_mode="r"), paths)

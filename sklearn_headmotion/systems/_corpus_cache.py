@@ -3,21 +3,12 @@
 :func:`cache_corpus` is what every command that reads a corpus works from: each
 utterance is read (its audio file decoded, its pose file parsed) by one task on a
 worker, which writes the utterance's features, its head motion at :data:`FRAME_RATE` and
-its speech onsets as ``.npy`` files; the corpus then travels between processes as the
-names of those files, and every reader memory-maps the utterances it needs. An entry
-is named by a hash of what the utterance is made of (each file's absolute path, size
-and modification time, or an array's bytes) and of the settings (the feature
-pipeline's parameters, the loader's options, the package's version), so a file that
-changed since it was cached is computed again, and another corpus or setting never
-reads a stale entry.
-
-Entries are written whole or not at all (a unique temporary name, then a rename), so an
-interrupted run keeps every utterance it finished, and two runs sharing one cache
-folder at once write identical files under their own temporary names.
+its speech onsets as one entry of the package's cache (``sklearn_headmotion._disk_cache``: keyed by
+what the utterance is made of and the settings, written whole or not at all); the
+corpus then travels between processes as the names of those files, and every reader
+memory-maps the utterances it needs.
 """
 
-import errno
-import hashlib
 import os
 import sys
 import time
@@ -28,12 +19,18 @@ from joblib import delayed
 from sklearn.utils import Bunch
 
 from .._compat import HasMethods, validate_params
-from .._files import _temporary_name, _uninterrupted
+from .._disk_cache import (
+    CACHE_ENV,
+    DiskCache,
+    check_cache_folder,
+    default_cache_folder,
+    entry_key,
+    identity,
+)
 from .._sequences import LazyRecordings
-from .._version import __version__
 from ..features import Resampler
 from ..features._audio_files import read_audio
-from ..features._cache import _describe, _source_id
+from ..features._cache import _source_id
 from ..features._spectral import resample
 from ..utils._parallel import N_JOBS, run_parallel
 from ._registry import FRAME_RATE, make_features
@@ -46,63 +43,11 @@ __all__ = [
     "default_cache_folder",
 ]
 
-#: The environment variable naming the default cache folder.
-CACHE_ENV = "HEADMOTION_CACHE"
-
-#: The kinds of file of one cached utterance.
+#: The kinds of file of one cached utterance (the first is written last).
 _KINDS = ("features", "motion", "onsets")
 
 #: Seconds between two progress lines while features are computed.
 _PROGRESS_EVERY = 5.0
-
-
-def default_cache_folder():
-    """The cache folder used when none is given.
-
-    ``$HEADMOTION_CACHE`` if set, else ``sklearn-headmotion/features`` in
-    ``$XDG_CACHE_HOME`` (``~/.cache`` when unset), as other tools keep their caches.
-
-    Returns
-    -------
-    Path
-    """
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "sklearn-headmotion" / "features"
-
-
-def check_cache_folder(folder, flag="--cache"):
-    """Create ``folder`` if needed and check that files can be written there.
-
-    Parameters
-    ----------
-    folder : str or path-like
-        The cache folder.
-    flag : str, default="--cache"
-        The option that chose it, named in the error.
-
-    Raises
-    ------
-    OSError
-        The folder cannot be created or written (the message names it and ``flag``).
-    """
-    folder = Path(folder)
-    try:
-        if folder.exists() and not folder.is_dir():
-            raise NotADirectoryError(errno.ENOTDIR, "it is a file, not a folder")
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = _temporary_name(folder / "write-check")
-        with open(probe, "wb") as handle:
-            handle.write(b"ok")
-        os.remove(probe)
-    except OSError as err:
-        reason = err.strerror or str(err)
-        raise type(err)(
-            err.errno,
-            f"the feature cache folder {os.fspath(folder)} cannot be written ({reason}); "
-            f"choose another with {flag} DIR",
-        ) from None
 
 
 def _settings(corpus, builtin):
@@ -113,7 +58,7 @@ def _settings(corpus, builtin):
 
     features = described(make_features(sr=corpus.sr))
     theirs = None if builtin is None else (builtin.sr, described(builtin.pipeline[:-1]))
-    return repr((__version__, features, FRAME_RATE, float(corpus.frame_rate), theirs))
+    return repr((features, FRAME_RATE, float(corpus.frame_rate), theirs))
 
 
 def _inputs_id(corpus, i):
@@ -121,47 +66,10 @@ def _inputs_id(corpus, i):
     audio, head = corpus.audio, corpus.head
     if isinstance(audio, LazyRecordings):
         return _source_id(audio, i) + "||" + _source_id(head, i)
-    return _describe(audio[i]) + "||" + _describe(head[i])
+    return identity(audio[i]) + "||" + identity(head[i])
 
 
-def _entry_paths(folder, digest):
-    # 256 subfolders, so that no folder holds the files of a whole large corpus.
-    return {kind: folder / digest[:2] / f"{digest}.{kind}.npy" for kind in _KINDS}
-
-
-def _usable(paths):
-    """Whether every file of an entry is there and readable (a damaged one is not)."""
-    for path in paths.values():
-        try:
-            np.load(path, mmap_mode="r", allow_pickle=False)
-        except (OSError, ValueError, EOFError):
-            return False
-    return True
-
-
-def _save(path, array):
-    """``array`` into ``path``, whole or not at all; a full disk is named as such."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = _temporary_name(path)
-    try:
-        with open(temporary, "wb") as handle:
-            np.save(handle, array, allow_pickle=False)
-        with _uninterrupted():
-            os.replace(temporary, path)
-    except BaseException as err:
-        if os.path.lexists(temporary):
-            os.remove(temporary)
-        if isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT):
-            raise OSError(
-                err.errno,
-                f"no space left on the device of the feature cache {path.parent.parent} "
-                "while writing an utterance's features (nothing half-written is kept): "
-                "free some space, or choose another folder with --cache DIR",
-            ) from None
-        raise
-
-
-def _compute_entry(one, sr, builtin, paths, where):
+def _compute_entry(one, sr, builtin, cache, key, where):
     """A worker's task: one utterance's features, motion and onsets into its entry.
 
     ``one`` is a one-utterance corpus (lazy items travel as file names and are read
@@ -185,10 +93,8 @@ def _compute_entry(one, sr, builtin, paths, where):
             extra["builtin"] = builtin.pipeline[:-1].transform([resample(wave, sr, builtin.sr)])[0]
     except ValueError as err:
         raise ValueError(f"{where}: {err}") from err
-    # The features last: an entry counts as finished when all its files are there.
-    for kind, array in (("motion", motion), ("onsets", onsets), *extra.items()):
-        _save(paths[kind], np.asarray(array, dtype=np.float64))
-    _save(paths["features"], np.asarray(features, dtype=np.float64))
+    arrays = {"features": features, "motion": motion, "onsets": onsets, **extra}
+    cache.write(key, {kind: np.asarray(a, dtype=np.float64) for kind, a in arrays.items()})
     return len(features)
 
 
@@ -312,21 +218,19 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     if builtin is not None and not own_features(builtin, corpus):
         builtin = None
     settings = _settings(corpus, builtin)
-    entries = []
-    for i in range(len(corpus.audio)):
-        digest = hashlib.sha1(f"{settings}\n{_inputs_id(corpus, i)}".encode()).hexdigest()
-        paths = _entry_paths(folder, digest)
-        if builtin is not None:
-            paths["builtin"] = folder / digest[:2] / f"{digest}.builtin.npy"
-        entries.append(paths)
-    missing = [i for i, paths in enumerate(entries) if not _usable(paths)]
+    cache = DiskCache(folder, "an utterance's features")
+    kinds = _KINDS + (("builtin",) if builtin is not None else ())
+    keys = [entry_key(settings, _inputs_id(corpus, i)) for i in range(len(corpus.audio))]
+    entries = [cache.paths(key, kinds) for key in keys]
+    missing = [i for i, key in enumerate(keys) if cache.missing(key, kinds)]
     reporter = _Reporter(len(missing), len(entries) - len(missing), verbose > 0)
     tasks = (
         delayed(_compute_entry)(
             _one_utterance(corpus, i),
             corpus.sr,
             builtin,
-            entries[i],
+            cache,
+            keys[i],
             _utterance_name(corpus, i),
         )
         for i in missing

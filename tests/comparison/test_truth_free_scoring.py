@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sklearn_headmotion.cli import main
-from sklearn_headmotion.comparison._system_clips import read_system_clips
+from sklearn_headmotion.comparison._system_outputs import read_system_clips
 from sklearn_headmotion.datasets import write_head_csv
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -44,11 +44,11 @@ def test_bad_folders_are_named(pose_system, tmp_path):
     with pytest.raises(ValueError, match=rf"{first.stem}\.csv'?: no speech file beside it"):
         read_system_clips(pose_system, name="poses", frame_rate=25.0)
     (pose_system / f"{first.stem}.bvh").write_text("not read")
-    with pytest.raises(ValueError, match=rf"two clips for 1 id.*{first.stem}"):
+    with pytest.raises(ValueError, match=rf"two outputs for 1 id.*{first.stem}"):
         read_system_clips(pose_system, name="poses", frame_rate=25.0)
     empty = tmp_path / "empty"
     empty.mkdir()
-    with pytest.raises(ValueError, match="'empty' holds no clip|holds no clip"):
+    with pytest.raises(ValueError, match="holds no output"):
         read_system_clips(empty, name="empty", frame_rate=25.0)
     with pytest.raises(FileNotFoundError, match="folder not found"):
         read_system_clips(tmp_path / "absent", name="absent", frame_rate=25.0)

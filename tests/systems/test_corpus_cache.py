@@ -75,7 +75,7 @@ def test_a_full_disk_stops_with_a_message_and_leaves_no_partial_file(
         return real_save(handle, array, **kwargs)
 
     monkeypatch.setattr(_corpus_cache.np, "save", full_after_two)
-    with pytest.raises(OSError, match="no space left on the device of the feature cache"):
+    with pytest.raises(OSError, match="no space left on the device of the cache"):
         cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     names = [p.name for p in folder.rglob("*") if p.is_file()]
     assert not any(name.endswith(".partial") for name in names)

@@ -1,0 +1,228 @@
+"""The package's one on-disk cache: keyed, versioned entries written whole or not at all.
+
+Every cache of the package (the features of :func:`~sklearn_headmotion.features.
+cached_features`, a corpus's features, motion and onsets of
+:func:`~sklearn_headmotion.systems.cache_corpus`, the poses of tracked videos) is a
+:class:`DiskCache`: an entry is a few named arrays, each an ``.npy`` file, named by a
+key that :func:`entry_key` makes from the inputs' identity (:func:`identity`: a file's
+absolute path, size and modification time, or an array's bytes), the settings, the
+package's version and :data:`CACHE_FORMAT`, so a changed input or setting never reads a
+stale entry. Entries sit in 256 subfolders (the key's first two characters), so that
+no folder holds a whole large corpus's files.
+
+An array is written under a unique temporary name and renamed into place, so an
+interrupted run leaves no half-written file and two processes sharing a folder write
+identical files under their own names; nothing lists the folder, so a write costs the
+same however many entries it holds. An entry's files are written in order and the
+first named last: an entry whose files are not all there and readable counts as
+missing (a damaged one with a warning) and is computed again.
+"""
+
+import errno
+import hashlib
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ._files import _temporary_name, _uninterrupted
+from ._version import __version__
+
+__all__ = [
+    "CACHE_ENV",
+    "CACHE_FORMAT",
+    "DiskCache",
+    "check_cache_folder",
+    "default_cache_folder",
+    "entry_key",
+    "identity",
+]
+
+#: The environment variable naming the default cache folder.
+CACHE_ENV = "HEADMOTION_CACHE"
+#: The layout of the entries (bump on a change: every older entry is computed again).
+CACHE_FORMAT = 2
+
+
+def default_cache_folder():
+    """The cache folder used when none is given.
+
+    ``$HEADMOTION_CACHE`` if set, else ``sklearn-headmotion/features`` in
+    ``$XDG_CACHE_HOME`` (``~/.cache`` when unset), as other tools keep their caches.
+
+    Returns
+    -------
+    Path
+    """
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV]).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "sklearn-headmotion" / "features"
+
+
+def check_cache_folder(folder, flag="--cache"):
+    """Create ``folder`` if needed and check that files can be written there.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The cache folder.
+    flag : str, default="--cache"
+        The option that chose it, named in the error.
+
+    Raises
+    ------
+    OSError
+        The folder cannot be created or written (the message names it and ``flag``).
+    """
+    folder = Path(folder)
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "it is a file, not a folder")
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = _temporary_name(folder / "write-check")
+        with open(probe, "wb") as handle:
+            handle.write(b"ok")
+        os.remove(probe)
+    except OSError as err:
+        reason = err.strerror or str(err)
+        raise type(err)(
+            err.errno,
+            f"the feature cache folder {os.fspath(folder)} cannot be written ({reason}); "
+            f"choose another with {flag} DIR",
+        ) from None
+
+
+def identity(part):
+    """What identifies one input of an entry, the same in every process.
+
+    Parameters
+    ----------
+    part : str, path-like or array-like
+        A file (by its absolute path, size and modification time), another string
+        (itself), or an array (by its dtype, shape and a hash of its bytes).
+
+    Returns
+    -------
+    str
+    """
+    if isinstance(part, (str, os.PathLike)) and os.path.isfile(part):
+        stat = os.stat(part)
+        return f"{os.path.abspath(part)}:{stat.st_size}:{stat.st_mtime_ns}"
+    if isinstance(part, (str, os.PathLike)):
+        return repr(os.fspath(part))
+    data = np.ascontiguousarray(np.asarray(part))
+    return f"{data.dtype}{data.shape}:{hashlib.sha1(data.view(np.uint8)).hexdigest()}"
+
+
+def entry_key(settings, inputs):
+    """The key of an entry: a hash of the settings, the inputs' identity and the versions.
+
+    Parameters
+    ----------
+    settings : str
+        What the entry depends on besides its inputs (parameters, options).
+    inputs : str
+        The inputs' identity (:func:`identity` of each, joined).
+
+    Returns
+    -------
+    str
+        40 hexadecimal digits.
+    """
+    text = f"{__version__}|{CACHE_FORMAT}|{settings}\n{inputs}"
+    return hashlib.sha1(text.encode()).hexdigest()
+
+
+def _readable(path, check):
+    """None if ``path`` holds a readable array that passes ``check``, else why not."""
+    try:
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as err:
+        return f"{type(err).__name__}: {err}"
+    return None if check is None else check(array)
+
+
+class DiskCache:
+    """Entries of named arrays in a folder (see the module's description).
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The cache folder (created when an entry is written).
+    what : str
+        What the entries hold, for messages ("an utterance's features").
+    """
+
+    def __init__(self, folder, what):
+        self.folder = Path(folder)
+        self.what = what
+
+    def paths(self, key, names):
+        """``name -> path`` of the files of the entry ``key``."""
+        return {name: self.folder / key[:2] / f"{key}.{name}.npy" for name in names}
+
+    def missing(self, key, names, *, check=None, warn=True):
+        """Whether the entry is not there whole and readable (a damaged one is named).
+
+        ``check(array)`` returns None for a usable array, or why it is not.
+        """
+        for path in self.paths(key, names).values():
+            if not path.exists():
+                return True
+            reason = _readable(path, check)
+            if reason is not None:
+                if warn:
+                    warnings.warn(
+                        f"cache file {os.fspath(path)} is damaged ({reason}); it is "
+                        "computed again.",
+                        UserWarning,
+                        stacklevel=3,
+                    )
+                return True
+        return False
+
+    def read(self, key, names, *, mmap=False):
+        """The entry's arrays (``name -> array``), memory-mapped read-only if ``mmap``."""
+        mode = "r" if mmap else None
+        return {
+            name: np.load(path, mmap_mode=mode, allow_pickle=False)
+            for name, path in self.paths(key, names).items()
+        }
+
+    def write(self, key, arrays):
+        """Write the entry's arrays (``name -> array``), the first named last.
+
+        Raises
+        ------
+        OSError
+            The disk is full (named as such; nothing half-written is kept), or the
+            folder cannot be written.
+        """
+        items = list(arrays.items())
+        paths = self.paths(key, arrays)
+        for name, array in items[1:] + items[:1]:
+            self._save(paths[name], np.asarray(array))
+        return paths
+
+    def _save(self, path, array):
+        """``array`` into ``path``, whole or not at all; a full disk is named as such."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        temporary = _temporary_name(path)
+        try:
+            with open(temporary, "wb") as handle:
+                np.save(handle, array, allow_pickle=False)
+            with _uninterrupted():
+                os.replace(temporary, path)
+        except BaseException as err:
+            if os.path.lexists(temporary):
+                os.remove(temporary)
+            if isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT):
+                raise OSError(
+                    err.errno,
+                    f"no space left on the device of the cache {self.folder} while "
+                    f"writing {self.what} (nothing half-written is kept): free some "
+                    "space, or choose another folder with --cache DIR",
+                ) from None
+            raise
