@@ -53,19 +53,28 @@ def _remove(path):
             os.remove(path)
 
 
-def remove_stale_temporaries(path):
-    """Remove temporaries of ``path`` left by writers that died (killed mid-write).
+#: The folders whose dead writers' temporaries this process has removed already.
+_SWEPT_FOLDERS = set()
+#: A temporary's name: ``.<name>.<pid>-<12 hex digits>.partial``.
+_TEMPORARY_PID = re.compile(r"^\..+\.(\d+)-[0-9a-f]{12}\.partial$")
 
-    Only names of this module's pattern whose process no longer exists are removed.
+
+def remove_stale_temporaries(path):
+    """Remove the temporaries left in ``path``'s folder by writers that died mid-write.
+
+    Only names of this module's pattern whose process no longer exists are removed. A
+    folder is swept once per process, so writing n files into one folder lists it once.
     """
-    folder, name = os.path.split(os.path.abspath(path))
-    pattern = re.compile(rf"^\.{re.escape(name)}\.(\d+)-[0-9a-f]{{12}}\.partial$")
+    folder = os.path.dirname(os.path.abspath(path))
+    if folder in _SWEPT_FOLDERS:
+        return
     with contextlib.suppress(OSError):
         for entry in os.listdir(folder):
-            match = pattern.match(entry)
+            match = _TEMPORARY_PID.match(entry)
             pid = int(match.group(1)) if match else None
             if pid is not None and pid != os.getpid() and not _process_is_alive(pid):
                 _remove(os.path.join(folder, entry))
+        _SWEPT_FOLDERS.add(folder)
 
 
 def _missing_folders(folder, path):

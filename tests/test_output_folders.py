@@ -8,6 +8,7 @@ and refuses a non-empty folder it did not write, the current folder and its pare
 
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -216,3 +217,32 @@ def test_the_report_keeps_the_users_files(quick_result, tmp_path):
         write_report(quick_result, tmp_path / "mine", overwrite=True)
     _assert_user_files_kept(tmp_path / "mine")
     assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["sub", "thesis.txt"]
+
+
+def _dead_pid():
+    """The id of a process that has exited."""
+    import subprocess
+    import sys
+
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def test_dead_writers_temporaries_are_removed_and_the_folder_listed_once(tmp_path, monkeypatch):
+    from sklearn_headmotion import _files
+
+    dead = tmp_path / f".a.csv.{_dead_pid()}-0123456789ab.partial"
+    alive = tmp_path / f".b.csv.{os.getppid()}-0123456789ab.partial"
+    users = tmp_path / ".notes.partial"
+    for path in (dead, alive, users):
+        path.write_text("x")
+    listed = []
+    real_listdir = os.listdir
+    monkeypatch.setattr(_files.os, "listdir", lambda p: listed.append(p) or real_listdir(p))
+    for i in range(50):
+        with _files.atomic_output(tmp_path / f"{i}.csv") as temporary:
+            Path(temporary).write_text("1\n")
+    assert not dead.exists() and alive.exists() and users.exists()
+    assert listed.count(os.fspath(tmp_path)) == 1  # 50 writes, one listing: O(n)
+    assert len(list(tmp_path.glob("*.csv"))) == 50
