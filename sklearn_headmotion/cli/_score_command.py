@@ -108,7 +108,7 @@ def _checked_output(args, folders):
     """The output folder refused before any work if the report cannot go there."""
     from .._files import OutputFolder
     from ..comparison import check_report_folder
-    from ..comparison._truth_free_report import TRUTH_FREE_FILES, truth_free_files
+    from ..comparison._report import TRUTH_FREE_FILES, truth_free_files
 
     if args.truth is None:
         inputs = [*folders.values(), *([args.reference] if args.reference else [])]
@@ -154,7 +154,7 @@ def _truth(args):
 def score(args):
     """Score every ``--predictions`` folder; print the tables, write the report."""
     from ..comparison import score_systems, write_scores
-    from ..comparison._truth_free_report import format_truth_free
+    from ..comparison._tables import format_truth_free
 
     folders = prediction_folders(args.predictions)
     evaluation = evaluation_of(args) if args.truth else "auto"

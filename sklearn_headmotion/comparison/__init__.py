@@ -24,10 +24,8 @@ __getattr__, __dir__, __all__ = attach(
             "read_system_outputs",
         ],
         "._report": [
-            "PAPER_TABLE",
             "REPORT_FILES",
             "check_report_folder",
-            "format_table",
             "write_report",
         ],
         "._run": [
@@ -41,6 +39,10 @@ __getattr__, __dir__, __all__ = attach(
         "._score_systems": [
             "score_systems",
             "write_scores",
+        ],
+        "._tables": [
+            "PAPER_TABLE",
+            "format_table",
         ],
         "._scoring": [
             "system_label",

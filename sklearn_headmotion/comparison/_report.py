@@ -1,7 +1,13 @@
-"""The comparison's report: tables, CSV, JSON and figures."""
+"""The reports' files: the comparison's and the truth-free scores', written whole or not at all.
 
-import csv
-import json
+:func:`write_report` writes a comparison's folder (``report.md``, ``results.csv``,
+``results.json``, ``utterances.csv`` and the figures), :func:`write_truth_free_report`
+the truth-free scores' (``truth_free.md``, ``truth_free.csv``, its JSON and a figure).
+The tables come from ``_tables``, the figures from the displays of
+:mod:`sklearn_headmotion.visualization`; this module adds the report's prose and puts
+each file in place through a temporary, by the output folders' rules.
+"""
+
 import os
 import sys
 
@@ -10,130 +16,29 @@ from sklearn.utils import Bunch
 from .._compat import validate_params
 from .._files import OutputFolder, atomic_output
 from ..systems import GLOBAL_VARIANCE_TWINS
-from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
-
-__all__ = ["PAPER_TABLE", "format_table", "write_report"]
-
-#: Table 1 of the paper (MSE, CCA) and its recognition rates, for reference.
-#: Keyed by system name (``<name>:true-labels`` for the oracle condition); shown only
-#: for the default synthetic corpus, the paper's setting.
-PAPER_TABLE = {
-    "hmm-graf4": (0.2987, 0.6210, 0.5551),
-    "hmm-graf4:true-labels": (0.2335, 0.6403, None),
-    "hmm-fine6": (0.2902, 0.6812, 0.5062),
-    "hmm-fine6:true-labels": (0.2339, 0.6849, None),
-    "hmm-kmeans8": (0.3198, 0.6550, 0.4709),
-    "hmm-kmeans8:true-labels": (0.3047, 0.8684, None),
-    "mlp-paper": (0.2794, 0.7471, None),
-    "random-uniform": (0.3729, 0.3616, None),
-}
-
-#: Figures with an interval, in the order of results.csv.
-FIGURES = (
-    "mse_deg2",
-    "mse_standardised",
-    "speed_synchrony",
-    "cca",
-    "synchrony",
-    "global_cca",
-    "amplitude",
-    "speed_distance",
-    "acceleration_distance",
-    "jerk",
-    "spectrum_distance",
-    "coupling_distance",
+from ._tables import (
+    csv_text,
+    details_table,
+    fmt,
+    format_table,
+    format_truth_free,
+    group_table,
+    has_groups,
+    results_csv,
+    results_json,
+    truth_free_csv,
+    truth_free_json,
+    with_ci,
 )
 
-
-def _fmt(value, digits=3):
-    return "-" if value is None else f"{value:.{digits}f}"
-
-
-def _with_ci(row, name, digits=3):
-    if row.get(name) is None:
-        return "undefined" if name == "cca" else "-"
-    low, high = row[f"{name}_ci"]
-    return f"{row[name]:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
-
-
-def _marks(row):
-    """Short marks for differences beyond noise from the references."""
-    marks = []
-    if beyond_noise(row, "mean-pose", "mse_standardised") > 0:
-        marks.append("MSE below mean pose")
-    if beyond_noise(row, "random-smooth", "synchrony") > 0:
-        marks.append("synchrony above smooth random")
-    if beyond_noise(row, "energy-timed", "speed_synchrony") > 0:
-        marks.append("speed synchrony above energy-timed")
-    return ", ".join(marks) or "-"
-
-
-def _recognition(row):
-    rates = row.get("recognition")
-    if not rates:
-        return "-"
-    return (
-        f"{rates['accuracy']:.1%} (κ {rates['kappa']:.2f}; "
-        f"always {rates['commonest_class']}: {rates['commonest_class_accuracy']:.1%})"
-    )
-
-
-def _claims(result):
-    """Whether the report claims differences beyond noise (not from a handful)."""
-    return result.settings.get("beyond_noise_claimed", True)
-
-
-@validate_params({"result": [Bunch]}, prefer_skip_nested_validation=True)
-def format_table(result):
-    """The main results as a Markdown table: timing, synchrony, naturalness, the paper's.
-
-    Parameters
-    ----------
-    result : Bunch
-        From :func:`run_comparison`.
-
-    Returns
-    -------
-    str
-        Markdown table with 95% bootstrap intervals (and, for the default synthetic
-        corpus, the paper's figures alongside). A row that could not be run says why.
-
-    Examples
-    --------
-    >>> from sklearn_headmotion.comparison import format_table, run_comparison
-    >>> result = run_comparison(quick=True)  # doctest: +SKIP
-    >>> print(format_table(result))  # doctest: +SKIP
-    """
-    s = result.settings
-    # The paper's figures belong to its setting: the default synthetic corpus, split.
-    paper_setting = (
-        s["corpus"] == "synthetic" and not s["quick"] and s.get("evaluation") == "split"
-    )
-    header = (
-        "| system | speed synchrony | synchrony above chance | amplitude | speed distance "
-        "| MSE (standardized) | CCA | beyond noise | recognition |"
-    )
-    rule = "|---|---:|---:|---:|---:|---:|---:|---|---|"
-    lines = [
-        header + (" paper MSE / CCA |" if paper_setting else ""),
-        rule + ("---:|" if paper_setting else ""),
-    ]
-    for row in result.rows:
-        if row.get("omitted"):
-            line = f"| {row['label']} | {row['omitted']} | - | - | - | - | - | - | - |"
-        else:
-            marks = _marks(row) if _claims(result) else "not claimed"
-            line = (
-                f"| {row['label']} | {_with_ci(row, 'speed_synchrony')} "
-                f"| {_with_ci(row, 'synchrony')} | {_with_ci(row, 'amplitude', 2)} "
-                f"| {_with_ci(row, 'speed_distance', 2)} | {_with_ci(row, 'mse_standardised')} "
-                f"| {_with_ci(row, 'cca')} | {marks} | {_recognition(row)} |"
-            )
-        if paper_setting:
-            paper = PAPER_TABLE.get(row["system"])
-            line += f" {paper[0]:.4f} / {paper[1]:.4f} |" if paper else " - |"
-        lines.append(line)
-    return "\n".join(lines)
+__all__ = [
+    "REPORT_FILES",
+    "TRUTH_FREE_FILES",
+    "check_report_folder",
+    "truth_free_files",
+    "write_report",
+    "write_truth_free_report",
+]
 
 
 def _adaptation_text(result):
@@ -182,8 +87,8 @@ def _global_variance_text(result):
             )
         )
         lines.append(
-            f"- {row['label']}: amplitude {_with_ci(row, 'amplitude', 2)} against "
-            f"{_with_ci(rows[twin], 'amplitude', 2)} without; {shown}."
+            f"- {row['label']}: amplitude {with_ci(row, 'amplitude', 2)} against "
+            f"{with_ci(rows[twin], 'amplitude', 2)} without; {shown}."
         )
     if not lines:
         return []
@@ -195,104 +100,6 @@ def _global_variance_text(result):
         *lines,
         "",
     ]
-
-
-def _group_table(result):
-    """Speed synchrony per speaker (or per fold, for one speaker), with intervals."""
-    by_speaker = result.settings["n_scored_speakers"] > 1
-    key, entries = ("speaker", result.per_speaker) if by_speaker else ("fold", result.per_fold)
-    systems = [n for n in _group_systems(result)]
-    labels = {row["system"]: row["label"] for row in result.rows}
-    lines = [
-        f"| {key} | utterances | " + " | ".join(labels[n] for n in systems) + " |",
-        "|---|---:|" + "---:|" * len(systems),
-    ]
-    for entry in entries:
-        cells = []
-        for name in systems:
-            figure = entry.get(name)
-            if figure is None:
-                cells.append("-")
-            elif figure["ci"] is None:
-                cells.append(f"{figure['value']:.3f}")
-            else:
-                low, high = figure["ci"]
-                cells.append(f"{figure['value']:.3f} [{low:.3f}, {high:.3f}]")
-        lines.append(f"| {entry[key]} | {entry['n_utterances']} | " + " | ".join(cells) + " |")
-    return key, "\n".join(lines)
-
-
-def _has_groups(result):
-    """Whether a per-speaker (or per-fold) breakdown says more than the main table."""
-    s = result.settings
-    return s.get("n_scored_speakers", 1) > 1 or len(s.get("folds", ())) > 1
-
-
-def _group_systems(result):
-    entries = result.per_speaker or result.per_fold
-    return [n for n in dict.fromkeys(k for e in entries for k in e) if n not in _GROUP_KEYS]
-
-
-_GROUP_KEYS = ("speaker", "fold", "n_utterances")
-
-
-def _details_table(result):
-    lines = [
-        "| system | speed synchrony | beat alignment | speed-energy lag (s) | MSE (deg²) "
-        "| global CCA | pitch r | yaw r | roll r | acceleration distance | jerk ratio "
-        "| spectrum distance | coupling distance | seconds |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    measured = [row for row in result.rows if not row.get("omitted")]
-    if measured:
-        truth = measured[0]
-        lines.append(
-            f"| recorded motion | - | {_fmt(truth['beat_alignment_truth'])} "
-            f"| {_fmt(truth['speed_energy_lag_truth'], 2)} | - | - | - | - | - | - | - "
-            f"| {_fmt(truth['spectrum_distance_truth'], 2)} (split half) "
-            f"| {_fmt(truth['coupling_distance_truth'], 2)} (split half) | - |"
-        )
-    for row in result.rows:
-        if row.get("omitted"):
-            continue
-        lines.append(
-            f"| {row['label']} | {_with_ci(row, 'speed_synchrony')} "
-            f"| {_fmt(row['beat_alignment'])} | {_fmt(row['speed_energy_lag'], 2)} "
-            f"| {_with_ci(row, 'mse_deg2', 2)} | {_with_ci(row, 'global_cca')} "
-            f"| {_fmt(row['pitch_r'])} | {_fmt(row['yaw_r'])} | {_fmt(row['roll_r'])} "
-            f"| {_with_ci(row, 'acceleration_distance', 2)} | {_with_ci(row, 'jerk', 2)} "
-            f"| {_with_ci(row, 'spectrum_distance', 2)} "
-            f"| {_with_ci(row, 'coupling_distance', 2)} | {_fmt(row['seconds'], 1)} |"
-        )
-    return "\n".join(lines)
-
-
-def _csv_row(row):
-    values = {"system": row["system"], "label": row["label"], "omitted": row.get("omitted")}
-    for name in FIGURES:
-        ci = row.get(f"{name}_ci") or [None, None]
-        values.update({name: row.get(name), f"{name}_low": ci[0], f"{name}_high": ci[1]})
-    values.update({k: row.get(k) for k in ("pitch_r", "yaw_r", "roll_r")})
-    rates = row.get("recognition") or {}
-    for key in ("accuracy", "kappa", "balanced_accuracy", "commonest_class_accuracy"):
-        values[f"recognition_{key}"] = rates.get(key)
-    for ref in REFERENCES:
-        for figure in COMPARED_FIGURES:
-            key = f"{figure}_vs_{ref.replace('-', '_')}"
-            compared = ref != row["system"] and not row.get("omitted")
-            values[key] = beyond_noise(row, ref, figure) if compared else None
-    for key in (
-        "beat_alignment",
-        "beat_alignment_truth",
-        "speed_energy_lag",
-        "speed_energy_lag_truth",
-        "spectrum_distance_truth",
-        "coupling_distance_truth",
-    ):
-        values[key] = row.get(key)
-    values["cca_undefined_utterances"] = row.get("cca_undefined_utterances")
-    values["seconds"] = row["seconds"]
-    return values
 
 
 #: The files :func:`write_report` writes into its folder (figures need matplotlib).
@@ -350,11 +157,11 @@ def check_report_folder(out_dir, *, overwrite=False, inputs=()):
     return folder
 
 
-def _write_atomically(path, text):
+def _write_text(path, text):
     """Write a whole file or nothing: a half-written report is never left behind."""
     with (
         atomic_output(path, overwrite=True) as temporary,
-        open(temporary, "w", encoding="utf-8") as handle,
+        open(temporary, "w", encoding="utf-8", newline="") as handle,
     ):
         handle.write(text)
 
@@ -396,35 +203,20 @@ def write_report(result, out_dir, *, overwrite=False):
     >>> write_report(result, "results/", overwrite=True)  # doctest: +SKIP
     """
     folder = check_report_folder(out_dir, overwrite=overwrite)
-    written = [folder.claim(name) for name in ("results.csv", "results.json", "utterances.csv")]
-    _write_csv(written[0], [_csv_row(row) for row in result.rows])
-    document = {
-        "settings": result.settings,
-        "cca_chance": result.cca_chance,
-        "timings": result.timings,
-        "notes": result.notes,
-        "results": result.rows,
-        "per_speaker": result.per_speaker,
-        "per_fold": result.per_fold,
+    texts = {
+        "results.csv": results_csv(result),
+        "results.json": results_json(result),
+        "utterances.csv": csv_text(result.per_utterance),
     }
-    _write_atomically(written[1], json.dumps(document, indent=2) + "\n")
-    _write_csv(written[2], result.per_utterance)
+    written = []
+    for name, text in texts.items():
+        written.append(folder.claim(name))
+        _write_text(written[-1], text)
     figures = _figures(result, folder)
     written += figures
     written.append(folder.claim("report.md"))
-    _write_atomically(written[-1], _report_text(result, figures))
+    _write_text(written[-1], _report_text(result, figures))
     return written
-
-
-def _write_csv(path, rows):
-    """A table (list of dicts with the same keys) as CSV, whole or not at all."""
-    with (
-        atomic_output(path, overwrite=True) as temporary,
-        open(temporary, "w", encoding="utf-8", newline="") as handle,
-    ):
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]) if rows else [])
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 _HOW_TO_READ = """\
@@ -497,7 +289,7 @@ def _report_text(result, figures):
         "",
         *_adaptation_text(result),
         *_global_variance_text(result),
-        _HOW_TO_READ.format(chance=_fmt(result.cca_chance)),
+        _HOW_TO_READ.format(chance=fmt(result.cca_chance)),
         "More figures. Timing, whatever the direction: speed synchrony (the correlation "
         "of the predicted and the true head speed minus its chance level against the "
         "other test sentences' speeds), beat alignment (how close the head's stops come "
@@ -510,15 +302,15 @@ def _report_text(result, figures):
         "whose floors are the recorded motion's own figures between two halves of the "
         "test sentences:",
         "",
-        _details_table(result),
+        details_table(result),
         "",
         "The paper's figures come from 163 news sentences of a real anchor and hand "
         "labels; these come from the data above, so only the shape of the comparison "
         "is comparable.",
         "",
     ]
-    if _has_groups(result):
-        key, table = _group_table(result)
+    if has_groups(result):
+        key, table = group_table(result)
         text += [
             f"Speed synchrony per {key} (the mean over its utterances; the interval "
             "resamples them, none for one utterance):",
@@ -533,85 +325,99 @@ def _report_text(result, figures):
     return "\n".join(text) + "\n"
 
 
-def _pyplot():
+def _pyplot(quiet=False):
+    """pyplot on the Agg back end, or None (said on stderr unless ``quiet``) without it."""
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        sys.stderr.write(
-            "matplotlib is not installed: no figures (pip install 'sklearn-headmotion[plot]').\n"
-        )
+        if not quiet:
+            sys.stderr.write(
+                "matplotlib is not installed: no figures "
+                "(pip install 'sklearn-headmotion[plot]').\n"
+            )
         return None
     return plt
 
 
 def _figures(result, folder):
+    """The comparison's figures, drawn by the displays, saved in ``folder``."""
     plt = _pyplot()
     if plt is None:
         return []
-    figures = [_pitch_figure(plt, result, folder), _scores_figure(plt, result, folder)]
-    if _has_groups(result):
-        figures.append(_group_figure(plt, result, folder))
-    return figures
+    from ..visualization import GroupSynchronyDisplay, PitchCurvesDisplay, ScoresDisplay
+
+    displays = {
+        "pitch_curves.png": PitchCurvesDisplay.from_comparison(result),
+        "scores.png": ScoresDisplay.from_comparison(result),
+    }
+    if has_groups(result):
+        displays["speed_synchrony_per_speaker.png"] = GroupSynchronyDisplay.from_comparison(result)
+    return [_save(plt, d.plot().figure_, folder.claim(name)) for name, d in displays.items()]
 
 
-def _save(plt, fig, path):
+def _save(plt, fig, path, dpi=90):
     with atomic_output(path, overwrite=True) as temporary:
-        fig.savefig(temporary, dpi=90, format="png")
+        fig.savefig(temporary, dpi=dpi, format="png")
     plt.close(fig)
     return path
 
 
-def _pitch_figure(plt, result, folder):
-    from ..visualization import PitchCurvesDisplay
-
-    display = PitchCurvesDisplay.from_comparison(result).plot()
-    return _save(plt, display.figure_, folder.claim("pitch_curves.png"))
+#: The files a truth-free report writes (beside a report against a truth, its JSON is
+#: ``truth_free.json``: ``results.json`` is that report's).
+TRUTH_FREE_FILES = ("truth_free.md", "truth_free.csv", "results.json", "coupling_amplitude.png")
 
 
-def _scores_figure(plt, result, folder):
-    from ..visualization import ScoresDisplay
+def truth_free_files(beside_a_truth=False):
+    """The names :func:`write_truth_free_report` writes."""
+    if not beside_a_truth:
+        return TRUTH_FREE_FILES
+    return tuple("truth_free.json" if n == "results.json" else n for n in TRUTH_FREE_FILES)
 
-    display = ScoresDisplay.from_comparison(result).plot()
-    return _save(plt, display.figure_, folder.claim("scores.png"))
 
+def write_truth_free_report(result, folder, *, overwrite=False, inputs=(), beside_a_truth=False):
+    """Write the truth-free report into ``folder``: table, CSV, JSON and the figure.
 
-def _group_figure(plt, result, folder):
-    """Speed synchrony per speaker (or fold) with intervals, a marker per system."""
-    by_speaker = result.settings["n_scored_speakers"] > 1
-    key, entries = ("speaker", result.per_speaker) if by_speaker else ("fold", result.per_fold)
-    systems = _group_systems(result)
-    labels = {row["system"]: row["label"] for row in result.rows}
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(entries) + 3), 4.8))
-    width = 0.8 / max(len(systems), 1)
-    for j, name in enumerate(systems):
-        x, y, low, high = [], [], [], []
-        for i, entry in enumerate(entries):
-            figure = entry.get(name)
-            if figure is None:
-                continue
-            x.append(i - 0.4 + width * (j + 0.5))
-            y.append(figure["value"])
-            ci = figure["ci"] or [figure["value"]] * 2
-            low.append(figure["value"] - ci[0])
-            high.append(ci[1] - figure["value"])
-        ax.errorbar(
-            x,
-            y,
-            yerr=[low, high],
-            fmt="o",
-            ms=4,
-            capsize=2,
-            color=f"C{j % 10}",
-            label=labels[name],
-        )
-    ax.axhline(0.0, color="k", lw=0.8, ls="--")
-    ax.set_xticks(range(len(entries)))
-    ax.set_xticklabels([str(e[key]) for e in entries], rotation=45, ha="right", fontsize=7)
-    ax.set_ylabel("speed synchrony (0: unrelated to the speech)")
-    ax.set_title(f"Speed synchrony per {key}, 95% intervals over its utterances", fontsize=10)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    return _save(plt, fig, folder.claim("speed_synchrony_per_speaker.png"))
+    Parameters
+    ----------
+    result : Bunch
+        From :func:`~sklearn_headmotion.comparison.truth_free_scores`.
+    folder : str or path-like
+        The output folder (the package's rules of :class:`~sklearn_headmotion._files.
+        OutputFolder`: a new, empty or package-written folder).
+    overwrite : bool, default=False
+        Replace the files a previous report wrote there.
+    inputs : iterable of path-like, default=()
+        The folders read (never written into).
+    beside_a_truth : bool, default=False
+        The folder also holds a report against a truth (its ``results.json``): the JSON
+        is then ``truth_free.json``.
+
+    Returns
+    -------
+    list of str
+        The files written (the figure only where matplotlib is installed).
+    """
+    output = OutputFolder(folder, overwrite=overwrite, inputs=inputs)
+    names = truth_free_files(beside_a_truth)
+    plt = _pyplot(quiet=True)
+    if plt is None:
+        names = names[:-1]
+    output.check(names)
+    texts = {
+        "truth_free.md": format_truth_free(result) + "\n",
+        "truth_free.csv": truth_free_csv(result),
+        names[2]: truth_free_json(result),
+    }
+    written = []
+    for name, text in texts.items():
+        written.append(output.claim(name))
+        _write_text(written[-1], text)
+    if plt is not None:
+        from ..visualization import CouplingAmplitudeDisplay
+
+        figure = CouplingAmplitudeDisplay.from_scores(result).plot().figure_
+        written.append(_save(plt, figure, output.claim(names[3]), dpi=120))
+    return written

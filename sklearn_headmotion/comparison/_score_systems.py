@@ -356,8 +356,7 @@ def write_scores(result, out_dir, *, overwrite=False, inputs=()):
     >>> result = score_systems({"mine": "my_outputs/"})  # doctest: +SKIP
     >>> write_scores(result, "scores/", inputs=["my_outputs/"])  # doctest: +SKIP
     """
-    from ._report import write_report
-    from ._truth_free_report import write_truth_free_report
+    from ._report import write_report, write_truth_free_report
 
     if result.get("against_truth") is None:
         return write_truth_free_report(result, out_dir, overwrite=overwrite, inputs=inputs)

@@ -9,7 +9,12 @@ figure of the report can be drawn again, on any axes, from Python.
 
 import numpy as np
 
-__all__ = ["CouplingAmplitudeDisplay", "PitchCurvesDisplay", "ScoresDisplay"]
+__all__ = [
+    "CouplingAmplitudeDisplay",
+    "GroupSynchronyDisplay",
+    "PitchCurvesDisplay",
+    "ScoresDisplay",
+]
 
 
 def _pyplot():
@@ -340,6 +345,109 @@ class CouplingAmplitudeDisplay:
         axes.set_xlabel("amplitude (degrees)")
         axes.set_ylabel("speech coupling above chance")
         axes.legend(fontsize=8)
+        if ax is None:
+            figure.tight_layout()
+        self.figure_, self.ax_ = figure, axes
+        return self
+
+
+class GroupSynchronyDisplay:
+    """Speed synchrony per speaker (or per fold) with its interval, a marker per system.
+
+    Parameters
+    ----------
+    key : {"speaker", "fold"}
+        What the groups are.
+    entries : list of dict
+        One per group: ``key`` and, per system, ``{"value": ..., "ci": [low, high] or
+        None}`` (as :func:`~sklearn_headmotion.comparison.run_comparison`'s
+        ``per_speaker`` or ``per_fold``).
+    systems : list of str
+        The systems drawn, in order.
+    labels : dict, default=None
+        Each system's label (its name where missing).
+
+    Attributes
+    ----------
+    figure_ : matplotlib Figure
+        The figure drawn on (after :meth:`plot`).
+    ax_ : matplotlib Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.visualization import GroupSynchronyDisplay
+    >>> entries = [{"speaker": "A", "mine": {"value": 0.2, "ci": [0.1, 0.3]}},
+    ...            {"speaker": "B", "mine": {"value": 0.1, "ci": None}}]
+    >>> GroupSynchronyDisplay("speaker", entries, ["mine"]).plot()  # doctest: +SKIP
+    """
+
+    def __init__(self, key, entries, systems, labels=None):
+        self.key, self.entries, self.systems = key, list(entries), list(systems)
+        self.labels = dict(labels or {})
+
+    @classmethod
+    def from_comparison(cls, result):
+        """The groups of :func:`~sklearn_headmotion.comparison.run_comparison`'s result.
+
+        Parameters
+        ----------
+        result : Bunch
+            :func:`~sklearn_headmotion.comparison.run_comparison`'s result: speakers
+            where it scored several, else its folds.
+
+        Returns
+        -------
+        display : GroupSynchronyDisplay
+            Not drawn yet: call :meth:`plot`.
+        """
+        from ..comparison._tables import group_breakdown
+
+        return cls(*group_breakdown(result))
+
+    def plot(self, ax=None):
+        """Draw each system's speed synchrony in each group.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, default=None
+            Where to draw; None: a new figure.
+
+        Returns
+        -------
+        display : GroupSynchronyDisplay
+            With ``figure_`` and ``ax_`` set.
+        """
+        plt = _pyplot()
+        size = (max(6.0, 0.6 * len(self.entries) + 3), 4.8)
+        figure, panels = _axes_list(ax, 1, lambda: plt.subplots(figsize=size))
+        axes = panels[0]
+        width = 0.8 / max(len(self.systems), 1)
+        for j, name in enumerate(self.systems):
+            x, y, low, high = [], [], [], []
+            for i, entry in enumerate(self.entries):
+                figure_of = entry.get(name)
+                if figure_of is None:
+                    continue
+                x.append(i - 0.4 + width * (j + 0.5))
+                y.append(figure_of["value"])
+                ci = figure_of["ci"] or [figure_of["value"]] * 2
+                low.append(figure_of["value"] - ci[0])
+                high.append(ci[1] - figure_of["value"])
+            label = self.labels.get(name, name)
+            axes.errorbar(
+                x, y, yerr=[low, high], fmt="o", ms=4, capsize=2, color=f"C{j % 10}",
+                label=label,
+            )  # fmt: skip
+        axes.axhline(0.0, color="k", lw=0.8, ls="--")
+        axes.set_xticks(range(len(self.entries)))
+        ticks = [str(e[self.key]) for e in self.entries]
+        axes.set_xticklabels(ticks, rotation=45, ha="right", fontsize=7)
+        axes.set_ylabel("speed synchrony (0: unrelated to the speech)")
+        axes.set_title(
+            f"Speed synchrony per {self.key}, 95% intervals over its utterances", fontsize=10
+        )
+        axes.legend(fontsize=7, loc="best")
         if ax is None:
             figure.tight_layout()
         self.figure_, self.ax_ = figure, axes

@@ -172,7 +172,7 @@ def test_videos_are_predictions_against_a_truth_too(video_system, tmp_path):
     motion = read_predictions(video_system, truth, name="v", cache=cache)
     assert [m.shape for m in motion] == [(99, 3)] * 2
     assert np.std(motion[0], axis=0).max() > 0.1
-    assert len(list((cache / "tracked").rglob("*.npz"))) == 2  # tracked once, kept
+    assert len(list((cache / "tracked").rglob("*.head.npy"))) == 2  # tracked once, kept
 
 
 def test_a_gif_is_read_with_the_speech_beside_it(video_system):
@@ -221,9 +221,9 @@ def test_score_systems_in_python_gives_the_commands_figures(pose_system, tmp_pat
     result = score_systems({"a": str(pose_system)}, builtin=True, random_state=0)
     assert [r["system"] for r in result.rows] == ["a", "builtin-natural", "builtin-energy-timed"]
     # What the command wrote is what Python gets, figure for figure (JSON's null for NaN).
-    from sklearn_headmotion.comparison._truth_free_report import _json_ready
+    from sklearn_headmotion.comparison._tables import json_ready
 
-    python = json.loads(json.dumps(_json_ready(result.rows)))
+    python = json.loads(json.dumps(json_ready(result.rows)))
     assert python == written["rows"]
     again = tmp_path / "again"
     assert sorted(Path(p).name for p in write_scores(result, again)) == sorted(
