@@ -26,8 +26,12 @@ import os
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 from _bench import benchmark_parser, quick_note, verdict
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from tests.features.test_numba_cache import WRITER  # noqa: E402  (the tests' writer)
 
 BARE = """
 import sys, numpy as np, librosa
@@ -43,17 +47,9 @@ for dtype in (np.float32, np.float64) if first else (np.float64, np.float32):
         librosa.yin(x, fmin=60, fmax=400, sr=16000)
 """
 
-PACKAGE = """
-import sys, numpy as np
-from sklearn_headmotion import AudioFeatures
-from sklearn_headmotion.metrics import speech_onsets
-y = np.random.default_rng(int(sys.argv[2])).uniform(-0.5, 0.5, 16000)
-first = sys.argv[1] == "a"
-for dtype in (np.float32, np.float64) if first else (np.float64, np.float32):
-    for method in ("yin", "pyin") if first else ("pyin", "yin"):
-        AudioFeatures(f0_method=method).fit_transform([y.astype(dtype)])
-    speech_onsets([y.astype(dtype)])
-"""
+# The package's first uses of numba (features and onsets, two orders, two dtypes): the
+# tests' writer process.
+PACKAGE = WRITER
 
 LOADER = """
 import numpy as np, librosa

@@ -20,20 +20,22 @@ def test_every_error_is_the_packages_and_a_value_error(error):
     assert (err.path, err.utterance, err.line, str(err)) == ("x", "u1", 3, "x is wrong")
 
 
-def test_a_bad_cell_of_a_pose_table_names_the_file_and_the_line(tmp_path):
-    path = tmp_path / "take.csv"
-    path.write_text("time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n0.04,0,x,0\n")
-    with pytest.raises(PoseFileError, match="data row 2: column 'yaw_deg'") as info:
-        read_head_csv(path)
-    assert info.value.path == str(path) and info.value.line == 3
-
-
-def test_a_bvh_line_is_named(tmp_path):
-    path = tmp_path / "cut.bvh"
-    path.write_text("HIERARCHY\nROOT Hips\n{\n  CHANNELS x\n}\nMOTION\n")
-    with pytest.raises(PoseFileError, match="line 4") as info:
-        read_bvh(path)
-    assert info.value.path == str(path) and info.value.line == 4
+@pytest.mark.parametrize(
+    ("name", "text", "read", "message", "line"),
+    [
+        ("take.csv", "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n0.04,0,x,0\n", read_head_csv,
+         "data row 2: column 'yaw_deg'", 3),
+        ("cut.bvh", "HIERARCHY\nROOT Hips\n{\n  CHANNELS x\n}\nMOTION\n", read_bvh, "line 4", 4),
+    ],
+)  # fmt: skip
+def test_a_bad_line_of_a_pose_file_names_the_file_and_the_line(
+    tmp_path, name, text, read, message, line
+):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(PoseFileError, match=message) as info:
+        read(path)
+    assert info.value.path == str(path) and info.value.line == line
 
 
 def test_an_unpaired_corpus_names_its_folder(tmp_path):

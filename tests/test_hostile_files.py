@@ -19,6 +19,7 @@ from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import load_corpus, read_bvh, read_head_csv, write_head_csv
 from sklearn_headmotion.features import cached_features
 from tests.test_output_folders import _assert_user_files_kept, _user_files
+from tests.threads import run_at_once
 
 
 # --------------------------------------------------------------- the user's files
@@ -124,19 +125,9 @@ def test_a_users_kit_partial_folder_is_never_removed(corpus_dir, tmp_path):
 def test_concurrent_cache_writers_do_not_collide(tmp_path):
     rng = np.random.default_rng(0)
     X = [rng.normal(size=(50, 3)) for _ in range(4)]
-    errors = []
-
-    def run():
-        try:
-            cached_features(ContextWindow(width=2, step=1), X, tmp_path / "cache")
-        except Exception as err:  # noqa: BLE001 - collected for the assertion
-            errors.append(err)
-
-    threads = [threading.Thread(target=run) for _ in range(4)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    _, errors = run_at_once(
+        lambda: cached_features(ContextWindow(width=2, step=1), X, tmp_path / "cache"), 4
+    )
     assert not errors
     assert sorted(p.suffix for p in (tmp_path / "cache").rglob("*") if p.is_file()) == [".npy"] * 4
 

@@ -9,16 +9,16 @@ from numbers import Integral, Real
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from .._compat import Interval, _fit_context
-from .._sequences import SequenceEstimatorMixin, SequenceRegressorMixin, validate_fit_sequences
+from .._compat import Interval
+from .._sequences import SequenceEstimatorMixin, SequenceRegressorMixin
 from ._loudness import PAPER_ENERGY_COLUMN, _check_energy_column, loudness
-from ._random import TakesMixin, ar1_motion, learn_motion_statistics
+from ._random import MotionStatisticsMixin, ar1_motion
 
 __all__ = ["EnergyTimedRegressor"]
 
 
 class EnergyTimedRegressor(
-    TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+    MotionStatisticsMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
 ):
     """Smooth random motion whose speed follows the log energy 200 ms ahead: a rule.
 
@@ -79,26 +79,8 @@ class EnergyTimedRegressor(
         self.frame_rate = frame_rate
         self.random_state = random_state
 
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y):
-        """Learn the spread and the speed of the training head motion.
-
-        Parameters
-        ----------
-        X : list of array-like of shape (n_frames_i, n_features)
-            Audio features (only the energy column is read, and only when predicting).
-        y : list of array-like of shape (n_frames_i, n_outputs)
-            Training head motion.
-
-        Returns
-        -------
-        self : EnergyTimedRegressor
-            The fitted rule.
-        """
-        _, y = validate_fit_sequences(self, X, y)
-        _check_energy_column(self, self.n_features_in_)
-        learn_motion_statistics(self, y)
-        return self
+    def _check_features(self, n_features):
+        _check_energy_column(self, n_features)
 
     def _take(self, x, rng):
         gain = np.exp(

@@ -66,13 +66,20 @@ def ar1_motion(noise, rho):
     ).reshape(noise.shape)
 
 
-#: The parameters of every ``sample`` method, for their docstrings.
-SAMPLE_PARAMETERS = """X : list of array-like of shape (n_frames_i, n_features)
+#: The parameters and returns of every ``sample`` method, for their docstrings.
+SAMPLE_SECTIONS = """Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
             Inputs, one per utterance.
         n_samples : int, default=1
             Takes per utterance.
         random_state : int, RandomState instance or None, default=None
-            Seeds the takes: the same seed gives the same takes, None new ones."""
+            Seeds the takes: the same seed gives the same takes, None new ones.
+
+        Returns
+        -------
+        takes : list of ndarray of shape (n_samples, n_frames_i, n_outputs)
+            The takes of every utterance."""
 
 
 def check_n_samples(n_samples):
@@ -114,18 +121,11 @@ class TakesMixin:
             for x in sequences
         ]
 
-    @Substitution(sample_parameters=SAMPLE_PARAMETERS)
+    @Substitution(sections=SAMPLE_SECTIONS)
     def sample(self, X, *, n_samples=1, random_state=None):  # noqa: D417 (shared doc)
         """Several takes of head motion for every utterance.
 
-        Parameters
-        ----------
-        {sample_parameters}
-
-        Returns
-        -------
-        list of ndarray of shape (n_samples, n_frames_i, n_outputs)
-            The takes of every utterance.
+        {sections}
         """
         check_is_fitted(self)
         self._validate_params()
@@ -139,8 +139,42 @@ class TakesMixin:
         return out
 
 
+class MotionStatisticsMixin(TakesMixin):
+    """``fit`` that learns the training motion's statistics, and takes drawn from them.
+
+    For models whose motion is drawn from the training motion's mean, spread, range and
+    lag-1 autocorrelation (:func:`learn_motion_statistics`); ``_check_features(n)``
+    checks the count of input features where the model reads one of them.
+    """
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y):
+        """Learn the statistics of the training head motion: mean, spread, range, speed.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (n_frames_i, n_features)
+            Inputs, one per utterance: their lengths are checked against ``y`` (and
+            their count of features where the model reads one).
+        y : list of array-like of shape (n_frames_i, n_outputs)
+            Training head motion.
+
+        Returns
+        -------
+        self : object
+            The fitted model.
+        """
+        _, y = validate_fit_sequences(self, X, y)
+        self._check_features(self.n_features_in_)
+        learn_motion_statistics(self, y)
+        return self
+
+    def _check_features(self, n_features):
+        """Check the count of input features (any count, unless the model reads one)."""
+
+
 class RandomHeadRegressor(
-    TakesMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
+    MotionStatisticsMixin, SequenceEstimatorMixin, SequenceRegressorMixin, BaseEstimator
 ):
     """Head motion that does not depend on the speech: the paper's random baseline.
 
@@ -198,26 +232,6 @@ class RandomHeadRegressor(
     def __init__(self, *, strategy="smooth", random_state=None):
         self.strategy = strategy
         self.random_state = random_state
-
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y):
-        """Learn the statistics of the training head motion.
-
-        Parameters
-        ----------
-        X : list of array-like of shape (n_frames_i, n_features)
-            Inputs; only their lengths are checked against ``y``.
-        y : list of array-like of shape (n_frames_i, n_outputs)
-            Training head motion.
-
-        Returns
-        -------
-        self : RandomHeadRegressor
-            The fitted baseline.
-        """
-        _, y = validate_fit_sequences(self, X, y)
-        learn_motion_statistics(self, y)
-        return self
 
     def _take(self, x, rng):
         if self.strategy == "mean":

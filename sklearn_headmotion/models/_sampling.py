@@ -21,7 +21,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._compat import Interval, validate_params
 from .._docstrings import Substitution
 from ._mlpg import _normal_equations, _solve
-from ._random import SAMPLE_PARAMETERS, check_n_samples
+from ._random import SAMPLE_SECTIONS, check_n_samples
 
 __all__ = ["TrajectorySamplingMixin", "sample_trajectory"]
 
@@ -99,19 +99,13 @@ class TrajectorySamplingMixin:
     varies as much as the model's variances say.
     """
 
-    @Substitution(sample_parameters=SAMPLE_PARAMETERS)
+    @Substitution(sections=SAMPLE_SECTIONS)
     def sample(self, X, *, n_samples=1, random_state=None):  # noqa: D417 (shared doc)
         """Several takes of head motion for every utterance, drawn instead of averaged.
 
-        Parameters
-        ----------
-        {sample_parameters}
+        The mean of many takes is what ``predict`` returns without global variance.
 
-        Returns
-        -------
-        takes : list of ndarray of shape (n_samples, n_frames_i, n_outputs)
-            The takes of every utterance; their mean over many takes is what
-            ``predict`` returns without global variance.
+        {sections}
         """
         check_is_fitted(self)
         n_samples = check_n_samples(n_samples)

@@ -9,12 +9,28 @@ figure of the report can be drawn again, on any axes, from Python.
 
 import numpy as np
 
+from .._docstrings import Substitution
+
 __all__ = [
     "CouplingAmplitudeDisplay",
     "GroupSynchronyDisplay",
     "PitchCurvesDisplay",
     "ScoresDisplay",
 ]
+
+
+#: The figure a display has drawn on, for the Attributes of the displays' docstrings.
+FIGURE_ATTRIBUTE = """Attributes
+    ----------
+    figure_ : matplotlib Figure
+        The figure drawn on (after :meth:`plot`)."""
+#: The Attributes of a display that draws on one Axes.
+ONE_AXES_ATTRIBUTES = (
+    FIGURE_ATTRIBUTE
+    + """
+    ax_ : matplotlib Axes
+        The axes drawn on."""
+)
 
 
 def _pyplot():
@@ -47,6 +63,7 @@ def _errorbar(ax, x, y, x_ci, y_ci, **style):
     return ax.errorbar(x, y, xerr=[[x - xl], [xh - x]], yerr=[[y - yl], [yh - y]], **style)
 
 
+@Substitution(figure_attribute=FIGURE_ATTRIBUTE)
 class PitchCurvesDisplay:
     """The nodding angle of one sentence: the truth beside each system's prediction.
 
@@ -61,10 +78,7 @@ class PitchCurvesDisplay:
     title : str, default=""
         The figure's title.
 
-    Attributes
-    ----------
-    figure_ : matplotlib Figure
-        The figure drawn on (after :meth:`plot`).
+    {figure_attribute}
     ax_ : list of matplotlib Axes
         One panel per system.
 
@@ -169,6 +183,7 @@ _SCORE_PANELS = (
 )
 
 
+@Substitution(figure_attribute=FIGURE_ATTRIBUTE)
 class ScoresDisplay:
     """Each system's synchrony against how it moves: speed distance and amplitude.
 
@@ -179,10 +194,7 @@ class ScoresDisplay:
         each one's ``_ci`` (as :func:`~sklearn_headmotion.comparison.run_comparison`'s
         ``rows``).
 
-    Attributes
-    ----------
-    figure_ : matplotlib Figure
-        The figure drawn on (after :meth:`plot`).
+    {figure_attribute}
     ax_ : list of matplotlib Axes
         The speed-distance panel and the amplitude panel.
 
@@ -263,6 +275,7 @@ class ScoresDisplay:
         return self
 
 
+@Substitution(attributes=ONE_AXES_ATTRIBUTES)
 class CouplingAmplitudeDisplay:
     """Every system and the reference population on speech coupling against amplitude.
 
@@ -274,12 +287,7 @@ class CouplingAmplitudeDisplay:
     reference : dict
         The reference population's ``coupling`` and ``amplitude``.
 
-    Attributes
-    ----------
-    figure_ : matplotlib Figure
-        The figure drawn on (after :meth:`plot`).
-    ax_ : matplotlib Axes
-        The axes drawn on.
+    {attributes}
 
     Examples
     --------
@@ -351,6 +359,7 @@ class CouplingAmplitudeDisplay:
         return self
 
 
+@Substitution(attributes=ONE_AXES_ATTRIBUTES)
 class GroupSynchronyDisplay:
     """Speed synchrony per speaker (or per fold) with its interval, a marker per system.
 
@@ -367,12 +376,7 @@ class GroupSynchronyDisplay:
     labels : dict, default=None
         Each system's label (its name where missing).
 
-    Attributes
-    ----------
-    figure_ : matplotlib Figure
-        The figure drawn on (after :meth:`plot`).
-    ax_ : matplotlib Axes
-        The axes drawn on.
+    {attributes}
 
     Examples
     --------

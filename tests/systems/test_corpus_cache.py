@@ -2,7 +2,6 @@
 
 import errno
 import os
-import threading
 
 import numpy as np
 import pytest
@@ -13,6 +12,7 @@ from sklearn_headmotion.datasets import load_corpus
 from sklearn_headmotion.features import Resampler
 from sklearn_headmotion.systems import _corpus_cache, train_system
 from sklearn_headmotion.systems._corpus_cache import cache_corpus, check_cache_folder
+from tests.threads import run_at_once
 
 
 def _entries(folder):
@@ -86,19 +86,9 @@ def test_a_full_disk_stops_with_a_message_and_leaves_no_partial_file(
 
 def test_two_runs_sharing_a_cache_at_once(corpus_dir, tmp_path):
     folder = tmp_path / "cache"
-    results, errors = [], []
-
-    def run():
-        try:
-            results.append(cache_corpus(load_corpus(corpus_dir, lazy=True), folder))
-        except Exception as err:  # noqa: BLE001 - reported below
-            errors.append(err)
-
-    threads = [threading.Thread(target=run) for _ in range(2)]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
+    results, errors = run_at_once(
+        lambda: cache_corpus(load_corpus(corpus_dir, lazy=True), folder), n_threads=2
+    )
     assert not errors
     a, b = results
     assert all(np.array_equal(x, z) for x, z in zip(a.X, b.X))
