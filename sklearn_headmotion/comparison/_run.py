@@ -508,7 +508,7 @@ def run_comparison(
                 random_state=random_state,
                 verbose=verbose,
             )
-        features_seconds = time.perf_counter() - start
+        data.features_seconds = time.perf_counter() - start
         bar.step(
             f"audio features of {len(data.X)} utterances ({data.cache['computed']} computed, "
             f"{data.cache['reused']} reused)"
@@ -516,10 +516,9 @@ def run_comparison(
         return _compared(
             names,
             corpus,
-            source,
             data,
             predictions,
-            features_seconds,
+            source=source,
             quick=quick,
             n_resamples=n_resamples,
             n_jobs=n_jobs,
@@ -549,11 +548,10 @@ def _compared(*args, predictions_in, **kwargs):
 def _compared_in(
     names,
     corpus,
-    source,
     data,
     predictions,
-    features_seconds,
     *,
+    source,
     saved,
     quick,
     n_resamples,
@@ -585,7 +583,7 @@ def _compared_in(
     bar.step("scores with bootstrap intervals")
     main = [n for n in (*MAIN_SYSTEMS, *external) if any(r["system"] == n for r in rows)]
     groups = {"n_resamples": n_resamples, "random_state": random_state}
-    timings = {"features": features_seconds}
+    timings = {"features": data.features_seconds}
     timings.update({system.name: system.seconds for system in fitted if system.seconds})
     return Bunch(
         rows=rows,
@@ -631,9 +629,9 @@ def score_predictions(
     evaluation="cross-validation",
     folds=None,
     n_resamples=1000,
-    cache=None,
-    n_jobs=None,
     random_state=0,
+    n_jobs=None,
+    cache=None,
     verbose=0,
 ):
     """Score other systems' predictions of a corpus with every figure of the comparison.
@@ -659,12 +657,12 @@ def score_predictions(
         The cross-validation's folds, as :func:`run_comparison`'s.
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
-    cache : str or path-like, default=None
-        The feature cache folder (see :func:`run_comparison`).
-    n_jobs : int, default=None
-        Worker processes.
     random_state : int, default=0
         Seed of the references and the resamples.
+    n_jobs : int, default=None
+        Worker processes.
+    cache : str or path-like, default=None
+        The feature cache folder (see :func:`run_comparison`).
     verbose : int, default=0
         Above 0, progress on stderr.
 
@@ -693,8 +691,8 @@ def score_predictions(
         evaluation=evaluation,
         folds=folds,
         n_resamples=n_resamples,
-        cache=cache,
-        n_jobs=n_jobs,
         random_state=random_state,
+        n_jobs=n_jobs,
+        cache=cache,
         verbose=verbose,
     )
