@@ -292,19 +292,25 @@ def _read_one(outputs, uid, paths, *, frame_rate, speech, center, pose_rate, sr,
     outputs.files.append(os.fspath(path))
 
 
+#: The options of every reader of a system's outputs, checked.
+_READER_CONSTRAINTS = {
+    "folder": [str, os.PathLike],
+    "center": [StrOptions({"utterance"}), None],
+    "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
+    "cache": [str, os.PathLike, None],
+    "crop": [tuple, None],
+    "largest_face": ["boolean"],
+}
+
+
 @validate_params(
     {
-        "folder": [str, os.PathLike],
+        **_READER_CONSTRAINTS,
         "name": [str],
         "frame_rate": [Interval(Real, 0, None, closed="neither")],
         "ids": ["array-like", None],
         "speech": ["boolean"],
-        "center": [StrOptions({"utterance"}), None],
-        "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
         "sr": [Interval(Real, 0, None, closed="neither")],
-        "cache": [str, os.PathLike, None],
-        "crop": [tuple, None],
-        "largest_face": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )
@@ -520,15 +526,10 @@ def _check_against_truth(outputs, corpus, folder, what, tolerance):
 
 @validate_params(
     {
-        "folder": [str, os.PathLike],
+        **_READER_CONSTRAINTS,
         "corpus": [Bunch],
-        "center": [StrOptions({"utterance"}), None],
-        "pose_rate": [Interval(Real, 0, None, closed="neither"), None],
         "tolerance": [Interval(Real, 0, None, closed="left")],
         "name": [str, None],
-        "cache": [str, os.PathLike, None],
-        "crop": [tuple, None],
-        "largest_face": ["boolean"],
     },
     prefer_skip_nested_validation=True,
 )

@@ -53,6 +53,19 @@ def _speed(y, frame_rate, smoothing):
     return gaussian_filter1d(speed, sigma, mode="nearest") if sigma > 0 else speed
 
 
+#: The frame rate and the speed's smoothing of every figure of head speed, checked.
+SPEED_CONSTRAINTS = {
+    "frame_rate": [Interval(Real, 0, None, closed="neither")],
+    "smoothing": [Interval(Real, 0, None, closed="left")],
+}
+#: The options of every figure whose chance level comes from the other clips, checked.
+CHANCE_CONSTRAINTS = {
+    "average": ["boolean"],
+    "max_partners": [Interval(Integral, 1, None, closed="left")],
+    "random_state": ["random_state"],
+}
+
+
 @validate_params(
     {
         "y": ["array-like"],
@@ -143,11 +156,8 @@ def _stretched(x, n):
     {
         "y_true": ["array-like"],
         "y_pred": ["array-like"],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
-        "smoothing": [Interval(Real, 0, None, closed="left")],
-        "average": ["boolean"],
-        "max_partners": [Interval(Integral, 1, None, closed="left")],
-        "random_state": ["random_state"],
+        **SPEED_CONSTRAINTS,
+        **CHANCE_CONSTRAINTS,
     },
     prefer_skip_nested_validation=True,
 )
@@ -268,9 +278,8 @@ def _local_minima(x):
     {
         "onsets": ["array-like"],
         "y": ["array-like"],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        **SPEED_CONSTRAINTS,
         "sigma": [Interval(Real, 0, None, closed="neither")],
-        "smoothing": [Interval(Real, 0, None, closed="left")],
         "average": ["boolean"],
     },
     prefer_skip_nested_validation=True,
@@ -379,9 +388,8 @@ def speech_onsets(audio, *, sr=16000):
     {
         "y": ["array-like"],
         "energy": ["array-like"],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        **SPEED_CONSTRAINTS,
         "max_lag": [Interval(Real, 0, None, closed="neither")],
-        "smoothing": [Interval(Real, 0, None, closed="left")],
     },
     prefer_skip_nested_validation=True,
 )

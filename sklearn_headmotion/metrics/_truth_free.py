@@ -19,7 +19,7 @@ one weighted sum per resample; the distances pool per-clip sums the same way.
 
 import json
 from importlib import resources
-from numbers import Integral, Real
+from numbers import Real
 
 import numpy as np
 from sklearn.utils import Bunch
@@ -27,7 +27,16 @@ from sklearn.utils import Bunch
 from .._compat import Interval, validate_params
 from .._sequences import check_sequences
 from ._rhythm import _spectrum_distance, _spectrum_sums
-from ._timing import MAX_PARTNERS, SPEED_SMOOTHING, _partners, _pearson, _speed, _stretched
+from ._timing import (
+    CHANCE_CONSTRAINTS,
+    MAX_PARTNERS,
+    SPEED_CONSTRAINTS,
+    SPEED_SMOOTHING,
+    _partners,
+    _pearson,
+    _speed,
+    _stretched,
+)
 
 __all__ = [
     "motion_amplitude",
@@ -81,12 +90,9 @@ def _peak(speed, energy, shifts):
     {
         "y": ["array-like"],
         "energy": ["array-like"],
-        "frame_rate": [Interval(Real, 0, None, closed="neither")],
+        **SPEED_CONSTRAINTS,
+        **CHANCE_CONSTRAINTS,
         "max_lag": [Interval(Real, 0, None, closed="left")],
-        "smoothing": [Interval(Real, 0, None, closed="left")],
-        "average": ["boolean"],
-        "max_partners": [Interval(Integral, 1, None, closed="left")],
-        "random_state": ["random_state"],
     },
     prefer_skip_nested_validation=True,
 )
