@@ -56,8 +56,9 @@ __all__ = [
 
 #: The videos a system's folder may hold (GIFs have no sound: a speech file goes beside).
 VIDEO_CLIP_SUFFIXES = (".mp4", ".mov", ".webm", ".mkv", ".avi", ".m4v", ".gif")
-#: The pose files a system's folder may hold.
-POSE_CLIP_SUFFIXES = (".csv", ".bvh")
+#: The pose files a system's folder may hold (the package's, and the generators': see
+#: :data:`~sklearn_headmotion.datasets.POSE_FORMATS`).
+POSE_CLIP_SUFFIXES = (".csv", ".bvh", ".pkl", ".npy", ".mat")
 #: Every output a system's folder may hold.
 OUTPUT_SUFFIXES = POSE_CLIP_SUFFIXES + VIDEO_CLIP_SUFFIXES
 #: The speech files looked for beside an output without a sound track.

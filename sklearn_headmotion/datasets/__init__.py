@@ -33,6 +33,12 @@ __getattr__, __dir__, __all__ = attach(
         "._layouts": [
             "CORPUS_PRESETS",
         ],
+        "._pose_formats": [
+            "POSE_FORMATS",
+            "PoseFormat",
+            "read_pose",
+            "write_pose",
+        ],
         "._synthetic": [
             "make_talking_head_corpus",
         ],

@@ -11,7 +11,7 @@ from ..exceptions import CorpusError
 from ._iemocap import iemocap_sentences, load_iemocap
 from ._io import POSE_TABLE_COLUMNS
 from ._layouts import CORPUS_PRESETS, LAYOUTS, find_utterances
-from ._loading import load_utterances
+from ._loading import GENERATOR_FORMATS, load_utterances
 
 __all__ = ["load_corpus"]
 
@@ -39,7 +39,7 @@ def corpus_layout(path, layout="auto", recursive=False, preset=None):
         "path": [str, os.PathLike],
         "sr": [Interval(Integral, 1, None, closed="left")],
         "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
-        "pose_format": [StrOptions({"auto", "csv", "openface", "bvh"})],
+        "pose_format": [StrOptions({"auto", "csv", "openface", "bvh", *GENERATOR_FORMATS})],
         "joint": [str, None],
         "relative_to": [str, None],
         "up_axis": [StrOptions({"y", "z"}), None],
@@ -113,8 +113,10 @@ def load_corpus(
         rate). Given, every pose file whose own rate differs from it by more than 0.1% is
         resampled to it (:class:`~sklearn_headmotion.Resampler`, linear), so folders of
         clips from different cameras (25 and 30 frames/s) load together.
-    pose_format : {"auto", "csv", "openface", "bvh"}, default="auto"
-        Format of the pose files; ``"auto"`` decides per file.
+    pose_format : {"auto", "csv", "openface", "bvh", "liveportrait", "anitalker", \
+            "aniportrait", "styletalk", "dreamtalk", "sadtalker"}, default="auto"
+        Format of the pose files; ``"auto"`` decides per file, from its extension and
+        content (see :data:`~sklearn_headmotion.datasets.POSE_FORMATS`).
     joint : str, default=None
         BVH joint carrying the head rotation: ``"Head"``, or the preset's.
     center : {None, "utterance"}, default=None

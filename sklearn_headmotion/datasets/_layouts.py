@@ -26,7 +26,8 @@ from ._io import is_pose_table, read_text_lines
 __all__ = ["CORPUS_PRESETS", "LAYOUTS", "find_utterances"]
 
 AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
-POSE_SUFFIXES = (".csv", ".bvh")
+#: Pose files: the package's, and the talking-head generators'.
+POSE_SUFFIXES = (".csv", ".bvh", ".pkl", ".npy", ".mat")
 LAYOUTS = ("flat", "sibling", "speakers")
 #: The pose folders of a sibling layout, in the order they are looked for.
 SIBLING_POSE_FOLDERS = ("bvh", "pose_csv", "csv")

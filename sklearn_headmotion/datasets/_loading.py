@@ -30,6 +30,19 @@ class MixedFrameRatesError(ValueError):
         self.rates = rates
 
 
+#: The talking-head generators' formats, read through the registry of pose formats.
+GENERATOR_FORMATS = (
+    "liveportrait",
+    "anitalker",
+    "aniportrait",
+    "styletalk",
+    "dreamtalk",
+    "sadtalker",
+)
+#: Their files' extensions.
+GENERATOR_SUFFIXES = (".pkl", ".npy", ".mat")
+
+
 def read_pose_file(
     path,
     pose_format="auto",
@@ -48,6 +61,14 @@ def read_pose_file(
     if pose_format == "iemocap":
         angles, frame_rate, _ = read_iemocap_head(path)
         return angles, float(pose_rate or frame_rate), []
+    if pose_format in GENERATOR_FORMATS or (
+        pose_format == "auto" and path.suffix.lower() in GENERATOR_SUFFIXES
+    ):
+        from ._pose_formats import read_pose
+
+        fmt = None if pose_format == "auto" else pose_format
+        pose = read_pose(path, fmt, frame_rate=pose_rate)
+        return pose.angles, pose.frame_rate, []
     fmt = pose_format
     if fmt == "auto":
         if path.suffix.lower() == ".bvh":
