@@ -31,7 +31,7 @@ def _seconds(argv, runs):
 def main():
     args = benchmark_parser(__doc__).parse_args()
     quick_note(args.quick)
-    from sklearn_headmotion.cli._main import EXAMPLES
+    from sklearn_headmotion.cli._examples import EXAMPLES
 
     runs = 1 if args.quick else RUNS
     command = [sys.executable, "-m", "sklearn_headmotion.cli"]

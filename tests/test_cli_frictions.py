@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from sklearn_headmotion.cli import build_parser, main
-from sklearn_headmotion.cli._main import EXAMPLES
+from sklearn_headmotion.cli._examples import EXAMPLES
 
 HEAVY = ("sklearn", "scipy", "librosa", "joblib", "soundfile", "numba")
 

@@ -10,51 +10,7 @@ import sys
 import threading
 
 from .._files import WRITTEN
-
-#: A few lines that show each sub-command at work, at the end of its ``--help``.
-EXAMPLES = {
-    "compare": [
-        "headmotion compare --n-jobs 2 -o results/",
-        "headmotion compare --quick",
-        "headmotion compare --corpus my_data/ --folds speakers --n-jobs 2 -o results/",
-    ],
-    "score": [
-        "headmotion score --truth my_data/ --predictions mine=my_outputs/ -o scores/",
-        "headmotion score --predictions sadtalker=videos_a/ --predictions hallo=videos_b/ "
-        "--builtin -o scores/",
-        "headmotion score --predictions grid=videos/ --crop 0:0:512:512 -o scores/",
-    ],
-    "train": [
-        "headmotion train --corpus my_data/ --model natural -o natural.skops",
-        "headmotion train --corpus my_clips/ --model mlp-context --center utterance -o net.skops",
-    ],
-    "adapt": [
-        "headmotion adapt natural --corpus my_clips/ --center utterance -o me.skops",
-    ],
-    "predict": [
-        "headmotion predict natural speech.wav -o out/",
-        "headmotion predict model.skops a.wav b.m4a -o out/ --format bvh --frame-rate 30",
-        "headmotion predict natural speech.wav -o take.glb",
-    ],
-    "stream": [
-        "headmotion stream natural speech.wav --realtime",
-        "arecord -f S16_LE -r 16000 -c 1 -t raw | headmotion stream natural - --sr 16000",
-    ],
-    "extract": [
-        "headmotion extract talk1.mp4 talk2.mp4 -o my_data/ --split-at-pauses",
-    ],
-    "render": [
-        "headmotion render --model natural --audio speech.wav -o speech.mp4",
-        "headmotion render --audio speech.wav --motion speech.csv -o speech.gif",
-    ],
-    "rating-kit": [
-        "headmotion rating-kit s1.wav s2.wav --system natural=natural "
-        "--system recorded=my_data/ --pairs --anchor still -o kit/",
-    ],
-    "rating-results": [
-        "headmotion rating-results kit/key.csv answers_*.csv --exclude-failing",
-    ],
-}
+from ._examples import EXAMPLES
 
 
 class _HelpFormatter(argparse.HelpFormatter):
@@ -98,6 +54,7 @@ def build_parser():
     'compare'
     """
     from . import (
+        _convert_command,
         _corpus_commands,
         _predict_command,
         _rating_commands,
@@ -125,6 +82,7 @@ def build_parser():
     _corpus_commands.add_commands(commands)
     _score_command.add_command(commands)
     _predict_command.add_command(commands)
+    _convert_command.add_command(commands)
     _stream_command.add_command(commands)
     _video_command.add_command(commands)
     _render_command.add_command(commands)

@@ -74,6 +74,30 @@ def add_pose_rate_option(command):
     )
 
 
+def add_pose_format_options(command):
+    """``--format`` and ``--template``: the pose file a command writes."""
+    from ..datasets._pose_formats import POSE_FORMATS
+
+    writable = [name for name, f in POSE_FORMATS.items() if f.write is not None]
+    command.add_argument(
+        "--format",
+        choices=[*writable, "dreamtalk"],
+        default=None,
+        help="csv (time and angles), bvh (a small skeleton), glb (glTF 2.0, for Blender "
+        "and three.js), livelink (Unreal's Live Link Face CSV), or a talking-head "
+        "generator's file: liveportrait (.pkl driving template), anitalker or "
+        "aniportrait (.npy), styletalk or dreamtalk, sadtalker (.mat); default: the "
+        "file's extension, else csv",
+    )
+    command.add_argument(
+        "--template",
+        metavar="FILE",
+        default=None,
+        help="for liveportrait, styletalk/dreamtalk and sadtalker: a file of that format "
+        "(from your own driving video) whose every field but the head rotation is kept",
+    )
+
+
 def add_quiet_option(command):
     command.add_argument(
         "--quiet", action="store_true", help="no progress lines on stderr (errors still show)"

@@ -40,16 +40,9 @@ def add_command(commands):
         required=True,
         metavar="DIR|FILE",
         help="output folder, or for one recording a file whose extension (.csv, .bvh, "
-        ".glb) sets the format",
+        ".glb, .pkl; .npy and .mat with --format) sets the format",
     )
-    predict_parser.add_argument(
-        "--format",
-        choices=("csv", "bvh", "glb", "livelink"),
-        default=None,
-        help="csv (time and angles), bvh (a small skeleton), glb (glTF 2.0 with an "
-        "animated Head node, for Blender and three.js) or livelink (Unreal's Live Link "
-        "Face CSV); default: the file's extension, else csv",
-    )
+    options.add_pose_format_options(predict_parser)
     predict_parser.add_argument(
         "--frame-rate",
         type=float,
@@ -77,42 +70,35 @@ def add_command(commands):
     predict_parser.set_defaults(func=predict)
 
 
-#: The writers of ``predict``'s formats, and the extension of each.
-_PREDICT_FORMATS = {
-    "csv": ("write_head_csv", ".csv"),
-    "bvh": ("write_bvh", ".bvh"),
-    "glb": ("write_gltf", ".glb"),
-    "livelink": ("write_live_link_csv", ".csv"),
-}
-
-
 def _predict_outputs(args):
     """``{output file: recording}``, the format, and whether -o names one file."""
-    suffix = Path(args.output).suffix.lower()
-    to_file = suffix in {".csv", ".bvh", ".glb"} and not os.path.isdir(args.output)
-    if to_file:
-        output_format = args.format or suffix[1:]
-        if _PREDICT_FORMATS[output_format][1] != suffix:
-            raise CommandError(f"--format {output_format} does not write {suffix} files")
+    from ..datasets._pose_formats import FILE_SUFFIXES, pose_format_of
+
+    to_file = Path(args.output).suffix.lower() in FILE_SUFFIXES
+    if to_file and not os.path.isdir(args.output):
+        try:
+            chosen = pose_format_of(args.output, args.format, for_writing=True)
+        except ValueError as err:
+            raise CommandError(str(err)) from None
         if len(args.audio) != 1:
             raise CommandError(
                 f"-o {args.output} names one file but {len(args.audio)} recordings were "
                 "given; give a folder"
             )
-        return {args.output: args.audio[0]}, output_format, True
+        return {args.output: args.audio[0]}, chosen.name, True
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CommandError(f"-o names a file, not a folder: {args.output}")
-    output_format = args.format or "csv"
+    chosen = pose_format_of("x", args.format or "csv", for_writing=True)
     outputs = {}
     for path in args.audio:
-        out = os.path.join(args.output, Path(path).stem + _PREDICT_FORMATS[output_format][1])
+        out = os.path.join(args.output, Path(path).stem + chosen.suffix)
         if out in outputs:
             raise CommandError(
                 f"{outputs[out]} and {path} would both be written as {out}; predict them "
                 "into different folders"
             )
         outputs[out] = path
-    return outputs, output_format, False
+    return outputs, chosen.name, False
 
 
 def predict(args):
@@ -125,7 +111,7 @@ def predict(args):
     check_model_first("predict", args.model, args.audio)
     check_audio_files(args.audio)
     outputs, output_format, to_file = _predict_outputs(args)
-    inputs = [*args.audio, args.model]
+    inputs = [*args.audio, args.model, *([args.template] if args.template else [])]
     folder = None
     if to_file:
         check_output_file(args.output, inputs, overwrite=args.overwrite)
@@ -135,14 +121,15 @@ def predict(args):
     system = load_system(args.model, args.trust_pickle)
     if args.motion_scale is not None:
         system.set_motion_scale(args.motion_scale)
-    write = getattr(datasets, _PREDICT_FORMATS[output_format][0])
     for out, path in outputs.items():
         with one_step(f"predicting {path}", enabled=not args.quiet):
             head = _predicted(system, path, args)
-        if folder is None:
-            write(out, head, args.frame_rate, overwrite=args.overwrite)
-        else:
-            write(folder.claim(os.path.basename(out)), head, args.frame_rate, overwrite=True)
+        target = out if folder is None else folder.claim(os.path.basename(out))
+        overwrite = args.overwrite or folder is not None
+        datasets.write_pose(
+            target, head, args.frame_rate, output_format, template=args.template,
+            overwrite=overwrite,
+        )  # fmt: skip
         print(f"wrote {out}")
     return 0
 

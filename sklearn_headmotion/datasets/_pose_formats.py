@@ -183,6 +183,8 @@ POSE_FORMATS = {
         PoseFormat("video", ".mp4", "a video, tracked (the video extra)", read=_read_video),
     )
 }
+#: The extensions of the files the package writes.
+FILE_SUFFIXES = (".csv", ".bvh", ".glb", ".pkl", ".npy", ".mat")
 #: Other names people call a format by.
 ALIASES = {"dreamtalk": "styletalk", "gltf": "glb", "mp4": "video"}
 #: The names ``format=`` takes.
