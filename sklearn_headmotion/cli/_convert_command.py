@@ -65,7 +65,6 @@ def convert(args):
         template=args.template,
         overwrite=args.overwrite,
     )
-    print(
-        f"wrote {args.output} ({len(pose.angles)} frames of {pose.format} at {pose.frame_rate:g}/s)"
-    )
+    read = f"{len(pose.angles)} frames of {pose.format} at {pose.frame_rate:g}/s"
+    print(f"wrote {args.output} ({read})")
     return 0
