@@ -9,11 +9,13 @@ import sklearn_headmotion
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from module_map import write_module_map  # noqa: E402
 from performance_page import write_performance_page  # noqa: E402
+from pose_conventions import write_conventions_table  # noqa: E402
 
 # The Performance page is built from the benchmarks' results files, never by hand; the
 # contributing page's map of the package from the modules' docstrings.
 write_performance_page()
 write_module_map()
+write_conventions_table()
 
 project = "sklearn-headmotion"
 copyright = "2026, the sklearn-headmotion developers"

@@ -75,13 +75,14 @@ def add_pose_rate_option(command):
 
 
 def add_pose_format_options(command):
-    """``--format`` and ``--template``: the pose file a command writes."""
-    from ..datasets._pose_formats import POSE_FORMATS
+    """``--format`` and ``--template``: the pose file a command writes.
 
-    writable = [name for name, f in POSE_FORMATS.items() if f.write is not None]
+    The names are checked when the command runs (by the registry of pose formats, which
+    ``--help`` does not import).
+    """
     command.add_argument(
         "--format",
-        choices=[*writable, "dreamtalk"],
+        metavar="F",
         default=None,
         help="csv (time and angles), bvh (a small skeleton), glb (glTF 2.0, for Blender "
         "and three.js), livelink (Unreal's Live Link Face CSV), or a talking-head "

@@ -88,7 +88,10 @@ def _predict_outputs(args):
         return {args.output: args.audio[0]}, chosen.name, True
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CommandError(f"-o names a file, not a folder: {args.output}")
-    chosen = pose_format_of("x", args.format or "csv", for_writing=True)
+    try:
+        chosen = pose_format_of("x", args.format or "csv", for_writing=True)
+    except ValueError as err:
+        raise CommandError(str(err)) from None
     outputs = {}
     for path in args.audio:
         out = os.path.join(args.output, Path(path).stem + chosen.suffix)

@@ -33,7 +33,7 @@ VIDEO_SUFFIXES = (".mp4", ".mov", ".webm", ".mkv", ".avi", ".m4v", ".gif")
 class PoseFormat:
     """One format of head-motion files.
 
-    Attributes
+    Parameters
     ----------
     name : str
         What ``format=`` and ``--format`` call it.
@@ -50,6 +50,12 @@ class PoseFormat:
         The rate a file of this format is read at when it stores none (a generator's).
     template : bool
         Whether a writer takes a template whose other fields it keeps.
+
+    Examples
+    --------
+    >>> from sklearn_headmotion.datasets import POSE_FORMATS
+    >>> POSE_FORMATS["anitalker"].suffix, POSE_FORMATS["anitalker"].frame_rate
+    ('.npy', 25.0)
     """
 
     name: str
