@@ -245,3 +245,27 @@ def make_bunch():
     from sklearn.utils import Bunch
 
     return Bunch(audio=[], head=[], sr=16000, frame_rate=25.0)
+
+
+@pytest.mark.parametrize(
+    ("file_format", "suffix"), [("liveportrait", ".pkl"), ("sadtalker", ".mat")]
+)
+def test_a_folder_of_a_generators_files_is_scored(pose_system, tmp_path, file_format, suffix):
+    from sklearn_headmotion.datasets import read_pose, write_pose
+
+    folder = tmp_path / file_format
+    folder.mkdir()
+    for csv in sorted(pose_system.glob("*.csv")):
+        pose = read_pose(csv)
+        write_pose(folder / f"{csv.stem}{suffix}", pose.angles, pose.frame_rate, file_format)
+        shutil.copy(csv.with_suffix(".wav"), folder / f"{csv.stem}.wav")
+    theirs = read_system_clips(folder, name=file_format, frame_rate=25.0)
+    ours = read_system_clips(pose_system, name="poses", frame_rate=25.0)
+    assert theirs.ids == ours.ids
+    for a, b in zip(theirs.motion, ours.motion):
+        n = min(len(a), len(b))  # the generator's rate and back: within a frame
+        assert abs(len(a) - len(b)) <= 1 and np.abs(a[:n] - b[:n]).mean() < 0.5
+    out = tmp_path / "scores"
+    assert main(["score", "--predictions", f"gen={folder}", "-o", str(out), "--quiet"]) == 0
+    rows = json.loads((out / "results.json").read_text())["rows"]
+    assert [row["system"] for row in rows] == ["gen"]
