@@ -230,3 +230,16 @@ def test_predict_and_convert_write_the_generators_files(tmp_path, corpus_dir, me
         warnings.simplefilter("error")
         assert main(["convert", str(tmp_path / "missing.csv"), "-o", str(tmp_path / "x.csv")]) == 1
     assert "missing.csv" in capsys.readouterr().err
+
+
+@pytest.mark.extra("video")
+def test_convert_tracks_a_video_into_a_generators_file(tmp_path):
+    from tests.comparison.test_truth_free_scoring import CLIP
+
+    out = tmp_path / "pose.npy"
+    assert main(["convert", str(CLIP), "-o", str(out), "--format", "aniportrait"]) == 0
+    pose = read_pose(out)
+    assert pose.format == "aniportrait" and pose.frame_rate == 30.0
+    assert abs(len(pose.angles) / 30.0 - 4.0) < 0.2  # the clip's 4 s
+    np.testing.assert_allclose(pose.angles[0], 0.0, atol=1e-6)  # relative to its first frame
+    assert pose.angles.std(axis=0).max() > 0.1
