@@ -278,7 +278,7 @@ def pose_format_of(path, format=None, *, for_writing=False):
         video = name == "video" and suffix in VIDEO_SUFFIXES
         if suffix and suffix != chosen.suffix and not video:
             raise ValueError(
-                f"the {name} format writes and reads {chosen.suffix} files, not "
+                f"the {name} format's files are {chosen.suffix}, not "
                 f"{os.fspath(path)!r}."
             )
         return chosen

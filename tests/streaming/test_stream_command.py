@@ -142,7 +142,7 @@ def test_predict_to_a_file_refuses_what_does_not_fit(model_and_speech, tmp_path,
     assert "names one file but 2 recordings" in capsys.readouterr().err
     wrong = ["predict", str(model), str(speech), "-o", str(tmp_path / "x.bvh")]
     assert main([*wrong, "--format", "livelink", "--trust-pickle"]) == 1
-    assert "--format livelink does not write .bvh" in capsys.readouterr().err
+    assert "the livelink format's files are .csv, not" in capsys.readouterr().err
     assert not list(tmp_path.glob("x.*"))
 
 
