@@ -36,16 +36,8 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "generator_
 TARGET_DEGREES = 1e-4
 TARGET_ROTATION = 1e-5
 TARGET_SECONDS = 5.0
-#: The file each writable format is written to.
-FILES = {
-    "csv": "take.csv",
-    "bvh": "take.bvh",
-    "liveportrait": "take.pkl",
-    "anitalker": "take.npy",
-    "aniportrait": "take.npy",
-    "styletalk": "take.mat",
-    "sadtalker": "take.mat",
-}
+#: The file each format that is both written and read is written to.
+FILES = {n: f"take{f.suffix}" for n, f in POSE_FORMATS.items() if f.read and f.write}
 
 
 def _motion(n_frames, seed=0):

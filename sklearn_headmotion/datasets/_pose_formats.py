@@ -278,8 +278,7 @@ def pose_format_of(path, format=None, *, for_writing=False):
         video = name == "video" and suffix in VIDEO_SUFFIXES
         if suffix and suffix != chosen.suffix and not video:
             raise ValueError(
-                f"the {name} format's files are {chosen.suffix}, not "
-                f"{os.fspath(path)!r}."
+                f"the {name} format's files are {chosen.suffix}, not {os.fspath(path)!r}."
             )
         return chosen
     if suffix in VIDEO_SUFFIXES:
@@ -436,16 +435,17 @@ def write_pose(path, angles, frame_rate, format=None, *, template=None, overwrit
 
     Examples
     --------
+    >>> import os
+    >>> import shutil
     >>> import tempfile
-    >>> from pathlib import Path
     >>> import numpy as np
     >>> from sklearn_headmotion.datasets import read_pose, write_pose
-    >>> folder = tempfile.TemporaryDirectory()
     >>> nod = np.column_stack([5 * np.sin(np.linspace(0, 6, 100)), np.zeros((100, 2))])
-    >>> path = write_pose(Path(folder.name) / "take.pkl", nod, 25.0)  # LivePortrait
+    >>> folder = tempfile.mkdtemp()
+    >>> path = write_pose(os.path.join(folder, "take.pkl"), nod, 25.0)  # LivePortrait
     >>> np.allclose(read_pose(path).angles, nod, atol=1e-4)
     True
-    >>> folder.cleanup()
+    >>> shutil.rmtree(folder)
     """
     chosen = pose_format_of(path, format, for_writing=True)
     if chosen.write is None:

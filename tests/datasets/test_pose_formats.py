@@ -18,16 +18,8 @@ GENERATORS = SHARED_DATA / "generator_formats"
 needs_generator_files = pytest.mark.skipif(
     not GENERATORS.is_dir(), reason="the generators' example files are not on this machine"
 )
-#: The file each writable format is written to in the round trip.
-WRITTEN = {
-    "csv": "take.csv",
-    "bvh": "take.bvh",
-    "liveportrait": "take.pkl",
-    "anitalker": "take.npy",
-    "aniportrait": "take.npy",
-    "styletalk": "take.mat",
-    "sadtalker": "take.mat",
-}
+#: The file each format that is both written and read is written to.
+WRITTEN = {n: f"take{f.suffix}" for n, f in POSE_FORMATS.items() if f.read and f.write}
 
 
 def _motion(n_frames=120, seed=0):
