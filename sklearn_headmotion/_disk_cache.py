@@ -26,7 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ._files import _temporary_name, _uninterrupted
+from ._files import (
+    _temporary_name,
+    _uninterrupted,
+    is_no_space,
+    no_space_error,
+    remove_stale_temporaries,
+    reserve_space,
+)
 from ._version import __version__
 
 __all__ = [
@@ -43,6 +50,8 @@ __all__ = [
 CACHE_ENV = "HEADMOTION_CACHE"
 #: The layout of the entries (bump on a change: every older entry is computed again).
 CACHE_FORMAT = 2
+#: Room reserved for an ``.npy`` file's header beside its data.
+_HEADER_ROOM = 4096
 
 
 def default_cache_folder():
@@ -159,6 +168,15 @@ class DiskCache:
         self.folder = Path(folder)
         self.what = what
 
+    def remove_dead_writers_temporaries(self):
+        """Remove what writers that died left in the folder's subfolders (once per
+        process); a live writer's temporaries are kept, so runs may share the folder."""
+        if not self.folder.is_dir():
+            return
+        for sub in self.folder.iterdir():
+            if len(sub.name) == 2 and sub.is_dir():
+                remove_stale_temporaries(sub / "entry")
+
     def paths(self, key, names):
         """``name -> path`` of the files of the entry ``key``."""
         return {name: self.folder / key[:2] / f"{key}.{name}.npy" for name in names}
@@ -207,22 +225,27 @@ class DiskCache:
         return paths
 
     def _save(self, path, array):
-        """``array`` into ``path``, whole or not at all; a full disk is named as such."""
+        """``array`` into ``path``, whole or not at all; a full disk is named as such.
+
+        The file's room is reserved first, so that a full disk is an error with its
+        reason (NumPy's own short writes carry none); dead writers' temporaries in the
+        entry's subfolder are removed (once per subfolder and process).
+        """
         path.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(path)
         temporary = _temporary_name(path)
         try:
             with open(temporary, "wb") as handle:
+                reserve_space(handle, array.nbytes + _HEADER_ROOM)
                 np.save(handle, array, allow_pickle=False)
+                handle.truncate(handle.tell())
             with _uninterrupted():
                 os.replace(temporary, path)
         except BaseException as err:
             if os.path.lexists(temporary):
                 os.remove(temporary)
-            if isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT):
-                raise OSError(
-                    err.errno,
-                    f"no space left on the device of the cache {self.folder} while "
-                    f"writing {self.what} (nothing half-written is kept): free some "
-                    "space, or choose another folder with --cache DIR",
+            if is_no_space(err):
+                raise no_space_error(
+                    err, f"the cache {self.folder}", self.what, "--cache DIR"
                 ) from None
             raise

@@ -10,6 +10,7 @@ refuses to write over a file that the same call reads.
 """
 
 import contextlib
+import errno
 import json
 import os
 import re
@@ -75,6 +76,46 @@ def remove_stale_temporaries(path):
             if pid is not None and pid != os.getpid() and not _process_is_alive(pid):
                 _remove(os.path.join(folder, entry))
         _SWEPT_FOLDERS.add(folder)
+
+
+#: Errors of a disk without room: no space, or the user's quota.
+_NO_SPACE = (errno.ENOSPC, errno.EDQUOT)
+
+
+def is_no_space(err):
+    """Whether ``err`` says the disk is full (NumPy's short writes carry no errno)."""
+    if not isinstance(err, OSError):
+        return False
+    return err.errno in _NO_SPACE or (
+        err.errno is None and "requested and" in str(err) and "written" in str(err)
+    )
+
+
+def reserve_space(handle, n_bytes):
+    """Reserve ``n_bytes`` for the open file ``handle``, so that a full disk is an error
+    now (ENOSPC), not a crash on a mapped write (SIGBUS) or a short write later.
+
+    Where the file system cannot reserve (``posix_fallocate`` missing or refused for
+    another reason than space), nothing is reserved.
+    """
+    if n_bytes <= 0 or not hasattr(os, "posix_fallocate"):
+        return
+    try:
+        os.posix_fallocate(handle.fileno(), 0, int(n_bytes))
+    except OSError as err:
+        if err.errno in _NO_SPACE:
+            raise
+        # EINVAL/EOPNOTSUPP: a file system that cannot reserve; the writes will tell.
+
+
+def no_space_error(err, folder, what, flag=None):
+    """The one line a full disk gives: the folder, what was being written, the way out."""
+    choose = f", or choose another folder with {flag}" if flag else ""
+    return OSError(
+        err.errno or errno.ENOSPC,
+        f"no space left on the device of {os.fspath(folder)} while writing {what} "
+        f"(nothing half-written is kept): free some space{choose}",
+    )
 
 
 def _missing_folders(folder, path):

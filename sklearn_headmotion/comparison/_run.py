@@ -32,6 +32,7 @@ from ..systems import FRAME_RATE, SYSTEMS, make_features
 from ..utils._parallel import N_JOBS, while_workers_start
 from ._data import comparison_data, scoring_inputs
 from ._folds import split_corpus
+from ._saved import new_predictions_folder
 from ._scoring import (
     BUILTIN_ROWS,
     PAIRED_WITH,
@@ -535,7 +536,7 @@ def _compared(*args, predictions_in, **kwargs):
     The folder is in ``predictions_in`` (the feature cache the caller gave, which the
     workers of a cluster see) or the temporary folder, and is removed with the result.
     """
-    saved = tempfile.mkdtemp(prefix="headmotion-predictions-", dir=predictions_in)
+    saved = new_predictions_folder(predictions_in)
     try:
         result = _compared_in(*args, saved=saved, **kwargs)
     except BaseException:

@@ -172,6 +172,7 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     folder.mkdir(parents=True, exist_ok=True)
     settings = _settings_key(transformer)
     cache = DiskCache(folder, "an utterance's features")
+    cache.remove_dead_writers_temporaries()
     keys = [entry_key(settings, _source_id(X, i)) for i in range(len(X))]
     missing = [
         i for i, key in enumerate(keys) if cache.missing(key, ["features"], check=_not_features)

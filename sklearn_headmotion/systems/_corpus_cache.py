@@ -219,6 +219,7 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         builtin = None
     settings = _settings(corpus, builtin)
     cache = DiskCache(folder, "an utterance's features")
+    cache.remove_dead_writers_temporaries()
     kinds = _KINDS + (("builtin",) if builtin is not None else ())
     keys = [entry_key(settings, _inputs_id(corpus, i)) for i in range(len(corpus.audio))]
     entries = [cache.paths(key, kinds) for key in keys]

@@ -1,0 +1,101 @@
+"""A full disk and a dead run's leftovers: one clear line, nothing half-written, cleaned up.
+
+The full disks are small tmpfs mounts (where this process may mount them: root on
+Linux; elsewhere the tests skip), so that the kernel itself refuses the writes.
+"""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sklearn_headmotion.comparison._saved import (
+    PREDICTIONS_PREFIX,
+    new_predictions_folder,
+    save_sequences,
+)
+from sklearn_headmotion.datasets import load_corpus
+from sklearn_headmotion.systems import cache_corpus
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 256 KiB file system of its own, unmounted afterwards."""
+    folder = tmp_path / "disk"
+    folder.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(folder)],
+        capture_output=True,
+        check=False,
+    )
+    if mounted.returncode != 0:
+        pytest.skip("this process may not mount a small tmpfs to fill")
+    yield folder
+    subprocess.run(["umount", str(folder)], check=False)
+
+
+def _dead_pid():
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def test_predictions_on_a_full_disk_are_one_clear_error(small_disk):
+    sequences = [np.ones((20_000, 3))] * 2  # about 1 MB: four times the disk
+    with pytest.raises(OSError, match="no space left on the device of .*disk") as info:
+        save_sequences(small_disk, "mlp-paper", sequences)
+    assert "'mlp-paper'" in str(info.value) and "--cache DIR" in str(info.value)
+    assert list(small_disk.iterdir()) == []  # no temporary left
+    saved = save_sequences(small_disk, "small", [np.ones((100, 3)), np.zeros((5, 3))])
+    np.testing.assert_array_equal(saved[1], np.zeros((5, 3)))  # room for what fits
+
+
+def test_the_features_on_a_full_disk_are_one_clear_error(small_disk, corpus_dir):
+    corpus = load_corpus(corpus_dir, lazy=True)
+    with pytest.raises(OSError, match="no space left on the device of the cache") as info:
+        cache_corpus(corpus, small_disk)
+    assert "while writing an utterance's features" in str(info.value)
+    left = [p.name for p in small_disk.rglob("*") if p.is_file()]
+    assert not [name for name in left if name.endswith(".partial")]
+
+
+def test_the_command_line_says_it_in_one_line(small_disk, corpus_dir):
+    run = subprocess.run(
+        [sys.executable, "-m", "sklearn_headmotion.cli", "train", "--corpus", str(corpus_dir),
+         "--model", "mean-pose", "-o", str(small_disk.parent / "m.pkl"), "--trust-pickle",
+         "--cache", str(small_disk), "--quiet"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )  # fmt: skip
+    assert run.returncode == 1
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no space left on the device of the cache" in lines[0]
+    assert "Traceback" not in run.stderr
+
+
+def test_dead_runs_leftovers_are_removed_and_live_ones_kept(tmp_path, corpus_dir, monkeypatch):
+    from sklearn_headmotion import _files
+
+    cache = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_dir, lazy=True), cache)
+    sub = sorted(p for p in cache.iterdir() if p.is_dir())[0]
+    dead, alive = _dead_pid(), os.getppid()
+    stale = sub / f".x.features.npy.{dead}-0123456789ab.partial"
+    live = sub / f".x.features.npy.{alive}-0123456789ab.partial"
+    for path in (stale, live):
+        path.write_bytes(b"half")
+    dead_run = cache / f"{PREDICTIONS_PREFIX}{dead}-abc"
+    live_run = cache / f"{PREDICTIONS_PREFIX}{alive}-abc"
+    for folder in (dead_run, live_run):
+        folder.mkdir()
+        (folder / "hmm.npy").write_bytes(b"x")
+    monkeypatch.setattr(_files, "_SWEPT_FOLDERS", set())  # the next run: a new process
+    again = cache_corpus(load_corpus(corpus_dir, lazy=True), cache)
+    assert again.reused == first.computed
+    assert not stale.exists() and live.exists()
+    mine = new_predictions_folder(cache)
+    assert not dead_run.exists() and live_run.exists()
+    assert os.path.basename(mine).startswith(f"{PREDICTIONS_PREFIX}{os.getpid()}-")
