@@ -14,14 +14,16 @@ An array is written under a unique temporary name and renamed into place, so an
 interrupted run leaves no half-written file and two processes sharing a folder write
 identical files under their own names; nothing lists the folder, so a write costs the
 same however many entries it holds. An entry's files are written in order and the
-first named last: an entry whose files are not all there and readable counts as
-missing (a damaged one with a warning) and is computed again.
+first named last, and the checksums of their data after them: an entry whose files are
+not all there, readable and as written counts as missing (a damaged one with a
+warning) and is computed again.
 """
 
 import errno
 import hashlib
 import os
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +51,7 @@ __all__ = [
 #: The environment variable naming the default cache folder.
 CACHE_ENV = "HEADMOTION_CACHE"
 #: The layout of the entries (bump on a change: every older entry is computed again).
-CACHE_FORMAT = 2
+CACHE_FORMAT = 3
 #: Room reserved for an ``.npy`` file's header beside its data.
 _HEADER_ROOM = 4096
 
@@ -144,6 +146,14 @@ def entry_key(settings, inputs):
     return hashlib.sha1(text.encode()).hexdigest()
 
 
+def _checksum(path):
+    """CRC-32 of an ``.npy`` file's data (its header aside)."""
+    array = np.load(path, mmap_mode="r", allow_pickle=False)
+    if not array.size:
+        return 0
+    return zlib.crc32(np.ascontiguousarray(array).view(np.uint8).reshape(-1))
+
+
 def _readable(path, check):
     """None if ``path`` holds a readable array that passes ``check``, else why not."""
     try:
@@ -181,25 +191,43 @@ class DiskCache:
         """``name -> path`` of the files of the entry ``key``."""
         return {name: self.folder / key[:2] / f"{key}.{name}.npy" for name in names}
 
-    def missing(self, key, names, *, check=None, warn=True):
-        """Whether the entry is not there whole and readable (a damaged one is named).
+    def _sums_path(self, key):
+        return self.folder / key[:2] / f"{key}.sums.npy"
 
-        ``check(array)`` returns None for a usable array, or why it is not.
+    def missing(self, key, names, *, check=None, warn=True):
+        """Whether the entry is not there whole and intact (a damaged one is named).
+
+        Every file must load, pass ``check(array)`` (None for a usable array, else why
+        not) and have the checksum written with it: damage inside the data, where the
+        header still reads, is found too.
         """
-        for path in self.paths(key, names).values():
-            if not path.exists():
-                return True
+        paths = self.paths(key, names)
+        sums_path = self._sums_path(key)
+        if not sums_path.exists() or not all(p.exists() for p in paths.values()):
+            return True
+        try:
+            sums = np.load(sums_path, allow_pickle=False)
+        except (ValueError, OSError, EOFError) as err:
+            return self._damaged(sums_path, f"{type(err).__name__}: {err}", warn)
+        if sums.shape != (len(paths),):
+            return self._damaged(sums_path, f"{sums.shape} checksums", warn)
+        for (_, path), expected in zip(sorted(paths.items()), sums):
             reason = _readable(path, check)
+            if reason is None and _checksum(path) != int(expected):
+                reason = "its data differ from what was written (checksum)"
             if reason is not None:
-                if warn:
-                    warnings.warn(
-                        f"cache file {os.fspath(path)} is damaged ({reason}); it is "
-                        "computed again.",
-                        UserWarning,
-                        stacklevel=3,
-                    )
-                return True
+                return self._damaged(path, reason, warn)
         return False
+
+    @staticmethod
+    def _damaged(path, reason, warn):
+        if warn:
+            warnings.warn(
+                f"cache file {os.fspath(path)} is damaged ({reason}); it is computed again.",
+                UserWarning,
+                stacklevel=4,
+            )
+        return True
 
     def read(self, key, names, *, mmap=False):
         """The entry's arrays (``name -> array``), memory-mapped read-only if ``mmap``."""
@@ -222,6 +250,9 @@ class DiskCache:
         paths = self.paths(key, arrays)
         for name, array in items[1:] + items[:1]:
             self._save(paths[name], np.asarray(array))
+        # The checksums last: an entry counts as written when they are there.
+        sums = [_checksum(paths[name]) for name in sorted(paths)]
+        self._save(self._sums_path(key), np.asarray(sums, dtype=np.uint64))
         return paths
 
     def _save(self, path, array):

@@ -33,7 +33,8 @@ def small_disk(tmp_path):
     if mounted.returncode != 0:
         pytest.skip("this process may not mount a small tmpfs to fill")
     yield folder
-    subprocess.run(["umount", str(folder)], check=False)
+    # Lazily: a mapping still open in this process would keep it busy.
+    subprocess.run(["umount", "-l", str(folder)], check=False)
 
 
 def _dead_pid():
@@ -50,6 +51,7 @@ def test_predictions_on_a_full_disk_are_one_clear_error(small_disk):
     assert list(small_disk.iterdir()) == []  # no temporary left
     saved = save_sequences(small_disk, "small", [np.ones((100, 3)), np.zeros((5, 3))])
     np.testing.assert_array_equal(saved[1], np.zeros((5, 3)))  # room for what fits
+    del saved
 
 
 def test_the_features_on_a_full_disk_are_one_clear_error(small_disk, corpus_dir):

@@ -129,7 +129,10 @@ def test_concurrent_cache_writers_do_not_collide(tmp_path):
         lambda: cached_features(ContextWindow(width=2, step=1), X, tmp_path / "cache"), 4
     )
     assert not errors
-    assert sorted(p.suffix for p in (tmp_path / "cache").rglob("*") if p.is_file()) == [".npy"] * 4
+    files = [p.name for p in (tmp_path / "cache").rglob("*") if p.is_file()]
+    assert (
+        sorted(name.split(".", 1)[1] for name in files) == ["features.npy"] * 4 + ["sums.npy"] * 4
+    )
 
 
 def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):
@@ -144,21 +147,25 @@ def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "damage", [b"garbage", b"", "truncated", "pickled"], ids=["garbage", "empty", "cut", "pickle"]
+    "damage",
+    [b"garbage", b"", "truncated", "pickled", "data"],
+    ids=["garbage", "empty", "cut", "pickle", "data inside, header intact"],
 )
 def test_a_damaged_cache_file_is_computed_again_with_a_warning(tmp_path, damage):
     X = [np.arange(30.0).reshape(10, 3)]
     transformer = ContextWindow(width=1, step=1)
     cached_features(transformer, X, tmp_path)
-    (path,) = tmp_path.rglob("*.npy")
+    (path,) = tmp_path.rglob("*.features.npy")
     good = path.read_bytes()
     if damage == "truncated":
         path.write_bytes(good[: len(good) // 2])
     elif damage == "pickled":
         np.save(path, np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    elif damage == "data":  # one byte of the last value: the array still loads
+        path.write_bytes(good[:-1] + bytes([good[-1] ^ 0x40]))
     else:
         path.write_bytes(damage)
-    with pytest.warns(UserWarning, match="is damaged"):
+    with pytest.warns(UserWarning, match=rf"{path.name} is damaged"):
         again = cached_features(transformer, X, tmp_path)
     np.testing.assert_array_equal(again[0], transformer.fit_transform(X)[0])
 

@@ -87,7 +87,10 @@ def test_cache_computes_once_and_matches_the_transformer(mixed_rate_dir, tmp_pat
     other = cached_features(
         make_features(sr=corpus.sr, include_voicing=True), corpus.audio, tmp_path
     )
-    assert other[0].shape[1] == X[0].shape[1] + 3 and len(list(tmp_path.rglob("*.npy"))) == 12
+    assert (
+        other[0].shape[1] == X[0].shape[1] + 3
+        and len(list(tmp_path.rglob("*.features.npy"))) == 12
+    )
     assert not list(tmp_path.rglob(".*.partial"))
 
 
