@@ -279,4 +279,11 @@ class DiskCache:
                 raise no_space_error(
                     err, f"the cache {self.folder}", self.what, "--cache DIR"
                 ) from None
+            if isinstance(err, PermissionError):
+                raise PermissionError(
+                    err.errno,
+                    f"the cache folder {path.parent} cannot be written (permission "
+                    "denied): give this user the right to write there, or choose another "
+                    "folder with --cache DIR",
+                ) from None
             raise

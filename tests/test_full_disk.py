@@ -101,3 +101,21 @@ def test_dead_runs_leftovers_are_removed_and_live_ones_kept(tmp_path, corpus_dir
     mine = new_predictions_folder(cache)
     assert not dead_run.exists() and live_run.exists()
     assert os.path.basename(mine).startswith(f"{PREDICTIONS_PREFIX}{os.getpid()}-")
+
+
+def test_a_cache_subfolder_that_cannot_be_written_is_named(tmp_path, corpus_dir, monkeypatch):
+    import builtins
+
+    cache = tmp_path / "cache"
+    real_open = builtins.open
+
+    def refusing(file, mode="r", *args, **kwargs):
+        in_an_entry_folder = len(os.path.basename(os.path.dirname(os.fspath(file)))) == 2
+        if "w" in mode and in_an_entry_folder and os.fspath(file).endswith(".partial"):
+            raise PermissionError(13, "Permission denied", os.fspath(file))
+        return real_open(file, mode, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "open", refusing)
+    with pytest.raises(PermissionError, match="the cache folder .* cannot be written") as info:
+        cache_corpus(load_corpus(corpus_dir, lazy=True), cache)
+    assert "--cache DIR" in str(info.value) and ".partial" not in str(info.value)
