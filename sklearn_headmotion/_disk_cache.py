@@ -4,8 +4,8 @@ Every cache of the package (the features of :func:`~sklearn_headmotion.features.
 cached_features`, a corpus's features, motion and onsets of
 :func:`~sklearn_headmotion.systems.cache_corpus`, the poses of tracked videos) is a
 :class:`DiskCache`: an entry is a few named arrays, each an ``.npy`` file, named by a
-key that :func:`entry_key` makes from the inputs' identity (:func:`identity`: a file's
-absolute path, size and modification time, or an array's bytes), the settings, the
+key that :func:`entry_key` makes from the inputs' identity (:func:`identity`: a hash
+of a file's content, or an array's bytes), the settings, the
 package's version and :data:`CACHE_FORMAT`, so a changed input or setting never reads a
 stale entry. Entries sit in 256 subfolders (the key's first two characters), so that
 no folder holds a whole large corpus's files.
@@ -41,6 +41,7 @@ from ._version import __version__
 __all__ = [
     "CACHE_ENV",
     "CACHE_FORMAT",
+    "CONTENT_ENV",
     "DiskCache",
     "check_cache_folder",
     "default_cache_folder",
@@ -105,13 +106,29 @@ def check_cache_folder(folder, flag="--cache"):
         ) from None
 
 
+#: The environment variable that, set to 0, identifies files by their path, size and
+#: modification time only (not their content): faster on slow disks, blind to a file
+#: changed in place with its size and time kept (as ``cp -p`` and ``rsync -t`` do).
+CONTENT_ENV = "HEADMOTION_CACHE_BY_CONTENT"
+
+
+def _content_digest(path):
+    """A hash of a file's bytes (BLAKE2b, 128 bits), read in blocks."""
+    digest = hashlib.blake2b(digest_size=16)
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def identity(part):
     """What identifies one input of an entry, the same in every process.
 
     Parameters
     ----------
     part : str, path-like or array-like
-        A file (by its absolute path, size and modification time), another string
+        A file (by a hash of its content and its size; with ``$HEADMOTION_CACHE_BY_CONTENT``
+        set to 0, by its absolute path, size and modification time), another string
         (itself), or an array (by its dtype, shape and a hash of its bytes).
 
     Returns
@@ -120,6 +137,8 @@ def identity(part):
     """
     if isinstance(part, (str, os.PathLike)) and os.path.isfile(part):
         stat = os.stat(part)
+        if os.environ.get(CONTENT_ENV, "1") != "0":
+            return f"file:{stat.st_size}:{_content_digest(part)}"
         return f"{os.path.abspath(part)}:{stat.st_size}:{stat.st_mtime_ns}"
     if isinstance(part, (str, os.PathLike)):
         return repr(os.fspath(part))

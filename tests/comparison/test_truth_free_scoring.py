@@ -115,7 +115,8 @@ def video_system(tmp_path):
 def test_videos_are_tracked_once_and_cropped_within_their_frames(video_system, tmp_path):
     cache = tmp_path / "cache"
     first = read_system_clips(video_system, name="v", frame_rate=25.0, cache=cache)
-    assert first.n_tracked == 2 and first.n_from_cache == 0
+    # The two files are copies of one video: tracked once, the copy read from the cache.
+    assert first.n_tracked == 1 and first.n_from_cache == 1
     again = read_system_clips(video_system, name="v", frame_rate=25.0, cache=cache)
     assert again.n_tracked == 0 and again.n_from_cache == 2
     for a, b in zip(first.motion, again.motion):
@@ -172,7 +173,7 @@ def test_videos_are_predictions_against_a_truth_too(video_system, tmp_path):
     motion = read_predictions(video_system, truth, name="v", cache=cache)
     assert [m.shape for m in motion] == [(99, 3)] * 2
     assert np.std(motion[0], axis=0).max() > 0.1
-    assert len(list((cache / "tracked").rglob("*.head.npy"))) == 2  # tracked once, kept
+    assert len(list((cache / "tracked").rglob("*.head.npy"))) == 1  # one video, two copies
 
 
 def test_a_gif_is_read_with_the_speech_beside_it(video_system):

@@ -153,3 +153,26 @@ def test_another_process_reuses_the_cache(corpus_dir, tmp_path):
     assert done.stdout.strip() == "10", done.stderr
     again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     assert (again.computed, again.reused) == (0, 10)
+
+
+def test_a_file_changed_in_place_with_its_size_and_time_kept_is_computed_again(
+    corpus_copy, tmp_path, monkeypatch
+):
+    folder = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    wav = sorted(corpus_copy.glob("*.wav"))[3]
+    stat = wav.stat()
+    data = bytearray(wav.read_bytes())
+    data[-2000:] = bytes(2000)
+    wav.write_bytes(bytes(data))
+    os.utime(wav, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # as cp -p and rsync -t leave it
+    assert (wav.stat().st_size, wav.stat().st_mtime_ns) == (stat.st_size, stat.st_mtime_ns)
+    again = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    assert (again.computed, again.reused) == (1, first.computed - 1)
+    # Identified by path, size and time only (HEADMOTION_CACHE_BY_CONTENT=0), it is not.
+    monkeypatch.setenv("HEADMOTION_CACHE_BY_CONTENT", "0")
+    cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    data[-1] ^= 1
+    wav.write_bytes(bytes(data))
+    os.utime(wav, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert cache_corpus(load_corpus(corpus_copy, lazy=True), folder).computed == 0
