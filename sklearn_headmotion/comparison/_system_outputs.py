@@ -40,7 +40,7 @@ from sklearn.utils import Bunch
 from .._compat import Interval, StrOptions, validate_params
 from .._disk_cache import DiskCache, entry_key, identity
 from .._files import raise_if_unreadable
-from ..datasets._loading import read_pose_file
+from ..datasets._pose_formats import read_pose
 from ..features import Resampler, read_audio
 from ..features._energy import speech_energy
 
@@ -183,7 +183,8 @@ def _motion_of(path, frame_rate, *, pose_rate, video, min_share):
             )
         head, rate = tracked.head, tracked.frame_rate
     else:
-        head, rate, _ = read_pose_file(path, pose_rate=pose_rate)
+        pose = read_pose(path, frame_rate=pose_rate)
+        head, rate = pose.angles, pose.frame_rate
     head = np.asarray(head, dtype=np.float64)
     seconds = (len(head) - 1) / rate
     if abs(rate - frame_rate) > _SAME_RATE * frame_rate:

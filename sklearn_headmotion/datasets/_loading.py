@@ -14,9 +14,7 @@ from .._sequences import LazyRecordings
 from ..exceptions import CorpusError
 from ..features._audio_files import audio_length, read_audio
 from ..features._resample import Resampler
-from ._bvh import read_bvh
 from ._iemocap_head import read_iemocap_head
-from ._io import read_head_csv, read_openface_csv, read_text_lines
 from ._layouts import speaker_array
 
 __all__ = ["MixedFrameRatesError", "load_utterances", "read_pose_file"]
@@ -39,8 +37,6 @@ GENERATOR_FORMATS = (
     "dreamtalk",
     "sadtalker",
 )
-#: Their files' extensions.
-GENERATOR_SUFFIXES = (".pkl", ".npy", ".mat")
 
 
 def read_pose_file(
@@ -53,39 +49,29 @@ def read_pose_file(
     relative_to=None,
     up_axis=None,
 ):
-    """Read one pose file; returns angles, frame rate and interpolated gaps.
+    """Read one pose file through the registry of pose formats (IEMOCAP's aside);
+    returns angles, frame rate and interpolated gaps.
 
     ``pose_rate`` overrides the file's own rate (OpenFace timestamps, CSV times, BVH
-    ``Frame Time``): frame ``i`` is then at ``i / pose_rate``.
+    ``Frame Time``, a generator's documented rate): frame ``i`` is then at
+    ``i / pose_rate``.
     """
     if pose_format == "iemocap":
         angles, frame_rate, _ = read_iemocap_head(path)
         return angles, float(pose_rate or frame_rate), []
-    if pose_format in GENERATOR_FORMATS or (
-        pose_format == "auto" and path.suffix.lower() in GENERATOR_SUFFIXES
-    ):
-        from ._pose_formats import read_pose
+    from ._pose_formats import read_pose
 
-        fmt = None if pose_format == "auto" else pose_format
-        pose = read_pose(path, fmt, frame_rate=pose_rate)
-        return pose.angles, pose.frame_rate, []
-    fmt = pose_format
-    if fmt == "auto":
-        if path.suffix.lower() == ".bvh":
-            fmt = "bvh"
-        else:
-            first = (read_text_lines(path) or [""])[0]
-            header = [name.strip() for name in first.split(",")]
-            fmt = "openface" if "pose_Rx" in header else "csv"
-    if fmt == "openface":
-        return read_openface_csv(
-            path, min_confidence=min_confidence, max_gap=max_gap, frame_rate=pose_rate
-        )
-    if fmt == "bvh":
-        angles, frame_rate = read_bvh(path, joint=joint, relative_to=relative_to, up_axis=up_axis)
-    else:
-        angles, frame_rate = read_head_csv(path)
-    return angles, float(pose_rate or frame_rate), []
+    pose = read_pose(
+        path,
+        None if pose_format == "auto" else pose_format,
+        frame_rate=pose_rate,
+        joint=joint,
+        relative_to=relative_to,
+        up_axis=up_axis,
+        min_confidence=min_confidence,
+        max_gap=max_gap,
+    )
+    return pose.angles, pose.frame_rate, pose.gaps
 
 
 def load_utterances(found, settings, *, lazy, where):

@@ -42,7 +42,8 @@ class PoseFormat:
     holds : str
         What a file holds, in a line.
     read : callable or None
-        ``read(path, **options) -> (angles, frame_rate)``; None for a format written only.
+        ``read(path, **options) -> (angles, frame_rate[, gaps])``; None for a format
+        written only.
     write : callable or None
         ``write(path, angles, frame_rate, template=None, overwrite=False)``; None for a
         format read only.
@@ -76,10 +77,9 @@ def _read_csv(path, **options):
 def _read_openface(path, *, frame_rate=None, min_confidence=0.8, max_gap=0.2, **options):
     from ._io import read_openface_csv
 
-    angles, rate, _ = read_openface_csv(
+    return read_openface_csv(
         path, min_confidence=min_confidence, max_gap=max_gap, frame_rate=frame_rate
     )
-    return angles, rate
 
 
 def _read_bvh(path, *, joint="Head", relative_to=None, up_axis=None, **options):
@@ -340,7 +340,8 @@ def read_pose(path, format=None, *, frame_rate=None, **options):
     Bunch
         ``angles`` (n_frames, 3): pitch, yaw, roll in degrees (pitch > 0 nose down,
         yaw > 0 nose to the subject's left, roll > 0 top of the head to the subject's
-        right); ``frame_rate``; ``format`` (its name).
+        right); ``frame_rate``; ``format`` (its name); ``gaps`` (``(start_s, end_s)``
+        of the stretches an OpenFace file had lost, interpolated; empty for the others).
 
     Raises
     ------
@@ -369,11 +370,14 @@ def read_pose(path, format=None, *, frame_rate=None, **options):
         raise ValueError(f"the {chosen.name} format is written only, not read.")
     if chosen.frame_rate is not None or chosen.name in ("openface", "video"):
         options["frame_rate"] = frame_rate
-    angles, rate = chosen.read(path, **options)
+    angles, rate, *gaps = chosen.read(path, **options)
     if frame_rate is not None and chosen.frame_rate is None and chosen.name != "openface":
         rate = frame_rate  # a stored rate overridden: frame i is at i / frame_rate
     return Bunch(
-        angles=np.asarray(angles, dtype=float), frame_rate=float(rate), format=chosen.name
+        angles=np.asarray(angles, dtype=float),
+        frame_rate=float(rate),
+        format=chosen.name,
+        gaps=gaps[0] if gaps else [],
     )
 
 
