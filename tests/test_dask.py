@@ -69,7 +69,7 @@ def test_cached_features_on_the_cluster_match_the_local_ones(scheduler, corpus, 
     local = features.fit_transform(corpus.audio)
     with dask_backend(scheduler):
         cached = cached_features(features, corpus.audio, tmp_path / "cache")
-    assert len(cached) == len(local) == len(list((tmp_path / "cache").rglob("*.npy")))
+    assert len(cached) == len(local) == len(list((tmp_path / "cache").rglob("*.features.npy")))
     assert all(np.array_equal(a, b) for a, b in zip(local, cached))
 
 
