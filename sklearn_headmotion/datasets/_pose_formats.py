@@ -417,12 +417,12 @@ def write_pose(path, angles, frame_rate, format=None, *, template=None, overwrit
         translation), frame by frame; a template of another length is used from its
         start or played forwards and backwards, with a warning.
     overwrite : bool, default=False
-        Replace an existing file.
+        Replace a file that exists; without it, an existing file is an error.
 
     Returns
     -------
     str
-        The path written.
+        The pose file written.
 
     Raises
     ------
