@@ -212,10 +212,14 @@ def _has_sound_track(path):
         return bool(container.streams.audio)
 
 
-def _speech_source(path, tracked, n_frames, sr):
-    """Where an output's speech is: ``(path, start_time, n_samples)`` (see clip_speech)."""
+def _speech_source(path, tracked, sr):
+    """Where an output's speech is: ``(path, start_time, n_samples)`` (see clip_speech).
+
+    A video's sound track is taken from its first frame for as long as its frames last
+    (at the video's own rate).
+    """
     if tracked is not None and _has_sound_track(path):
-        n_samples = int(round(n_frames / tracked.frame_rate * sr))
+        n_samples = int(round(len(tracked.head) / tracked.frame_rate * sr))
         return (os.fspath(path), tracked.start_time, n_samples)
     beside = _speech_beside(path)
     if beside is None:
@@ -279,7 +283,7 @@ def _read_one(outputs, uid, paths, *, frame_rate, speech, center, pose_rate, sr,
         outputs.n_from_cache += tracked.from_cache
         outputs.n_tracked += not tracked.from_cache
     if speech:
-        source = _speech_source(path, tracked, len(head), sr)
+        source = _speech_source(path, tracked, sr)
         # The speech's energy per frame is all the scores need of it: no waveform kept.
         outputs.energy.append(speech_energy(clip_speech(source, sr), sr, frame_rate, len(head)))
         outputs.speech.append(source)

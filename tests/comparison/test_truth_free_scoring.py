@@ -270,3 +270,31 @@ def test_a_folder_of_a_generators_files_is_scored(pose_system, tmp_path, file_fo
     assert main(["score", "--predictions", f"gen={folder}", "-o", str(out), "--quiet"]) == 0
     rows = json.loads((out / "results.json").read_text())["rows"]
     assert [row["system"] for row in rows] == ["gen"]
+
+
+def test_a_video_at_another_rate_keeps_its_speech_in_step(tmp_path):
+    """A 30-frames/s video with its sound track, scored at 25: the speech's energy has
+    as many frames as the motion (the sound is cut at the video's own duration)."""
+    pytest.importorskip("mediapipe")
+    av = pytest.importorskip("av")
+    import soundfile
+
+    from sklearn_headmotion.visualization import write_video
+
+    with av.open(str(CLIP)) as container:
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+    speech, sr = soundfile.read(SPEECH, dtype="float32")
+    folder = tmp_path / "thirty"
+    folder.mkdir()
+    for uid in ("a", "b"):
+        write_video(
+            folder / f"{uid}.mp4", frames, 30, audio=speech[: len(frames) * sr // 30], sr=sr
+        )
+    from sklearn_headmotion.comparison._system_outputs import clip_speech
+
+    clips = read_system_clips(folder, name="thirty", frame_rate=25.0)
+    for motion, energy, source in zip(clips.motion, clips.energy, clips.speech):
+        assert len(motion) == len(energy)
+        assert abs(len(motion) - len(frames) / 30 * 25) <= 1
+        seconds = len(clip_speech(source, sr=16000)) / 16000  # what the built-in rows hear
+        assert abs(seconds - len(frames) / 30) < 0.05
