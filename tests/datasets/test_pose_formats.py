@@ -145,7 +145,7 @@ def test_a_pickle_that_would_run_code_is_refused_and_runs_nothing(tmp_path):
 
     path = tmp_path / "evil.pkl"
     path.write_bytes(pickle.dumps({"n_frames": 1, "motion": [Payload()]}))
-    with pytest.raises(PoseFileError, match=r"evil\.pkl.*names (io|builtins)\.open") as info:
+    with pytest.raises(PoseFileError, match=r"evil\.pkl.*names (_?io|builtins)\.open") as info:
         read_pose(path)
     assert info.value.path == str(path) and not victim.exists()
     objects = tmp_path / "objects.pkl"
