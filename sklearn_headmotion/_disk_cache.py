@@ -165,21 +165,24 @@ def entry_key(settings, inputs):
     return hashlib.sha1(text.encode()).hexdigest()
 
 
-def _checksum(path):
-    """CRC-32 of an ``.npy`` file's data (its header aside)."""
-    array = np.load(path, mmap_mode="r", allow_pickle=False)
+def _crc32(array):
+    """CRC-32 of an array's data."""
     if not array.size:
         return 0
     return zlib.crc32(np.ascontiguousarray(array).view(np.uint8).reshape(-1))
 
 
-def _readable(path, check):
-    """None if ``path`` holds a readable array that passes ``check``, else why not."""
+def _readable(path, check, expected=None):
+    """None if ``path`` holds a readable array that passes ``check`` and has the
+    checksum ``expected`` (when given), else why not; the file is read once."""
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
     except (ValueError, OSError, EOFError) as err:
         return f"{type(err).__name__}: {err}"
-    return None if check is None else check(array)
+    reason = None if check is None else check(array)
+    if reason is None and expected is not None and _crc32(array) != int(expected):
+        reason = "its data differ from what was written (checksum)"
+    return reason
 
 
 class DiskCache:
@@ -231,9 +234,7 @@ class DiskCache:
         if sums.shape != (len(paths),):
             return self._damaged(sums_path, f"{sums.shape} checksums", warn)
         for (_, path), expected in zip(sorted(paths.items()), sums):
-            reason = _readable(path, check)
-            if reason is None and _checksum(path) != int(expected):
-                reason = "its data differ from what was written (checksum)"
+            reason = _readable(path, check, expected)
             if reason is not None:
                 return self._damaged(path, reason, warn)
         return False
@@ -270,7 +271,7 @@ class DiskCache:
         for name, array in items[1:] + items[:1]:
             self._save(paths[name], np.asarray(array))
         # The checksums last: an entry counts as written when they are there.
-        sums = [_checksum(paths[name]) for name in sorted(paths)]
+        sums = [_crc32(np.asarray(arrays[name])) for name in sorted(paths)]
         self._save(self._sums_path(key), np.asarray(sums, dtype=np.uint64))
         return paths
 
