@@ -62,8 +62,16 @@ def add_command(commands):
     parser.add_argument(
         "--reference",
         metavar="DIR",
-        help="without --truth: a corpus of real people (pose files and <id>.wav) to "
-        "compare with, instead of the package's (the real development clips)",
+        help="without --truth: a corpus of real people (pose files and <id>.wav; "
+        "speakers.csv names their speakers, each counted once) to compare with, instead "
+        "of the package's (the real development recordings)",
+    )
+    parser.add_argument(
+        "--no-tracker-rows",
+        dest="tracker_rows",
+        action="store_false",
+        help="without --truth: leave out the '<name> as tracked' rows, which score pose "
+        "files (and the built-in rows) as the video tracker would have measured them",
     )
     parser.add_argument(
         "--builtin",
@@ -166,6 +174,7 @@ def score(args):
     result = score_systems(
         folders,
         builtin=args.builtin,
+        tracker_rows=args.tracker_rows and not args.truth,
         reference=_reference(args),
         truth=truth,
         center=args.center,

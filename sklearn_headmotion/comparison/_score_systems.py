@@ -17,21 +17,47 @@ from sklearn.utils import Bunch
 from .._compat import Interval, StrOptions, validate_params
 from .._progress import one_step
 
-__all__ = ["BUILTIN_ROWS", "score_systems", "write_scores"]
+__all__ = ["AS_TRACKED", "BUILTIN_ROWS", "MEASURED", "score_systems", "write_scores"]
 
 #: The built-in models that ``builtin=True`` adds, and their rows' names.
 BUILTIN_ROWS = {"natural": "builtin-natural", "energy-timed": "builtin-energy-timed"}
 
 
+#: How a row's motion was measured: from videos through the tracker, from pose files as
+#: they are, or from pose files with the tracker's effect applied.
+MEASURED = ("video", "pose", "as tracked")
+#: The suffix of a pose-file row scored as the tracker would have measured it.
+AS_TRACKED = " as tracked"
+
+
 def _reference_of(corpus, frame_rate, source):
-    """The reference population of a corpus of real people's clips."""
+    """The reference population of a corpus of real people's clips, one entry per speaker."""
     from ..features import speech_energy
     from ..metrics import reference_population
 
     energy = [
         speech_energy(a, corpus.sr, frame_rate, len(h)) for a, h in zip(corpus.audio, corpus.head)
     ]
-    return reference_population(corpus.head, energy, frame_rate=frame_rate, source=source)
+    return reference_population(
+        corpus.head, energy, frame_rate=frame_rate, speakers=corpus.get("speakers"), source=source
+    )
+
+
+def _measured(videos):
+    """``"video"`` when every clip of a system was tracked, ``"pose"`` when none was."""
+    if all(videos):
+        return "video"
+    return "pose" if not any(videos) else "video and pose"
+
+
+def _add_as_tracked(motion, energy, ids, measured, frame_rate, random_state):
+    """Beside every pose-file row, the same motion as the tracker would have measured it."""
+    from ..metrics import as_tracked
+
+    for name in [n for n, kind in measured.items() if kind == "pose"]:
+        row = name + AS_TRACKED
+        motion[row] = as_tracked(motion[name], frame_rate=frame_rate, random_state=random_state)
+        energy[row], ids[row], measured[row] = energy[name], ids[name], "as tracked"
 
 
 def _builtin_rows(speech_of, frame_rate, verbose):
@@ -73,8 +99,9 @@ def _clips_of(systems, frame_rate, *, crop, largest_face, cache, verbose):
 
 
 def _without_truth(
-    systems, *, builtin, reference, crop, largest_face, cache, random_state, verbose
-):
+    systems, *, builtin, tracker_rows, reference, crop, largest_face, cache, random_state,
+    verbose,
+):  # fmt: skip
     from ..metrics import reference_population
     from ._truth_free import truth_free_scores
 
@@ -93,11 +120,15 @@ def _without_truth(
     for c in clips.values():
         for uid, source, loudness in zip(c.ids, c.speech, c.energy):
             speech_of.setdefault(uid, (source, loudness))
+    measured = {name: _measured(c.videos) for name, c in clips.items()}
     if builtin:
         for row, (row_ids, row_motion, row_energy) in _builtin_rows(
             speech_of, rate, verbose
         ).items():
             motion[row], energy[row], ids[row] = row_motion, row_energy, row_ids
+            measured[row] = "pose"
+    if tracker_rows:
+        _add_as_tracked(motion, energy, ids, measured, rate, random_state)
     with one_step("scoring", enabled=verbose > 0):
         result = truth_free_scores(
             motion,
@@ -108,6 +139,8 @@ def _without_truth(
             reference=population,
             random_state=random_state,
         )
+    for row in result.rows:
+        row["measured"] = measured[row["system"]]
     result.omitted = {name: c.omitted for name, c in clips.items() if c.omitted}
     result.n_tracked = sum(c.n_tracked for c in clips.values())
     result.n_from_cache = sum(c.n_from_cache for c in clips.values())
@@ -168,6 +201,7 @@ def _with_truth(systems, truth, *, center, evaluation, folds, crop, largest_face
     {
         "systems": [dict],
         "builtin": ["boolean"],
+        "tracker_rows": ["boolean"],
         "reference": [Bunch, None],
         "truth": [Bunch, None],
         "center": [StrOptions({"utterance"}), None],
@@ -186,6 +220,7 @@ def score_systems(
     systems,
     *,
     builtin=False,
+    tracker_rows=True,
     reference=None,
     truth=None,
     center=None,
@@ -217,6 +252,12 @@ def score_systems(
     builtin : bool, default=False
         Add the built-in models' rows (``builtin-natural``, ``builtin-energy-timed``),
         predicted from every clip's speech. Not with ``truth``.
+    tracker_rows : bool, default=True
+        Beside every row of pose files (the built-in rows among them), score the same
+        motion as the video tracker would have measured it
+        (:func:`~sklearn_headmotion.metrics.as_tracked`), in a row ``<name> as
+        tracked``: the real people of the reference, and any system's videos, were
+        measured through the tracker. Without ``truth`` only (ignored with one).
     reference : Bunch, default=None
         A corpus of real people (:func:`~sklearn_headmotion.datasets.load_corpus`, at
         the reference population's 25 frames/s, each clip centred) to build the
@@ -249,7 +290,8 @@ def score_systems(
     -------
     result : Bunch
         :func:`truth_free_scores`'s fields (``rows``: one mapping per system, as
-        ``results.json`` holds them, ``reference``, ``differences``, ``frame_rate``),
+        ``results.json`` holds them, with ``measured``: ``"video"``, ``"pose"`` or
+        ``"as tracked"``; ``reference``, ``differences``, ``frame_rate``),
         and ``omitted`` (name -> the clips left out, with why), ``n_tracked`` and
         ``n_from_cache`` (videos tracked now, and read from the cache),
         ``against_truth`` (:func:`score_predictions`'s result, or None without a
@@ -292,6 +334,7 @@ def score_systems(
         return _without_truth(
             systems,
             builtin=builtin,
+            tracker_rows=tracker_rows,
             reference=reference,
             crop=crop,
             largest_face=largest_face,

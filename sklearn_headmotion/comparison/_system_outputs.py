@@ -265,7 +265,8 @@ def _diversity(takes, path):
 
 
 def _empty_outputs():
-    fields = ("ids", "motion", "seconds", "diversity", "energy", "speech", "files", "omitted")
+    fields = ("ids", "motion", "seconds", "diversity", "energy", "speech", "files", "videos",
+              "omitted")  # fmt: skip
     return Bunch(**{field: [] for field in fields}, n_tracked=0, n_from_cache=0)
 
 
@@ -296,6 +297,7 @@ def _read_one(outputs, uid, paths, *, frame_rate, speech, center, pose_rate, sr,
     outputs.motion.append(head - head.mean(axis=0) if center == "utterance" else head)
     outputs.seconds.append(seconds)
     outputs.files.append(os.fspath(path))
+    outputs.videos.append(tracked is not None)
 
 
 #: The options of every reader of a system's outputs, checked.
@@ -367,7 +369,8 @@ def read_system_outputs(
     Bunch
         ``ids``, ``motion`` (degrees at ``frame_rate``, a speech's first take),
         ``seconds`` (each output's own duration), ``diversity`` (how much its takes
-        differ, NaN for one take), ``files``, ``energy`` and ``speech`` (with ``speech``:
+        differ, NaN for one take), ``files``, ``videos`` (True for an output tracked
+        from a video, False for a pose file), ``energy`` and ``speech`` (with ``speech``:
         the log energy per frame and where the speech is, for :func:`clip_speech`),
         ``omitted`` (``(file, reason)`` of outputs left out), ``missing`` (ids asked
         for without an output), ``unmatched`` (files of other ids), ``n_tracked`` and

@@ -14,6 +14,7 @@ from sklearn.utils import Bunch
 
 from .._compat import validate_params
 from ..metrics._truth_free import FIGURES as TRUTH_FREE_FIGURES
+from ..metrics._truth_free import RANGED_FIGURES
 from ._scoring import COMPARED_FIGURES, REFERENCES, beyond_noise
 
 __all__ = [
@@ -304,8 +305,34 @@ def _cell(value, interval, digits):
     return text
 
 
+def _verdict_cell(row, figure):
+    """A system's figure with its interval and verdict; bold when its whole interval agrees."""
+    text = _cell(row[figure], row[f"{figure}_ci"], COLUMNS[figure][1])
+    verdict = row.get("verdicts", {}).get(figure)
+    if text == "-" or not verdict or verdict["position"] is None:
+        return text
+    word = verdict["position"]
+    return f"{text} **{word}**" if verdict["whole_interval"] else f"{text} {word}"
+
+
+def _range_cell(reference, figure):
+    real = reference.get("range", {}).get(figure)
+    if not real or real["median"] is None or math.isnan(real["median"]):
+        return _cell(reference.get(figure), None, COLUMNS[figure][1])
+    digits = COLUMNS[figure][1]
+    return f"{real['median']:.{digits}f} ({real['low']:.{digits}f} to {real['high']:.{digits}f})"
+
+
+def _measured_as(row):
+    return {
+        "video": "tracked video",
+        "pose": "pose file",
+        "as tracked": "pose file, as tracked",
+    }.get(row.get("measured"), "-")
+
+
 def format_truth_free(result):
-    """The table (Markdown) of every system and the reference population, with notes.
+    """The table (Markdown) of every system and the real people's range, with notes.
 
     Parameters
     ----------
@@ -317,14 +344,22 @@ def format_truth_free(result):
     str
     """
     titles = [title for title, _, _ in COLUMNS.values()]
-    lines = ["| system | clips | " + " | ".join(titles) + " |"]
-    lines.append("|---|---:|" + "---:|" * len(titles))
+    lines = ["| system | measured from | clips | " + " | ".join(titles) + " |"]
+    lines.append("|---|---|---:|" + "---:|" * len(titles))
     for row in result.rows:
-        cells = [_cell(row[f], row[f"{f}_ci"], COLUMNS[f][1]) for f in TRUTH_FREE_FIGURES]
-        lines.append(f"| {row['system']} | {row['n_clips']} | " + " | ".join(cells) + " |")
+        cells = [_verdict_cell(row, f) for f in TRUTH_FREE_FIGURES]
+        lines.append(
+            f"| {row['system']} | {_measured_as(row)} | {row['n_clips']} | "
+            + " | ".join(cells)
+            + " |"
+        )
     reference = result.reference
-    cells = [_cell(reference.get(f), None, COLUMNS[f][1]) for f in TRUTH_FREE_FIGURES]
-    lines.append(f"| reference population | {reference['n_clips']} | " + " | ".join(cells) + " |")
+    cells = [_range_cell(reference, f) for f in TRUTH_FREE_FIGURES]
+    speakers = reference.get("n_speakers")
+    lines.append(
+        f"| real people: median (range) of {speakers} speakers | tracked video | "
+        f"{reference['n_clips']} | " + " | ".join(cells) + " |"
+    )
     if result.differences:
         lines += ["", "Paired differences on the clips of the same speech (95% intervals):", ""]
         lines.append("| systems | clips | " + " | ".join(titles) + " |")
@@ -340,7 +375,14 @@ def format_truth_free(result):
             lines.append(f"| {pair} | {difference['n_clips']} | " + " | ".join(cells) + " |")
         lines.append("")
         lines.append("Bold: the interval excludes zero.")
+    kinds = sorted({r["kind"] for r in reference.get("range", {}).values()})
     lines += [
+        "",
+        "inside, below, above: each system's figure against real people's range (one "
+        f"value per speaker, their clips pooled; the range is the {', '.join(kinds)}); "
+        "bold: the system's whole 95% interval is there too. The real people were "
+        "measured through the video tracker, so compare a pose file's row with its "
+        '"as tracked" row (the tracker\'s measured effect applied) as well.',
         "",
         f"Figures at {result.frame_rate:g} frames/s; the reference population: "
         f"{reference['source']}.",
@@ -351,13 +393,20 @@ def format_truth_free(result):
 
 
 def truth_free_csv(result):
+    """The truth-free report's CSV: one row per system, each figure, interval and verdict."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     columns = [c for f in TRUTH_FREE_FIGURES for c in (f, f"{f}_low", f"{f}_high")]
-    writer.writerow(["system", "n_clips", *columns])
+    verdicts = [c for f in RANGED_FIGURES for c in (f"{f}_verdict", f"{f}_whole_interval")]
+    writer.writerow(["system", "measured", "n_clips", *columns, *verdicts])
     for row in result.rows:
         values = [v for f in TRUTH_FREE_FIGURES for v in (row[f], *row[f"{f}_ci"])]
-        writer.writerow([row["system"], row["n_clips"], *values])
+        judged = [
+            v
+            for f in RANGED_FIGURES
+            for v in (row["verdicts"][f]["position"], row["verdicts"][f]["whole_interval"])
+        ]
+        writer.writerow([row["system"], row.get("measured"), row["n_clips"], *values, *judged])
     return out.getvalue()
 
 

@@ -3,8 +3,9 @@
 :func:`truth_free_scores` takes each system's motion and the speech it was made for,
 brings the motion to the reference population's frame rate, and reports the
 truth-free figures of :mod:`sklearn_headmotion.metrics` with bootstrap intervals over
-clips, the reference population's own figures beside them, and paired differences
-between every two systems on the clips of the same speech (matched by id).
+clips and a verdict against real people's range, the reference population's own figures
+and range beside them, and paired differences between every two systems on the clips of
+the same speech (matched by id).
 """
 
 import warnings
@@ -18,7 +19,9 @@ from ..features import Resampler
 from ..features._energy import ENERGY_RANGE_DB, speech_energy  # noqa: F401 (re-exported)
 from ..metrics._truth_free import (
     FIGURES,
+    RANGED_FIGURES,
     clip_statistics,
+    range_verdict,
     reference_population,
     truth_free_figures,
 )
@@ -53,11 +56,27 @@ def _row(name, statistics, reference, n_resamples, rng):
     n = len(statistics.amplitude)
     full = truth_free_figures(statistics, np.ones((1, n)), reference)
     rows = truth_free_figures(statistics, _resample_weights(n, n_resamples, rng), reference)
-    return {
+    row = {
         "system": name,
         "n_clips": n,
         **{f: float(full[f][0]) for f in FIGURES},
         **{f"{f}_ci": _interval(rows[f]) for f in FIGURES},
+    }
+    row["verdicts"] = {
+        f: range_verdict(row[f], row[f"{f}_ci"], reference.range[f]) for f in RANGED_FIGURES
+    }
+    return row
+
+
+def _reference_summary(reference):
+    """The population as reports give it: its figures, range and speakers."""
+    return {
+        "source": str(reference.source),
+        "n_clips": int(reference.n_clips),
+        "n_speakers": len(reference.speakers),
+        **{k: float(v) for k, v in dict(reference.figures).items()},
+        "range": {f: dict(reference.range[f]) for f in RANGED_FIGURES},
+        "speakers": [dict(s) for s in reference.speakers],
     }
 
 
@@ -115,8 +134,11 @@ def truth_free_scores(
     Every system is scored on its clips with the truth-free figures (speech coupling
     above chance and its lag, amplitude, velocity mean frequency, stillness, and the
     distances of its velocity spectrum and speed histogram to a reference population
-    of real people), each with a 95% bootstrap interval over the system's clips; the
-    reference population's own figures sit beside them; and every two systems that
+    of real people), each with a 95% bootstrap interval over the system's clips and a
+    verdict: inside, below or above the real people's range (per speaker, see
+    :func:`~sklearn_headmotion.metrics.reference_population`), and whether the
+    system's whole interval is there too; the reference population's own figures and
+    range sit beside them; and every two systems that
     share clips of the same speech (the same id) get paired differences of every
     figure on those clips, with intervals from resampling them together.
 
@@ -154,8 +176,12 @@ def truth_free_scores(
     -------
     Bunch
         ``rows``: one dict per system (``system``, ``n_clips``, each figure of
-        :data:`~sklearn_headmotion.metrics._truth_free.FIGURES` and its ``_ci``);
-        ``reference``: the population's ``source``, ``n_clips`` and figures;
+        :data:`~sklearn_headmotion.metrics._truth_free.FIGURES` and its ``_ci``, and
+        ``verdicts``: figure -> :func:`~sklearn_headmotion.metrics.range_verdict`
+        against the real range, for every figure but the take diversity);
+        ``reference``: the population's ``source``, ``n_clips``, ``n_speakers``,
+        figures, ``range`` (figure -> :func:`~sklearn_headmotion.metrics.real_range`)
+        and ``speakers`` (each speaker's figures);
         ``differences``: ``"A - B"`` -> ``n_clips`` and each figure's ``[difference,
         low, high]``; ``frame_rate``: the rate the figures were computed at.
 
@@ -229,11 +255,7 @@ def truth_free_scores(
         )
     return Bunch(
         rows=rows,
-        reference={
-            "source": str(reference.source),
-            "n_clips": int(reference.n_clips),
-            **{k: float(v) for k, v in dict(reference.figures).items()},
-        },
+        reference=_reference_summary(reference),
         differences=differences,
         frame_rate=rate,
     )

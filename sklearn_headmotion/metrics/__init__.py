@@ -16,7 +16,9 @@ and a scorer for ``scoring=``:
 - without any true motion, scored on its own speech (a generator's videos): its speech
   coupling above chance :func:`speech_coupling`, :func:`motion_amplitude`,
   :func:`stillness`, :func:`velocity_mean_frequency`, and beside real people
-  (:func:`reference_population`) the distances of :func:`truth_free_figures`;
+  (:func:`reference_population`, its range :func:`real_range`, a system's place in it
+  :func:`range_verdict`) the distances of :func:`truth_free_figures`, and a pose
+  file as the video tracker would have measured it (:func:`as_tracked`);
 - is a difference real: :func:`bootstrap_interval`.
 
 The paper's MSE is :func:`sequence_mse`; class recognition :func:`recognition_rate`.
@@ -58,8 +60,11 @@ from ._timing import (
     speech_onsets,
     speed_synchrony,
 )
+from ._tracker_effect import as_tracked, fit_tracker_effect, tracker_effect
 from ._truth_free import (
     motion_amplitude,
+    range_verdict,
+    real_range,
     reference_population,
     speech_coupling,
     stillness,
@@ -155,6 +160,11 @@ __all__ = [
     "motion_amplitude",
     "stillness",
     "velocity_mean_frequency",
+    "range_verdict",
+    "as_tracked",
+    "fit_tracker_effect",
+    "tracker_effect",
+    "real_range",
     "reference_population",
     "truth_free_figures",
     "speech_onsets",

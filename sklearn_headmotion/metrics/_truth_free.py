@@ -40,6 +40,8 @@ from ._timing import (
 
 __all__ = [
     "motion_amplitude",
+    "range_verdict",
+    "real_range",
     "reference_population",
     "speech_coupling",
     "stillness",
@@ -460,22 +462,133 @@ def _speed_edges(speeds):
     return np.append(np.linspace(0.0, top, SPEED_BINS + 1), np.inf)
 
 
+#: The figures real people have a range of (take diversity needs several takes of one
+#: speech, which a recording of a person has not).
+RANGED_FIGURES = tuple(name for name in FIGURES if name != "diversity")
+#: Fewest speakers for the range to be their 5th-95th percentiles; with fewer, it is
+#: their smallest and largest values.
+MIN_SPEAKERS_FOR_PERCENTILES = 20
+
+
+def real_range(values):
+    """The median and range of real speakers' values of one figure.
+
+    Parameters
+    ----------
+    values : array-like of shape (n_speakers,)
+        One value per speaker; NaN where a speaker has none.
+
+    Returns
+    -------
+    dict
+        ``median``, ``low``, ``high`` and ``kind``: ``"5th-95th percentile of N
+        speakers"`` with at least :data:`MIN_SPEAKERS_FOR_PERCENTILES` speakers,
+        ``"min-max of N speakers"`` below; NaN bounds when no speaker has a value.
+
+    Examples
+    --------
+    >>> real_range([1.0, 2.0, 4.0])["kind"]
+    'min-max of 3 speakers'
+    """
+    values = np.asarray(values, dtype=np.float64)
+    values = values[np.isfinite(values)]
+    n = len(values)
+    if n == 0:
+        return {"median": np.nan, "low": np.nan, "high": np.nan, "kind": "no speakers"}
+    if n >= MIN_SPEAKERS_FOR_PERCENTILES:
+        low, high = np.percentile(values, [5, 95])
+        kind = f"5th-95th percentile of {n} speakers"
+    else:
+        low, high = values.min(), values.max()
+        kind = f"min-max of {n} speakers"
+    return {"median": float(np.median(values)), "low": float(low), "high": float(high),
+            "kind": kind}  # fmt: skip
+
+
+def range_verdict(value, interval, real):
+    """Where a system's figure lies against real people's range, and how surely.
+
+    Parameters
+    ----------
+    value : float
+        The system's figure.
+    interval : sequence of two floats
+        Its 95% interval (NaN bounds where it has none).
+    real : dict
+        The real range (:func:`real_range`): ``low`` and ``high``.
+
+    Returns
+    -------
+    dict
+        ``position``: ``"inside"``, ``"below"`` or ``"above"`` the range (None when the
+        figure or the range is undefined); ``whole_interval``: True when the system's
+        whole interval lies there too, so that the verdict holds beyond its own
+        uncertainty (None without an interval).
+
+    Examples
+    --------
+    >>> range_verdict(1.9, [1.7, 2.1], {"low": 2.8, "high": 4.2})
+    {'position': 'below', 'whole_interval': True}
+    """
+    low, high = float(real["low"]), float(real["high"])
+    if not np.isfinite([value, low, high]).all():
+        return {"position": None, "whole_interval": None}
+    position = "below" if value < low else "above" if value > high else "inside"
+    start, end = (float(v) for v in interval)
+    if not np.isfinite([start, end]).all():
+        return {"position": position, "whole_interval": None}
+    whole = {
+        "below": end < low,
+        "above": start > high,
+        "inside": low <= start and end <= high,
+    }[position]
+    return {"position": position, "whole_interval": bool(whole)}
+
+
+def _speaker_figures(statistics, speakers):
+    """Each speaker's figures, their clips pooled; the distances to the other speakers."""
+    names = list(dict.fromkeys(speakers))
+    members = np.array([[s == name for s in speakers] for name in names], dtype=float)
+    figures = truth_free_figures(statistics, members)
+    figures["spectrum_distance"] = np.full(len(names), np.nan)
+    figures["speed_distance"] = np.full(len(names), np.nan)
+    if len(names) > 1:
+        for i in range(len(names)):
+            others = 1.0 - members[i]
+            # A speaker's distance to the pooled rest: how far a real person is from people.
+            rest = Bunch(
+                spectrum=np.einsum("c,caf->af", others, statistics.spectrum),
+                speed_histogram=others @ statistics.speed_counts,
+            )
+            own = truth_free_figures(statistics, members[i : i + 1], rest)
+            figures["spectrum_distance"][i] = own["spectrum_distance"][0]
+            figures["speed_distance"][i] = own["speed_distance"][0]
+    return names, members.sum(axis=1).astype(int), figures
+
+
 @validate_params(
     {
         "y": ["array-like", None],
         "energy": ["array-like", None],
         "frame_rate": [Interval(Real, 0, None, closed="neither"), None],
+        "speakers": ["array-like", None],
         "source": [str, None],
     },
     prefer_skip_nested_validation=True,
 )
-def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
-    """Real people's truth-free figures, the yardstick of a system's.
+def reference_population(y=None, energy=None, *, frame_rate=None, speakers=None, source=None):
+    """Real people's truth-free figures, the yardstick of a system's, with their range.
 
     Without arguments, the population shipped with the package: the real development
-    clips' statistics (see the model card, "Reference population"), fitted by
+    recordings' statistics (see the model card, "Reference population"), fitted by
     ``scripts/build_reference_population.py``; nothing per frame is shipped. With a
     corpus's motion and its speech's log energy, that corpus's.
+
+    Every figure is given for the whole population (its clips pooled) and for each
+    speaker (their clips pooled, so that a speaker with many clips counts once), with
+    the speakers' median and range (:func:`real_range`): the real range that a
+    system's figure is inside, below or above. A speaker's spectrum and speed
+    distances are to the other speakers pooled.
 
     Parameters
     ----------
@@ -485,6 +598,8 @@ def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
         The log energy of each clip's speech, at ``frame_rate``.
     frame_rate : float, default=None
         Frames per second of both; required with ``y``.
+    speakers : array-like of shape (n_clips,), default=None
+        The speaker of each clip; None: every clip a speaker of its own.
     source : str, default=None
         What the clips are, for reports.
 
@@ -493,36 +608,42 @@ def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
     Bunch
         ``source``, ``n_clips``, ``frame_rate``, ``spectrum`` (pooled velocity power,
         per angle and frequency), ``frequencies``, ``speed_edges`` and
-        ``speed_histogram`` (the pooled speed histogram), and ``figures``: the
+        ``speed_histogram`` (the pooled speed histogram); ``figures``: the
         population's own :data:`FIGURES` (the distances and the take diversity left
-        out).
+        out); ``speakers``: one dict per speaker (``speaker``, ``n_clips`` and each of
+        :data:`RANGED_FIGURES`); ``range``: figure -> :func:`real_range` of the
+        speakers' values.
 
     Examples
     --------
     >>> population = reference_population()
-    >>> population.n_clips > 10
-    True
+    >>> population.n_clips > 10, len(population.speakers) > 10
+    (True, True)
+    >>> sorted(population.range["amplitude"])
+    ['high', 'kind', 'low', 'median']
     """
     if y is None:
         text = resources.files("sklearn_headmotion.metrics").joinpath(
             "data/reference_population.json"
         )
         stored = json.loads(text.read_text())
-        population = Bunch(
-            **{k: np.asarray(v) if isinstance(v, list) else v for k, v in stored.items()}
-        )
+        population = Bunch(**{k: np.asarray(v) if _is_array(k) else v for k, v in stored.items()})
         population.speed_edges = np.append(population.speed_edges, np.inf)  # JSON has no inf
         return population
     if frame_rate is None:
         raise ValueError("reference_population needs the frame_rate of y.")
     y = [np.asarray(x, dtype=np.float64) for x in check_sequences(y, input_name="y")]
+    speakers = [str(i) for i in range(len(y))] if speakers is None else [str(s) for s in speakers]
+    if len(speakers) != len(y):
+        raise ValueError(f"speakers has {len(speakers)} entries but y has {len(y)} clips.")
     speeds = [_speed(x, frame_rate, SPEED_SMOOTHING) for x in y]
     edges = _speed_edges(speeds)
     energy = None if energy is None else _checked_energy(y, energy)
     statistics = clip_statistics(y, energy, frame_rate=frame_rate, speed_edges=edges)
     totals = truth_free_figures(statistics, np.ones((1, len(y))))
+    names, counts, per_speaker = _speaker_figures(statistics, speakers)
     return Bunch(
-        source=source or f"{len(y)} clips",
+        source=source or f"{len(y)} clips of {len(names)} speakers",
         n_clips=len(y),
         frame_rate=float(frame_rate),
         spectrum=statistics.spectrum.sum(axis=0),
@@ -535,4 +656,17 @@ def reference_population(y=None, energy=None, *, frame_rate=None, source=None):
             for k, v in totals.items()
             if not k.endswith("distance") and k != "diversity"
         },
+        speakers=[
+            {
+                "speaker": name,
+                "n_clips": int(count),
+                **{f: float(per_speaker[f][i]) for f in RANGED_FIGURES},
+            }
+            for i, (name, count) in enumerate(zip(names, counts))
+        ],
+        range={f: real_range(per_speaker[f]) for f in RANGED_FIGURES},
     )
+
+
+def _is_array(key):
+    return key in ("spectrum", "frequencies", "speed_edges", "speed_histogram")

@@ -276,6 +276,35 @@ class ScoresDisplay:
 
 
 @Substitution(attributes=ONE_AXES_ATTRIBUTES)
+def _draw_real_people(axes, reference):
+    """One point per real speaker, the box of their range and its median."""
+    speakers = reference.get("speakers") or []
+    real = reference.get("range") or {}
+    if not speakers or "amplitude" not in real or "coupling" not in real:
+        axes.scatter([reference["amplitude"]], [reference["coupling"]], marker="*", s=200,
+                     color="black", label="reference population", zorder=5)  # fmt: skip
+        return
+    x = [s["amplitude"] for s in speakers]
+    y = [s["coupling"] for s in speakers]
+    axes.scatter(x, y, s=14, color="grey", alpha=0.6, zorder=2,
+                 label=f"real people ({len(speakers)} speakers)")  # fmt: skip
+    amplitude, coupling = real["amplitude"], real["coupling"]
+    box = axes.add_patch(
+        _pyplot().Rectangle(
+            (amplitude["low"], coupling["low"]),
+            amplitude["high"] - amplitude["low"],
+            coupling["high"] - coupling["low"],
+            fill=False,
+            ls="--",
+            color="grey",
+            zorder=1,
+        )  # fmt: skip
+    )
+    box.set_label(f"their range ({amplitude['kind'].split(' of ')[0]})")
+    axes.scatter([amplitude["median"]], [coupling["median"]], marker="+", s=120,
+                 color="black", label="their median", zorder=5)  # fmt: skip
+
+
 class CouplingAmplitudeDisplay:
     """Every system and the reference population on speech coupling against amplitude.
 
@@ -285,7 +314,10 @@ class CouplingAmplitudeDisplay:
         One per system: ``system``, ``coupling``, ``amplitude`` and their ``_ci`` (as
         :func:`~sklearn_headmotion.comparison.truth_free_scores`' ``rows``).
     reference : dict
-        The reference population's ``coupling`` and ``amplitude``.
+        The reference population: its ``speakers`` (each speaker's ``coupling`` and
+        ``amplitude``, drawn as a cloud) and ``range`` (each figure's ``low``,
+        ``median`` and ``high``, drawn as a box); a population without them (only its
+        ``coupling`` and ``amplitude``) is drawn as one point.
 
     {attributes}
 
@@ -294,7 +326,8 @@ class CouplingAmplitudeDisplay:
     >>> from sklearn_headmotion.visualization import CouplingAmplitudeDisplay
     >>> row = {"system": "mine", "coupling": 0.1, "coupling_ci": [0.0, 0.2],
     ...        "amplitude": 2.0, "amplitude_ci": [1.5, 2.5]}
-    >>> display = CouplingAmplitudeDisplay([row], {"coupling": 0.2, "amplitude": 2.8})
+    >>> from sklearn_headmotion.metrics import reference_population
+    >>> display = CouplingAmplitudeDisplay([row], reference_population())
     >>> display.plot()  # doctest: +SKIP
     """
 
@@ -320,7 +353,7 @@ class CouplingAmplitudeDisplay:
         return cls(result.rows, result.reference)
 
     def plot(self, ax=None):
-        """Draw each system with its intervals, and the reference population.
+        """Draw each system with its intervals, and the real people with their range.
 
         Parameters
         ----------
@@ -340,15 +373,7 @@ class CouplingAmplitudeDisplay:
                 axes, row["amplitude"], row["coupling"], row["amplitude_ci"],
                 row["coupling_ci"], fmt="o", capsize=3, label=row["system"],
             )  # fmt: skip
-        axes.scatter(
-            [self.reference["amplitude"]],
-            [self.reference["coupling"]],
-            marker="*",
-            s=200,
-            color="black",
-            label="reference population",
-            zorder=5,
-        )
+        _draw_real_people(axes, self.reference)
         axes.axhline(0, color="grey", lw=0.8, ls=":")
         axes.set_xlabel("amplitude (degrees)")
         axes.set_ylabel("speech coupling above chance")
