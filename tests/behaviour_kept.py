@@ -4,7 +4,11 @@
 results.json with ``tests/data/behaviour_kept/<case>.json``, which this module made
 from the code whose behaviour is kept (a checkout of it, this file beside)::
 
-    python -m tests.behaviour_kept tests/data/behaviour_kept
+    python -m tests.behaviour_kept tests/data/behaviour_kept [CASE ...]
+
+A case whose behaviour changes on purpose is stored again, alone, by naming it:
+``score_truth_free`` was, when the reference population came to hold every real
+development recording with its range, and pose files gained rows "as tracked".
 
 ``versions.json`` there names the numeric libraries the stored results were made with.
 """
@@ -126,7 +130,7 @@ if __name__ == "__main__":
     root = Path(tempfile.mkdtemp())
     try:
         make_data(root)
-        for case in CASES:
+        for case in sys.argv[2:] or CASES:
             results = run_case(case, root)
             (target / f"{case}.json").write_text(json.dumps(results, indent=1) + "\n")
         (target / "versions.json").write_text(json.dumps(library_versions(), indent=1) + "\n")

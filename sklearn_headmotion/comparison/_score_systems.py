@@ -50,6 +50,17 @@ def _measured(videos):
     return "pose" if not any(videos) else "video and pose"
 
 
+def _pairs_on_equal_terms(measured):
+    """Every two rows, but a pose file's row as it is never beside a row as tracked."""
+    names = list(measured)
+    return [
+        (a, b)
+        for i, a in enumerate(names)
+        for b in names[i + 1 :]
+        if {measured[a], measured[b]} != {"pose", "as tracked"}
+    ]
+
+
 def _add_as_tracked(motion, energy, ids, measured, frame_rate, random_state):
     """Beside every pose-file row, the same motion as the tracker would have measured it."""
     from ..metrics import as_tracked
@@ -137,6 +148,7 @@ def _without_truth(
             ids=ids,
             diversity={name: c.diversity for name, c in clips.items()},
             reference=population,
+            pairs=_pairs_on_equal_terms(measured),
             random_state=random_state,
         )
     for row in result.rows:

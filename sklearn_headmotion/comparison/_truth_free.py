@@ -111,6 +111,7 @@ def _difference(a, b, common, reference, n_resamples, rng):
         "ids": [dict, None],
         "diversity": [dict, None],
         "reference": [Bunch, None],
+        "pairs": [list, None],
         "n_resamples": [Interval(Integral, 10, None, closed="left")],
         "random_state": ["random_state"],
     },
@@ -126,6 +127,7 @@ def truth_free_scores(
     ids=None,
     diversity=None,
     reference=None,
+    pairs=None,
     n_resamples=1000,
     random_state=0,
 ):
@@ -167,6 +169,9 @@ def truth_free_scores(
     reference : Bunch, default=None
         The population to compare with (:func:`~sklearn_headmotion.metrics.
         reference_population`); None: the one shipped with the package.
+    pairs : list of (str, str), default=None
+        The systems to take paired differences of, ``(a, b)`` for ``a - b``; None:
+        every two systems, in the order given.
     n_resamples : int, default=1000
         Bootstrap resamples behind every interval.
     random_state : int, RandomState instance or None, default=0
@@ -237,15 +242,18 @@ def truth_free_scores(
     rows = [_row(name, s.statistics, reference, n_resamples, rng) for name, s in scored.items()]
     differences, unpaired = {}, []
     names = list(scored)
-    for i, a in enumerate(names):
-        for b in names[i + 1 :]:
-            common = [uid for uid in scored[a].position if uid in scored[b].position]
-            if len(common) >= 2:
-                differences[f"{a} - {b}"] = _difference(
-                    scored[a], scored[b], common, reference, n_resamples, rng
-                )
-            else:
-                unpaired.append(f"{a} and {b} ({len(common)} shared)")
+    if pairs is None:
+        pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+    for a, b in pairs:
+        if a not in scored or b not in scored:
+            raise ValueError(f"pairs names {a!r} and {b!r}; the systems are {names}.")
+        common = [uid for uid in scored[a].position if uid in scored[b].position]
+        if len(common) >= 2:
+            differences[f"{a} - {b}"] = _difference(
+                scored[a], scored[b], common, reference, n_resamples, rng
+            )
+        else:
+            unpaired.append(f"{a} and {b} ({len(common)} shared)")
     if unpaired:
         warnings.warn(
             f"No paired differences for {', '.join(unpaired)}: two systems are paired on "

@@ -59,12 +59,21 @@ def test_the_command_scores_pose_folders_without_a_truth(pose_system, tmp_path, 
     argv = ["score", "--predictions", f"a={pose_system}", "--predictions", f"b={pose_system}"]
     assert main([*argv, "-o", str(out), "--quiet"]) == 0
     printed = capsys.readouterr().out
-    assert "| a | 10 |" in printed and "reference population" in printed
+    assert "| a | pose file | 10 |" in printed and "real people: median (range)" in printed
     result = json.loads((out / "results.json").read_text())
-    assert [row["system"] for row in result["rows"]] == ["a", "b"]
+    names = [row["system"] for row in result["rows"]]
+    assert names == ["a", "b", "a as tracked", "b as tracked"]
+    assert [row["measured"] for row in result["rows"]] == ["pose", "pose", *["as tracked"] * 2]
     pair = result["differences"]["a - b"]
     assert pair["amplitude"][0] == 0.0 and pair["n_clips"] == 10  # the same motion
-    assert (out / "truth_free.md").read_text().startswith("| system | clips |")
+    # Rows are paired on equal terms: a pose file as it is never with a row as tracked.
+    assert sorted(result["differences"]) == ["a - b", "a as tracked - b as tracked"]
+    assert (out / "truth_free.md").read_text().startswith("| system | measured from | clips |")
+    # Without the rows as tracked when asked.
+    plain = tmp_path / "plain"
+    assert main([*argv, "-o", str(plain), "--quiet", "--no-tracker-rows"]) == 0
+    rows = json.loads((plain / "results.json").read_text())["rows"]
+    assert [row["system"] for row in rows] == ["a", "b"]
     # Again into the same folder: refused without --overwrite, nothing changed.
     before = (out / "results.json").read_text()
     assert main([*argv, "-o", str(out), "--quiet"]) == 1
@@ -220,7 +229,10 @@ def test_score_systems_in_python_gives_the_commands_figures(pose_system, tmp_pat
     assert main([*argv, "--quiet"]) == 0
     written = json.loads((out / "results.json").read_text())
     result = score_systems({"a": str(pose_system)}, builtin=True, random_state=0)
-    assert [r["system"] for r in result.rows] == ["a", "builtin-natural", "builtin-energy-timed"]
+    builtin = ["builtin-natural", "builtin-energy-timed"]
+    assert [r["system"] for r in result.rows] == [
+        "a", *builtin, *(f"{name} as tracked" for name in ["a", *builtin])
+    ]  # fmt: skip
     # What the command wrote is what Python gets, figure for figure (JSON's null for NaN).
     from sklearn_headmotion.comparison._tables import json_ready
 
@@ -269,7 +281,7 @@ def test_a_folder_of_a_generators_files_is_scored(pose_system, tmp_path, file_fo
     out = tmp_path / "scores"
     assert main(["score", "--predictions", f"gen={folder}", "-o", str(out), "--quiet"]) == 0
     rows = json.loads((out / "results.json").read_text())["rows"]
-    assert [row["system"] for row in rows] == ["gen"]
+    assert [row["system"] for row in rows] == ["gen", "gen as tracked"]
 
 
 def test_a_video_at_another_rate_keeps_its_speech_in_step(tmp_path):

@@ -9,14 +9,19 @@ import pytest
 
 from sklearn_headmotion.comparison import speech_energy, truth_free_scores
 from sklearn_headmotion.metrics import (
+    as_tracked,
+    fit_tracker_effect,
     motion_amplitude,
+    range_verdict,
+    real_range,
     reference_population,
     speech_coupling,
     stillness,
+    tracker_effect,
     truth_free_figures,
     velocity_mean_frequency,
 )
-from sklearn_headmotion.metrics._truth_free import FIGURES, clip_statistics
+from sklearn_headmotion.metrics._truth_free import FIGURES, RANGED_FIGURES, clip_statistics
 from tests.shared_data import SHARED_DATA
 
 RATE = 25.0
@@ -124,28 +129,148 @@ def test_figures_of_weights_are_those_of_the_clips_they_count(clips):
 
 def test_the_shipped_reference_population():
     population = reference_population()
-    assert population.n_clips == 20 and population.frame_rate == 25.0
+    assert population.n_clips >= 40 and population.frame_rate == 25.0
     assert np.isinf(population.speed_edges[-1]) and len(population.speed_histogram) == 31
     assert 0.0 < population.figures["coupling"] < 0.6
     assert 1.0 < population.figures["amplitude"] < 6.0
     assert "real development clips" in population.source
+    # One entry per speaker (the news anchor's seven clips count once), with a range.
+    assert len(population.speakers) >= 25
+    assert sum(s["n_clips"] for s in population.speakers) == population.n_clips
+    assert max(s["n_clips"] for s in population.speakers) == 7
+    for name in RANGED_FIGURES:
+        real = population.range[name]
+        values = [s[name] for s in population.speakers]
+        assert min(values) <= real["low"] <= real["median"] <= real["high"] <= max(values)
+        assert real["kind"] == f"5th-95th percentile of {len(values)} speakers"
 
 
-@pytest.mark.skipif(not (SHARED_DATA / "real_dev").is_dir(), reason="the real clips are not here")
-def test_the_shipped_reference_is_what_its_script_builds():
-    script = Path(__file__).resolve().parents[2] / "scripts" / "build_reference_population.py"
+def _load_script(name):
+    script = Path(__file__).resolve().parents[2] / "scripts" / f"{name}.py"
     if not script.is_file():
         pytest.skip("the build script is not here")
-    spec = importlib.util.spec_from_file_location("build_reference_population", script)
+    spec = importlib.util.spec_from_file_location(name, script)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    built = module.build(SHARED_DATA / "real_dev")
-    shipped = json.loads(module.TARGET.read_text())
-    assert built.keys() == shipped.keys()
-    np.testing.assert_allclose(built["spectrum"], shipped["spectrum"], rtol=1e-6)
-    np.testing.assert_allclose(built["speed_histogram"], shipped["speed_histogram"])
-    for name, value in shipped["figures"].items():
-        assert built["figures"][name] == pytest.approx(value, rel=1e-6, abs=1e-9)
+    return module
+
+
+def _assert_close(built, shipped, where=""):
+    if isinstance(shipped, dict):
+        assert built.keys() == shipped.keys(), where
+        for key in shipped:
+            _assert_close(built[key], shipped[key], f"{where}.{key}")
+    elif isinstance(shipped, list):
+        assert len(built) == len(shipped), where
+        for i, (a, b) in enumerate(zip(built, shipped)):
+            _assert_close(a, b, f"{where}[{i}]")
+    elif isinstance(shipped, float):
+        # The same recordings; float sums may differ in the last bits between releases.
+        assert built == pytest.approx(shipped, rel=1e-6, abs=1e-9), where
+    else:
+        assert built == shipped, where
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    not (SHARED_DATA / "real_dev_videos").is_dir(), reason="the real recordings are not here"
+)
+def test_the_shipped_reference_is_what_its_script_builds():
+    pytest.importorskip("mediapipe")
+    module = _load_script("build_reference_population")
+    built = module.build(SHARED_DATA / "real_dev", SHARED_DATA / "real_dev_videos")
+    _assert_close(json.loads(json.dumps(built)), json.loads(module.TARGET.read_text()))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    not (SHARED_DATA / "video_pose_ref").is_dir(), reason="the videos with angles are not here"
+)
+def test_the_shipped_tracker_effect_is_what_its_script_builds():
+    pytest.importorskip("mediapipe")
+    module = _load_script("build_tracker_effect")
+    built = module.build(SHARED_DATA / "video_pose_ref")
+    _assert_close(json.loads(json.dumps(built)), json.loads(module.TARGET.read_text()))
+
+
+def test_real_range_is_percentiles_with_many_speakers_and_min_max_with_few():
+    few = real_range([3.0, 1.0, np.nan, 2.0])
+    assert few == {"median": 2.0, "low": 1.0, "high": 3.0, "kind": "min-max of 3 speakers"}
+    many = real_range(np.arange(1.0, 41.0))
+    assert many["low"] == pytest.approx(np.percentile(np.arange(1.0, 41.0), 5))
+    assert many["high"] == pytest.approx(np.percentile(np.arange(1.0, 41.0), 95))
+    assert many["kind"] == "5th-95th percentile of 40 speakers"
+    assert np.isnan(real_range([np.nan])["low"])
+
+
+@pytest.mark.parametrize(
+    ("value", "interval", "expected"),
+    [
+        (1.5, [1.2, 1.9], ("below", True)),
+        (1.5, [1.2, 2.5], ("below", False)),
+        (3.0, [2.5, 3.5], ("inside", True)),
+        (3.0, [1.5, 3.5], ("inside", False)),
+        (5.0, [4.5, 5.5], ("above", True)),
+        (5.0, [3.5, 5.5], ("above", False)),
+        (5.0, [np.nan, np.nan], ("above", None)),
+        (np.nan, [np.nan, np.nan], (None, None)),
+    ],
+)
+def test_range_verdict(value, interval, expected):
+    verdict = range_verdict(value, interval, {"low": 2.0, "high": 4.0})
+    assert (verdict["position"], verdict["whole_interval"]) == expected
+
+
+def test_a_corpus_reference_pools_each_speakers_clips(clips):
+    energy, coupled, _ = clips
+    speakers = ["one"] * 6 + [f"s{i}" for i in range(len(coupled) - 6)]
+    population = reference_population(coupled, energy, frame_rate=RATE, speakers=speakers)
+    assert [s["speaker"] for s in population.speakers][0] == "one"
+    assert population.speakers[0]["n_clips"] == 6
+    amplitude = np.mean([x.std(axis=0).mean() for x in coupled[:6]])
+    assert population.speakers[0]["amplitude"] == pytest.approx(amplitude)
+    assert population.range["amplitude"]["kind"].startswith("min-max of ")
+    # A speaker's distances are to the others: positive, finite.
+    assert all(0 < s["spectrum_distance"] < 2 for s in population.speakers)
+    with pytest.raises(ValueError, match="speakers has 2 entries"):
+        reference_population(coupled, energy, frame_rate=RATE, speakers=["a", "b"])
+
+
+def test_every_row_has_a_verdict_per_figure(clips):
+    energy, coupled, unrelated = clips
+    speech = [_speech(e) for e in energy]
+    result = truth_free_scores(
+        {"coupled": coupled, "still": [0 * x for x in coupled]},
+        {"coupled": speech, "still": speech},
+        frame_rate=RATE,
+        n_resamples=100,
+    )
+    still = result.rows[1]["verdicts"]
+    assert still["amplitude"] == {"position": "below", "whole_interval": True}
+    assert still["stillness"]["position"] == "above"
+    for row in result.rows:
+        assert set(row["verdicts"]) == set(RANGED_FIGURES)
+    assert set(result.reference["range"]) == set(RANGED_FIGURES)
+    assert len(result.reference["speakers"]) == result.reference["n_speakers"]
+
+
+def test_as_tracked_has_the_trackers_gain_and_noise():
+    effect = tracker_effect()
+    rng = np.random.default_rng(0)
+    motion = [np.cumsum(rng.normal(scale=0.3, size=(2500, 3)), axis=0) for _ in range(4)]
+    seen = as_tracked(motion, frame_rate=RATE, random_state=1)
+    fitted = fit_tracker_effect(seen, motion, frame_rate=RATE)
+    np.testing.assert_allclose(fitted.gain, effect.gain, rtol=0.05)
+    np.testing.assert_allclose(fitted.noise_std, effect.noise_std, rtol=0.1)
+    np.testing.assert_allclose(fitted.noise_correlation, effect.noise_correlation, atol=0.05)
+    # Seeded, and at 100 frames/s the noise keeps its correlation time.
+    again = as_tracked(motion, frame_rate=RATE, random_state=1)
+    np.testing.assert_allclose(seen[0], again[0], rtol=0, atol=1e-12)
+    fast = as_tracked([np.zeros((10000, 3))], frame_rate=100.0, random_state=0)[0]
+    lag = np.mean(fast[4:] * fast[:-4], axis=0) / fast.var(axis=0)  # 4 frames = 1 at 25
+    np.testing.assert_allclose(lag, effect.noise_correlation, atol=0.08)
+    # The tracker's measured effect on the figures is shipped with it.
+    assert effect.figures["amplitude"]["ratio"] > 1.0
 
 
 def _speech(energy, sr=16000):
@@ -175,7 +300,9 @@ def test_truth_free_scores_pairs_systems_on_the_same_speech(clips):
             assert low <= row[name] + 1e-12 and row[name] <= high + 1e-12 or np.isnan(low)
     difference, low, high = result.differences["coupled - unrelated"]["coupling"]
     assert difference > 0 and low > 0
-    assert result.reference["n_clips"] == 20
+    shipped = reference_population()
+    assert result.reference["n_clips"] == shipped.n_clips
+    assert result.reference["n_speakers"] == len(shipped.speakers)
     # The same call gives the same figures.
     again = truth_free_scores(
         {"coupled": coupled, "unrelated": unrelated},
