@@ -6,7 +6,7 @@ JSON by :func:`write_pretrained` and read back by :func:`load_pretrained` into t
 package's own estimators. Reading builds only the types in :data:`PRETRAINED_TYPES`
 from their parameters and fitted attributes; nothing in the file can run code, and it
 needs no optional package. ``scripts/build_pretrained.py`` rebuilds the files from the
-real development clips; ``docs/model_card.rst`` describes them.
+real development recordings; ``docs/model_card.rst`` describes them.
 """
 
 import importlib
@@ -202,8 +202,8 @@ def load_pretrained(name):
     """A built-in model of real speech, ready to predict from any voice.
 
     ``"natural"`` (speech-timed motion with a person's amplitude and rhythm) and
-    ``"energy-timed"`` (the timing rule), fitted on 20 real talking-head clips of 14
-    speakers (see the documentation's model card). They need no training and no
+    ``"energy-timed"`` (the timing rule), fitted on real talking-head recordings of
+    26 speakers (see the documentation's model card). They need no training and no
     optional package.
 
     Parameters
@@ -241,50 +241,191 @@ def load_pretrained(name):
     return read_pretrained(json.loads(text), where)
 
 
+#: The training data a built-in model may be fitted on, tried in turn: which
+#: recordings (``"every recording"``, or ``"clips with pose"``: the tracked videos left
+#: out) and the most seconds of one speaker (None: all of theirs). The one used is the
+#: best by cross-validation by speaker inside the training recordings
+#: (:func:`choose_training_data`).
+TRAINING_DATA_CANDIDATES = tuple(
+    (recordings, seconds)
+    for recordings in ("every recording", "clips with pose")
+    for seconds in (None, 20.0, 10.0)
+)
+#: Folds of speakers of that cross-validation.
+SELECTION_FOLDS = 3
+
+
+def training_data(corpus, recordings, max_seconds):
+    """The clips of ``corpus`` a candidate of :data:`TRAINING_DATA_CANDIDATES` trains on.
+
+    With ``"clips with pose"``, the tracked videos' clips (speakers ``videos/...``) are
+    left out. A speaker with many clips (a news anchor's seven, a long video cut at
+    pauses) would weigh in the fit as many speakers: their first clips are kept until
+    the next would pass ``max_seconds`` (at least one clip each; None keeps them all).
+
+    Parameters
+    ----------
+    corpus : Bunch
+        ``audio``, ``head``, ``speakers``, ``sr`` and ``frame_rate``.
+    recordings : {"every recording", "clips with pose"}
+        Which recordings.
+    max_seconds : float or None
+        The most seconds of one speaker.
+
+    Returns
+    -------
+    Bunch
+        The same fields, of the clips kept.
+    """
+    kept, seconds = [], {}
+    for i, speaker in enumerate(corpus.speakers):
+        if recordings == "clips with pose" and speaker.startswith("videos/"):
+            continue
+        length = len(corpus.audio[i]) / corpus.sr
+        if (
+            max_seconds is None
+            or speaker not in seconds
+            or (seconds[speaker] + length <= max_seconds)
+        ):
+            kept.append(i)
+            seconds[speaker] = seconds.get(speaker, 0.0) + length
+    return Bunch(
+        audio=[corpus.audio[i] for i in kept],
+        head=[corpus.head[i] for i in kept],
+        speakers=[corpus.speakers[i] for i in kept],
+        sr=corpus.sr,
+        frame_rate=corpus.frame_rate,
+    )
+
+
+def _label(candidate):
+    recordings, seconds = candidate
+    return f"{recordings}, {'all' if seconds is None else f'{seconds:g} s'} per speaker"
+
+
+def choose_training_data(corpus, *, candidates=TRAINING_DATA_CANDIDATES, random_state=0):
+    """The training data that ``natural`` predicts unseen speakers best from.
+
+    Cross-validation by speaker (:data:`SELECTION_FOLDS` folds) inside ``corpus``: for
+    each candidate, ``natural`` is trained on :func:`training_data` of the other folds
+    and predicts every clip of the held-out speakers (every kind of recording); the
+    score is the speed synchrony (above chance) of all held-out clips. Ties go to the
+    earlier candidate (more data).
+
+    Parameters
+    ----------
+    corpus : Bunch
+        ``audio``, ``head``, ``speakers``, ``sr`` and ``frame_rate``.
+    candidates : sequence of (str, float or None), default=TRAINING_DATA_CANDIDATES
+        ``(recordings, max_seconds)`` pairs, in order of preference.
+    random_state : int, default=0
+        Seeds the models.
+
+    Returns
+    -------
+    chosen : tuple
+        The candidate chosen.
+    scores : dict
+        Each candidate's label -> its cross-validated speed synchrony.
+    """
+    from sklearn.model_selection import GroupKFold
+
+    from ..metrics import speed_synchrony
+
+    speakers = np.asarray(corpus.speakers)
+    folds = list(GroupKFold(n_splits=SELECTION_FOLDS).split(speakers, groups=speakers))
+    scores = {}
+    for candidate in candidates:
+        predicted = [None] * len(speakers)
+        for train, test in folds:
+            subset = Bunch(
+                audio=[corpus.audio[i] for i in train],
+                head=[corpus.head[i] for i in train],
+                speakers=list(speakers[train]),
+                sr=corpus.sr,
+                frame_rate=corpus.frame_rate,
+            )
+            data = training_data(subset, *candidate)
+            system = train_system("natural", data, random_state=random_state)
+            for i in test:
+                predicted[i] = system.take(corpus.audio[i], frame_rate=corpus.frame_rate)
+        synchrony = speed_synchrony(corpus.head, predicted, frame_rate=corpus.frame_rate)
+        scores[_label(candidate)] = round(float(synchrony), 10)
+    best = max(scores.values())
+    chosen = next(c for c in candidates if scores[_label(c)] == best)
+    return chosen, scores
+
+
+def train_builtin(names, corpus, *, random_state=0):
+    """Train built-in models as they are shipped: on the training data chosen by speaker.
+
+    Parameters
+    ----------
+    names : list of str
+        Built-in models (:data:`PRETRAINED`).
+    corpus : Bunch
+        ``audio``, ``head``, ``speakers``, ``sr`` and ``frame_rate``.
+    random_state : int, default=0
+        Seeds the models and the choice.
+
+    Returns
+    -------
+    systems : dict of str to TrainedSystem
+    choice : dict
+        ``training_data`` (the candidate chosen by :func:`choose_training_data`),
+        ``selection`` (each candidate's score), ``clips_used`` and ``speakers_used``.
+    """
+    chosen, scores = choose_training_data(corpus, random_state=random_state)
+    data = training_data(corpus, *chosen)
+    systems = {name: train_system(name, data, random_state=random_state) for name in names}
+    choice = {
+        "training_data": _label(chosen),
+        "selection": scores,
+        "clips_used": len(data.audio),
+        "speakers_used": len(set(data.speakers)),
+        "seconds_used": round(sum(len(a) for a in data.audio) / data.sr, 1),
+    }
+    return systems, choice
+
+
 @validate_params(
-    {"real_dev": [str, os.PathLike], "names": ["array-like", None]},
+    {
+        "real_dev": [str, os.PathLike],
+        "names": ["array-like", None],
+        "videos": [str, os.PathLike, None],
+    },
     prefer_skip_nested_validation=True,
 )
-def build_pretrained(real_dev, names=None):
-    """Fit the built-in models on the real development clips, as they are shipped.
+def build_pretrained(real_dev, names=None, *, videos=None):
+    """Fit the built-in models on the real development recordings, as they are shipped.
+
+    Every recording is read (:func:`~sklearn_headmotion.datasets._development.
+    load_development_recordings`), and the models are trained on the part of them
+    that :func:`train_builtin` chooses by cross-validation by speaker.
 
     Parameters
     ----------
     real_dev : str or path-like
-        The folder holding ``hdtf_clips/`` and ``cnn_anchor/``.
+        The folder holding the clips with pose, ``hdtf_clips/`` and ``cnn_anchor/``.
     names : list of str, default=None
         Which built-in models (None: all of :data:`PRETRAINED`).
+    videos : str or path-like, default=None
+        The folder of the real development videos, tracked and added (needs the
+        ``video`` extra); the shipped models are fitted with them.
 
     Returns
     -------
     systems : dict of str to TrainedSystem
     data : dict
-        What they were trained on: sources, clips, speakers, seconds.
+        What was read (sources, clips, speakers, seconds), and the training data chosen
+        from it with every candidate's score.
     """
-    from ..datasets import load_corpus
+    from ..datasets._development import load_development_recordings
 
-    parts = {
-        folder: load_corpus(os.path.join(real_dev, folder), frame_rate=25, center="utterance")
-        for folder in ("hdtf_clips", "cnn_anchor")
-    }
-    corpus = Bunch(
-        audio=[a for part in parts.values() for a in part.audio],
-        head=[h for part in parts.values() for h in part.head],
-        sr=16000,
-        frame_rate=25.0,
-    )
-    speakers = {f"{folder}/{s}" for folder, part in parts.items() for s in part.speakers}
-    data = {
-        "folders": {folder: len(part.audio) for folder, part in parts.items()},
-        "clips": len(corpus.audio),
-        "speakers": len(speakers),
-        "seconds": round(sum(len(a) for a in corpus.audio) / corpus.sr, 1),
-        "frame_rate": corpus.frame_rate,
-        "center": "utterance",
-    }
     names = PRETRAINED if names is None else list(names)
     unknown = sorted(set(names) - set(PRETRAINED))
     if unknown:
         raise ValueError(f"{unknown} are not built-in models; they are {', '.join(PRETRAINED)}.")
-    systems = {name: train_system(name, corpus, random_state=0) for name in names}
-    return systems, data
+    corpus = load_development_recordings(real_dev, videos, frame_rate=25.0)
+    systems, choice = train_builtin(names, corpus)
+    return systems, {**corpus.data, **choice}

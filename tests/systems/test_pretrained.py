@@ -14,7 +14,7 @@ from sklearn_headmotion.systems._pretrained import (
     pretrained_document,
     read_pretrained,
 )
-from tests.shared_data import REAL_DEV, needs_real_dev
+from tests.shared_data import REAL_DEV, REAL_DEV_VIDEOS, needs_real_dev
 
 
 def _shipped(name):
@@ -119,18 +119,44 @@ def _assert_same(shipped, rebuilt, where="model"):
         assert shipped == rebuilt, where
 
 
+@pytest.mark.slow
 @needs_real_dev
+@pytest.mark.skipif(not REAL_DEV_VIDEOS.is_dir(), reason="the real videos are not here")
 def test_the_shipped_parameters_are_what_the_build_script_gives():
     from sklearn_headmotion.systems._pretrained import _library_versions
 
+    pytest.importorskip("mediapipe")
     built_with = _shipped("natural")["built_with"]
     if built_with != _library_versions():
         # Other versions sum floats in other orders; the order the rhythm's information
         # criterion picks may then differ: the rebuild is checked where it was built.
         pytest.skip(f"built with {built_with}, here {_library_versions()}")
-    systems, data = build_pretrained(REAL_DEV)
+    systems, data = build_pretrained(REAL_DEV, videos=REAL_DEV_VIDEOS)
     for name, system in systems.items():
         rebuilt = json.loads(json.dumps(pretrained_document(system, data=data)))
         shipped = _shipped(name)
         shipped.pop("version"), rebuilt.pop("version")
         _assert_same(shipped, rebuilt, name)
+
+
+def test_the_training_data_of_a_candidate_balances_speakers_and_kinds():
+    from sklearn.utils import Bunch
+
+    from sklearn_headmotion.systems._pretrained import training_data
+
+    seconds = [4, 4, 4, 6, 3, 3]
+    corpus = Bunch(
+        audio=[np.zeros(16000 * s) for s in seconds],
+        head=[np.zeros((25 * s, 3)) for s in seconds],
+        speakers=["a/one", "a/one", "a/one", "a/two", "videos/v", "videos/v"],
+        sr=16000,
+        frame_rate=25.0,
+    )
+    every = training_data(corpus, "every recording", None)
+    assert every.speakers == corpus.speakers
+    capped = training_data(corpus, "every recording", 8.0)
+    assert capped.speakers == ["a/one", "a/one", "a/two", "videos/v", "videos/v"]
+    assert [len(a) / 16000 for a in capped.audio] == [4, 4, 6, 3, 3]
+    # At least one clip of each speaker, however long.
+    assert training_data(corpus, "every recording", 1.0).speakers == ["a/one", "a/two", "videos/v"]
+    assert training_data(corpus, "clips with pose", None).speakers == corpus.speakers[:4]
