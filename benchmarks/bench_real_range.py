@@ -107,8 +107,9 @@ def verdicts_part(work, quick):
     for row in result["rows"]:
         marks = ", ".join(f"{f} {row['verdicts'][f]['position']}" for f in JUDGED)
         print(f"  {row['system']:32s} ({row['measured']}): {marks}")
+    everywhere = judged and in_table and "coupling_verdict" in csv_header
     print(f"  every row ({len(result['rows'])}) has a verdict per figure in results.json, "
-          f"the table and the CSV: {verdict(judged and in_table and 'coupling_verdict' in csv_header)}")  # fmt: skip
+          f"the table and the CSV: {verdict(everywhere)}")  # fmt: skip
     cloud = _cloud_points(result)
     print(f"  the figure draws {cloud} real speakers' points "
           f"(the reference has {result['reference']['n_speakers']}): "
@@ -135,9 +136,11 @@ def tracker_part():
 
     tracked, reference, speakers = tracked_and_reference(SHARED / "video_pose_ref")
     effect = fit_tracker_effect(tracked, reference, frame_rate=RATE)
-    print(f"  {len(tracked)} clips of {len(set(speakers))} speakers; gain per angle "
-          f"{np.round(effect.gain, 3).tolist()}, noise {np.round(effect.noise_std, 3).tolist()}"
-          f" deg, frame-to-frame correlation {np.round(effect.noise_correlation, 3).tolist()}")  # fmt: skip
+    gain, noise, correlation = (
+        np.round(effect[k], 3).tolist() for k in ("gain", "noise_std", "noise_correlation")
+    )
+    print(f"  {len(tracked)} clips of {len(set(speakers))} speakers; gain per angle {gain}, "
+          f"noise {noise} deg, frame-to-frame correlation {correlation}")  # fmt: skip
     measured = figures_through_tracker(tracked, reference, frame_rate=RATE)
     for name, values in measured.items():
         print(f"  {name:18s} through the tracker {values['tracked']:.3f}, from the reference "
@@ -153,11 +156,13 @@ def tracker_part():
         fitted = fit_tracker_effect(
             [tracked[i] for i in train], [reference[i] for i in train], frame_rate=RATE
         )
-        simulated = as_tracked([reference[i] for i in test], frame_rate=RATE, effect=fitted)
-        check = figures_through_tracker([tracked[i] for i in test], simulated, frame_rate=RATE)
+        seen, truth = [tracked[i] for i in test], [reference[i] for i in test]
+        simulated = as_tracked(truth, frame_rate=RATE, effect=fitted)
+        check = figures_through_tracker(seen, simulated, frame_rate=RATE)
+        plain = figures_through_tracker(seen, truth, frame_rate=RATE)
         print(f"    {held}: tracked / as tracked: amplitude {check['amplitude']['ratio']:.2f}, "
-              f"mean frequency {check['mean_frequency']['ratio']:.2f}; tracked / reference "
-              f"amplitude {figures_through_tracker([tracked[i] for i in test], [reference[i] for i in test], frame_rate=RATE)['amplitude']['ratio']:.2f}")  # fmt: skip
+              f"mean frequency {check['mean_frequency']['ratio']:.2f} (tracked / reference: "
+              f"{plain['amplitude']['ratio']:.2f}, {plain['mean_frequency']['ratio']:.2f})")  # fmt: skip
 
 
 def _subset(corpus, rows):
@@ -219,9 +224,9 @@ def refit_part(corpus, energy, population, quick):
             n_resamples=resamples,
         ).rows[0]  # fmt: skip
         rows[name, recipe] = (interval.estimate, row)
+        figures = ", ".join(f"{f} {row[f]:.3f} ({row['verdicts'][f]['position']})" for f in JUDGED)
         print(f"  {name:12s} {recipe:6s} speed synchrony {interval.estimate:+.3f} "
-              f"[{interval.low:+.3f}, {interval.high:+.3f}]; " + ", ".join(
-                  f"{f} {row[f]:.3f} ({row['verdicts'][f]['position']})" for f in JUDGED))  # fmt: skip
+              f"[{interval.low:+.3f}, {interval.high:+.3f}]; {figures}")  # fmt: skip
     paired = bootstrap_interval(
         _synchrony, head, predicted["natural", "refit"],
         y_pred_reference=predicted["natural", "former"], n_resamples=resamples,
