@@ -160,9 +160,9 @@ def tracker_part():
         simulated = as_tracked(truth, frame_rate=RATE, effect=fitted)
         check = figures_through_tracker(seen, simulated, frame_rate=RATE)
         plain = figures_through_tracker(seen, truth, frame_rate=RATE)
-        print(f"    {held}: tracked / as tracked: amplitude {check['amplitude']['ratio']:.2f}, "
-              f"mean frequency {check['mean_frequency']['ratio']:.2f} (tracked / reference: "
-              f"{plain['amplitude']['ratio']:.2f}, {plain['mean_frequency']['ratio']:.2f})")  # fmt: skip
+        ratios = [d[f]["ratio"] for d in (check, plain) for f in ("amplitude", "mean_frequency")]
+        print(f"    {held}: tracked / as tracked: amplitude {ratios[0]:.2f}, mean frequency "
+              f"{ratios[1]:.2f} (tracked / reference: {ratios[2]:.2f}, {ratios[3]:.2f})")  # fmt: skip
 
 
 def _subset(corpus, rows):
