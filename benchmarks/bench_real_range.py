@@ -161,8 +161,10 @@ def tracker_part():
         check = figures_through_tracker(seen, simulated, frame_rate=RATE)
         plain = figures_through_tracker(seen, truth, frame_rate=RATE)
         ratios = [d[f]["ratio"] for d in (check, plain) for f in ("amplitude", "mean_frequency")]
-        print(f"    {held}: tracked / as tracked: amplitude {ratios[0]:.2f}, mean frequency "
-              f"{ratios[1]:.2f} (tracked / reference: {ratios[2]:.2f}, {ratios[3]:.2f})")  # fmt: skip
+        print(
+            f"    {held}: tracked / as tracked: amplitude {ratios[0]:.2f}, mean frequency "
+            f"{ratios[1]:.2f} (tracked / reference: {ratios[2]:.2f}, {ratios[3]:.2f})"
+        )
 
 
 def _subset(corpus, rows):
