@@ -153,8 +153,10 @@ def output_section(benchmark, heading, results=RESULTS):
 def write_performance_page(target=HERE / "performance.rst"):
     """Write the page (``performance.rst`` beside this file) from the results files, the
     worked run of the page on scoring a generator (``truth_free_run.txt``) and the model
-    card's evaluation table (``model_card_evaluation.txt``)."""
+    card's evaluation tables (``model_card_evaluation.txt``, ``model_card_refit.txt``)."""
     Path(target).write_text(performance_page())
     (HERE / "truth_free_run.txt").write_text(worked_run())
     evaluation = output_section("bench_motion", "Real clips (20 clips), leave-one-speaker-out")
     (HERE / "model_card_evaluation.txt").write_text(evaluation)
+    refit = output_section("bench_real_range", "4. The built-ins refit, leave speakers out")
+    (HERE / "model_card_refit.txt").write_text(refit)
