@@ -334,7 +334,9 @@ def score_systems(
     ...     soundfile.write(Path(folder.name) / f"{uid}.wav", audio, corpus.sr)
     >>> result = score_systems({"recorded": folder.name}, random_state=0)
     >>> [row["system"] for row in result.rows], result.rows[0]["n_clips"]
-    (['recorded'], 4)
+    (['recorded', 'recorded as tracked'], 4)
+    >>> result.rows[0]["verdicts"]["amplitude"]["position"] in ("inside", "below", "above")
+    True
     >>> folder.cleanup()
     """
     if not systems:

@@ -153,6 +153,7 @@ def figures_through_tracker(tracked, reference, *, frame_rate, population=None):
     }
 
 
+@validate_params({}, prefer_skip_nested_validation=True)
 def tracker_effect():
     """The video tracker's effect shipped with the package (:func:`fit_tracker_effect`'s).
 
@@ -208,6 +209,7 @@ def as_tracked(y, *, frame_rate, effect=None, random_state=0):
     Returns
     -------
     list of ndarray of shape (n_frames_i, 3)
+        Each clip's angles as the tracker would have given them, degrees.
 
     Examples
     --------

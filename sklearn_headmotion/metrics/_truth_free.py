@@ -470,6 +470,7 @@ RANGED_FIGURES = tuple(name for name in FIGURES if name != "diversity")
 MIN_SPEAKERS_FOR_PERCENTILES = 20
 
 
+@validate_params({"values": ["array-like"]}, prefer_skip_nested_validation=True)
 def real_range(values):
     """The median and range of real speakers' values of one figure.
 
@@ -505,6 +506,10 @@ def real_range(values):
             "kind": kind}  # fmt: skip
 
 
+@validate_params(
+    {"value": [Real], "interval": ["array-like"], "real": [dict]},
+    prefer_skip_nested_validation=True,
+)
 def range_verdict(value, interval, real):
     """Where a system's figure lies against real people's range, and how surely.
 

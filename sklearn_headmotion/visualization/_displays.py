@@ -275,7 +275,6 @@ class ScoresDisplay:
         return self
 
 
-@Substitution(attributes=ONE_AXES_ATTRIBUTES)
 def _draw_real_people(axes, reference):
     """One point per real speaker, the box of their range and its median."""
     speakers = reference.get("speakers") or []
@@ -305,6 +304,7 @@ def _draw_real_people(axes, reference):
                  color="black", label="their median", zorder=5)  # fmt: skip
 
 
+@Substitution(attributes=ONE_AXES_ATTRIBUTES)
 class CouplingAmplitudeDisplay:
     """Every system and the reference population on speech coupling against amplitude.
 
