@@ -56,7 +56,7 @@ from sklearn_headmotion.metrics import (
 from sklearn_headmotion.metrics._tracker_effect import figures_through_tracker
 from sklearn_headmotion.metrics._truth_free import RANGED_FIGURES
 from sklearn_headmotion.systems import train_system
-from sklearn_headmotion.systems._pretrained import train_builtin
+from sklearn_headmotion.systems._pretrained import clips_of, train_builtin
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 RATE = 25.0
@@ -167,18 +167,6 @@ def tracker_part():
         )
 
 
-def _subset(corpus, rows):
-    from sklearn.utils import Bunch
-
-    return Bunch(
-        audio=[corpus.audio[i] for i in rows],
-        head=[corpus.head[i] for i in rows],
-        speakers=[corpus.speakers[i] for i in rows],
-        sr=corpus.sr,
-        frame_rate=corpus.frame_rate,
-    )
-
-
 def _held_out_predictions(corpus, names, n_folds):
     """Every clip predicted by models trained without its speaker, by the two recipes.
 
@@ -193,10 +181,10 @@ def _held_out_predictions(corpus, names, n_folds):
     folds = GroupKFold(n_splits=n_folds).split(np.zeros(len(speakers)), groups=speakers)
     for k, (train, test) in enumerate(folds):
         former = {
-            name: train_system(name, _subset(corpus, train[with_pose[train]]), random_state=0)
+            name: train_system(name, clips_of(corpus, train[with_pose[train]]), random_state=0)
             for name in names
         }
-        refit, choice = train_builtin(names, _subset(corpus, train))
+        refit, choice = train_builtin(names, clips_of(corpus, train))
         for recipe, systems in (("former", former), ("refit", refit)):
             for name, system in systems.items():
                 for i in test:

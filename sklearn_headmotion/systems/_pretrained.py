@@ -289,10 +289,15 @@ def training_data(corpus, recordings, max_seconds):
         ):
             kept.append(i)
             seconds[speaker] = seconds.get(speaker, 0.0) + length
+    return clips_of(corpus, kept)
+
+
+def clips_of(corpus, rows):
+    """The clips ``rows`` of ``corpus`` (``audio``, ``head``, ``speakers``), with its rates."""
     return Bunch(
-        audio=[corpus.audio[i] for i in kept],
-        head=[corpus.head[i] for i in kept],
-        speakers=[corpus.speakers[i] for i in kept],
+        audio=[corpus.audio[i] for i in rows],
+        head=[corpus.head[i] for i in rows],
+        speakers=[corpus.speakers[i] for i in rows],
         sr=corpus.sr,
         frame_rate=corpus.frame_rate,
     )
@@ -338,14 +343,7 @@ def choose_training_data(corpus, *, candidates=TRAINING_DATA_CANDIDATES, random_
     for candidate in candidates:
         predicted = [None] * len(speakers)
         for train, test in folds:
-            subset = Bunch(
-                audio=[corpus.audio[i] for i in train],
-                head=[corpus.head[i] for i in train],
-                speakers=list(speakers[train]),
-                sr=corpus.sr,
-                frame_rate=corpus.frame_rate,
-            )
-            data = training_data(subset, *candidate)
+            data = training_data(clips_of(corpus, train), *candidate)
             system = train_system("natural", data, random_state=random_state)
             for i in test:
                 predicted[i] = system.take(corpus.audio[i], frame_rate=corpus.frame_rate)

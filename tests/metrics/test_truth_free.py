@@ -22,7 +22,7 @@ from sklearn_headmotion.metrics import (
     velocity_mean_frequency,
 )
 from sklearn_headmotion.metrics._truth_free import FIGURES, RANGED_FIGURES, clip_statistics
-from tests.shared_data import SHARED_DATA
+from tests.shared_data import SHARED_DATA, assert_rebuilt_as_shipped
 
 RATE = 25.0
 
@@ -155,42 +155,22 @@ def _load_script(name):
     return module
 
 
-def _assert_close(built, shipped, where=""):
-    if isinstance(shipped, dict):
-        assert built.keys() == shipped.keys(), where
-        for key in shipped:
-            _assert_close(built[key], shipped[key], f"{where}.{key}")
-    elif isinstance(shipped, list):
-        assert len(built) == len(shipped), where
-        for i, (a, b) in enumerate(zip(built, shipped)):
-            _assert_close(a, b, f"{where}[{i}]")
-    elif isinstance(shipped, float):
-        # The same recordings; float sums may differ in the last bits between releases.
-        assert built == pytest.approx(shipped, rel=1e-6, abs=1e-9), where
-    else:
-        assert built == shipped, where
-
-
 @pytest.mark.slow
-@pytest.mark.skipif(
-    not (SHARED_DATA / "real_dev_videos").is_dir(), reason="the real recordings are not here"
+@pytest.mark.parametrize(
+    ("script", "folders"),
+    [
+        ("build_reference_population", ("real_dev", "real_dev_videos")),
+        ("build_tracker_effect", ("video_pose_ref",)),
+    ],
 )
-def test_the_shipped_reference_is_what_its_script_builds():
+def test_a_shipped_file_is_what_its_script_builds(script, folders):
+    folders = [SHARED_DATA / name for name in folders]
+    if not all(folder.is_dir() for folder in folders):
+        pytest.skip("the real recordings are not here")
     pytest.importorskip("mediapipe")
-    module = _load_script("build_reference_population")
-    built = module.build(SHARED_DATA / "real_dev", SHARED_DATA / "real_dev_videos")
-    _assert_close(json.loads(json.dumps(built)), json.loads(module.TARGET.read_text()))
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(
-    not (SHARED_DATA / "video_pose_ref").is_dir(), reason="the videos with angles are not here"
-)
-def test_the_shipped_tracker_effect_is_what_its_script_builds():
-    pytest.importorskip("mediapipe")
-    module = _load_script("build_tracker_effect")
-    built = module.build(SHARED_DATA / "video_pose_ref")
-    _assert_close(json.loads(json.dumps(built)), json.loads(module.TARGET.read_text()))
+    module = _load_script(script)
+    built = json.loads(json.dumps(module.build(*folders)))
+    assert_rebuilt_as_shipped(json.loads(module.TARGET.read_text()), built)
 
 
 def test_real_range_is_percentiles_with_many_speakers_and_min_max_with_few():

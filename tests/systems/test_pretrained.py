@@ -14,7 +14,12 @@ from sklearn_headmotion.systems._pretrained import (
     pretrained_document,
     read_pretrained,
 )
-from tests.shared_data import REAL_DEV, REAL_DEV_VIDEOS, needs_real_dev
+from tests.shared_data import (
+    REAL_DEV,
+    REAL_DEV_VIDEOS,
+    assert_rebuilt_as_shipped,
+    needs_real_dev,
+)
 
 
 def _shipped(name):
@@ -103,22 +108,6 @@ def test_every_command_that_takes_a_model_takes_a_built_in_name(tmp_path, capsys
     assert main([*argv, "-o", str(tmp_path / "kit")]) == 0
 
 
-def _assert_same(shipped, rebuilt, where="model"):
-    if isinstance(shipped, dict):
-        assert set(shipped) == set(rebuilt), where
-        for key in shipped:
-            _assert_same(shipped[key], rebuilt[key], f"{where}.{key}")
-    elif isinstance(shipped, list):
-        assert len(shipped) == len(rebuilt), where
-        for k, (a, b) in enumerate(zip(shipped, rebuilt)):
-            _assert_same(a, b, f"{where}[{k}]")
-    elif isinstance(shipped, float):
-        # The same fit; float sums may differ in the last bits between library versions.
-        assert rebuilt == pytest.approx(shipped, rel=1e-6, abs=1e-12), where
-    else:
-        assert shipped == rebuilt, where
-
-
 @pytest.mark.slow
 @needs_real_dev
 @pytest.mark.skipif(not REAL_DEV_VIDEOS.is_dir(), reason="the real videos are not here")
@@ -136,7 +125,7 @@ def test_the_shipped_parameters_are_what_the_build_script_gives():
         rebuilt = json.loads(json.dumps(pretrained_document(system, data=data)))
         shipped = _shipped(name)
         shipped.pop("version"), rebuilt.pop("version")
-        _assert_same(shipped, rebuilt, name)
+        assert_rebuilt_as_shipped(shipped, rebuilt, name)
 
 
 def test_the_training_data_of_a_candidate_balances_speakers_and_kinds():
