@@ -40,6 +40,7 @@ from sklearn.utils import Bunch
 from .._compat import Interval, StrOptions, validate_params
 from .._disk_cache import DiskCache, entry_key, identity
 from .._files import raise_if_unreadable
+from ..datasets._layouts import SPEAKERS_FILE
 from ..datasets._pose_formats import read_pose
 from ..features import Resampler, read_audio
 from ..features._energy import speech_energy
@@ -97,6 +98,8 @@ def output_files(folder, name):
         hidden = any(part.startswith(".") for part in relative.parts)
         if hidden or path.suffix.lower() not in OUTPUT_SUFFIXES or not path.is_file():
             continue
+        if path.name == SPEAKERS_FILE:
+            continue  # the index a corpus folder keeps (headmotion extract writes one)
         stem = relative.with_suffix("").as_posix()
         if stem in seen:
             twice.append(f"{stem} ({seen[stem].name}, {path.name})")

@@ -23,7 +23,10 @@ import numpy as np
 from ..exceptions import CorpusError
 from ._io import is_pose_table, read_text_lines
 
-__all__ = ["CORPUS_PRESETS", "LAYOUTS", "find_utterances"]
+__all__ = ["CORPUS_PRESETS", "LAYOUTS", "SPEAKERS_FILE", "find_utterances"]
+
+#: A folder's index of each utterance's speaker (``utterance_id,speaker``), not a pose file.
+SPEAKERS_FILE = "speakers.csv"
 
 AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
 #: Pose files: the package's, and the talking-head generators'.
@@ -64,7 +67,7 @@ def _data_files(folder):
                 "corpus's pose and audio files must be.",
                 path=folder,
             )
-        if p.name == "speakers.csv" or (suffix == ".csv" and not is_pose_table(p)):
+        if p.name == SPEAKERS_FILE or (suffix == ".csv" and not is_pose_table(p)):
             continue  # BEAT's labels, GENEA's metadata: tables that are not pose
         kind, found = ("audio", audio) if suffix in AUDIO_SUFFIXES else ("pose", pose)
         if p.stem in found:
@@ -105,7 +108,7 @@ def _pairs(audio_folders, pose_folders):
 
 def _speakers_file(folder, ids):
     """Speakers of ``ids`` (stems) from ``folder/speakers.csv``, or None without one."""
-    path = folder / "speakers.csv"
+    path = folder / SPEAKERS_FILE
     if not path.exists():
         return None
     rows = list(csv.DictReader(read_text_lines(path, "Speakers file", CorpusError)))

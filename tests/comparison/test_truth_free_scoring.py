@@ -310,3 +310,20 @@ def test_a_video_at_another_rate_keeps_its_speech_in_step(tmp_path):
         assert abs(len(motion) - len(frames) / 30 * 25) <= 1
         seconds = len(clip_speech(source, sr=16000)) / 16000  # what the built-in rows hear
         assert abs(seconds - len(frames) / 30) < 0.05
+
+
+def test_a_reference_corpus_gives_one_entry_per_speaker(pose_system, tmp_path, small_corpus):
+    speakers = ["anna"] * 4 + ["ben"] * 3 + ["cleo"] * 3
+    ids = sorted(str(u) for u in small_corpus.utterance_ids)
+    rows = "".join(f"{uid},{who}\n" for uid, who in zip(ids, speakers))
+    (pose_system / "speakers.csv").write_text("utterance_id,speaker\n" + rows)
+    out = tmp_path / "scores"
+    argv = ["score", "--predictions", f"a={pose_system}", "--reference", str(pose_system)]
+    assert main([*argv, "-o", str(out), "--quiet"]) == 0
+    reference = json.loads((out / "results.json").read_text())["reference"]
+    assert reference["n_clips"] == 10 and reference["n_speakers"] == 3
+    assert [s["n_clips"] for s in reference["speakers"]] == [4, 3, 3]
+    assert reference["range"]["amplitude"]["kind"] == "min-max of 3 speakers"
+    # The system is its own reference here: inside the range on every figure it has.
+    row = json.loads((out / "results.json").read_text())["rows"][0]
+    assert row["verdicts"]["amplitude"]["position"] == "inside"
