@@ -253,10 +253,29 @@ def _shipped_before_on_unseen(corpus, predicted, resamples):
         _synchrony, truth, new, y_pred_reference=old, n_resamples=resamples, random_state=0,
         groups=[corpus.speakers[i] for i in unseen],
     )  # fmt: skip
+    shipped = json.loads(
+        (Path(__file__).resolve().parents[1] / "sklearn_headmotion" / "systems" / "pretrained"
+         / "natural.json").read_text()
+    )  # fmt: skip
+    change = _largest_change(json.loads(before.read_text())["pipeline"], shipped["pipeline"])
+    print(f"  the shipped natural, fitted on {shipped['data']['training_data']}: its parameters "
+          f"differ from those of before by at most {change:.1e} (relative)")  # fmt: skip
     print(f"  on the {len(unseen)} tracked videos' clips (never seen by it): the shipped "
           f"natural of before {paired.estimate - paired.difference:+.3f}, the refit recipe "
           f"held out {paired.estimate:+.3f}; difference {paired.difference:+.3f} "
           f"[{paired.difference_low:+.3f}, {paired.difference_high:+.3f}]")  # fmt: skip
+
+
+def _largest_change(before, now):
+    """The largest relative difference between the numbers of two model documents (of
+    numbers below 1e-6, which are rounding's zeros, the absolute one over 1e-6)."""
+    if isinstance(before, dict):
+        return max((_largest_change(before[k], now.get(k)) for k in before), default=0.0)
+    if isinstance(before, list) and isinstance(now, list) and len(before) == len(now):
+        return max((_largest_change(a, b) for a, b in zip(before, now)), default=0.0)
+    if isinstance(before, float) and isinstance(now, (int, float)):
+        return abs(now - before) / max(abs(before), 1e-6)
+    return 0.0 if before == now else float("inf")
 
 
 def main():

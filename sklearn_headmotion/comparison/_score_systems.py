@@ -24,8 +24,8 @@ BUILTIN_ROWS = {"natural": "builtin-natural", "energy-timed": "builtin-energy-ti
 
 
 #: How a row's motion was measured: from videos through the tracker, from pose files as
-#: they are, or from pose files with the tracker's effect applied.
-MEASURED = ("video", "pose", "as tracked")
+#: they are, from pose files with the tracker's effect applied, or from a folder of both.
+MEASURED = ("video", "pose", "as tracked", "video and pose")
 #: The suffix of a pose-file row scored as the tracker would have measured it.
 AS_TRACKED = " as tracked"
 
@@ -302,8 +302,8 @@ def score_systems(
     -------
     result : Bunch
         :func:`truth_free_scores`'s fields (``rows``: one mapping per system, as
-        ``results.json`` holds them, with ``measured``: ``"video"``, ``"pose"`` or
-        ``"as tracked"``; ``reference``, ``differences``, ``frame_rate``),
+        ``results.json`` holds them, with ``measured``: one of :data:`MEASURED`, without
+        a truth; ``reference``, ``differences``, ``frame_rate``),
         and ``omitted`` (name -> the clips left out, with why), ``n_tracked`` and
         ``n_from_cache`` (videos tracked now, and read from the cache),
         ``against_truth`` (:func:`score_predictions`'s result, or None without a

@@ -323,12 +323,17 @@ def _range_cell(reference, figure):
     return f"{real['median']:.{digits}f} ({real['low']:.{digits}f} to {real['high']:.{digits}f})"
 
 
+#: The "measured from" column: how each row's motion was measured.
+_MEASURED_AS = {
+    "video": "tracked video",
+    "pose": "pose file",
+    "as tracked": "pose file, as tracked",
+    "video and pose": "tracked video and pose file",
+}
+
+
 def _measured_as(row):
-    return {
-        "video": "tracked video",
-        "pose": "pose file",
-        "as tracked": "pose file, as tracked",
-    }.get(row.get("measured"), "-")
+    return _MEASURED_AS.get(row.get("measured"), "-")
 
 
 def format_truth_free(result):
