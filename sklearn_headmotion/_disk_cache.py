@@ -21,6 +21,7 @@ warning) and is computed again.
 
 import errno
 import hashlib
+import io
 import os
 import warnings
 import zlib
@@ -53,8 +54,14 @@ __all__ = [
 CACHE_ENV = "HEADMOTION_CACHE"
 #: The layout of the entries (bump on a change: every older entry is computed again).
 CACHE_FORMAT = 3
-#: Room reserved for an ``.npy`` file's header beside its data.
-_HEADER_ROOM = 4096
+
+
+def _npy_size(array):
+    """The size of ``array``'s ``.npy`` file (a version 1.0 header), to reserve it exactly:
+    a file reserved larger must be cut back after the write, which costs as much again."""
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
+    return header.tell() + array.nbytes
 
 
 def default_cache_folder():
@@ -287,9 +294,11 @@ class DiskCache:
         temporary = _temporary_name(path)
         try:
             with open(temporary, "wb") as handle:
-                reserve_space(handle, array.nbytes + _HEADER_ROOM)
+                room = _npy_size(array)
+                reserve_space(handle, room)
                 np.save(handle, array, allow_pickle=False)
-                handle.truncate(handle.tell())
+                if handle.tell() != room:  # a header of another version than 1.0
+                    handle.truncate(handle.tell())
             with _uninterrupted():
                 os.replace(temporary, path)
         except BaseException as err:

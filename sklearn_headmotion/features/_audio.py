@@ -1,5 +1,6 @@
 """The speech front end: smoothed MFCC, log energy and log F0 per frame."""
 
+import functools
 import os
 from numbers import Integral, Real
 
@@ -122,8 +123,12 @@ def _centered_segments(y, frame_length, hop, n_frames, block_frames=None):
         yield start, segment
 
 
+@functools.lru_cache(maxsize=16)
 def _mel_basis(sr, n_fft, n_mels):
-    return _spectral.mel_filterbank(sr, n_fft, n_mels)
+    # Built once per setting: a short utterance took as long to build it as to use it.
+    basis = _spectral.mel_filterbank(sr, n_fft, n_mels)
+    basis.setflags(write=False)
+    return basis
 
 
 def _check_waveform(x, *, where, sr, min_samples):

@@ -8,6 +8,8 @@ on-disk cache, which processes running at once can corrupt (see ``_numba_cache``
 ``tests/features/test_spectral.py`` checks each one against librosa.
 """
 
+import functools
+
 import numpy as np
 import scipy.fft
 from scipy.signal import get_window
@@ -46,6 +48,16 @@ def frame_signal(y, frame_length, hop_length):
     return np.lib.stride_tricks.sliding_window_view(y, frame_length)[::hop_length]
 
 
+@functools.lru_cache(maxsize=16)
+def _padded_hann(n_fft, win_length):
+    """The periodic Hann window of ``win_length`` zero-padded to ``n_fft`` (read-only)."""
+    window = np.zeros(n_fft)
+    left = (n_fft - win_length) // 2
+    window[left : left + win_length] = get_window("hann", win_length, fftbins=True)
+    window.setflags(write=False)
+    return window
+
+
 def power_spectrogram(y, *, n_fft, hop_length, win_length=None, center=False):
     """Power of the short-time Fourier transform, one column per frame.
 
@@ -70,10 +82,7 @@ def power_spectrogram(y, *, n_fft, hop_length, win_length=None, center=False):
     ndarray of shape (1 + n_fft // 2, n_frames), float32
         ``|X|**2``.
     """
-    win_length = n_fft if win_length is None else win_length
-    window = np.zeros(n_fft)
-    left = (n_fft - win_length) // 2
-    window[left : left + win_length] = get_window("hann", win_length, fftbins=True)
+    window = _padded_hann(n_fft, n_fft if win_length is None else win_length)
     if center:
         y = np.pad(y, n_fft // 2, mode="constant")
     frames = frame_signal(y, n_fft, hop_length)

@@ -18,7 +18,7 @@ from numbers import Integral
 
 from joblib import Parallel, delayed, effective_n_jobs
 from joblib.parallel import LokyBackend, get_active_backend
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from .._compat import Interval
 
@@ -65,6 +65,39 @@ def worker_death_errors():
     return tuple(errors)
 
 
+_pools = {"controller": None, "modules": -1}
+
+
+def _thread_pools():
+    """The process's thread pools (BLAS, OpenMP), found once and again after an import.
+
+    Finding them reads the process's list of loaded libraries, which costs milliseconds:
+    done for every call, it was the larger part of computing a short utterance's
+    features. A library comes with a module, so a new import means a new look.
+    """
+    if _pools["controller"] is None or len(sys.modules) != _pools["modules"]:
+        _pools["modules"] = len(sys.modules)
+        _pools["controller"] = ThreadpoolController()
+    return _pools["controller"]
+
+
+def limited_threads(limits):
+    """Every thread pool limited to ``limits`` threads in the block (None: unchanged).
+
+    Parameters
+    ----------
+    limits : int or None
+        Threads per pool.
+
+    Returns
+    -------
+    context manager
+    """
+    if limits is None:
+        return contextlib.nullcontext()
+    return _thread_pools().limit(limits=limits)
+
+
 def one_blas_thread(method):
     """Run ``method`` with BLAS (and OpenMP) limited to one thread.
 
@@ -76,7 +109,7 @@ def one_blas_thread(method):
 
     @functools.wraps(method)
     def limited(*args, **kwargs):
-        with threadpool_limits(limits=1):
+        with limited_threads(1):
             return method(*args, **kwargs)
 
     return limited
@@ -89,7 +122,7 @@ class _OneThread:
         self.function = function
 
     def __call__(self, *args, **kwargs):
-        with threadpool_limits(limits=1):
+        with limited_threads(1):
             return self.function(*args, **kwargs)
 
 
@@ -117,9 +150,23 @@ def run_parallel(tasks, *, n_jobs=None, verbose=0, return_as="list"):
     return results if return_as == "generator" else list(results)
 
 
+def _in_this_process(n_jobs):
+    """Whether joblib would run the tasks one by one in this process: then they are run
+    so directly, without its machinery (a millisecond a call, which short utterances
+    paid once each)."""
+    backend, _ = get_active_backend()
+    return type(backend).__name__ == "SequentialBackend" or (
+        n_jobs in (None, 1) and isinstance(backend, LokyBackend) and effective_n_jobs(n_jobs) == 1
+    )
+
+
 def _results_in_order(tasks, n_jobs, verbose):
+    if not verbose and _in_this_process(n_jobs):
+        for function, args, kwargs in tasks:
+            yield function(*args, **kwargs)
+        return
     limits = None if n_jobs is None or n_jobs == 1 else 1  # None: as the libraries set it
-    with threadpool_limits(limits=limits):
+    with limited_threads(limits):
         if limits is not None:
             tasks = ((_OneThread(function), args, kwargs) for function, args, kwargs in tasks)
         yield from Parallel(n_jobs=n_jobs, verbose=verbose, return_as="generator")(tasks)
