@@ -59,7 +59,10 @@ def _largest_parts(paths, cache, count=6):
     profile.disable()
     stats = pstats.Stats(profile).sort_stats("tottime")
     rows = sorted(stats.stats.items(), key=lambda item: -item[1][2])[:count]
-    return [(f"{Path(f).name}:{line}({name})", tottime) for (f, line, name), (_, _, tottime, *_) in rows]
+    return [
+        (f"{Path(f).name}:{line}({name})", tottime)
+        for (f, line, name), (_, _, tottime, *_) in rows
+    ]
 
 
 def main():

@@ -40,3 +40,23 @@ def test_the_work_meanwhile_returns_and_raises_as_called_directly():
     assert while_workers_start(1, ["json"], None, max, [1, 5]) == 5  # one job: no workers
     with pytest.raises(ZeroDivisionError):
         while_workers_start(2, ["json"], None, divmod, 1, 0)
+
+
+def test_the_thread_pools_are_found_once_per_process_and_limited(monkeypatch):
+    """Finding the thread pools reads the process's libraries: once, not on every call."""
+    from threadpoolctl import threadpool_info
+
+    import sklearn_headmotion.utils._parallel as parallel
+
+    found = []
+    real = parallel.ThreadpoolController
+    monkeypatch.setattr(parallel, "ThreadpoolController", lambda: found.append(1) or real())
+    monkeypatch.setitem(parallel._pools, "controller", None)
+
+    @parallel.one_blas_thread
+    def threads_inside():
+        return [pool["num_threads"] for pool in threadpool_info()]
+
+    assert set(threads_inside()) <= {1}
+    assert set(threads_inside()) <= {1}
+    assert len(found) == 1

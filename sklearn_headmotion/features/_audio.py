@@ -1,6 +1,5 @@
 """The speech front end: smoothed MFCC, log energy and log F0 per frame."""
 
-import functools
 import os
 from numbers import Integral, Real
 
@@ -121,14 +120,6 @@ def _centered_segments(y, frame_length, hop, n_frames, block_frames=None):
         if hi > lo:
             segment[lo - first : hi - first] = y[lo:hi]
         yield start, segment
-
-
-@functools.lru_cache(maxsize=16)
-def _mel_basis(sr, n_fft, n_mels):
-    # Built once per setting: a short utterance took as long to build it as to use it.
-    basis = _spectral.mel_filterbank(sr, n_fft, n_mels)
-    basis.setflags(write=False)
-    return basis
 
 
 def _check_waveform(x, *, where, sr, min_samples):
@@ -545,7 +536,7 @@ class AudioFeatures(TransformerMixin, BaseEstimator, auto_wrap_output_keys=None)
             "win_length": win_length,
             "n_fft": n_fft,
             "f0_frame_length": f0_frame_length + f0_frame_length % 2,
-            "mel_basis": _mel_basis(self.sr, n_fft, self.n_mels),
+            "mel_basis": _spectral.shared_mel_filterbank(self.sr, n_fft, self.n_mels),
         }
 
     def _features_one(self, x, where, settings):

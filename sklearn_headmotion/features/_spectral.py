@@ -23,6 +23,7 @@ __all__ = [
     "peak_pick",
     "power_spectrogram",
     "resample",
+    "shared_mel_filterbank",
 ]
 
 
@@ -134,6 +135,15 @@ def mel_filterbank(sr, n_fft, n_mels, fmin=0.0, fmax=None):
     weights = np.maximum(0, np.minimum(lower, upper)).astype(np.float32)
     weights *= (2.0 / (edges[2:] - edges[:-2]))[:, None]
     return weights
+
+
+@functools.lru_cache(maxsize=16)
+def shared_mel_filterbank(sr, n_fft, n_mels):
+    """:func:`mel_filterbank`, built once per setting and read-only: a short utterance
+    took as long to build its filters as to use them."""
+    basis = mel_filterbank(sr, n_fft, n_mels)
+    basis.setflags(write=False)
+    return basis
 
 
 def mfcc_from_log_mel(log_mel, n_mfcc):
