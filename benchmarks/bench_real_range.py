@@ -33,6 +33,7 @@ Needs the shared data and the ``video`` extra. ``--quick``: three folds, 200 res
 Run: ``python benchmarks/bench_real_range.py`` (about 3 minutes on 2 cores).
 """
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -285,6 +286,10 @@ def main():
     missing = [str(p) for p in needed if not p.is_dir()]
     if missing:
         print(f"skipped: the shared data is not here ({', '.join(missing)})")
+        return
+    if importlib.util.find_spec("mediapipe") is None:
+        print("skipped: tracking the videos needs the video extra (pip install "
+              "'sklearn-headmotion[video]')")  # fmt: skip
         return
     corpus = load_development_recordings(
         SHARED / "real_dev", SHARED / "real_dev_videos", frame_rate=RATE

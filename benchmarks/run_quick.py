@@ -27,6 +27,7 @@ TIMEOUT = 600
 LONGEST = (
     "bench_corpus_scale",
     "bench_truth_free",
+    "bench_real_range",
     "bench_context",
     "bench_recognition",
     "bench_stopping",
