@@ -28,7 +28,9 @@ Four parts, each printing its targets, met or not:
    videos' clips, which it never saw, beside the refit recipe's held-out predictions of
    the same clips.
 
-Needs the shared data and the ``video`` extra. ``--quick``: three folds, 200 resamples.
+Needs the shared data and the ``video`` extra. ``--quick``: the clips with pose alone (the
+development videos untracked), three of the videos scored, six of the videos with angles,
+two folds choosing between two candidates, 200 resamples.
 
 Run: ``python benchmarks/bench_real_range.py`` (about 3 minutes on 2 cores).
 """
@@ -57,7 +59,11 @@ from sklearn_headmotion.metrics import (
 from sklearn_headmotion.metrics._tracker_effect import figures_through_tracker
 from sklearn_headmotion.metrics._truth_free import RANGED_FIGURES
 from sklearn_headmotion.systems import train_system
-from sklearn_headmotion.systems._pretrained import clips_of, train_builtin
+from sklearn_headmotion.systems._pretrained import (
+    TRAINING_DATA_CANDIDATES,
+    clips_of,
+    train_builtin,
+)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 RATE = 25.0
@@ -130,12 +136,19 @@ def _cloud_points(result):
     return sum(len(c.get_offsets()) for c in labels)
 
 
-def tracker_part():
+def tracker_part(quick):
     print("\n3. The tracker's effect (videos with reference angles)")
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
     from build_tracker_effect import tracked_and_reference
 
-    tracked, reference, speakers = tracked_and_reference(SHARED / "video_pose_ref")
+    with tempfile.TemporaryDirectory() as work:
+        folder = SHARED / "video_pose_ref"
+        if quick:  # two clips of each speaker
+            folder = Path(work)
+            for video in sorted((SHARED / "video_pose_ref").glob("*_level*_001.mp4"))[::4]:
+                (folder / video.name).symlink_to(video)
+                (folder / video.with_suffix(".csv").name).symlink_to(video.with_suffix(".csv"))
+        tracked, reference, speakers = tracked_and_reference(folder)
     effect = fit_tracker_effect(tracked, reference, frame_rate=RATE)
     gain, noise, correlation = (
         np.round(effect[k], 3).tolist() for k in ("gain", "noise_std", "noise_correlation")
@@ -168,7 +181,7 @@ def tracker_part():
         )
 
 
-def _held_out_predictions(corpus, names, n_folds):
+def _held_out_predictions(corpus, names, n_folds, candidates):
     """Every clip predicted by models trained without its speaker, by the two recipes.
 
     The former recipe: the training speakers' clips with pose, every clip. The refit:
@@ -185,7 +198,7 @@ def _held_out_predictions(corpus, names, n_folds):
             name: train_system(name, clips_of(corpus, train[with_pose[train]]), random_state=0)
             for name in names
         }
-        refit, choice = train_builtin(names, clips_of(corpus, train))
+        refit, choice = train_builtin(names, clips_of(corpus, train), candidates=candidates)
         for recipe, systems in (("former", former), ("refit", refit)):
             for name, system in systems.items():
                 for i in test:
@@ -202,9 +215,11 @@ def _synchrony(y_true, y_pred, average=True):
 
 def refit_part(corpus, energy, population, quick):
     print("\n4. The built-ins refit, leave speakers out")
-    n_folds = 3 if quick else 5
+    n_folds = 2 if quick else 5
     resamples = 200 if quick else 1000
-    predicted = _held_out_predictions(corpus, ("natural", "energy-timed"), n_folds)
+    # A quick run chooses between two candidates only (every recording, the clips with pose).
+    candidates = TRAINING_DATA_CANDIDATES[::3] if quick else TRAINING_DATA_CANDIDATES
+    predicted = _held_out_predictions(corpus, ("natural", "energy-timed"), n_folds, candidates)
     head, speakers = corpus.head, np.array(corpus.speakers)
     rows = {}
     for (name, recipe), motion in predicted.items():
@@ -247,6 +262,9 @@ def _shipped_before_on_unseen(corpus, predicted, resamples):
         return
     system = read_pretrained(json.loads(before.read_text()), "natural before the refit")
     unseen = [i for i, s in enumerate(corpus.speakers) if s.startswith("videos/")]
+    if len(unseen) < 2:
+        print("  (no tracked video's clips to score the built-in of before on)")
+        return
     truth = [corpus.head[i] for i in unseen]
     old = [system.take(corpus.audio[i], frame_rate=RATE) for i in unseen]
     new = [predicted["natural", "refit"][i] for i in unseen]
@@ -291,16 +309,16 @@ def main():
         print("skipped: tracking the videos needs the video extra (pip install "
               "'sklearn-headmotion[video]')")  # fmt: skip
         return
-    corpus = load_development_recordings(
-        SHARED / "real_dev", SHARED / "real_dev_videos", frame_rate=RATE
-    )
+    # A quick run leaves the development videos untracked: the clips with pose alone.
+    videos = None if args.quick else SHARED / "real_dev_videos"
+    corpus = load_development_recordings(SHARED / "real_dev", videos, frame_rate=RATE)
     energy = [speech_energy(a, corpus.sr, RATE, len(h)) for a, h in zip(corpus.audio, corpus.head)]
     print(f"{len(corpus.head)} clips of {len(set(corpus.speakers))} speakers, "
           f"{corpus.data['seconds']} s\n")  # fmt: skip
     population = reference_part(corpus, energy)
     with tempfile.TemporaryDirectory() as work:
         verdicts_part(Path(work), args.quick)
-    tracker_part()
+    tracker_part(args.quick)
     refit_part(corpus, energy, population, args.quick)
 
 

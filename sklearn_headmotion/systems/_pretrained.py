@@ -354,7 +354,7 @@ def choose_training_data(corpus, *, candidates=TRAINING_DATA_CANDIDATES, random_
     return chosen, scores
 
 
-def train_builtin(names, corpus, *, random_state=0):
+def train_builtin(names, corpus, *, candidates=TRAINING_DATA_CANDIDATES, random_state=0):
     """Train built-in models as they are shipped: on the training data chosen by speaker.
 
     Parameters
@@ -363,6 +363,8 @@ def train_builtin(names, corpus, *, random_state=0):
         Built-in models (:data:`PRETRAINED`).
     corpus : Bunch
         ``audio``, ``head``, ``speakers``, ``sr`` and ``frame_rate``.
+    candidates : sequence of (str, float or None), default=TRAINING_DATA_CANDIDATES
+        The training data to choose from (:func:`choose_training_data`).
     random_state : int, default=0
         Seeds the models and the choice.
 
@@ -373,7 +375,7 @@ def train_builtin(names, corpus, *, random_state=0):
         ``training_data`` (the candidate chosen by :func:`choose_training_data`),
         ``selection`` (each candidate's score), ``clips_used`` and ``speakers_used``.
     """
-    chosen, scores = choose_training_data(corpus, random_state=random_state)
+    chosen, scores = choose_training_data(corpus, candidates=candidates, random_state=random_state)
     data = training_data(corpus, *chosen)
     systems = {name: train_system(name, data, random_state=random_state) for name in names}
     choice = {
