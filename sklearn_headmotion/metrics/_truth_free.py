@@ -535,7 +535,8 @@ def range_verdict(value, interval, real):
     >>> range_verdict(1.9, [1.7, 2.1], {"low": 2.8, "high": 4.2})
     {'position': 'below', 'whole_interval': True}
     """
-    low, high = float(real["low"]), float(real["high"])
+    # A range stored as JSON has null where it is undefined.
+    low, high = (np.nan if real[k] is None else float(real[k]) for k in ("low", "high"))
     if not np.isfinite([value, low, high]).all():
         return {"position": None, "whole_interval": None}
     position = "below" if value < low else "above" if value > high else "inside"

@@ -17,7 +17,7 @@ from concurrent.futures.process import BrokenProcessPool
 from numbers import Integral
 
 from joblib import Parallel, delayed, effective_n_jobs
-from joblib.parallel import LokyBackend, get_active_backend
+from joblib.parallel import LokyBackend, SequentialBackend, get_active_backend
 from threadpoolctl import ThreadpoolController
 
 from .._compat import Interval
@@ -155,7 +155,7 @@ def _in_this_process(n_jobs):
     so directly, without its machinery (a millisecond a call, which short utterances
     paid once each)."""
     backend, _ = get_active_backend()
-    return type(backend).__name__ == "SequentialBackend" or (
+    return isinstance(backend, SequentialBackend) or (
         n_jobs in (None, 1) and isinstance(backend, LokyBackend) and effective_n_jobs(n_jobs) == 1
     )
 

@@ -201,6 +201,11 @@ def test_range_verdict(value, interval, expected):
     assert (verdict["position"], verdict["whole_interval"]) == expected
 
 
+def test_a_range_undefined_in_json_gives_no_verdict():
+    verdict = range_verdict(3.0, [2.5, 3.5], {"low": None, "high": None})
+    assert verdict == {"position": None, "whole_interval": None}
+
+
 def test_a_corpus_reference_pools_each_speakers_clips(clips):
     energy, coupled, _ = clips
     speakers = ["one"] * 6 + [f"s{i}" for i in range(len(coupled) - 6)]
