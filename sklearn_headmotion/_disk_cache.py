@@ -17,6 +17,11 @@ same however many entries it holds. An entry's files are written in order and th
 first named last, and the checksums of their data after them: an entry whose files are
 not all there, readable and as written counts as missing (a damaged one with a
 warning) and is computed again.
+
+A corpus read back is one array of each entry packed into one file
+(:meth:`DiskCache.packed`, itself an entry keyed by the entries it holds): a process
+maps that file once, so the mappings it holds do not grow with the utterance count
+(Linux allows 65,530 by default).
 """
 
 import errno
@@ -37,6 +42,7 @@ from ._files import (
     remove_stale_temporaries,
     reserve_space,
 )
+from ._packed import packed_sequences, write_packed
 from ._version import __version__
 
 __all__ = [
@@ -54,6 +60,22 @@ __all__ = [
 CACHE_ENV = "HEADMOTION_CACHE"
 #: The layout of the entries (bump on a change: every older entry is computed again).
 CACHE_FORMAT = 3
+
+#: Readers of a ``.npy`` file's header, by format version.
+_HEADER_READERS = {
+    (1, 0): np.lib.format.read_array_header_1_0,
+    (2, 0): np.lib.format.read_array_header_2_0,
+}
+
+
+def _npy_shape(path):
+    """The shape of the array in the ``.npy`` file ``path``, from its header alone."""
+    with open(path, "rb") as handle:
+        version = np.lib.format.read_magic(handle)
+        reader = _HEADER_READERS.get(version)
+        if reader is not None:
+            return reader(handle)[0]
+    return np.load(path, mmap_mode="r", allow_pickle=False).shape
 
 
 def _npy_size(array):
@@ -264,6 +286,59 @@ class DiskCache:
             for name, path in self.paths(key, names).items()
         }
 
+    def packed(self, keys, name):
+        """The arrays ``name`` of the entries ``keys``, packed into one file, read lazily.
+
+        The pack is an entry of its own (keyed by ``name`` and ``keys``), written the
+        first time and read back after, checksum included. Every item is a read-only
+        view of the process's one mapping of it.
+
+        Parameters
+        ----------
+        keys : sequence of str
+            Entries already written, in the order wanted.
+        name : str
+            Which of their arrays (2-D, of one width).
+
+        Returns
+        -------
+        LazyRecordings
+            One array per key.
+
+        Raises
+        ------
+        OSError
+            The disk is full (named as such; nothing half-written is kept).
+        ValueError
+            The arrays are not 2-D of one width.
+        """
+        pack = entry_key(f"a pack of {name!r}", "\n".join(keys))
+        paths = self.paths(pack, ["offsets", "rows"])
+        if self.missing(pack, ["offsets", "rows"]):
+            self._write_pack(pack, [self.paths(k, [name])[name] for k in keys], paths)
+        offsets = np.load(paths["offsets"], allow_pickle=False)
+        return packed_sequences(paths["rows"], offsets)
+
+    def _write_pack(self, pack, sources, paths):
+        shapes = [tuple(_npy_shape(path)) for path in sources]
+        widths = {shape[1:] for shape in shapes}
+        if len(widths) != 1 or any(len(shape) != 2 for shape in shapes):
+            raise ValueError(
+                f"the arrays of a pack must be 2-D of one width, got shapes {sorted(widths)}"
+            )
+        lengths = [shape[0] for shape in shapes]
+        rows = paths["rows"]
+        rows.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(rows)
+        arrays = (np.load(path, allow_pickle=False) for path in sources)
+        try:
+            offsets, checksum = write_packed(rows, arrays, lengths, shapes[0][1])
+        except OSError as err:
+            raise self._write_error(err, rows) from None
+        self._save(paths["offsets"], offsets)
+        sums = [_crc32(offsets), checksum]  # in the order of the names, sorted
+        self._save(self._sums_path(pack), np.asarray(sums, dtype=np.uint64))
+
     def write(self, key, arrays):
         """Write the entry's arrays (``name -> array``), the first named last.
 
@@ -304,15 +379,20 @@ class DiskCache:
         except BaseException as err:
             if os.path.lexists(temporary):
                 os.remove(temporary)
-            if is_no_space(err):
-                raise no_space_error(
-                    err, f"the cache {self.folder}", self.what, "--cache DIR"
-                ) from None
-            if isinstance(err, PermissionError):
-                raise PermissionError(
-                    err.errno,
-                    f"the cache folder {path.parent} cannot be written (permission "
-                    "denied): give this user the right to write there, or choose another "
-                    "folder with --cache DIR",
-                ) from None
+            if isinstance(err, OSError):
+                raise self._write_error(err, path) from None
             raise
+
+    def _write_error(self, err, path):
+        """What a failed write of ``path`` raises: a full disk and a folder that cannot
+        be written named as such, the way out given; any other error as it is."""
+        if is_no_space(err):
+            return no_space_error(err, f"the cache {self.folder}", self.what, "--cache DIR")
+        if isinstance(err, PermissionError):
+            return PermissionError(
+                err.errno,
+                f"the cache folder {path.parent} cannot be written (permission "
+                "denied): give this user the right to write there, or choose another "
+                "folder with --cache DIR",
+            )
+        return err

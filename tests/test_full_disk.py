@@ -20,21 +20,29 @@ from sklearn_headmotion.datasets import load_corpus
 from sklearn_headmotion.systems import cache_corpus
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 256 KiB file system of its own, unmounted afterwards."""
-    folder = tmp_path / "disk"
+def _mounted_disk(folder, size_kib):
+    """``folder`` made a tmpfs of ``size_kib`` KiB (the test skips where it may not)."""
     folder.mkdir()
     mounted = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(folder)],
+        ["mount", "-t", "tmpfs", "-o", f"size={size_kib}k", "tmpfs", str(folder)],
         capture_output=True,
         check=False,
     )
     if mounted.returncode != 0:
         pytest.skip("this process may not mount a small tmpfs to fill")
-    yield folder
+    return folder
+
+
+def _unmount(folder):
     # Lazily: a mapping still open in this process would keep it busy.
     subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 256 KiB file system of its own, unmounted afterwards."""
+    yield _mounted_disk(tmp_path / "disk", 256)
+    _unmount(tmp_path / "disk")
 
 
 def _dead_pid():
@@ -61,6 +69,24 @@ def test_the_features_on_a_full_disk_are_one_clear_error(small_disk, corpus_dir)
     assert "while writing an utterance's features" in str(info.value)
     left = [p.name for p in small_disk.rglob("*") if p.is_file()]
     assert not [name for name in left if name.endswith(".partial")]
+
+
+def test_a_disk_with_room_for_the_entries_but_not_their_pack(tmp_path, corpus_dir):
+    corpus = load_corpus(corpus_dir, lazy=True)
+    cache_corpus(corpus, tmp_path / "measure")
+    entries = [p for p in (tmp_path / "measure").rglob("*.npy")]
+    packs = {os.fspath(p) for p in entries if p.name.endswith((".rows.npy", ".offsets.npy"))}
+    pages = sum(-(-p.stat().st_size // 4096) * 4 for p in entries if os.fspath(p) not in packs)
+    # Room for every entry's files (in pages of 4 KiB) and a little, not for the packs.
+    disk = _mounted_disk(tmp_path / "disk", pages + 64)
+    try:
+        with pytest.raises(OSError, match="no space left on the device of the cache") as info:
+            cache_corpus(corpus, disk)
+        assert "nothing half-written is kept" in str(info.value)
+        assert not [p.name for p in disk.rglob("*.partial")]
+        assert len(list(disk.rglob("*.features.npy"))) == len(corpus.audio)  # kept
+    finally:
+        _unmount(disk)
 
 
 def test_the_command_line_says_it_in_one_line(small_disk, corpus_dir):

@@ -130,9 +130,9 @@ def test_concurrent_cache_writers_do_not_collide(tmp_path):
     )
     assert not errors
     files = [p.name for p in (tmp_path / "cache").rglob("*") if p.is_file()]
-    assert (
-        sorted(name.split(".", 1)[1] for name in files) == ["features.npy"] * 4 + ["sums.npy"] * 4
-    )
+    # Four entries and one pack of them, each with its checksums; no temporary left.
+    expected = ["features.npy"] * 4 + ["offsets.npy", "rows.npy"] + ["sums.npy"] * 5
+    assert sorted(name.split(".", 1)[1] for name in files) == expected
 
 
 def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):

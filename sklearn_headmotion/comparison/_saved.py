@@ -1,10 +1,10 @@
 """A system's predictions of a fold, saved by the task that made them, read where needed.
 
 The comparison's fitting tasks write each condition's test predictions into one
-``.npy`` file (the utterances' frames one after another) and return a
-:class:`SavedSequences`: the file's name and the utterances' offsets. The parent then
-holds views of the file mapped into memory, not the predictions, however long the
-corpus; the scoring tasks are sent them as arrays.
+``.npy`` file (the utterances' frames one after another) and return them as
+:func:`~sklearn_headmotion._packed.packed_sequences`: the file's name and the
+utterances' bounds. The parent then holds views of one mapping of the file, not the
+predictions, however long the corpus; a task sent them reads the file itself.
 """
 
 import contextlib
@@ -12,53 +12,13 @@ import os
 import re
 import shutil
 import tempfile
-from collections.abc import Sequence
 
 import numpy as np
 
-from .._files import (
-    _process_is_alive,
-    _temporary_name,
-    _uninterrupted,
-    is_no_space,
-    no_space_error,
-    reserve_space,
-)
+from .._files import _process_is_alive, is_no_space, no_space_error
+from .._packed import packed_sequences, write_packed
 
-__all__ = ["SavedSequences", "new_predictions_folder", "save_sequences"]
-
-
-class SavedSequences(Sequence):
-    """Sequences stored one after another in an ``.npy`` file, each read as a view.
-
-    Parameters
-    ----------
-    path : str
-        The file.
-    offsets : sequence of int
-        Where each sequence starts, and the end of the last one.
-    """
-
-    def __init__(self, path, offsets):
-        self.path = os.fspath(path)
-        self.offsets = np.asarray(offsets, dtype=np.int64)
-        self._mapped = None
-
-    def __len__(self):
-        return len(self.offsets) - 1
-
-    def __getitem__(self, index):
-        if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(len(self)))]
-        index = int(index) + (len(self) if index < 0 else 0)
-        if not 0 <= index < len(self):
-            raise IndexError(f"sequence index out of range ({len(self)} sequences)")
-        if self._mapped is None:  # one mapping of the file, however many views
-            self._mapped = np.load(self.path, mmap_mode="r", allow_pickle=False)
-        return self._mapped[self.offsets[index] : self.offsets[index + 1]]
-
-    def __reduce__(self):
-        return SavedSequences, (self.path, self.offsets)
+__all__ = ["new_predictions_folder", "save_sequences"]
 
 
 #: The name of a run's predictions folder, before the process id of the run.
@@ -98,7 +58,9 @@ def save_sequences(folder, name, sequences):
 
     Returns
     -------
-    SavedSequences
+    LazyRecordings
+        The sequences, read back as views of one mapping of the file
+        (:func:`~sklearn_headmotion._packed.packed_sequences`).
 
     Raises
     ------
@@ -107,24 +69,10 @@ def save_sequences(folder, name, sequences):
     """
     path = os.path.join(folder, f"{name}.npy")
     lengths = [len(s) for s in sequences]
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    width = sequences[0].shape[1]
-    header = {"descr": "<f8", "fortran_order": False, "shape": (int(offsets[-1]), width)}
-    temporary = _temporary_name(path)
     try:
-        with open(temporary, "wb") as handle:
-            reserve_space(handle, int(offsets[-1]) * width * 8 + 4096)
-            np.lib.format.write_array_header_1_0(handle, header)
-            for sequence in sequences:
-                handle.write(np.ascontiguousarray(sequence, dtype="<f8").tobytes())
-            handle.truncate(handle.tell())
-        with _uninterrupted():
-            os.replace(temporary, path)
+        offsets, _ = write_packed(path, sequences, lengths, sequences[0].shape[1])
     except OSError as err:
         if is_no_space(err):
             raise no_space_error(err, folder, f"the predictions {name!r}", "--cache DIR") from None
         raise
-    finally:
-        if os.path.lexists(temporary):
-            os.remove(temporary)
-    return SavedSequences(path, offsets)
+    return packed_sequences(path, offsets)

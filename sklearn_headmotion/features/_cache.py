@@ -129,7 +129,7 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     fit; files already in the cache are not computed again, and a damaged one
     (truncated, empty, not a feature matrix, data that fail its checksum) is computed
     again with a warning. What comes back reads each utterance's
-    features, memory-mapped, only when indexed, so a corpus larger than memory can be
+    features (packed into one file, memory-mapped) only when indexed, so a corpus larger than memory can be
     featurised once and trained on in chunks (``MLPHeadRegressor(solver="adam")
     .partial_fit``). Cache files are written whole or not at all; a parallel run needs
     the cache folder and the audio files on a file system every worker sees.
@@ -153,8 +153,9 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     Returns
     -------
     LazyRecordings
-        The features of every utterance, in order, each a read-only memory-mapped
-        (n_frames_i, n_features) array.
+        The features of every utterance, in order, each a read-only
+        (n_frames_i, n_features) view of one memory-mapped file (the utterances' features
+        packed into one cache file, so a process holds one mapping however many it reads).
 
     Examples
     --------
@@ -185,5 +186,4 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
             n_jobs=n_jobs,
             verbose=verbose,
         )
-    paths = [os.fspath(cache.paths(key, ["features"])["features"]) for key in keys]
-    return LazyRecordings(functools.partial(np.load, mmap_mode="r"), paths)
+    return cache.packed(keys, "features")

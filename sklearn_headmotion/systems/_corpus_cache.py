@@ -4,9 +4,11 @@
 utterance is read (its audio file decoded, its pose file parsed) by one task on a
 worker, which writes the utterance's features, its head motion at :data:`FRAME_RATE` and
 its speech onsets as one entry of the package's cache (``sklearn_headmotion._disk_cache``: keyed by
-what the utterance is made of and the settings, written whole or not at all); the
-corpus then travels between processes as the names of those files, and every reader
-memory-maps the utterances it needs.
+what the utterance is made of and the settings, written whole or not at all). The
+corpus's features and motion are then packed, one file each
+(:meth:`~sklearn_headmotion._disk_cache.DiskCache.packed`): the corpus travels between
+processes as those files' names and the utterances' bounds, and every process maps
+each file once, however many utterances it reads.
 """
 
 import os
@@ -119,14 +121,6 @@ def _utterance_name(corpus, i):
     return f"utterance {i} ({ids[i]})" if ids is not None else f"utterance {i}"
 
 
-def _memory_mapped(paths):
-    return LazyRecordings(_load_mapped, [os.fspath(p) for p in paths])
-
-
-def _load_mapped(path):
-    return np.load(path, mmap_mode="r", allow_pickle=False)
-
-
 class _Reporter:
     """Progress of the features: counts and an ETA, a line at most every few seconds."""
 
@@ -189,7 +183,7 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         ``y`` (head motion resampled to 100 frames/s), ``X_builtin`` (the built-in
         model's features, or None where they are ``X``): each a
         :class:`~sklearn_headmotion.datasets.LazyRecordings` whose items are read-only
-        memory-mapped arrays; ``onsets`` (a list of arrays: speech onset times, s);
+        views of one memory-mapped file (one per kind, however many utterances); ``onsets`` (a list of arrays: speech onset times, s);
         ``folder``, ``computed`` and ``reused`` (counts of utterances), ``bytes_read``
         (the size of the cached files of the corpus).
 
@@ -240,9 +234,9 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         reporter.advance()
     onsets = [np.load(paths["onsets"], allow_pickle=False) for paths in entries]
     return Bunch(
-        X=_memory_mapped([paths["features"] for paths in entries]),
-        y=_memory_mapped([paths["motion"] for paths in entries]),
-        X_builtin=_memory_mapped([p["builtin"] for p in entries]) if builtin is not None else None,
+        X=cache.packed(keys, "features"),
+        y=cache.packed(keys, "motion"),
+        X_builtin=cache.packed(keys, "builtin") if builtin is not None else None,
         onsets=onsets,
         folder=folder,
         computed=len(missing),

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sklearn_headmotion import make_features
+from sklearn_headmotion._disk_cache import DiskCache, entry_key
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import load_corpus
 from sklearn_headmotion.features import Resampler
@@ -17,6 +18,12 @@ from tests.threads import run_at_once
 
 def _entries(folder):
     return sorted(p for p in folder.rglob("*.npy"))
+
+
+def _features_file(corpus, folder, i):
+    """The cache file of utterance ``i``'s features."""
+    key = entry_key(_corpus_cache._settings(corpus, None), _corpus_cache._inputs_id(corpus, i))
+    return DiskCache(folder, "features").paths(key, ["features"])["features"]
 
 
 def test_cached_corpus_equals_the_features_computed_in_memory(corpus_dir, tmp_path):
@@ -38,7 +45,8 @@ def test_second_run_reuses_and_a_changed_file_is_computed_again(corpus_copy, tmp
     first = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
     second = cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
     assert (second.computed, second.reused) == (0, first.computed)
-    assert [os.fspath(p) for p in second.X.keys] == [os.fspath(p) for p in first.X.keys]
+    # The same pack of the same entries, read back: the same file, the same bounds.
+    assert (second.X.loader.args, second.X.keys) == (first.X.loader.args, first.X.keys)
     wav = sorted(corpus_copy.glob("*.wav"))[3]
     data = bytearray(wav.read_bytes())
     data[-2000:] = bytes(2000)  # the last samples silenced: same size, new content
@@ -51,13 +59,47 @@ def test_second_run_reuses_and_a_changed_file_is_computed_again(corpus_copy, tmp
 
 def test_a_damaged_entry_is_computed_again(corpus_dir, tmp_path):
     folder = tmp_path / "cache"
-    first = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
-    damaged, before = first.X.keys[2], np.array(first.X[2])
-    with open(damaged, "r+b") as handle:
+    corpus = load_corpus(corpus_dir, lazy=True)
+    first = cache_corpus(corpus, folder)
+    before = np.array(first.X[2])
+    with open(_features_file(corpus, folder, 2), "r+b") as handle:
         handle.truncate(100)
-    again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    with pytest.warns(UserWarning, match="is damaged"):
+        again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     assert again.computed == 1
     np.testing.assert_array_equal(again.X[2], before)
+
+
+def test_a_damaged_pack_is_named_and_packed_again(corpus_dir, tmp_path):
+    folder = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    before = [np.array(x) for x in first.X]
+    (pack,) = first.X.loader.args
+    del first
+    data = bytearray(open(pack, "rb").read())
+    data[-3] ^= 0xFF  # one byte of the last value changed: the header intact, the data not
+    with open(pack, "wb") as handle:
+        handle.write(bytes(data))
+    with pytest.warns(UserWarning, match=f"cache file {pack} is damaged.*checksum"):
+        again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
+    assert again.computed == 0
+    assert all(np.array_equal(a, b) for a, b in zip(again.X, before))
+
+
+def test_a_process_maps_each_pack_once_however_many_utterances_it_reads(corpus_dir, tmp_path):
+    cached = cache_corpus(load_corpus(corpus_dir, lazy=True), tmp_path / "cache")
+    (pack,) = cached.X.loader.args
+
+    def mappings():
+        with open("/proc/self/maps") as maps:
+            return sum(line.rstrip().endswith(pack) for line in maps)
+
+    if not os.path.exists("/proc/self/maps"):
+        pytest.skip("no /proc on this system")
+    held = list(cached.X) + list(cached.X)
+    assert len(held) == 2 * len(cached.X) > 2
+    assert mappings() == 1
+    del held
 
 
 def test_a_full_disk_stops_with_a_message_and_leaves_no_partial_file(
