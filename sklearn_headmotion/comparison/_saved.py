@@ -13,8 +13,6 @@ import re
 import shutil
 import tempfile
 
-import numpy as np
-
 from .._files import _process_is_alive, is_no_space, no_space_error
 from .._packed import packed_sequences, write_packed
 

@@ -128,8 +128,8 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
     of the transformer's parameters and of the fitted state of its steps that learn in
     fit; files already in the cache are not computed again, and a damaged one
     (truncated, empty, not a feature matrix, data that fail its checksum) is computed
-    again with a warning. What comes back reads each utterance's
-    features (packed into one file, memory-mapped) only when indexed, so a corpus larger than memory can be
+    again with a warning. What comes back reads each utterance's features (packed into
+    one file, memory-mapped) only when indexed, so a corpus larger than memory can be
     featurised once and trained on in chunks (``MLPHeadRegressor(solver="adam")
     .partial_fit``). Cache files are written whole or not at all; a parallel run needs
     the cache folder and the audio files on a file system every worker sees.

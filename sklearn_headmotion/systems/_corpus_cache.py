@@ -183,7 +183,8 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         ``y`` (head motion resampled to 100 frames/s), ``X_builtin`` (the built-in
         model's features, or None where they are ``X``): each a
         :class:`~sklearn_headmotion.datasets.LazyRecordings` whose items are read-only
-        views of one memory-mapped file (one per kind, however many utterances); ``onsets`` (a list of arrays: speech onset times, s);
+        views of one memory-mapped file (one per kind, however many utterances);
+        ``onsets`` (a list of arrays: speech onset times, s);
         ``folder``, ``computed`` and ``reused`` (counts of utterances), ``bytes_read``
         (the size of the cached files of the corpus).
 

@@ -76,7 +76,8 @@ def test_a_damaged_pack_is_named_and_packed_again(corpus_dir, tmp_path):
     before = [np.array(x) for x in first.X]
     (pack,) = first.X.loader.args
     del first
-    data = bytearray(open(pack, "rb").read())
+    with open(pack, "rb") as handle:
+        data = bytearray(handle.read())
     data[-3] ^= 0xFF  # one byte of the last value changed: the header intact, the data not
     with open(pack, "wb") as handle:
         handle.write(bytes(data))
