@@ -3,19 +3,18 @@
 Every cache of the package (the features of :func:`~sklearn_headmotion.features.
 cached_features`, a corpus's features, motion and onsets of
 :func:`~sklearn_headmotion.systems.cache_corpus`, the poses of tracked videos) is a
-:class:`DiskCache`: an entry is a few named arrays, each an ``.npy`` file, named by a
-key that :func:`entry_key` makes from the inputs' identity (:func:`identity`: a hash
-of a file's content, or an array's bytes), the settings, the
-package's version and :data:`CACHE_FORMAT`, so a changed input or setting never reads a
-stale entry. Entries sit in 256 subfolders (the key's first two characters), so that
-no folder holds a whole large corpus's files.
+:class:`DiskCache`: an entry is a few named arrays in one file, named by a key that
+:func:`entry_key` makes from the inputs' identity (:func:`identity`: a hash of a file's
+content, or an array's bytes), the settings, the package's version and
+:data:`CACHE_FORMAT`, so a changed input or setting never reads a stale entry. Entries
+sit in 256 subfolders (the key's first two characters), so that no folder holds a whole
+large corpus's files.
 
-An array is written under a unique temporary name and renamed into place, so an
+An entry is written under a unique temporary name and renamed into place, so an
 interrupted run leaves no half-written file and two processes sharing a folder write
 identical files under their own names; nothing lists the folder, so a write costs the
-same however many entries it holds. An entry's files are written in order and the
-first named last, and the checksums of their data after them: an entry whose files are
-not all there, readable and as written counts as missing (a damaged one with a
+same however many entries it holds. It holds the checksums of its arrays: an entry that
+is not there, not readable or not as written counts as missing (a damaged one with a
 warning) and is computed again.
 
 A corpus read back is one array of each entry packed into one file
@@ -27,6 +26,7 @@ maps that file once, so the mappings it holds do not grow with the utterance cou
 import errno
 import hashlib
 import io
+import math
 import os
 import warnings
 import zlib
@@ -59,31 +59,7 @@ __all__ = [
 #: The environment variable naming the default cache folder.
 CACHE_ENV = "HEADMOTION_CACHE"
 #: The layout of the entries (bump on a change: every older entry is computed again).
-CACHE_FORMAT = 3
-
-#: Readers of a ``.npy`` file's header, by format version.
-_HEADER_READERS = {
-    (1, 0): np.lib.format.read_array_header_1_0,
-    (2, 0): np.lib.format.read_array_header_2_0,
-}
-
-
-def _npy_shape(path):
-    """The shape of the array in the ``.npy`` file ``path``, from its header alone."""
-    with open(path, "rb") as handle:
-        version = np.lib.format.read_magic(handle)
-        reader = _HEADER_READERS.get(version)
-        if reader is not None:
-            return reader(handle)[0]
-    return np.load(path, mmap_mode="r", allow_pickle=False).shape
-
-
-def _npy_size(array):
-    """The size of ``array``'s ``.npy`` file (a version 1.0 header), to reserve it exactly:
-    a file reserved larger must be cut back after the write, which costs as much again."""
-    header = io.BytesIO()
-    np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
-    return header.tell() + array.nbytes
+CACHE_FORMAT = 4
 
 
 def default_cache_folder():
@@ -201,21 +177,60 @@ def _crc32(array):
     return zlib.crc32(np.ascontiguousarray(array).view(np.uint8).reshape(-1))
 
 
-def _readable(path, check, expected=None):
-    """None if ``path`` holds a readable array that passes ``check`` and has the
-    checksum ``expected`` (when given), else why not; the file is read once."""
-    try:
-        array = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError, EOFError) as err:
-        return f"{type(err).__name__}: {err}"
-    reason = None if check is None else check(array)
-    if reason is None and expected is not None and _crc32(array) != int(expected):
-        reason = "its data differ from what was written (checksum)"
-    return reason
+def _npy_bytes(array):
+    """``array``'s ``.npy`` header (version 1.0) and data, as two byte strings' worth:
+    the header and a view of the data (C order)."""
+    array = np.ascontiguousarray(array)
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
+    return header.getvalue(), array.view(np.uint8).reshape(-1)
+
+
+#: The headers of ``.npy`` arrays read so far, parsed (``shape, dtype``): the entries
+#: of a corpus repeat a few (parsing one costs as much as reading a small array).
+_PARSED_HEADERS = {}
+_MAX_PARSED_HEADERS = 65536
+
+
+def _read_array(handle, *, skip=False):
+    """The ``.npy`` array (version 1.0) at ``handle``'s position, read into memory
+    (writable), or only its shape with ``skip`` (the position left after it either way).
+
+    Raises
+    ------
+    ValueError, EOFError
+        Not such an array, or cut short.
+    """
+    prefix = handle.read(10)
+    if len(prefix) < 10 or prefix[:8] != b"\x93NUMPY\x01\x00":
+        raise ValueError("not an array of the .npy format 1.0")
+    text = handle.read(int.from_bytes(prefix[8:10], "little"))
+    layout = _PARSED_HEADERS.get(text)
+    if layout is None:
+        buffer = io.BytesIO(prefix + text)
+        np.lib.format.read_magic(buffer)
+        shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(buffer)
+        if fortran_order or dtype.hasobject:
+            raise ValueError(f"an array of dtype {dtype} not written by this package")
+        layout = shape, dtype
+        if len(_PARSED_HEADERS) < _MAX_PARSED_HEADERS:
+            _PARSED_HEADERS[text] = layout
+    shape, dtype = layout
+    n_bytes = math.prod(shape) * dtype.itemsize
+    if skip:
+        handle.seek(n_bytes, os.SEEK_CUR)
+        return shape
+    data = bytearray(n_bytes)
+    if handle.readinto(data) != n_bytes:
+        raise EOFError(f"an array of shape {shape} cut short")
+    return np.frombuffer(data, dtype=dtype).reshape(shape)
 
 
 class DiskCache:
     """Entries of named arrays in a folder (see the module's description).
+
+    An entry is one file, ``<key[:2]>/<key>.entry``: the arrays' names, their
+    checksums, then the arrays, each in the ``.npy`` format one after another.
 
     Parameters
     ----------
@@ -228,6 +243,13 @@ class DiskCache:
     def __init__(self, folder, what):
         self.folder = Path(folder)
         self.what = what
+        # The shapes of the arrays of the entries this object found intact or wrote:
+        # a pack of them needs no second reading of their headers.
+        self._shapes = {}
+
+    def __getstate__(self):
+        # A task sent to a worker carries the folder, not what this process has read.
+        return {**self.__dict__, "_shapes": {}}
 
     def remove_dead_writers_temporaries(self):
         """Remove what writers that died left in the folder's subfolders (once per
@@ -238,35 +260,54 @@ class DiskCache:
             if len(sub.name) == 2 and sub.is_dir():
                 remove_stale_temporaries(sub / "entry")
 
-    def paths(self, key, names):
-        """``name -> path`` of the files of the entry ``key``."""
-        return {name: self.folder / key[:2] / f"{key}.{name}.npy" for name in names}
-
-    def _sums_path(self, key):
-        return self.folder / key[:2] / f"{key}.sums.npy"
+    def path(self, key):
+        """The file of the entry ``key``."""
+        return self.folder / key[:2] / f"{key}.entry"
 
     def missing(self, key, names, *, check=None, warn=True):
         """Whether the entry is not there whole and intact (a damaged one is named).
 
-        Every file must load, pass ``check(array)`` (None for a usable array, else why
-        not) and have the checksum written with it: damage inside the data, where the
-        header still reads, is found too.
+        Every array named must be there, load, pass ``check(array)`` (None for a
+        usable array, else why not) and have the checksum written with it: damage
+        inside the data, where the headers still read, is found too.
         """
-        paths = self.paths(key, names)
-        sums_path = self._sums_path(key)
-        if not sums_path.exists() or not all(p.exists() for p in paths.values()):
-            return True
+        path = self.path(key)
         try:
-            sums = np.load(sums_path, allow_pickle=False)
+            arrays, sums = self._read_all(path)
+        except FileNotFoundError:
+            return True
         except (ValueError, OSError, EOFError) as err:
-            return self._damaged(sums_path, f"{type(err).__name__}: {err}", warn)
-        if sums.shape != (len(paths),):
-            return self._damaged(sums_path, f"{sums.shape} checksums", warn)
-        for (_, path), expected in zip(sorted(paths.items()), sums):
-            reason = _readable(path, check, expected)
+            return self._damaged(path, f"{type(err).__name__}: {err}", warn)
+        absent = [name for name in names if name not in arrays]
+        if absent:
+            return self._damaged(path, f"no array {absent[0]!r}", warn)
+        for name, array in arrays.items():
+            reason = None if check is None or name not in names else check(array)
+            if reason is None and _crc32(array) != int(sums[name]):
+                reason = f"the data of {name!r} differ from what was written (checksum)"
             if reason is not None:
                 return self._damaged(path, reason, warn)
+        self._shapes[key] = {name: array.shape for name, array in arrays.items()}
         return False
+
+    @staticmethod
+    def _read_all(path, wanted=None):
+        """The arrays of the entry file ``path`` by name (those ``wanted``, or all),
+        and every array's checksum by name."""
+        with open(path, "rb") as handle:
+            names = [str(n) for n in _read_array(handle)]
+            sums = _read_array(handle)
+            if sums.shape != (len(names),):
+                raise ValueError(f"{sums.shape} checksums for {len(names)} arrays")
+            arrays = {}
+            for name in names:
+                skip = wanted is not None and name not in wanted
+                array = _read_array(handle, skip=skip)
+                if not skip:
+                    arrays[name] = array
+            if wanted is None and handle.read(1):
+                raise ValueError("more data after the last array")
+        return arrays, dict(zip(names, sums))
 
     @staticmethod
     def _damaged(path, reason, warn):
@@ -278,20 +319,26 @@ class DiskCache:
             )
         return True
 
-    def read(self, key, names, *, mmap=False):
-        """The entry's arrays (``name -> array``), memory-mapped read-only if ``mmap``."""
-        mode = "r" if mmap else None
-        return {
-            name: np.load(path, mmap_mode=mode, allow_pickle=False)
-            for name, path in self.paths(key, names).items()
-        }
+    def read(self, key, names):
+        """The entry's arrays ``names`` (``name -> array``), read into memory."""
+        arrays, _ = self._read_all(self.path(key), wanted=names)
+        return {name: arrays[name] for name in names}
+
+    def shapes(self, key):
+        """``name -> shape`` of the entry's arrays, from their headers alone."""
+        if key not in self._shapes:
+            with open(self.path(key), "rb") as handle:
+                names = [str(n) for n in _read_array(handle)]
+                _read_array(handle, skip=True)
+                self._shapes[key] = {name: _read_array(handle, skip=True) for name in names}
+        return self._shapes[key]
 
     def packed(self, keys, name):
         """The arrays ``name`` of the entries ``keys``, packed into one file, read lazily.
 
-        The pack is an entry of its own (keyed by ``name`` and ``keys``), written the
-        first time and read back after, checksum included. Every item is a read-only
-        view of the process's one mapping of it.
+        The pack is an entry of its own (keyed by ``name`` and ``keys``) whose rows
+        are in a file beside it, written the first time and read back after, checksum
+        included. Every item is a read-only view of the process's one mapping of it.
 
         Parameters
         ----------
@@ -313,34 +360,45 @@ class DiskCache:
             The arrays are not 2-D of one width.
         """
         pack = entry_key(f"a pack of {name!r}", "\n".join(keys))
-        paths = self.paths(pack, ["offsets", "rows"])
-        if self.missing(pack, ["offsets", "rows"]):
-            self._write_pack(pack, [self.paths(k, [name])[name] for k in keys], paths)
-        offsets = np.load(paths["offsets"], allow_pickle=False)
-        return packed_sequences(paths["rows"], offsets)
+        rows = self.path(pack).with_suffix(".rows.npy")
+        if self.missing(pack, ["offsets", "rows_checksum"]) or not self._rows_intact(pack, rows):
+            self._write_pack(pack, keys, name, rows)
+        offsets = self.read(pack, ["offsets"])["offsets"]
+        return packed_sequences(rows, offsets)
 
-    def _write_pack(self, pack, sources, paths):
-        shapes = [tuple(_npy_shape(path)) for path in sources]
+    def _rows_intact(self, pack, rows):
+        (expected,) = self.read(pack, ["rows_checksum"])["rows_checksum"]
+        try:
+            reason = None if _crc32(_mapped(rows)) == int(expected) else "checksum"
+        except (ValueError, OSError, EOFError) as err:
+            reason = f"{type(err).__name__}: {err}"
+        if reason is not None:
+            self._damaged(rows, f"its data differ from what was written ({reason})", True)
+        return reason is None
+
+    def _write_pack(self, pack, keys, name, rows):
+        shapes = [tuple(self.shapes(key)[name]) for key in keys]
         widths = {shape[1:] for shape in shapes}
         if len(widths) != 1 or any(len(shape) != 2 for shape in shapes):
             raise ValueError(
                 f"the arrays of a pack must be 2-D of one width, got shapes {sorted(widths)}"
             )
-        lengths = [shape[0] for shape in shapes]
-        rows = paths["rows"]
         rows.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(rows)
-        arrays = (np.load(path, allow_pickle=False) for path in sources)
+        arrays = (self.read(key, [name])[name] for key in keys)
         try:
-            offsets, checksum = write_packed(rows, arrays, lengths, shapes[0][1])
+            offsets, checksum = write_packed(rows, arrays, [s[0] for s in shapes], shapes[0][1])
         except OSError as err:
             raise self._write_error(err, rows) from None
-        self._save(paths["offsets"], offsets)
-        sums = [_crc32(offsets), checksum]  # in the order of the names, sorted
-        self._save(self._sums_path(pack), np.asarray(sums, dtype=np.uint64))
+        self.write(pack, {"offsets": offsets, "rows_checksum": np.array([checksum], np.uint64)})
 
     def write(self, key, arrays):
-        """Write the entry's arrays (``name -> array``), the first named last.
+        """Write the entry's arrays (``name -> array``) into its file, whole or not at all.
+
+        Returns
+        -------
+        Path
+            The entry's file.
 
         Raises
         ------
@@ -348,32 +406,35 @@ class DiskCache:
             The disk is full (named as such; nothing half-written is kept), or the
             folder cannot be written.
         """
-        items = list(arrays.items())
-        paths = self.paths(key, arrays)
-        for name, array in items[1:] + items[:1]:
-            self._save(paths[name], np.asarray(array))
-        # The checksums last: an entry counts as written when they are there.
-        sums = [_crc32(np.asarray(arrays[name])) for name in sorted(paths)]
-        self._save(self._sums_path(key), np.asarray(sums, dtype=np.uint64))
-        return paths
+        arrays = {name: np.ascontiguousarray(array) for name, array in arrays.items()}
+        names = np.array(list(arrays), dtype=str)
+        sums = np.array([_crc32(a) for a in arrays.values()], dtype=np.uint64)
+        parts = [_npy_bytes(names), _npy_bytes(sums)] + [_npy_bytes(a) for a in arrays.values()]
+        path = self.path(key)
+        self._save(path, parts)
+        self._shapes[key] = {name: array.shape for name, array in arrays.items()}
+        return path
 
-    def _save(self, path, array):
-        """``array`` into ``path``, whole or not at all; a full disk is named as such.
+    def _save(self, path, parts):
+        """``parts`` (byte strings) into ``path``, whole or not at all; a full disk is
+        named as such.
 
-        The file's room is reserved first, so that a full disk is an error with its
-        reason (NumPy's own short writes carry none); dead writers' temporaries in the
-        entry's subfolder are removed (once per subfolder and process).
+        The data are written by ``write`` (whose errors carry their reason; NumPy's
+        own short writes carry none), a large file's room reserved first; dead
+        writers' temporaries in the entry's subfolder are removed (once per subfolder
+        and process).
         """
         path.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(path)
         temporary = _temporary_name(path)
+        size = sum(len(part) for pair in parts for part in pair)
         try:
             with open(temporary, "wb") as handle:
-                room = _npy_size(array)
-                reserve_space(handle, room)
-                np.save(handle, array, allow_pickle=False)
-                if handle.tell() != room:  # a header of another version than 1.0
-                    handle.truncate(handle.tell())
+                if size >= _RESERVED_FROM:
+                    reserve_space(handle, size)
+                for header, data in parts:
+                    handle.write(header)
+                    handle.write(data)
             with _uninterrupted():
                 os.replace(temporary, path)
         except BaseException as err:
@@ -396,3 +457,12 @@ class DiskCache:
                 "folder with --cache DIR",
             )
         return err
+
+
+#: Files from this size up get their room reserved before they are written (a small
+#: file's reservation costs more than its writes).
+_RESERVED_FROM = 1 << 20
+
+
+def _mapped(path):
+    return np.load(path, mmap_mode="r", allow_pickle=False)

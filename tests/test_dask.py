@@ -18,6 +18,7 @@ from sklearn_headmotion import (
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.features import cached_features
 from sklearn_headmotion.utils import dask_backend
+from tests.cache_files import entry_files
 
 distributed = pytest.importorskip("distributed")
 
@@ -69,7 +70,7 @@ def test_cached_features_on_the_cluster_match_the_local_ones(scheduler, corpus, 
     local = features.fit_transform(corpus.audio)
     with dask_backend(scheduler):
         cached = cached_features(features, corpus.audio, tmp_path / "cache")
-    assert len(cached) == len(local) == len(list((tmp_path / "cache").rglob("*.features.npy")))
+    assert len(cached) == len(local) == len(entry_files(tmp_path / "cache"))
     assert all(np.array_equal(a, b) for a, b in zip(local, cached))
 
 

@@ -18,6 +18,7 @@ from sklearn_headmotion.comparison._saved import (
 )
 from sklearn_headmotion.datasets import load_corpus
 from sklearn_headmotion.systems import cache_corpus
+from tests.cache_files import entry_files
 
 
 def _mounted_disk(folder, size_kib):
@@ -74,9 +75,8 @@ def test_the_features_on_a_full_disk_are_one_clear_error(small_disk, corpus_dir)
 def test_a_disk_with_room_for_the_entries_but_not_their_pack(tmp_path, corpus_dir):
     corpus = load_corpus(corpus_dir, lazy=True)
     cache_corpus(corpus, tmp_path / "measure")
-    entries = [p for p in (tmp_path / "measure").rglob("*.npy")]
-    packs = {os.fspath(p) for p in entries if p.name.endswith((".rows.npy", ".offsets.npy"))}
-    pages = sum(-(-p.stat().st_size // 4096) * 4 for p in entries if os.fspath(p) not in packs)
+    entries = entry_files(tmp_path / "measure")
+    pages = sum(-(-p.stat().st_size // 4096) * 4 for p in entries)
     # Room for every entry's files (in pages of 4 KiB) and a little, not for the packs.
     disk = _mounted_disk(tmp_path / "disk", pages + 64)
     try:
@@ -84,7 +84,7 @@ def test_a_disk_with_room_for_the_entries_but_not_their_pack(tmp_path, corpus_di
             cache_corpus(corpus, disk)
         assert "nothing half-written is kept" in str(info.value)
         assert not [p.name for p in disk.rglob("*.partial")]
-        assert len(list(disk.rglob("*.features.npy"))) == len(corpus.audio)  # kept
+        assert len(entry_files(disk)) == len(corpus.audio)  # kept
     finally:
         _unmount(disk)
 

@@ -18,6 +18,7 @@ from sklearn_headmotion import ContextWindow, FrameWise, Resampler
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import load_corpus, read_bvh, read_head_csv, write_head_csv
 from sklearn_headmotion.features import cached_features
+from tests.cache_files import entry_files
 from tests.test_output_folders import _assert_user_files_kept, _user_files
 from tests.threads import run_at_once
 
@@ -130,9 +131,8 @@ def test_concurrent_cache_writers_do_not_collide(tmp_path):
     )
     assert not errors
     files = [p.name for p in (tmp_path / "cache").rglob("*") if p.is_file()]
-    # Four entries and one pack of them, each with its checksums; no temporary left.
-    expected = ["features.npy"] * 4 + ["offsets.npy", "rows.npy"] + ["sums.npy"] * 5
-    assert sorted(name.split(".", 1)[1] for name in files) == expected
+    # Four entries and one pack of them (its entry and its rows); no temporary left.
+    assert sorted(name.split(".", 1)[1] for name in files) == ["entry"] * 5 + ["rows.npy"]
 
 
 def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):
@@ -155,12 +155,13 @@ def test_a_damaged_cache_file_is_computed_again_with_a_warning(tmp_path, damage)
     X = [np.arange(30.0).reshape(10, 3)]
     transformer = ContextWindow(width=1, step=1)
     cached_features(transformer, X, tmp_path)
-    (path,) = tmp_path.rglob("*.features.npy")
+    (path,) = entry_files(tmp_path)
     good = path.read_bytes()
     if damage == "truncated":
         path.write_bytes(good[: len(good) // 2])
     elif damage == "pickled":
-        np.save(path, np.array([{"a": 1}], dtype=object), allow_pickle=True)
+        with open(path, "wb") as handle:
+            np.save(handle, np.array([{"a": 1}], dtype=object), allow_pickle=True)
     elif damage == "data":  # one byte of the last value: the array still loads
         path.write_bytes(good[:-1] + bytes([good[-1] ^ 0x40]))
     else:

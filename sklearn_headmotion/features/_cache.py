@@ -124,7 +124,8 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
 
     Each utterance's features are computed on its own, in parallel (joblib, so on a Dask
     cluster inside :func:`~sklearn_headmotion.utils.dask_backend`), and saved as one
-    ``.npy`` file named by a hash of the input (a file's content, or an array's bytes),
+    entry of the cache (a file) named by a hash of the input (a file's content, or an
+    array's bytes),
     of the transformer's parameters and of the fitted state of its steps that learn in
     fit; files already in the cache are not computed again, and a damaged one
     (truncated, empty, not a feature matrix, data that fail its checksum) is computed

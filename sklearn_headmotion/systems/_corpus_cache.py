@@ -217,9 +217,8 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     cache.remove_dead_writers_temporaries()
     kinds = _KINDS + (("builtin",) if builtin is not None else ())
     keys = [entry_key(settings, _inputs_id(corpus, i)) for i in range(len(corpus.audio))]
-    entries = [cache.paths(key, kinds) for key in keys]
     missing = [i for i, key in enumerate(keys) if cache.missing(key, kinds)]
-    reporter = _Reporter(len(missing), len(entries) - len(missing), verbose > 0)
+    reporter = _Reporter(len(missing), len(keys) - len(missing), verbose > 0)
     tasks = (
         delayed(_compute_entry)(
             _one_utterance(corpus, i),
@@ -233,7 +232,7 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     )
     for _ in run_parallel(tasks, n_jobs=n_jobs, return_as="generator"):
         reporter.advance()
-    onsets = [np.load(paths["onsets"], allow_pickle=False) for paths in entries]
+    onsets = [cache.read(key, ["onsets"])["onsets"] for key in keys]
     return Bunch(
         X=cache.packed(keys, "features"),
         y=cache.packed(keys, "motion"),
@@ -241,8 +240,8 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
         onsets=onsets,
         folder=folder,
         computed=len(missing),
-        reused=len(entries) - len(missing),
-        bytes_read=sum(os.path.getsize(p) for paths in entries for p in paths.values()),
+        reused=len(keys) - len(missing),
+        bytes_read=sum(os.path.getsize(cache.path(key)) for key in keys),
     )
 
 

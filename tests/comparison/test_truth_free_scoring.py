@@ -182,7 +182,7 @@ def test_videos_are_predictions_against_a_truth_too(video_system, tmp_path):
     motion = read_predictions(video_system, truth, name="v", cache=cache)
     assert [m.shape for m in motion] == [(99, 3)] * 2
     assert np.std(motion[0], axis=0).max() > 0.1
-    assert len(list((cache / "tracked").rglob("*.head.npy"))) == 1  # one video, two copies
+    assert len(list((cache / "tracked").rglob("*.entry"))) == 1  # one video, two copies
 
 
 def test_a_gif_is_read_with_the_speech_beside_it(video_system):

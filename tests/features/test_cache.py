@@ -15,6 +15,7 @@ from sklearn_headmotion.datasets import (
 )
 from sklearn_headmotion.features import cached_features
 from sklearn_headmotion.features._audio_files import audio_length, read_audio
+from tests.cache_files import entry_files
 
 
 @pytest.fixture(scope="module")
@@ -76,10 +77,10 @@ def test_cache_computes_once_and_matches_the_transformer(mixed_rate_dir, tmp_pat
     corpus = load_corpus(mixed_rate_dir, lazy=True, frame_rate=25)
     features = make_features(sr=corpus.sr)
     X = cached_features(features, corpus.audio, tmp_path)
-    files = sorted(tmp_path.rglob("*.npy"))
+    files = sorted(tmp_path.rglob("*.*"))
     stamps = [f.stat().st_mtime_ns for f in files]
     again = cached_features(features, corpus.audio, tmp_path)
-    assert [f.stat().st_mtime_ns for f in sorted(tmp_path.rglob("*.npy"))] == stamps
+    assert [f.stat().st_mtime_ns for f in sorted(tmp_path.rglob("*.*"))] == stamps
     reference = features.fit_transform(corpus.audio)
     assert all(
         np.array_equal(a, b) and np.array_equal(a, c) for a, b, c in zip(reference, X, again)
@@ -87,10 +88,7 @@ def test_cache_computes_once_and_matches_the_transformer(mixed_rate_dir, tmp_pat
     other = cached_features(
         make_features(sr=corpus.sr, include_voicing=True), corpus.audio, tmp_path
     )
-    assert (
-        other[0].shape[1] == X[0].shape[1] + 3
-        and len(list(tmp_path.rglob("*.features.npy"))) == 12
-    )
+    assert other[0].shape[1] == X[0].shape[1] + 3 and len(entry_files(tmp_path)) == 12
     assert not list(tmp_path.rglob(".*.partial"))
 
 

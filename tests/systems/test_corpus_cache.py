@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from sklearn_headmotion import make_features
+from sklearn_headmotion import _disk_cache, make_features
 from sklearn_headmotion._disk_cache import DiskCache, entry_key
 from sklearn_headmotion.cli import main
 from sklearn_headmotion.datasets import load_corpus
@@ -21,9 +21,9 @@ def _entries(folder):
 
 
 def _features_file(corpus, folder, i):
-    """The cache file of utterance ``i``'s features."""
+    """The cache file of utterance ``i``'s features (its entry)."""
     key = entry_key(_corpus_cache._settings(corpus, None), _corpus_cache._inputs_id(corpus, i))
-    return DiskCache(folder, "features").paths(key, ["features"])["features"]
+    return DiskCache(folder, "features").path(key)
 
 
 def test_cached_corpus_equals_the_features_computed_in_memory(corpus_dir, tmp_path):
@@ -107,24 +107,23 @@ def test_a_full_disk_stops_with_a_message_and_leaves_no_partial_file(
     corpus_dir, tmp_path, monkeypatch
 ):
     folder = tmp_path / "cache"
-    real_save = np.save
+    real_replace = os.replace
     calls = []
 
-    def full_after_two(handle, array, **kwargs):
+    def full_after_two(source, target):
         calls.append(1)
-        if len(calls) > 2:
-            handle.write(b"\x93NUMPY partial")
+        if len(calls) > 2:  # the third entry's temporary written, not renamed
             raise OSError(errno.ENOSPC, "No space left on device")
-        return real_save(handle, array, **kwargs)
+        return real_replace(source, target)
 
-    monkeypatch.setattr(_corpus_cache.np, "save", full_after_two)
+    monkeypatch.setattr(_disk_cache.os, "replace", full_after_two)
     with pytest.raises(OSError, match="no space left on the device of the cache"):
         cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     names = [p.name for p in folder.rglob("*") if p.is_file()]
     assert not any(name.endswith(".partial") for name in names)
-    monkeypatch.setattr(_corpus_cache.np, "save", real_save)
+    monkeypatch.setattr(_disk_cache.os, "replace", real_replace)
     again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
-    assert again.computed == 10  # the first entry had only two of its files
+    assert (again.computed, again.reused) == (8, 2)  # the two entries written are whole
 
 
 def test_two_runs_sharing_a_cache_at_once(corpus_dir, tmp_path):
