@@ -28,8 +28,18 @@ Targets (printed met / not met):
 
 Memory and time are projected to 12 h (IEMOCAP) and 76 h (BEAT) from the fitted lines.
 
-Run: ``python benchmarks/bench_corpus_scale.py`` (over an hour on 2 cores; ``--sizes
-0.5 1`` for less); ``--quick``: two corpora of 72 and 108 s, ``compare --split`` alone.
+The files axis (``--axis files``): corpora of 1,000, 3,000 and 10,000 utterances of 1 s
+(BEAT's and IEMOCAP's sizes in files), each read by ``train --model natural``, and
+corpora of 1,000 and 3,000 utterances of 2.5 s read by ``compare --split`` (its velocity
+spectrum needs more than 2 s), with the most memory mappings any one process of the run held
+(``/proc/PID/maps``; Linux stops a process at ``vm.max_map_count``, 65,530 by default),
+the peak memory, the time, and the features' real-time factor (``compare --split``'s
+features stage, two jobs). Target (#58): the peak mappings at 10,000 utterances minus
+those at 1,000, at most 500.
+
+Run: ``python benchmarks/bench_corpus_scale.py`` (both axes, over an hour on 2 cores;
+``--sizes 0.5 1`` or ``--axis files --files 1000 3000`` for less); ``--quick``: two
+corpora of 72 and 108 s (``compare --split`` alone) and two of 60 and 180 utterances.
 """
 
 import json
@@ -43,7 +53,7 @@ from pathlib import Path
 
 import numpy as np
 import soundfile
-from _bench import benchmark_parser, quick_note, verdict
+from _bench import benchmark_parser, quick_note, record_data, verdict
 
 from sklearn_headmotion import load_corpus, make_talking_head_corpus
 from sklearn_headmotion.comparison import run_comparison
@@ -86,6 +96,38 @@ def write_corpus(folder, hours, seed):
     return total
 
 
+def write_short_corpus(folder, n_utterances, seconds, seed):
+    """``n_utterances`` of ``seconds`` each (the start of synthetic sentences of at
+    least 2 s), written chunk by chunk; a folder a previous run wrote whole is kept."""
+    if (folder / "speakers.csv").exists():
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    rows, k = ["utterance_id,speaker"], 0
+    while k < n_utterances:
+        chunk = make_talking_head_corpus(
+            n_utterances=CHUNK, duration=(max(seconds, 2.0),) * 2, random_state=seed + k
+        )
+        samples, frames = int(seconds * chunk.sr), int(seconds * chunk.frame_rate)
+        for audio, head in zip(chunk.audio, chunk.head):
+            if k == n_utterances:
+                break
+            uid = f"u{k:05d}"
+            soundfile.write(folder / f"{uid}.wav", audio[:samples], chunk.sr, subtype="PCM_16")
+            write_head_csv(folder / f"{uid}.csv", head[:frames], chunk.frame_rate)
+            rows.append(f"{uid},s{k % N_SPEAKERS:02d}")
+            k += 1
+    (folder / "speakers.csv").write_text("\n".join(rows) + "\n")
+
+
+def _mappings(pid):
+    """How many memory mappings process ``pid`` holds (0 once it has ended)."""
+    try:
+        with open(f"/proc/{pid}/maps", "rb") as maps:
+            return sum(1 for _ in maps)
+    except OSError:
+        return 0
+
+
 def _children(pid):
     """Every descendant of ``pid`` (read from /proc)."""
     parents = {}
@@ -124,12 +166,15 @@ def run_measured(command):
     start = time.perf_counter()
     with tempfile.TemporaryFile("w+") as err:
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=err, text=True)
-        own, total = np.zeros(len(SIZES)), np.zeros(len(SIZES))
+        own, total, maps = np.zeros(len(SIZES)), np.zeros(len(SIZES)), 0
         while process.poll() is None:
             mine = _memory(process.pid)
             own = np.maximum(own, mine)
-            children = (_memory(c) for c in _children(process.pid))
-            total = np.maximum(total, mine + sum(children, np.zeros(len(SIZES))))
+            children = _children(process.pid)
+            total = np.maximum(
+                total, mine + sum((_memory(c) for c in children), np.zeros(len(SIZES)))
+            )
+            maps = max([maps, _mappings(process.pid)] + [_mappings(c) for c in children])
             time.sleep(SAMPLE_EVERY)
         seconds = time.perf_counter() - start
         err.seek(0)
@@ -147,6 +192,7 @@ def run_measured(command):
         "total": total[0],
         "total_file": total[1],
         "total_rss": total[2],
+        "mappings": maps,
         "stderr": stderr,
     }
 
@@ -218,6 +264,78 @@ def measure(sizes, cv_sizes, work, train):
                 f"{row['total_rss'] / 1e9:4.2f} GB)"
             )
     return rows
+
+
+#: The commands of the files axis: the length of their utterances (s) and their options.
+#: The comparison's velocity spectrum needs utterances longer than its Welch segment (2 s).
+FILES_COMMANDS = {
+    "train natural": (1.0, ["train", "--model", "natural", "--n-jobs", "2", "-o", "{out}.skops"]),
+    "compare --split": (2.5, ["compare", "--split", "--n-jobs", "2", "--out", "{out}"]),
+}
+
+
+def measure_files(counts, compare_counts, work):
+    """``train --model natural`` on corpora of ``counts`` utterances of 1 s and
+    ``compare --split`` on ``compare_counts`` of 2.5 s, each on a new cache: a table of rows."""
+    rows = []
+    for name, (seconds, options) in FILES_COMMANDS.items():
+        for count in counts if name.startswith("train") else compare_counts:
+            folder = work / f"corpus_{count}x{seconds:g}s"
+            write_short_corpus(folder, count, seconds, seed=2000)
+            out = work / f"files_{name.split()[0]}_{count}"
+            cache = work / f"cache_{name.split()[0]}_{count}"
+            args = [o.format(out=out) for o in options]
+            row = run_measured(headmotion(*args, "--corpus", str(folder), "--cache", str(cache)))
+            row.update(name=name, files=count, utterance_seconds=seconds)
+            features = ""
+            if name == "compare --split":
+                timings = json.loads((out / "results.json").read_text())["timings"]
+                row["features"] = timings["features"]
+                speed = count * seconds / row["features"]
+                features = f", features {row['features']:.1f} s ({speed:.0f}x real time)"
+            rows.append(row)
+            print(
+                f"  {name} on {count} utterances of {seconds:g} s: {row['seconds']:.1f} s"
+                f"{features}; peak mappings of one process {row['mappings']}; peak memory "
+                f"{row['total'] / 1e9:.2f} GB all processes"
+            )
+    return rows
+
+
+def report_files(rows, counts):
+    """The files axis's target, met or not."""
+    ok = True
+    print("\n== files axis")
+    for name in dict.fromkeys(r["name"] for r in rows):
+        mine = [r for r in rows if r["name"] == name]
+        first, last = mine[0], mine[-1]
+        growth = last["mappings"] - first["mappings"]
+        met = growth <= 500
+        if (first["files"], last["files"]) == (1000, 10000):  # the target's sizes
+            ok &= met
+            judged = f"(target <= 500): {verdict(met)}"
+        else:
+            judged = "(the target is judged from 1,000 to 10,000 utterances)"
+        print(
+            f"peak mappings {name}: {last['mappings']} at {last['files']} utterances - "
+            f"{first['mappings']} at {first['files']} = {growth} {judged}"
+        )
+        per_file = [r["seconds"] / r["files"] * 1000 for r in mine]
+        print(
+            f"  {name}: ms per utterance "
+            + ", ".join(f"{v:.1f} at {r['files']}" for v, r in zip(per_file, mine))
+            + "; peak memory GB "
+            + ", ".join(f"{r['total'] / 1e9:.2f}" for r in mine)
+        )
+    record_data(
+        "files_axis",
+        [
+            {k: r[k] for k in ("name", "files", "seconds", "mappings", "total", "features")
+             if k in r}
+            for r in rows
+        ],
+    )  # fmt: skip
+    return ok
 
 
 def report(rows, sizes, work):
@@ -297,13 +415,22 @@ def main():
     parser.add_argument(
         "--no-train", action="store_true", help="leave out the train commands (compare only)"
     )
+    parser.add_argument("--files", type=int, nargs="+", default=[1000, 3000, 10000])
+    parser.add_argument("--compare-files", type=int, nargs="+", default=[1000, 3000])
+    parser.add_argument("--axis", choices=("hours", "files", "both"), default="both")
     args = parser.parse_args()
     quick_note(args.quick)
     sizes, cv_sizes = (args.sizes, args.cv_sizes) if not args.quick else ([0.02, 0.03], [])
+    counts = args.files if not args.quick else [60, 180]
+    compare_counts = args.compare_files if not args.quick else [60]
+    ok = True
     with tempfile.TemporaryDirectory(prefix="bench-corpus-scale-") as temporary:
         work = Path(args.work or temporary)
-        rows = measure(sizes, cv_sizes, work, train=not (args.quick or args.no_train))
-        ok = report(rows, sizes, work)
+        if args.axis in ("hours", "both"):
+            rows = measure(sizes, cv_sizes, work, train=not (args.quick or args.no_train))
+            ok &= report(rows, sizes, work)
+        if args.axis in ("files", "both"):
+            ok &= report_files(measure_files(counts, compare_counts, work), counts)
     print(f"\nall targets: {verdict(ok)}")
     return 0
 

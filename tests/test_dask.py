@@ -107,3 +107,18 @@ def test_an_address_without_a_scheduler_is_a_clear_error(capsys):
     argv += ["--scheduler-timeout", "1"]
     assert main(argv) == 1
     assert "tcp://127.0.0.1:9" in capsys.readouterr().err
+
+
+def test_a_corpus_folder_compared_on_the_cluster_matches_the_local_run(
+    scheduler, corpus_dir, tmp_path, capsys
+):
+    # The workers compute the features into the cache, and read the features, the
+    # motion and the predictions from it by their files' names.
+    common = ["compare", "--quick", "--split", "--corpus", str(corpus_dir)]
+    local = [*common, "--cache", str(tmp_path / "local"), "--out", str(tmp_path / "here")]
+    assert main(local) == 0
+    on_cluster = [*common, "--cache", str(tmp_path / "shared"), "--out", str(tmp_path / "dask")]
+    assert main([*on_cluster, "--scheduler", scheduler]) == 0
+    assert "running on the Dask cluster" in capsys.readouterr().err
+    assert entry_files(tmp_path / "shared")  # written by the workers
+    assert _scores(tmp_path / "here") == _scores(tmp_path / "dask")

@@ -591,7 +591,8 @@ def _compared_in(
         predictions={
             condition: pred for system in fitted for condition, pred in system.conditions.items()
         },
-        y_test=scoring.y,
+        # Views of the cache's pack: they stay readable once a temporary cache is gone.
+        y_test=list(scoring.y),
         test_ids=[str(corpus.utterance_ids[i]) for i in data.scored],
         test_speakers=[str(corpus.speakers[i]) for i in data.scored],
         per_utterance=per_utterance,
