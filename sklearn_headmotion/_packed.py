@@ -14,7 +14,6 @@ file's missing room is SIGBUS): a full disk is an ``OSError`` with its reason.
 """
 
 import functools
-import io
 import os
 import threading
 import weakref
@@ -25,7 +24,7 @@ import numpy as np
 from ._files import _temporary_name, _uninterrupted, reserve_space
 from ._sequences import LazyRecordings
 
-__all__ = ["packed_sequences", "read_rows", "write_packed"]
+__all__ = ["PackWriter", "packed_sequences", "read_rows", "write_packed"]
 
 #: The mappings of packed files open in this process, by path: one each, kept while
 #: any view of it lives.
@@ -69,11 +68,86 @@ def packed_sequences(path, offsets):
     return LazyRecordings(functools.partial(read_rows, os.fspath(path)), bounds)
 
 
+#: Bytes of a packed file's header: room for any shape, so that it is written last.
+_HEADER_BYTES = 128
+
+
 def _header(n_rows, width):
-    header = io.BytesIO()
-    info = {"descr": "<f8", "fortran_order": False, "shape": (int(n_rows), int(width))}
-    np.lib.format.write_array_header_1_0(header, info)
-    return header.getvalue()
+    """A ``.npy`` (1.0) header of ``_HEADER_BYTES`` for float64 rows of ``width``."""
+    text = repr({"descr": "<f8", "fortran_order": False, "shape": (int(n_rows), int(width))})
+    body = text.encode("latin1").ljust(_HEADER_BYTES - 11) + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(body).to_bytes(2, "little") + body
+
+
+class PackWriter:
+    """Sequences appended one at a time to a packed file, which appears whole at the end.
+
+    The sequences are written as they come (only one is in memory) under a temporary
+    name; :meth:`close` writes the header (the count of rows is known then) and renames
+    the file into place; an error, or :meth:`discard`, removes the temporary.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write.
+    reserve : int, default=0
+        Bytes of data to reserve first (a full disk is then an error at once).
+    """
+
+    def __init__(self, path, reserve=0):
+        self.path = os.fspath(path)
+        self._temporary = _temporary_name(self.path)
+        self._handle = open(self._temporary, "wb")  # noqa: SIM115 (closed in close/discard)
+        self.offsets, self.checksum, self.width = [0], 0, None
+        try:
+            reserve_space(self._handle, _HEADER_BYTES + int(reserve))
+            self._handle.write(bytes(_HEADER_BYTES))
+        except BaseException:
+            self.discard()
+            raise
+
+    def append(self, sequence):
+        """Write one sequence (2-D; every one of the same width), converted to float64."""
+        data = np.ascontiguousarray(sequence, dtype="<f8")
+        if data.ndim != 2 or (self.width is not None and data.shape[1] != self.width):
+            raise ValueError(
+                f"sequence {len(self.offsets) - 1} has shape {data.shape}; the packed "
+                f"sequences are 2-D of one width ({self.width})"
+            )
+        self.width = data.shape[1]
+        raw = data.view(np.uint8).reshape(-1)
+        try:
+            self._handle.write(raw)
+        except BaseException:
+            self.discard()
+            raise
+        self.checksum = zlib.crc32(raw, self.checksum)
+        self.offsets.append(self.offsets[-1] + len(data))
+
+    def close(self):
+        """Write the header and put the file in place.
+
+        Returns
+        -------
+        LazyRecordings
+            The sequences, read back as views of one mapping of the file.
+        """
+        try:
+            self._handle.seek(0)
+            self._handle.write(_header(self.offsets[-1], self.width or 0))
+            self._handle.close()
+            with _uninterrupted():
+                os.replace(self._temporary, self.path)
+        except BaseException:
+            self.discard()
+            raise
+        return packed_sequences(self.path, self.offsets)
+
+    def discard(self):
+        """Give up: the temporary is removed, nothing is put in place."""
+        self._handle.close()
+        if os.path.lexists(self._temporary):
+            os.remove(self._temporary)
 
 
 def write_packed(path, sequences, lengths, width):
@@ -86,7 +160,7 @@ def write_packed(path, sequences, lengths, width):
     sequences : iterable of ndarray of shape (lengths[i], width)
         The sequences, read one at a time (a generator keeps one in memory).
     lengths : sequence of int
-        Their lengths, known before (the file's header holds the total).
+        Their lengths, known before (the file's room is reserved for them).
     width : int
         Their common number of columns.
 
@@ -105,31 +179,17 @@ def write_packed(path, sequences, lengths, width):
     ValueError
         A sequence has another shape than announced.
     """
-    path = os.fspath(path)
-    offsets = np.concatenate([[0], np.cumsum(lengths, dtype=np.int64)]).astype(np.int64)
-    header = _header(offsets[-1], width)
-    temporary = _temporary_name(path)
-    checksum = 0
-    try:
-        with open(temporary, "wb") as handle:
-            reserve_space(handle, len(header) + int(offsets[-1]) * int(width) * 8)
-            handle.write(header)
-            count = 0
-            for count, (sequence, length) in enumerate(zip(sequences, lengths), start=1):
-                data = np.ascontiguousarray(sequence, dtype="<f8")
-                if data.shape != (length, width):
-                    raise ValueError(
-                        f"sequence {count - 1} has shape {data.shape}, expected "
-                        f"({length}, {width})"
-                    )
-                raw = data.view(np.uint8).reshape(-1)
-                checksum = zlib.crc32(raw, checksum)
-                handle.write(raw)
-            if count != len(lengths):
-                raise ValueError(f"{count} sequences given, {len(lengths)} announced")
-        with _uninterrupted():
-            os.replace(temporary, path)
-    finally:
-        if os.path.lexists(temporary):
-            os.remove(temporary)
-    return offsets, checksum
+    writer = PackWriter(path, reserve=int(np.sum(lengths, dtype=np.int64)) * int(width) * 8)
+    for i, (sequence, length) in enumerate(zip(sequences, lengths)):
+        if np.shape(sequence) != (length, width):
+            writer.discard()
+            raise ValueError(
+                f"sequence {i} has shape {np.shape(sequence)}, expected ({length}, {width})"
+            )
+        writer.append(sequence)
+    if len(writer.offsets) - 1 != len(lengths):
+        writer.discard()
+        raise ValueError(f"{len(writer.offsets) - 1} sequences given, {len(lengths)} announced")
+    writer.width = int(width)
+    writer.close()
+    return np.asarray(writer.offsets, dtype=np.int64), writer.checksum

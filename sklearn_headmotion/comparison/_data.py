@@ -48,7 +48,11 @@ def scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
     scored = data.scored
     # The cache's pack and the utterances' bounds: a task reads the motion itself.
-    y = data.y.subset(scored) if isinstance(data.y, LazyRecordings) else [data.y[i] for i in scored]
+    y = (
+        data.y.subset(scored)
+        if isinstance(data.y, LazyRecordings)
+        else [data.y[i] for i in scored]
+    )
     column = names.index("log_energy")
     energy = [np.array(data.X[i][:, column]) for i in scored]
     onsets = [data.onsets[i] for i in scored]

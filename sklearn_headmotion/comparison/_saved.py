@@ -43,6 +43,8 @@ def remove_dead_runs_predictions(folder):
 def new_predictions_folder(parent):
     """A new folder for a run's predictions in ``parent`` (None: the temporary folder),
     after removing those of dead runs there."""
+    if parent is not None:
+        os.makedirs(parent, exist_ok=True)
     remove_dead_runs_predictions(parent)
     return tempfile.mkdtemp(prefix=f"{PREDICTIONS_PREFIX}{os.getpid()}-", dir=parent)
 

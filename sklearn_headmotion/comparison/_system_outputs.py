@@ -30,7 +30,9 @@ matches them to a truth's utterances (``score --truth``, ``compare --predictions
 """
 
 import os
+import shutil
 import warnings
+import weakref
 from numbers import Real
 from pathlib import Path
 
@@ -40,10 +42,12 @@ from sklearn.utils import Bunch
 from .._compat import Interval, StrOptions, validate_params
 from .._disk_cache import DiskCache, entry_key, identity
 from .._files import raise_if_unreadable
+from .._packed import PackWriter
 from ..datasets._layouts import SPEAKERS_FILE
 from ..datasets._pose_formats import read_pose
 from ..features import Resampler, read_audio
 from ..features._energy import speech_energy
+from ._saved import new_predictions_folder
 
 __all__ = [
     "OUTPUT_SUFFIXES",
@@ -267,10 +271,13 @@ def _diversity(takes, path):
     return motion_diversity([np.stack([t[:n] for t in takes])]).spread
 
 
-def _empty_outputs():
-    fields = ("ids", "motion", "seconds", "diversity", "energy", "speech", "files", "videos",
-              "omitted")  # fmt: skip
-    return Bunch(**{field: [] for field in fields}, n_tracked=0, n_from_cache=0)
+def _empty_outputs(motion=None):
+    """Empty outputs; ``motion`` collects the motion (a list, or a
+    :class:`~sklearn_headmotion._packed.PackWriter` that writes each as it comes)."""
+    fields = ("ids", "seconds", "diversity", "energy", "speech", "files", "videos", "omitted")
+    outputs = Bunch(**{field: [] for field in fields}, n_tracked=0, n_from_cache=0)
+    outputs.motion = [] if motion is None else motion
+    return outputs
 
 
 def _read_one(outputs, uid, paths, *, frame_rate, speech, center, pose_rate, sr, video):
@@ -405,6 +412,22 @@ def read_system_outputs(
     (['utt000', 'utt001'], True)
     >>> folder.cleanup()
     """
+    return _read_outputs(
+        folder,
+        name=name,
+        frame_rate=frame_rate,
+        ids=ids,
+        speech=speech,
+        center=center,
+        pose_rate=pose_rate,
+        sr=sr,
+        video={"crop": crop, "largest_face": largest_face, "cache": cache},
+    )
+
+
+def _read_outputs(folder, *, name, frame_rate, ids, speech, center, pose_rate, sr, video,
+                  motion=None):  # fmt: skip
+    """:func:`read_system_outputs`, the motion collected by ``motion`` (a list if None)."""
     root = Path(folder)
     raise_if_unreadable(root, f"the folder of {name!r}", folder=True)
     if not root.is_dir():
@@ -413,7 +436,7 @@ def read_system_outputs(
         raise FileNotFoundError(f"{name!r}: folder not found: {os.fspath(folder)!r}.")
     found = output_files(root, name)
     wanted = list(found) if ids is None else [str(uid) for uid in ids]
-    outputs = _empty_outputs()
+    outputs = _empty_outputs(motion)
     outputs.missing = [uid for uid in wanted if uid not in found]
     outputs.unmatched = sorted(
         os.fspath(p.relative_to(root))
@@ -421,7 +444,6 @@ def read_system_outputs(
         if uid not in set(wanted)
         for p in paths
     )
-    video = {"crop": crop, "largest_face": largest_face, "cache": cache}
     for uid in wanted:
         if uid in found:
             _read_one(
@@ -597,8 +619,10 @@ def read_predictions(
 
     Returns
     -------
-    list of ndarray of shape (n_frames_i, 3)
-        One per corpus utterance, in the corpus's order, at its ``frame_rate``.
+    LazyRecordings of ndarray of shape (n_frames_i, 3)
+        One per corpus utterance, in the corpus's order, at its ``frame_rate``: read
+        one file at a time into a packed file (in ``cache``, else the temporary
+        folder; removed when the result is), each a read-only view of it.
 
     Raises
     ------
@@ -634,17 +658,30 @@ def read_predictions(
     what = f"the predictions {name!r}" if name else "the predictions"
     if Path(folder).is_dir():
         _check_not_the_truth(folder, corpus)
-    outputs = read_system_outputs(
-        folder,
-        name=name or "the predictions",
-        frame_rate=float(corpus.frame_rate),
-        ids=list(corpus.utterance_ids),
-        speech=False,
-        center=center,
-        pose_rate=pose_rate,
-        crop=crop,
-        largest_face=largest_face,
-        cache=cache,
-    )
-    _check_against_truth(outputs, corpus, folder, what, tolerance)
-    return outputs.motion
+    # Each prediction is written to a packed file as it is read: one in memory at a time.
+    saved = new_predictions_folder(cache)
+    writer = None
+    try:
+        writer = PackWriter(os.path.join(saved, "motion.npy"))
+        outputs = _read_outputs(
+            folder,
+            name=name or "the predictions",
+            frame_rate=float(corpus.frame_rate),
+            ids=list(corpus.utterance_ids),
+            speech=False,
+            center=center,
+            pose_rate=pose_rate,
+            sr=16000,
+            video={"crop": crop, "largest_face": largest_face, "cache": cache},
+            motion=writer,
+        )
+        _check_against_truth(outputs, corpus, folder, what, tolerance)
+        motion = writer.close()
+    except BaseException:
+        if writer is not None:
+            writer.discard()
+        shutil.rmtree(saved, ignore_errors=True)
+        raise
+    # The file goes with the last reader of it (every slice and subset shares the loader).
+    weakref.finalize(motion.loader, shutil.rmtree, saved, ignore_errors=True)
+    return motion
