@@ -364,6 +364,13 @@ def atomic_output(path, *, overwrite=False, directory=False):
 
 #: The file in a folder the package writes that lists what it wrote there.
 MANIFEST_NAME = ".headmotion-manifest.json"
+#: Names recorded since the manifest was last written, one per line: a name is
+#: appended here (not the whole manifest written again), so that writing n files
+#: into a folder costs O(n); the manifest takes them in when the journal grows as
+#: long as it.
+JOURNAL_NAME = ".headmotion-manifest.journal"
+#: The package's own bookkeeping files in a folder it writes.
+_BOOKKEEPING = {MANIFEST_NAME, JOURNAL_NAME}
 #: The names of :func:`atomic_output`'s temporaries.
 _TEMPORARY = re.compile(r"^\..+\.\d+-[0-9a-f]{12}\.partial$")
 _MANIFEST_FORMAT = "sklearn_headmotion output folder"
@@ -432,6 +439,9 @@ class OutputFolder:
         self.overwrite = overwrite
         self.inputs = [os.fspath(p) for p in inputs]
         self._created = []
+        # The manifest as last read: its file's identity, its names, the journal's
+        # length read so far and its lines.
+        self._known = None
         for source in self.inputs:
             if os.path.isdir(source) and _is_same_or_ancestor(source, self.path):
                 raise ValueError(
@@ -461,13 +471,23 @@ class OutputFolder:
         """Where the manifest is."""
         return os.path.join(self.path, MANIFEST_NAME)
 
+    @property
+    def journal_path(self):
+        """Where the names recorded since the manifest was written are."""
+        return os.path.join(self.path, JOURNAL_NAME)
+
     def _entries(self):
-        """The folder's entries but the manifest and the package's own temporaries."""
-        return [e for e in os.listdir(self.path) if e != MANIFEST_NAME and not _TEMPORARY.match(e)]
+        """The folder's entries but the bookkeeping files and the package's temporaries."""
+        return [
+            e for e in os.listdir(self.path) if e not in _BOOKKEEPING and not _TEMPORARY.match(e)
+        ]
 
     def _check_is_ours(self):
+        if os.path.isfile(self.manifest_path):  # the folder is the package's: no listing
+            self._read_manifest()
+            return
         entries = self._entries()
-        if entries and not os.path.isfile(self.manifest_path):
+        if entries:
             shown = ", ".join(sorted(entries)[:3]) + (", ..." if len(entries) > 3 else "")
             raise ValueError(
                 f"{self.path!r} holds files ({shown}) that this package did not write (it "
@@ -477,8 +497,26 @@ class OutputFolder:
         self._read_manifest()
 
     def _read_manifest(self):
-        if not os.path.isfile(self.manifest_path):
+        """Every name the package recorded in the folder: the manifest's and the
+        journal's (each read again only where it changed since)."""
+        try:
+            stat = os.stat(self.manifest_path)
+        except FileNotFoundError:
             return set()
+        identity = (stat.st_ino, stat.st_mtime_ns, stat.st_size)
+        if self._known is None or self._known[0] != identity:
+            self._known = [identity, self._manifest_names(), 0, 0]
+        _, names, offset, lines = self._known
+        with contextlib.suppress(FileNotFoundError), open(self.journal_path, "rb") as journal:
+            journal.seek(offset)
+            added = journal.read()
+            # A line cut short (a writer killed mid-line) recorded nothing: not read.
+            complete = added[: added.rfind(b"\n") + 1]
+            names.update(line.decode("utf-8") for line in complete.splitlines() if line)
+            self._known[2:] = [offset + len(complete), lines + complete.count(b"\n")]
+        return names
+
+    def _manifest_names(self):
         try:
             with open(self.manifest_path, encoding="utf-8") as handle:
                 document = json.load(handle)
@@ -561,7 +599,20 @@ class OutputFolder:
         self._created += make_output_folders(self.path)
         with _folder_lock(self.path):
             self._check_is_ours()
-            self._write_manifest(self._read_manifest() | set(relatives))
+            listed = self._read_manifest()
+            new = sorted(set(relatives) - listed)
+            journalled = 0 if self._known is None else self._known[3]
+            if not os.path.isfile(self.manifest_path) or journalled + len(new) > max(
+                len(listed) - journalled, 64
+            ):
+                # The manifest takes the journal in (amortised O(1) a name).
+                self._write_manifest(listed | set(new))
+                with contextlib.suppress(FileNotFoundError):
+                    os.remove(self.journal_path)
+                self._known = None
+            elif new:
+                with open(self.journal_path, "a", encoding="utf-8") as journal:
+                    journal.write("".join(f"{name}\n" for name in new))
 
     def claim(self, name, *, overwrite=None):
         """Check ``name`` and record it in the manifest; the caller then writes it.
@@ -613,6 +664,7 @@ class OutputFolder:
         if not self._created:
             return
         with contextlib.suppress(OSError):
-            if not self._entries() and set(os.listdir(self.path)) <= {MANIFEST_NAME}:
-                os.remove(self.manifest_path)
+            if not self._entries() and set(os.listdir(self.path)) <= _BOOKKEEPING:
+                for name in _BOOKKEEPING & set(os.listdir(self.path)):
+                    os.remove(os.path.join(self.path, name))
         remove_created_folders(self._created)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from sklearn_headmotion._files import MANIFEST_NAME, OutputFolder
+from sklearn_headmotion._files import JOURNAL_NAME, MANIFEST_NAME, OutputFolder
 from sklearn_headmotion.cli import main
 
 
@@ -105,7 +105,7 @@ def test_a_failed_sub_folder_keeps_the_old_one_and_a_new_folder_is_removed(tmp_p
         (tmp_path / "out" / os.path.basename(partial) / "c.mp4").write_bytes(b"half")
         raise RuntimeError("the renderer failed")
     assert (tmp_path / "out" / "clips" / "c.mp4").read_bytes() == b"old"
-    assert sorted(os.listdir(tmp_path / "out")) == [MANIFEST_NAME, "clips"]
+    assert set(os.listdir(tmp_path / "out")) - {JOURNAL_NAME} == {MANIFEST_NAME, "clips"}
 
 
 def test_missing_parents_are_created_and_removed_again_when_nothing_is_written(tmp_path):
@@ -246,3 +246,25 @@ def test_dead_writers_temporaries_are_removed_and_the_folder_listed_once(tmp_pat
     assert not dead.exists() and alive.exists() and users.exists()
     assert listed.count(os.fspath(tmp_path)) == 1  # 50 writes, one listing: O(n)
     assert len(list(tmp_path.glob("*.csv"))) == 50
+
+
+def test_names_recorded_one_by_one_are_journalled_and_taken_into_the_manifest(tmp_path):
+    out = OutputFolder(tmp_path / "out")
+    names = [f"clip_{i:04d}.csv" for i in range(300)]
+    for name in names:
+        with open(out.claim(name), "w") as handle:
+            handle.write("x\n")
+    # Another process (a new object) sees every name, from the manifest and the journal.
+    again = OutputFolder(tmp_path / "out", overwrite=True)
+    assert again._read_manifest() == set(names)
+    manifest = json.loads((tmp_path / "out" / MANIFEST_NAME).read_text())["files"]
+    journal = tmp_path / "out" / JOURNAL_NAME
+    journalled = journal.read_text().split() if journal.exists() else []
+    assert set(manifest) | set(journalled) == set(names)
+    assert len(journalled) <= max(len(manifest), 64)  # the manifest took the rest in
+    # A line cut short by a writer killed mid-line records nothing.
+    with open(journal, "a") as handle:
+        handle.write("half_writ")
+    assert "half_writ" not in OutputFolder(tmp_path / "out")._read_manifest()
+    with pytest.raises(FileExistsError):
+        OutputFolder(tmp_path / "out").claim(names[-1])
