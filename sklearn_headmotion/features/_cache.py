@@ -80,11 +80,63 @@ def _source_id(X, i):
     return identity(item)
 
 
-def _compute_one(transformer, item, cache, key):
-    """Features of one utterance (a one-item collection) into its entry of ``cache``."""
-    features = transformer.transform(item)[0]
-    cache.write(key, {"features": np.asarray(features, dtype=np.float64)})
-    return len(features)
+#: Bytes of input (audio files or arrays) computed by one task: many short utterances
+#: share a task, so that what every call costs besides the features themselves
+#: (validating the parameters, limiting the threads, a task's dispatch) is paid once
+#: for them; a long one has a task of its own.
+_TASK_BYTES = 4 * 2**20
+
+
+def _input_bytes(X, i):
+    """The size of utterance ``i``'s input: its files (the parts of its key that are
+    files), or its array."""
+    item = X.keys[i] if isinstance(X, LazyRecordings) else X[i]
+    parts = item if isinstance(item, tuple) else (item,)
+    sizes = [
+        (os.path.getsize(p) if os.path.isfile(p) else 0)
+        if isinstance(p, (str, os.PathLike))
+        else np.asarray(p).nbytes
+        for p in parts
+    ]
+    return sum(sizes)
+
+
+def runs_by_input_size(X, indices):
+    """``indices`` in runs of at most :data:`_TASK_BYTES` of input (one at least)."""
+    runs, size = [[]], 0
+    for i in indices:
+        n_bytes = _input_bytes(X, i)
+        if runs[-1] and size + n_bytes > _TASK_BYTES:
+            runs.append([])
+            size = 0
+        runs[-1].append(i)
+        size += n_bytes
+    return runs
+
+
+def _some(X, indices):
+    return X.subset(indices) if isinstance(X, LazyRecordings) else [X[i] for i in indices]
+
+
+def _compute_some(transformer, items, cache, keys, indices):
+    """Features of some utterances (a collection; ``indices`` their places in ``X``)
+    into their entries of ``cache``.
+
+    Where the collection fails, its utterances are computed one by one, so that the
+    error names the one utterance that fails, by its place in ``X``.
+    """
+    try:
+        features = transformer.transform(items)
+    except (ValueError, TypeError, OSError):
+        features = []
+        for j, i in enumerate(indices):
+            try:
+                features.append(transformer.transform(_some(items, [j]))[0])
+            except (ValueError, TypeError, OSError) as err:
+                raise type(err)(f"utterance X[{i}]: {err}") from err
+    for key, one in zip(keys, features):
+        cache.write(key, {"features": np.asarray(one, dtype=np.float64)})
+    return len(keys)
 
 
 def _settings_key(transformer):
@@ -103,10 +155,6 @@ def _not_features(array):
     if array.ndim == 2 and array.dtype == np.float64 and len(array):
         return None
     return f"an array of shape {array.shape} and dtype {array.dtype}"
-
-
-def _one(X, i):
-    return X.subset([i]) if isinstance(X, LazyRecordings) else [X[i]]
 
 
 @validate_params(
@@ -180,10 +228,13 @@ def cached_features(transformer, X, directory, *, n_jobs=None, verbose=0):
         i for i, key in enumerate(keys) if cache.missing(key, ["features"], check=_not_features)
     ]
     if missing:
-        fitted = _ready(transformer, _one(X, missing[0]))
+        fitted = _ready(transformer, _some(X, missing[:1]))
         run_parallel(
             # A lazy item travels as its file names: the worker reads the file itself.
-            (delayed(_compute_one)(fitted, _one(X, i), cache, keys[i]) for i in missing),
+            (
+                delayed(_compute_some)(fitted, _some(X, run), cache, [keys[i] for i in run], run)
+                for run in runs_by_input_size(X, missing)
+            ),
             n_jobs=n_jobs,
             verbose=verbose,
         )

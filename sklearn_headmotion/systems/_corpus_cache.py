@@ -32,7 +32,7 @@ from .._disk_cache import (
 from .._sequences import LazyRecordings
 from ..features import Resampler
 from ..features._audio_files import read_audio
-from ..features._cache import _source_id
+from ..features._cache import _source_id, runs_by_input_size
 from ..features._spectral import resample
 from ..utils._parallel import N_JOBS, run_parallel
 from ._registry import FRAME_RATE, make_features
@@ -71,33 +71,48 @@ def _inputs_id(corpus, i):
     return identity(audio[i]) + "||" + identity(head[i])
 
 
-def _compute_entry(one, sr, builtin, cache, key, where):
-    """A worker's task: one utterance's features, motion and onsets into its entry.
-
-    ``one`` is a one-utterance corpus (lazy items travel as file names and are read
-    here); ``where`` names the utterance in errors.
-    """
+def _entries_of(some, sr, builtin):
+    """The arrays of the entries of the utterances of the corpus ``some``, in order."""
     from ..metrics import speech_onsets
 
+    items = [read_audio(x, sr) if isinstance(x, (str, os.PathLike)) else x for x in some.audio]
+    waves = [np.asarray(item, dtype=np.float32) for item in items]
+    heads = [np.asarray(head, dtype=float) for head in some.head]
+    arrays = {
+        "features": make_features(sr=sr).fit_transform(items),
+        "motion": Resampler(source_rate=some.frame_rate, target_rate=FRAME_RATE).fit_transform(
+            heads
+        ),
+        "onsets": speech_onsets(waves, sr=sr),
+    }
+    if builtin is not None:
+        theirs = [resample(wave, sr, builtin.sr) for wave in waves]
+        arrays["builtin"] = builtin.pipeline[:-1].transform(theirs)
+    return [
+        {kind: np.asarray(values[j], dtype=np.float64) for kind, values in arrays.items()}
+        for j in range(len(items))
+    ]
+
+
+def _compute_entries(some, sr, builtin, cache, keys, names):
+    """A worker's task: some utterances' features, motion and onsets into their entries.
+
+    ``some`` is a corpus of those utterances (lazy items travel as file names and are
+    read here); ``names`` name them in errors. Where they fail together, they are
+    computed one by one, so that the error names the one that fails.
+    """
     try:
-        item = one.audio[0]
-        if isinstance(item, (str, os.PathLike)):
-            item = read_audio(item, sr)
-        wave = np.asarray(item, dtype=np.float32)
-        head = np.asarray(one.head[0], dtype=float)
-        features = make_features(sr=sr).fit_transform([item])[0]
-        motion = Resampler(source_rate=one.frame_rate, target_rate=FRAME_RATE).fit_transform(
-            [head]
-        )[0]
-        onsets = speech_onsets([wave], sr=sr)[0]
-        extra = {}
-        if builtin is not None:
-            extra["builtin"] = builtin.pipeline[:-1].transform([resample(wave, sr, builtin.sr)])[0]
-    except ValueError as err:
-        raise ValueError(f"{where}: {err}") from err
-    arrays = {"features": features, "motion": motion, "onsets": onsets, **extra}
-    cache.write(key, {kind: np.asarray(a, dtype=np.float64) for kind, a in arrays.items()})
-    return len(features)
+        entries = _entries_of(some, sr, builtin)
+    except ValueError:
+        entries = []
+        for j, name in enumerate(names):
+            try:
+                entries += _entries_of(_utterances(some, [j]), sr, builtin)
+            except ValueError as err:
+                raise ValueError(f"{name}: {err}") from err
+    for key, arrays in zip(keys, entries):
+        cache.write(key, arrays)
+    return len(keys)
 
 
 def own_features(system, corpus):
@@ -107,13 +122,15 @@ def own_features(system, corpus):
     return not all(repr(ours[k]) == repr(theirs.get(k)) for k in ours if not k.endswith("n_jobs"))
 
 
-def _one_utterance(corpus, i):
-    def one(recordings):
-        if isinstance(recordings, LazyRecordings):
-            return recordings.subset([i])
-        return [recordings[i]]
+def _utterances(corpus, indices):
+    """The utterances ``indices`` of ``corpus``, as a corpus (lazy items stay lazy)."""
 
-    return Bunch(audio=one(corpus.audio), head=one(corpus.head), frame_rate=corpus.frame_rate)
+    def some(recordings):
+        if isinstance(recordings, LazyRecordings):
+            return recordings.subset(indices)
+        return [recordings[i] for i in indices]
+
+    return Bunch(audio=some(corpus.audio), head=some(corpus.head), frame_rate=corpus.frame_rate)
 
 
 def _utterance_name(corpus, i):
@@ -128,8 +145,8 @@ class _Reporter:
         self.n_missing, self.n_reused, self.enabled = n_missing, n_reused, enabled
         self.done, self.start, self.last = 0, time.perf_counter(), 0.0
 
-    def advance(self):
-        self.done += 1
+    def advance(self, count=1):
+        self.done += count
         now = time.perf_counter()
         if not self.enabled or (now - self.last < _PROGRESS_EVERY and self.done < self.n_missing):
             return
@@ -220,18 +237,18 @@ def cache_corpus(corpus, folder, *, builtin=None, n_jobs=None, verbose=0):
     missing = [i for i, key in enumerate(keys) if cache.missing(key, kinds)]
     reporter = _Reporter(len(missing), len(keys) - len(missing), verbose > 0)
     tasks = (
-        delayed(_compute_entry)(
-            _one_utterance(corpus, i),
+        delayed(_compute_entries)(
+            _utterances(corpus, run),
             corpus.sr,
             builtin,
             cache,
-            keys[i],
-            _utterance_name(corpus, i),
+            [keys[i] for i in run],
+            [_utterance_name(corpus, i) for i in run],
         )
-        for i in missing
+        for run in runs_by_input_size(corpus.audio, missing)  # short utterances share a task
     )
-    for _ in run_parallel(tasks, n_jobs=n_jobs, return_as="generator"):
-        reporter.advance()
+    for count in run_parallel(tasks, n_jobs=n_jobs, return_as="generator"):
+        reporter.advance(count)
     onsets = [cache.read(key, ["onsets"])["onsets"] for key in keys]
     return Bunch(
         X=cache.packed(keys, "features"),

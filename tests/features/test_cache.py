@@ -6,7 +6,7 @@ import pytest
 import soundfile
 from sklearn.preprocessing import StandardScaler
 
-from sklearn_headmotion import FrameWise, make_features
+from sklearn_headmotion import ContextWindow, FrameWise, make_features
 from sklearn_headmotion.datasets import (
     LazyRecordings,
     load_corpus,
@@ -101,3 +101,29 @@ def test_cache_refuses_an_unfitted_step_that_learns(mixed_rate_dir, tmp_path):
         cached_features(learning, corpus.audio, tmp_path)
     with pytest.raises(FileNotFoundError, match="nope.wav"):
         cached_features(make_features(), [str(tmp_path / "nope.wav")], tmp_path)
+
+
+def test_short_utterances_share_a_task_and_a_bad_one_is_named(tmp_path, monkeypatch):
+    from sklearn_headmotion.features import _cache
+
+    rng = np.random.default_rng(0)
+    X = [rng.normal(size=(n, 2)) for n in (30, 40, 25, 50, 35)]
+    transformer = ContextWindow(width=1, step=1)
+    calls = []
+    original = _cache._compute_some
+    monkeypatch.setattr(
+        _cache, "_compute_some", lambda *a: calls.append(len(a[3])) or original(*a)
+    )
+    cached = cached_features(transformer, X, tmp_path / "one", n_jobs=1)
+    assert calls == [5]  # every utterance in one task: a few kB of input
+    assert all(np.array_equal(a, b) for a, b in zip(cached, transformer.fit_transform(X)))
+    # Each with a task of its own where the inputs are larger than a task's share.
+    monkeypatch.setattr(_cache, "_TASK_BYTES", 1)
+    calls.clear()
+    cached_features(transformer, X, tmp_path / "own", n_jobs=1)
+    assert calls == [1] * 5
+    monkeypatch.setattr(_cache, "_TASK_BYTES", 4 * 2**20)
+    bad = [*X[:3], np.full((20, 2), np.nan), X[4]]
+    with pytest.raises(ValueError, match=r"utterance X\[3\]: .*NaN"):
+        cached_features(transformer, bad, tmp_path / "bad", n_jobs=1)
+    assert entry_files(tmp_path / "bad") == []  # nothing written for the task that failed
