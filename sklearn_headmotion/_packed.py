@@ -26,18 +26,21 @@ from ._sequences import LazyRecordings
 
 __all__ = ["PackWriter", "packed_sequences", "read_rows", "write_packed"]
 
-#: The mappings of packed files open in this process, by path: one each, kept while
-#: any view of it lives.
+#: The mappings of packed files open in this process, by path and file (a file
+#: written again under the same name is mapped anew): one each, kept while any view
+#: of it lives.
 _OPEN = weakref.WeakValueDictionary()
 _OPEN_LOCK = threading.Lock()
 
 
 def _mapping(path):
+    stat = os.stat(path)
+    key = (path, stat.st_ino, stat.st_mtime_ns, stat.st_size)
     with _OPEN_LOCK:
-        mapped = _OPEN.get(path)
+        mapped = _OPEN.get(key)
         if mapped is None:
             mapped = np.load(path, mmap_mode="r", allow_pickle=False)
-            _OPEN[path] = mapped
+            _OPEN[key] = mapped
     return mapped
 
 

@@ -75,7 +75,7 @@ def test_a_damaged_pack_is_named_and_packed_again(corpus_dir, tmp_path):
     first = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     before = [np.array(x) for x in first.X]
     (pack,) = first.X.loader.args
-    del first
+    held = [first.X[-1]]  # a view of the file about to be damaged, still held
     with open(pack, "rb") as handle:
         data = bytearray(handle.read())
     data[-3] ^= 0xFF  # one byte of the last value changed: the header intact, the data not
@@ -84,7 +84,10 @@ def test_a_damaged_pack_is_named_and_packed_again(corpus_dir, tmp_path):
     with pytest.warns(UserWarning, match=f"cache file {pack} is damaged.*checksum"):
         again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder)
     assert again.computed == 0
+    # Read from the file packed again, not from the damaged one still mapped.
     assert all(np.array_equal(a, b) for a, b in zip(again.X, before))
+    assert not np.array_equal(held[0], before[-1])
+    del held
 
 
 def test_a_process_maps_each_pack_once_however_many_utterances_it_reads(corpus_dir, tmp_path):
@@ -218,3 +221,12 @@ def test_a_file_changed_in_place_with_its_size_and_time_kept_is_computed_again(
     wav.write_bytes(bytes(data))
     os.utime(wav, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert cache_corpus(load_corpus(corpus_copy, lazy=True), folder).computed == 0
+
+
+def test_a_bad_utterance_among_short_ones_is_named(corpus_copy, tmp_path):
+    wav = sorted(corpus_copy.glob("*.wav"))[3]
+    wav.write_bytes(b"RIFF and nothing a decoder reads")
+    folder = tmp_path / "cache"
+    with pytest.raises(ValueError, match=rf"utterance 3 \({wav.stem}\): .*{wav.name}"):
+        cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
+    assert not list(folder.rglob("*.partial"))
