@@ -209,7 +209,10 @@ def _read_array(handle, *, skip=False):
     if layout is None:
         buffer = io.BytesIO(prefix + text)
         np.lib.format.read_magic(buffer)
-        shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(buffer)
+        try:
+            shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(buffer)
+        except Exception as err:  # NumPy's parser of damaged bytes raises several kinds
+            raise ValueError(f"an unreadable .npy header ({type(err).__name__}: {err})") from None
         if fortran_order or dtype.hasobject:
             raise ValueError(f"an array of dtype {dtype} not written by this package")
         layout = shape, dtype
@@ -217,6 +220,8 @@ def _read_array(handle, *, skip=False):
             _PARSED_HEADERS[text] = layout
     shape, dtype = layout
     n_bytes = math.prod(shape) * dtype.itemsize
+    if n_bytes > os.fstat(handle.fileno()).st_size - handle.tell():  # before allocating
+        raise EOFError(f"an array of shape {shape} cut short")
     if skip:
         handle.seek(n_bytes, os.SEEK_CUR)
         return shape
@@ -370,7 +375,7 @@ class DiskCache:
         (expected,) = self.read(pack, ["rows_checksum"])["rows_checksum"]
         try:
             reason = None if _crc32(_mapped(rows)) == int(expected) else "checksum"
-        except (ValueError, OSError, EOFError) as err:
+        except Exception as err:  # a damaged header: NumPy's parser raises several kinds
             reason = f"{type(err).__name__}: {err}"
         if reason is not None:
             self._damaged(rows, f"its data differ from what was written ({reason})", True)

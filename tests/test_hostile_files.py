@@ -148,8 +148,8 @@ def test_a_refitted_stateful_transformer_gets_new_cache_files(tmp_path):
 
 @pytest.mark.parametrize(
     "damage",
-    [b"garbage", b"", "truncated", "pickled", "data"],
-    ids=["garbage", "empty", "cut", "pickle", "data inside, header intact"],
+    [b"garbage", b"", "truncated", "pickled", "data", "header"],
+    ids=["garbage", "empty", "cut", "pickle", "data inside, header intact", "header"],
 )
 def test_a_damaged_cache_file_is_computed_again_with_a_warning(tmp_path, damage):
     X = [np.arange(30.0).reshape(10, 3)]
@@ -164,6 +164,8 @@ def test_a_damaged_cache_file_is_computed_again_with_a_warning(tmp_path, damage)
             np.save(handle, np.array([{"a": 1}], dtype=object), allow_pickle=True)
     elif damage == "data":  # one byte of the last value: the array still loads
         path.write_bytes(good[:-1] + bytes([good[-1] ^ 0x40]))
+    elif damage == "header":  # the features' header no longer parses
+        path.write_bytes(good.replace(b"'shape': (10, 9)", b"'shape': (10, 9"))
     else:
         path.write_bytes(damage)
     with pytest.warns(UserWarning, match=rf"{path.name} is damaged"):
@@ -360,3 +362,23 @@ def test_a_wav_written_by_the_corpus_writer_reads_back(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert len(load_corpus(tmp_path).audio) == 1
+
+
+def test_a_cache_entry_whose_header_claims_a_huge_array_is_damaged_not_a_memory_error(tmp_path):
+    X = [np.arange(30.0).reshape(10, 3)]
+    transformer = ContextWindow(width=1, step=1)
+    cached_features(transformer, X, tmp_path)
+    (path,) = entry_files(tmp_path)
+    good = path.read_bytes()
+    shape = f"'shape': {transformer.fit_transform(X)[0].shape}".encode()
+    huge = b"'shape': (10000000000000, 9)"
+    at = good.index(shape)
+    end = good.index(b"\n", at)  # the header's padding of spaces ends there
+    grown = len(huge) - len(shape)
+    assert good[end - grown : end] == b" " * grown  # it absorbs the longer shape
+    damaged = good[:at] + huge + good[at + len(shape) : end - grown] + good[end:]
+    assert len(damaged) == len(good)
+    path.write_bytes(damaged)
+    with pytest.warns(UserWarning, match=rf"{path.name} is damaged .*cut short"):
+        again = cached_features(transformer, X, tmp_path)
+    np.testing.assert_array_equal(again[0], transformer.fit_transform(X)[0])
