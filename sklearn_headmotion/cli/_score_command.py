@@ -59,6 +59,31 @@ def add_command(commands):
         ".mkv, .avi, .gif; the video extra; tracked once, then read from --cache); "
         "repeat for several systems",
     )
+    _add_truth_free_options(parser)
+    parser.add_argument(
+        "-o",
+        "--out",
+        "--output",
+        dest="out",
+        metavar="DIR",
+        default="headmotion_scores",
+        help="output folder (default: %(default)s)",
+    )
+    options.add_evaluation_options(parser)
+    options.add_jobs_option(
+        parser, "worker processes, -1 for every core, -2 all but one (default: one)"
+    )
+    parser.add_argument(
+        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
+    )
+    options.add_corpus_options(parser)
+    options.add_overwrite_option(parser)
+    options.add_quiet_option(parser)
+    parser.set_defaults(func=score)
+
+
+def _add_truth_free_options(parser):
+    """The options of scoring without a truth, and of tracking the videos."""
     parser.add_argument(
         "--reference",
         metavar="DIR",
@@ -90,26 +115,6 @@ def add_command(commands):
         action="store_true",
         help="track the largest face where a video shows several",
     )
-    parser.add_argument(
-        "-o",
-        "--out",
-        "--output",
-        dest="out",
-        metavar="DIR",
-        default="headmotion_scores",
-        help="output folder (default: %(default)s)",
-    )
-    options.add_evaluation_options(parser)
-    options.add_jobs_option(
-        parser, "worker processes, -1 for every core, -2 all but one (default: one)"
-    )
-    parser.add_argument(
-        "--random-state", type=int, default=0, metavar="N", help="seed (default: %(default)s)"
-    )
-    options.add_corpus_options(parser)
-    options.add_overwrite_option(parser)
-    options.add_quiet_option(parser)
-    parser.set_defaults(func=score)
 
 
 def _checked_output(args, folders):
