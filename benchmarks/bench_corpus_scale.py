@@ -338,6 +338,25 @@ def report_files(rows, counts):
     return ok
 
 
+def _twelve_hours(split):
+    """#58's targets at 12 h against 1 h, where both were run: memory and time per hour."""
+    at = {r["hours"]: r for r in split}
+    if 1 not in at or 12 not in at:
+        return True
+    memory = at[12]["total"] / at[1]["total"]
+    per_hour = (at[12]["seconds"] / 12) / at[1]["seconds"]
+    print(
+        f"12 h: peak memory {at[12]['total'] / 1e9:.2f} GB / {at[1]['total'] / 1e9:.2f} GB at "
+        f"1 h = {memory:.2f} (target <= 1.5): {verdict(memory <= 1.5)}"
+    )
+    print(
+        f"12 h: time per hour of speech {at[12]['seconds'] / 12:.0f} s / {at[1]['seconds']:.0f} "
+        f"s at 1 h = {per_hour:.2f} (target <= 1.2): {verdict(per_hour <= 1.2)}; the 12-h "
+        f"run took {at[12]['seconds'] / 60:.0f} min"
+    )
+    return memory <= 1.5 and per_hour <= 1.2
+
+
 def report(rows, sizes, work):
     """The targets, met or not, and the projections."""
     ok = True
@@ -379,6 +398,7 @@ def report(rows, sizes, work):
                 f"  projected at {target} h: {wall / 3600:.1f} h of wall time, "
                 f"{memory / 1e9:.2f} GB peak memory (all processes)"
             )
+    ok &= _twelve_hours(split)
     for r in split[:1]:
         again = r["again"]
         computed = re.search(r"(\d+) utterance\(s\) computed, (\d+) reused", again["stderr"])
