@@ -32,7 +32,7 @@ from ..systems import FRAME_RATE, SYSTEMS, make_features
 from ..utils._parallel import N_JOBS, while_workers_start
 from ._data import comparison_data, scoring_inputs
 from ._folds import split_corpus
-from ._saved import new_predictions_folder
+from ._saved import new_predictions_folder, save_external_predictions
 from ._scoring import (
     BUILTIN_ROWS,
     PAIRED_WITH,
@@ -310,40 +310,6 @@ def _settings(corpus, source, data, models, *, quick, n_resamples, random_state,
     return settings
 
 
-def _external_predictions(predictions, corpus, data, names):
-    """Other systems' predictions of the scored utterances at 100 frames/s.
-
-    Each prediction (at the corpus's frame rate, one per utterance) is resampled as
-    the truth is; a prediction a frame or a few longer than the truth is cut to it,
-    a shorter one holds its last pose (:func:`read_predictions` has checked that the
-    durations agree within 0.1 s).
-    """
-    if not predictions:
-        return {}
-    taken = sorted(set(predictions) & {*names, *(f"{n}:true-labels" for n in names)})
-    if taken:
-        raise ValueError(
-            f"The prediction name(s) {taken} are names of compared systems; choose others."
-        )
-    resampler = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE)
-    external = {}
-    for name, motion in predictions.items():
-        if len(motion) != len(corpus.audio):
-            raise ValueError(
-                f"The predictions {name!r} hold {len(motion)} utterances; the corpus has "
-                f"{len(corpus.audio)}."
-            )
-        chosen = resampler.fit_transform([np.asarray(motion[i], dtype=float) for i in data.scored])
-        fitted = []
-        for i, pred in zip(data.scored, chosen):
-            n = len(data.y[i])
-            if len(pred) < n:
-                pred = np.vstack([pred, np.repeat(pred[-1:], n - len(pred), axis=0)])
-            fitted.append(pred[:n])
-        external[name] = fitted
-    return external
-
-
 def _evaluation(evaluation, corpus):
     if evaluation != "auto":
         return evaluation
@@ -562,7 +528,7 @@ def _compared_in(
     bar,
 ):
     """The comparison once the features are in the cache: fit, predict, score."""
-    external = _external_predictions(predictions, corpus, data, names)
+    external = save_external_predictions(predictions, corpus, data, names, saved)
     scoring = scoring_inputs(
         corpus, data, evaluation=evaluation, n_resamples=n_resamples, random_state=random_state
     )

@@ -13,10 +13,14 @@ import re
 import shutil
 import tempfile
 
-from .._files import _process_is_alive, is_no_space, no_space_error
-from .._packed import packed_sequences, write_packed
+import numpy as np
 
-__all__ = ["new_predictions_folder", "save_sequences"]
+from .._files import _process_is_alive, is_no_space, no_space_error
+from .._packed import PackWriter, packed_sequences, write_packed
+from ..features import Resampler
+from ..systems import FRAME_RATE
+
+__all__ = ["new_predictions_folder", "save_external_predictions", "save_sequences"]
 
 
 #: The name of a run's predictions folder, before the process id of the run.
@@ -76,3 +80,47 @@ def save_sequences(folder, name, sequences):
             raise no_space_error(err, folder, f"the predictions {name!r}", "--cache DIR") from None
         raise
     return packed_sequences(path, offsets)
+
+
+def save_external_predictions(predictions, corpus, data, names, saved):
+    """Other systems' predictions of the scored utterances at 100 frames/s, saved.
+
+    Each prediction (at the corpus's frame rate, one per utterance) is resampled as
+    the truth is, one utterance at a time, into a packed file in ``saved``; a
+    prediction a frame or a few longer than the truth is cut to it, a shorter one holds
+    its last pose (:func:`~sklearn_headmotion.comparison.read_predictions` has checked
+    that the durations agree within 0.1 s).
+
+    Returns
+    -------
+    dict of str to LazyRecordings
+        Name -> the saved predictions, views of one mapping of their file.
+    """
+    if not predictions:
+        return {}
+    taken = sorted(set(predictions) & {*names, *(f"{n}:true-labels" for n in names)})
+    if taken:
+        raise ValueError(
+            f"The prediction name(s) {taken} are names of compared systems; choose others."
+        )
+    resampler = Resampler(source_rate=corpus.frame_rate, target_rate=FRAME_RATE)
+    external = {}
+    for k, (name, motion) in enumerate(predictions.items()):
+        if len(motion) != len(corpus.audio):
+            raise ValueError(
+                f"The predictions {name!r} hold {len(motion)} utterances; the corpus has "
+                f"{len(corpus.audio)}."
+            )
+        writer = PackWriter(os.path.join(saved, f"external-{k}.npy"))
+        try:
+            for i in data.scored:
+                (pred,) = resampler.fit_transform([np.asarray(motion[i], dtype=float)])
+                n = len(data.y[i])
+                if len(pred) < n:
+                    pred = np.vstack([pred, np.repeat(pred[-1:], n - len(pred), axis=0)])
+                writer.append(pred[:n])
+        except BaseException:
+            writer.discard()
+            raise
+        external[name] = writer.close()
+    return external

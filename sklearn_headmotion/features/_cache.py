@@ -103,10 +103,10 @@ def _input_bytes(X, i):
 
 def runs_by_input_size(X, indices):
     """``indices`` in runs of at most :data:`_TASK_BYTES` of input (one at least)."""
-    runs, size = [[]], 0
+    runs, size = [], 0
     for i in indices:
         n_bytes = _input_bytes(X, i)
-        if runs[-1] and size + n_bytes > _TASK_BYTES:
+        if not runs or (runs[-1] and size + n_bytes > _TASK_BYTES):
             runs.append([])
             size = 0
         runs[-1].append(i)

@@ -230,3 +230,11 @@ def test_a_bad_utterance_among_short_ones_is_named(corpus_copy, tmp_path):
     with pytest.raises(ValueError, match=rf"utterance 3 \({wav.stem}\): .*{wav.name}"):
         cache_corpus(load_corpus(corpus_copy, lazy=True), folder)
     assert not list(folder.rglob("*.partial"))
+
+
+def test_a_second_run_with_progress_reports_every_utterance_reused(corpus_dir, tmp_path, capsys):
+    folder = tmp_path / "cache"
+    first = cache_corpus(load_corpus(corpus_dir, lazy=True), folder, verbose=1)
+    again = cache_corpus(load_corpus(corpus_dir, lazy=True), folder, verbose=1)
+    assert (again.computed, again.reused) == (0, first.computed)
+    assert f"{first.computed}/{first.computed} utterances computed" in capsys.readouterr().err
