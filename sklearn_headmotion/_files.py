@@ -108,12 +108,16 @@ def reserve_space(handle, n_bytes):
         # EINVAL/EOPNOTSUPP: a file system that cannot reserve; the writes will tell.
 
 
+#: How the line a full disk gives begins (an error that begins so is named already).
+NAMED_FULL_DISK = "no space left on the device of "
+
+
 def no_space_error(err, folder, what, flag=None):
     """The one line a full disk gives: the folder, what was being written, the way out."""
     choose = f", or choose another folder with {flag}" if flag else ""
     return OSError(
         err.errno or errno.ENOSPC,
-        f"no space left on the device of {os.fspath(folder)} while writing {what} "
+        f"{NAMED_FULL_DISK}{os.fspath(folder)} while writing {what} "
         f"(nothing half-written is kept): free some space{choose}",
     )
 

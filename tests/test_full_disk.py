@@ -145,3 +145,22 @@ def test_a_cache_subfolder_that_cannot_be_written_is_named(tmp_path, corpus_dir,
     with pytest.raises(PermissionError, match="the cache folder .* cannot be written") as info:
         cache_corpus(load_corpus(corpus_dir, lazy=True), cache)
     assert "--cache DIR" in str(info.value) and ".partial" not in str(info.value)
+
+
+def test_predictions_read_onto_a_full_disk_are_one_clear_error(tmp_path, corpus_dir):
+    from sklearn_headmotion.comparison import read_predictions
+
+    truth = load_corpus(corpus_dir)
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for path in corpus_dir.glob("*.csv"):
+        (copy / path.name).write_bytes(path.read_bytes())
+    disk = _mounted_disk(tmp_path / "disk", 256)
+    try:
+        (disk / "filler").write_bytes(bytes(256 * 1024 - 4096))  # room for a folder, no file
+        with pytest.raises(OSError, match="no space left on the device of .*disk") as info:
+            read_predictions(copy, truth, cache=disk, name="copy")
+        assert "the predictions 'copy'" in str(info.value)
+        assert sorted(p.name for p in disk.iterdir()) == ["filler"]  # nothing else kept
+    finally:
+        _unmount(disk)

@@ -15,7 +15,7 @@ import tempfile
 
 import numpy as np
 
-from .._files import _process_is_alive, is_no_space, no_space_error
+from .._files import NAMED_FULL_DISK, _process_is_alive, is_no_space, no_space_error
 from .._packed import PackWriter, packed_sequences, write_packed
 from ..features import Resampler
 from ..systems import FRAME_RATE
@@ -73,13 +73,20 @@ def save_sequences(folder, name, sequences):
     """
     path = os.path.join(folder, f"{name}.npy")
     lengths = [len(s) for s in sequences]
-    try:
+    with a_full_disk_named(folder, f"the predictions {name!r}"):
         offsets, _ = write_packed(path, sequences, lengths, sequences[0].shape[1])
-    except OSError as err:
-        if is_no_space(err):
-            raise no_space_error(err, folder, f"the predictions {name!r}", "--cache DIR") from None
-        raise
     return packed_sequences(path, offsets)
+
+
+@contextlib.contextmanager
+def a_full_disk_named(folder, what):
+    """A full disk while ``what`` is written into ``folder``: one line naming both."""
+    try:
+        yield
+    except OSError as err:
+        if is_no_space(err) and not (err.strerror or "").startswith(NAMED_FULL_DISK):
+            raise no_space_error(err, folder, what, "--cache DIR") from None
+        raise
 
 
 def save_external_predictions(predictions, corpus, data, names, saved):
@@ -111,16 +118,24 @@ def save_external_predictions(predictions, corpus, data, names, saved):
                 f"The predictions {name!r} hold {len(motion)} utterances; the corpus has "
                 f"{len(corpus.audio)}."
             )
-        writer = PackWriter(os.path.join(saved, f"external-{k}.npy"))
-        try:
-            for i in data.scored:
-                (pred,) = resampler.fit_transform([np.asarray(motion[i], dtype=float)])
-                n = len(data.y[i])
-                if len(pred) < n:
-                    pred = np.vstack([pred, np.repeat(pred[-1:], n - len(pred), axis=0)])
-                writer.append(pred[:n])
-        except BaseException:
-            writer.discard()
-            raise
-        external[name] = writer.close()
+        with a_full_disk_named(saved, f"the predictions {name!r}"):
+            external[name] = _resampled_into(
+                os.path.join(saved, f"external-{k}.npy"), motion, data, resampler
+            )
     return external
+
+
+def _resampled_into(path, motion, data, resampler):
+    """The scored utterances' ``motion`` resampled as the truth is, into ``path``."""
+    writer = PackWriter(path)
+    try:
+        for i in data.scored:
+            (pred,) = resampler.fit_transform([np.asarray(motion[i], dtype=float)])
+            n = len(data.y[i])
+            if len(pred) < n:
+                pred = np.vstack([pred, np.repeat(pred[-1:], n - len(pred), axis=0)])
+            writer.append(pred[:n])
+    except BaseException:
+        writer.discard()
+        raise
+    return writer.close()

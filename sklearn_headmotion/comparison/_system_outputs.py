@@ -47,7 +47,7 @@ from ..datasets._layouts import SPEAKERS_FILE
 from ..datasets._pose_formats import read_pose
 from ..features import Resampler, read_audio
 from ..features._energy import speech_energy
-from ._saved import new_predictions_folder
+from ._saved import a_full_disk_named, new_predictions_folder
 
 __all__ = [
     "OUTPUT_SUFFIXES",
@@ -662,21 +662,22 @@ def read_predictions(
     saved = new_predictions_folder(cache)
     writer = None
     try:
-        writer = PackWriter(os.path.join(saved, "motion.npy"))
-        outputs = _read_outputs(
-            folder,
-            name=name or "the predictions",
-            frame_rate=float(corpus.frame_rate),
-            ids=list(corpus.utterance_ids),
-            speech=False,
-            center=center,
-            pose_rate=pose_rate,
-            sr=16000,
-            video={"crop": crop, "largest_face": largest_face, "cache": cache},
-            motion=writer,
-        )
-        _check_against_truth(outputs, corpus, folder, what, tolerance)
-        motion = writer.close()
+        with a_full_disk_named(saved, what):
+            writer = PackWriter(os.path.join(saved, "motion.npy"))
+            outputs = _read_outputs(
+                folder,
+                name=name or "the predictions",
+                frame_rate=float(corpus.frame_rate),
+                ids=list(corpus.utterance_ids),
+                speech=False,
+                center=center,
+                pose_rate=pose_rate,
+                sr=16000,
+                video={"crop": crop, "largest_face": largest_face, "cache": cache},
+                motion=writer,
+            )
+            _check_against_truth(outputs, corpus, folder, what, tolerance)
+            motion = writer.close()
     except BaseException:
         if writer is not None:
             writer.discard()
