@@ -373,7 +373,7 @@ def report(rows, sizes, work):
         print(
             f"peak memory {name}: {last['total'] / 1e9:.2f} GB at {last['hours']:g} h / "
             f"{first['total'] / 1e9:.2f} GB at {first['hours']:g} h = {ratio:.2f} "
-            f"(target <= {limit} from 0.5 h to {'1' if 'cross' in name else '4'} h): "
+            f"(target <= {limit}, the largest size over the smallest): "
             f"{verdict(met)}"
         )
     split = [r for r in rows if r["name"] == "compare --split"]
