@@ -366,13 +366,16 @@ class DiskCache:
         """
         pack = entry_key(f"a pack of {name!r}", "\n".join(keys))
         rows = self.path(pack).with_suffix(".rows.npy")
-        if self.missing(pack, ["offsets", "rows_checksum"]) or not self._rows_intact(pack, rows):
+        names = ["offsets", "rows_checksum"]
+        stored = None if self.missing(pack, names) else self.read(pack, names)
+        if stored is None or not self._rows_intact(rows, stored):
             self._write_pack(pack, keys, name, rows)
-        offsets = self.read(pack, ["offsets"])["offsets"]
-        return packed_sequences(rows, offsets)
+            stored = self.read(pack, names)
+        return packed_sequences(rows, stored["offsets"])
 
-    def _rows_intact(self, pack, rows):
-        (expected,) = self.read(pack, ["rows_checksum"])["rows_checksum"]
+    def _rows_intact(self, rows, pack):
+        """Whether the rows file of the pack (its entry's arrays ``pack``) is as written."""
+        (expected,) = pack["rows_checksum"]
         try:
             reason = None if _crc32(_mapped(rows)) == int(expected) else "checksum"
         except Exception as err:  # a damaged header: NumPy's parser raises several kinds

@@ -3,7 +3,6 @@
 import numpy as np
 from sklearn.utils import Bunch
 
-from .._sequences import LazyRecordings
 from ..metrics._bootstrap import resampling_indices
 from ..models._hmm_engine import column_mean_std
 from ..systems import load_pretrained, make_features
@@ -48,11 +47,7 @@ def scoring_inputs(corpus, data, *, evaluation, n_resamples, random_state):
     names = list(make_features(sr=corpus.sr).steps[0][1].get_feature_names_out())
     scored = data.scored
     # The cache's pack and the utterances' bounds: a task reads the motion itself.
-    y = (
-        data.y.subset(scored)
-        if isinstance(data.y, LazyRecordings)
-        else [data.y[i] for i in scored]
-    )
+    y = data.y.subset(scored)
     column = names.index("log_energy")
     energy = [np.array(data.X[i][:, column]) for i in scored]
     onsets = [data.onsets[i] for i in scored]

@@ -92,13 +92,16 @@ def _input_bytes(X, i):
     files), or its array."""
     item = X.keys[i] if isinstance(X, LazyRecordings) else X[i]
     parts = item if isinstance(item, tuple) else (item,)
-    sizes = [
-        (os.path.getsize(p) if os.path.isfile(p) else 0)
-        if isinstance(p, (str, os.PathLike))
-        else np.asarray(p).nbytes
-        for p in parts
-    ]
-    return sum(sizes)
+    return sum(_file_size(p) if isinstance(p, (str, os.PathLike)) else np.asarray(p).nbytes
+               for p in parts)  # fmt: skip
+
+
+def _file_size(path):
+    """The size of the file ``path``; 0 for a name that is not a file (an id)."""
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
 
 
 def runs_by_input_size(X, indices):
@@ -106,7 +109,7 @@ def runs_by_input_size(X, indices):
     runs, size = [], 0
     for i in indices:
         n_bytes = _input_bytes(X, i)
-        if not runs or (runs[-1] and size + n_bytes > _TASK_BYTES):
+        if not runs or size + n_bytes > _TASK_BYTES:
             runs.append([])
             size = 0
         runs[-1].append(i)
@@ -118,22 +121,30 @@ def _some(X, indices):
     return X.subset(indices) if isinstance(X, LazyRecordings) else [X[i] for i in indices]
 
 
-def _compute_some(transformer, items, cache, keys, indices):
-    """Features of some utterances (a collection; ``indices`` their places in ``X``)
-    into their entries of ``cache``.
-
-    Where the collection fails, its utterances are computed one by one, so that the
-    error names the one utterance that fails, by its place in ``X``.
+def computed_together(compute, collection, subset, names, errors):
+    """``compute(collection)`` (a list, one result per item) in one call; where it
+    raises one of ``errors``, each item on its own, so that the error names the item
+    that fails (``names[j]``, the item ``subset(collection, [j])``).
     """
     try:
-        features = transformer.transform(items)
-    except (ValueError, TypeError, OSError):
-        features = []
-        for j, i in enumerate(indices):
+        return compute(collection)
+    except errors:
+        results = []
+        for j, name in enumerate(names):
             try:
-                features.append(transformer.transform(_some(items, [j]))[0])
-            except (ValueError, TypeError, OSError) as err:
-                raise type(err)(f"utterance X[{i}]: {err}") from err
+                results += compute(subset(collection, [j]))
+            except errors as err:
+                raise type(err)(f"{name}: {err}") from err
+        return results
+
+
+def _compute_some(transformer, items, cache, keys, indices):
+    """Features of some utterances (a collection; ``indices`` their places in ``X``)
+    into their entries of ``cache`` (an error names the utterance by its place)."""
+    names = [f"utterance X[{i}]" for i in indices]
+    features = computed_together(
+        transformer.transform, items, _some, names, (ValueError, TypeError, OSError)
+    )
     for key, one in zip(keys, features):
         cache.write(key, {"features": np.asarray(one, dtype=np.float64)})
     return len(keys)

@@ -32,7 +32,7 @@ from .._disk_cache import (
 from .._sequences import LazyRecordings
 from ..features import Resampler
 from ..features._audio_files import read_audio
-from ..features._cache import _source_id, runs_by_input_size
+from ..features._cache import _source_id, computed_together, runs_by_input_size
 from ..features._spectral import resample
 from ..utils._parallel import N_JOBS, run_parallel
 from ._registry import FRAME_RATE, make_features
@@ -101,15 +101,9 @@ def _compute_entries(some, sr, builtin, cache, keys, names):
     read here); ``names`` name them in errors. Where they fail together, they are
     computed one by one, so that the error names the one that fails.
     """
-    try:
-        entries = _entries_of(some, sr, builtin)
-    except ValueError:
-        entries = []
-        for j, name in enumerate(names):
-            try:
-                entries += _entries_of(_utterances(some, [j]), sr, builtin)
-            except ValueError as err:
-                raise ValueError(f"{name}: {err}") from err
+    entries = computed_together(
+        lambda part: _entries_of(part, sr, builtin), some, _utterances, names, (ValueError,)
+    )
     for key, arrays in zip(keys, entries):
         cache.write(key, arrays)
     return len(keys)
